@@ -1,0 +1,362 @@
+//! The owned syntax tree of one `.emtm` file, with spans.
+//!
+//! The parser (`syntax/`) builds it; name resolution, unit checking and lowering read it. It is
+//! a faithful picture of the text: nothing is resolved or converted here, so diagnostics can
+//! point at exactly what the user wrote.
+
+use crate::diag::Span;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ident {
+    pub name: String,
+    pub span: Span,
+}
+
+/// A possibly dotted name as written: `lift`, `jib.tip`, `cyl.rod.area`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Path {
+    pub segments: Vec<Ident>,
+    pub span: Span,
+}
+
+impl Path {
+    pub fn dotted(&self) -> String {
+        let names: Vec<&str> = self.segments.iter().map(|s| s.name.as_str()).collect();
+        names.join(".")
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct File {
+    pub items: Vec<TopItem>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum TopItem {
+    Use(Use),
+    Component(Component),
+    Model(Model),
+}
+
+/// `use std.hydraulics;` or `use "parts/boom.emtm";`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Use {
+    pub target: UseTarget,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum UseTarget {
+    /// A library module: `std.hydraulics` names `stdlib/hydraulics.emtm`.
+    Library(Path),
+    /// A file path relative to the importing file.
+    File { path: String, span: Span },
+}
+
+/// `component Name(param: unit = default, a: point, ...) { items }`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Component {
+    pub name: Ident,
+    pub params: Vec<ComponentParam>,
+    pub items: Vec<Item>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ComponentParam {
+    pub name: Ident,
+    pub kind: ComponentParamKind,
+    pub default: Option<Expr>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ComponentParamKind {
+    /// A quantity with this unit (the unit fixes the dimension).
+    Quantity(UnitExpr),
+    /// A quantity without a declared unit: dimensionless.
+    Dimensionless,
+    /// A reference to a marker point (`body.marker`, `world.marker`).
+    Point,
+    /// A reference to a body (or `world`).
+    Body,
+    /// A reference to a joint coordinate.
+    Joint,
+}
+
+/// `model Name { items }`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    pub name: Ident,
+    pub items: Vec<Item>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Item {
+    Param(Param),
+    Let(Let),
+    State(State),
+    Der(DerEquation),
+    Gravity(Gravity),
+    World(WorldBlock),
+    Body(Body),
+    Joint(Joint),
+    PointMass(PointMass),
+    Spring(Spring),
+    Actuator(Actuator),
+    Drive(Drive),
+    Table(Table),
+    Output(Output),
+    Instance(Instance),
+    Simulation(Simulation),
+}
+
+/// `param m_cargo: kg = 450 kg;` (the unit is optional: dimensionless then, or inferred from
+/// the value when it carries a unit).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    pub name: Ident,
+    pub unit: Option<UnitExpr>,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `let name: unit = expr;` (unit optional: a check when given).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Let {
+    pub name: Ident,
+    pub unit: Option<UnitExpr>,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `state p: MPa = 0.1 MPa;` — a first-order state with its initial value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    pub name: Ident,
+    pub unit: Option<UnitExpr>,
+    pub initial: Expr,
+    pub span: Span,
+}
+
+/// `der(p) = expr;`
+#[derive(Clone, Debug, PartialEq)]
+pub struct DerEquation {
+    pub target: Path,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `gravity = [0, 0, -9.81] m/s^2;`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gravity {
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `world { marker anchor = [1, 0, 0] m; }` — named points fixed to the ground frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldBlock {
+    pub markers: Vec<Marker>,
+    pub span: Span,
+}
+
+/// `body boom { mass = 120 kg; com = [..]; inertia = diag(..); marker tip = [..]; }`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    pub name: Ident,
+    pub props: Vec<Property>,
+    pub markers: Vec<Marker>,
+    pub span: Span,
+}
+
+/// `name = expr;` inside a block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Property {
+    pub name: Ident,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `marker tip = [1.2, 0, 0] m;`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marker {
+    pub name: Ident,
+    pub position: Expr,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+    Fixed,
+}
+
+/// `joint slew: revolute(world -> column) { axis = [0, 0, 1]; origin = [..]; init = 0 deg; }`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    pub name: Ident,
+    pub kind: JointKind,
+    pub kind_span: Span,
+    pub parent: Ident,
+    pub child: Ident,
+    pub props: Vec<Property>,
+    pub span: Span,
+}
+
+/// `point_mass cargo on jib { mass = m_cargo; at = tip; }`
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointMass {
+    pub name: Ident,
+    pub body: Ident,
+    pub props: Vec<Property>,
+    pub span: Span,
+}
+
+/// `spring name(a.p -> b.q) { stiffness = ..; damping = ..; free_length = ..; }` or with
+/// `tension = expr;` — tension is positive when the element pulls its ends together.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spring {
+    pub name: Ident,
+    pub from: Path,
+    pub to: Path,
+    pub props: Vec<Property>,
+    pub span: Span,
+}
+
+/// `actuator lift(column.a -> boom.b) { force = expr; }` — force is positive when the
+/// element pushes its ends apart (a cylinder extending).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Actuator {
+    pub name: Ident,
+    pub from: Path,
+    pub to: Path,
+    pub props: Vec<Property>,
+    pub span: Span,
+}
+
+/// `drive motor on slew = expr;` — a generalized force along a joint coordinate (a torque for a
+/// revolute joint, a force for a prismatic one).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Drive {
+    pub name: Ident,
+    pub joint: Ident,
+    pub value: Expr,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TableMethod {
+    Linear,
+    /// Monotone piecewise-cubic (Fritsch–Carlson) interpolation.
+    Cubic,
+}
+
+/// `table torque(cubic) { x = [800, 1200] rpm; y = [400, 520] N*m; }`, used as `torque(omega)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    pub name: Ident,
+    pub method: TableMethod,
+    pub method_span: Span,
+    pub props: Vec<Property>,
+    pub span: Span,
+}
+
+/// `output reach: m = pos(jib.tip).x;` — the unit, when given, is the unit the value is
+/// reported in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output {
+    pub name: Ident,
+    pub unit: Option<UnitExpr>,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `instance lift: Cylinder(area = 50 cm^2, from = column.a, to = boom.b);`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Instance {
+    pub name: Ident,
+    pub component: Path,
+    pub args: Vec<Argument>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Argument {
+    pub name: Ident,
+    pub value: Expr,
+    pub span: Span,
+}
+
+/// `simulation { t_end = 10 s; dt_out = 10 ms; rtol = 1e-8; atol = 1e-10; }` — defaults the
+/// command line can override.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulation {
+    pub props: Vec<Property>,
+    pub span: Span,
+}
+
+/// A unit as written: `kN*m`, `m/s^2`, `L/min`, `1` (dimensionless).
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitExpr {
+    /// Each factor with its signed exponent (`m/s^2` is `[(m, 1), (s, -2)]`).
+    pub factors: Vec<UnitFactor>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitFactor {
+    pub name: Ident,
+    pub exponent: i32,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    Eq,
+    Ne,
+    And,
+    Or,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnOp {
+    Neg,
+    Not,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExprKind {
+    /// `9.81`, `450 kg`, `1e-3 m^3/s`
+    Number { value: f64, unit: Option<UnitExpr> },
+    /// `[a, b, c]` or `[[..], [..], [..]]`, optionally scaled by a unit: `[0, 0, -9.81] m/s^2`.
+    Vector { elements: Vec<Expr>, unit: Option<UnitExpr> },
+    /// A name: a param, let, state, coordinate, or a dotted reference such as `jib.tip`.
+    Path(Path),
+    /// `time`
+    Time,
+    Unary { op: UnOp, operand: Box<Expr> },
+    Binary { op: BinOp, lhs: Box<Expr>, rhs: Box<Expr> },
+    /// `if c then a else b`
+    If { cond: Box<Expr>, then: Box<Expr>, otherwise: Box<Expr> },
+    /// `f(args)`: a built-in function (`sin`, `pos`, `length`, `der`, `diag`, ...) or a table.
+    Call { func: Ident, args: Vec<Expr> },
+    /// `expr.x` / `.y` / `.z` component of a vector.
+    Field { base: Box<Expr>, field: Ident },
+}

@@ -1,0 +1,1 @@
+//! Cranelift JIT of a tape.

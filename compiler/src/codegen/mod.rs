@@ -1,0 +1,5 @@
+//! Code generation: the tape both back ends run, the cranelift JIT and the reference interpreter.
+
+pub mod interp;
+pub mod jit;
+pub mod tape;

@@ -1,0 +1,1 @@
+//! Rendering diagnostics as text (the only user of codespan-reporting).

@@ -1,0 +1,7 @@
+//! The symbolic engine: a hash-consed expression DAG, simplification, exact differentiation and
+//! evaluation. Nothing here knows about syntax or units: inputs are SI numbers and variables.
+
+pub mod diff;
+pub mod eval;
+pub mod expr;
+pub mod simplify;

@@ -1,0 +1,1 @@
+//! Algebraic simplification beyond the constructors.

@@ -1,0 +1,1 @@
+//! Parsing: `grammar.pest` and its conversion into the owned [`crate::ast`].

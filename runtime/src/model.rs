@@ -1,0 +1,54 @@
+//! The one boundary between a compiled model and the solvers.
+//!
+//! A [`Model`] describes a system in the form the compiler derives:
+//!
+//! ```text
+//!   y = [q (n_coords), q̇ (n_coords), x (n_states)]
+//!   q' = q̇
+//!   M(t, y) q̈ = f(t, y)          (M symmetric positive definite, n_coords × n_coords)
+//!   x' = g(t, y)
+//! ```
+//!
+//! The runtime never depends on the compiler; hand-written models (tests, benchmarks) implement
+//! the same trait. Evaluation must not allocate: the solvers call it in their inner loop.
+
+/// Sizes of a model's vectors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dims {
+    pub n_coords: usize,
+    pub n_states: usize,
+    pub n_params: usize,
+    pub n_outputs: usize,
+}
+
+impl Dims {
+    /// Length of the solver state `y`.
+    pub fn n_y(&self) -> usize {
+        2 * self.n_coords + self.n_states
+    }
+
+    /// Length of the buffer [`Model::eval_dynamics`] writes: M row-major, then f, then g.
+    pub fn n_dynamics(&self) -> usize {
+        self.n_coords * self.n_coords + self.n_coords + self.n_states
+    }
+}
+
+pub trait Model: Send + Sync {
+    fn dims(&self) -> Dims;
+
+    /// Names of the entries of `y`, for output headers and error messages
+    /// (`q` names, then `der(q)` names, then state names).
+    fn y_names(&self) -> Vec<String>;
+
+    /// Names of the outputs, in [`Model::eval_outputs`] order.
+    fn output_names(&self) -> Vec<String>;
+
+    /// Write the initial state `y0` (length `n_y`) for parameter vector `p`.
+    fn initial_state(&self, p: &[f64], y0: &mut [f64]);
+
+    /// Write `[M (row-major), f, g]` (length `n_dynamics`) at `(t, y)` for parameters `p`.
+    fn eval_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);
+
+    /// Write the outputs (length `n_outputs`).
+    fn eval_outputs(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);
+}
