@@ -9,6 +9,8 @@
 pub mod ast;
 pub mod codegen;
 pub mod diag;
+pub mod lower;
+pub mod resolve;
 pub mod symbolic;
 pub mod syntax;
 pub mod units;

@@ -2,5 +2,46 @@
 //!
 //! It never depends on the compiler: compiled models and hand-written ones meet the solvers
 //! through the same trait.
+//!
+//! The pieces, in the order data flows through them:
+//!
+//! - [`model::Model`]: `M(t, y) q̈ = f`, `x' = g`, as the compiler emits it.
+//! - [`system::MechanicalSystem`] turns a model into a first-order [`system::OdeSystem`]
+//!   (Cholesky solve of `M` on every evaluation, [`linalg`]).
+//! - [`solvers`]: [`solvers::Dopri5`] integrates any `OdeSystem` and hands samples on the
+//!   output grid to an [`output::Observer`].
+//! - [`output::Recorder`] collects them (with the model's outputs) into an
+//!   [`output::Solution`]; [`output::csv`] writes it.
+//! - [`simulate::simulate_model`] runs that whole chain for one model and parameter vector.
+//!
+//! Failures are values ([`error`]): a failed run still returns the samples computed before it,
+//! with a [`error::SolveError`] that names the time and state.
+//!
+//! ```
+//! use emtm_runtime::simulate::simulate_model;
+//! use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, StepSize};
+//! use emtm_runtime::test_models::HarmonicOscillator;
+//!
+//! // mass 2, stiffness 8 (so ω = 2), q0 = 1, v0 = 0
+//! let params = [2.0, 8.0, 1.0, 0.0];
+//! let config = Config {
+//!     rtol: 1e-8,
+//!     atol: AbsoluteTolerance::Scalar(1e-10),
+//!     step_size: StepSize::Adaptive { initial: None, max: f64::INFINITY },
+//!     max_steps: 100_000,
+//!     output: OutputGrid::Interval(0.5),
+//! };
+//! let solution = simulate_model(&mut Dopri5::new(), &HarmonicOscillator, &params, 0.0, 3.0, &config);
+//! assert!(solution.is_complete());
+//! let q_end = solution.last_y().expect("samples were recorded")[0];
+//! assert!((q_end - (2.0 * 3.0_f64).cos()).abs() < 1e-6);
+//! ```
 
+pub mod error;
+pub mod linalg;
 pub mod model;
+pub mod output;
+pub mod simulate;
+pub mod solvers;
+pub mod system;
+pub mod test_models;

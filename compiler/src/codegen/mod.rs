@@ -2,4 +2,8 @@
 
 pub mod interp;
 pub mod jit;
+pub mod libm;
 pub mod tape;
+
+#[cfg(test)]
+mod tests;

@@ -5,6 +5,7 @@
 //! lives in [`render`]; nothing else in the compiler knows codespan-reporting.
 
 pub mod render;
+pub mod suggest;
 
 use std::fmt;
 

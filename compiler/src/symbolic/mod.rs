@@ -4,4 +4,9 @@
 pub mod diff;
 pub mod eval;
 pub mod expr;
+pub mod lagrange;
+pub mod print;
 pub mod simplify;
+
+#[cfg(test)]
+mod tests;

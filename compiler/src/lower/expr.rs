@@ -1,0 +1,798 @@
+//! Lowering expressions: names to entities, operators to arena nodes, with dimension checks.
+
+use crate::ast::{self, BinOp, ExprKind, UnOp};
+use crate::diag::{Diagnostic, Span};
+use crate::lower::ir::Vec3;
+use crate::lower::scope::{DeclId, Entity, ScopeId};
+use crate::lower::value::{Typed, Value};
+use crate::lower::{Lowerer, Slot};
+use crate::symbolic::expr::{CmpOp, ExprId, Var};
+use std::ops::{Div as _, Mul as _};
+
+use crate::units::{self, Dimension};
+
+/// What a (possibly dotted) name denotes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Target {
+    Decl(DeclId),
+    World,
+    /// A point fixed to a body or to the world, by its world position.
+    Point(PointRef),
+    Value(Typed),
+}
+
+/// A point the mechanics can give a world position (and so a velocity) for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum PointRef {
+    /// A point with coordinates in the frame of a body (by declaration).
+    OnBody { body: DeclId, local: Vec3 },
+    World(Vec3),
+}
+
+impl<'a> Lowerer<'a> {
+    /// Lower an expression that must be a scalar of the given dimension.
+    pub(super) fn scalar_of(
+        &mut self,
+        scope: ScopeId,
+        expr: &ast::Expr,
+        dim: Dimension,
+        what: &str,
+    ) -> Option<ExprId> {
+        let typed = self.expr(scope, expr)?;
+        let Some(id) = typed.as_scalar() else {
+            self.error(
+                Diagnostic::error("type-mismatch", format!("{what} must be a scalar"))
+                    .primary(expr.span, format!("this is {}", typed.shape_name())),
+            );
+            return None;
+        };
+        if typed.dim != dim {
+            self.error(
+                Diagnostic::error("unit-mismatch", format!("{what} has the wrong dimension"))
+                    .primary(expr.span, format!("this has dimension {}", typed.dim.describe()))
+                    .note(format!("expected {}", dim.describe())),
+            );
+            return None;
+        }
+        Some(id)
+    }
+
+    /// Lower an expression that must be a 3-vector of the given dimension.
+    pub(super) fn vector_of(
+        &mut self,
+        scope: ScopeId,
+        expr: &ast::Expr,
+        dim: Dimension,
+        what: &str,
+    ) -> Option<Vec3> {
+        let typed = self.expr(scope, expr)?;
+        let Some(v) = typed.as_vector() else {
+            self.error(
+                Diagnostic::error("type-mismatch", format!("{what} must be a 3-vector"))
+                    .primary(expr.span, format!("this is {}", typed.shape_name())),
+            );
+            return None;
+        };
+        if typed.dim != dim && !self.all_zero(&v) {
+            self.error(
+                Diagnostic::error("unit-mismatch", format!("{what} has the wrong dimension"))
+                    .primary(expr.span, format!("this has dimension {}", typed.dim.describe()))
+                    .note(format!("expected {}", dim.describe())),
+            );
+            return None;
+        }
+        Some(v)
+    }
+
+    fn all_zero(&self, v: &Vec3) -> bool {
+        v.iter().all(|&c| self.arena.is_const(c, 0.0))
+    }
+
+    pub(super) fn expr(&mut self, scope: ScopeId, expr: &ast::Expr) -> Option<Typed> {
+        match &expr.kind {
+            ExprKind::Number { value, unit } => {
+                let (scale, dim) = match unit {
+                    Some(u) => self.unit(u)?,
+                    None => (1.0, Dimension::DIMENSIONLESS),
+                };
+                let id = self.arena.constant(value * scale);
+                Some(Typed::scalar(id, dim))
+            }
+            ExprKind::Vector { elements, unit } => self.vector_literal(scope, expr, elements, unit.as_ref()),
+            ExprKind::Path(path) => {
+                let target = self.resolve_path(scope, path)?;
+                self.target_value(target, path.span)
+            }
+            ExprKind::Time => {
+                let id = self.arena.var(Var::Time);
+                Some(Typed::scalar(id, Dimension::TIME))
+            }
+            ExprKind::Unary { op, operand } => {
+                let inner = self.expr(scope, operand)?;
+                match op {
+                    UnOp::Neg => {
+                        if inner.boolean {
+                            self.error(
+                                Diagnostic::error("type-mismatch", "cannot negate a truth value")
+                                    .primary(operand.span, "this is a comparison or logic result")
+                                    .help("use `not` for logical negation"),
+                            );
+                            return None;
+                        }
+                        Some(self.map_value(inner, |arena, x| arena.neg(x)))
+                    }
+                    UnOp::Not => {
+                        let id = self.expect_boolean(&inner, operand.span)?;
+                        let r = self.arena.not(id);
+                        Some(Typed::boolean(r))
+                    }
+                }
+            }
+            ExprKind::Binary { op, lhs, rhs } => self.binary(scope, *op, lhs, rhs, expr.span),
+            ExprKind::If { cond, then, otherwise } => {
+                let c = self.expr(scope, cond);
+                let a = self.expr(scope, then);
+                let b = self.expr(scope, otherwise);
+                let (c, a, b) = (c?, a?, b?);
+                let c = self.expect_boolean(&c, cond.span)?;
+                self.same_kind(&a, then.span, &b, otherwise.span, "the branches of `if`")?;
+                let value = self.zip_value(a.value, b.value, |arena, x, y| arena.select(c, x, y))?;
+                Some(Typed {
+                    value,
+                    dim: a.dim,
+                    boolean: a.boolean && b.boolean,
+                })
+            }
+            ExprKind::Call { func, args } => self.call(scope, func, args, expr.span),
+            ExprKind::Field { base, field } => {
+                let typed = self.expr(scope, base)?;
+                self.field(typed, field)
+            }
+        }
+    }
+
+    pub(super) fn unit(&mut self, unit: &ast::UnitExpr) -> Option<(f64, Dimension)> {
+        match units::resolve_unit(unit) {
+            Ok(u) => Some((u.scale, u.dim)),
+            Err(d) => {
+                self.error(d);
+                None
+            }
+        }
+    }
+
+    fn vector_literal(
+        &mut self,
+        scope: ScopeId,
+        expr: &ast::Expr,
+        elements: &[ast::Expr],
+        unit: Option<&ast::UnitExpr>,
+    ) -> Option<Typed> {
+        if elements.len() != 3 {
+            self.error(
+                Diagnostic::error("type-mismatch", "vectors have exactly three components")
+                    .primary(expr.span, format!("this has {}", elements.len()))
+                    .help("write planar models with a zero component, e.g. `[x, 0, z]`"),
+            );
+            return None;
+        }
+        let lowered: Vec<Option<Typed>> = elements.iter().map(|e| self.expr(scope, e)).collect();
+        let lowered: Vec<Typed> = lowered.into_iter().collect::<Option<Vec<_>>>()?;
+        let (scale, unit_dim) = match unit {
+            Some(u) => {
+                let (scale, dim) = self.unit(u)?;
+                if let Some(pos) = lowered.iter().position(|t| t.dim != Dimension::DIMENSIONLESS) {
+                    self.error(
+                        Diagnostic::error("unit-mismatch", "a vector with a unit must have plain numbers inside")
+                            .primary(elements[pos].span, format!("this already has dimension {}", lowered[pos].dim.describe()))
+                            .secondary(u.span, "unit of the whole vector"),
+                    );
+                    return None;
+                }
+                (scale, dim)
+            }
+            None => (1.0, Dimension::DIMENSIONLESS),
+        };
+        // Components share one dimension; a literal zero fits any (`[0, 0, l]`).
+        let mut dim = None;
+        for (t, e) in lowered.iter().zip(elements) {
+            let is_zero = t.as_scalar().is_some_and(|id| self.arena.is_const(id, 0.0));
+            if is_zero {
+                continue;
+            }
+            match dim {
+                None => dim = Some((t.dim, e.span)),
+                Some((d, first)) if d != t.dim => {
+                    self.error(
+                        Diagnostic::error("unit-mismatch", "vector components have different dimensions")
+                            .primary(e.span, format!("this has dimension {}", t.dim.describe()))
+                            .secondary(first, format!("this has dimension {}", d.describe())),
+                    );
+                    return None;
+                }
+                Some(_) => {}
+            }
+        }
+        let inner_dim = dim.map_or(Dimension::DIMENSIONLESS, |(d, _)| d);
+        let dim = inner_dim.mul(unit_dim);
+        let scaled: Vec<Typed> = lowered
+            .into_iter()
+            .map(|t| self.map_value(t, |arena, x| {
+                let s = arena.constant(scale);
+                arena.mul(s, x)
+            }))
+            .collect();
+        match (scaled[0].value, scaled[1].value, scaled[2].value) {
+            (Value::Scalar(a), Value::Scalar(b), Value::Scalar(c)) => Some(Typed::vector([a, b, c], dim)),
+            (Value::Vector(a), Value::Vector(b), Value::Vector(c)) => Some(Typed::matrix([a, b, c], dim)),
+            _ => {
+                self.error(
+                    Diagnostic::error("type-mismatch", "vector components must all be scalars (or all rows of a matrix)")
+                        .primary(expr.span, "mixed shapes"),
+                );
+                None
+            }
+        }
+    }
+
+    fn binary(
+        &mut self,
+        scope: ScopeId,
+        op: BinOp,
+        lhs: &ast::Expr,
+        rhs: &ast::Expr,
+        span: Span,
+    ) -> Option<Typed> {
+        let a = self.expr(scope, lhs);
+        let b = self.expr(scope, rhs);
+        let (a, b) = (a?, b?);
+        match op {
+            BinOp::Add | BinOp::Sub => {
+                self.no_booleans(&a, lhs.span, &b, rhs.span)?;
+                self.same_kind(&a, lhs.span, &b, rhs.span, if op == BinOp::Add { "added quantities" } else { "subtracted quantities" })?;
+                let value = self.zip_value(a.value, b.value, |arena, x, y| {
+                    if op == BinOp::Add { arena.add(x, y) } else { arena.sub(x, y) }
+                })?;
+                Some(Typed { value, dim: a.dim, boolean: false })
+            }
+            BinOp::Mul => {
+                self.no_booleans(&a, lhs.span, &b, rhs.span)?;
+                let dim = a.dim.mul(b.dim);
+                let value = match (a.value, b.value) {
+                    (Value::Scalar(s), other) | (other, Value::Scalar(s)) => {
+                        self.map_value(Typed { value: other, dim, boolean: false }, |arena, x| arena.mul(s, x)).value
+                    }
+                    (Value::Matrix(m), Value::Vector(v)) => Value::Vector(self.mat_vec(&m, &v)),
+                    (Value::Matrix(m), Value::Matrix(n)) => Value::Matrix(self.mat_mat(&m, &n)),
+                    (Value::Vector(_), _) => {
+                        self.error(
+                            Diagnostic::error("type-mismatch", "cannot multiply these shapes")
+                                .primary(span, format!("{} times {}", a.shape_name(), b.shape_name()))
+                                .help("use `dot(a, b)` or `cross(a, b)` for vectors"),
+                        );
+                        return None;
+                    }
+                };
+                Some(Typed { value, dim, boolean: false })
+            }
+            BinOp::Div => {
+                self.no_booleans(&a, lhs.span, &b, rhs.span)?;
+                let Some(d) = b.as_scalar() else {
+                    self.error(
+                        Diagnostic::error("type-mismatch", "can only divide by a scalar")
+                            .primary(rhs.span, format!("this is {}", b.shape_name())),
+                    );
+                    return None;
+                };
+                let dim = a.dim.div(b.dim);
+                let t = self.map_value(a, |arena, x| arena.div(x, d));
+                Some(Typed { dim, ..t })
+            }
+            BinOp::Pow => self.power(&a, lhs.span, &b, rhs.span),
+            BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge | BinOp::Eq | BinOp::Ne => {
+                self.no_booleans(&a, lhs.span, &b, rhs.span)?;
+                let (Some(x), Some(y)) = (a.as_scalar(), b.as_scalar()) else {
+                    self.error(
+                        Diagnostic::error("type-mismatch", "only scalars can be compared")
+                            .primary(span, format!("{} compared with {}", a.shape_name(), b.shape_name())),
+                    );
+                    return None;
+                };
+                self.same_kind(&a, lhs.span, &b, rhs.span, "compared quantities")?;
+                let cmp = match op {
+                    BinOp::Lt => CmpOp::Lt,
+                    BinOp::Le => CmpOp::Le,
+                    BinOp::Gt => CmpOp::Gt,
+                    BinOp::Ge => CmpOp::Ge,
+                    BinOp::Eq => CmpOp::Eq,
+                    _ => CmpOp::Ne,
+                };
+                let id = self.arena.cmp(cmp, x, y);
+                Some(Typed::boolean(id))
+            }
+            BinOp::And | BinOp::Or => {
+                let x = self.expect_boolean(&a, lhs.span);
+                let y = self.expect_boolean(&b, rhs.span);
+                let (x, y) = (x?, y?);
+                let id = if op == BinOp::And { self.arena.and(x, y) } else { self.arena.or(x, y) };
+                Some(Typed::boolean(id))
+            }
+        }
+    }
+
+    fn power(&mut self, a: &Typed, a_span: Span, b: &Typed, b_span: Span) -> Option<Typed> {
+        self.no_booleans(a, a_span, b, b_span)?;
+        let (Some(base), Some(exponent)) = (a.as_scalar(), b.as_scalar()) else {
+            self.error(
+                Diagnostic::error("type-mismatch", "powers are defined for scalars only")
+                    .primary(a_span.to(b_span), "here"),
+            );
+            return None;
+        };
+        if b.dim != Dimension::DIMENSIONLESS {
+            self.error(
+                Diagnostic::error("unit-mismatch", "an exponent must be dimensionless")
+                    .primary(b_span, format!("this has dimension {}", b.dim.describe())),
+            );
+            return None;
+        }
+        if a.dim == Dimension::DIMENSIONLESS {
+            let id = self.arena.pow(base, exponent);
+            return Some(Typed::scalar(id, a.dim));
+        }
+        // A quantity with a dimension can only be raised to a known integer (or half-integer
+        // for square roots) power, or the result would have no dimension at all.
+        let exact = self.arena.as_const(exponent);
+        let dim = match exact {
+            Some(e) if e.fract() == 0.0 && e.abs() <= 64.0 => Some(a.dim.powi(e as i32)),
+            Some(e) if (2.0 * e).fract() == 0.0 && e.abs() <= 64.0 => {
+                a.dim.powi((2.0 * e) as i32).sqrt()
+            }
+            _ => None,
+        };
+        let Some(dim) = dim else {
+            self.error(
+                Diagnostic::error("unit-mismatch", "a quantity with a dimension needs a constant integer exponent")
+                    .primary(a_span, format!("the base has dimension {}", a.dim.describe()))
+                    .secondary(b_span, "this exponent is not a constant integer")
+                    .help("make the base dimensionless first, e.g. `(p / 1 MPa)^0.7`"),
+            );
+            return None;
+        };
+        let id = self.arena.pow(base, exponent);
+        Some(Typed::scalar(id, dim))
+    }
+
+    fn no_booleans(&mut self, a: &Typed, a_span: Span, b: &Typed, b_span: Span) -> Option<()> {
+        for (t, span) in [(a, a_span), (b, b_span)] {
+            if t.boolean {
+                self.error(
+                    Diagnostic::error("type-mismatch", "a truth value is not a number")
+                        .primary(span, "this is a comparison or logic result")
+                        .help("use `if cond then 1 else 0` to turn a condition into a number"),
+                );
+                return None;
+            }
+        }
+        Some(())
+    }
+
+    pub(super) fn expect_boolean(&mut self, t: &Typed, span: Span) -> Option<ExprId> {
+        if !t.boolean {
+            self.error(
+                Diagnostic::error("type-mismatch", "expected a condition")
+                    .primary(span, format!("this is {} with dimension {}", t.shape_name(), t.dim.describe()))
+                    .help("compare it with something, e.g. `x > 0 m`"),
+            );
+            return None;
+        }
+        t.as_scalar()
+    }
+
+    /// Both operands must have the same shape and dimension.
+    fn same_kind(&mut self, a: &Typed, a_span: Span, b: &Typed, b_span: Span, what: &str) -> Option<()> {
+        let same_shape = std::mem::discriminant(&a.value) == std::mem::discriminant(&b.value);
+        if !same_shape || a.boolean != b.boolean {
+            self.error(
+                Diagnostic::error("type-mismatch", format!("{what} have different shapes"))
+                    .primary(b_span, format!("this is {}", b.shape_name()))
+                    .secondary(a_span, format!("this is {}", a.shape_name())),
+            );
+            return None;
+        }
+        if a.dim != b.dim {
+            self.error(
+                Diagnostic::error("unit-mismatch", format!("{what} have different dimensions"))
+                    .primary(b_span, format!("this has dimension {}", b.dim.describe()))
+                    .secondary(a_span, format!("this has dimension {}", a.dim.describe())),
+            );
+            return None;
+        }
+        Some(())
+    }
+
+    pub(super) fn map_value(
+        &mut self,
+        t: Typed,
+        mut f: impl FnMut(&mut crate::symbolic::expr::Arena, ExprId) -> ExprId,
+    ) -> Typed {
+        let arena = &mut self.arena;
+        let value = match t.value {
+            Value::Scalar(x) => Value::Scalar(f(arena, x)),
+            Value::Vector(v) => Value::Vector(v.map(|x| f(arena, x))),
+            Value::Matrix(m) => Value::Matrix(m.map(|row| row.map(|x| f(arena, x)))),
+        };
+        Typed { value, ..t }
+    }
+
+    fn zip_value(
+        &mut self,
+        a: Value,
+        b: Value,
+        mut f: impl FnMut(&mut crate::symbolic::expr::Arena, ExprId, ExprId) -> ExprId,
+    ) -> Option<Value> {
+        let arena = &mut self.arena;
+        match (a, b) {
+            (Value::Scalar(x), Value::Scalar(y)) => Some(Value::Scalar(f(arena, x, y))),
+            (Value::Vector(x), Value::Vector(y)) => {
+                Some(Value::Vector([f(arena, x[0], y[0]), f(arena, x[1], y[1]), f(arena, x[2], y[2])]))
+            }
+            (Value::Matrix(x), Value::Matrix(y)) => {
+                let mut m = x;
+                for i in 0..3 {
+                    for j in 0..3 {
+                        m[i][j] = f(arena, x[i][j], y[i][j]);
+                    }
+                }
+                Some(Value::Matrix(m))
+            }
+            _ => None,
+        }
+    }
+
+    pub(super) fn mat_vec(&mut self, m: &[[ExprId; 3]; 3], v: &Vec3) -> Vec3 {
+        let mut out = [ExprId(0); 3];
+        for (i, row) in m.iter().enumerate() {
+            out[i] = self.dot3(row, v);
+        }
+        out
+    }
+
+    pub(super) fn dot3(&mut self, a: &Vec3, b: &Vec3) -> ExprId {
+        let terms: Vec<ExprId> = (0..3).map(|k| self.arena.mul(a[k], b[k])).collect();
+        self.arena.sum(terms)
+    }
+
+    fn mat_mat(&mut self, a: &[[ExprId; 3]; 3], b: &[[ExprId; 3]; 3]) -> [[ExprId; 3]; 3] {
+        let mut out = [[ExprId(0); 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let col = [b[0][j], b[1][j], b[2][j]];
+                out[i][j] = self.dot3(&a[i], &col);
+            }
+        }
+        out
+    }
+
+    fn field(&mut self, typed: Typed, field: &ast::Ident) -> Option<Typed> {
+        let Some(v) = typed.as_vector() else {
+            self.error(
+                Diagnostic::error("type-mismatch", format!("`.{}` needs a vector", field.name))
+                    .primary(field.span, format!("applied to {}", typed.shape_name())),
+            );
+            return None;
+        };
+        let k = match field.name.as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            other => {
+                self.error(
+                    Diagnostic::error("unknown-name", format!("vectors have no component `{other}`"))
+                        .primary(field.span, "expected `x`, `y` or `z`"),
+                );
+                return None;
+            }
+        };
+        Some(Typed::scalar(v[k], typed.dim))
+    }
+
+    /// Resolve a dotted name written in `scope`: instances are entered (`lift.pressure`), then
+    /// bodies give markers (`jib.tip`) and vectors give components (`v.x`).
+    pub(super) fn resolve_path(&mut self, scope: ScopeId, path: &ast::Path) -> Option<Target> {
+        let segments = &path.segments;
+        let mut current_scope = scope;
+        let mut index = 0;
+        while let Some(Entity::Instance(child)) = self
+            .flat
+            .scope(current_scope)
+            .names
+            .get(&segments[index].name)
+            .map(|(e, _)| *e)
+        {
+            if index + 1 == segments.len() {
+                self.error(
+                    Diagnostic::error("not-a-value", format!("`{}` is a component instance", path.dotted()))
+                        .primary(path.span, "name one of its members, e.g. `instance.member`"),
+                );
+                return None;
+            }
+            current_scope = child;
+            index += 1;
+        }
+        let first = &segments[index];
+        let mut target = self.lookup(current_scope, first)?;
+        for seg in &segments[index + 1..] {
+            target = match target {
+                Target::World => {
+                    if seg.name == "origin" {
+                        let z = self.arena.zero();
+                        Target::Point(PointRef::World([z, z, z]))
+                    } else if let Some((p, _)) = self.world_marker(current_scope, &seg.name) {
+                        Target::Point(PointRef::World(p))
+                    } else {
+                        self.error(
+                            Diagnostic::error("unknown-name", format!("the world has no marker `{}`", seg.name))
+                                .primary(seg.span, "not declared in a `world { marker ... }` block"),
+                        );
+                        return None;
+                    }
+                }
+                Target::Decl(id) => match self.flat.decl(id).item {
+                    ast::Item::Body(_) => Target::Point(self.body_point(id, seg)?),
+                    _ => {
+                        let value = self.target_value(Target::Decl(id), first.span.to(seg.span))?;
+                        Target::Value(self.field(value, seg)?)
+                    }
+                },
+                Target::Value(v) => Target::Value(self.field(v, seg)?),
+                Target::Point(_) => {
+                    self.error(
+                        Diagnostic::error("unknown-name", format!("a point has no member `{}`", seg.name))
+                            .primary(seg.span, "use `pos(point).x` for a coordinate"),
+                    );
+                    return None;
+                }
+            };
+        }
+        Some(target)
+    }
+
+    /// Look up the first segment of a name; instances are entered and aliases followed.
+    fn lookup(&mut self, scope: ScopeId, name: &ast::Ident) -> Option<Target> {
+        if name.name == "world" {
+            return Some(Target::World);
+        }
+        match self.flat.scope(scope).names.get(&name.name).map(|(e, _)| *e) {
+            Some(Entity::Decl(id)) => Some(Target::Decl(id)),
+            Some(Entity::Instance(_)) => {
+                self.error(
+                    Diagnostic::error("not-a-value", format!("`{}` is a component instance", name.name))
+                        .primary(name.span, "name one of its members, e.g. `instance.member`"),
+                );
+                None
+            }
+            Some(Entity::Alias { scope: alias_scope, expr, param }) => self.alias(alias_scope, expr, param),
+            None => {
+                if name.name == "pi" {
+                    let id = self.arena.constant(std::f64::consts::PI);
+                    return Some(Target::Value(Typed::scalar(id, Dimension::DIMENSIONLESS)));
+                }
+                self.unknown_name(scope, name);
+                None
+            }
+        }
+    }
+
+    fn unknown_name(&mut self, scope: ScopeId, name: &ast::Ident) {
+        let candidates: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
+        let mut d = Diagnostic::error("unknown-name", format!("unknown name `{}`", name.name))
+            .primary(name.span, "not defined in this model");
+        if let Some(s) = crate::diag::suggest::did_you_mean(&name.name, candidates.iter().map(String::as_str)) {
+            d = d.help(format!("did you mean `{s}`?"));
+        }
+        self.error(d);
+    }
+
+    /// A component argument: a reference (point, body, joint) or a value, in the writer's scope,
+    /// checked against the parameter's declared kind.
+    fn alias(&mut self, scope: ScopeId, expr: &'a ast::Expr, param: &'a ast::ComponentParam) -> Option<Target> {
+        use ast::ComponentParamKind as Kind;
+        let expected_dim = match &param.kind {
+            Kind::Point | Kind::Body | Kind::Joint => {
+                let ExprKind::Path(path) = &expr.kind else {
+                    self.error(
+                        Diagnostic::error("type-mismatch", format!("argument `{}` must name a {}", param.name.name, kind_word(&param.kind)))
+                            .primary(expr.span, "not a name")
+                            .secondary(param.span, "parameter declared here"),
+                    );
+                    return None;
+                };
+                let target = self.resolve_path(scope, path)?;
+                let fits = match (&param.kind, target) {
+                    (Kind::Point, Target::Point(_)) => true,
+                    (Kind::Body, Target::World) => true,
+                    (Kind::Body, Target::Decl(id)) => matches!(self.flat.decl(id).item, ast::Item::Body(_)),
+                    (Kind::Joint, Target::Decl(id)) => self.coord_index.contains_key(&id),
+                    _ => false,
+                };
+                if !fits {
+                    self.error(
+                        Diagnostic::error("type-mismatch", format!("argument `{}` must name a {}", param.name.name, kind_word(&param.kind)))
+                            .primary(expr.span, format!("`{}` is not a {}", path.dotted(), kind_word(&param.kind)))
+                            .secondary(param.span, "parameter declared here"),
+                    );
+                    return None;
+                }
+                return Some(target);
+            }
+            Kind::Quantity(unit) => self.unit(unit)?.1,
+            Kind::Dimensionless => Dimension::DIMENSIONLESS,
+        };
+        let key = (scope, expr as *const ast::Expr as usize);
+        match self.alias_slots.get(&key) {
+            Some(Slot::Done(v)) => return v.map(Target::Value),
+            Some(Slot::InProgress) => {
+                self.error(
+                    Diagnostic::error("cyclic-definition", "this argument depends on itself")
+                        .primary(expr.span, "cycle through this argument"),
+                );
+                return None;
+            }
+            None => {}
+        }
+        self.alias_slots.insert(key, Slot::InProgress);
+        let mut v = self.expr(scope, expr);
+        if let Some(t) = v
+            && t.dim != expected_dim
+        {
+            self.error(
+                Diagnostic::error("unit-mismatch", format!("argument `{}` has the wrong dimension", param.name.name))
+                    .primary(expr.span, format!("this has dimension {}", t.dim.describe()))
+                    .secondary(param.span, format!("declared as {}", expected_dim.describe())),
+            );
+            v = None;
+        }
+        self.alias_slots.insert(key, Slot::Done(v));
+        v.map(Target::Value)
+    }
+
+    /// The value a resolved name denotes, or a diagnostic when it names something else.
+    pub(super) fn target_value(&mut self, target: Target, span: Span) -> Option<Typed> {
+        match target {
+            Target::Value(v) => Some(v),
+            Target::World => {
+                self.error(
+                    Diagnostic::error("not-a-value", "`world` is a frame, not a value")
+                        .primary(span, "use `pos(world.marker)` for a point"),
+                );
+                None
+            }
+            Target::Point(_) => {
+                self.error(
+                    Diagnostic::error("not-a-value", "a point is not a value")
+                        .primary(span, "use `pos(...)` or `vel(...)` for its position or velocity"),
+                );
+                None
+            }
+            Target::Decl(id) => self.decl_value(id, span),
+        }
+    }
+
+    fn decl_value(&mut self, id: DeclId, span: Span) -> Option<Typed> {
+        let item = self.flat.decl(id).item;
+        match item {
+            ast::Item::Param(_) => self.param(id),
+            ast::Item::Let(_) => self.let_value(id),
+            ast::Item::State(s) => {
+                let k = self.state_index[&id];
+                let dim = self.declared_dim(s.unit.as_ref())?;
+                let dim = match dim {
+                    Some(d) => d,
+                    None => self.state_initial_dim(id)?,
+                };
+                let v = self.arena.var(Var::State(k));
+                Some(Typed::scalar(v, dim))
+            }
+            ast::Item::Joint(j) if j.kind != ast::JointKind::Fixed => {
+                let k = self.coord_index[&id];
+                let dim = self.coord_dims[k as usize];
+                let v = self.coord_var(k);
+                Some(Typed::scalar(v, dim))
+            }
+            other => {
+                let what = item_kind_name(other);
+                let name = self.qualified_name(id);
+                self.error(
+                    Diagnostic::error("not-a-value", format!("`{name}` is {what}, not a value"))
+                        .primary(span, "used as a value here"),
+                );
+                None
+            }
+        }
+    }
+
+    pub(super) fn declared_dim(&mut self, unit: Option<&ast::UnitExpr>) -> Option<Option<Dimension>> {
+        match unit {
+            Some(u) => Some(Some(self.unit(u)?.1)),
+            None => Some(None),
+        }
+    }
+
+    /// Marker `seg` of a body: a declared marker, or the implicit `origin` and `com`.
+    fn body_point(&mut self, body: DeclId, seg: &ast::Ident) -> Option<PointRef> {
+        let ast::Item::Body(b) = self.flat.decl(body).item else {
+            return None;
+        };
+        if let Some(m) = b.markers.iter().find(|m| m.name.name == seg.name) {
+            let scope = self.flat.decl(body).scope;
+            let local = self.vector_of(scope, &m.position, Dimension::LENGTH, "a marker position")?;
+            return Some(PointRef::OnBody { body, local });
+        }
+        match seg.name.as_str() {
+            "origin" => {
+                let z = self.arena.zero();
+                Some(PointRef::OnBody { body, local: [z, z, z] })
+            }
+            "com" => {
+                let local = self.body_com(body)?;
+                Some(PointRef::OnBody { body, local })
+            }
+            _ => {
+                let names: Vec<&str> = b.markers.iter().map(|m| m.name.name.as_str()).chain(["origin", "com"]).collect();
+                let mut d = Diagnostic::error("unknown-name", format!("body `{}` has no marker `{}`", b.name.name, seg.name))
+                    .primary(seg.span, "unknown marker")
+                    .secondary(b.name.span, "body declared here");
+                if let Some(s) = crate::diag::suggest::did_you_mean(&seg.name, names) {
+                    d = d.help(format!("did you mean `{s}`?"));
+                }
+                self.error(d);
+                None
+            }
+        }
+    }
+
+    /// A point reference: `jib.tip`, `world.anchor`, or a component argument naming one.
+    pub(super) fn point(&mut self, scope: ScopeId, path: &ast::Path) -> Option<PointRef> {
+        match self.resolve_path(scope, path)? {
+            Target::Point(p) => Some(p),
+            _ => {
+                self.error(
+                    Diagnostic::error("type-mismatch", format!("`{}` is not a point", path.dotted()))
+                        .primary(path.span, "expected `body.marker` or `world.marker`"),
+                );
+                None
+            }
+        }
+    }
+}
+
+pub(crate) fn item_kind_name(item: &ast::Item) -> &'static str {
+    match item {
+        ast::Item::Param(_) => "a parameter",
+        ast::Item::Let(_) => "a let binding",
+        ast::Item::State(_) => "a state",
+        ast::Item::Der(_) => "an equation",
+        ast::Item::Gravity(_) => "gravity",
+        ast::Item::World(_) => "the world block",
+        ast::Item::Body(_) => "a body",
+        ast::Item::Joint(_) => "a fixed joint",
+        ast::Item::PointMass(_) => "a point mass",
+        ast::Item::Spring(_) => "a spring",
+        ast::Item::Actuator(_) => "an actuator",
+        ast::Item::Drive(_) => "a drive",
+        ast::Item::Table(_) => "a table",
+        ast::Item::Output(_) => "an output",
+        ast::Item::Instance(_) => "a component instance",
+        ast::Item::Simulation(_) => "the simulation block",
+    }
+}
+
+fn kind_word(kind: &ast::ComponentParamKind) -> &'static str {
+    match kind {
+        ast::ComponentParamKind::Point => "point",
+        ast::ComponentParamKind::Body => "body",
+        ast::ComponentParamKind::Joint => "joint",
+        ast::ComponentParamKind::Quantity(_) | ast::ComponentParamKind::Dimensionless => "quantity",
+    }
+}

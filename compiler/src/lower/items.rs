@@ -1,0 +1,485 @@
+//! Lowering the non-mechanical declarations: parameters, lets, states and their equations,
+//! outputs, the simulation block; and the driver that visits every declaration.
+
+use crate::ast;
+use crate::diag::Diagnostic;
+use crate::lower::ir;
+use crate::lower::scope::DeclId;
+use crate::lower::value::{Typed, Value};
+use crate::lower::{Lowerer, Slot};
+use crate::symbolic::eval::{Env, eval_one};
+use crate::symbolic::expr::{ExprId, Node, Var};
+use std::ops::Div as _;
+
+use crate::units::Dimension;
+
+impl<'a> Lowerer<'a> {
+    /// Lower everything and assemble the model.
+    pub(super) fn run(&mut self) -> Option<ir::Lowered> {
+        // Parameters first: their values are needed to check masses and inertias.
+        let decls: Vec<DeclId> = (0..self.flat.decls.len() as u32).map(DeclId).collect();
+        for &id in &decls {
+            if let ast::Item::Param(_) = self.flat.decl(id).item {
+                self.param(id);
+            }
+        }
+        self.collect_world_markers();
+        let kinematics = self.kinematics();
+        for &id in &decls {
+            match self.flat.decl(id).item {
+                ast::Item::Let(_) => {
+                    self.let_value(id);
+                }
+                ast::Item::Table(_) => {
+                    self.table(id);
+                }
+                _ => {}
+            }
+        }
+        let states = self.states(&decls);
+        let coords = self.coords(&decls);
+        let generalized_forces = self.generalized_forces(&decls);
+        let elastic_potential = self.elastic_potential(&decls);
+        let inertials = self.inertials(&decls);
+        let gravity = self.gravity(&decls);
+        let outputs = self.outputs(&decls);
+        let simulation = self.simulation(&decls);
+        let params: Vec<ir::Param> = self.params.iter().flatten().cloned().collect();
+        if params.len() != self.params.len() || self.diags.has_errors() {
+            return None;
+        }
+        let _ = kinematics?;
+        Some(ir::Lowered {
+            name: self.name.clone(),
+            arena: std::mem::take(&mut self.arena),
+            params,
+            coords: coords?,
+            states: states?,
+            inertials: inertials?,
+            gravity: gravity?,
+            generalized_forces: generalized_forces?,
+            elastic_potential: elastic_potential?,
+            outputs: outputs?,
+            simulation,
+        })
+    }
+
+    /// A parameter's symbolic value (its variable) with its dimension; lowers the declaration
+    /// on first use.
+    pub(super) fn param(&mut self, id: DeclId) -> Option<Typed> {
+        match self.param_slots.get(&id) {
+            Some(Slot::Done(t)) => return *t,
+            Some(Slot::InProgress) => {
+                let name = self.qualified_name(id);
+                let span = self.decl_span(id);
+                self.error(
+                    Diagnostic::error("cyclic-definition", format!("parameter `{name}` depends on itself"))
+                        .primary(span, "its value refers back to it"),
+                );
+                return None;
+            }
+            None => {}
+        }
+        self.param_slots.insert(id, Slot::InProgress);
+        let result = self.lower_param(id);
+        self.param_slots.insert(id, Slot::Done(result));
+        result
+    }
+
+    fn lower_param(&mut self, id: DeclId) -> Option<Typed> {
+        let decl = self.flat.decl(id);
+        let ast::Item::Param(p) = decl.item else {
+            return None;
+        };
+        let name = self.qualified_name(id);
+        let index = self.param_index[&id];
+        let declared = match &p.unit {
+            Some(u) => Some((self.unit(u)?, u)),
+            None => None,
+        };
+        let value = self.expr(decl.scope, &p.value)?;
+        let Some(expr) = value.as_scalar() else {
+            self.error(
+                Diagnostic::error("type-mismatch", "parameters are scalars")
+                    .primary(p.value.span, format!("this is {}", value.shape_name())),
+            );
+            return None;
+        };
+        let dim = match declared {
+            Some(((_, dim), unit)) => {
+                if value.dim != dim {
+                    self.error(
+                        Diagnostic::error("unit-mismatch", format!("the value of `{name}` does not match its unit"))
+                            .primary(p.value.span, format!("this has dimension {}", value.dim.describe()))
+                            .secondary(unit.span, format!("declared as {}", dim.describe())),
+                    );
+                    return None;
+                }
+                dim
+            }
+            None => value.dim,
+        };
+        if let Some(var) = self.first_non_param(expr) {
+            self.error(
+                Diagnostic::error("param-not-constant", format!("parameter `{name}` depends on {var}"))
+                    .primary(p.value.span, "a parameter's value may use only numbers and other parameters")
+                    .help("use `let` for quantities that change during the run"),
+            );
+            return None;
+        }
+        let mut si_value = eval_one(&self.arena, expr, &self.param_env());
+        let mut param_expr = expr;
+        if let Some((v, odim, used)) = self.overrides.get_mut(&name) {
+            *used = true;
+            if *odim != dim {
+                let (v_dim, odim) = (dim, *odim);
+                self.error(
+                    Diagnostic::error("unit-mismatch", format!("`--set {name}` has the wrong dimension"))
+                        .primary(p.name.span, format!("`{name}` has dimension {}", v_dim.describe()))
+                        .note(format!("the value given has dimension {}", odim.describe())),
+                );
+                return None;
+            }
+            si_value = *v;
+            param_expr = self.arena.constant(si_value);
+        }
+        if !si_value.is_finite() {
+            self.error(
+                Diagnostic::error("non-finite-value", format!("parameter `{name}` evaluates to {si_value}"))
+                    .primary(p.value.span, "this is not a finite number"),
+            );
+            return None;
+        }
+        self.param_values[index as usize] = si_value;
+        let (unit_text, unit_scale) = match declared {
+            Some(((scale, _), unit)) => (Some(unit_text(unit)), scale),
+            None => (None, 1.0),
+        };
+        self.params[index as usize] = Some(ir::Param {
+            name,
+            dim,
+            value: si_value,
+            unit_text,
+            unit_scale,
+            expr: param_expr,
+            span: p.span,
+        });
+        let var = self.arena.var(Var::Param(index));
+        Some(Typed::scalar(var, dim))
+    }
+
+    /// Evaluation environment holding the parameter values known so far.
+    pub(super) fn param_env(&self) -> Env<'_> {
+        Env {
+            time: 0.0,
+            coords: &[],
+            rates: &[],
+            states: &[],
+            params: &self.param_values,
+        }
+    }
+
+    /// Evaluate a parameter-only expression with the current parameter values.
+    pub(super) fn constant_value(&self, expr: ExprId) -> Option<f64> {
+        if self.first_non_param(expr).is_some() {
+            return None;
+        }
+        Some(eval_one(&self.arena, expr, &self.param_env()))
+    }
+
+    /// The first variable other than a parameter that `expr` depends on, described in words.
+    pub(super) fn first_non_param(&self, expr: ExprId) -> Option<String> {
+        for node in self.arena.reachable(&[expr]) {
+            if let Node::Var(var) = self.arena.node(node) {
+                let what = match var {
+                    Var::Param(_) => continue,
+                    Var::Time => "`time`".to_string(),
+                    Var::Coord(k) => format!("coordinate #{k}"),
+                    Var::Rate(k) => format!("the rate of coordinate #{k}"),
+                    Var::State(k) => format!("state #{k}"),
+                };
+                return Some(what);
+            }
+        }
+        None
+    }
+
+    pub(super) fn decl_span(&self, id: DeclId) -> crate::diag::Span {
+        let item = self.flat.decl(id).item;
+        match crate::lower::scope::declared_name(item) {
+            Some(name) => name.span,
+            None => crate::diag::Span::default(),
+        }
+    }
+
+    pub(super) fn let_value(&mut self, id: DeclId) -> Option<Typed> {
+        match self.let_slots.get(&id) {
+            Some(Slot::Done(t)) => return *t,
+            Some(Slot::InProgress) => {
+                let name = self.qualified_name(id);
+                let span = self.decl_span(id);
+                self.error(
+                    Diagnostic::error("cyclic-definition", format!("`{name}` depends on itself"))
+                        .primary(span, "its value refers back to it"),
+                );
+                return None;
+            }
+            None => {}
+        }
+        self.let_slots.insert(id, Slot::InProgress);
+        let decl = self.flat.decl(id);
+        let result = match decl.item {
+            ast::Item::Let(l) => self.checked_expr(decl.scope, &l.value, l.unit.as_ref(), &l.name.name),
+            _ => None,
+        };
+        self.let_slots.insert(id, Slot::Done(result));
+        result
+    }
+
+    /// Lower an expression and check it against an optional declared unit.
+    pub(super) fn checked_expr(
+        &mut self,
+        scope: crate::lower::scope::ScopeId,
+        expr: &ast::Expr,
+        unit: Option<&ast::UnitExpr>,
+        name: &str,
+    ) -> Option<Typed> {
+        let declared = match unit {
+            Some(u) => Some((self.unit(u)?.1, u.span)),
+            None => None,
+        };
+        let value = self.expr(scope, expr)?;
+        if let Some((dim, span)) = declared
+            && dim != value.dim
+        {
+            self.error(
+                Diagnostic::error("unit-mismatch", format!("`{name}` does not have its declared unit"))
+                    .primary(expr.span, format!("this has dimension {}", value.dim.describe()))
+                    .secondary(span, format!("declared as {}", dim.describe())),
+            );
+            return None;
+        }
+        Some(value)
+    }
+
+    /// The dimension of an undeclared-unit state, from its initial value.
+    pub(super) fn state_initial_dim(&mut self, id: DeclId) -> Option<Dimension> {
+        let decl = self.flat.decl(id);
+        let ast::Item::State(s) = decl.item else {
+            return None;
+        };
+        let mut probe = crate::diag::Diagnostics::default();
+        std::mem::swap(&mut probe, &mut self.diags);
+        let t = self.expr(decl.scope, &s.initial);
+        std::mem::swap(&mut probe, &mut self.diags);
+        // Errors in the initial value are reported once, where the state is lowered.
+        t.map(|t| t.dim)
+    }
+
+    fn states(&mut self, decls: &[DeclId]) -> Option<Vec<ir::StateVar>> {
+        let mut states: Vec<Option<ir::StateVar>> = vec![None; self.state_index.len()];
+        let mut ok = true;
+        let mut equations: Vec<Vec<(DeclId, &'a ast::DerEquation)>> = vec![Vec::new(); states.len()];
+        for &id in decls {
+            let decl = self.flat.decl(id);
+            if let ast::Item::Der(eq) = decl.item {
+                match self.resolve_path(decl.scope, &eq.target) {
+                    Some(crate::lower::expr::Target::Decl(target)) => match self.flat.decl(target).item {
+                        ast::Item::State(_) => equations[self.state_index[&target] as usize].push((id, eq)),
+                        other => {
+                            let what = crate::lower::expr::item_kind_name(other);
+                            let mut d = Diagnostic::error(
+                                "der-of-non-state",
+                                format!("`der({})` needs a state, but `{}` is {what}", eq.target.dotted(), eq.target.dotted()),
+                            )
+                            .primary(eq.target.span, "not declared with `state`");
+                            if matches!(other, ast::Item::Joint(_)) {
+                                d = d.note("joint coordinates get their equations from the Lagrange derivation");
+                            }
+                            self.error(d);
+                            ok = false;
+                        }
+                    },
+                    Some(_) => {
+                        self.error(
+                            Diagnostic::error("der-of-non-state", format!("`der({})` needs a state", eq.target.dotted()))
+                                .primary(eq.target.span, "not declared with `state`"),
+                        );
+                        ok = false;
+                    }
+                    None => ok = false,
+                }
+            }
+        }
+        for &id in decls {
+            let decl = self.flat.decl(id);
+            let ast::Item::State(s) = decl.item else { continue };
+            let k = self.state_index[&id] as usize;
+            let name = self.qualified_name(id);
+            let dim = match &s.unit {
+                Some(u) => self.unit(u).map(|(_, d)| d),
+                None => self.state_initial_dim(id),
+            };
+            let initial = self.checked_expr(decl.scope, &s.initial, s.unit.as_ref(), &name);
+            let initial = initial.and_then(|t| self.initial_scalar(t, &s.initial, &name));
+            let eqs = &equations[k];
+            if eqs.is_empty() {
+                self.error(
+                    Diagnostic::error("missing-equation", format!("state `{name}` has no equation"))
+                        .primary(s.name.span, "declared here")
+                        .help(format!("add `der({}) = ...;`", s.name.name)),
+                );
+                ok = false;
+                continue;
+            }
+            for extra in &eqs[1..] {
+                self.error(
+                    Diagnostic::error("duplicate-equation", format!("state `{name}` has more than one equation"))
+                        .primary(extra.1.span, "second equation")
+                        .secondary(eqs[0].1.span, "first equation"),
+                );
+                ok = false;
+            }
+            let (eq_id, eq) = eqs[0];
+            let Some(dim) = dim else {
+                ok = false;
+                continue;
+            };
+            let eq_scope = self.flat.decl(eq_id).scope;
+            let rate_dim = dim.div(Dimension::TIME);
+            let rate = self.scalar_of(eq_scope, &eq.value, rate_dim, &format!("`der({name})`"));
+            match (initial, rate) {
+                (Some(initial), Some(rate)) => {
+                    states[k] = Some(ir::StateVar { name, dim, initial, rate, span: s.name.span });
+                }
+                _ => ok = false,
+            }
+        }
+        if !ok {
+            return None;
+        }
+        states.into_iter().collect()
+    }
+
+    /// An initial value must be a scalar known before the run starts (numbers and parameters).
+    pub(super) fn initial_scalar(&mut self, t: Typed, expr: &ast::Expr, name: &str) -> Option<ExprId> {
+        let Value::Scalar(id) = t.value else {
+            self.error(
+                Diagnostic::error("type-mismatch", format!("the initial value of `{name}` must be a scalar"))
+                    .primary(expr.span, format!("this is {}", t.shape_name())),
+            );
+            return None;
+        };
+        if let Some(var) = self.first_non_param(id) {
+            self.error(
+                Diagnostic::error("initial-not-constant", format!("the initial value of `{name}` depends on {var}"))
+                    .primary(expr.span, "initial values may use only numbers and parameters"),
+            );
+            return None;
+        }
+        Some(id)
+    }
+
+    fn outputs(&mut self, decls: &[DeclId]) -> Option<Vec<ir::Output>> {
+        let mut outputs = Vec::new();
+        let mut ok = true;
+        for &id in decls {
+            let decl = self.flat.decl(id);
+            let ast::Item::Output(o) = decl.item else { continue };
+            let name = self.qualified_name(id);
+            let Some(value) = self.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &name) else {
+                ok = false;
+                continue;
+            };
+            let Value::Scalar(expr) = value.value else {
+                self.error(
+                    Diagnostic::error("type-mismatch", "outputs are scalars")
+                        .primary(o.value.span, format!("this is {}", value.shape_name()))
+                        .help("output one component, e.g. `pos(jib.tip).z`"),
+                );
+                ok = false;
+                continue;
+            };
+            let (unit_scale, unit_text) = match &o.unit {
+                Some(u) => (self.unit(u).map_or(1.0, |(s, _)| s), Some(unit_text(u))),
+                None => (1.0, None),
+            };
+            outputs.push(ir::Output { name, value: expr, unit_scale, unit_text, dim: value.dim, span: o.name.span });
+        }
+        ok.then_some(outputs)
+    }
+
+    fn simulation(&mut self, decls: &[DeclId]) -> ir::Simulation {
+        let mut sim = ir::Simulation::default();
+        let mut seen: Option<crate::diag::Span> = None;
+        for &id in decls {
+            let decl = self.flat.decl(id);
+            let ast::Item::Simulation(block) = decl.item else { continue };
+            if let Some(first) = seen {
+                self.error(
+                    Diagnostic::error("duplicate-definition", "the simulation block is given twice")
+                        .primary(block.span, "second block")
+                        .secondary(first, "first block"),
+                );
+                continue;
+            }
+            seen = Some(block.span);
+            for prop in &block.props {
+                let dim = match prop.name.name.as_str() {
+                    "t_end" | "dt_out" => Dimension::TIME,
+                    "rtol" | "atol" => Dimension::DIMENSIONLESS,
+                    other => {
+                        self.unknown_property(&prop.name, other, &["t_end", "dt_out", "rtol", "atol"], "the simulation block");
+                        continue;
+                    }
+                };
+                let what = format!("`{}`", prop.name.name);
+                let Some(e) = self.scalar_of(decl.scope, &prop.value, dim, &what) else { continue };
+                match self.constant_value(e) {
+                    Some(v) if v.is_finite() && v > 0.0 => match prop.name.name.as_str() {
+                        "t_end" => sim.t_end = Some(v),
+                        "dt_out" => sim.dt_out = Some(v),
+                        "rtol" => sim.rtol = Some(v),
+                        _ => sim.atol = Some(v),
+                    },
+                    _ => self.error(
+                        Diagnostic::error("invalid-setting", format!("{what} must be a positive constant"))
+                            .primary(prop.value.span, "not a positive number known before the run"),
+                    ),
+                }
+            }
+        }
+        sim
+    }
+
+    pub(super) fn unknown_property(&mut self, name: &ast::Ident, given: &str, known: &[&str], block: &str) {
+        let mut d = Diagnostic::error("unknown-property", format!("{block} has no property `{given}`"))
+            .primary(name.span, "unknown property")
+            .note(format!("known properties: {}", known.join(", ")));
+        if let Some(s) = crate::diag::suggest::did_you_mean(given, known.iter().copied()) {
+            d = d.help(format!("did you mean `{s}`?"));
+        }
+        self.error(d);
+    }
+}
+
+/// The unit as the user wrote it, for reports.
+pub(crate) fn unit_text(unit: &ast::UnitExpr) -> String {
+    let mut out = String::new();
+    for (i, f) in unit.factors.iter().enumerate() {
+        if i > 0 {
+            out.push(if f.exponent < 0 { '/' } else { '*' });
+        } else if f.exponent < 0 {
+            out.push_str("1/");
+        }
+        out.push_str(&f.name.name);
+        let e = f.exponent.abs();
+        if e != 1 {
+            out.push_str(&format!("^{e}"));
+        }
+    }
+    if out.is_empty() {
+        out.push('1');
+    }
+    out
+}

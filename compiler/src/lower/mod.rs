@@ -1,0 +1,187 @@
+//! Lowering: a resolved model's declarations become SI expressions in the symbolic arena.
+//!
+//! Names are resolved, physical dimensions are checked on every expression, and the mechanism
+//! (bodies, joints, force elements) is turned into the [`ir::Lowered`] form the Lagrange
+//! derivation consumes. Declarations are lowered on demand, in dependency order, so `let`s and
+//! `param`s may be written in any order; a definition that depends on itself is reported.
+//! Every problem becomes a diagnostic and lowering carries on with the rest of the model.
+
+mod builtins;
+mod expr;
+pub mod ir;
+mod items;
+mod mechanics;
+pub mod scope;
+mod value;
+
+use std::collections::HashMap;
+
+use crate::ast;
+use crate::diag::{Diagnostic, Diagnostics, Span};
+use crate::symbolic::expr::{Arena, ExprId, Var};
+use crate::units::Dimension;
+use scope::{DeclId, Flat, ScopeId};
+use value::Typed;
+
+pub use scope::ComponentTable;
+
+/// A parameter value given from outside the model (`--set m_cargo=450kg`), already in SI.
+#[derive(Clone, Debug)]
+pub struct Override {
+    pub name: String,
+    pub value: f64,
+    pub dim: Dimension,
+}
+
+/// Lower one model. Returns `None` only when errors make the result meaningless; the
+/// diagnostics say why.
+pub fn lower_model<'a>(
+    model: &'a ast::Model,
+    components: &ComponentTable<'a>,
+    overrides: &[Override],
+    diags: &mut Diagnostics,
+) -> Option<ir::Lowered> {
+    let flat = Flat::build(model, components, diags);
+    let mut lowerer = Lowerer::new(flat, model.name.name.clone(), overrides);
+    let lowered = lowerer.run();
+    lowerer.check_overrides_used();
+    diags.extend(std::mem::take(&mut lowerer.diags));
+    if diags.has_errors() { None } else { lowered }
+}
+
+/// Progress of an on-demand declaration, for cycle detection.
+#[derive(Clone, Copy, Debug)]
+enum Slot<T> {
+    InProgress,
+    Done(Option<T>),
+}
+
+pub(crate) struct Lowerer<'a> {
+    flat: Flat<'a>,
+    name: String,
+    arena: Arena,
+    diags: Diagnostics,
+    overrides: HashMap<String, (f64, Dimension, bool)>,
+
+    /// Parameter index of each `param` declaration, assigned in declaration order.
+    param_index: HashMap<DeclId, u32>,
+    params: Vec<Option<ir::Param>>,
+    param_slots: HashMap<DeclId, Slot<Typed>>,
+    param_values: Vec<f64>,
+
+    let_slots: HashMap<DeclId, Slot<Typed>>,
+    alias_slots: HashMap<(ScopeId, usize), Slot<Typed>>,
+
+    state_index: HashMap<DeclId, u32>,
+    coord_index: HashMap<DeclId, u32>,
+    coord_dims: Vec<Dimension>,
+    body_index: HashMap<DeclId, ir::BodyIdx>,
+    body_decls: Vec<DeclId>,
+
+    mechanics: Option<Slot<mechanics::Kinematics>>,
+    element_slots: HashMap<DeclId, Slot<mechanics::ElementGeometry>>,
+    table_slots: HashMap<DeclId, Slot<builtins::TableInfo>>,
+    world_markers: HashMap<(ScopeId, String), (ir::Vec3, Span)>,
+}
+
+impl<'a> Lowerer<'a> {
+    fn new(flat: Flat<'a>, name: String, overrides: &[Override]) -> Lowerer<'a> {
+        let mut lowerer = Lowerer {
+            flat,
+            name,
+            arena: Arena::new(),
+            diags: Diagnostics::default(),
+            overrides: overrides
+                .iter()
+                .map(|o| (o.name.clone(), (o.value, o.dim, false)))
+                .collect(),
+            param_index: HashMap::new(),
+            params: Vec::new(),
+            param_slots: HashMap::new(),
+            param_values: Vec::new(),
+            let_slots: HashMap::new(),
+            alias_slots: HashMap::new(),
+            state_index: HashMap::new(),
+            coord_index: HashMap::new(),
+            coord_dims: Vec::new(),
+            body_index: HashMap::new(),
+            body_decls: Vec::new(),
+            mechanics: None,
+            element_slots: HashMap::new(),
+            table_slots: HashMap::new(),
+            world_markers: HashMap::new(),
+        };
+        lowerer.number_declarations();
+        lowerer
+    }
+
+    /// Give parameters, coordinates, states and bodies their indices up front, in declaration
+    /// order, so that the numbering is stable whatever order lowering visits them in.
+    fn number_declarations(&mut self) {
+        for i in 0..self.flat.decls.len() {
+            let id = DeclId(i as u32);
+            match self.flat.decl(id).item {
+                ast::Item::Param(_) => {
+                    self.param_index.insert(id, self.params.len() as u32);
+                    self.params.push(None);
+                    self.param_values.push(f64::NAN);
+                }
+                ast::Item::State(_) => {
+                    let n = self.state_index.len() as u32;
+                    self.state_index.insert(id, n);
+                }
+                ast::Item::Joint(j) if j.kind != ast::JointKind::Fixed => {
+                    let n = self.coord_index.len() as u32;
+                    self.coord_index.insert(id, n);
+                    self.coord_dims.push(match j.kind {
+                        ast::JointKind::Prismatic => Dimension::LENGTH,
+                        ast::JointKind::Revolute | ast::JointKind::Fixed => {
+                            Dimension::DIMENSIONLESS
+                        }
+                    });
+                }
+                ast::Item::Body(_) => {
+                    self.body_index
+                        .insert(id, ir::BodyIdx(self.body_decls.len() as u32));
+                    self.body_decls.push(id);
+                }
+                _ => {}
+            }
+        }
+    }
+
+    fn error(&mut self, diagnostic: Diagnostic) {
+        self.diags.push(diagnostic);
+    }
+
+    fn qualified_name(&self, id: DeclId) -> String {
+        let decl = self.flat.decl(id);
+        let name = scope::declared_name(decl.item).map_or("", |n| n.name.as_str());
+        self.flat.qualified(decl.scope, name)
+    }
+
+    fn coord_var(&mut self, coord: u32) -> ExprId {
+        self.arena.var(Var::Coord(coord))
+    }
+
+    fn check_overrides_used(&mut self) {
+        let mut unused: Vec<&String> = self
+            .overrides
+            .iter()
+            .filter(|(_, (_, _, used))| !used)
+            .map(|(name, _)| name)
+            .collect();
+        unused.sort();
+        let known: Vec<String> = self.params.iter().flatten().map(|p| p.name.clone()).collect();
+        for name in unused {
+            let mut d = Diagnostic::error(
+                "unknown-parameter",
+                format!("`--set {name}`: model `{}` has no parameter `{name}`", self.name),
+            );
+            if let Some(s) = crate::diag::suggest::did_you_mean(name, known.iter().map(String::as_str)) {
+                d = d.help(format!("did you mean `{s}`?"));
+            }
+            self.diags.push(d);
+        }
+    }
+}

@@ -1,0 +1,261 @@
+//! Flattening a model into declarations and the names that reach them.
+//!
+//! A model's items, and the items of every component it instantiates (recursively), become one
+//! flat list of [`Decl`]s. Each instance opens a new [`ScopeId`]; a component sees only its own
+//! declarations and parameters (components are closed), while the model reaches inside an
+//! instance with a dotted name (`lift.pressure`). Component parameters are [`Entity::Alias`]es:
+//! the argument expression, resolved in the scope that wrote it.
+
+use std::collections::HashMap;
+
+use crate::ast;
+use crate::diag::{Diagnostic, Diagnostics, Span};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ScopeId(pub u32);
+
+pub const ROOT_SCOPE: ScopeId = ScopeId(0);
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct DeclId(pub u32);
+
+/// One declaration of the flattened model.
+#[derive(Clone, Copy, Debug)]
+pub struct Decl<'a> {
+    pub scope: ScopeId,
+    pub item: &'a ast::Item,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scope<'a> {
+    /// Dotted prefix of names declared here (`""` for the model, `"lift."` inside instance lift).
+    pub prefix: String,
+    pub parent: Option<ScopeId>,
+    /// The component this scope instantiates, with the instance that did it.
+    pub origin: Option<(&'a ast::Component, &'a ast::Instance)>,
+    pub names: HashMap<String, (Entity<'a>, Span)>,
+}
+
+/// What a name in a scope refers to.
+#[derive(Clone, Copy, Debug)]
+pub enum Entity<'a> {
+    /// A declaration of the flat model (param, let, state, body, joint, element, table, ...).
+    Decl(DeclId),
+    /// A component instance: names inside are reached with a dot.
+    Instance(ScopeId),
+    /// A component parameter bound to an expression written in another scope.
+    Alias {
+        scope: ScopeId,
+        expr: &'a ast::Expr,
+        param: &'a ast::ComponentParam,
+    },
+}
+
+/// The flattened model.
+#[derive(Clone, Debug, Default)]
+pub struct Flat<'a> {
+    pub decls: Vec<Decl<'a>>,
+    pub scopes: Vec<Scope<'a>>,
+}
+
+/// Components visible to a model, by name, from its own file and its imports.
+pub type ComponentTable<'a> = HashMap<String, &'a ast::Component>;
+
+/// Deepest nesting of instances, so that a component instantiating itself is an error and not
+/// an endless expansion.
+const MAX_INSTANCE_DEPTH: usize = 32;
+
+impl<'a> Flat<'a> {
+    pub fn build(
+        model: &'a ast::Model,
+        components: &ComponentTable<'a>,
+        diags: &mut Diagnostics,
+    ) -> Flat<'a> {
+        let mut flat = Flat::default();
+        flat.scopes.push(Scope {
+            prefix: String::new(),
+            parent: None,
+            origin: None,
+            names: HashMap::new(),
+        });
+        flat.add_items(ROOT_SCOPE, &model.items, components, 0, diags);
+        flat
+    }
+
+    pub fn scope(&self, id: ScopeId) -> &Scope<'a> {
+        &self.scopes[id.0 as usize]
+    }
+
+    pub fn decl(&self, id: DeclId) -> Decl<'a> {
+        self.decls[id.0 as usize]
+    }
+
+    /// The user-facing name of a declaration: `lift.pressure`.
+    pub fn qualified(&self, scope: ScopeId, name: &str) -> String {
+        format!("{}{}", self.scope(scope).prefix, name)
+    }
+
+    fn add_items(
+        &mut self,
+        scope: ScopeId,
+        items: &'a [ast::Item],
+        components: &ComponentTable<'a>,
+        depth: usize,
+        diags: &mut Diagnostics,
+    ) {
+        for item in items {
+            if let ast::Item::Instance(instance) = item {
+                self.add_instance(scope, instance, components, depth, diags);
+                continue;
+            }
+            let id = DeclId(self.decls.len() as u32);
+            self.decls.push(Decl { scope, item });
+            if let Some(name) = declared_name(item) {
+                self.define(scope, name, Entity::Decl(id), diags);
+            }
+        }
+    }
+
+    fn add_instance(
+        &mut self,
+        scope: ScopeId,
+        instance: &'a ast::Instance,
+        components: &ComponentTable<'a>,
+        depth: usize,
+        diags: &mut Diagnostics,
+    ) {
+        let comp_name = instance.component.dotted();
+        let Some(component) = components.get(&comp_name).copied() else {
+            let mut d = Diagnostic::error("unknown-component", format!("unknown component `{comp_name}`"))
+                .primary(instance.component.span, "not a component in scope");
+            let names: Vec<&str> = components.keys().map(String::as_str).collect();
+            if let Some(s) = crate::diag::suggest::did_you_mean(&comp_name, names) {
+                d = d.help(format!("did you mean `{s}`?"));
+            } else {
+                d = d.help("components come from this file or from a `use` of a library or file");
+            }
+            diags.push(d);
+            return;
+        };
+        if depth >= MAX_INSTANCE_DEPTH {
+            diags.push(
+                Diagnostic::error(
+                    "recursive-component",
+                    format!("component `{comp_name}` instantiates itself"),
+                )
+                .primary(instance.span, "instances nest deeper than 32 levels here")
+                .secondary(component.name.span, "component defined here"),
+            );
+            return;
+        }
+        let child = ScopeId(self.scopes.len() as u32);
+        let prefix = format!("{}{}.", self.scope(scope).prefix, instance.name.name);
+        self.scopes.push(Scope {
+            prefix,
+            parent: Some(scope),
+            origin: Some((component, instance)),
+            names: HashMap::new(),
+        });
+        self.define(scope, &instance.name, Entity::Instance(child), diags);
+
+        // Arguments bind component parameters; missing ones fall back to defaults.
+        for arg in &instance.args {
+            if !component.params.iter().any(|p| p.name.name == arg.name.name) {
+                let names: Vec<&str> = component.params.iter().map(|p| p.name.name.as_str()).collect();
+                let mut d = Diagnostic::error(
+                    "unknown-argument",
+                    format!("component `{comp_name}` has no parameter `{}`", arg.name.name),
+                )
+                .primary(arg.name.span, "unknown parameter")
+                .secondary(component.name.span, "component defined here");
+                if let Some(s) = crate::diag::suggest::did_you_mean(&arg.name.name, names) {
+                    d = d.help(format!("did you mean `{s}`?"));
+                }
+                diags.push(d);
+            }
+        }
+        for param in &component.params {
+            let mut args = instance.args.iter().filter(|a| a.name.name == param.name.name);
+            let entity = match (args.next(), &param.default) {
+                (Some(arg), _) => Entity::Alias {
+                    scope,
+                    expr: &arg.value,
+                    param,
+                },
+                (None, Some(default)) => Entity::Alias {
+                    scope: child,
+                    expr: default,
+                    param,
+                },
+                (None, None) => {
+                    diags.push(
+                        Diagnostic::error(
+                            "missing-argument",
+                            format!("missing argument `{}` of component `{comp_name}`", param.name.name),
+                        )
+                        .primary(instance.span, format!("`{}` is not given", param.name.name))
+                        .secondary(param.span, "parameter declared here without a default"),
+                    );
+                    continue;
+                }
+            };
+            if let Some(extra) = args.next() {
+                diags.push(
+                    Diagnostic::error(
+                        "duplicate-definition",
+                        format!("argument `{}` given twice", param.name.name),
+                    )
+                    .primary(extra.span, "second value")
+                    .secondary(instance.span, "in this instance"),
+                );
+            }
+            self.define(child, &param.name, entity, diags);
+        }
+        self.add_items(child, &component.items, components, depth + 1, diags);
+    }
+
+    fn define(&mut self, scope: ScopeId, name: &ast::Ident, entity: Entity<'a>, diags: &mut Diagnostics) {
+        if is_reserved(&name.name) {
+            diags.push(
+                Diagnostic::error("reserved-name", format!("`{}` is a reserved name", name.name))
+                    .primary(name.span, "cannot be declared")
+                    .note("`world`, `time` and `pi` have built-in meanings"),
+            );
+            return;
+        }
+        let qualified = self.qualified(scope, &name.name);
+        let names = &mut self.scopes[scope.0 as usize].names;
+        if let Some((_, first)) = names.get(&name.name) {
+            diags.push(
+                Diagnostic::error("duplicate-definition", format!("`{qualified}` is defined twice"))
+                    .primary(name.span, "defined again here")
+                    .secondary(*first, "first defined here"),
+            );
+            return;
+        }
+        names.insert(name.name.clone(), (entity, name.span));
+    }
+}
+
+pub fn is_reserved(name: &str) -> bool {
+    matches!(name, "world" | "time" | "pi")
+}
+
+/// The name an item introduces, if any.
+pub fn declared_name(item: &ast::Item) -> Option<&ast::Ident> {
+    match item {
+        ast::Item::Param(p) => Some(&p.name),
+        ast::Item::Let(l) => Some(&l.name),
+        ast::Item::State(s) => Some(&s.name),
+        ast::Item::Body(b) => Some(&b.name),
+        ast::Item::Joint(j) => Some(&j.name),
+        ast::Item::PointMass(p) => Some(&p.name),
+        ast::Item::Spring(s) => Some(&s.name),
+        ast::Item::Actuator(a) => Some(&a.name),
+        ast::Item::Drive(d) => Some(&d.name),
+        ast::Item::Table(t) => Some(&t.name),
+        ast::Item::Output(o) => Some(&o.name),
+        ast::Item::Instance(i) => Some(&i.name),
+        ast::Item::Der(_) | ast::Item::Gravity(_) | ast::Item::World(_) | ast::Item::Simulation(_) => None,
+    }
+}

@@ -1,0 +1,120 @@
+//! Resolving a compilation's files: the root file, the files and libraries it `use`s (and
+//! theirs), and the table of components every model can instantiate.
+//!
+//! The compiler never touches the file system: local files come through a [`FileLoader`] the
+//! caller provides, and the standard library is embedded ([`stdlib`]).
+
+pub mod stdlib;
+
+use std::collections::HashMap;
+
+use crate::ast;
+use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
+use crate::lower::ComponentTable;
+
+/// Reads files named by `use "path";`. Paths are resolved relative to the importing file's name
+/// by the loader, which returns the name to file the source under and its text.
+pub trait FileLoader {
+    fn load(&self, importer: &str, path: &str) -> Result<(String, String), String>;
+}
+
+/// A loader that finds nothing: for sources that do not import local files (the LSP's unsaved
+/// buffers, tests).
+pub struct NoFiles;
+
+impl FileLoader for NoFiles {
+    fn load(&self, _importer: &str, path: &str) -> Result<(String, String), String> {
+        Err(format!("cannot read `{path}` here"))
+    }
+}
+
+/// Every parsed file of a compilation, root first.
+#[derive(Debug, Default)]
+pub struct Files {
+    pub parsed: Vec<(FileId, ast::File)>,
+}
+
+impl Files {
+    /// Parse `root` and everything it imports, transitively, each file once.
+    pub fn load(sources: &mut SourceMap, root: FileId, loader: &dyn FileLoader, diags: &mut Diagnostics) -> Files {
+        let mut files = Files::default();
+        let mut queue = vec![root];
+        let mut seen = vec![root];
+        while let Some(file) = queue.pop() {
+            let (parsed, parse_diags) = crate::syntax::parse(file, &sources.get(file).text);
+            for d in parse_diags {
+                diags.push(d);
+            }
+            for item in &parsed.items {
+                let ast::TopItem::Use(u) = item else { continue };
+                let importer = sources.get(file).name.clone();
+                let loaded = match &u.target {
+                    ast::UseTarget::Library(path) => {
+                        let name = path.dotted();
+                        match stdlib::source(&name) {
+                            Some(text) => Ok((format!("<{name}>"), text.to_string())),
+                            None => Err(Diagnostic::error("unknown-library", format!("no library `{name}`"))
+                                .primary(path.span, "not in the standard library")
+                                .note(format!("available: {}", stdlib::names().join(", ")))),
+                        }
+                    }
+                    ast::UseTarget::File { path, span } => loader.load(&importer, path).map_err(|e| {
+                        Diagnostic::error("unreadable-import", format!("cannot import `{path}`"))
+                            .primary(*span, e)
+                    }),
+                };
+                match loaded {
+                    Ok((name, text)) => {
+                        let id = match sources.find(&name) {
+                            Some(id) => id,
+                            None => sources.add(name, text),
+                        };
+                        if !seen.contains(&id) {
+                            seen.push(id);
+                            queue.push(id);
+                        }
+                    }
+                    Err(d) => diags.push(d),
+                }
+            }
+            files.parsed.push((file, parsed));
+        }
+        files
+    }
+
+    pub fn root(&self) -> &ast::File {
+        &self.parsed[0].1
+    }
+
+    /// Components of every loaded file by name; a name defined twice is an error.
+    pub fn components(&self, diags: &mut Diagnostics) -> ComponentTable<'_> {
+        let mut table: HashMap<String, &ast::Component> = HashMap::new();
+        for (_, file) in &self.parsed {
+            for item in &file.items {
+                let ast::TopItem::Component(c) = item else { continue };
+                if let Some(first) = table.get(&c.name.name) {
+                    diags.push(
+                        Diagnostic::error("duplicate-definition", format!("component `{}` is defined twice", c.name.name))
+                            .primary(c.name.span, "defined again here")
+                            .secondary(first.name.span, "first defined here"),
+                    );
+                    continue;
+                }
+                table.insert(c.name.name.clone(), c);
+            }
+        }
+        table
+    }
+
+    /// The models of the root file.
+    pub fn models(&self) -> Vec<&ast::Model> {
+        self.root()
+            .items
+            .iter()
+            .filter_map(|i| match i {
+                ast::TopItem::Model(m) => Some(m),
+                _ => None,
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,358 @@
+//! Turning pest's errors into diagnostics a user can act on.
+//!
+//! pest reports the rules it tried at the furthest position it reached. Each rule is mapped to
+//! readable text (a token in backticks, or a category such as "a name"), duplicates are
+//! dropped and operators collapse into "an operator", giving messages such as
+//! ``expected `;` or an operator``. The primary label says what was found there instead. A few
+//! common situations get extra help: an unclosed block comment, an unclosed bracket at the end
+//! of the file, a keyword used as a name, and a unit written with a space inside.
+
+use pest::error::{Error, ErrorVariant, InputLocation};
+
+use super::brackets;
+use super::parse::Rule;
+use crate::diag::{Diagnostic, FileId, Span};
+
+/// Every keyword of the language, as `grammar.pest` lists them in its `keyword` rule.
+pub(super) const KEYWORDS: &[&str] = &[
+    "model",
+    "component",
+    "use",
+    "param",
+    "let",
+    "state",
+    "der",
+    "gravity",
+    "world",
+    "body",
+    "marker",
+    "joint",
+    "revolute",
+    "prismatic",
+    "fixed",
+    "point_mass",
+    "on",
+    "spring",
+    "actuator",
+    "drive",
+    "table",
+    "linear",
+    "cubic",
+    "output",
+    "instance",
+    "simulation",
+    "if",
+    "then",
+    "else",
+    "and",
+    "or",
+    "not",
+    "time",
+    "point",
+];
+
+/// The byte offset pest stopped at.
+pub(super) fn offset(error: &Error<Rule>) -> usize {
+    match error.location {
+        InputLocation::Pos(offset) => offset,
+        InputLocation::Span((start, _)) => start,
+    }
+}
+
+pub(super) fn from_pest(file: FileId, source: &str, error: &Error<Rule>) -> Diagnostic {
+    let offset = offset(error).min(source.len());
+    let rest = source.get(offset..).unwrap_or_default();
+    let found = Found::at(rest);
+    let found_span = Span::new(file, offset, offset + found.len);
+
+    if rest.starts_with("/*") {
+        return Diagnostic::error("syntax-error", "unclosed block comment")
+            .primary(Span::new(file, offset, offset + 2), "this comment is never closed")
+            .help("close it with `*/`");
+    }
+
+    let positives: &[Rule] = match &error.variant {
+        ErrorVariant::ParsingError { positives, .. } => positives,
+        ErrorVariant::CustomError { .. } => {
+            // pest's own guards: the call budget or the native stack ran out.
+            return Diagnostic::error("syntax-error", "the text is nested too deeply to parse")
+                .primary(found_span, "parsing stopped here")
+                .help("split the expression with `let` bindings");
+        }
+    };
+
+    let expected = expected_list(positives);
+    let message = if expected.is_empty() {
+        format!("unexpected {}", found.description)
+    } else {
+        format!("expected {}", join_alternatives(&expected))
+    };
+    let label = if found.is_keyword {
+        format!("{} is a keyword and cannot be used as a name", found.description)
+    } else {
+        format!("found {}", found.description)
+    };
+    let mut diagnostic = Diagnostic::error("syntax-error", message).primary(found_span, label);
+
+    if found.is_end
+        && expected.iter().any(|text| matches!(*text, "`}`" | "`)`" | "`]`"))
+        && let Some((open_offset, open_char)) = brackets::innermost_unclosed(source)
+    {
+        diagnostic = diagnostic.secondary(
+            Span::new(file, open_offset, open_offset + 1),
+            format!("this `{open_char}` is never closed"),
+        );
+    }
+    if found.is_keyword {
+        diagnostic = diagnostic.help("choose another name; `spec/syntax.md` lists the keywords");
+    } else if let Some(unit) = unit_before(source, offset)
+        && found.is_word
+    {
+        let word = rest.get(..found.len).unwrap_or_default();
+        diagnostic = diagnostic.help(format!(
+            "a unit is written without spaces: `{unit}*{word}` or `{unit}/{word}`"
+        ));
+    }
+    diagnostic
+}
+
+/// The readable alternatives, without duplicates, tokens first and operators last.
+fn expected_list(positives: &[Rule]) -> Vec<&'static str> {
+    let mut entries: Vec<(Class, &'static str)> = Vec::new();
+    for rule in positives {
+        let Some(entry) = describe(*rule) else {
+            continue;
+        };
+        if !entries.iter().any(|(_, text)| *text == entry.1) {
+            entries.push(entry);
+        }
+    }
+    // After a literal a unit is always possible; it is only worth saying when nothing else is.
+    if entries.len() > 1 {
+        entries.retain(|(_, text)| *text != UNIT);
+    }
+    entries.sort_by_key(|(class, _)| *class);
+    entries.into_iter().map(|(_, text)| text).collect()
+}
+
+fn join_alternatives(alternatives: &[&str]) -> String {
+    match alternatives {
+        [] => String::new(),
+        [only] => (*only).to_owned(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Class {
+    Token,
+    Category,
+    Operator,
+    End,
+}
+
+const UNIT: &str = "a unit";
+
+/// How a rule reads in "expected ..."; `None` for rules pest never reports on their own.
+fn describe(rule: Rule) -> Option<(Class, &'static str)> {
+    use Class::{Category, End, Operator, Token};
+    let entry = match rule {
+        Rule::EOI => (End, "end of file"),
+        Rule::ident | Rule::path | Rule::body_ref | Rule::callee => (Category, "a name"),
+        Rule::number | Rule::number_lit => (Category, "a number"),
+        Rule::string | Rule::string_text => (Category, "a file name in quotes"),
+        Rule::unit | Rule::unit_factor | Rule::annot_unit | Rule::unit_one => (Category, UNIT),
+        Rule::expr
+        | Rule::if_expr
+        | Rule::or_expr
+        | Rule::and_expr
+        | Rule::not_expr
+        | Rule::cmp_expr
+        | Rule::add_expr
+        | Rule::mul_expr
+        | Rule::unary_expr
+        | Rule::pow_expr
+        | Rule::postfix_expr
+        | Rule::call
+        | Rule::paren_expr
+        | Rule::vector
+        | Rule::vector_body
+        | Rule::time
+        | Rule::expression => (Category, "an expression"),
+        Rule::item
+        | Rule::param_item
+        | Rule::let_item
+        | Rule::state_item
+        | Rule::output_item
+        | Rule::der_item
+        | Rule::gravity_item
+        | Rule::world_item
+        | Rule::body_item
+        | Rule::joint_item
+        | Rule::point_mass_item
+        | Rule::spring_item
+        | Rule::actuator_item
+        | Rule::drive_item
+        | Rule::table_item
+        | Rule::instance_item
+        | Rule::simulation_item => (Category, "an item"),
+        Rule::use_item | Rule::component | Rule::model | Rule::file | Rule::leading_item => {
+            (Category, "`use`, `component` or `model`")
+        }
+        Rule::component_param => (Category, "a parameter"),
+        Rule::argument => (Category, "an argument"),
+        Rule::property => (Category, "a property"),
+        Rule::marker => (Token, "`marker`"),
+        Rule::field => (Category, "a field"),
+        Rule::op_or
+        | Rule::op_and
+        | Rule::op_cmp
+        | Rule::op_add
+        | Rule::op_mul
+        | Rule::op_pow
+        | Rule::unit_op => (Operator, "an operator"),
+        Rule::op_not => (Token, "`not`"),
+        Rule::op_neg => (Token, "`-`"),
+        Rule::semi => (Token, "`;`"),
+        Rule::colon => (Token, "`:`"),
+        Rule::comma => (Token, "`,`"),
+        Rule::assign => (Token, "`=`"),
+        Rule::arrow => (Token, "`->`"),
+        Rule::lparen => (Token, "`(`"),
+        Rule::rparen => (Token, "`)`"),
+        Rule::lbrace => (Token, "`{`"),
+        Rule::rbrace => (Token, "`}`"),
+        Rule::lbracket => (Token, "`[`"),
+        Rule::rbracket => (Token, "`]`"),
+        Rule::kw_model => (Token, "`model`"),
+        Rule::kw_component => (Token, "`component`"),
+        Rule::kw_use => (Token, "`use`"),
+        Rule::kw_param => (Token, "`param`"),
+        Rule::kw_let => (Token, "`let`"),
+        Rule::kw_state => (Token, "`state`"),
+        Rule::kw_der => (Token, "`der`"),
+        Rule::kw_gravity => (Token, "`gravity`"),
+        Rule::kw_world => (Token, "`world`"),
+        Rule::kw_body => (Token, "`body`"),
+        Rule::kw_marker => (Token, "`marker`"),
+        Rule::kw_joint => (Token, "`joint`"),
+        Rule::kw_revolute => (Token, "`revolute`"),
+        Rule::kw_prismatic => (Token, "`prismatic`"),
+        Rule::kw_fixed => (Token, "`fixed`"),
+        Rule::kw_point_mass => (Token, "`point_mass`"),
+        Rule::kw_point => (Token, "`point`"),
+        Rule::kw_on => (Token, "`on`"),
+        Rule::kw_spring => (Token, "`spring`"),
+        Rule::kw_actuator => (Token, "`actuator`"),
+        Rule::kw_drive => (Token, "`drive`"),
+        Rule::kw_table => (Token, "`table`"),
+        Rule::kw_linear => (Token, "`linear`"),
+        Rule::kw_cubic => (Token, "`cubic`"),
+        Rule::kw_output => (Token, "`output`"),
+        Rule::kw_instance => (Token, "`instance`"),
+        Rule::kw_simulation => (Token, "`simulation`"),
+        Rule::kw_if => (Token, "`if`"),
+        Rule::kw_then => (Token, "`then`"),
+        Rule::kw_else => (Token, "`else`"),
+        Rule::kw_time => (Token, "`time`"),
+        // Silent rules and the keyword set: pest never reports these.
+        Rule::keyword
+        | Rule::WHITESPACE
+        | Rule::COMMENT
+        | Rule::ident_char
+        | Rule::unit_gap
+        | Rule::top_item
+        | Rule::component_params
+        | Rule::param_kind
+        | Rule::item_block
+        | Rule::unit_annotation
+        | Rule::prop_block
+        | Rule::joint_kind
+        | Rule::table_method
+        | Rule::arguments
+        | Rule::call_args
+        | Rule::path_head => return None,
+    };
+    Some(entry)
+}
+
+/// What stands at the error position, for the primary label.
+struct Found {
+    description: String,
+    /// Length in bytes of the token the label covers.
+    len: usize,
+    is_end: bool,
+    is_word: bool,
+    is_keyword: bool,
+}
+
+impl Found {
+    fn at(rest: &str) -> Found {
+        let Some(first) = rest.chars().next() else {
+            return Found {
+                description: "end of file".to_owned(),
+                len: 0,
+                is_end: true,
+                is_word: false,
+                is_keyword: false,
+            };
+        };
+        let is_word_char = |c: char| c.is_ascii_alphanumeric() || c == '_';
+        if is_word_char(first) {
+            let len = rest.find(|c: char| !is_word_char(c)).unwrap_or(rest.len());
+            let word = rest.get(..len).unwrap_or_default();
+            let is_keyword = KEYWORDS.contains(&word);
+            return Found {
+                description: if is_keyword {
+                    format!("`{word}`")
+                } else if first.is_ascii_digit() {
+                    format!("number `{word}`")
+                } else {
+                    format!("`{word}`")
+                },
+                len,
+                is_end: false,
+                is_word: !first.is_ascii_digit(),
+                is_keyword,
+            };
+        }
+        let description = match first {
+            '\n' | '\r' => "end of line".to_owned(),
+            '"' => "`\"`".to_owned(),
+            c if c.is_control() || c.is_whitespace() => format!("`{}`", c.escape_default()),
+            c => format!("`{c}`"),
+        };
+        Found {
+            description,
+            len: first.len_utf8(),
+            is_end: false,
+            is_word: false,
+            is_keyword: false,
+        }
+    }
+}
+
+/// The unit just before `offset`, when the text there reads like `2 kg ` or `[..] m/s ` and
+/// the error follows it: then the user most likely wrote a space inside a unit.
+fn unit_before(source: &str, offset: usize) -> Option<&str> {
+    let before = source.get(..offset)?;
+    let trimmed = before.trim_end_matches([' ', '\t']);
+    if trimmed.len() == before.len() {
+        return None;
+    }
+    let is_unit_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '*' | '/' | '^' | '-');
+    let unit_start = trimmed
+        .rfind(|c: char| !is_unit_char(c))
+        .map_or(0, |index| index + 1);
+    let chunk = trimmed.get(unit_start..)?;
+    // `450kg`: the unit is what follows the leading number.
+    let unit = chunk.trim_start_matches(|c: char| c.is_ascii_digit() || c == '.');
+    let unit_is_attached = unit.len() < chunk.len();
+    if !unit.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+        return None;
+    }
+    let in_front = trimmed.get(..unit_start)?.trim_end_matches([' ', '\t']);
+    let follows_literal =
+        unit_is_attached || in_front.ends_with(|c: char| c.is_ascii_digit() || c == ']');
+    follows_literal.then_some(unit)
+}

@@ -1,0 +1,213 @@
+//! Structured runtime failures: what went wrong, at which time, in which state.
+//!
+//! Errors are plain values so the caller can write the partial trajectory first and report
+//! afterwards. `Display` prints generic names (`y[3]`); [`RhsError::describe`] and
+//! [`SolveError::describe`] take the model's `y` names so messages read `x = 1.5` instead.
+
+use std::fmt;
+
+/// A failure while evaluating the right-hand side `F(t, y)` of an [`crate::system::OdeSystem`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RhsError {
+    /// The mass matrix has no Cholesky factor: a pivot of `L Lᵀ` was not clearly positive.
+    SingularMass {
+        time: f64,
+        /// Coordinate (row of `M`) whose pivot failed.
+        pivot_index: usize,
+        /// The pivot `M_jj - Σ L_jk²` (NaN when `M` holds NaN).
+        pivot: f64,
+        /// The smallest pivot that would have been accepted for this row.
+        threshold: f64,
+    },
+    /// A derivative came out NaN or infinite.
+    NonFinite {
+        time: f64,
+        /// Index into `dy` (equivalently: the `y` component whose derivative failed).
+        index: usize,
+        value: f64,
+    },
+}
+
+impl RhsError {
+    pub fn time(&self) -> f64 {
+        match self {
+            RhsError::SingularMass { time, .. } | RhsError::NonFinite { time, .. } => *time,
+        }
+    }
+
+    /// A one-line message using `y_names` (the model's names for `y`) where they fit.
+    pub fn describe(&self, y_names: &[String]) -> String {
+        match self {
+            RhsError::SingularMass {
+                time,
+                pivot_index,
+                pivot,
+                threshold,
+            } => format!(
+                "mass matrix is not positive definite at t = {time}: pivot of coordinate {} \
+                 is {pivot:e} (needs > {threshold:e})",
+                component_name(y_names, *pivot_index)
+            ),
+            RhsError::NonFinite { time, index, value } => format!(
+                "derivative of {} is {value} at t = {time}",
+                component_name(y_names, *index)
+            ),
+        }
+    }
+}
+
+impl fmt::Display for RhsError {
+    fn fmt(&self, formatter: &mut fmt::Formatter<'_>) -> fmt::Result {
+        formatter.write_str(&self.describe(&[]))
+    }
+}
+
+impl std::error::Error for RhsError {}
+
+/// Bad arguments to a solver or system, detected before any step is taken.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InputError {
+    /// A vector has the wrong length (`what` names it: "y0", "parameters", "atol").
+    Length {
+        what: &'static str,
+        expected: usize,
+        found: usize,
+    },
+    /// `t0` or `t_end` is not finite, or `t_end < t0` (the solvers integrate forward only).
+    TimeSpan { t0: f64, t_end: f64 },
+    /// A tolerance is negative, NaN, or both `rtol` and `atol` are zero for some component.
+    Tolerance { what: &'static str, value: f64 },
+    /// A step size option (initial, maximum, fixed) is not a positive number.
+    StepSize { what: &'static str, value: f64 },
+    /// The output grid is empty, unsorted, or leaves `[t0, t_end]`.
+    OutputGrid { reason: &'static str },
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, formatter: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            InputError::Length {
+                what,
+                expected,
+                found,
+            } => write!(formatter, "{what} has length {found}, expected {expected}"),
+            InputError::TimeSpan { t0, t_end } => write!(
+                formatter,
+                "invalid time span [{t0}, {t_end}]: both ends must be finite and t_end >= t0"
+            ),
+            InputError::Tolerance { what, value } => {
+                write!(formatter, "invalid tolerance {what} = {value}")
+            }
+            InputError::StepSize { what, value } => {
+                write!(formatter, "invalid {what} step size {value}: must be positive")
+            }
+            InputError::OutputGrid { reason } => write!(formatter, "invalid output grid: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Why an integration stopped before `t_end`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolveError {
+    /// The controller wanted a step below what `f64` can resolve at `time`.
+    StepSizeTooSmall {
+        time: f64,
+        step: f64,
+        state: Vec<f64>,
+    },
+    /// `max_steps` step attempts (accepted and rejected) were used up.
+    TooManySteps {
+        time: f64,
+        max_steps: u64,
+        state: Vec<f64>,
+    },
+    /// The state or its error estimate stayed NaN/infinite even for the smallest step.
+    NonFinite { time: f64, state: Vec<f64> },
+    /// The system refused to evaluate; `state` is the `y` it was called with.
+    Rhs { error: RhsError, state: Vec<f64> },
+    /// The problem was rejected before integrating.
+    Input(InputError),
+}
+
+impl SolveError {
+    /// Time of the failure (`NaN` for input errors, which happen before time starts).
+    pub fn time(&self) -> f64 {
+        match self {
+            SolveError::StepSizeTooSmall { time, .. }
+            | SolveError::TooManySteps { time, .. }
+            | SolveError::NonFinite { time, .. } => *time,
+            SolveError::Rhs { error, .. } => error.time(),
+            SolveError::Input(_) => f64::NAN,
+        }
+    }
+
+    /// The state at the failure, if there is one.
+    pub fn state(&self) -> Option<&[f64]> {
+        match self {
+            SolveError::StepSizeTooSmall { state, .. }
+            | SolveError::TooManySteps { state, .. }
+            | SolveError::NonFinite { state, .. }
+            | SolveError::Rhs { state, .. } => Some(state),
+            SolveError::Input(_) => None,
+        }
+    }
+
+    /// A message with the time and every state component named by `y_names`
+    /// (components beyond `y_names` are printed as `y[i]`).
+    pub fn describe(&self, y_names: &[String]) -> String {
+        let headline = match self {
+            SolveError::StepSizeTooSmall { time, step, .. } => {
+                format!("step size {step:e} too small at t = {time}")
+            }
+            SolveError::TooManySteps {
+                time, max_steps, ..
+            } => format!("gave up at t = {time} after {max_steps} steps"),
+            SolveError::NonFinite { time, .. } => {
+                format!("state became NaN or infinite at t = {time}")
+            }
+            SolveError::Rhs { error, .. } => error.describe(y_names),
+            SolveError::Input(error) => error.to_string(),
+        };
+        match self.state() {
+            Some(state) => format!("{headline}; state: {}", format_state(state, y_names)),
+            None => headline,
+        }
+    }
+}
+
+impl fmt::Display for SolveError {
+    fn fmt(&self, formatter: &mut fmt::Formatter<'_>) -> fmt::Result {
+        formatter.write_str(&self.describe(&[]))
+    }
+}
+
+impl std::error::Error for SolveError {}
+
+impl From<InputError> for SolveError {
+    fn from(error: InputError) -> Self {
+        SolveError::Input(error)
+    }
+}
+
+/// `name = value, ...` for every component of `state`.
+pub fn format_state(state: &[f64], y_names: &[String]) -> String {
+    let mut text = String::new();
+    for (component_idx, value) in state.iter().enumerate() {
+        if component_idx > 0 {
+            text.push_str(", ");
+        }
+        text.push_str(&component_name(y_names, component_idx));
+        text.push_str(" = ");
+        text.push_str(&value.to_string());
+    }
+    text
+}
+
+fn component_name(y_names: &[String], component_idx: usize) -> String {
+    match y_names.get(component_idx) {
+        Some(name) => name.clone(),
+        None => format!("y[{component_idx}]"),
+    }
+}

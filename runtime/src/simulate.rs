@@ -1,0 +1,35 @@
+//! One call from a model and parameter vector to a [`Solution`]: the path the CLI and Monte
+//! Carlo runs take.
+//!
+//! Every failure, including bad parameters, ends up in [`Solution::failure`], so callers have a
+//! single place to look and always get the samples that were computed.
+
+use crate::model::Model;
+use crate::output::{Recorder, Solution};
+use crate::solvers::{Config, Failure, Solver, Stats};
+use crate::system::MechanicalSystem;
+
+/// Integrate `model` with parameters `params` from its initial state at `t0` to `t_end`,
+/// recording `y` and the model's outputs on `config.output`.
+pub fn simulate_model(
+    solver: &mut dyn Solver,
+    model: &dyn Model,
+    params: &[f64],
+    t0: f64,
+    t_end: f64,
+    config: &Config,
+) -> Solution {
+    let mut recorder = Recorder::with_model_outputs(model, params);
+    let mut system = match MechanicalSystem::new(model, params) {
+        Ok(system) => system,
+        Err(error) => {
+            return recorder.finish(Err(Failure {
+                error: error.into(),
+                stats: Stats::default(),
+            }));
+        }
+    };
+    let y0 = system.initial_state();
+    let result = solver.integrate(&mut system, t0, &y0, t_end, config, &mut recorder);
+    recorder.finish(result)
+}

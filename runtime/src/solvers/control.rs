@@ -1,0 +1,155 @@
+//! Step-size control shared by explicit embedded Runge–Kutta methods: the scaled error norm,
+//! the PI ("Lund-stabilised") controller and Hairer's starting-step heuristic.
+//!
+//! The formulas and constants follow Hairer, Nørsett & Wanner, *Solving Ordinary Differential
+//! Equations I*, 2nd ed., §II.4 (starting step, error norm) and the PI controller of their
+//! DOPRI5 code (Gustafsson's stabilisation, §IV.2), so step counts are comparable with that
+//! well-studied code.
+
+use crate::error::RhsError;
+use crate::system::OdeSystem;
+
+/// Safety factor: aim for 90 % of the step the error estimate would allow.
+const SAFETY: f64 = 0.9;
+/// A step may shrink at most to 1/5 of the previous one …
+const MIN_FACTOR: f64 = 0.2;
+/// … and grow at most tenfold.
+const MAX_FACTOR: f64 = 10.0;
+/// Weight of the previous error in the PI controller (Hairer's `beta`; 0.04 for DOPRI5).
+/// Zero would give the classical I-controller; larger values damp step-size oscillations at the
+/// cost of slower reaction.
+const PI_BETA: f64 = 0.04;
+/// Floor for the remembered previous error, so one nearly exact step cannot blow up the next.
+const MIN_PREVIOUS_ERROR: f64 = 1e-4;
+
+/// The PI step-size controller for a method whose error estimate has order `error_order`
+/// (the local error of the lower-order solution is `O(h^(error_order + 1))`: 4 for DOPRI5).
+pub(crate) struct PiController {
+    /// Exponent of the current error: `1/(q+1) - 0.75 β`.
+    current_exponent: f64,
+    /// `err` of the last accepted step.
+    previous_error: f64,
+    /// Set after a rejection: the next accepted step may not grow.
+    was_rejected: bool,
+}
+
+impl PiController {
+    pub(crate) fn new(error_order: u32) -> Self {
+        PiController {
+            current_exponent: 1.0 / f64::from(error_order + 1) - 0.75 * PI_BETA,
+            previous_error: MIN_PREVIOUS_ERROR,
+            was_rejected: false,
+        }
+    }
+
+    /// Next step after accepting a step `h` with scaled error `error <= 1`.
+    pub(crate) fn accept(&mut self, h: f64, error: f64, h_max: f64) -> f64 {
+        let current_factor = error.powf(self.current_exponent);
+        let factor = current_factor / self.previous_error.powf(PI_BETA);
+        // `factor` divides h; clamping it to [1/MAX_FACTOR, 1/MIN_FACTOR] bounds h_new / h.
+        let factor = (factor / SAFETY).clamp(1.0 / MAX_FACTOR, 1.0 / MIN_FACTOR);
+        let mut h_new = (h / factor).min(h_max);
+        if self.was_rejected {
+            h_new = h_new.min(h);
+        }
+        self.previous_error = error.max(MIN_PREVIOUS_ERROR);
+        self.was_rejected = false;
+        h_new
+    }
+
+    /// Retry step after rejecting a step `h` with scaled error `error > 1` (finite).
+    pub(crate) fn reject(&mut self, h: f64, error: f64) -> f64 {
+        let current_factor = error.powf(self.current_exponent);
+        self.was_rejected = true;
+        h / (current_factor / SAFETY).min(1.0 / MIN_FACTOR)
+    }
+
+    /// Retry step after a step whose solution or error estimate was not finite: shrink as
+    /// much as a rejection ever does.
+    pub(crate) fn reject_non_finite(&mut self, h: f64) -> f64 {
+        self.was_rejected = true;
+        h * MIN_FACTOR
+    }
+}
+
+/// Root-mean-square of `values[i] / (atol[i] + rtol · max(|y_old[i]|, |y_new[i]|))`.
+pub(crate) fn scaled_rms_norm(
+    values: &[f64],
+    y_old: &[f64],
+    y_new: &[f64],
+    atol: &[f64],
+    rtol: f64,
+) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for idx in 0..values.len() {
+        let scale = atol[idx] + rtol * y_old[idx].abs().max(y_new[idx].abs());
+        let ratio = values[idx] / scale;
+        sum += ratio * ratio;
+    }
+    (sum / values.len() as f64).sqrt()
+}
+
+/// Scratch vectors and tolerances for [`initial_step`].
+pub(crate) struct InitialStepInputs<'a> {
+    pub(crate) t0: f64,
+    pub(crate) y0: &'a [f64],
+    /// `F(t0, y0)`, already evaluated (it becomes the method's first stage).
+    pub(crate) f0: &'a [f64],
+    pub(crate) atol: &'a [f64],
+    pub(crate) rtol: f64,
+    pub(crate) h_max: f64,
+    /// Order of the propagated solution (5 for DOPRI5).
+    pub(crate) order: u32,
+}
+
+/// Hairer's starting step (HNW I, §II.4, algorithm "starting step size"): an explicit Euler
+/// step of size `h0 = 0.01 ‖y0‖/‖f0‖` estimates the second derivative, and the step is chosen
+/// so that `h^(order+1) · max(‖f'‖, ‖f0‖) ≈ 0.01`. Costs one evaluation of `system`.
+pub(crate) fn initial_step(
+    system: &mut dyn OdeSystem,
+    inputs: &InitialStepInputs<'_>,
+    y_trial: &mut [f64],
+    f_trial: &mut [f64],
+) -> Result<f64, RhsError> {
+    let n = inputs.y0.len();
+    let mut norm_f0_squared = 0.0;
+    let mut norm_y0_squared = 0.0;
+    for idx in 0..n {
+        let scale = inputs.atol[idx] + inputs.rtol * inputs.y0[idx].abs();
+        norm_f0_squared += (inputs.f0[idx] / scale).powi(2);
+        norm_y0_squared += (inputs.y0[idx] / scale).powi(2);
+    }
+    // Hairer uses sums, not means, here; kept so the heuristic matches the published code.
+    let mut h = if norm_f0_squared <= 1e-10 || norm_y0_squared <= 1e-10 {
+        1e-6
+    } else {
+        (norm_y0_squared / norm_f0_squared).sqrt() * 0.01
+    };
+    h = h.min(inputs.h_max);
+
+    for idx in 0..n {
+        y_trial[idx] = inputs.y0[idx] + h * inputs.f0[idx];
+    }
+    // On failure `y_trial` holds the state the system refused, for the error report.
+    system.rhs(inputs.t0 + h, y_trial, f_trial)?;
+
+    let mut second_derivative_squared = 0.0;
+    for idx in 0..n {
+        let scale = inputs.atol[idx] + inputs.rtol * inputs.y0[idx].abs();
+        second_derivative_squared += ((f_trial[idx] - inputs.f0[idx]) / scale).powi(2);
+    }
+    let second_derivative = second_derivative_squared.sqrt() / h;
+    let largest_derivative = second_derivative.abs().max(norm_f0_squared.sqrt());
+    let h_from_derivatives = if largest_derivative <= 1e-15 {
+        (h * 1e-3).max(1e-6)
+    } else {
+        (0.01 / largest_derivative).powf(1.0 / f64::from(inputs.order))
+    };
+    let h = (100.0 * h).min(h_from_derivatives).min(inputs.h_max);
+    // A NaN here (NaN in f_trial) would poison every later step; fall back to the tiny step
+    // and let the first step's finiteness check report the problem.
+    Ok(if h.is_nan() { 1e-6 } else { h })
+}

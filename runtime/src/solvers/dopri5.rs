@@ -1,0 +1,437 @@
+//! Dormand–Prince 5(4): the explicit Runge–Kutta workhorse for non-stiff problems.
+//!
+//! Seven stages, the last evaluated at the new solution and reused as the next step's first
+//! ("first same as last", so six evaluations per step); local extrapolation (the 5th-order
+//! solution is propagated, the embedded 4th-order one only estimates the error); PI step-size
+//! control ([`super::control`]); and Hairer's 4th-order continuous extension, so output-grid
+//! values are interpolated inside steps instead of shortening them.
+//!
+//! Coefficients: Dormand & Prince, *J. Comput. Appl. Math.* 6 (1980); dense output: Hairer,
+//! Nørsett & Wanner, *Solving ODEs I*, §II.6. All buffers live in [`Dopri5`] and are sized once
+//! per integration; steps do not allocate.
+
+use super::config::{GridCursor, StepSize};
+use super::control::{InitialStepInputs, PiController, initial_step, scaled_rms_norm};
+use super::{Config, Failure, Solver, Stats, check_problem};
+use crate::error::{RhsError, SolveError};
+use crate::output::Observer;
+use crate::system::OdeSystem;
+
+// Nodes c_i of the stages (c1 = 0; c7 = 1 is the FSAL stage at the new point).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+
+// Coupling coefficients a_ij.
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+// Row 7 equals the 5th-order weights b_i (b2 = b7 = 0).
+const B1: f64 = 35.0 / 384.0;
+const B3: f64 = 500.0 / 1113.0;
+const B4: f64 = 125.0 / 192.0;
+const B5: f64 = -2187.0 / 6784.0;
+const B6: f64 = 11.0 / 84.0;
+
+// Error weights e_i = b_i - b̂_i (5th minus embedded 4th order).
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+
+// Dense output weights d_i of Hairer's continuous extension.
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// Order of the error estimate (the embedded solution is 4th order).
+const ERROR_ORDER: u32 = 4;
+/// Order of the propagated solution, used by the starting-step heuristic.
+const SOLUTION_ORDER: u32 = 5;
+
+/// The Dormand–Prince 5(4) solver. Keeps its buffers between integrations, so reusing one
+/// value for many runs of the same model (Monte Carlo) allocates nothing after the first.
+#[derive(Default)]
+pub struct Dopri5 {
+    workspace: Workspace,
+}
+
+impl Dopri5 {
+    pub fn new() -> Self {
+        Dopri5::default()
+    }
+}
+
+impl Solver for Dopri5 {
+    fn name(&self) -> &'static str {
+        "dopri5"
+    }
+
+    fn integrate(
+        &mut self,
+        system: &mut dyn OdeSystem,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        config: &Config,
+        observer: &mut dyn Observer,
+    ) -> Result<Stats, Failure> {
+        let mut stats = Stats::default();
+        match integrate_into(
+            &mut self.workspace,
+            system,
+            (t0, t_end),
+            y0,
+            config,
+            observer,
+            &mut stats,
+        ) {
+            Ok(()) => Ok(stats),
+            Err(error) => Err(Failure { error, stats }),
+        }
+    }
+}
+
+#[derive(Default)]
+struct Workspace {
+    /// Stage derivatives k1..k7.
+    stages: [Vec<f64>; 7],
+    /// Solution at the start of the current step.
+    y: Vec<f64>,
+    /// 5th-order solution at the end of the current step.
+    y_new: Vec<f64>,
+    /// Argument of the stage being evaluated (kept on failure for the report).
+    y_stage: Vec<f64>,
+    /// `h Σ e_i k_i`, the local error estimate.
+    error_estimate: Vec<f64>,
+    /// Coefficients 2..5 of the dense-output polynomial (the 1st is `y`).
+    dense: [Vec<f64>; 4],
+    /// Interpolated output value.
+    y_out: Vec<f64>,
+}
+
+impl Workspace {
+    fn resize(&mut self, n: usize) {
+        let buffers = self
+            .stages
+            .iter_mut()
+            .chain(self.dense.iter_mut())
+            .chain([
+                &mut self.y,
+                &mut self.y_new,
+                &mut self.y_stage,
+                &mut self.error_estimate,
+                &mut self.y_out,
+            ]);
+        for buffer in buffers {
+            buffer.clear();
+            buffer.resize(n, 0.0);
+        }
+    }
+}
+
+/// Why the last attempt was rejected, when the reason was not the error estimate. If the
+/// step then shrinks to nothing, this is the error reported.
+#[derive(Clone, Copy)]
+enum BadStep {
+    NonFinite,
+    Rhs(RhsError),
+}
+
+fn integrate_into(
+    ws: &mut Workspace,
+    system: &mut dyn OdeSystem,
+    (t0, t_end): (f64, f64),
+    y0: &[f64],
+    config: &Config,
+    observer: &mut dyn Observer,
+    stats: &mut Stats,
+) -> Result<(), SolveError> {
+    check_problem(system, t0, y0, t_end)?;
+    let n = y0.len();
+    let atol = config.atol_per_component(n)?;
+    let rtol = config.rtol;
+    config.check_step_size()?;
+    let mut grid = GridCursor::new(&config.output, t0, t_end)?;
+    if y0.iter().any(|value| !value.is_finite()) {
+        return Err(SolveError::NonFinite {
+            time: t0,
+            state: y0.to_vec(),
+        });
+    }
+
+    ws.resize(n);
+    ws.y.copy_from_slice(y0);
+    while let Some(t_out) = grid.take_next(t0) {
+        observer.record(t_out, &ws.y);
+        stats.n_output_points += 1;
+    }
+    if t_end == t0 {
+        return Ok(());
+    }
+
+    stats.n_rhs_evals += 1;
+    if let Err(error) = system.rhs(t0, &ws.y, &mut ws.stages[0]) {
+        return Err(SolveError::Rhs {
+            error,
+            state: ws.y.clone(),
+        });
+    }
+    let (mut h, h_max, is_fixed) = match config.step_size {
+        StepSize::Adaptive { initial, max } => {
+            let h = match initial {
+                Some(h) => h,
+                None => {
+                    let [f0, f_trial, ..] = &mut ws.stages;
+                    let inputs = InitialStepInputs {
+                        t0,
+                        y0: &ws.y,
+                        f0,
+                        atol: &atol,
+                        rtol,
+                        h_max: max,
+                        order: SOLUTION_ORDER,
+                    };
+                    stats.n_rhs_evals += 1;
+                    initial_step(system, &inputs, &mut ws.y_stage, f_trial).map_err(|error| {
+                        SolveError::Rhs {
+                            error,
+                            state: ws.y_stage.clone(),
+                        }
+                    })?
+                }
+            };
+            (h.min(max), max, false)
+        }
+        StepSize::Fixed(h) => (h, h, true),
+    };
+
+    let mut t = t0;
+    let mut controller = PiController::new(ERROR_ORDER);
+    let mut bad_step: Option<BadStep> = None;
+    loop {
+        if stats.n_step_attempts() >= config.max_steps {
+            return Err(SolveError::TooManySteps {
+                time: t,
+                max_steps: config.max_steps,
+                state: ws.y.clone(),
+            });
+        }
+        // Below this, t + h rounds to within a tenth of h of t: the step is not resolvable.
+        if 0.1 * h <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
+            return Err(match bad_step {
+                Some(BadStep::Rhs(error)) => SolveError::Rhs {
+                    error,
+                    state: ws.y_stage.clone(),
+                },
+                Some(BadStep::NonFinite) => SolveError::NonFinite {
+                    time: t,
+                    state: ws.y.clone(),
+                },
+                None => SolveError::StepSizeTooSmall {
+                    time: t,
+                    step: h,
+                    state: ws.y.clone(),
+                },
+            });
+        }
+        // Stretch a step that would stop just short of t_end, so no sliver step follows.
+        let is_last = t + 1.01 * h >= t_end;
+        if is_last {
+            h = t_end - t;
+        }
+
+        if let Err(error) = take_step(ws, system, t, h, stats) {
+            if is_fixed {
+                return Err(SolveError::Rhs {
+                    error,
+                    state: ws.y_stage.clone(),
+                });
+            }
+            // The failing stage lay beyond the accepted state; a shorter step may avoid it, and
+            // if it never does, the failure is pinned down to within rounding of its time.
+            bad_step = Some(BadStep::Rhs(error));
+            stats.n_rejected_steps += 1;
+            h = controller.reject_non_finite(h);
+            continue;
+        }
+
+        let error_norm = if is_fixed {
+            0.0
+        } else {
+            scaled_rms_norm(&ws.error_estimate, &ws.y, &ws.y_new, &atol, rtol)
+        };
+        let is_finite = error_norm.is_finite() && ws.y_new.iter().all(|value| value.is_finite());
+        if !is_finite {
+            if is_fixed {
+                return Err(SolveError::NonFinite {
+                    time: t,
+                    state: ws.y.clone(),
+                });
+            }
+            bad_step = Some(BadStep::NonFinite);
+            stats.n_rejected_steps += 1;
+            h = controller.reject_non_finite(h);
+            continue;
+        }
+        if error_norm > 1.0 {
+            bad_step = None;
+            stats.n_rejected_steps += 1;
+            h = controller.reject(h, error_norm);
+            continue;
+        }
+
+        bad_step = None;
+        stats.n_accepted_steps += 1;
+        // The last step ends on t_end bitwise, whatever t + h rounds to.
+        let t_new = if is_last { t_end } else { t + h };
+        let mut is_dense_ready = false;
+        while let Some(t_out) = grid.take_next(t_new) {
+            if t_out == t_new {
+                observer.record(t_out, &ws.y_new);
+            } else {
+                if !is_dense_ready {
+                    prepare_dense_output(ws, h);
+                    is_dense_ready = true;
+                }
+                interpolate(ws, (t_out - t) / h);
+                observer.record(t_out, &ws.y_out);
+            }
+            stats.n_output_points += 1;
+        }
+
+        // First same as last: k7 at the new point is the next step's k1.
+        ws.stages.swap(0, 6);
+        std::mem::swap(&mut ws.y, &mut ws.y_new);
+        t = t_new;
+        if is_last {
+            return Ok(());
+        }
+        h = if is_fixed {
+            h
+        } else {
+            controller.accept(h, error_norm, h_max)
+        };
+    }
+}
+
+/// Stages 2..7 from `(t, ws.y)` with `ws.stages[0] = F(t, y)`: fills `ws.y_new`, `ws.stages`
+/// and `ws.error_estimate`.
+fn take_step(
+    ws: &mut Workspace,
+    system: &mut dyn OdeSystem,
+    t: f64,
+    h: f64,
+    stats: &mut Stats,
+) -> Result<(), RhsError> {
+    let n = ws.y.len();
+    let [k1, k2, k3, k4, k5, k6, k7] = &mut ws.stages;
+    let y = &ws.y;
+    let y_stage = &mut ws.y_stage;
+
+    for idx in 0..n {
+        y_stage[idx] = y[idx] + h * A21 * k1[idx];
+    }
+    stats.n_rhs_evals += 1;
+    system.rhs(t + C2 * h, y_stage, k2)?;
+
+    for idx in 0..n {
+        y_stage[idx] = y[idx] + h * (A31 * k1[idx] + A32 * k2[idx]);
+    }
+    stats.n_rhs_evals += 1;
+    system.rhs(t + C3 * h, y_stage, k3)?;
+
+    for idx in 0..n {
+        y_stage[idx] = y[idx] + h * (A41 * k1[idx] + A42 * k2[idx] + A43 * k3[idx]);
+    }
+    stats.n_rhs_evals += 1;
+    system.rhs(t + C4 * h, y_stage, k4)?;
+
+    for idx in 0..n {
+        y_stage[idx] =
+            y[idx] + h * (A51 * k1[idx] + A52 * k2[idx] + A53 * k3[idx] + A54 * k4[idx]);
+    }
+    stats.n_rhs_evals += 1;
+    system.rhs(t + C5 * h, y_stage, k5)?;
+
+    for idx in 0..n {
+        y_stage[idx] = y[idx]
+            + h * (A61 * k1[idx] + A62 * k2[idx] + A63 * k3[idx] + A64 * k4[idx] + A65 * k5[idx]);
+    }
+    stats.n_rhs_evals += 1;
+    system.rhs(t + h, y_stage, k6)?;
+
+    let y_new = &mut ws.y_new;
+    for idx in 0..n {
+        y_new[idx] = y[idx]
+            + h * (B1 * k1[idx] + B3 * k3[idx] + B4 * k4[idx] + B5 * k5[idx] + B6 * k6[idx]);
+    }
+    stats.n_rhs_evals += 1;
+    if let Err(error) = system.rhs(t + h, y_new, k7) {
+        y_stage.copy_from_slice(y_new);
+        return Err(error);
+    }
+
+    for idx in 0..n {
+        ws.error_estimate[idx] = h
+            * (E1 * k1[idx]
+                + E3 * k3[idx]
+                + E4 * k4[idx]
+                + E5 * k5[idx]
+                + E6 * k6[idx]
+                + E7 * k7[idx]);
+    }
+    Ok(())
+}
+
+/// Coefficients of `y(t + θh) = y + θ(r2 + (1-θ)(r3 + θ(r4 + (1-θ) r5)))` for the step just
+/// accepted (`ws.y` still holds its start, `ws.stages[6]` the derivative at its end).
+fn prepare_dense_output(ws: &mut Workspace, h: f64) {
+    let [k1, _, k3, k4, k5, k6, k7] = &ws.stages;
+    let [r2, r3, r4, r5] = &mut ws.dense;
+    for idx in 0..ws.y.len() {
+        let difference = ws.y_new[idx] - ws.y[idx];
+        let euler_defect = h * k1[idx] - difference;
+        r2[idx] = difference;
+        r3[idx] = euler_defect;
+        r4[idx] = difference - h * k7[idx] - euler_defect;
+        r5[idx] = h
+            * (D1 * k1[idx]
+                + D3 * k3[idx]
+                + D4 * k4[idx]
+                + D5 * k5[idx]
+                + D6 * k6[idx]
+                + D7 * k7[idx]);
+    }
+}
+
+/// Evaluate the dense-output polynomial at `theta ∈ (0, 1)` into `ws.y_out`.
+fn interpolate(ws: &mut Workspace, theta: f64) {
+    let one_minus_theta = 1.0 - theta;
+    let [r2, r3, r4, r5] = &ws.dense;
+    for idx in 0..ws.y.len() {
+        ws.y_out[idx] = ws.y[idx]
+            + theta
+                * (r2[idx]
+                    + one_minus_theta
+                        * (r3[idx] + theta * (r4[idx] + one_minus_theta * r5[idx])));
+    }
+}

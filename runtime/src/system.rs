@@ -1,0 +1,131 @@
+//! First-order systems `y' = F(t, y)`, the form every solver integrates, and the adapter that
+//! turns a mass-matrix [`Model`] into one.
+//!
+//! Solvers only see [`OdeSystem`], so hand-written test problems (Arenstorf, decay) and
+//! compiled mechanical models share one code path, and a stiff solver added later can extend
+//! the trait with a Jacobian without touching the models.
+
+use crate::error::{InputError, RhsError};
+use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
+use crate::model::{Dims, Model};
+
+/// A first-order ODE system `y' = F(t, y)` of fixed dimension [`OdeSystem::n`].
+///
+/// `rhs` takes `&mut self` so systems can own scratch buffers and counters; it must not
+/// allocate, because solvers call it several times per step.
+pub trait OdeSystem {
+    /// Length of `y` and `dy`.
+    fn n(&self) -> usize;
+
+    /// Write `F(t, y)` into `dy`. Both slices have length [`OdeSystem::n`].
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError>;
+}
+
+/// A [`Model`] with fixed parameters, seen as the first-order system
+/// `[q, q̇, x]' = [q̇, M⁻¹ f, g]`.
+///
+/// `M q̈ = f` is solved by a Cholesky factorisation of `M` on every call, in a buffer allocated
+/// once here. Only the lower triangle of `M` is read (`M` is symmetric by contract).
+pub struct MechanicalSystem<'m> {
+    model: &'m dyn Model,
+    params: &'m [f64],
+    dims: Dims,
+    /// `[M (row-major), f, g]` as written by `eval_dynamics`; `M` is factored in place.
+    dynamics: Vec<f64>,
+    n_evals: u64,
+}
+
+impl<'m> MechanicalSystem<'m> {
+    /// Fails if `params` does not have the model's `n_params` entries.
+    pub fn new(model: &'m dyn Model, params: &'m [f64]) -> Result<Self, InputError> {
+        let dims = model.dims();
+        if params.len() != dims.n_params {
+            return Err(InputError::Length {
+                what: "parameters",
+                expected: dims.n_params,
+                found: params.len(),
+            });
+        }
+        Ok(MechanicalSystem {
+            model,
+            params,
+            dims,
+            dynamics: vec![0.0; dims.n_dynamics()],
+            n_evals: 0,
+        })
+    }
+
+    pub fn model(&self) -> &'m dyn Model {
+        self.model
+    }
+
+    pub fn params(&self) -> &'m [f64] {
+        self.params
+    }
+
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    /// The model's initial state for these parameters.
+    pub fn initial_state(&self) -> Vec<f64> {
+        let mut y0 = vec![0.0; self.dims.n_y()];
+        self.model.initial_state(self.params, &mut y0);
+        y0
+    }
+
+    /// Number of [`OdeSystem::rhs`] calls so far, including failed ones.
+    pub fn n_evals(&self) -> u64 {
+        self.n_evals
+    }
+}
+
+impl OdeSystem for MechanicalSystem<'_> {
+    fn n(&self) -> usize {
+        self.dims.n_y()
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        self.n_evals += 1;
+        let n_coords = self.dims.n_coords;
+        let n_states = self.dims.n_states;
+        debug_assert_eq!(y.len(), self.dims.n_y());
+        debug_assert_eq!(dy.len(), self.dims.n_y());
+
+        self.model.eval_dynamics(t, y, self.params, &mut self.dynamics);
+        let (mass, forces_and_rates) = self.dynamics.split_at_mut(n_coords * n_coords);
+        let (forces, rates) = forces_and_rates.split_at_mut(n_coords);
+
+        // f and g are checked before the solve so a NaN is blamed on the equation that made it,
+        // not smeared over every q̈ by the triangular solves.
+        check_finite(t, forces, n_coords)?;
+        check_finite(t, rates, 2 * n_coords)?;
+
+        cholesky_in_place(mass, n_coords).map_err(|failure| RhsError::SingularMass {
+            time: t,
+            pivot_index: failure.pivot_index,
+            pivot: failure.pivot,
+            threshold: failure.threshold,
+        })?;
+        cholesky_solve_in_place(mass, n_coords, forces);
+        // A positive-definite but nearly singular M can still overflow q̈.
+        check_finite(t, forces, n_coords)?;
+
+        dy[..n_coords].copy_from_slice(&y[n_coords..2 * n_coords]);
+        dy[n_coords..2 * n_coords].copy_from_slice(forces);
+        dy[2 * n_coords..2 * n_coords + n_states].copy_from_slice(rates);
+        Ok(())
+    }
+}
+
+/// `values` are the derivatives of `y[first_index..]`.
+fn check_finite(t: f64, values: &[f64], first_index: usize) -> Result<(), RhsError> {
+    match values.iter().position(|value| !value.is_finite()) {
+        Some(offset) => Err(RhsError::NonFinite {
+            time: t,
+            index: first_index + offset,
+            value: values[offset],
+        }),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,14 @@
+//! Hand-written problems with known solutions, for tests, benchmarks and doc examples.
+//!
+//! They are public (not `#[cfg(test)]`) because integration tests and criterion benches can
+//! only use the crate's public API. Nothing else in the runtime depends on them.
+//!
+//! - [`first_order`]: plain [`crate::system::OdeSystem`]s (decay, the Arenstorf orbit).
+//! - [`mechanical`]: [`crate::model::Model`]s in mass-matrix form (oscillators, a degenerating
+//!   mass matrix, a force that turns NaN).
+
+pub mod first_order;
+pub mod mechanical;
+
+pub use first_order::{Arenstorf, ExponentialDecay};
+pub use mechanical::{CoupledOscillators, DegeneratingMass, HarmonicOscillator, NanForceAfter};

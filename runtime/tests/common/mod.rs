@@ -1,0 +1,28 @@
+//! Helpers shared by the runtime's integration tests.
+
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, OutputGrid, StepSize};
+
+/// Adaptive steps from Hairer's starting step, no step limit, generous step budget.
+pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
+    Config {
+        rtol,
+        atol: AbsoluteTolerance::Scalar(atol),
+        step_size: StepSize::Adaptive {
+            initial: None,
+            max: f64::INFINITY,
+        },
+        max_steps: 1_000_000,
+        output,
+    }
+}
+
+/// Constant steps of size `step` (no error control).
+pub fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
+    Config {
+        rtol: 1e-6,
+        atol: AbsoluteTolerance::Scalar(1e-6),
+        step_size: StepSize::Fixed(step),
+        max_steps: 1_000_000,
+        output,
+    }
+}
