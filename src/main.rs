@@ -1,1 +1,31 @@
-fn main() {}
+//! The `emtm` command: check, compile, evaluate and simulate `.emtm` models.
+//!
+//! This binary is glue: it reads files, parses arguments, calls the compiler and the runtime,
+//! and writes results. Exit codes: 0 success, 1 diagnostics with errors or a failed run,
+//! 2 bad command-line usage.
+
+mod cli;
+mod emit;
+mod load;
+mod run;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    let result = match args.command {
+        cli::Command::Check(a) => run::check(&a),
+        cli::Command::Compile(a) => run::compile(&a),
+        cli::Command::Eval(a) => run::eval(&a),
+        cli::Command::Run(a) => run::run(&a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -8,8 +8,10 @@
 
 pub mod ast;
 pub mod codegen;
+pub mod compiled;
 pub mod diag;
 pub mod lower;
+pub mod pipeline;
 pub mod resolve;
 pub mod symbolic;
 pub mod syntax;

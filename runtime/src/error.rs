@@ -99,7 +99,10 @@ impl fmt::Display for InputError {
                 write!(formatter, "invalid tolerance {what} = {value}")
             }
             InputError::StepSize { what, value } => {
-                write!(formatter, "invalid {what} step size {value}: must be positive")
+                write!(
+                    formatter,
+                    "invalid {what} step size {value}: must be positive"
+                )
             }
             InputError::OutputGrid { reason } => write!(formatter, "invalid output grid: {reason}"),
         }

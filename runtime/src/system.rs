@@ -92,7 +92,8 @@ impl OdeSystem for MechanicalSystem<'_> {
         debug_assert_eq!(y.len(), self.dims.n_y());
         debug_assert_eq!(dy.len(), self.dims.n_y());
 
-        self.model.eval_dynamics(t, y, self.params, &mut self.dynamics);
+        self.model
+            .eval_dynamics(t, y, self.params, &mut self.dynamics);
         let (mass, forces_and_rates) = self.dynamics.split_at_mut(n_coords * n_coords);
         let (forces, rates) = forces_and_rates.split_at_mut(n_coords);
 

@@ -162,7 +162,10 @@ fn dense_output_is_as_accurate_as_step_points() {
     );
     // The grid is ~20× denser than the steps, and output must not change the steps taken.
     assert_eq!(on_grid.n_samples(), 1001);
-    assert_eq!(at_steps.stats.n_accepted_steps, on_grid.stats.n_accepted_steps);
+    assert_eq!(
+        at_steps.stats.n_accepted_steps,
+        on_grid.stats.n_accepted_steps
+    );
     assert_eq!(at_steps.stats.n_rhs_evals, on_grid.stats.n_rhs_evals);
     let step_error = max_error(&at_steps);
     let grid_error = max_error(&on_grid);
@@ -183,10 +186,22 @@ fn t_end_is_landed_bitwise_and_the_grid_has_both_ends() {
         OutputGrid::Times(vec![t0, 1.0, 2.0, t_end]),
     ];
     for grid in grids {
-        let solution = solve(&mut decay, t0, &[2.0], t_end, &adaptive_config(1e-6, 1e-9, grid));
+        let solution = solve(
+            &mut decay,
+            t0,
+            &[2.0],
+            t_end,
+            &adaptive_config(1e-6, 1e-9, grid),
+        );
         assert!(solution.is_complete(), "{:?}", solution.failure);
-        assert_eq!(solution.times.first().map(|t| t.to_bits()), Some(t0.to_bits()));
-        assert_eq!(solution.times.last().map(|t| t.to_bits()), Some(t_end.to_bits()));
+        assert_eq!(
+            solution.times.first().map(|t| t.to_bits()),
+            Some(t0.to_bits())
+        );
+        assert_eq!(
+            solution.times.last().map(|t| t.to_bits()),
+            Some(t_end.to_bits())
+        );
         assert!(solution.times.windows(2).all(|pair| pair[0] < pair[1]));
         let last = solution.last_y().expect("t_end is recorded")[0];
         let exact = 2.0 * (-0.3 * (t_end - t0)).exp();
@@ -246,7 +261,12 @@ fn too_many_steps_reports_where_it_stopped() {
     let mut config = adaptive_config(1e-10, 1e-12, OutputGrid::Steps);
     config.max_steps = 10;
     let solution = solve(&mut decay, 0.0, &[1.0], 10.0, &config);
-    let Some(SolveError::TooManySteps { time, max_steps, state }) = &solution.failure else {
+    let Some(SolveError::TooManySteps {
+        time,
+        max_steps,
+        state,
+    }) = &solution.failure
+    else {
         panic!("expected TooManySteps, got {:?}", solution.failure);
     };
     assert_eq!(*max_steps, 10);
@@ -264,8 +284,16 @@ fn invalid_input_fails_before_any_evaluation() {
         (adaptive_config(-1e-6, 1e-6, grid()), vec![1.0], 1.0),
         (adaptive_config(0.0, 0.0, grid()), vec![1.0], 1.0),
         (adaptive_config(1e-6, 1e-6, grid()), vec![1.0], -1.0),
-        (adaptive_config(1e-6, 1e-6, OutputGrid::Interval(0.0)), vec![1.0], 1.0),
-        (adaptive_config(1e-6, 1e-6, OutputGrid::Times(vec![0.5, 0.2])), vec![1.0], 1.0),
+        (
+            adaptive_config(1e-6, 1e-6, OutputGrid::Interval(0.0)),
+            vec![1.0],
+            1.0,
+        ),
+        (
+            adaptive_config(1e-6, 1e-6, OutputGrid::Times(vec![0.5, 0.2])),
+            vec![1.0],
+            1.0,
+        ),
     ];
     for (config, y0, t_end) in cases {
         let solution = solve(&mut decay, 0.0, &y0, t_end, &config);
@@ -277,7 +305,13 @@ fn invalid_input_fails_before_any_evaluation() {
         assert_eq!(solution.stats.n_rhs_evals, 0);
         assert_eq!(solution.n_samples(), 0);
     }
-    let solution = solve(&mut decay, 0.0, &[1.0, 2.0], 1.0, &adaptive_config(1e-6, 1e-6, grid()));
+    let solution = solve(
+        &mut decay,
+        0.0,
+        &[1.0, 2.0],
+        1.0,
+        &adaptive_config(1e-6, 1e-6, grid()),
+    );
     assert_eq!(
         solution.failure,
         Some(SolveError::Input(InputError::Length {

@@ -15,6 +15,7 @@
 //! - every table has at least two points, strictly increasing abscissas, as many values as
 //!   abscissas, and (cubic method) one node slope per point.
 
+use std::cmp::Ordering;
 use std::fmt;
 
 use crate::codegen::libm;
@@ -143,8 +144,12 @@ fn verify_table(table: &TableData) -> Result<(), &'static str> {
     if table.method == TableMethod::Cubic && table.slopes.len() != table.xs.len() {
         return Err("number of node slopes differs from number of abscissas");
     }
-    // Written as a negated `<` so that a NaN abscissa is rejected too.
-    if table.xs.windows(2).any(|pair| !(pair[0] < pair[1])) {
+    // Anything but "less" fails, so a NaN abscissa is rejected too.
+    if table
+        .xs
+        .windows(2)
+        .any(|pair| pair[0].partial_cmp(&pair[1]) != Some(Ordering::Less))
+    {
         return Err("abscissas are not strictly increasing");
     }
     Ok(())

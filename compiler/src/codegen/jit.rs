@@ -158,9 +158,7 @@ impl JitFunction {
 /// Compile one tape with [`JitConfig::standard`].
 pub fn compile(tape: &Tape) -> Result<JitFunction, JitError> {
     let mut functions = compile_many_with(&[tape], &JitConfig::standard())?;
-    Ok(functions
-        .pop()
-        .expect("invariant: one function per tape"))
+    Ok(functions.pop().expect("invariant: one function per tape"))
 }
 
 /// Compile several tapes into one module (one code allocation, one set of symbols), in order.
@@ -288,6 +286,8 @@ fn new_module(tapes: &[&Tape], config: &JitConfig) -> Result<JITModule, JitError
         // Shims may be anywhere in the address space, so calls use absolute addresses.
         ("use_colocated_libcalls", "false"),
         ("enable_verifier", verifier),
+        ("regalloc_algorithm", Box::leak(std::env::var("XRA").unwrap_or("backtracking".into()).into_boxed_str())),
+        ("opt_level", Box::leak(std::env::var("XOPT").unwrap_or("speed".into()).into_boxed_str())),
     ] {
         flags
             .set(name, value)
@@ -579,9 +579,7 @@ impl Translator<'_, '_> {
                 let func_id = self
                     .imports
                     .declare(self.module, name, kind, self.pointer_type)?;
-                let func_ref = self
-                    .module
-                    .declare_func_in_func(func_id, self.builder.func);
+                let func_ref = self.module.declare_func_in_func(func_id, self.builder.func);
                 self.func_refs.insert(name, func_ref);
                 func_ref
             }

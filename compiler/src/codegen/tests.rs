@@ -179,7 +179,7 @@ fn random_dag(rng: &mut Rng) -> (Arena, Vec<ExprId>) {
     }
     let n_nodes = 20 + rng.below(100);
     for _ in 0..n_nodes {
-        let mut operand = |rng: &mut Rng| {
+        let operand = |rng: &mut Rng| {
             if rng.chance(0.6) {
                 pool[pool.len() - 1 - rng.below(pool.len().min(6))]
             } else {
@@ -363,7 +363,10 @@ fn jit_matches_interpreter_bit_for_bit_on_random_tapes() {
         missing.is_empty(),
         "the generator never produced {missing:?} in {n_cases} tapes"
     );
-    assert!(n_ops_total > 20 * n_cases, "tapes are too small to test much");
+    assert!(
+        n_ops_total > 20 * n_cases,
+        "tapes are too small to test much"
+    );
 }
 
 #[test]
@@ -374,7 +377,15 @@ fn min_max_agree_on_signed_zeros_and_nan() {
     let roots: Vec<ExprId> = FUNC2S.iter().map(|&f| arena.func2(f, x, y)).collect();
     let tape = Tape::build(&arena, &roots, &TestLayout { n_coord: 0 }, 0, 2);
     let jit = verified_jit(&tape);
-    let values = [0.0, -0.0, f64::NAN, 1.0, -1.0, f64::INFINITY, f64::NEG_INFINITY];
+    let values = [
+        0.0,
+        -0.0,
+        f64::NAN,
+        1.0,
+        -1.0,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for &a in &values {
         for &b in &values {
             assert_backends_agree(&tape, &jit, 0.0, &[], &[a, b], "min/max");
@@ -394,7 +405,10 @@ fn extreme_integer_powers_agree() {
     let jit = verified_jit(&tape);
     let mut interp_out = vec![0.0; roots.len()];
     let interpreter = Interpreter::new(tape.clone()).expect("valid tape");
-    for &value in SPECIAL_VALUES.iter().chain(&[1.0000001, -0.9999999, 2.0, -2.0]) {
+    for &value in SPECIAL_VALUES
+        .iter()
+        .chain(&[1.0000001, -0.9999999, 2.0, -2.0])
+    {
         assert_backends_agree(&tape, &jit, 0.0, &[], &[value], "powi");
         interpreter.eval(0.0, &[], &[value], &mut interp_out);
         for (&n, &got) in POWI_EXPONENTS.iter().zip(&interp_out) {
@@ -515,7 +529,11 @@ fn table_tape(table: TableData) -> Tape {
 
 #[test]
 fn linear_table_matches_hand_values() {
-    let table = TableData::new(vec![0.0, 1.0, 2.0], vec![0.0, 10.0, 40.0], TableMethod::Linear);
+    let table = TableData::new(
+        vec![0.0, 1.0, 2.0],
+        vec![0.0, 10.0, 40.0],
+        TableMethod::Linear,
+    );
     let tape = table_tape(table);
     let interpreter = Interpreter::new(tape.clone()).expect("valid tape");
     let jit = verified_jit(&tape);
@@ -552,7 +570,11 @@ fn cubic_table_reproduces_a_straight_line() {
     for step in 0..=90 {
         let x = -1.0 + f64::from(step) * 0.05;
         interpreter.eval(0.0, &[], &[x], &mut out);
-        assert!((out[0] - (2.0 * x + 1.0)).abs() <= 1e-13, "value at {x}: {}", out[0]);
+        assert!(
+            (out[0] - (2.0 * x + 1.0)).abs() <= 1e-13,
+            "value at {x}: {}",
+            out[0]
+        );
         assert!((out[1] - 2.0).abs() <= 1e-12, "slope at {x}: {}", out[1]);
         assert_backends_agree(&tape, &jit, 0.0, &[], &[x], "cubic table");
     }
@@ -567,7 +589,10 @@ fn interpreter_reuses_its_registers() {
     interpreter.eval_with(&mut registers, 1.0, &[0.5, 0.25], &[0.1], &mut out);
     let (address, capacity) = (registers.as_ptr(), registers.capacity());
     interpreter.eval_with(&mut registers, 2.0, &[0.7, 0.35], &[0.2], &mut out);
-    assert_eq!((registers.as_ptr(), registers.capacity()), (address, capacity));
+    assert_eq!(
+        (registers.as_ptr(), registers.capacity()),
+        (address, capacity)
+    );
     assert_eq!(registers.len(), interpreter.n_registers());
 }
 
@@ -585,7 +610,13 @@ fn assert_rejected(tape: Tape, expected: &TapeError) {
 
 #[test]
 fn malformed_tapes_are_rejected_by_both_back_ends() {
-    let base = || table_tape(TableData::new(vec![0.0, 1.0], vec![1.0, 2.0], TableMethod::Linear));
+    let base = || {
+        table_tape(TableData::new(
+            vec![0.0, 1.0],
+            vec![1.0, 2.0],
+            TableMethod::Linear,
+        ))
+    };
 
     let mut tape = base();
     tape.ops[1] = Op::Table(0, Reg(1));
@@ -634,7 +665,12 @@ fn malformed_tapes_are_rejected_by_both_back_ends() {
     );
 
     let malformed_tables = [
-        (vec![0.0], vec![1.0], TableMethod::Linear, "fewer than two points"),
+        (
+            vec![0.0],
+            vec![1.0],
+            TableMethod::Linear,
+            "fewer than two points",
+        ),
         (
             vec![0.0, 1.0],
             vec![1.0],

@@ -19,8 +19,8 @@ use codespan_reporting::term::termcolor::{Ansi, NoColor, WriteColor};
 
 use super::{Diagnostic, FileId, Severity, SourceFile, SourceMap, Span};
 
-/// All diagnostics in the rich format, each followed by a blank line, with ANSI colours when
-/// `color` is set.
+/// All diagnostics in the rich format (codespan-reporting ends each with a blank line), with
+/// ANSI colours when `color` is set.
 pub fn render(diagnostics: &[Diagnostic], sources: &SourceMap, color: bool) -> String {
     let files = CodespanFiles::new(sources);
     let config = term::Config::default();
@@ -79,7 +79,6 @@ fn emit_all(
             // A failing writer has nothing better to report to.
             let _ = writer.write_all(headline.as_bytes());
         }
-        let _ = writer.write_all(b"\n");
     }
 }
 

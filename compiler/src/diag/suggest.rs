@@ -26,8 +26,7 @@ pub fn did_you_mean<'a>(
         if candidate == name {
             continue;
         }
-        if candidate.eq_ignore_ascii_case(name) || candidate.to_lowercase() == name.to_lowercase()
-        {
+        if candidate.eq_ignore_ascii_case(name) || candidate.to_lowercase() == name.to_lowercase() {
             return Some(candidate);
         }
         let n_candidate_chars = candidate.chars().count();
@@ -108,8 +107,5 @@ impl EditDistanceScratch {
     }
 }
 
-// The explicit path keeps the tests found both while `units/` mounts this file by `#[path]`
-// and once `diag/mod.rs` declares it directly.
 #[cfg(test)]
-#[path = "suggest/tests.rs"]
 mod tests;

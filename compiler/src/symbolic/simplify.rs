@@ -57,12 +57,15 @@ pub fn simplify(arena: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
     current
 }
 
+/// `(base, exponent)` pairs of a product.
+type Factors = Vec<(ExprId, i32)>;
+
 /// `coeff · Π baseᵉ` with factors sorted by base, distinct bases and nonzero exponents (once
 /// normalized).
 #[derive(Clone, Debug, PartialEq)]
 struct Term {
     coeff: f64,
-    factors: Vec<(ExprId, i32)>,
+    factors: Factors,
 }
 
 /// `constant + Σ terms`.
@@ -468,7 +471,7 @@ impl<'a> Pass<'a> {
 
     fn normalize_term(&mut self, term: &mut Term) {
         term.factors.sort_by_key(|&(base, _)| base);
-        let mut merged: Vec<(ExprId, i32)> = Vec::with_capacity(term.factors.len());
+        let mut merged: Factors = Vec::with_capacity(term.factors.len());
         for &(base, e) in &term.factors {
             match merged.last_mut() {
                 Some(last) if last.0 == base => match last.1.checked_add(e) {
@@ -517,7 +520,7 @@ impl<'a> Pass<'a> {
             return false;
         }
         // (argument, other factors, coefficient bits) of every cos² term.
-        let mut cosine_terms: HashMap<(ExprId, Vec<(ExprId, i32)>, u64), usize> = HashMap::new();
+        let mut cosine_terms: HashMap<(ExprId, Factors, u64), usize> = HashMap::new();
         for (term_idx, term) in poly.terms.iter().enumerate() {
             for (factor_idx, &factor) in term.factors.iter().enumerate() {
                 if let Some(argument) = square_of(self.arena, factor, Func1::Cos) {
@@ -682,7 +685,7 @@ fn atom_term(id: ExprId) -> Term {
     }
 }
 
-fn without(factors: &[(ExprId, i32)], skip: usize) -> Vec<(ExprId, i32)> {
+fn without(factors: &[(ExprId, i32)], skip: usize) -> Factors {
     factors
         .iter()
         .enumerate()

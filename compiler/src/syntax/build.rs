@@ -81,6 +81,24 @@ impl<'s> Children<'s> {
     }
 }
 
+/// Rules that pest matches without skipping trivia inside (`@` and `$` in the grammar).
+fn is_atomic(rule: Rule) -> bool {
+    matches!(
+        rule,
+        Rule::string
+            | Rule::number_lit
+            | Rule::vector
+            | Rule::call
+            | Rule::unit
+            | Rule::annot_unit
+            | Rule::unit_factor
+            | Rule::unit_op
+            | Rule::unit_one
+            | Rule::number
+            | Rule::ident
+    )
+}
+
 fn is_punctuation(rule: Rule) -> bool {
     matches!(
         rule,
@@ -114,9 +132,21 @@ impl Builder {
         self.diagnostics
     }
 
+    /// The span of a pair without trailing whitespace and comments. pest keeps the trivia it
+    /// skipped before an optional or repeated part that then matched nothing, so a rule's own
+    /// end can lie past its last token; the last token's end is the true end. Atomic rules
+    /// contain no trivia and end where pest says.
     pub(super) fn span(&self, pair: &Pair<'_, Rule>) -> Span {
-        let span = pair.as_span();
-        Span::new(self.file, self.base + span.start(), self.base + span.end())
+        let start = pair.as_span().start();
+        let mut last = pair.clone();
+        while !is_atomic(last.as_rule()) {
+            match last.clone().into_inner().last() {
+                Some(child) => last = child,
+                None => break,
+            }
+        }
+        let end = last.as_span().end();
+        Span::new(self.file, self.base + start, self.base + end)
     }
 
     /// A name from an `ident` pair, or from a keyword that is used as a name (`world`, `der`).

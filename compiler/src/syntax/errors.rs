@@ -51,6 +51,27 @@ pub(super) const KEYWORDS: &[&str] = &[
     "point",
 ];
 
+/// The keywords that start an item inside a `model` or `component`.
+const ITEM_KEYWORDS: &[&str] = &[
+    "param",
+    "let",
+    "state",
+    "der",
+    "gravity",
+    "world",
+    "body",
+    "marker",
+    "joint",
+    "point_mass",
+    "spring",
+    "actuator",
+    "drive",
+    "table",
+    "output",
+    "instance",
+    "simulation",
+];
+
 /// The byte offset pest stopped at.
 pub(super) fn offset(error: &Error<Rule>) -> usize {
     match error.location {
@@ -87,7 +108,9 @@ pub(super) fn from_pest(file: FileId, source: &str, error: &Error<Rule>) -> Diag
     } else {
         format!("expected {}", join_alternatives(&expected))
     };
-    let label = if found.is_keyword {
+    let expects_name = expected.contains(&"a name");
+    let found_keyword = found.is_keyword && expects_name;
+    let label = if found_keyword {
         format!("{} is a keyword and cannot be used as a name", found.description)
     } else {
         format!("found {}", found.description)
@@ -103,15 +126,29 @@ pub(super) fn from_pest(file: FileId, source: &str, error: &Error<Rule>) -> Diag
             format!("this `{open_char}` is never closed"),
         );
     }
-    if found.is_keyword {
+    let expects_operator = expected.contains(&OPERATOR);
+    let word = rest.get(..found.len).unwrap_or_default();
+    if found_keyword {
         diagnostic = diagnostic.help("choose another name; `spec/syntax.md` lists the keywords");
-    } else if let Some(unit) = unit_before(source, offset)
+    } else if ITEM_KEYWORDS.contains(&word) && expected.contains(&"`model`") {
+        diagnostic = diagnostic.help(format!(
+            "`{word}` declares an item, which belongs inside a `model` or `component` block"
+        ));
+    } else if expects_operator
         && found.is_word
+        && let Some(unit) = unit_before(source, offset)
     {
-        let word = rest.get(..found.len).unwrap_or_default();
         diagnostic = diagnostic.help(format!(
             "a unit is written without spaces: `{unit}*{word}` or `{unit}/{word}`"
         ));
+    } else if expects_operator && rest.starts_with("1/") && unit_before(source, offset).is_none()
+    {
+        diagnostic = diagnostic.help(
+            "a unit after a number starts with a unit name: write `2 Hz`, `2 rad/s` or `2 / 1 s`",
+        );
+    } else if expects_operator && rest.starts_with('(') && is_after_dotted_path(source, offset) {
+        diagnostic = diagnostic
+            .help("only a plain name can be called; a dotted name such as `a.b` is a path");
     }
     diagnostic
 }
@@ -127,8 +164,9 @@ fn expected_list(positives: &[Rule]) -> Vec<&'static str> {
             entries.push(entry);
         }
     }
-    // After a literal a unit is always possible; it is only worth saying when nothing else is.
-    if entries.len() > 1 {
+    // After a literal (where operators may follow too) a unit is always possible; saying so
+    // every time would hide the useful alternatives.
+    if entries.iter().any(|(class, _)| *class == Class::Operator) {
         entries.retain(|(_, text)| *text != UNIT);
     }
     entries.sort_by_key(|(class, _)| *class);
@@ -152,6 +190,7 @@ enum Class {
 }
 
 const UNIT: &str = "a unit";
+const OPERATOR: &str = "an operator";
 
 /// How a rule reads in "expected ..."; `None` for rules pest never reports on their own.
 fn describe(rule: Rule) -> Option<(Class, &'static str)> {
@@ -174,6 +213,7 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         | Rule::pow_expr
         | Rule::postfix_expr
         | Rule::call
+        | Rule::call_body
         | Rule::paren_expr
         | Rule::vector
         | Rule::vector_body
@@ -203,14 +243,13 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         Rule::argument => (Category, "an argument"),
         Rule::property => (Category, "a property"),
         Rule::marker => (Token, "`marker`"),
-        Rule::field => (Category, "a field"),
         Rule::op_or
         | Rule::op_and
         | Rule::op_cmp
         | Rule::op_add
         | Rule::op_mul
         | Rule::op_pow
-        | Rule::unit_op => (Operator, "an operator"),
+        | Rule::unit_op => (Operator, OPERATOR),
         Rule::op_not => (Token, "`not`"),
         Rule::op_neg => (Token, "`-`"),
         Rule::semi => (Token, "`;`"),
@@ -271,7 +310,9 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         | Rule::table_method
         | Rule::arguments
         | Rule::call_args
-        | Rule::path_head => return None,
+        | Rule::path_head
+        // A field may follow any call, which would clutter every message after one.
+        | Rule::field => return None,
     };
     Some(entry)
 }
@@ -352,7 +393,19 @@ fn unit_before(source: &str, offset: usize) -> Option<&str> {
         return None;
     }
     let in_front = trimmed.get(..unit_start)?.trim_end_matches([' ', '\t']);
-    let follows_literal =
-        unit_is_attached || in_front.ends_with(|c: char| c.is_ascii_digit() || c == ']');
+    let follows_literal = unit_is_attached
+        || in_front.ends_with(|c: char| c.is_ascii_digit() || c == ']' || c == ')');
     follows_literal.then_some(unit)
+}
+
+/// Whether the text before `offset` ends with a dotted name such as `a.b`.
+fn is_after_dotted_path(source: &str, offset: usize) -> bool {
+    let Some(before) = source.get(..offset) else {
+        return false;
+    };
+    let before = before.trim_end_matches([' ', '\t']);
+    let is_path_char = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.';
+    let start = before.rfind(|c: char| !is_path_char(c)).map_or(0, |index| index + 1);
+    let path = before.get(start..).unwrap_or_default();
+    path.contains('.') && path.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
 }

@@ -126,17 +126,39 @@ impl Builder {
                 }
                 Some(built)
             }
-            // call = { callee ~ "(" ~ call_args? ~ rparen }, callee = { kw_der | ident }
+            // call = ${ call_body ~ (unit_gap ~ unit)? }
+            // call_body = !{ callee ~ "(" ~ call_args? ~ rparen }, callee = { kw_der | ident }
             Rule::call => {
-                let func = self.ident(&children.take("the function name"));
+                let body = children.take("the call");
+                let unit = children.next().map(|unit_pair| self.unit(unit_pair));
+                let call_span = self.span(&body);
+                let mut body_children = Children::of(body);
+                let func = self.ident(&body_children.take("the function name"));
                 let mut args = Vec::new();
                 let mut height = 1;
-                while let Some(argument_pair) = children.next() {
+                while let Some(argument_pair) = body_children.next() {
                     let argument = self.nested(argument_pair)?;
                     height = height.max(argument.height + 1);
                     args.push(argument.expr);
                 }
-                self.node(ExprKind::Call { func, args }, span, height)
+                let call = self.node(ExprKind::Call { func, args }, call_span, height)?;
+                match unit {
+                    None => Some(call),
+                    // The AST has no unit on calls: `f(x) kg` means `f(x) * 1 kg`, with the
+                    // scale factor spanning the unit text.
+                    Some(unit) => {
+                        let unit_span = unit.span;
+                        let scale = self.node(
+                            ExprKind::Number {
+                                value: 1.0,
+                                unit: Some(unit),
+                            },
+                            unit_span,
+                            1,
+                        )?;
+                        self.binary(BinOp::Mul, call, scale)
+                    }
+                }
             }
             // paren_expr = { lparen ~ expr ~ rparen }: no node of its own, but the span of
             // the expression grows to include the parentheses.

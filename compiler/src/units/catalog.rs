@@ -88,20 +88,55 @@ const EXA: Prefix = prefix("E", "exa", 18);
 /// Every SI prefix emtm knows. `u` is the ASCII spelling of micro; both the micro sign `µ`
 /// (U+00B5) and the Greek letter `μ` (U+03BC) are accepted because they look identical.
 pub const PREFIXES: [Prefix; 20] = [
-    YOCTO, ZEPTO, ATTO, FEMTO, PICO, NANO, MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI, CENTI,
-    DECI, DECA, HECTO, KILO, MEGA, GIGA, TERA, PETA, EXA,
+    YOCTO,
+    ZEPTO,
+    ATTO,
+    FEMTO,
+    PICO,
+    NANO,
+    MICRO_ASCII,
+    MICRO_SIGN,
+    MICRO_GREEK,
+    MILLI,
+    CENTI,
+    DECI,
+    DECA,
+    HECTO,
+    KILO,
+    MEGA,
+    GIGA,
+    TERA,
+    PETA,
+    EXA,
 ];
 
 const ALL_PREFIXES: &[Prefix] = &PREFIXES;
 /// Sub-multiples only, for units whose multiples have their own names (the second has minutes
 /// and hours; nobody writes kK).
 const SUBMULTIPLES: &[Prefix] = &[
-    YOCTO, ZEPTO, ATTO, FEMTO, PICO, NANO, MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI,
+    YOCTO,
+    ZEPTO,
+    ATTO,
+    FEMTO,
+    PICO,
+    NANO,
+    MICRO_ASCII,
+    MICRO_SIGN,
+    MICRO_GREEK,
+    MILLI,
 ];
 const MILLI_MICRO: &[Prefix] = &[MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI];
 const MILLI_ONLY: &[Prefix] = &[MILLI];
 const MOLE_PREFIXES: &[Prefix] = &[MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI, KILO];
-const LITRE_PREFIXES: &[Prefix] = &[MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI, CENTI, DECI, HECTO];
+const LITRE_PREFIXES: &[Prefix] = &[
+    MICRO_ASCII,
+    MICRO_SIGN,
+    MICRO_GREEK,
+    MILLI,
+    CENTI,
+    DECI,
+    HECTO,
+];
 const WATT_HOUR_PREFIXES: &[Prefix] = &[KILO, MEGA, GIGA, TERA];
 const NO_PREFIXES: &[Prefix] = &[];
 
@@ -114,32 +149,88 @@ pub const CATALOGUE: [CatalogueEntry; 24] = [
     entry("A", "ampere", 1.0, 0, Dimension::CURRENT, ALL_PREFIXES),
     entry("K", "kelvin", 1.0, 0, Dimension::TEMPERATURE, SUBMULTIPLES),
     entry("mol", "mole", 1.0, 0, Dimension::AMOUNT, MOLE_PREFIXES),
-    entry("cd", "candela", 1.0, 0, Dimension::LUMINOUS_INTENSITY, MILLI_ONLY),
+    entry(
+        "cd",
+        "candela",
+        1.0,
+        0,
+        Dimension::LUMINOUS_INTENSITY,
+        MILLI_ONLY,
+    ),
     // Mass and time outside SI but in daily use.
     entry("t", "tonne", 1.0, 3, Dimension::MASS, NO_PREFIXES),
     entry("min", "minute", 60.0, 0, Dimension::TIME, NO_PREFIXES),
     entry("h", "hour", 3600.0, 0, Dimension::TIME, NO_PREFIXES),
     // Angles are dimensionless (SI), so these are pure numbers.
-    entry("rad", "radian", 1.0, 0, Dimension::DIMENSIONLESS, MILLI_MICRO),
-    entry("deg", "degree", PI / 180.0, 0, Dimension::DIMENSIONLESS, NO_PREFIXES),
-    entry("rev", "revolution", TAU, 0, Dimension::DIMENSIONLESS, NO_PREFIXES),
+    entry(
+        "rad",
+        "radian",
+        1.0,
+        0,
+        Dimension::DIMENSIONLESS,
+        MILLI_MICRO,
+    ),
+    entry(
+        "deg",
+        "degree",
+        PI / 180.0,
+        0,
+        Dimension::DIMENSIONLESS,
+        NO_PREFIXES,
+    ),
+    entry(
+        "rev",
+        "revolution",
+        TAU,
+        0,
+        Dimension::DIMENSIONLESS,
+        NO_PREFIXES,
+    ),
     // Rates of rotation: with dimensionless angles these are `1/s`.
     entry("Hz", "hertz", 1.0, 0, Dimension::FREQUENCY, ALL_PREFIXES),
-    entry("rpm", "revolution per minute", TAU / 60.0, 0, Dimension::FREQUENCY, NO_PREFIXES),
+    entry(
+        "rpm",
+        "revolution per minute",
+        TAU / 60.0,
+        0,
+        Dimension::FREQUENCY,
+        NO_PREFIXES,
+    ),
     // Volume: only `L`, never `l`, which reads like the digit one and like a length name.
     entry("L", "litre", 1.0, -3, Dimension::VOLUME, LITRE_PREFIXES),
     // Mechanics.
     entry("N", "newton", 1.0, 0, Dimension::FORCE, ALL_PREFIXES),
     entry("J", "joule", 1.0, 0, Dimension::ENERGY, ALL_PREFIXES),
-    entry("Wh", "watt-hour", 3600.0, 0, Dimension::ENERGY, WATT_HOUR_PREFIXES),
+    entry(
+        "Wh",
+        "watt-hour",
+        3600.0,
+        0,
+        Dimension::ENERGY,
+        WATT_HOUR_PREFIXES,
+    ),
     entry("W", "watt", 1.0, 0, Dimension::POWER, ALL_PREFIXES),
     // Pressure, as hydraulics quotes it.
     entry("Pa", "pascal", 1.0, 0, Dimension::PRESSURE, ALL_PREFIXES),
     entry("bar", "bar", 1.0, 5, Dimension::PRESSURE, MILLI_ONLY),
-    entry("atm", "standard atmosphere", 101_325.0, 0, Dimension::PRESSURE, NO_PREFIXES),
+    entry(
+        "atm",
+        "standard atmosphere",
+        101_325.0,
+        0,
+        Dimension::PRESSURE,
+        NO_PREFIXES,
+    ),
     // Pound-force per square inch, 0.45359237 kg × 9.80665 m/s² / (0.0254 m)²: the one
     // imperial unit hydraulic data sheets still use.
-    entry("psi", "pound-force per square inch", PSI_IN_PASCAL, 0, Dimension::PRESSURE, NO_PREFIXES),
+    entry(
+        "psi",
+        "pound-force per square inch",
+        PSI_IN_PASCAL,
+        0,
+        Dimension::PRESSURE,
+        NO_PREFIXES,
+    ),
 ];
 
 const PSI_IN_PASCAL: f64 = 6_894.757_293_168_362;
@@ -147,9 +238,9 @@ const PSI_IN_PASCAL: f64 = 6_894.757_293_168_362;
 /// Prefixed forms common enough to offer as suggestions (`did you mean `kN`?`). The general
 /// prefix rule accepts more; suggesting every prefixed form would turn typos into `Em`.
 pub const COMMON_PREFIXED: [&str; 34] = [
-    "km", "cm", "mm", "um", "µm", "nm", "kg", "mg", "ms", "us", "µs", "ns", "mA", "kA", "mK",
-    "kN", "MN", "mN", "hPa", "kPa", "MPa", "GPa", "mbar", "mJ", "kJ", "MJ", "kWh", "MWh", "mW",
-    "kW", "MW", "kHz", "mL", "mrad",
+    "km", "cm", "mm", "um", "µm", "nm", "kg", "mg", "ms", "us", "µs", "ns", "mA", "kA", "mK", "kN",
+    "MN", "mN", "hPa", "kPa", "MPa", "GPa", "mbar", "mJ", "kJ", "MJ", "kWh", "MWh", "mW", "kW",
+    "MW", "kHz", "mL", "mrad",
 ];
 
 impl Unit {
@@ -251,11 +342,11 @@ pub fn suggestion_candidates() -> impl Iterator<Item = &'static str> {
 /// `10^exponent` from a correctly rounded literal; `powi` would round at every step.
 fn power_of_ten(exponent: i32) -> f64 {
     const POWERS: [f64; 61] = [
-        1e-30, 1e-29, 1e-28, 1e-27, 1e-26, 1e-25, 1e-24, 1e-23, 1e-22, 1e-21, 1e-20, 1e-19,
-        1e-18, 1e-17, 1e-16, 1e-15, 1e-14, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6,
-        1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10,
-        1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22, 1e23, 1e24, 1e25,
-        1e26, 1e27, 1e28, 1e29, 1e30,
+        1e-30, 1e-29, 1e-28, 1e-27, 1e-26, 1e-25, 1e-24, 1e-23, 1e-22, 1e-21, 1e-20, 1e-19, 1e-18,
+        1e-17, 1e-16, 1e-15, 1e-14, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4,
+        1e-3, 1e-2, 1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13,
+        1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22, 1e23, 1e24, 1e25, 1e26, 1e27, 1e28,
+        1e29, 1e30,
     ];
     let index = usize::try_from(exponent + 30).expect("invariant: prefixes stay within 1e±30");
     POWERS[index]

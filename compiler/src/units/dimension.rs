@@ -63,6 +63,17 @@ impl BaseDimension {
         }
     }
 
+    /// The order factors are printed in, mass first as in `kg·m/s²`.
+    const DISPLAY_ORDER: [BaseDimension; 7] = [
+        BaseDimension::Mass,
+        BaseDimension::Length,
+        BaseDimension::Time,
+        BaseDimension::Current,
+        BaseDimension::Temperature,
+        BaseDimension::Amount,
+        BaseDimension::LuminousIntensity,
+    ];
+
     fn index(self) -> usize {
         self as usize
     }
@@ -109,11 +120,11 @@ impl Dimension {
     pub const ANGULAR_MOMENTUM: Dimension = Dimension::new(2, 1, -1, 0, 0, 0, 0);
     /// Volume flow rate, `m³/s` (pump and valve flows in hydraulics).
     pub const FLOW: Dimension = Dimension::new(3, 0, -1, 0, 0, 0, 0);
-    pub const MASS_FLOW: Dimension = Dimension::new(0, 1, -1, 0, 0, 0, 0);
     /// Translational spring stiffness, force per length (N/m).
     pub const STIFFNESS: Dimension = Dimension::new(0, 1, -2, 0, 0, 0, 0);
-    /// Translational viscous damping, force·time per length (N·s/m).
+    /// Translational viscous damping, force·time per length (N·s/m); the same as mass flow.
     pub const DAMPING: Dimension = Dimension::new(0, 1, -1, 0, 0, 0, 0);
+    pub const MASS_FLOW: Dimension = Dimension::DAMPING;
     pub const CHARGE: Dimension = Dimension::new(0, 0, 1, 1, 0, 0, 0);
     pub const VOLTAGE: Dimension = Dimension::new(2, 1, -3, -1, 0, 0, 0);
 
@@ -220,7 +231,7 @@ impl Dimension {
     pub fn unit_syntax(&self) -> String {
         let mut text = String::new();
         let mut n_numerator = 0;
-        for base in BaseDimension::ALL {
+        for base in BaseDimension::DISPLAY_ORDER {
             let exponent = self.exponent(base);
             if exponent > 0 {
                 if n_numerator > 0 {
@@ -233,7 +244,7 @@ impl Dimension {
         if n_numerator == 0 {
             text.push('1');
         }
-        for base in BaseDimension::ALL {
+        for base in BaseDimension::DISPLAY_ORDER {
             let exponent = self.exponent(base);
             if exponent < 0 {
                 text.push('/');
@@ -254,12 +265,12 @@ impl Dimension {
         let factor = |base: BaseDimension, exponent: i8| {
             format!("{}{}", base_text(base), superscript(exponent))
         };
-        let numerator: Vec<String> = BaseDimension::ALL
+        let numerator: Vec<String> = BaseDimension::DISPLAY_ORDER
             .into_iter()
             .filter(|base| self.exponent(*base) > 0)
             .map(|base| factor(base, self.exponent(base)))
             .collect();
-        let denominator: Vec<String> = BaseDimension::ALL
+        let denominator: Vec<String> = BaseDimension::DISPLAY_ORDER
             .into_iter()
             .filter(|base| self.exponent(*base) < 0)
             .map(|base| factor(base, self.exponent(base).saturating_neg()))
@@ -291,11 +302,7 @@ impl Dimension {
         }
     }
 
-    fn zip_checked(
-        self,
-        rhs: Dimension,
-        op: impl Fn(i8, i8) -> Option<i8>,
-    ) -> Option<Dimension> {
+    fn zip_checked(self, rhs: Dimension, op: impl Fn(i8, i8) -> Option<i8>) -> Option<Dimension> {
         let mut exponents = [0_i8; 7];
         for (slot, (lhs, rhs)) in exponents
             .iter_mut()
@@ -335,7 +342,7 @@ impl fmt::Display for Dimension {
 
 /// Names for the dimensions that come up in machine models. Where two quantities share a
 /// dimension the name says both, because the checker cannot know which one the user meant.
-const NAMED_DIMENSIONS: [(Dimension, &str); 30] = [
+pub(super) const NAMED_DIMENSIONS: [(Dimension, &str); 29] = [
     (Dimension::DIMENSIONLESS, "dimensionless"),
     (Dimension::LENGTH, "length"),
     (Dimension::MASS, "mass"),
@@ -359,16 +366,15 @@ const NAMED_DIMENSIONS: [(Dimension, &str); 30] = [
     (Dimension::MOMENTUM, "momentum or impulse"),
     (Dimension::ANGULAR_MOMENTUM, "angular momentum"),
     (Dimension::FLOW, "volume flow"),
-    (Dimension::MASS_FLOW, "mass flow"),
     (Dimension::STIFFNESS, "stiffness (force / length)"),
-    (Dimension::DAMPING, "damping (force·time / length)"),
+    (
+        Dimension::DAMPING,
+        "damping (force·time / length) or mass flow",
+    ),
     (Dimension::CHARGE, "electric charge"),
     (Dimension::VOLTAGE, "voltage"),
     // Hydraulic stiffness of an oil volume: pressure per volume (Pa/m³).
-    (
-        Dimension::new(-4, 1, -2, 0, 0, 0, 0),
-        "pressure / volume",
-    ),
+    (Dimension::new(-4, 1, -2, 0, 0, 0, 0), "pressure / volume"),
     // Hydraulic resistance of an orifice or line: pressure per flow (Pa·s/m³).
     (
         Dimension::new(-4, 1, -1, 0, 0, 0, 0),

@@ -6,7 +6,7 @@
 //! missing carets, then the nearest catalogue symbol.
 
 use super::catalog::{lookup_symbol, suggestion_candidates};
-use crate::units::suggest::did_you_mean;
+use crate::diag::suggest::did_you_mean;
 
 /// What to tell the user about an unknown unit name.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -38,8 +38,7 @@ pub fn suggest_unit(name: &str) -> Option<UnitSuggestion> {
     })
 }
 
-const TEMPERATURE_NOTE: &str =
-    "temperatures are absolute, in kelvin: offset units such as °C are not supported \
+const TEMPERATURE_NOTE: &str = "temperatures are absolute, in kelvin: offset units such as °C are not supported \
      (0 °C = 273.15 K)";
 const PRODUCT_NOTE: &str = "a product of units is written with `*`";
 const LITRE_NOTE: &str = "the litre is written `L`, never `l`, which looks like the digit 1";

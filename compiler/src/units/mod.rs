@@ -16,14 +16,9 @@ mod dimension;
 mod mistakes;
 mod parse;
 
-// FIXME: `diag/mod.rs` should declare `pub mod suggest;` so every stage finds the suggestion
-// helper at `crate::diag::suggest`; until its owner adds that line the file is mounted here.
-#[path = "../diag/suggest.rs"]
-pub mod suggest;
-
 pub use catalog::{
-    CATALOGUE, COMMON_PREFIXED, CatalogueEntry, PREFIXES, Prefix, Unit, all_symbols,
-    lookup_symbol, suggestion_candidates,
+    CATALOGUE, COMMON_PREFIXED, CatalogueEntry, PREFIXES, Prefix, Unit, all_symbols, lookup_symbol,
+    suggestion_candidates,
 };
 pub use dimension::{BaseDimension, Dimension};
 pub use mistakes::{UnitSuggestion, suggest_unit};
@@ -82,8 +77,7 @@ fn unknown_unit(name: &ast::Ident) -> Diagnostic {
         .primary(name.span, "not a known unit");
     match suggest_unit(&name.name) {
         Some(suggestion) => {
-            let diagnostic =
-                diagnostic.help(format!("did you mean `{}`?", suggestion.replacement));
+            let diagnostic = diagnostic.help(format!("did you mean `{}`?", suggestion.replacement));
             match suggestion.note {
                 Some(note) => diagnostic.note(note),
                 None => diagnostic,

@@ -155,9 +155,8 @@ impl<'text> Scanner<'text> {
     /// `symbol` or `symbol^power`, where the power may be negative or parenthesised.
     fn factor(&mut self) -> Result<Unit, String> {
         let symbol = match self.peek() {
-            Some(character) if is_symbol_start(character) => {
-                self.take_while(|character| is_symbol_start(character) || character.is_ascii_digit())
-            }
+            Some(character) if is_symbol_start(character) => self
+                .take_while(|character| is_symbol_start(character) || character.is_ascii_digit()),
             Some(character) if character.is_ascii_digit() => {
                 self.take_while(|character| character.is_ascii_digit())
             }
@@ -187,9 +186,12 @@ impl<'text> Scanner<'text> {
         }
         self.take_while(|character| character.is_ascii_digit());
         let power_text = &self.text[start..self.position];
-        let power = power_text
-            .parse::<i32>()
-            .map_err(|_| format!("expected an integer power after `^`, found `{}`", self.rest()))?;
+        let power = power_text.parse::<i32>().map_err(|_| {
+            format!(
+                "expected an integer power after `^`, found `{}`",
+                self.rest()
+            )
+        })?;
         if is_parenthesised {
             if self.peek() != Some(')') {
                 return Err(format!("expected `)` after the power `{power_text}`"));

@@ -73,7 +73,10 @@ fn factor_reproduces_the_lower_triangle() {
                 .map(|k| factor[row_idx * n + k] * factor[col_idx * n + k])
                 .sum();
             let difference = (product - matrix[row_idx * n + col_idx]).abs();
-            assert!(difference <= 1e-13 * n as f64, "entry ({row_idx}, {col_idx})");
+            assert!(
+                difference <= 1e-13 * n as f64,
+                "entry ({row_idx}, {col_idx})"
+            );
         }
     }
 }
@@ -118,7 +121,10 @@ fn badly_scaled_but_regular_matrix_is_accepted() {
     }
     let mut factor = matrix;
     cholesky_in_place(&mut factor, 2).expect("scaled SPD matrix is positive definite");
-    let mut solution = [matrix[0] * 1.0 + matrix[1] * 2.0, matrix[2] * 1.0 + matrix[3] * 2.0];
+    let mut solution = [
+        matrix[0] * 1.0 + matrix[1] * 2.0,
+        matrix[2] * 1.0 + matrix[3] * 2.0,
+    ];
     cholesky_solve_in_place(&factor, 2, &mut solution);
     assert!((solution[0] - 1.0).abs() <= 1e-12, "x0 = {}", solution[0]);
     assert!((solution[1] - 2.0).abs() <= 1e-12, "x1 = {}", solution[1]);

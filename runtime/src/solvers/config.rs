@@ -78,7 +78,10 @@ impl Config {
             let is_valid = value >= 0.0 && value.is_finite();
             // With both tolerances zero the error weight 1/(atol + rtol |y|) is infinite at y = 0.
             if !is_valid || (value == 0.0 && self.rtol == 0.0) {
-                return Err(InputError::Tolerance { what: "atol", value });
+                return Err(InputError::Tolerance {
+                    what: "atol",
+                    value,
+                });
             }
         }
         Ok(atol)

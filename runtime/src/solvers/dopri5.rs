@@ -130,17 +130,13 @@ struct Workspace {
 
 impl Workspace {
     fn resize(&mut self, n: usize) {
-        let buffers = self
-            .stages
-            .iter_mut()
-            .chain(self.dense.iter_mut())
-            .chain([
-                &mut self.y,
-                &mut self.y_new,
-                &mut self.y_stage,
-                &mut self.error_estimate,
-                &mut self.y_out,
-            ]);
+        let buffers = self.stages.iter_mut().chain(self.dense.iter_mut()).chain([
+            &mut self.y,
+            &mut self.y_new,
+            &mut self.y_stage,
+            &mut self.error_estimate,
+            &mut self.y_out,
+        ]);
         for buffer in buffers {
             buffer.clear();
             buffer.resize(n, 0.0);
@@ -366,8 +362,7 @@ fn take_step(
     system.rhs(t + C4 * h, y_stage, k4)?;
 
     for idx in 0..n {
-        y_stage[idx] =
-            y[idx] + h * (A51 * k1[idx] + A52 * k2[idx] + A53 * k3[idx] + A54 * k4[idx]);
+        y_stage[idx] = y[idx] + h * (A51 * k1[idx] + A52 * k2[idx] + A53 * k3[idx] + A54 * k4[idx]);
     }
     stats.n_rhs_evals += 1;
     system.rhs(t + C5 * h, y_stage, k5)?;
@@ -381,8 +376,8 @@ fn take_step(
 
     let y_new = &mut ws.y_new;
     for idx in 0..n {
-        y_new[idx] = y[idx]
-            + h * (B1 * k1[idx] + B3 * k3[idx] + B4 * k4[idx] + B5 * k5[idx] + B6 * k6[idx]);
+        y_new[idx] =
+            y[idx] + h * (B1 * k1[idx] + B3 * k3[idx] + B4 * k4[idx] + B5 * k5[idx] + B6 * k6[idx]);
     }
     stats.n_rhs_evals += 1;
     if let Err(error) = system.rhs(t + h, y_new, k7) {
@@ -431,7 +426,6 @@ fn interpolate(ws: &mut Workspace, theta: f64) {
         ws.y_out[idx] = ws.y[idx]
             + theta
                 * (r2[idx]
-                    + one_minus_theta
-                        * (r3[idx] + theta * (r4[idx] + one_minus_theta * r5[idx])));
+                    + one_minus_theta * (r3[idx] + theta * (r4[idx] + one_minus_theta * r5[idx])));
     }
 }

@@ -58,7 +58,8 @@ impl OdeSystem for Arenstorf {
         dy[2] = x + 2.0 * vy
             - mu_earth * (x + mu) / earth_distance_cubed
             - mu * (x - mu_earth) / moon_distance_cubed;
-        dy[3] = y_pos - 2.0 * vx
+        dy[3] = y_pos
+            - 2.0 * vx
             - mu_earth * y_pos / earth_distance_cubed
             - mu * y_pos / moon_distance_cubed;
         Ok(())

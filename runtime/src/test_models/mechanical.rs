@@ -18,10 +18,7 @@ impl HarmonicOscillator {
         let [mass, stiffness, q0, v0] = *params;
         let omega = (stiffness / mass).sqrt();
         let (sin, cos) = (omega * t).sin_cos();
-        [
-            q0 * cos + v0 / omega * sin,
-            -q0 * omega * sin + v0 * cos,
-        ]
+        [q0 * cos + v0 / omega * sin, -q0 * omega * sin + v0 * cos]
     }
 
     pub fn energy(params: &[f64], y: &[f64]) -> f64 {
@@ -72,7 +69,14 @@ pub struct CoupledOscillators;
 impl CoupledOscillators {
     /// `[q1, q2, q̇1, q̇2]` at time `t`, by superposing the two modes.
     pub fn exact(params: &[f64; 6], t: f64) -> [f64; 4] {
-        let [mass_diagonal, mass_coupling, k_ground, k_coupling, q1_0, q2_0] = *params;
+        let [
+            mass_diagonal,
+            mass_coupling,
+            k_ground,
+            k_coupling,
+            q1_0,
+            q2_0,
+        ] = *params;
         let omega_in_phase = (k_ground / (mass_diagonal + mass_coupling)).sqrt();
         let omega_anti_phase =
             ((k_ground + 2.0 * k_coupling) / (mass_diagonal - mass_coupling)).sqrt();

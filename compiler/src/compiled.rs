@@ -1,0 +1,194 @@
+//! A derived [`System`] turned into executable code: the [`emtm_runtime::model::Model`] the
+//! solvers integrate.
+//!
+//! Three tapes per model: dynamics (`[M, f, g]`, one call per right-hand side evaluation, so the
+//! mass matrix and the forcing share their common subexpressions), outputs, and energy
+//! (`[T, Π]`). Each runs on the JIT, or on the reference interpreter for differential testing.
+
+use std::time::Instant;
+
+use emtm_runtime::model::{Dims, Model};
+
+use crate::codegen::interp::Interpreter;
+use crate::codegen::jit::{self, JitFunction};
+use crate::codegen::tape::{Input, Tape, VarLayout};
+use crate::pipeline::System;
+use crate::symbolic::expr::{ExprId, Var};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    Jit,
+    Interpreter,
+}
+
+/// Where each symbolic leaf lives in the solver's `y = [q, q̇, x]` and the parameter vector.
+pub struct SolverLayout {
+    pub n_coords: usize,
+}
+
+impl VarLayout for SolverLayout {
+    fn input(&self, var: Var) -> Input {
+        let n = self.n_coords as u32;
+        match var {
+            Var::Time => Input::Time,
+            Var::Coord(k) => Input::State(k),
+            Var::Rate(k) => Input::State(n + k),
+            Var::State(k) => Input::State(2 * n + k),
+            Var::Param(j) => Input::Param(j),
+        }
+    }
+}
+
+enum Code {
+    Jit(JitFunction),
+    Interpreter(Interpreter),
+}
+
+impl Code {
+    fn call(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        match self {
+            Code::Jit(f) => f.call(t, y, p, out),
+            Code::Interpreter(i) => i.eval(t, y, p, out),
+        }
+    }
+}
+
+/// The tapes of a system, before code generation.
+pub struct Tapes {
+    pub dynamics: Tape,
+    pub outputs: Tape,
+    pub energy: Tape,
+    pub initial: Tape,
+}
+
+impl Tapes {
+    pub fn build(system: &System) -> Tapes {
+        let n = system.n_coords();
+        let layout = SolverLayout { n_coords: n };
+        let n_y = 2 * n + system.states.len();
+        let n_p = system.params.len();
+        let mut dynamics_roots: Vec<ExprId> = system.mass_matrix.clone();
+        dynamics_roots.extend(&system.forcing);
+        dynamics_roots.extend(&system.state_rates);
+        let output_roots: Vec<ExprId> = system.outputs.iter().map(|o| o.value).collect();
+        let tape = |roots: &[ExprId]| Tape::build(&system.arena, roots, &layout, n_y, n_p);
+        Tapes {
+            dynamics: tape(&dynamics_roots),
+            outputs: tape(&output_roots),
+            energy: tape(&[system.kinetic, system.potential]),
+            initial: tape(&system.initial),
+        }
+    }
+}
+
+/// A model ready to integrate.
+pub struct CompiledModel {
+    dims: Dims,
+    y_names: Vec<String>,
+    output_names: Vec<String>,
+    /// Per output: divide the SI value by this to report it in its declared unit.
+    pub output_scales: Vec<f64>,
+    pub param_names: Vec<String>,
+    pub param_values: Vec<f64>,
+    dynamics: Code,
+    outputs: Code,
+    energy: Code,
+    initial: Code,
+    /// Seconds spent generating code.
+    pub codegen_seconds: f64,
+    /// Instruction count of the dynamics tape.
+    pub dynamics_ops: usize,
+}
+
+#[derive(Debug)]
+pub struct BuildError(pub String);
+
+impl std::fmt::Display for BuildError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "code generation failed: {}", self.0)
+    }
+}
+
+impl std::error::Error for BuildError {}
+
+impl CompiledModel {
+    pub fn build(system: &System, backend: Backend) -> Result<CompiledModel, BuildError> {
+        let start = Instant::now();
+        let tapes = Tapes::build(system);
+        let dynamics_ops = tapes.dynamics.ops.len();
+        let [dynamics, outputs, energy, initial] = match backend {
+            Backend::Jit => {
+                let functions = jit::compile_many(&[&tapes.dynamics, &tapes.outputs, &tapes.energy, &tapes.initial])
+                    .map_err(|e| BuildError(e.to_string()))?;
+                let mut it = functions.into_iter().map(Code::Jit);
+                let mut next = || it.next().ok_or_else(|| BuildError("missing function".into()));
+                [next()?, next()?, next()?, next()?]
+            }
+            Backend::Interpreter => {
+                let mk = |t: Tape| Interpreter::new(t).map(Code::Interpreter).map_err(|e| BuildError(format!("{e:?}")));
+                [mk(tapes.dynamics)?, mk(tapes.outputs)?, mk(tapes.energy)?, mk(tapes.initial)?]
+            }
+        };
+        Ok(CompiledModel {
+            dims: Dims {
+                n_coords: system.n_coords(),
+                n_states: system.states.len(),
+                n_params: system.params.len(),
+                n_outputs: system.outputs.len(),
+            },
+            y_names: system.y_names(),
+            output_names: system.outputs.iter().map(|o| o.name.clone()).collect(),
+            output_scales: system.outputs.iter().map(|o| o.unit_scale).collect(),
+            param_names: system.params.iter().map(|p| p.name.clone()).collect(),
+            param_values: system.param_values(),
+            dynamics,
+            outputs,
+            energy,
+            initial,
+            codegen_seconds: start.elapsed().as_secs_f64(),
+            dynamics_ops,
+        })
+    }
+
+    /// Kinetic and potential energy at `(t, y)`.
+    pub fn energy(&self, t: f64, y: &[f64], p: &[f64]) -> (f64, f64) {
+        let mut out = [0.0; 2];
+        self.energy.call(t, y, p, &mut out);
+        (out[0], out[1])
+    }
+
+    /// The dynamics function's entry point when it is JIT-compiled, for benchmarks.
+    pub fn dynamics_jit(&self) -> Option<&JitFunction> {
+        match &self.dynamics {
+            Code::Jit(f) => Some(f),
+            Code::Interpreter(_) => None,
+        }
+    }
+}
+
+impl Model for CompiledModel {
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    fn y_names(&self) -> Vec<String> {
+        self.y_names.clone()
+    }
+
+    fn output_names(&self) -> Vec<String> {
+        self.output_names.clone()
+    }
+
+    fn initial_state(&self, p: &[f64], y0: &mut [f64]) {
+        let zeros = vec![0.0; self.dims.n_y()];
+        self.initial.call(0.0, &zeros, p, y0);
+    }
+
+    fn eval_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        self.dynamics.call(t, y, p, out);
+    }
+
+    fn eval_outputs(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        self.outputs.call(t, y, p, out);
+    }
+}

@@ -1,0 +1,250 @@
+//! The whole compiler, stage by stage: load and parse files, lower a model, derive its
+//! equations, simplify them, and build the tapes the back ends run.
+//!
+//! Each stage's time is recorded, because compile speed is a feature (`emtm compile` prints it).
+
+use std::time::Instant;
+
+use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
+use crate::lower::{Override, ir};
+use crate::resolve::{FileLoader, Files};
+use crate::symbolic::eval::{Env, eval};
+use crate::symbolic::expr::{Arena, ExprId};
+use crate::symbolic::lagrange::{self, MassElement};
+use crate::symbolic::simplify::simplify;
+
+/// What to compile and how.
+#[derive(Clone, Debug)]
+pub struct CompileOptions {
+    /// The model to compile when the file declares several.
+    pub model: Option<String>,
+    /// Parameter values given from outside the model.
+    pub overrides: Vec<Override>,
+    /// Run the simplifier over the derived equations.
+    pub simplify: bool,
+}
+
+/// Wall time of each stage, in seconds.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timings {
+    pub parse: f64,
+    pub lower: f64,
+    pub derive: f64,
+    pub simplify: f64,
+    pub codegen: f64,
+}
+
+/// Node counts of the derived equations before and after simplification.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NodeCounts {
+    pub derived: usize,
+    pub simplified: usize,
+}
+
+/// The derived system: everything the back ends and the reports need, as SI expressions.
+#[derive(Clone, Debug)]
+pub struct System {
+    pub name: String,
+    pub arena: Arena,
+    pub params: Vec<ir::Param>,
+    pub coords: Vec<ir::Coord>,
+    pub states: Vec<ir::StateVar>,
+    pub outputs: Vec<ir::Output>,
+    /// n × n row-major, symmetric.
+    pub mass_matrix: Vec<ExprId>,
+    pub forcing: Vec<ExprId>,
+    /// Right-hand sides of the first-order states.
+    pub state_rates: Vec<ExprId>,
+    pub kinetic: ExprId,
+    /// Gravity plus linear springs.
+    pub potential: ExprId,
+    /// Initial y: coordinates, rates, states (parameter-only expressions).
+    pub initial: Vec<ExprId>,
+    pub simulation: ir::Simulation,
+    pub nodes: NodeCounts,
+}
+
+impl System {
+    pub fn n_coords(&self) -> usize {
+        self.coords.len()
+    }
+
+    pub fn param_values(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.value).collect()
+    }
+
+    /// Names of the entries of y.
+    pub fn y_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.coords.iter().map(|c| c.name.clone()).collect();
+        names.extend(self.coords.iter().map(|c| format!("der({})", c.name)));
+        names.extend(self.states.iter().map(|s| s.name.clone()));
+        names
+    }
+
+    /// The initial state for parameter values `p`.
+    pub fn initial_state(&self, p: &[f64]) -> Vec<f64> {
+        let env = Env { time: 0.0, coords: &[], rates: &[], states: &[], params: p };
+        eval(&self.arena, &self.initial, &env)
+    }
+}
+
+/// Load, parse and lower; report every problem. `None` when there were errors.
+pub fn compile(
+    sources: &mut SourceMap,
+    root: FileId,
+    loader: &dyn FileLoader,
+    options: &CompileOptions,
+    diags: &mut Diagnostics,
+    timings: &mut Timings,
+) -> Option<System> {
+    let start = Instant::now();
+    let files = Files::load(sources, root, loader, diags);
+    timings.parse = start.elapsed().as_secs_f64();
+
+    let start = Instant::now();
+    let components = files.components(diags);
+    let models = files.models();
+    let model = match (&options.model, models.as_slice()) {
+        (_, []) => {
+            if !diags.has_errors() {
+                diags.push(Diagnostic::error("no-model", "this file declares no model").note("write `model Name { ... }`"));
+            }
+            return None;
+        }
+        (None, [only]) => *only,
+        (None, several) => {
+            let names: Vec<&str> = several.iter().map(|m| m.name.name.as_str()).collect();
+            diags.push(
+                Diagnostic::error("ambiguous-model", "this file declares several models")
+                    .primary(several[1].name.span, "second model")
+                    .help(format!("choose one with `--model NAME`: {}", names.join(", "))),
+            );
+            return None;
+        }
+        (Some(name), all) => match all.iter().find(|m| &m.name.name == name) {
+            Some(m) => *m,
+            None => {
+                let names: Vec<&str> = all.iter().map(|m| m.name.name.as_str()).collect();
+                diags.push(Diagnostic::error("unknown-model", format!("no model `{name}` in this file")).note(format!("models: {}", names.join(", "))));
+                return None;
+            }
+        },
+    };
+    let lowered = crate::lower::lower_model(model, &components, &options.overrides, diags);
+    timings.lower = start.elapsed().as_secs_f64();
+    let lowered = lowered?;
+    if diags.has_errors() {
+        return None;
+    }
+    let system = derive(lowered, options, timings);
+    check_mass_matrix(&system, sources, diags);
+    if diags.has_errors() { None } else { Some(system) }
+}
+
+/// Lagrange derivation and simplification of a lowered model.
+pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut Timings) -> System {
+    let start = Instant::now();
+    let n = lowered.coords.len();
+    let elements: Vec<MassElement<'_>> = lowered
+        .inertials
+        .iter()
+        .map(|e| MassElement { mass: e.mass, com: e.com_world, inertia: e.inertia_body, omega_jacobian: &e.omega_jacobian })
+        .collect();
+    let equations = lagrange::derive(&mut lowered.arena, n, &elements, lowered.gravity, &lowered.generalized_forces);
+    let potential = lowered.arena.add(equations.gravity_potential, lowered.elastic_potential);
+    let state_rates: Vec<ExprId> = lowered.states.iter().map(|s| s.rate).collect();
+    timings.derive = start.elapsed().as_secs_f64();
+
+    let start = Instant::now();
+    // The mass matrix goes in as its upper triangle; the symmetric copy is restored after.
+    let mut roots: Vec<ExprId> = Vec::new();
+    for i in 0..n {
+        for j in i..n {
+            roots.push(equations.mass_matrix[i * n + j]);
+        }
+    }
+    roots.extend(&equations.forcing);
+    roots.extend(&state_rates);
+    let derived = lowered.arena.count(&roots);
+    let roots = if options.simplify { simplify(&mut lowered.arena, &roots) } else { roots };
+    let simplified = lowered.arena.count(&roots);
+    let mut mass_matrix = vec![ExprId(0); n * n];
+    let mut next = roots.iter().copied();
+    for i in 0..n {
+        for j in i..n {
+            let m = next.next().expect("invariant: one root per upper-triangle entry");
+            mass_matrix[i * n + j] = m;
+            mass_matrix[j * n + i] = m;
+        }
+    }
+    let forcing: Vec<ExprId> = next.by_ref().take(n).collect();
+    let state_rates: Vec<ExprId> = next.collect();
+    timings.simplify = start.elapsed().as_secs_f64();
+
+    let mut initial: Vec<ExprId> = lowered.coords.iter().map(|c| c.initial).collect();
+    initial.extend(lowered.coords.iter().map(|c| c.initial_rate));
+    initial.extend(lowered.states.iter().map(|s| s.initial));
+    System {
+        name: lowered.name,
+        arena: lowered.arena,
+        params: lowered.params,
+        coords: lowered.coords,
+        states: lowered.states,
+        outputs: lowered.outputs,
+        mass_matrix,
+        forcing,
+        state_rates,
+        kinetic: equations.kinetic,
+        potential,
+        initial,
+        simulation: lowered.simulation,
+        nodes: NodeCounts { derived, simplified },
+    }
+}
+
+/// A mass matrix that is singular at the initial state means a coordinate moves nothing with
+/// mass (a revolute joint about a point mass's own line, a body with no mass downstream):
+/// report it before the run, naming the coordinate.
+fn check_mass_matrix(system: &System, _sources: &SourceMap, diags: &mut Diagnostics) {
+    let n = system.n_coords();
+    if n == 0 {
+        return;
+    }
+    let p = system.param_values();
+    let y0 = system.initial_state(&p);
+    let env = Env { time: 0.0, coords: &y0[..n], rates: &y0[n..2 * n], states: &y0[2 * n..], params: &p };
+    let mut m = eval(&system.arena, &system.mass_matrix, &env);
+    if let Some(k) = cholesky_failure(&mut m, n) {
+        let c = &system.coords[k];
+        diags.push(
+            Diagnostic::error("singular-mass-matrix", format!("the mass matrix is singular at the initial state: coordinate `{}` moves no inertia", c.name))
+                .primary(c.span, "this coordinate")
+                .note("every moving joint must carry mass or rotational inertia, directly or through the bodies after it")
+                .help("give the bodies after this joint a mass and an inertia tensor"),
+        );
+    }
+}
+
+/// In-place Cholesky; the index of the first pivot that is not clearly positive.
+fn cholesky_failure(a: &mut [f64], n: usize) -> Option<usize> {
+    let scale = (0..n).map(|i| a[i * n + i].abs()).fold(0.0_f64, f64::max);
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 1e-12 * scale) {
+            return Some(j);
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    None
+}

@@ -1,0 +1,243 @@
+//! Mass-matrix models through `MechanicalSystem`: analytic oscillator solutions, energy
+//! conservation, and the failures a model can cause (singular mass matrix, NaN force).
+
+mod common;
+
+use common::adaptive_config;
+use emtm_runtime::error::{InputError, RhsError, SolveError};
+use emtm_runtime::model::Model;
+use emtm_runtime::output::Recorder;
+use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::solvers::{Dopri5, OutputGrid, Solver};
+use emtm_runtime::system::MechanicalSystem;
+use emtm_runtime::test_models::{
+    CoupledOscillators, DegeneratingMass, HarmonicOscillator, NanForceAfter,
+};
+
+/// Largest `|E(t) - E(0)| / E(0)` over the recorded `energy` output (column 0).
+fn relative_energy_drift(solution: &emtm_runtime::output::Solution) -> f64 {
+    let initial = solution.outputs_at(0).expect("t0 is recorded")[0];
+    (0..solution.n_samples())
+        .map(|idx| {
+            ((solution.outputs_at(idx).expect("sample exists")[0] - initial) / initial).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn harmonic_oscillator_matches_cos_and_sin_after_ten_periods() {
+    // ω = 2, period π; the velocity start makes both sin and cos terms matter.
+    let params = [2.0, 8.0, 1.0, 0.5];
+    let t_end = 10.0 * std::f64::consts::PI;
+    let config = adaptive_config(1e-10, 1e-12, OutputGrid::Interval(0.1));
+    let solution = simulate_model(
+        &mut Dopri5::new(),
+        &HarmonicOscillator,
+        &params,
+        0.0,
+        t_end,
+        &config,
+    );
+    assert!(solution.is_complete(), "{:?}", solution.failure);
+
+    let mut max_error: f64 = 0.0;
+    for idx in 0..solution.n_samples() {
+        let exact = HarmonicOscillator::exact(&params, solution.times[idx]);
+        let y = solution.y(idx).expect("sample exists");
+        max_error = max_error
+            .max((y[0] - exact[0]).abs())
+            .max((y[1] - exact[1]).abs());
+    }
+    // Amplitude ≈ 1.03, so 1e-8 absolute is about 100 · rtol over 10 periods (measured ~2e-9).
+    assert!(max_error <= 1e-8, "max error {max_error:e}");
+    let drift = relative_energy_drift(&solution);
+    assert!(drift <= 1e-8, "energy drift {drift:e}");
+}
+
+#[test]
+fn coupled_oscillators_match_the_modal_solution() {
+    // a = 2, c = 1 (strongly coupled mass), k1 = 3, k2 = 0.5; released from rest.
+    let params = [2.0, 1.0, 3.0, 0.5, 1.0, -0.2];
+    let config = adaptive_config(1e-10, 1e-12, OutputGrid::Interval(0.05));
+    let solution = simulate_model(
+        &mut Dopri5::new(),
+        &CoupledOscillators,
+        &params,
+        0.0,
+        20.0,
+        &config,
+    );
+    assert!(solution.is_complete(), "{:?}", solution.failure);
+
+    let mut max_error: f64 = 0.0;
+    for idx in 0..solution.n_samples() {
+        let exact = CoupledOscillators::exact(&params, solution.times[idx]);
+        let y = solution.y(idx).expect("sample exists");
+        for (value, reference) in y.iter().zip(exact) {
+            max_error = max_error.max((value - reference).abs());
+        }
+    }
+    assert!(max_error <= 1e-8, "max error {max_error:e}");
+    let drift = relative_energy_drift(&solution);
+    assert!(drift <= 1e-8, "energy drift {drift:e}");
+}
+
+#[test]
+fn system_counts_the_same_evaluations_as_the_solver() {
+    let params = [2.0, 1.0, 3.0, 0.5, 1.0, -0.2];
+    let mut system = MechanicalSystem::new(&CoupledOscillators, &params).expect("6 parameters");
+    let y0 = system.initial_state();
+    assert_eq!(y0, vec![1.0, -0.2, 0.0, 0.0]);
+    let mut recorder = Recorder::new(4);
+    let config = adaptive_config(1e-6, 1e-9, OutputGrid::Steps);
+    let stats = Dopri5::new()
+        .integrate(&mut system, 0.0, &y0, 1.0, &config, &mut recorder)
+        .expect("smooth problem");
+    assert_eq!(system.n_evals(), stats.n_rhs_evals);
+}
+
+#[test]
+fn degenerating_mass_matrix_fails_at_the_singular_time() {
+    let t_singular = 1.5;
+    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
+    let solution = simulate_model(
+        &mut Dopri5::new(),
+        &DegeneratingMass,
+        &[t_singular],
+        0.0,
+        3.0,
+        &config,
+    );
+    let Some(SolveError::Rhs { error, state }) = &solution.failure else {
+        panic!(
+            "expected a right-hand-side failure, got {:?}",
+            solution.failure
+        );
+    };
+    let RhsError::SingularMass {
+        time,
+        pivot_index,
+        pivot,
+        threshold,
+    } = *error
+    else {
+        panic!("expected SingularMass, got {error:?}");
+    };
+    // The solver retries shorter steps until the failing stage is within rounding of t_s.
+    assert!((time - t_singular).abs() <= 1e-9, "failure at t = {time}");
+    assert_eq!(pivot_index, 1);
+    assert!(pivot <= threshold);
+    // Force-free: q1 moves at unit speed, so the reported state sits at q1 ≈ t_s.
+    assert!((state[0] - t_singular).abs() <= 1e-6, "state {state:?}");
+    // All grid points before t_s were recorded: 0.0, 0.1, …, 1.4.
+    assert_eq!(solution.n_samples(), 15);
+    assert!(solution.times.iter().all(|t| *t < t_singular));
+
+    let message = solution
+        .failure
+        .as_ref()
+        .expect("failed")
+        .describe(&DegeneratingMass.y_names());
+    assert!(
+        message.starts_with("mass matrix is not positive definite at t = "),
+        "{message}"
+    );
+    assert!(message.contains("coordinate q2"), "{message}");
+    assert!(message.contains("der(q1) = 1"), "{message}");
+}
+
+#[test]
+fn singular_mass_matrix_at_the_start_fails_immediately() {
+    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
+    // t_s = -1: the mass matrix is already indefinite at t = 0.
+    let solution = simulate_model(
+        &mut Dopri5::new(),
+        &DegeneratingMass,
+        &[-1.0],
+        0.0,
+        3.0,
+        &config,
+    );
+    let Some(SolveError::Rhs {
+        error: RhsError::SingularMass {
+            time, pivot_index, ..
+        },
+        ..
+    }) = solution.failure
+    else {
+        panic!("expected SingularMass, got {:?}", solution.failure);
+    };
+    assert_eq!((time, pivot_index), (0.0, 1));
+    assert_eq!(solution.stats.n_rhs_evals, 1);
+    // Only y0 itself, which is a valid state.
+    assert_eq!(solution.times, vec![0.0]);
+}
+
+#[test]
+fn nan_force_fails_near_its_onset_with_the_trajectory_before_it() {
+    let t_nan = 1.5;
+    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
+    let solution = simulate_model(
+        &mut Dopri5::new(),
+        &NanForceAfter,
+        &[t_nan],
+        0.0,
+        3.0,
+        &config,
+    );
+    let Some(SolveError::Rhs {
+        error: RhsError::NonFinite { time, index, value },
+        ..
+    }) = solution.failure
+    else {
+        panic!("expected NonFinite, got {:?}", solution.failure);
+    };
+    assert!(
+        (time - t_nan).abs() <= 1e-9 && time >= t_nan,
+        "failure at t = {time}"
+    );
+    assert_eq!(index, 1, "the derivative of der(q) is the NaN force");
+    assert!(value.is_nan());
+
+    let expected_times: Vec<f64> = (0..15).map(|k| 0.1 * f64::from(k)).collect();
+    assert_eq!(solution.times, expected_times);
+    for idx in 0..solution.n_samples() {
+        let q = solution.y(idx).expect("sample exists")[0];
+        assert!(
+            (q - solution.times[idx].cos()).abs() <= 1e-7,
+            "q({}) = {q}",
+            solution.times[idx]
+        );
+    }
+    let message = solution
+        .failure
+        .as_ref()
+        .expect("failed")
+        .describe(&NanForceAfter.y_names());
+    assert!(
+        message.starts_with("derivative of der(q) is NaN at t = 1.5"),
+        "{message}"
+    );
+}
+
+#[test]
+fn wrong_parameter_count_is_an_input_failure() {
+    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
+    let solution = simulate_model(
+        &mut Dopri5::new(),
+        &HarmonicOscillator,
+        &[1.0],
+        0.0,
+        1.0,
+        &config,
+    );
+    assert_eq!(
+        solution.failure,
+        Some(SolveError::Input(InputError::Length {
+            what: "parameters",
+            expected: 4,
+            found: 1
+        }))
+    );
+    assert_eq!(solution.n_samples(), 0);
+}

@@ -1,0 +1,113 @@
+//! Command-line arguments.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+#[derive(Parser, Debug)]
+#[command(name = "emtm", version, about = "Models of mobile machines: check, derive, compile and simulate")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Report diagnostics only; exit 1 on errors.
+    Check(ModelArgs),
+    /// Derive and compile; print a summary or the equations.
+    Compile(CompileArgs),
+    /// Evaluate M, f, energies and outputs at one state, as JSON.
+    Eval(EvalArgs),
+    /// Simulate and write the trajectory as CSV.
+    Run(RunArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// The `.emtm` file.
+    pub file: PathBuf,
+    /// The model to use when the file declares several.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Override a parameter: `--set m_cargo=450kg` (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Colour diagnostics.
+    #[arg(long, value_enum, default_value_t = Color::Auto)]
+    pub color: Color,
+    /// Skip the simplifier (for comparing node counts and debugging it).
+    #[arg(long)]
+    pub no_simplify: bool,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Color {
+    Auto,
+    Always,
+    Never,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Emit {
+    /// The summary (default).
+    Summary,
+    /// The derived equations as text, with shared subexpressions named.
+    Equations,
+    /// The derived equations in LaTeX.
+    Latex,
+    /// The compiled system as JSON.
+    Json,
+}
+
+#[derive(Args, Debug)]
+pub struct CompileArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[arg(long, value_enum, default_value_t = Emit::Summary)]
+    pub emit: Emit,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BackendArg {
+    Jit,
+    Interpreter,
+}
+
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The state, in SI: `q=[0.1, 0.2], qd=[0, 0], x=[..], t=0`; missing parts are the initial
+    /// state.
+    #[arg(long)]
+    pub at: Option<String>,
+    #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
+    pub backend: BackendArg,
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// End time, e.g. `10s` (default: the model's simulation block, else 10 s).
+    #[arg(long)]
+    pub t_end: Option<String>,
+    /// Output interval, e.g. `10ms` (default: the model's, else t_end / 1000).
+    #[arg(long)]
+    pub dt_out: Option<String>,
+    /// Relative tolerance (default: the model's, else 1e-6).
+    #[arg(long)]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance (default: the model's, else rtol / 1000).
+    #[arg(long)]
+    pub atol: Option<f64>,
+    /// Write the trajectory here (`-` for standard output).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Add kinetic and potential energy columns.
+    #[arg(long)]
+    pub energy: bool,
+    #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
+    pub backend: BackendArg,
+}

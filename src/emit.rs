@@ -1,0 +1,190 @@
+//! Printing compiled systems: the summary, equations as text or LaTeX, JSON.
+
+use std::io::Write;
+
+use anyhow::{Result, bail};
+use emtm_compiler::compiled::CompiledModel;
+use emtm_compiler::pipeline::{System, Timings};
+use emtm_compiler::symbolic::expr::{ExprId, Var};
+use emtm_compiler::symbolic::print::{to_latex, to_text, to_text_with_shared};
+use emtm_runtime::model::Model;
+use serde_json::{Value, json};
+
+fn namer(system: &System) -> impl Fn(Var) -> String + '_ {
+    move |var| match var {
+        Var::Time => "time".to_string(),
+        Var::Coord(k) => system.coords[k as usize].name.clone(),
+        Var::Rate(k) => format!("der({})", system.coords[k as usize].name),
+        Var::State(k) => system.states[k as usize].name.clone(),
+        Var::Param(j) => system.params[j as usize].name.clone(),
+    }
+}
+
+pub fn summary(out: &mut dyn Write, system: &System, timings: &Timings, model: &CompiledModel) -> Result<()> {
+    let n = system.n_coords();
+    writeln!(out, "model {}", system.name)?;
+    let coords: Vec<&str> = system.coords.iter().map(|c| c.name.as_str()).collect();
+    let states: Vec<&str> = system.states.iter().map(|s| s.name.as_str()).collect();
+    writeln!(out, "  coordinates ({n}): {}", coords.join(", "))?;
+    writeln!(out, "  states ({}): {}", states.len(), states.join(", "))?;
+    writeln!(out, "  parameters ({}):", system.params.len())?;
+    for p in &system.params {
+        match &p.unit_text {
+            Some(u) => writeln!(out, "    {} = {} {u}", p.name, p.value / p.unit_scale)?,
+            None => writeln!(out, "    {} = {}", p.name, p.value)?,
+        }
+    }
+    writeln!(out, "  outputs ({})", system.outputs.len())?;
+    writeln!(out, "  M: {n}x{n}, f: {n}, g: {}", system.states.len())?;
+    writeln!(out, "  expression nodes: {} derived, {} after simplification", system.nodes.derived, system.nodes.simplified)?;
+    writeln!(out, "  dynamics tape: {} instructions", model.dynamics_ops)?;
+    let ms = |s: f64| s * 1e3;
+    writeln!(
+        out,
+        "  compile time: parse {:.3} ms, lower {:.3} ms, derive {:.3} ms, simplify {:.3} ms, codegen {:.3} ms, total {:.3} ms",
+        ms(timings.parse),
+        ms(timings.lower),
+        ms(timings.derive),
+        ms(timings.simplify),
+        ms(model.codegen_seconds),
+        ms(timings.parse + timings.lower + timings.derive + timings.simplify + model.codegen_seconds)
+    )?;
+    Ok(())
+}
+
+fn equation_roots(system: &System) -> Vec<(String, ExprId)> {
+    let n = system.n_coords();
+    let mut roots = Vec::new();
+    for i in 0..n {
+        for j in i..n {
+            roots.push((format!("M[{}][{}]", i + 1, j + 1), system.mass_matrix[i * n + j]));
+        }
+    }
+    for (i, c) in system.coords.iter().enumerate() {
+        roots.push((format!("f[{}] ({})", i + 1, c.name), system.forcing[i]));
+    }
+    for (s, &g) in system.states.iter().zip(&system.state_rates) {
+        roots.push((format!("der({})", s.name), g));
+    }
+    roots
+}
+
+pub fn equations(out: &mut dyn Write, system: &System) -> Result<()> {
+    let names = namer(system);
+    writeln!(out, "// model {}: M(q) q'' = f(q, q', x, t), x' = g(q, q', x, t), SI units", system.name)?;
+    let roots = equation_roots(system);
+    write!(out, "{}", to_text_with_shared(&system.arena, &roots, &names))?;
+    writeln!(out, "T = {}", to_text(&system.arena, system.kinetic, &names))?;
+    writeln!(out, "V = {}", to_text(&system.arena, system.potential, &names))?;
+    Ok(())
+}
+
+pub fn latex(out: &mut dyn Write, system: &System) -> Result<()> {
+    let names = namer(system);
+    writeln!(out, "% model {}: M(q) \\ddot q = f", system.name)?;
+    writeln!(out, "\\begin{{align}}")?;
+    let roots = equation_roots(system);
+    for (k, (name, id)) in roots.iter().enumerate() {
+        let sep = if k + 1 == roots.len() { "" } else { " \\\\" };
+        writeln!(out, "  \\text{{{name}}} &= {}{sep}", to_latex(&system.arena, *id, &names))?;
+    }
+    writeln!(out, "\\end{{align}}")?;
+    Ok(())
+}
+
+pub fn json(out: &mut dyn Write, system: &System) -> Result<()> {
+    let names = namer(system);
+    let text = |id: ExprId| to_text(&system.arena, id, &names);
+    let n = system.n_coords();
+    let doc = json!({
+        "model": system.name,
+        "parameters": system.params.iter().map(|p| json!({"name": p.name, "value_si": p.value, "unit": p.unit_text})).collect::<Vec<_>>(),
+        "coordinates": system.coords.iter().map(|c| json!({"name": c.name, "dimension": c.dim.describe()})).collect::<Vec<_>>(),
+        "states": system.states.iter().map(|s| json!({"name": s.name, "dimension": s.dim.describe()})).collect::<Vec<_>>(),
+        "outputs": system.outputs.iter().map(|o| json!({"name": o.name, "unit": o.unit_text, "value": text(o.value)})).collect::<Vec<_>>(),
+        "mass_matrix": (0..n).map(|i| (0..n).map(|j| text(system.mass_matrix[i * n + j])).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "forcing": system.forcing.iter().map(|&f| text(f)).collect::<Vec<_>>(),
+        "state_rates": system.state_rates.iter().map(|&g| text(g)).collect::<Vec<_>>(),
+        "kinetic_energy": text(system.kinetic),
+        "potential_energy": text(system.potential),
+        "nodes": {"derived": system.nodes.derived, "simplified": system.nodes.simplified},
+    });
+    serde_json::to_writer_pretty(&mut *out, &doc)?;
+    writeln!(out)?;
+    Ok(())
+}
+
+/// `q=[..], qd=[..], x=[..], t=..` into y (parts not given keep their values); returns t.
+pub fn parse_state(text: &str, y: &mut [f64], n_coords: usize, n_states: usize) -> Result<f64> {
+    let mut t = 0.0;
+    let mut rest = text.trim();
+    while !rest.is_empty() {
+        let Some((key, after)) = rest.split_once('=') else { bail!("`--at`: expected `name=value` in `{rest}`") };
+        let key = key.trim().trim_start_matches(',').trim();
+        let after = after.trim_start();
+        let (value_text, tail) = if let Some(inner) = after.strip_prefix('[') {
+            let Some(end) = inner.find(']') else { bail!("`--at`: missing `]` after `{key}=`") };
+            (&inner[..end], &inner[end + 1..])
+        } else {
+            let end = after.find(',').unwrap_or(after.len());
+            (&after[..end], &after[end..])
+        };
+        let values: Vec<f64> = value_text
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(|s| s.parse::<f64>().map_err(|e| anyhow::anyhow!("`--at`: `{s}` is not a number ({e})")))
+            .collect::<Result<_>>()?;
+        let (offset, len) = match key {
+            "q" => (0, n_coords),
+            "qd" => (n_coords, n_coords),
+            "x" => (2 * n_coords, n_states),
+            "t" => {
+                if values.len() != 1 {
+                    bail!("`--at`: `t` takes one number");
+                }
+                t = values[0];
+                rest = tail.trim_start().trim_start_matches(',').trim_start();
+                continue;
+            }
+            other => bail!("`--at`: unknown part `{other}` (expected q, qd, x or t)"),
+        };
+        if values.len() != len {
+            bail!("`--at`: `{key}` needs {len} values, got {}", values.len());
+        }
+        y[offset..offset + len].copy_from_slice(&values);
+        rest = tail.trim_start().trim_start_matches(',').trim_start();
+    }
+    Ok(t)
+}
+
+pub fn eval_json(out: &mut dyn Write, system: &System, model: &CompiledModel, t: f64, y: &[f64], p: &[f64]) -> Result<()> {
+    let dims = model.dims();
+    let n = dims.n_coords;
+    let mut dyn_out = vec![0.0; dims.n_dynamics()];
+    model.eval_dynamics(t, y, p, &mut dyn_out);
+    let mut outputs = vec![0.0; dims.n_outputs];
+    model.eval_outputs(t, y, p, &mut outputs);
+    let (kinetic, potential) = model.energy(t, y, p);
+    let num = |v: f64| if v.is_finite() { json!(v) } else { json!(v.to_string()) };
+    let m: Vec<Value> = (0..n).map(|i| Value::Array((0..n).map(|j| num(dyn_out[i * n + j])).collect())).collect();
+    let f: Vec<Value> = dyn_out[n * n..n * n + n].iter().map(|&v| num(v)).collect();
+    let g: Vec<Value> = dyn_out[n * n + n..].iter().map(|&v| num(v)).collect();
+    let mut outs = serde_json::Map::new();
+    for (o, v) in system.outputs.iter().zip(&outputs) {
+        outs.insert(o.name.clone(), num(*v));
+    }
+    let doc = json!({
+        "t": t,
+        "y": model.y_names().iter().zip(y).map(|(k, v)| (k.clone(), num(*v))).collect::<serde_json::Map<_, _>>(),
+        "M": m,
+        "f": f,
+        "g": g,
+        "T": num(kinetic),
+        "V": num(potential),
+        "outputs_si": outs,
+    });
+    serde_json::to_writer_pretty(&mut *out, &doc)?;
+    writeln!(out)?;
+    Ok(())
+}
