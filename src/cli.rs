@@ -5,7 +5,11 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 #[derive(Parser, Debug)]
-#[command(name = "emtm", version, about = "Models of mobile machines: check, derive, compile and simulate")]
+#[command(
+    name = "emtm",
+    version,
+    about = "Models of mobile machines: check, derive, compile and simulate"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

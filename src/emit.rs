@@ -20,7 +20,12 @@ fn namer(system: &System) -> impl Fn(Var) -> String + '_ {
     }
 }
 
-pub fn summary(out: &mut dyn Write, system: &System, timings: &Timings, model: &CompiledModel) -> Result<()> {
+pub fn summary(
+    out: &mut dyn Write,
+    system: &System,
+    timings: &Timings,
+    model: &CompiledModel,
+) -> Result<()> {
     let n = system.n_coords();
     writeln!(out, "model {}", system.name)?;
     let coords: Vec<&str> = system.coords.iter().map(|c| c.name.as_str()).collect();
@@ -36,7 +41,11 @@ pub fn summary(out: &mut dyn Write, system: &System, timings: &Timings, model: &
     }
     writeln!(out, "  outputs ({})", system.outputs.len())?;
     writeln!(out, "  M: {n}x{n}, f: {n}, g: {}", system.states.len())?;
-    writeln!(out, "  expression nodes: {} derived, {} after simplification", system.nodes.derived, system.nodes.simplified)?;
+    writeln!(
+        out,
+        "  expression nodes: {} derived, {} after simplification",
+        system.nodes.derived, system.nodes.simplified
+    )?;
     writeln!(out, "  dynamics tape: {} instructions", model.dynamics_ops)?;
     let ms = |s: f64| s * 1e3;
     writeln!(
@@ -47,7 +56,11 @@ pub fn summary(out: &mut dyn Write, system: &System, timings: &Timings, model: &
         ms(timings.derive),
         ms(timings.simplify),
         ms(model.codegen_seconds),
-        ms(timings.parse + timings.lower + timings.derive + timings.simplify + model.codegen_seconds)
+        ms(timings.parse
+            + timings.lower
+            + timings.derive
+            + timings.simplify
+            + model.codegen_seconds)
     )?;
     Ok(())
 }
@@ -57,7 +70,10 @@ fn equation_roots(system: &System) -> Vec<(String, ExprId)> {
     let mut roots = Vec::new();
     for i in 0..n {
         for j in i..n {
-            roots.push((format!("M[{}][{}]", i + 1, j + 1), system.mass_matrix[i * n + j]));
+            roots.push((
+                format!("M[{}][{}]", i + 1, j + 1),
+                system.mass_matrix[i * n + j],
+            ));
         }
     }
     for (i, c) in system.coords.iter().enumerate() {
@@ -71,11 +87,27 @@ fn equation_roots(system: &System) -> Vec<(String, ExprId)> {
 
 pub fn equations(out: &mut dyn Write, system: &System) -> Result<()> {
     let names = namer(system);
-    writeln!(out, "// model {}: M(q) q'' = f(q, q', x, t), x' = g(q, q', x, t), SI units", system.name)?;
+    writeln!(
+        out,
+        "// model {}: M(q) q'' = f(q, q', x, t), x' = g(q, q', x, t), SI units",
+        system.name
+    )?;
     let roots = equation_roots(system);
-    write!(out, "{}", to_text_with_shared(&system.arena, &roots, &names))?;
-    writeln!(out, "T = {}", to_text(&system.arena, system.kinetic, &names))?;
-    writeln!(out, "V = {}", to_text(&system.arena, system.potential, &names))?;
+    write!(
+        out,
+        "{}",
+        to_text_with_shared(&system.arena, &roots, &names)
+    )?;
+    writeln!(
+        out,
+        "T = {}",
+        to_text(&system.arena, system.kinetic, &names)
+    )?;
+    writeln!(
+        out,
+        "V = {}",
+        to_text(&system.arena, system.potential, &names)
+    )?;
     Ok(())
 }
 
@@ -86,7 +118,11 @@ pub fn latex(out: &mut dyn Write, system: &System) -> Result<()> {
     let roots = equation_roots(system);
     for (k, (name, id)) in roots.iter().enumerate() {
         let sep = if k + 1 == roots.len() { "" } else { " \\\\" };
-        writeln!(out, "  \\text{{{name}}} &= {}{sep}", to_latex(&system.arena, *id, &names))?;
+        writeln!(
+            out,
+            "  \\text{{{name}}} &= {}{sep}",
+            to_latex(&system.arena, *id, &names)
+        )?;
     }
     writeln!(out, "\\end{{align}}")?;
     Ok(())
@@ -119,11 +155,15 @@ pub fn parse_state(text: &str, y: &mut [f64], n_coords: usize, n_states: usize) 
     let mut t = 0.0;
     let mut rest = text.trim();
     while !rest.is_empty() {
-        let Some((key, after)) = rest.split_once('=') else { bail!("`--at`: expected `name=value` in `{rest}`") };
+        let Some((key, after)) = rest.split_once('=') else {
+            bail!("`--at`: expected `name=value` in `{rest}`")
+        };
         let key = key.trim().trim_start_matches(',').trim();
         let after = after.trim_start();
         let (value_text, tail) = if let Some(inner) = after.strip_prefix('[') {
-            let Some(end) = inner.find(']') else { bail!("`--at`: missing `]` after `{key}=`") };
+            let Some(end) = inner.find(']') else {
+                bail!("`--at`: missing `]` after `{key}=`")
+            };
             (&inner[..end], &inner[end + 1..])
         } else {
             let end = after.find(',').unwrap_or(after.len());
@@ -133,7 +173,10 @@ pub fn parse_state(text: &str, y: &mut [f64], n_coords: usize, n_states: usize) 
             .split(',')
             .map(str::trim)
             .filter(|s| !s.is_empty())
-            .map(|s| s.parse::<f64>().map_err(|e| anyhow::anyhow!("`--at`: `{s}` is not a number ({e})")))
+            .map(|s| {
+                s.parse::<f64>()
+                    .map_err(|e| anyhow::anyhow!("`--at`: `{s}` is not a number ({e})"))
+            })
             .collect::<Result<_>>()?;
         let (offset, len) = match key {
             "q" => (0, n_coords),
@@ -158,7 +201,14 @@ pub fn parse_state(text: &str, y: &mut [f64], n_coords: usize, n_states: usize) 
     Ok(t)
 }
 
-pub fn eval_json(out: &mut dyn Write, system: &System, model: &CompiledModel, t: f64, y: &[f64], p: &[f64]) -> Result<()> {
+pub fn eval_json(
+    out: &mut dyn Write,
+    system: &System,
+    model: &CompiledModel,
+    t: f64,
+    y: &[f64],
+    p: &[f64],
+) -> Result<()> {
     let dims = model.dims();
     let n = dims.n_coords;
     let mut dyn_out = vec![0.0; dims.n_dynamics()];
@@ -166,8 +216,16 @@ pub fn eval_json(out: &mut dyn Write, system: &System, model: &CompiledModel, t:
     let mut outputs = vec![0.0; dims.n_outputs];
     model.eval_outputs(t, y, p, &mut outputs);
     let (kinetic, potential) = model.energy(t, y, p);
-    let num = |v: f64| if v.is_finite() { json!(v) } else { json!(v.to_string()) };
-    let m: Vec<Value> = (0..n).map(|i| Value::Array((0..n).map(|j| num(dyn_out[i * n + j])).collect())).collect();
+    let num = |v: f64| {
+        if v.is_finite() {
+            json!(v)
+        } else {
+            json!(v.to_string())
+        }
+    };
+    let m: Vec<Value> = (0..n)
+        .map(|i| Value::Array((0..n).map(|j| num(dyn_out[i * n + j])).collect()))
+        .collect();
     let f: Vec<Value> = dyn_out[n * n..n * n + n].iter().map(|&v| num(v)).collect();
     let g: Vec<Value> = dyn_out[n * n + n..].iter().map(|&v| num(v)).collect();
     let mut outs = serde_json::Map::new();

@@ -31,7 +31,14 @@ fn compile_model(args: &ModelArgs) -> Result<(Option<Compiled>, SourceMap, Diagn
     };
     let mut diags = Diagnostics::default();
     let mut timings = Timings::default();
-    let system = pipeline::compile(&mut sources, root, &load::FsLoader, &options, &mut diags, &mut timings);
+    let system = pipeline::compile(
+        &mut sources,
+        root,
+        &load::FsLoader,
+        &options,
+        &mut diags,
+        &mut timings,
+    );
     if !diags.items.is_empty() {
         let color = match args.color {
             Color::Always => true,
@@ -40,7 +47,11 @@ fn compile_model(args: &ModelArgs) -> Result<(Option<Compiled>, SourceMap, Diagn
         };
         eprint!("{}", render(&diags.items, &sources, color));
     }
-    Ok((system.map(|system| Compiled { system, timings }), sources, diags))
+    Ok((
+        system.map(|system| Compiled { system, timings }),
+        sources,
+        diags,
+    ))
 }
 
 pub fn check(args: &ModelArgs) -> Result<ExitCode> {
@@ -57,7 +68,11 @@ pub fn check(args: &ModelArgs) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         _ => {
-            eprintln!("{} error{} found", diags.error_count(), if diags.error_count() == 1 { "" } else { "s" });
+            eprintln!(
+                "{} error{} found",
+                diags.error_count(),
+                if diags.error_count() == 1 { "" } else { "s" }
+            );
             Ok(ExitCode::from(1))
         }
     }
@@ -72,7 +87,9 @@ fn backend(arg: BackendArg) -> Backend {
 
 pub fn compile(args: &CompileArgs) -> Result<ExitCode> {
     let (compiled, _, _) = compile_model(&args.model)?;
-    let Some(c) = compiled else { return Ok(ExitCode::from(1)) };
+    let Some(c) = compiled else {
+        return Ok(ExitCode::from(1));
+    };
     let stdout = &mut std::io::stdout().lock();
     match args.emit {
         Emit::Summary => {
@@ -88,7 +105,9 @@ pub fn compile(args: &CompileArgs) -> Result<ExitCode> {
 
 pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let (compiled, _, _) = compile_model(&args.model)?;
-    let Some(c) = compiled else { return Ok(ExitCode::from(1)) };
+    let Some(c) = compiled else {
+        return Ok(ExitCode::from(1));
+    };
     let model = CompiledModel::build(&c.system, backend(args.backend))?;
     let p = model.param_values.clone();
     let dims = model.dims();
@@ -105,7 +124,9 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let (compiled, _, _) = compile_model(&args.model)?;
-    let Some(c) = compiled else { return Ok(ExitCode::from(1)) };
+    let Some(c) = compiled else {
+        return Ok(ExitCode::from(1));
+    };
     let sim = &c.system.simulation;
     let t_end = match &args.t_end {
         Some(t) => load::time(t, "--t-end")?,
@@ -124,7 +145,10 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let config = Config {
         rtol,
         atol: AbsoluteTolerance::Scalar(atol),
-        step_size: StepSize::Adaptive { initial: None, max: f64::INFINITY },
+        step_size: StepSize::Adaptive {
+            initial: None,
+            max: f64::INFINITY,
+        },
         max_steps: 50_000_000,
         output: OutputGrid::Interval(dt_out),
     };
@@ -170,7 +194,8 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             emtm_runtime::output::csv::write_solution(stdout, &y_names, &output_names, &solution)?;
         }
         Some(path) => {
-            let file = std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+            let file = std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?;
             let mut w = std::io::BufWriter::new(file);
             emtm_runtime::output::csv::write_solution(&mut w, &y_names, &output_names, &solution)?;
             w.flush()?;
@@ -179,7 +204,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
     let s = solution.stats;
     let written = match &args.output {
-        Some(p) if p.as_os_str() != "-" => format!(", {} rows -> {}", solution.n_samples(), p.display()),
+        Some(p) if p.as_os_str() != "-" => {
+            format!(", {} rows -> {}", solution.n_samples(), p.display())
+        }
         _ => String::new(),
     };
     eprintln!(
@@ -194,7 +221,10 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     if let Some(failure) = &solution.failure {
         eprintln!("error[run-failed]: {}", failure.describe(&y_names));
         if solution.n_samples() > 0 {
-            eprintln!("note: the {} samples computed before the failure were written", solution.n_samples());
+            eprintln!(
+                "note: the {} samples computed before the failure were written",
+                solution.n_samples()
+            );
         }
         return Ok(ExitCode::from(1));
     }

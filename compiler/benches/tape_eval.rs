@@ -290,17 +290,35 @@ fn compile_benches(c: &mut Criterion) {
 
 criterion_group!(benches, eval_benches, compile_benches);
 
-/// Mean time per call of `f` over a fixed number of calls, after a warm-up.
+/// Time per call of `f`: the best of several batches, since the fastest batch is the one
+/// least disturbed by other work on the machine.
 fn time_per_call(mut f: impl FnMut()) -> Duration {
-    const CALLS: u32 = 200_000;
-    for _ in 0..CALLS / 10 {
-        f();
-    }
-    let start = Instant::now();
-    for _ in 0..CALLS {
-        f();
-    }
-    start.elapsed() / CALLS
+    const BATCHES: usize = 60;
+    const CALLS: u32 = 2_000;
+    (0..BATCHES)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..CALLS {
+                f();
+            }
+            start.elapsed() / CALLS
+        })
+        .min()
+        .expect("invariant: at least one batch")
+}
+
+/// Best of a few compilations of `tape`.
+fn compile_time(tape: &Tape) -> Duration {
+    (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            let compiled = jit::compile(black_box(tape)).expect("benchmark tape compiles");
+            let elapsed = start.elapsed();
+            drop(compiled);
+            elapsed
+        })
+        .min()
+        .expect("invariant: at least one compilation")
 }
 
 #[expect(clippy::print_stdout, reason = "a benchmark reports on stdout")]
@@ -315,9 +333,8 @@ fn print_summary() {
             random_inputs(&tape)
         };
         let interpreter = Interpreter::new(tape.clone()).expect("benchmark tape is valid");
-        let compile_start = Instant::now();
+        let compile_time = compile_time(&tape);
         let compiled = jit::compile(&tape).expect("benchmark tape compiles");
-        let compile_time = compile_start.elapsed();
         let mut out = vec![0.0; tape.outputs.len()];
         let mut registers = Vec::new();
         interpreter.eval_with(&mut registers, 0.5, &y, &p, &mut out);
@@ -359,10 +376,7 @@ fn print_summary() {
     }
     for n_nodes in [100, 1000, 10000] {
         let tape = random_tape(n_nodes, 0xC0DE);
-        let start = Instant::now();
-        let compiled = jit::compile(&tape).expect("benchmark tape compiles");
-        let elapsed = start.elapsed();
-        drop(compiled);
+        let elapsed = compile_time(&tape);
         println!("compile: {} ops in {elapsed:.2?}", tape.ops.len());
     }
 }

@@ -344,19 +344,42 @@ pub enum UnOp {
 #[derive(Clone, Debug, PartialEq)]
 pub enum ExprKind {
     /// `9.81`, `450 kg`, `1e-3 m^3/s`
-    Number { value: f64, unit: Option<UnitExpr> },
+    Number {
+        value: f64,
+        unit: Option<UnitExpr>,
+    },
     /// `[a, b, c]` or `[[..], [..], [..]]`, optionally scaled by a unit: `[0, 0, -9.81] m/s^2`.
-    Vector { elements: Vec<Expr>, unit: Option<UnitExpr> },
+    Vector {
+        elements: Vec<Expr>,
+        unit: Option<UnitExpr>,
+    },
     /// A name: a param, let, state, coordinate, or a dotted reference such as `jib.tip`.
     Path(Path),
     /// `time`
     Time,
-    Unary { op: UnOp, operand: Box<Expr> },
-    Binary { op: BinOp, lhs: Box<Expr>, rhs: Box<Expr> },
+    Unary {
+        op: UnOp,
+        operand: Box<Expr>,
+    },
+    Binary {
+        op: BinOp,
+        lhs: Box<Expr>,
+        rhs: Box<Expr>,
+    },
     /// `if c then a else b`
-    If { cond: Box<Expr>, then: Box<Expr>, otherwise: Box<Expr> },
+    If {
+        cond: Box<Expr>,
+        then: Box<Expr>,
+        otherwise: Box<Expr>,
+    },
     /// `f(args)`: a built-in function (`sin`, `pos`, `length`, `der`, `diag`, ...) or a table.
-    Call { func: Ident, args: Vec<Expr> },
+    Call {
+        func: Ident,
+        args: Vec<Expr>,
+    },
     /// `expr.x` / `.y` / `.z` component of a vector.
-    Field { base: Box<Expr>, field: Ident },
+    Field {
+        base: Box<Expr>,
+        field: Ident,
+    },
 }

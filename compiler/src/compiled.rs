@@ -118,15 +118,32 @@ impl CompiledModel {
         let dynamics_ops = tapes.dynamics.ops.len();
         let [dynamics, outputs, energy, initial] = match backend {
             Backend::Jit => {
-                let functions = jit::compile_many(&[&tapes.dynamics, &tapes.outputs, &tapes.energy, &tapes.initial])
-                    .map_err(|e| BuildError(e.to_string()))?;
+                let functions = jit::compile_many(&[
+                    &tapes.dynamics,
+                    &tapes.outputs,
+                    &tapes.energy,
+                    &tapes.initial,
+                ])
+                .map_err(|e| BuildError(e.to_string()))?;
                 let mut it = functions.into_iter().map(Code::Jit);
-                let mut next = || it.next().ok_or_else(|| BuildError("missing function".into()));
+                let mut next = || {
+                    it.next()
+                        .ok_or_else(|| BuildError("missing function".into()))
+                };
                 [next()?, next()?, next()?, next()?]
             }
             Backend::Interpreter => {
-                let mk = |t: Tape| Interpreter::new(t).map(Code::Interpreter).map_err(|e| BuildError(format!("{e:?}")));
-                [mk(tapes.dynamics)?, mk(tapes.outputs)?, mk(tapes.energy)?, mk(tapes.initial)?]
+                let mk = |t: Tape| {
+                    Interpreter::new(t)
+                        .map(Code::Interpreter)
+                        .map_err(|e| BuildError(format!("{e:?}")))
+                };
+                [
+                    mk(tapes.dynamics)?,
+                    mk(tapes.outputs)?,
+                    mk(tapes.energy)?,
+                    mk(tapes.initial)?,
+                ]
             }
         };
         Ok(CompiledModel {

@@ -83,7 +83,13 @@ impl System {
 
     /// The initial state for parameter values `p`.
     pub fn initial_state(&self, p: &[f64]) -> Vec<f64> {
-        let env = Env { time: 0.0, coords: &[], rates: &[], states: &[], params: p };
+        let env = Env {
+            time: 0.0,
+            coords: &[],
+            rates: &[],
+            states: &[],
+            params: p,
+        };
         eval(&self.arena, &self.initial, &env)
     }
 }
@@ -107,7 +113,10 @@ pub fn compile(
     let model = match (&options.model, models.as_slice()) {
         (_, []) => {
             if !diags.has_errors() {
-                diags.push(Diagnostic::error("no-model", "this file declares no model").note("write `model Name { ... }`"));
+                diags.push(
+                    Diagnostic::error("no-model", "this file declares no model")
+                        .note("write `model Name { ... }`"),
+                );
             }
             return None;
         }
@@ -117,7 +126,10 @@ pub fn compile(
             diags.push(
                 Diagnostic::error("ambiguous-model", "this file declares several models")
                     .primary(several[1].name.span, "second model")
-                    .help(format!("choose one with `--model NAME`: {}", names.join(", "))),
+                    .help(format!(
+                        "choose one with `--model NAME`: {}",
+                        names.join(", ")
+                    )),
             );
             return None;
         }
@@ -125,7 +137,10 @@ pub fn compile(
             Some(m) => *m,
             None => {
                 let names: Vec<&str> = all.iter().map(|m| m.name.name.as_str()).collect();
-                diags.push(Diagnostic::error("unknown-model", format!("no model `{name}` in this file")).note(format!("models: {}", names.join(", "))));
+                diags.push(
+                    Diagnostic::error("unknown-model", format!("no model `{name}` in this file"))
+                        .note(format!("models: {}", names.join(", "))),
+                );
                 return None;
             }
         },
@@ -138,7 +153,11 @@ pub fn compile(
     }
     let system = derive(lowered, options, timings);
     check_mass_matrix(&system, sources, diags);
-    if diags.has_errors() { None } else { Some(system) }
+    if diags.has_errors() {
+        None
+    } else {
+        Some(system)
+    }
 }
 
 /// Lagrange derivation and simplification of a lowered model.
@@ -148,10 +167,23 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     let elements: Vec<MassElement<'_>> = lowered
         .inertials
         .iter()
-        .map(|e| MassElement { mass: e.mass, com: e.com_world, inertia: e.inertia_body, omega_jacobian: &e.omega_jacobian })
+        .map(|e| MassElement {
+            mass: e.mass,
+            com: e.com_world,
+            inertia: e.inertia_body,
+            omega_jacobian: &e.omega_jacobian,
+        })
         .collect();
-    let equations = lagrange::derive(&mut lowered.arena, n, &elements, lowered.gravity, &lowered.generalized_forces);
-    let potential = lowered.arena.add(equations.gravity_potential, lowered.elastic_potential);
+    let equations = lagrange::derive(
+        &mut lowered.arena,
+        n,
+        &elements,
+        lowered.gravity,
+        &lowered.generalized_forces,
+    );
+    let potential = lowered
+        .arena
+        .add(equations.gravity_potential, lowered.elastic_potential);
     let state_rates: Vec<ExprId> = lowered.states.iter().map(|s| s.rate).collect();
     timings.derive = start.elapsed().as_secs_f64();
 
@@ -166,13 +198,19 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     roots.extend(&equations.forcing);
     roots.extend(&state_rates);
     let derived = lowered.arena.count(&roots);
-    let roots = if options.simplify { simplify(&mut lowered.arena, &roots) } else { roots };
+    let roots = if options.simplify {
+        simplify(&mut lowered.arena, &roots)
+    } else {
+        roots
+    };
     let simplified = lowered.arena.count(&roots);
     let mut mass_matrix = vec![ExprId(0); n * n];
     let mut next = roots.iter().copied();
     for i in 0..n {
         for j in i..n {
-            let m = next.next().expect("invariant: one root per upper-triangle entry");
+            let m = next
+                .next()
+                .expect("invariant: one root per upper-triangle entry");
             mass_matrix[i * n + j] = m;
             mass_matrix[j * n + i] = m;
         }
@@ -198,7 +236,10 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         potential,
         initial,
         simulation: lowered.simulation,
-        nodes: NodeCounts { derived, simplified },
+        nodes: NodeCounts {
+            derived,
+            simplified,
+        },
     }
 }
 
@@ -212,7 +253,13 @@ fn check_mass_matrix(system: &System, _sources: &SourceMap, diags: &mut Diagnost
     }
     let p = system.param_values();
     let y0 = system.initial_state(&p);
-    let env = Env { time: 0.0, coords: &y0[..n], rates: &y0[n..2 * n], states: &y0[2 * n..], params: &p };
+    let env = Env {
+        time: 0.0,
+        coords: &y0[..n],
+        rates: &y0[n..2 * n],
+        states: &y0[2 * n..],
+        params: &p,
+    };
     let mut m = eval(&system.arena, &system.mass_matrix, &env);
     if let Some(k) = cholesky_failure(&mut m, n) {
         let c = &system.coords[k];

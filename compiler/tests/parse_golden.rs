@@ -75,7 +75,11 @@ fn render_plain(sources: &SourceMap, diagnostics: &[Diagnostic]) -> String {
         for label in &diagnostic.labels {
             let (start_line, start_col) = sources.line_col(label.span.file, label.span.start);
             let (end_line, end_col) = sources.line_col(label.span.file, label.span.end);
-            let kind = if label.primary { "primary" } else { "secondary" };
+            let kind = if label.primary {
+                "primary"
+            } else {
+                "secondary"
+            };
             let _ = writeln!(
                 out,
                 "  {kind} {start_line}:{start_col}..{end_line}:{end_col}: {}",

@@ -4,10 +4,10 @@
 
 mod common;
 
-use common::{adaptive_config, fixed_step_config};
+use common::adaptive_config;
 use emtm_runtime::error::{InputError, RhsError, SolveError};
 use emtm_runtime::output::{Recorder, Solution};
-use emtm_runtime::solvers::{Config, Dopri5, OutputGrid, Solver};
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, Solver, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::ExponentialDecay;
 
@@ -15,6 +15,17 @@ fn solve(system: &mut dyn OdeSystem, t0: f64, y0: &[f64], t_end: f64, config: &C
     let mut recorder = Recorder::new(y0.len());
     let result = Dopri5::new().integrate(system, t0, y0, t_end, config, &mut recorder);
     recorder.finish(result)
+}
+
+/// Constant steps of size `step` (no error control).
+pub fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
+    Config {
+        rtol: 1e-6,
+        atol: AbsoluteTolerance::Scalar(1e-6),
+        step_size: StepSize::Fixed(step),
+        max_steps: 1_000_000,
+        output,
+    }
 }
 
 fn first_component(solution: &Solution, sample_idx: usize) -> f64 {
@@ -53,7 +64,7 @@ fn decay_global_error_is_proportional_to_rtol() {
             relative_error <= 5.0 * rtol,
             "rtol {rtol:e}: relative error {relative_error:e}"
         );
-        // Each 100× tighter rtol must buy close to 100× accuracy (measured 94–127×).
+        // Each 100× tighter rtol must buy close to 100× accuracy (measured 103–127×).
         assert!(
             relative_error * 50.0 <= previous_error,
             "rtol {rtol:e}: error {relative_error:e} vs {previous_error:e} at 100× rtol"
@@ -87,14 +98,26 @@ fn fixed_steps_converge_with_fifth_order() {
             "observed order {observed_order} from errors {errors:?}"
         );
     }
-    // The leading error term of this method on y' = -y: |e| ≈ C h⁵ with C ≈ 1.2e-4 · e⁻¹ t,
-    // measured 1.21e-9 at h = 0.1. A regression in the coefficients changes it by far more
-    // than the 10 % allowed here.
-    assert!(
-        (1.09e-9..=1.33e-9).contains(&errors[0]),
-        "error {:e} at h = 0.1",
-        errors[0]
-    );
+    // On y' = -y one DOPRI5 step multiplies y by its stability polynomial
+    // R(z) = Σ_{j≤5} z^j / j! + z⁶/600 at z = -h, so the exact fixed-step result after N steps
+    // is R(-h)^N: the error is known in closed form, not just its order. Measured agreement is
+    // 5e-17 (rounding), against errors of 1e-9 to 1e-12.
+    for (step, error) in [0.1_f64, 0.05, 0.025].iter().zip(&errors) {
+        let z = -step;
+        let stability = 1.0
+            + z
+            + z.powi(2) / 2.0
+            + z.powi(3) / 6.0
+            + z.powi(4) / 24.0
+            + z.powi(5) / 120.0
+            + z.powi(6) / 600.0;
+        let n_steps = (1.0 / step).round() as i32;
+        let expected_error = (stability.powi(n_steps) - (-1.0_f64).exp()).abs();
+        assert!(
+            (error - expected_error).abs() <= 1e-14,
+            "h = {step}: error {error:e}, closed form {expected_error:e}"
+        );
+    }
 }
 
 #[test]

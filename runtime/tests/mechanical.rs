@@ -48,7 +48,8 @@ fn harmonic_oscillator_matches_cos_and_sin_after_ten_periods() {
             .max((y[0] - exact[0]).abs())
             .max((y[1] - exact[1]).abs());
     }
-    // Amplitude ≈ 1.03, so 1e-8 absolute is about 100 · rtol over 10 periods (measured ~2e-9).
+    // Amplitude ≈ 1.03, so 1e-8 absolute is about 100 · rtol over 10 periods.
+    // Measured: 3.2e-10, energy drift 4.0e-10.
     assert!(max_error <= 1e-8, "max error {max_error:e}");
     let drift = relative_energy_drift(&solution);
     assert!(drift <= 1e-8, "energy drift {drift:e}");

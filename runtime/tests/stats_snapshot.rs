@@ -62,7 +62,7 @@ fn arenstorf_at_tolerance_1e_7_matches_hairers_dopri5() {
     );
     let y_end = solution.last_y().expect("t_end is recorded");
     // Same step sequence, different rounding (summation order, `powf`): measured deviations
-    // are 1e-11 and 8e-13, against a global error of 1e-3 at this tolerance.
+    // are 1.9e-11 and 7.8e-13, against a global error of 1e-3 at this tolerance.
     assert!((y_end[0] - 0.9940021016).abs() <= 1e-10, "x = {}", y_end[0]);
     assert!(
         (y_end[1] - 0.8911185692e-5).abs() <= 1e-11,

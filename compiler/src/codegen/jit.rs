@@ -216,9 +216,21 @@ pub fn compile_many_with(
             &mut builder_context,
             pointer_type,
         )?;
+        if std::env::var("XDIS").is_ok() {
+            context.set_disasm(true);
+        }
         module
             .define_function(func_id, &mut context)
             .map_err(|error| JitError::Codegen(error.to_string()))?;
+        if std::env::var("XDIS").is_ok() {
+            eprintln!(
+                "{}",
+                context
+                    .compiled_code()
+                    .and_then(|c| c.vcode.clone())
+                    .unwrap_or_default()
+            );
+        }
         module.clear_context(&mut context);
         func_ids.push(func_id);
     }
@@ -286,8 +298,22 @@ fn new_module(tapes: &[&Tape], config: &JitConfig) -> Result<JITModule, JitError
         // Shims may be anywhere in the address space, so calls use absolute addresses.
         ("use_colocated_libcalls", "false"),
         ("enable_verifier", verifier),
-        ("regalloc_algorithm", Box::leak(std::env::var("XRA").unwrap_or("backtracking".into()).into_boxed_str())),
-        ("opt_level", Box::leak(std::env::var("XOPT").unwrap_or("speed".into()).into_boxed_str())),
+        (
+            "regalloc_algorithm",
+            Box::leak(
+                std::env::var("XRA")
+                    .unwrap_or("backtracking".into())
+                    .into_boxed_str(),
+            ),
+        ),
+        (
+            "opt_level",
+            Box::leak(
+                std::env::var("XOPT")
+                    .unwrap_or("speed".into())
+                    .into_boxed_str(),
+            ),
+        ),
     ] {
         flags
             .set(name, value)

@@ -102,9 +102,7 @@ impl Tape {
                 Node::Func1(f, a) => Op::Call1(f, r(&reg_of, a)),
                 Node::Func2(f, a, b) => Op::Call2(f, r(&reg_of, a), r(&reg_of, b)),
                 Node::Cmp(c, a, b) => Op::Cmp(c, r(&reg_of, a), r(&reg_of, b)),
-                Node::Select(c, a, b) => {
-                    Op::Select(r(&reg_of, c), r(&reg_of, a), r(&reg_of, b))
-                }
+                Node::Select(c, a, b) => Op::Select(r(&reg_of, c), r(&reg_of, a), r(&reg_of, b)),
                 Node::Table(t, a) => Op::Table(t.0, r(&reg_of, a)),
                 Node::TableSlope(t, a) => Op::TableSlope(t.0, r(&reg_of, a)),
             };

@@ -3,17 +3,17 @@
 //! Every stage that meets an unknown name (units, parameters, bodies, markers, built-in
 //! functions) wants the same help line, so the edit distance lives here once. The distance is
 //! the optimal-string-alignment variant of Damerau–Levenshtein: a swapped pair of neighbouring
-//! characters (`kNn` for `kNm`-style slips, `lenght`) counts as one edit, which matches how
-//! people mistype.
+//! characters (`lenght`, `dampign`) counts as one edit, which matches how people mistype.
 
 /// The candidate closest to `name`, if one is close enough to be a plausible typo.
 ///
 /// A candidate that differs only in letter case wins outright (`KN` → `kN`, `PA` → `Pa`),
 /// because case slips are the most common unit mistake. Otherwise the candidate with the
 /// smallest edit distance is returned, provided the distance is at most a third of the name's
-/// length (and at least 1), so short names do not attract arbitrary suggestions. Ties go to the
-/// candidate that comes first, which keeps the output deterministic. A candidate equal to
-/// `name` is never suggested: a name that exists is not a typo.
+/// length (and at least 1) and leaves at least one character in place, so short names do not
+/// attract arbitrary suggestions (`x` never becomes `m`). Ties go to the candidate that comes
+/// first, which keeps the output deterministic. A candidate equal to `name` is never
+/// suggested: a name that exists is not a typo.
 pub fn did_you_mean<'a>(
     name: &str,
     candidates: impl IntoIterator<Item = &'a str>,
@@ -26,7 +26,11 @@ pub fn did_you_mean<'a>(
         if candidate == name {
             continue;
         }
-        if candidate.eq_ignore_ascii_case(name) || candidate.to_lowercase() == name.to_lowercase() {
+        let is_case_slip = candidate
+            .chars()
+            .flat_map(char::to_lowercase)
+            .eq(name.chars().flat_map(char::to_lowercase));
+        if is_case_slip {
             return Some(candidate);
         }
         let n_candidate_chars = candidate.chars().count();
@@ -34,8 +38,9 @@ pub fn did_you_mean<'a>(
             continue;
         }
         let distance = scratch.distance(name, candidate);
+        let is_close = distance <= max_distance && distance < n_name_chars;
         let is_better = best.is_none_or(|(_, best_distance)| distance < best_distance);
-        if distance <= max_distance && is_better {
+        if is_close && is_better {
             best = Some((candidate, distance));
         }
     }

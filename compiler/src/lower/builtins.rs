@@ -41,7 +41,13 @@ pub(crate) const BUILTIN_NAMES: &[&str] = &[
 ];
 
 impl<'a> Lowerer<'a> {
-    pub(super) fn call(&mut self, scope: ScopeId, func: &ast::Ident, args: &[ast::Expr], span: Span) -> Option<Typed> {
+    pub(super) fn call(
+        &mut self,
+        scope: ScopeId,
+        func: &ast::Ident,
+        args: &[ast::Expr],
+        span: Span,
+    ) -> Option<Typed> {
         let name = func.name.as_str();
         if let Some(&(_, f)) = TRANSCENDENTAL.iter().find(|(n, _)| *n == name) {
             let [x] = self.args::<1>(func, args, span)?;
@@ -55,8 +61,11 @@ impl<'a> Lowerer<'a> {
                 let t = self.numeric_scalar(scope, x)?;
                 let Some(dim) = t.dim.sqrt() else {
                     self.error(
-                        Diagnostic::error("unit-mismatch", "the square root of this dimension is not a dimension")
-                            .primary(x.span, format!("this has dimension {}", t.dim.describe())),
+                        Diagnostic::error(
+                            "unit-mismatch",
+                            "the square root of this dimension is not a dimension",
+                        )
+                        .primary(x.span, format!("this has dimension {}", t.dim.describe())),
                     );
                     return None;
                 };
@@ -82,9 +91,12 @@ impl<'a> Lowerer<'a> {
                 let (ta, tb) = (ta?, tb?);
                 if ta.dim != tb.dim {
                     self.error(
-                        Diagnostic::error("unit-mismatch", format!("the arguments of `{name}` have different dimensions"))
-                            .primary(b.span, format!("this has dimension {}", tb.dim.describe()))
-                            .secondary(a.span, format!("this has dimension {}", ta.dim.describe())),
+                        Diagnostic::error(
+                            "unit-mismatch",
+                            format!("the arguments of `{name}` have different dimensions"),
+                        )
+                        .primary(b.span, format!("this has dimension {}", tb.dim.describe()))
+                        .secondary(a.span, format!("this has dimension {}", ta.dim.describe())),
                     );
                     return None;
                 }
@@ -115,7 +127,10 @@ impl<'a> Lowerer<'a> {
                 if name == "length" {
                     Some(Typed::scalar(g.length, Dimension::LENGTH))
                 } else {
-                    Some(Typed::scalar(g.rate, Dimension::LENGTH.div(Dimension::TIME)))
+                    Some(Typed::scalar(
+                        g.rate,
+                        Dimension::LENGTH.div(Dimension::TIME),
+                    ))
                 }
             }
             "der" => {
@@ -130,7 +145,10 @@ impl<'a> Lowerer<'a> {
                 let (Some(x), Some(y)) = (ta.as_vector(), tb.as_vector()) else {
                     self.error(
                         Diagnostic::error("type-mismatch", format!("`{name}` takes two vectors"))
-                            .primary(span, format!("given {} and {}", ta.shape_name(), tb.shape_name())),
+                            .primary(
+                                span,
+                                format!("given {} and {}", ta.shape_name(), tb.shape_name()),
+                            ),
                     );
                     return None;
                 };
@@ -169,9 +187,12 @@ impl<'a> Lowerer<'a> {
                 for (t, e) in [(tb, b), (tc, c)] {
                     if t.dim != ta.dim {
                         self.error(
-                            Diagnostic::error("unit-mismatch", "the entries of `diag` have different dimensions")
-                                .primary(e.span, format!("this has dimension {}", t.dim.describe()))
-                                .secondary(a.span, format!("this has dimension {}", ta.dim.describe())),
+                            Diagnostic::error(
+                                "unit-mismatch",
+                                "the entries of `diag` have different dimensions",
+                            )
+                            .primary(e.span, format!("this has dimension {}", t.dim.describe()))
+                            .secondary(a.span, format!("this has dimension {}", ta.dim.describe())),
                         );
                         return None;
                     }
@@ -184,11 +205,23 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    fn args<'e, const N: usize>(&mut self, func: &ast::Ident, args: &'e [ast::Expr], span: Span) -> Option<[&'e ast::Expr; N]> {
+    fn args<'e, const N: usize>(
+        &mut self,
+        func: &ast::Ident,
+        args: &'e [ast::Expr],
+        span: Span,
+    ) -> Option<[&'e ast::Expr; N]> {
         if args.len() != N {
             self.error(
-                Diagnostic::error("wrong-argument-count", format!("`{}` takes {N} argument{}", func.name, if N == 1 { "" } else { "s" }))
-                    .primary(span, format!("given {}", args.len())),
+                Diagnostic::error(
+                    "wrong-argument-count",
+                    format!(
+                        "`{}` takes {N} argument{}",
+                        func.name,
+                        if N == 1 { "" } else { "s" }
+                    ),
+                )
+                .primary(span, format!("given {}", args.len())),
             );
             return None;
         }
@@ -207,7 +240,12 @@ impl<'a> Lowerer<'a> {
         Some(t)
     }
 
-    fn dimensionless_scalar(&mut self, scope: ScopeId, e: &ast::Expr, func: &str) -> Option<crate::symbolic::expr::ExprId> {
+    fn dimensionless_scalar(
+        &mut self,
+        scope: ScopeId,
+        e: &ast::Expr,
+        func: &str,
+    ) -> Option<crate::symbolic::expr::ExprId> {
         let t = self.numeric_scalar(scope, e)?;
         if t.dim != Dimension::DIMENSIONLESS {
             self.error(
@@ -220,7 +258,12 @@ impl<'a> Lowerer<'a> {
         t.as_scalar()
     }
 
-    fn point_arg(&mut self, scope: ScopeId, e: &ast::Expr, func: &str) -> Option<crate::lower::expr::PointRef> {
+    fn point_arg(
+        &mut self,
+        scope: ScopeId,
+        e: &ast::Expr,
+        func: &str,
+    ) -> Option<crate::lower::expr::PointRef> {
         let ast::ExprKind::Path(path) = &e.kind else {
             self.error(
                 Diagnostic::error("type-mismatch", format!("`{func}` takes a point"))
@@ -234,15 +277,25 @@ impl<'a> Lowerer<'a> {
     fn element_arg(&mut self, scope: ScopeId, e: &ast::Expr, func: &str) -> Option<DeclId> {
         let found = match &e.kind {
             ast::ExprKind::Path(path) => match self.resolve_path(scope, path)? {
-                Target::Decl(id) if matches!(self.flat.decl(id).item, ast::Item::Spring(_) | ast::Item::Actuator(_)) => Some(id),
+                Target::Decl(id)
+                    if matches!(
+                        self.flat.decl(id).item,
+                        ast::Item::Spring(_) | ast::Item::Actuator(_)
+                    ) =>
+                {
+                    Some(id)
+                }
                 _ => None,
             },
             _ => None,
         };
         if found.is_none() {
             self.error(
-                Diagnostic::error("type-mismatch", format!("`{func}` takes a spring or an actuator"))
-                    .primary(e.span, "not a two-point element"),
+                Diagnostic::error(
+                    "type-mismatch",
+                    format!("`{func}` takes a spring or an actuator"),
+                )
+                .primary(e.span, "not a two-point element"),
             );
         }
         found
@@ -251,8 +304,11 @@ impl<'a> Lowerer<'a> {
     fn der_in_expression(&mut self, scope: ScopeId, e: &ast::Expr) -> Option<Typed> {
         let ast::ExprKind::Path(path) = &e.kind else {
             self.error(
-                Diagnostic::error("der-of-non-state", "`der` takes the name of a joint coordinate")
-                    .primary(e.span, "not a name"),
+                Diagnostic::error(
+                    "der-of-non-state",
+                    "`der` takes the name of a joint coordinate",
+                )
+                .primary(e.span, "not a name"),
             );
             return None;
         };
@@ -264,8 +320,14 @@ impl<'a> Lowerer<'a> {
             let v = self.arena.var(Var::Rate(k));
             return Some(Typed::scalar(v, dim));
         }
-        let mut d = Diagnostic::error("der-of-non-state", format!("`der({})` in an expression needs a joint coordinate", path.dotted()))
-            .primary(e.span, "not a joint coordinate");
+        let mut d = Diagnostic::error(
+            "der-of-non-state",
+            format!(
+                "`der({})` in an expression needs a joint coordinate",
+                path.dotted()
+            ),
+        )
+        .primary(e.span, "not a joint coordinate");
         if let Target::Decl(id) = target
             && matches!(self.flat.decl(id).item, ast::Item::State(_))
         {
@@ -275,30 +337,53 @@ impl<'a> Lowerer<'a> {
         None
     }
 
-    fn table_call(&mut self, scope: ScopeId, func: &ast::Ident, args: &[ast::Expr], span: Span) -> Option<Typed> {
-        let path = ast::Path { segments: vec![func.clone()], span: func.span };
+    fn table_call(
+        &mut self,
+        scope: ScopeId,
+        func: &ast::Ident,
+        args: &[ast::Expr],
+        span: Span,
+    ) -> Option<Typed> {
+        let path = ast::Path {
+            segments: vec![func.clone()],
+            span: func.span,
+        };
         let is_table = matches!(self.flat.scope(scope).names.get(&func.name), Some((crate::lower::scope::Entity::Decl(id), _)) if matches!(self.flat.decl(*id).item, ast::Item::Table(_)));
         if !is_table {
             let mut candidates: Vec<String> = BUILTIN_NAMES.iter().map(|s| s.to_string()).collect();
             candidates.extend(self.flat.scope(scope).names.keys().cloned());
-            let mut d = Diagnostic::error("unknown-function", format!("unknown function `{}`", func.name))
-                .primary(func.span, "not a built-in function or a table");
-            if let Some(s) = crate::diag::suggest::did_you_mean(&func.name, candidates.iter().map(String::as_str)) {
+            let mut d = Diagnostic::error(
+                "unknown-function",
+                format!("unknown function `{}`", func.name),
+            )
+            .primary(func.span, "not a built-in function or a table");
+            if let Some(s) = crate::diag::suggest::did_you_mean(
+                &func.name,
+                candidates.iter().map(String::as_str),
+            ) {
                 d = d.help(format!("did you mean `{s}`?"));
             }
             self.error(d);
             return None;
         }
-        let Some(Target::Decl(id)) = self.resolve_path(scope, &path) else { return None };
+        let Some(Target::Decl(id)) = self.resolve_path(scope, &path) else {
+            return None;
+        };
         let [x] = self.args::<1>(func, args, span)?;
         let info = self.table(id)?;
         let t = self.numeric_scalar(scope, x)?;
         if t.dim != info.x_dim {
             let table_span = self.decl_span(id);
             self.error(
-                Diagnostic::error("unit-mismatch", format!("table `{}` is called with the wrong dimension", func.name))
-                    .primary(x.span, format!("this has dimension {}", t.dim.describe()))
-                    .secondary(table_span, format!("the table's `x` has dimension {}", info.x_dim.describe())),
+                Diagnostic::error(
+                    "unit-mismatch",
+                    format!("table `{}` is called with the wrong dimension", func.name),
+                )
+                .primary(x.span, format!("this has dimension {}", t.dim.describe()))
+                .secondary(
+                    table_span,
+                    format!("the table's `x` has dimension {}", info.x_dim.describe()),
+                ),
             );
             return None;
         }
@@ -321,7 +406,9 @@ impl<'a> Lowerer<'a> {
 
     fn lower_table(&mut self, id: DeclId) -> Option<TableInfo> {
         let decl = self.flat.decl(id);
-        let ast::Item::Table(t) = decl.item else { return None };
+        let ast::Item::Table(t) = decl.item else {
+            return None;
+        };
         let mut columns = [None, None];
         for prop in &t.props {
             let slot = match prop.name.name.as_str() {
@@ -336,8 +423,11 @@ impl<'a> Lowerer<'a> {
         }
         let (Some(xp), Some(yp)) = (columns[0], columns[1]) else {
             self.error(
-                Diagnostic::error("missing-property", format!("table `{}` needs both `x` and `y`", t.name.name))
-                    .primary(t.name.span, "e.g. `x = [0, 1000] rpm; y = [0, 400] N*m;`"),
+                Diagnostic::error(
+                    "missing-property",
+                    format!("table `{}` needs both `x` and `y`", t.name.name),
+                )
+                .primary(t.name.span, "e.g. `x = [0, 1000] rpm; y = [0, 400] N*m;`"),
             );
             return None;
         };
@@ -345,16 +435,31 @@ impl<'a> Lowerer<'a> {
         let (ys, y_dim) = self.table_column(decl.scope, yp)?;
         if xs.len() != ys.len() || xs.len() < 2 {
             self.error(
-                Diagnostic::error("invalid-table", format!("table `{}` needs two equally long columns of at least two points", t.name.name))
-                    .primary(xp.value.span, format!("{} points", xs.len()))
-                    .secondary(yp.value.span, format!("{} points", ys.len())),
+                Diagnostic::error(
+                    "invalid-table",
+                    format!(
+                        "table `{}` needs two equally long columns of at least two points",
+                        t.name.name
+                    ),
+                )
+                .primary(xp.value.span, format!("{} points", xs.len()))
+                .secondary(yp.value.span, format!("{} points", ys.len())),
             );
             return None;
         }
         if let Some(i) = (1..xs.len()).find(|&i| !(xs[i] > xs[i - 1])) {
             self.error(
-                Diagnostic::error("invalid-table", format!("the `x` column of table `{}` is not strictly increasing", t.name.name))
-                    .primary(xp.value.span, format!("point {} is not greater than point {}", i + 1, i)),
+                Diagnostic::error(
+                    "invalid-table",
+                    format!(
+                        "the `x` column of table `{}` is not strictly increasing",
+                        t.name.name
+                    ),
+                )
+                .primary(
+                    xp.value.span,
+                    format!("point {} is not greater than point {}", i + 1, i),
+                ),
             );
             return None;
         }
@@ -363,15 +468,26 @@ impl<'a> Lowerer<'a> {
             ast::TableMethod::Cubic => TableMethod::Cubic,
         };
         let table_id = self.arena.add_table(TableData::new(xs, ys, method));
-        Some(TableInfo { id: table_id, x_dim, y_dim })
+        Some(TableInfo {
+            id: table_id,
+            x_dim,
+            y_dim,
+        })
     }
 
     /// A table column: a list of constants, optionally with one unit for the whole list.
-    fn table_column(&mut self, scope: ScopeId, prop: &ast::Property) -> Option<(Vec<f64>, Dimension)> {
+    fn table_column(
+        &mut self,
+        scope: ScopeId,
+        prop: &ast::Property,
+    ) -> Option<(Vec<f64>, Dimension)> {
         let ast::ExprKind::Vector { elements, unit } = &prop.value.kind else {
             self.error(
-                Diagnostic::error("invalid-table", "a table column is a list `[a, b, ...] unit`")
-                    .primary(prop.value.span, "not a list"),
+                Diagnostic::error(
+                    "invalid-table",
+                    "a table column is a list `[a, b, ...] unit`",
+                )
+                .primary(prop.value.span, "not a list"),
             );
             return None;
         };
@@ -385,8 +501,11 @@ impl<'a> Lowerer<'a> {
             let t = self.numeric_scalar(scope, e)?;
             let Some(v) = t.as_scalar().and_then(|id| self.constant_value(id)) else {
                 self.error(
-                    Diagnostic::error("initial-not-constant", "table points must be known before the run")
-                        .primary(e.span, "depends on a coordinate, state or time"),
+                    Diagnostic::error(
+                        "initial-not-constant",
+                        "table points must be known before the run",
+                    )
+                    .primary(e.span, "depends on a coordinate, state or time"),
                 );
                 return None;
             };
@@ -396,8 +515,11 @@ impl<'a> Lowerer<'a> {
                 None => dim = Some(t.dim),
                 Some(d) if d != t.dim => {
                     self.error(
-                        Diagnostic::error("unit-mismatch", "table points have different dimensions")
-                            .primary(e.span, format!("this has dimension {}", t.dim.describe())),
+                        Diagnostic::error(
+                            "unit-mismatch",
+                            "table points have different dimensions",
+                        )
+                        .primary(e.span, format!("this has dimension {}", t.dim.describe())),
                     );
                     return None;
                 }
@@ -408,8 +530,14 @@ impl<'a> Lowerer<'a> {
         let inner = dim.unwrap_or(Dimension::DIMENSIONLESS);
         if unit.is_some() && inner != Dimension::DIMENSIONLESS {
             self.error(
-                Diagnostic::error("unit-mismatch", "a column with a unit must have plain numbers inside")
-                    .primary(prop.value.span, "points carry their own units and the column has one too"),
+                Diagnostic::error(
+                    "unit-mismatch",
+                    "a column with a unit must have plain numbers inside",
+                )
+                .primary(
+                    prop.value.span,
+                    "points carry their own units and the column has one too",
+                ),
             );
             return None;
         }

@@ -25,7 +25,10 @@ pub(crate) enum Target {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum PointRef {
     /// A point with coordinates in the frame of a body (by declaration).
-    OnBody { body: DeclId, local: Vec3 },
+    OnBody {
+        body: DeclId,
+        local: Vec3,
+    },
     World(Vec3),
 }
 
@@ -49,7 +52,10 @@ impl<'a> Lowerer<'a> {
         if typed.dim != dim {
             self.error(
                 Diagnostic::error("unit-mismatch", format!("{what} has the wrong dimension"))
-                    .primary(expr.span, format!("this has dimension {}", typed.dim.describe()))
+                    .primary(
+                        expr.span,
+                        format!("this has dimension {}", typed.dim.describe()),
+                    )
                     .note(format!("expected {}", dim.describe())),
             );
             return None;
@@ -76,7 +82,10 @@ impl<'a> Lowerer<'a> {
         if typed.dim != dim && !self.all_zero(&v) {
             self.error(
                 Diagnostic::error("unit-mismatch", format!("{what} has the wrong dimension"))
-                    .primary(expr.span, format!("this has dimension {}", typed.dim.describe()))
+                    .primary(
+                        expr.span,
+                        format!("this has dimension {}", typed.dim.describe()),
+                    )
                     .note(format!("expected {}", dim.describe())),
             );
             return None;
@@ -98,7 +107,9 @@ impl<'a> Lowerer<'a> {
                 let id = self.arena.constant(value * scale);
                 Some(Typed::scalar(id, dim))
             }
-            ExprKind::Vector { elements, unit } => self.vector_literal(scope, expr, elements, unit.as_ref()),
+            ExprKind::Vector { elements, unit } => {
+                self.vector_literal(scope, expr, elements, unit.as_ref())
+            }
             ExprKind::Path(path) => {
                 let target = self.resolve_path(scope, path)?;
                 self.target_value(target, path.span)
@@ -129,14 +140,19 @@ impl<'a> Lowerer<'a> {
                 }
             }
             ExprKind::Binary { op, lhs, rhs } => self.binary(scope, *op, lhs, rhs, expr.span),
-            ExprKind::If { cond, then, otherwise } => {
+            ExprKind::If {
+                cond,
+                then,
+                otherwise,
+            } => {
                 let c = self.expr(scope, cond);
                 let a = self.expr(scope, then);
                 let b = self.expr(scope, otherwise);
                 let (c, a, b) = (c?, a?, b?);
                 let c = self.expect_boolean(&c, cond.span)?;
                 self.same_kind(&a, then.span, &b, otherwise.span, "the branches of `if`")?;
-                let value = self.zip_value(a.value, b.value, |arena, x, y| arena.select(c, x, y))?;
+                let value =
+                    self.zip_value(a.value, b.value, |arena, x, y| arena.select(c, x, y))?;
                 Some(Typed {
                     value,
                     dim: a.dim,
@@ -181,11 +197,20 @@ impl<'a> Lowerer<'a> {
         let (scale, unit_dim) = match unit {
             Some(u) => {
                 let (scale, dim) = self.unit(u)?;
-                if let Some(pos) = lowered.iter().position(|t| t.dim != Dimension::DIMENSIONLESS) {
+                if let Some(pos) = lowered
+                    .iter()
+                    .position(|t| t.dim != Dimension::DIMENSIONLESS)
+                {
                     self.error(
-                        Diagnostic::error("unit-mismatch", "a vector with a unit must have plain numbers inside")
-                            .primary(elements[pos].span, format!("this already has dimension {}", lowered[pos].dim.describe()))
-                            .secondary(u.span, "unit of the whole vector"),
+                        Diagnostic::error(
+                            "unit-mismatch",
+                            "a vector with a unit must have plain numbers inside",
+                        )
+                        .primary(
+                            elements[pos].span,
+                            format!("this already has dimension {}", lowered[pos].dim.describe()),
+                        )
+                        .secondary(u.span, "unit of the whole vector"),
                     );
                     return None;
                 }
@@ -204,9 +229,12 @@ impl<'a> Lowerer<'a> {
                 None => dim = Some((t.dim, e.span)),
                 Some((d, first)) if d != t.dim => {
                     self.error(
-                        Diagnostic::error("unit-mismatch", "vector components have different dimensions")
-                            .primary(e.span, format!("this has dimension {}", t.dim.describe()))
-                            .secondary(first, format!("this has dimension {}", d.describe())),
+                        Diagnostic::error(
+                            "unit-mismatch",
+                            "vector components have different dimensions",
+                        )
+                        .primary(e.span, format!("this has dimension {}", t.dim.describe()))
+                        .secondary(first, format!("this has dimension {}", d.describe())),
                     );
                     return None;
                 }
@@ -217,18 +245,27 @@ impl<'a> Lowerer<'a> {
         let dim = inner_dim.mul(unit_dim);
         let scaled: Vec<Typed> = lowered
             .into_iter()
-            .map(|t| self.map_value(t, |arena, x| {
-                let s = arena.constant(scale);
-                arena.mul(s, x)
-            }))
+            .map(|t| {
+                self.map_value(t, |arena, x| {
+                    let s = arena.constant(scale);
+                    arena.mul(s, x)
+                })
+            })
             .collect();
         match (scaled[0].value, scaled[1].value, scaled[2].value) {
-            (Value::Scalar(a), Value::Scalar(b), Value::Scalar(c)) => Some(Typed::vector([a, b, c], dim)),
-            (Value::Vector(a), Value::Vector(b), Value::Vector(c)) => Some(Typed::matrix([a, b, c], dim)),
+            (Value::Scalar(a), Value::Scalar(b), Value::Scalar(c)) => {
+                Some(Typed::vector([a, b, c], dim))
+            }
+            (Value::Vector(a), Value::Vector(b), Value::Vector(c)) => {
+                Some(Typed::matrix([a, b, c], dim))
+            }
             _ => {
                 self.error(
-                    Diagnostic::error("type-mismatch", "vector components must all be scalars (or all rows of a matrix)")
-                        .primary(expr.span, "mixed shapes"),
+                    Diagnostic::error(
+                        "type-mismatch",
+                        "vector components must all be scalars (or all rows of a matrix)",
+                    )
+                    .primary(expr.span, "mixed shapes"),
                 );
                 None
             }
@@ -249,31 +286,64 @@ impl<'a> Lowerer<'a> {
         match op {
             BinOp::Add | BinOp::Sub => {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
-                self.same_kind(&a, lhs.span, &b, rhs.span, if op == BinOp::Add { "added quantities" } else { "subtracted quantities" })?;
+                self.same_kind(
+                    &a,
+                    lhs.span,
+                    &b,
+                    rhs.span,
+                    if op == BinOp::Add {
+                        "added quantities"
+                    } else {
+                        "subtracted quantities"
+                    },
+                )?;
                 let value = self.zip_value(a.value, b.value, |arena, x, y| {
-                    if op == BinOp::Add { arena.add(x, y) } else { arena.sub(x, y) }
+                    if op == BinOp::Add {
+                        arena.add(x, y)
+                    } else {
+                        arena.sub(x, y)
+                    }
                 })?;
-                Some(Typed { value, dim: a.dim, boolean: false })
+                Some(Typed {
+                    value,
+                    dim: a.dim,
+                    boolean: false,
+                })
             }
             BinOp::Mul => {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
                 let dim = a.dim.mul(b.dim);
                 let value = match (a.value, b.value) {
                     (Value::Scalar(s), other) | (other, Value::Scalar(s)) => {
-                        self.map_value(Typed { value: other, dim, boolean: false }, |arena, x| arena.mul(s, x)).value
+                        self.map_value(
+                            Typed {
+                                value: other,
+                                dim,
+                                boolean: false,
+                            },
+                            |arena, x| arena.mul(s, x),
+                        )
+                        .value
                     }
                     (Value::Matrix(m), Value::Vector(v)) => Value::Vector(self.mat_vec(&m, &v)),
                     (Value::Matrix(m), Value::Matrix(n)) => Value::Matrix(self.mat_mat(&m, &n)),
                     (Value::Vector(_), _) => {
                         self.error(
                             Diagnostic::error("type-mismatch", "cannot multiply these shapes")
-                                .primary(span, format!("{} times {}", a.shape_name(), b.shape_name()))
+                                .primary(
+                                    span,
+                                    format!("{} times {}", a.shape_name(), b.shape_name()),
+                                )
                                 .help("use `dot(a, b)` or `cross(a, b)` for vectors"),
                         );
                         return None;
                     }
                 };
-                Some(Typed { value, dim, boolean: false })
+                Some(Typed {
+                    value,
+                    dim,
+                    boolean: false,
+                })
             }
             BinOp::Div => {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
@@ -293,8 +363,10 @@ impl<'a> Lowerer<'a> {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
                 let (Some(x), Some(y)) = (a.as_scalar(), b.as_scalar()) else {
                     self.error(
-                        Diagnostic::error("type-mismatch", "only scalars can be compared")
-                            .primary(span, format!("{} compared with {}", a.shape_name(), b.shape_name())),
+                        Diagnostic::error("type-mismatch", "only scalars can be compared").primary(
+                            span,
+                            format!("{} compared with {}", a.shape_name(), b.shape_name()),
+                        ),
                     );
                     return None;
                 };
@@ -314,7 +386,11 @@ impl<'a> Lowerer<'a> {
                 let x = self.expect_boolean(&a, lhs.span);
                 let y = self.expect_boolean(&b, rhs.span);
                 let (x, y) = (x?, y?);
-                let id = if op == BinOp::And { self.arena.and(x, y) } else { self.arena.or(x, y) };
+                let id = if op == BinOp::And {
+                    self.arena.and(x, y)
+                } else {
+                    self.arena.or(x, y)
+                };
                 Some(Typed::boolean(id))
             }
         }
@@ -352,10 +428,16 @@ impl<'a> Lowerer<'a> {
         };
         let Some(dim) = dim else {
             self.error(
-                Diagnostic::error("unit-mismatch", "a quantity with a dimension needs a constant integer exponent")
-                    .primary(a_span, format!("the base has dimension {}", a.dim.describe()))
-                    .secondary(b_span, "this exponent is not a constant integer")
-                    .help("make the base dimensionless first, e.g. `(p / 1 MPa)^0.7`"),
+                Diagnostic::error(
+                    "unit-mismatch",
+                    "a quantity with a dimension needs a constant integer exponent",
+                )
+                .primary(
+                    a_span,
+                    format!("the base has dimension {}", a.dim.describe()),
+                )
+                .secondary(b_span, "this exponent is not a constant integer")
+                .help("make the base dimensionless first, e.g. `(p / 1 MPa)^0.7`"),
             );
             return None;
         };
@@ -381,7 +463,14 @@ impl<'a> Lowerer<'a> {
         if !t.boolean {
             self.error(
                 Diagnostic::error("type-mismatch", "expected a condition")
-                    .primary(span, format!("this is {} with dimension {}", t.shape_name(), t.dim.describe()))
+                    .primary(
+                        span,
+                        format!(
+                            "this is {} with dimension {}",
+                            t.shape_name(),
+                            t.dim.describe()
+                        ),
+                    )
                     .help("compare it with something, e.g. `x > 0 m`"),
             );
             return None;
@@ -390,7 +479,14 @@ impl<'a> Lowerer<'a> {
     }
 
     /// Both operands must have the same shape and dimension.
-    fn same_kind(&mut self, a: &Typed, a_span: Span, b: &Typed, b_span: Span, what: &str) -> Option<()> {
+    fn same_kind(
+        &mut self,
+        a: &Typed,
+        a_span: Span,
+        b: &Typed,
+        b_span: Span,
+        what: &str,
+    ) -> Option<()> {
         let same_shape = std::mem::discriminant(&a.value) == std::mem::discriminant(&b.value);
         if !same_shape || a.boolean != b.boolean {
             self.error(
@@ -434,9 +530,11 @@ impl<'a> Lowerer<'a> {
         let arena = &mut self.arena;
         match (a, b) {
             (Value::Scalar(x), Value::Scalar(y)) => Some(Value::Scalar(f(arena, x, y))),
-            (Value::Vector(x), Value::Vector(y)) => {
-                Some(Value::Vector([f(arena, x[0], y[0]), f(arena, x[1], y[1]), f(arena, x[2], y[2])]))
-            }
+            (Value::Vector(x), Value::Vector(y)) => Some(Value::Vector([
+                f(arena, x[0], y[0]),
+                f(arena, x[1], y[1]),
+                f(arena, x[2], y[2]),
+            ])),
             (Value::Matrix(x), Value::Matrix(y)) => {
                 let mut m = x;
                 for i in 0..3 {
@@ -488,8 +586,11 @@ impl<'a> Lowerer<'a> {
             "z" => 2,
             other => {
                 self.error(
-                    Diagnostic::error("unknown-name", format!("vectors have no component `{other}`"))
-                        .primary(field.span, "expected `x`, `y` or `z`"),
+                    Diagnostic::error(
+                        "unknown-name",
+                        format!("vectors have no component `{other}`"),
+                    )
+                    .primary(field.span, "expected `x`, `y` or `z`"),
                 );
                 return None;
             }
@@ -512,8 +613,11 @@ impl<'a> Lowerer<'a> {
         {
             if index + 1 == segments.len() {
                 self.error(
-                    Diagnostic::error("not-a-value", format!("`{}` is a component instance", path.dotted()))
-                        .primary(path.span, "name one of its members, e.g. `instance.member`"),
+                    Diagnostic::error(
+                        "not-a-value",
+                        format!("`{}` is a component instance", path.dotted()),
+                    )
+                    .primary(path.span, "name one of its members, e.g. `instance.member`"),
                 );
                 return None;
             }
@@ -532,8 +636,11 @@ impl<'a> Lowerer<'a> {
                         Target::Point(PointRef::World(p))
                     } else {
                         self.error(
-                            Diagnostic::error("unknown-name", format!("the world has no marker `{}`", seg.name))
-                                .primary(seg.span, "not declared in a `world { marker ... }` block"),
+                            Diagnostic::error(
+                                "unknown-name",
+                                format!("the world has no marker `{}`", seg.name),
+                            )
+                            .primary(seg.span, "not declared in a `world { marker ... }` block"),
                         );
                         return None;
                     }
@@ -548,8 +655,11 @@ impl<'a> Lowerer<'a> {
                 Target::Value(v) => Target::Value(self.field(v, seg)?),
                 Target::Point(_) => {
                     self.error(
-                        Diagnostic::error("unknown-name", format!("a point has no member `{}`", seg.name))
-                            .primary(seg.span, "use `pos(point).x` for a coordinate"),
+                        Diagnostic::error(
+                            "unknown-name",
+                            format!("a point has no member `{}`", seg.name),
+                        )
+                        .primary(seg.span, "use `pos(point).x` for a coordinate"),
                     );
                     return None;
                 }
@@ -563,16 +673,29 @@ impl<'a> Lowerer<'a> {
         if name.name == "world" {
             return Some(Target::World);
         }
-        match self.flat.scope(scope).names.get(&name.name).map(|(e, _)| *e) {
+        match self
+            .flat
+            .scope(scope)
+            .names
+            .get(&name.name)
+            .map(|(e, _)| *e)
+        {
             Some(Entity::Decl(id)) => Some(Target::Decl(id)),
             Some(Entity::Instance(_)) => {
                 self.error(
-                    Diagnostic::error("not-a-value", format!("`{}` is a component instance", name.name))
-                        .primary(name.span, "name one of its members, e.g. `instance.member`"),
+                    Diagnostic::error(
+                        "not-a-value",
+                        format!("`{}` is a component instance", name.name),
+                    )
+                    .primary(name.span, "name one of its members, e.g. `instance.member`"),
                 );
                 None
             }
-            Some(Entity::Alias { scope: alias_scope, expr, param }) => self.alias(alias_scope, expr, param),
+            Some(Entity::Alias {
+                scope: alias_scope,
+                expr,
+                param,
+            }) => self.alias(alias_scope, expr, param),
             None => {
                 if name.name == "pi" {
                     let id = self.arena.constant(std::f64::consts::PI);
@@ -588,7 +711,9 @@ impl<'a> Lowerer<'a> {
         let candidates: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
         let mut d = Diagnostic::error("unknown-name", format!("unknown name `{}`", name.name))
             .primary(name.span, "not defined in this model");
-        if let Some(s) = crate::diag::suggest::did_you_mean(&name.name, candidates.iter().map(String::as_str)) {
+        if let Some(s) =
+            crate::diag::suggest::did_you_mean(&name.name, candidates.iter().map(String::as_str))
+        {
             d = d.help(format!("did you mean `{s}`?"));
         }
         self.error(d);
@@ -596,15 +721,27 @@ impl<'a> Lowerer<'a> {
 
     /// A component argument: a reference (point, body, joint) or a value, in the writer's scope,
     /// checked against the parameter's declared kind.
-    fn alias(&mut self, scope: ScopeId, expr: &'a ast::Expr, param: &'a ast::ComponentParam) -> Option<Target> {
+    fn alias(
+        &mut self,
+        scope: ScopeId,
+        expr: &'a ast::Expr,
+        param: &'a ast::ComponentParam,
+    ) -> Option<Target> {
         use ast::ComponentParamKind as Kind;
         let expected_dim = match &param.kind {
             Kind::Point | Kind::Body | Kind::Joint => {
                 let ExprKind::Path(path) = &expr.kind else {
                     self.error(
-                        Diagnostic::error("type-mismatch", format!("argument `{}` must name a {}", param.name.name, kind_word(&param.kind)))
-                            .primary(expr.span, "not a name")
-                            .secondary(param.span, "parameter declared here"),
+                        Diagnostic::error(
+                            "type-mismatch",
+                            format!(
+                                "argument `{}` must name a {}",
+                                param.name.name,
+                                kind_word(&param.kind)
+                            ),
+                        )
+                        .primary(expr.span, "not a name")
+                        .secondary(param.span, "parameter declared here"),
                     );
                     return None;
                 };
@@ -612,15 +749,27 @@ impl<'a> Lowerer<'a> {
                 let fits = match (&param.kind, target) {
                     (Kind::Point, Target::Point(_)) => true,
                     (Kind::Body, Target::World) => true,
-                    (Kind::Body, Target::Decl(id)) => matches!(self.flat.decl(id).item, ast::Item::Body(_)),
+                    (Kind::Body, Target::Decl(id)) => {
+                        matches!(self.flat.decl(id).item, ast::Item::Body(_))
+                    }
                     (Kind::Joint, Target::Decl(id)) => self.coord_index.contains_key(&id),
                     _ => false,
                 };
                 if !fits {
                     self.error(
-                        Diagnostic::error("type-mismatch", format!("argument `{}` must name a {}", param.name.name, kind_word(&param.kind)))
-                            .primary(expr.span, format!("`{}` is not a {}", path.dotted(), kind_word(&param.kind)))
-                            .secondary(param.span, "parameter declared here"),
+                        Diagnostic::error(
+                            "type-mismatch",
+                            format!(
+                                "argument `{}` must name a {}",
+                                param.name.name,
+                                kind_word(&param.kind)
+                            ),
+                        )
+                        .primary(
+                            expr.span,
+                            format!("`{}` is not a {}", path.dotted(), kind_word(&param.kind)),
+                        )
+                        .secondary(param.span, "parameter declared here"),
                     );
                     return None;
                 }
@@ -647,9 +796,18 @@ impl<'a> Lowerer<'a> {
             && t.dim != expected_dim
         {
             self.error(
-                Diagnostic::error("unit-mismatch", format!("argument `{}` has the wrong dimension", param.name.name))
-                    .primary(expr.span, format!("this has dimension {}", t.dim.describe()))
-                    .secondary(param.span, format!("declared as {}", expected_dim.describe())),
+                Diagnostic::error(
+                    "unit-mismatch",
+                    format!("argument `{}` has the wrong dimension", param.name.name),
+                )
+                .primary(
+                    expr.span,
+                    format!("this has dimension {}", t.dim.describe()),
+                )
+                .secondary(
+                    param.span,
+                    format!("declared as {}", expected_dim.describe()),
+                ),
             );
             v = None;
         }
@@ -670,8 +828,10 @@ impl<'a> Lowerer<'a> {
             }
             Target::Point(_) => {
                 self.error(
-                    Diagnostic::error("not-a-value", "a point is not a value")
-                        .primary(span, "use `pos(...)` or `vel(...)` for its position or velocity"),
+                    Diagnostic::error("not-a-value", "a point is not a value").primary(
+                        span,
+                        "use `pos(...)` or `vel(...)` for its position or velocity",
+                    ),
                 );
                 None
             }
@@ -712,7 +872,10 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    pub(super) fn declared_dim(&mut self, unit: Option<&ast::UnitExpr>) -> Option<Option<Dimension>> {
+    pub(super) fn declared_dim(
+        &mut self,
+        unit: Option<&ast::UnitExpr>,
+    ) -> Option<Option<Dimension>> {
         match unit {
             Some(u) => Some(Some(self.unit(u)?.1)),
             None => Some(None),
@@ -726,23 +889,35 @@ impl<'a> Lowerer<'a> {
         };
         if let Some(m) = b.markers.iter().find(|m| m.name.name == seg.name) {
             let scope = self.flat.decl(body).scope;
-            let local = self.vector_of(scope, &m.position, Dimension::LENGTH, "a marker position")?;
+            let local =
+                self.vector_of(scope, &m.position, Dimension::LENGTH, "a marker position")?;
             return Some(PointRef::OnBody { body, local });
         }
         match seg.name.as_str() {
             "origin" => {
                 let z = self.arena.zero();
-                Some(PointRef::OnBody { body, local: [z, z, z] })
+                Some(PointRef::OnBody {
+                    body,
+                    local: [z, z, z],
+                })
             }
             "com" => {
                 let local = self.body_com(body)?;
                 Some(PointRef::OnBody { body, local })
             }
             _ => {
-                let names: Vec<&str> = b.markers.iter().map(|m| m.name.name.as_str()).chain(["origin", "com"]).collect();
-                let mut d = Diagnostic::error("unknown-name", format!("body `{}` has no marker `{}`", b.name.name, seg.name))
-                    .primary(seg.span, "unknown marker")
-                    .secondary(b.name.span, "body declared here");
+                let names: Vec<&str> = b
+                    .markers
+                    .iter()
+                    .map(|m| m.name.name.as_str())
+                    .chain(["origin", "com"])
+                    .collect();
+                let mut d = Diagnostic::error(
+                    "unknown-name",
+                    format!("body `{}` has no marker `{}`", b.name.name, seg.name),
+                )
+                .primary(seg.span, "unknown marker")
+                .secondary(b.name.span, "body declared here");
                 if let Some(s) = crate::diag::suggest::did_you_mean(&seg.name, names) {
                     d = d.help(format!("did you mean `{s}`?"));
                 }
@@ -758,8 +933,11 @@ impl<'a> Lowerer<'a> {
             Target::Point(p) => Some(p),
             _ => {
                 self.error(
-                    Diagnostic::error("type-mismatch", format!("`{}` is not a point", path.dotted()))
-                        .primary(path.span, "expected `body.marker` or `world.marker`"),
+                    Diagnostic::error(
+                        "type-mismatch",
+                        format!("`{}` is not a point", path.dotted()),
+                    )
+                    .primary(path.span, "expected `body.marker` or `world.marker`"),
                 );
                 None
             }

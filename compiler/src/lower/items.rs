@@ -73,8 +73,11 @@ impl<'a> Lowerer<'a> {
                 let name = self.qualified_name(id);
                 let span = self.decl_span(id);
                 self.error(
-                    Diagnostic::error("cyclic-definition", format!("parameter `{name}` depends on itself"))
-                        .primary(span, "its value refers back to it"),
+                    Diagnostic::error(
+                        "cyclic-definition",
+                        format!("parameter `{name}` depends on itself"),
+                    )
+                    .primary(span, "its value refers back to it"),
                 );
                 return None;
             }
@@ -109,9 +112,15 @@ impl<'a> Lowerer<'a> {
             Some(((_, dim), unit)) => {
                 if value.dim != dim {
                     self.error(
-                        Diagnostic::error("unit-mismatch", format!("the value of `{name}` does not match its unit"))
-                            .primary(p.value.span, format!("this has dimension {}", value.dim.describe()))
-                            .secondary(unit.span, format!("declared as {}", dim.describe())),
+                        Diagnostic::error(
+                            "unit-mismatch",
+                            format!("the value of `{name}` does not match its unit"),
+                        )
+                        .primary(
+                            p.value.span,
+                            format!("this has dimension {}", value.dim.describe()),
+                        )
+                        .secondary(unit.span, format!("declared as {}", dim.describe())),
                     );
                     return None;
                 }
@@ -121,9 +130,15 @@ impl<'a> Lowerer<'a> {
         };
         if let Some(var) = self.first_non_param(expr) {
             self.error(
-                Diagnostic::error("param-not-constant", format!("parameter `{name}` depends on {var}"))
-                    .primary(p.value.span, "a parameter's value may use only numbers and other parameters")
-                    .help("use `let` for quantities that change during the run"),
+                Diagnostic::error(
+                    "param-not-constant",
+                    format!("parameter `{name}` depends on {var}"),
+                )
+                .primary(
+                    p.value.span,
+                    "a parameter's value may use only numbers and other parameters",
+                )
+                .help("use `let` for quantities that change during the run"),
             );
             return None;
         }
@@ -134,9 +149,15 @@ impl<'a> Lowerer<'a> {
             if *odim != dim {
                 let (v_dim, odim) = (dim, *odim);
                 self.error(
-                    Diagnostic::error("unit-mismatch", format!("`--set {name}` has the wrong dimension"))
-                        .primary(p.name.span, format!("`{name}` has dimension {}", v_dim.describe()))
-                        .note(format!("the value given has dimension {}", odim.describe())),
+                    Diagnostic::error(
+                        "unit-mismatch",
+                        format!("`--set {name}` has the wrong dimension"),
+                    )
+                    .primary(
+                        p.name.span,
+                        format!("`{name}` has dimension {}", v_dim.describe()),
+                    )
+                    .note(format!("the value given has dimension {}", odim.describe())),
                 );
                 return None;
             }
@@ -145,8 +166,11 @@ impl<'a> Lowerer<'a> {
         }
         if !si_value.is_finite() {
             self.error(
-                Diagnostic::error("non-finite-value", format!("parameter `{name}` evaluates to {si_value}"))
-                    .primary(p.value.span, "this is not a finite number"),
+                Diagnostic::error(
+                    "non-finite-value",
+                    format!("parameter `{name}` evaluates to {si_value}"),
+                )
+                .primary(p.value.span, "this is not a finite number"),
             );
             return None;
         }
@@ -229,7 +253,9 @@ impl<'a> Lowerer<'a> {
         self.let_slots.insert(id, Slot::InProgress);
         let decl = self.flat.decl(id);
         let result = match decl.item {
-            ast::Item::Let(l) => self.checked_expr(decl.scope, &l.value, l.unit.as_ref(), &l.name.name),
+            ast::Item::Let(l) => {
+                self.checked_expr(decl.scope, &l.value, l.unit.as_ref(), &l.name.name)
+            }
             _ => None,
         };
         self.let_slots.insert(id, Slot::Done(result));
@@ -253,9 +279,15 @@ impl<'a> Lowerer<'a> {
             && dim != value.dim
         {
             self.error(
-                Diagnostic::error("unit-mismatch", format!("`{name}` does not have its declared unit"))
-                    .primary(expr.span, format!("this has dimension {}", value.dim.describe()))
-                    .secondary(span, format!("declared as {}", dim.describe())),
+                Diagnostic::error(
+                    "unit-mismatch",
+                    format!("`{name}` does not have its declared unit"),
+                )
+                .primary(
+                    expr.span,
+                    format!("this has dimension {}", value.dim.describe()),
+                )
+                .secondary(span, format!("declared as {}", dim.describe())),
             );
             return None;
         }
@@ -279,31 +311,43 @@ impl<'a> Lowerer<'a> {
     fn states(&mut self, decls: &[DeclId]) -> Option<Vec<ir::StateVar>> {
         let mut states: Vec<Option<ir::StateVar>> = vec![None; self.state_index.len()];
         let mut ok = true;
-        let mut equations: Vec<Vec<(DeclId, &'a ast::DerEquation)>> = vec![Vec::new(); states.len()];
+        let mut equations: Vec<Vec<(DeclId, &'a ast::DerEquation)>> =
+            vec![Vec::new(); states.len()];
         for &id in decls {
             let decl = self.flat.decl(id);
             if let ast::Item::Der(eq) = decl.item {
                 match self.resolve_path(decl.scope, &eq.target) {
-                    Some(crate::lower::expr::Target::Decl(target)) => match self.flat.decl(target).item {
-                        ast::Item::State(_) => equations[self.state_index[&target] as usize].push((id, eq)),
-                        other => {
-                            let what = crate::lower::expr::item_kind_name(other);
-                            let mut d = Diagnostic::error(
-                                "der-of-non-state",
-                                format!("`der({})` needs a state, but `{}` is {what}", eq.target.dotted(), eq.target.dotted()),
-                            )
-                            .primary(eq.target.span, "not declared with `state`");
-                            if matches!(other, ast::Item::Joint(_)) {
-                                d = d.note("joint coordinates get their equations from the Lagrange derivation");
+                    Some(crate::lower::expr::Target::Decl(target)) => {
+                        match self.flat.decl(target).item {
+                            ast::Item::State(_) => {
+                                equations[self.state_index[&target] as usize].push((id, eq))
                             }
-                            self.error(d);
-                            ok = false;
+                            other => {
+                                let what = crate::lower::expr::item_kind_name(other);
+                                let mut d = Diagnostic::error(
+                                    "der-of-non-state",
+                                    format!(
+                                        "`der({})` needs a state, but `{}` is {what}",
+                                        eq.target.dotted(),
+                                        eq.target.dotted()
+                                    ),
+                                )
+                                .primary(eq.target.span, "not declared with `state`");
+                                if matches!(other, ast::Item::Joint(_)) {
+                                    d = d.note("joint coordinates get their equations from the Lagrange derivation");
+                                }
+                                self.error(d);
+                                ok = false;
+                            }
                         }
-                    },
+                    }
                     Some(_) => {
                         self.error(
-                            Diagnostic::error("der-of-non-state", format!("`der({})` needs a state", eq.target.dotted()))
-                                .primary(eq.target.span, "not declared with `state`"),
+                            Diagnostic::error(
+                                "der-of-non-state",
+                                format!("`der({})` needs a state", eq.target.dotted()),
+                            )
+                            .primary(eq.target.span, "not declared with `state`"),
                         );
                         ok = false;
                     }
@@ -313,7 +357,9 @@ impl<'a> Lowerer<'a> {
         }
         for &id in decls {
             let decl = self.flat.decl(id);
-            let ast::Item::State(s) = decl.item else { continue };
+            let ast::Item::State(s) = decl.item else {
+                continue;
+            };
             let k = self.state_index[&id] as usize;
             let name = self.qualified_name(id);
             let dim = match &s.unit {
@@ -325,18 +371,24 @@ impl<'a> Lowerer<'a> {
             let eqs = &equations[k];
             if eqs.is_empty() {
                 self.error(
-                    Diagnostic::error("missing-equation", format!("state `{name}` has no equation"))
-                        .primary(s.name.span, "declared here")
-                        .help(format!("add `der({}) = ...;`", s.name.name)),
+                    Diagnostic::error(
+                        "missing-equation",
+                        format!("state `{name}` has no equation"),
+                    )
+                    .primary(s.name.span, "declared here")
+                    .help(format!("add `der({}) = ...;`", s.name.name)),
                 );
                 ok = false;
                 continue;
             }
             for extra in &eqs[1..] {
                 self.error(
-                    Diagnostic::error("duplicate-equation", format!("state `{name}` has more than one equation"))
-                        .primary(extra.1.span, "second equation")
-                        .secondary(eqs[0].1.span, "first equation"),
+                    Diagnostic::error(
+                        "duplicate-equation",
+                        format!("state `{name}` has more than one equation"),
+                    )
+                    .primary(extra.1.span, "second equation")
+                    .secondary(eqs[0].1.span, "first equation"),
                 );
                 ok = false;
             }
@@ -350,7 +402,13 @@ impl<'a> Lowerer<'a> {
             let rate = self.scalar_of(eq_scope, &eq.value, rate_dim, &format!("`der({name})`"));
             match (initial, rate) {
                 (Some(initial), Some(rate)) => {
-                    states[k] = Some(ir::StateVar { name, dim, initial, rate, span: s.name.span });
+                    states[k] = Some(ir::StateVar {
+                        name,
+                        dim,
+                        initial,
+                        rate,
+                        span: s.name.span,
+                    });
                 }
                 _ => ok = false,
             }
@@ -362,18 +420,32 @@ impl<'a> Lowerer<'a> {
     }
 
     /// An initial value must be a scalar known before the run starts (numbers and parameters).
-    pub(super) fn initial_scalar(&mut self, t: Typed, expr: &ast::Expr, name: &str) -> Option<ExprId> {
+    pub(super) fn initial_scalar(
+        &mut self,
+        t: Typed,
+        expr: &ast::Expr,
+        name: &str,
+    ) -> Option<ExprId> {
         let Value::Scalar(id) = t.value else {
             self.error(
-                Diagnostic::error("type-mismatch", format!("the initial value of `{name}` must be a scalar"))
-                    .primary(expr.span, format!("this is {}", t.shape_name())),
+                Diagnostic::error(
+                    "type-mismatch",
+                    format!("the initial value of `{name}` must be a scalar"),
+                )
+                .primary(expr.span, format!("this is {}", t.shape_name())),
             );
             return None;
         };
         if let Some(var) = self.first_non_param(id) {
             self.error(
-                Diagnostic::error("initial-not-constant", format!("the initial value of `{name}` depends on {var}"))
-                    .primary(expr.span, "initial values may use only numbers and parameters"),
+                Diagnostic::error(
+                    "initial-not-constant",
+                    format!("the initial value of `{name}` depends on {var}"),
+                )
+                .primary(
+                    expr.span,
+                    "initial values may use only numbers and parameters",
+                ),
             );
             return None;
         }
@@ -385,9 +457,12 @@ impl<'a> Lowerer<'a> {
         let mut ok = true;
         for &id in decls {
             let decl = self.flat.decl(id);
-            let ast::Item::Output(o) = decl.item else { continue };
+            let ast::Item::Output(o) = decl.item else {
+                continue;
+            };
             let name = self.qualified_name(id);
-            let Some(value) = self.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &name) else {
+            let Some(value) = self.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &name)
+            else {
                 ok = false;
                 continue;
             };
@@ -404,7 +479,14 @@ impl<'a> Lowerer<'a> {
                 Some(u) => (self.unit(u).map_or(1.0, |(s, _)| s), Some(unit_text(u))),
                 None => (1.0, None),
             };
-            outputs.push(ir::Output { name, value: expr, unit_scale, unit_text, dim: value.dim, span: o.name.span });
+            outputs.push(ir::Output {
+                name,
+                value: expr,
+                unit_scale,
+                unit_text,
+                dim: value.dim,
+                span: o.name.span,
+            });
         }
         ok.then_some(outputs)
     }
@@ -414,12 +496,17 @@ impl<'a> Lowerer<'a> {
         let mut seen: Option<crate::diag::Span> = None;
         for &id in decls {
             let decl = self.flat.decl(id);
-            let ast::Item::Simulation(block) = decl.item else { continue };
+            let ast::Item::Simulation(block) = decl.item else {
+                continue;
+            };
             if let Some(first) = seen {
                 self.error(
-                    Diagnostic::error("duplicate-definition", "the simulation block is given twice")
-                        .primary(block.span, "second block")
-                        .secondary(first, "first block"),
+                    Diagnostic::error(
+                        "duplicate-definition",
+                        "the simulation block is given twice",
+                    )
+                    .primary(block.span, "second block")
+                    .secondary(first, "first block"),
                 );
                 continue;
             }
@@ -429,12 +516,19 @@ impl<'a> Lowerer<'a> {
                     "t_end" | "dt_out" => Dimension::TIME,
                     "rtol" | "atol" => Dimension::DIMENSIONLESS,
                     other => {
-                        self.unknown_property(&prop.name, other, &["t_end", "dt_out", "rtol", "atol"], "the simulation block");
+                        self.unknown_property(
+                            &prop.name,
+                            other,
+                            &["t_end", "dt_out", "rtol", "atol"],
+                            "the simulation block",
+                        );
                         continue;
                     }
                 };
                 let what = format!("`{}`", prop.name.name);
-                let Some(e) = self.scalar_of(decl.scope, &prop.value, dim, &what) else { continue };
+                let Some(e) = self.scalar_of(decl.scope, &prop.value, dim, &what) else {
+                    continue;
+                };
                 match self.constant_value(e) {
                     Some(v) if v.is_finite() && v > 0.0 => match prop.name.name.as_str() {
                         "t_end" => sim.t_end = Some(v),
@@ -443,8 +537,14 @@ impl<'a> Lowerer<'a> {
                         _ => sim.atol = Some(v),
                     },
                     _ => self.error(
-                        Diagnostic::error("invalid-setting", format!("{what} must be a positive constant"))
-                            .primary(prop.value.span, "not a positive number known before the run"),
+                        Diagnostic::error(
+                            "invalid-setting",
+                            format!("{what} must be a positive constant"),
+                        )
+                        .primary(
+                            prop.value.span,
+                            "not a positive number known before the run",
+                        ),
                     ),
                 }
             }
@@ -452,10 +552,19 @@ impl<'a> Lowerer<'a> {
         sim
     }
 
-    pub(super) fn unknown_property(&mut self, name: &ast::Ident, given: &str, known: &[&str], block: &str) {
-        let mut d = Diagnostic::error("unknown-property", format!("{block} has no property `{given}`"))
-            .primary(name.span, "unknown property")
-            .note(format!("known properties: {}", known.join(", ")));
+    pub(super) fn unknown_property(
+        &mut self,
+        name: &ast::Ident,
+        given: &str,
+        known: &[&str],
+        block: &str,
+    ) {
+        let mut d = Diagnostic::error(
+            "unknown-property",
+            format!("{block} has no property `{given}`"),
+        )
+        .primary(name.span, "unknown property")
+        .note(format!("known properties: {}", known.join(", ")));
         if let Some(s) = crate::diag::suggest::did_you_mean(given, known.iter().copied()) {
             d = d.help(format!("did you mean `{s}`?"));
         }

@@ -58,18 +58,28 @@ impl<'a> Lowerer<'a> {
     pub(super) fn collect_world_markers(&mut self) {
         for i in 0..self.flat.decls.len() {
             let decl = self.flat.decl(DeclId(i as u32));
-            let ast::Item::World(block) = decl.item else { continue };
+            let ast::Item::World(block) = decl.item else {
+                continue;
+            };
             for m in &block.markers {
-                let Some(p) = self.vector_of(decl.scope, &m.position, Dimension::LENGTH, "a marker position") else {
+                let Some(p) = self.vector_of(
+                    decl.scope,
+                    &m.position,
+                    Dimension::LENGTH,
+                    "a marker position",
+                ) else {
                     continue;
                 };
                 let key = (decl.scope, m.name.name.clone());
                 if let Some((_, first)) = self.world_markers.get(&key) {
                     let first = *first;
                     self.error(
-                        Diagnostic::error("duplicate-definition", format!("world marker `{}` is defined twice", m.name.name))
-                            .primary(m.name.span, "defined again here")
-                            .secondary(first, "first defined here"),
+                        Diagnostic::error(
+                            "duplicate-definition",
+                            format!("world marker `{}` is defined twice", m.name.name),
+                        )
+                        .primary(m.name.span, "defined again here")
+                        .secondary(first, "first defined here"),
                     );
                     continue;
                 }
@@ -78,7 +88,11 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    pub(super) fn world_marker(&self, scope: ScopeId, name: &str) -> Option<(Vec3, crate::diag::Span)> {
+    pub(super) fn world_marker(
+        &self,
+        scope: ScopeId,
+        name: &str,
+    ) -> Option<(Vec3, crate::diag::Span)> {
         self.world_markers.get(&(scope, name.to_string())).copied()
     }
 
@@ -100,9 +114,12 @@ impl<'a> Lowerer<'a> {
                 self.unknown_property(&p.name, &p.name.name, known, block);
             } else if let Some(first) = seen.iter().find(|q| q.name.name == p.name.name) {
                 self.error(
-                    Diagnostic::error("duplicate-definition", format!("`{}` is given twice", p.name.name))
-                        .primary(p.name.span, "given again here")
-                        .secondary(first.name.span, "first given here"),
+                    Diagnostic::error(
+                        "duplicate-definition",
+                        format!("`{}` is given twice", p.name.name),
+                    )
+                    .primary(p.name.span, "given again here")
+                    .secondary(first.name.span, "first given here"),
                 );
             }
             seen.push(p);
@@ -147,14 +164,18 @@ impl<'a> Lowerer<'a> {
         let mut carrier: Vec<Option<usize>> = vec![None; n_bodies];
         let mut ok = true;
         for (ji, j) in joints.iter().enumerate() {
-            let ast::Item::Joint(ast_joint) = self.flat.decl(j.decl).item else { continue };
+            let ast::Item::Joint(ast_joint) = self.flat.decl(j.decl).item else {
+                continue;
+            };
             let Some(child) = self.joint_child(j.decl, ast_joint) else {
                 ok = false;
                 continue;
             };
             let bi = self.body_index[&child].0 as usize;
             if let Some(other) = carrier[bi] {
-                let ast::Item::Joint(first) = self.flat.decl(joints[other].decl).item else { continue };
+                let ast::Item::Joint(first) = self.flat.decl(joints[other].decl).item else {
+                    continue;
+                };
                 self.error(
                     Diagnostic::error("closed-loop", format!("body `{}` is the child of two joints", ast_joint.child.name))
                         .primary(ast_joint.child.span, "second parent joint")
@@ -177,9 +198,15 @@ impl<'a> Lowerer<'a> {
                         reported[current] = true;
                         let b = self.body_item(self.body_decls[current])?;
                         self.error(
-                            Diagnostic::error("unconnected-body", format!("body `{}` has no joint path to `world`", b.name.name))
-                                .primary(b.name.span, "no joint has this body as its child")
-                                .help(format!("connect it, e.g. `joint j: revolute(world -> {}) {{ ... }}`", b.name.name)),
+                            Diagnostic::error(
+                                "unconnected-body",
+                                format!("body `{}` has no joint path to `world`", b.name.name),
+                            )
+                            .primary(b.name.span, "no joint has this body as its child")
+                            .help(format!(
+                                "connect it, e.g. `joint j: revolute(world -> {}) {{ ... }}`",
+                                b.name.name
+                            )),
                         );
                     }
                     ok = false;
@@ -197,13 +224,22 @@ impl<'a> Lowerer<'a> {
                                 }
                                 let names: Vec<String> = cycle
                                     .iter()
-                                    .filter_map(|&b| self.body_item(self.body_decls[b]).map(|x| x.name.name.clone()))
+                                    .filter_map(|&b| {
+                                        self.body_item(self.body_decls[b])
+                                            .map(|x| x.name.name.clone())
+                                    })
                                     .collect();
-                                let ast::Item::Joint(jj) = self.flat.decl(joints[ji].decl).item else { break };
+                                let ast::Item::Joint(jj) = self.flat.decl(joints[ji].decl).item
+                                else {
+                                    break;
+                                };
                                 self.error(
-                                    Diagnostic::error("joint-cycle", format!("joints form a cycle: {}", names.join(" -> ")))
-                                        .primary(jj.span, "this joint closes the cycle")
-                                        .note("bodies form a tree rooted at `world`"),
+                                    Diagnostic::error(
+                                        "joint-cycle",
+                                        format!("joints form a cycle: {}", names.join(" -> ")),
+                                    )
+                                    .primary(jj.span, "this joint closes the cycle")
+                                    .note("bodies form a tree rooted at `world`"),
                                 );
                             }
                             ok = false;
@@ -226,7 +262,8 @@ impl<'a> Lowerer<'a> {
             let before = remaining.len();
             let mut next = Vec::new();
             for bi in remaining {
-                let ji = carrier[bi].expect("invariant: every body has a carrier joint after the checks");
+                let ji = carrier[bi]
+                    .expect("invariant: every body has a carrier joint after the checks");
                 let j = joints[ji].clone();
                 let parent_pose = match j.parent {
                     None => Some(self.world_pose(n_coords)),
@@ -242,7 +279,9 @@ impl<'a> Lowerer<'a> {
                 return None;
             }
         }
-        Some(Kinematics { bodies: poses.into_iter().collect::<Option<Vec<_>>>()? })
+        Some(Kinematics {
+            bodies: poses.into_iter().collect::<Option<Vec<_>>>()?,
+        })
     }
 
     fn world_pose(&mut self, n_coords: usize) -> BodyPose {
@@ -288,11 +327,19 @@ impl<'a> Lowerer<'a> {
         // ω_child = Rᵀ ω_parent (+ axis q̇ for a revolute joint), all in body frames. The axis
         // is invariant under its own rotation, so it is the same in parent and child frames.
         let rt = transpose(&local_rotation);
-        let mut omega_jacobian: Vec<Vec3> = parent.omega_jacobian.iter().map(|col| self.mat_vec(&rt, col)).collect();
+        let mut omega_jacobian: Vec<Vec3> = parent
+            .omega_jacobian
+            .iter()
+            .map(|col| self.mat_vec(&rt, col))
+            .collect();
         if let (ast::JointKind::Revolute, Some(k)) = (joint.kind, coord) {
             omega_jacobian[k as usize] = joint.axis;
         }
-        BodyPose { rotation, origin, omega_jacobian }
+        BodyPose {
+            rotation,
+            origin,
+            omega_jacobian,
+        }
     }
 
     /// Rodrigues' formula: R = cos q · I + sin q · [a]× + (1 − cos q) · a aᵀ for a unit axis a.
@@ -339,20 +386,29 @@ impl<'a> Lowerer<'a> {
 
     fn joint_child(&mut self, id: DeclId, joint: &ast::Joint) -> Option<DeclId> {
         let scope = self.flat.decl(id).scope;
-        let path = ast::Path { segments: vec![joint.child.clone()], span: joint.child.span };
+        let path = ast::Path {
+            segments: vec![joint.child.clone()],
+            span: joint.child.span,
+        };
         match self.resolve_path(scope, &path)? {
             Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => Some(b),
             Target::World => {
                 self.error(
                     Diagnostic::error("type-mismatch", "the world cannot be a joint's child")
-                        .primary(joint.child.span, "write `parent -> child` with the world first"),
+                        .primary(
+                            joint.child.span,
+                            "write `parent -> child` with the world first",
+                        ),
                 );
                 None
             }
             _ => {
                 self.error(
-                    Diagnostic::error("type-mismatch", format!("`{}` is not a body", joint.child.name))
-                        .primary(joint.child.span, "a joint's child must be a body"),
+                    Diagnostic::error(
+                        "type-mismatch",
+                        format!("`{}` is not a body", joint.child.name),
+                    )
+                    .primary(joint.child.span, "a joint's child must be a body"),
                 );
                 None
             }
@@ -361,14 +417,25 @@ impl<'a> Lowerer<'a> {
 
     fn joint_parent(&mut self, id: DeclId, joint: &ast::Joint) -> Option<Option<DeclId>> {
         let scope = self.flat.decl(id).scope;
-        let path = ast::Path { segments: vec![joint.parent.clone()], span: joint.parent.span };
+        let path = ast::Path {
+            segments: vec![joint.parent.clone()],
+            span: joint.parent.span,
+        };
         match self.resolve_path(scope, &path)? {
             Target::World => Some(None),
-            Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => Some(Some(b)),
+            Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => {
+                Some(Some(b))
+            }
             _ => {
                 self.error(
-                    Diagnostic::error("type-mismatch", format!("`{}` is not a body", joint.parent.name))
-                        .primary(joint.parent.span, "a joint's parent must be `world` or a body"),
+                    Diagnostic::error(
+                        "type-mismatch",
+                        format!("`{}` is not a body", joint.parent.name),
+                    )
+                    .primary(
+                        joint.parent.span,
+                        "a joint's parent must be `world` or a body",
+                    ),
                 );
                 None
             }
@@ -381,15 +448,21 @@ impl<'a> Lowerer<'a> {
         for i in 0..self.flat.decls.len() {
             let id = DeclId(i as u32);
             let decl = self.flat.decl(id);
-            let ast::Item::Joint(j) = decl.item else { continue };
+            let ast::Item::Joint(j) = decl.item else {
+                continue;
+            };
             let known: &[&str] = match j.kind {
                 ast::JointKind::Fixed => &["origin"],
-                ast::JointKind::Revolute | ast::JointKind::Prismatic => &["axis", "origin", "init", "rate"],
+                ast::JointKind::Revolute | ast::JointKind::Prismatic => {
+                    &["axis", "origin", "init", "rate"]
+                }
             };
             self.check_props(&j.props, known, &format!("a {} joint", kind_word(j.kind)));
             let parent = self.joint_parent(id, j);
             let origin = match Self::prop(&j.props, "origin") {
-                Some(p) => self.vector_of(decl.scope, &p.value, Dimension::LENGTH, "a joint origin"),
+                Some(p) => {
+                    self.vector_of(decl.scope, &p.value, Dimension::LENGTH, "a joint origin")
+                }
                 None => {
                     let z = self.arena.zero();
                     Some([z, z, z])
@@ -403,9 +476,13 @@ impl<'a> Lowerer<'a> {
                 _ => self.joint_axis(decl.scope, j),
             };
             match (parent, origin, axis) {
-                (Some(parent), Some(origin), Some(axis)) => {
-                    joints.push(JointInfo { decl: id, kind: j.kind, parent, axis, origin })
-                }
+                (Some(parent), Some(origin), Some(axis)) => joints.push(JointInfo {
+                    decl: id,
+                    kind: j.kind,
+                    parent,
+                    axis,
+                    origin,
+                }),
                 _ => ok = false,
             }
         }
@@ -415,8 +492,14 @@ impl<'a> Lowerer<'a> {
     fn joint_axis(&mut self, scope: ScopeId, j: &ast::Joint) -> Option<Vec3> {
         let Some(p) = Self::prop(&j.props, "axis") else {
             self.error(
-                Diagnostic::error("missing-property", format!("joint `{}` has no axis", j.name.name))
-                    .primary(j.name.span, format!("a {} joint needs `axis = [x, y, z];`", kind_word(j.kind))),
+                Diagnostic::error(
+                    "missing-property",
+                    format!("joint `{}` has no axis", j.name.name),
+                )
+                .primary(
+                    j.name.span,
+                    format!("a {} joint needs `axis = [x, y, z];`", kind_word(j.kind)),
+                ),
             );
             return None;
         };
@@ -424,16 +507,22 @@ impl<'a> Lowerer<'a> {
         let values: Option<Vec<f64>> = axis.iter().map(|&c| self.constant_value(c)).collect();
         let Some(values) = values else {
             self.error(
-                Diagnostic::error("initial-not-constant", "a joint axis must be known before the run")
-                    .primary(p.value.span, "depends on a coordinate, state or time"),
+                Diagnostic::error(
+                    "initial-not-constant",
+                    "a joint axis must be known before the run",
+                )
+                .primary(p.value.span, "depends on a coordinate, state or time"),
             );
             return None;
         };
         let norm = values.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(norm > 1e-12) || !norm.is_finite() {
             self.error(
-                Diagnostic::error("zero-axis", format!("joint `{}` has a zero axis", j.name.name))
-                    .primary(p.value.span, "this vector has no direction"),
+                Diagnostic::error(
+                    "zero-axis",
+                    format!("joint `{}` has a zero axis", j.name.name),
+                )
+                .primary(p.value.span, "this vector has no direction"),
             );
             return None;
         }
@@ -485,8 +574,11 @@ impl<'a> Lowerer<'a> {
             Some(Slot::InProgress) => {
                 let span = self.decl_span(id);
                 self.error(
-                    Diagnostic::error("cyclic-definition", "an element's end points depend on its own length")
-                        .primary(span, "here"),
+                    Diagnostic::error(
+                        "cyclic-definition",
+                        "an element's end points depend on its own length",
+                    )
+                    .primary(span, "here"),
                 );
                 return None;
             }
@@ -517,7 +609,9 @@ impl<'a> Lowerer<'a> {
         let length = self.arena.func1(Func1::Sqrt, sq);
         let mut cache = DiffCache::default();
         let n = self.coord_index.len() as u32;
-        let dl_dq: Vec<ExprId> = (0..n).map(|k| diff(&mut self.arena, length, Var::Coord(k), &mut cache)).collect();
+        let dl_dq: Vec<ExprId> = (0..n)
+            .map(|k| diff(&mut self.arena, length, Var::Coord(k), &mut cache))
+            .collect();
         let terms: Vec<ExprId> = dl_dq
             .iter()
             .enumerate()
@@ -527,7 +621,11 @@ impl<'a> Lowerer<'a> {
             })
             .collect();
         let rate = self.arena.sum(terms);
-        Some(ElementGeometry { length, rate, dl_dq })
+        Some(ElementGeometry {
+            length,
+            rate,
+            dl_dq,
+        })
     }
 
     pub(super) fn coords(&mut self, decls: &[DeclId]) -> Option<Vec<ir::Coord>> {
@@ -535,19 +633,34 @@ impl<'a> Lowerer<'a> {
         let mut ok = true;
         for &id in decls {
             let decl = self.flat.decl(id);
-            let ast::Item::Joint(j) = decl.item else { continue };
-            let Some(&k) = self.coord_index.get(&id) else { continue };
+            let ast::Item::Joint(j) = decl.item else {
+                continue;
+            };
+            let Some(&k) = self.coord_index.get(&id) else {
+                continue;
+            };
             let name = self.qualified_name(id);
             let dim = self.coord_dims[k as usize];
             let initial = match Self::prop(&j.props, "init") {
                 Some(p) => self
-                    .scalar_of(decl.scope, &p.value, dim, &format!("the initial value of `{name}`"))
+                    .scalar_of(
+                        decl.scope,
+                        &p.value,
+                        dim,
+                        &format!("the initial value of `{name}`"),
+                    )
                     .and_then(|e| self.initial_id(e, &p.value, &name)),
                 None => {
                     self.error(
-                        Diagnostic::error("missing-initial", format!("coordinate `{name}` has no initial value"))
-                            .primary(j.name.span, "declared here")
-                            .help(format!("add `init = 0 {};` to the joint", if dim == Dimension::LENGTH { "m" } else { "deg" })),
+                        Diagnostic::error(
+                            "missing-initial",
+                            format!("coordinate `{name}` has no initial value"),
+                        )
+                        .primary(j.name.span, "declared here")
+                        .help(format!(
+                            "add `init = 0 {};` to the joint",
+                            if dim == Dimension::LENGTH { "m" } else { "deg" }
+                        )),
                     );
                     None
                 }
@@ -555,13 +668,24 @@ impl<'a> Lowerer<'a> {
             let rate_dim = dim.div(Dimension::TIME);
             let initial_rate = match Self::prop(&j.props, "rate") {
                 Some(p) => self
-                    .scalar_of(decl.scope, &p.value, rate_dim, &format!("the initial rate of `{name}`"))
+                    .scalar_of(
+                        decl.scope,
+                        &p.value,
+                        rate_dim,
+                        &format!("the initial rate of `{name}`"),
+                    )
                     .and_then(|e| self.initial_id(e, &p.value, &name)),
                 None => Some(self.arena.zero()),
             };
             match (initial, initial_rate) {
                 (Some(initial), Some(initial_rate)) => {
-                    coords[k as usize] = Some(ir::Coord { name, dim, initial, initial_rate, span: j.name.span })
+                    coords[k as usize] = Some(ir::Coord {
+                        name,
+                        dim,
+                        initial,
+                        initial_rate,
+                        span: j.name.span,
+                    })
                 }
                 _ => ok = false,
             }
@@ -585,9 +709,19 @@ impl<'a> Lowerer<'a> {
             let decl = self.flat.decl(id);
             match decl.item {
                 ast::Item::Spring(s) => {
-                    self.check_props(&s.props, &["stiffness", "damping", "free_length", "tension"], "a spring");
-                    let Some(g) = self.element_geometry(id) else { ok = false; continue };
-                    let Some(tension) = self.spring_tension(decl.scope, s, &g) else { ok = false; continue };
+                    self.check_props(
+                        &s.props,
+                        &["stiffness", "damping", "free_length", "tension"],
+                        "a spring",
+                    );
+                    let Some(g) = self.element_geometry(id) else {
+                        ok = false;
+                        continue;
+                    };
+                    let Some(tension) = self.spring_tension(decl.scope, s, &g) else {
+                        ok = false;
+                        continue;
+                    };
                     for (k, &dl) in g.dl_dq.iter().enumerate() {
                         let f = self.arena.mul(tension, dl);
                         q[k].push(self.arena.neg(f));
@@ -595,16 +729,27 @@ impl<'a> Lowerer<'a> {
                 }
                 ast::Item::Actuator(a) => {
                     self.check_props(&a.props, &["force"], "an actuator");
-                    let Some(g) = self.element_geometry(id) else { ok = false; continue };
+                    let Some(g) = self.element_geometry(id) else {
+                        ok = false;
+                        continue;
+                    };
                     let Some(p) = Self::prop(&a.props, "force") else {
                         self.error(
-                            Diagnostic::error("missing-property", format!("actuator `{}` has no force", a.name.name))
-                                .primary(a.name.span, "add `force = ...;` (positive pushes the ends apart)"),
+                            Diagnostic::error(
+                                "missing-property",
+                                format!("actuator `{}` has no force", a.name.name),
+                            )
+                            .primary(
+                                a.name.span,
+                                "add `force = ...;` (positive pushes the ends apart)",
+                            ),
                         );
                         ok = false;
                         continue;
                     };
-                    let Some(force) = self.scalar_of(decl.scope, &p.value, Dimension::FORCE, "an actuator force") else {
+                    let Some(force) =
+                        self.scalar_of(decl.scope, &p.value, Dimension::FORCE, "an actuator force")
+                    else {
                         ok = false;
                         continue;
                     };
@@ -613,7 +758,10 @@ impl<'a> Lowerer<'a> {
                     }
                 }
                 ast::Item::Drive(d) => {
-                    let path = ast::Path { segments: vec![d.joint.clone()], span: d.joint.span };
+                    let path = ast::Path {
+                        segments: vec![d.joint.clone()],
+                        span: d.joint.span,
+                    };
                     let target = self.resolve_path(decl.scope, &path);
                     let coord = match target {
                         Some(Target::Decl(j)) => self.coord_index.get(&j).copied(),
@@ -622,8 +770,14 @@ impl<'a> Lowerer<'a> {
                     let Some(k) = coord else {
                         if target.is_some() {
                             self.error(
-                                Diagnostic::error("type-mismatch", format!("`{}` is not a moving joint", d.joint.name))
-                                    .primary(d.joint.span, "a drive acts along a revolute or prismatic joint"),
+                                Diagnostic::error(
+                                    "type-mismatch",
+                                    format!("`{}` is not a moving joint", d.joint.name),
+                                )
+                                .primary(
+                                    d.joint.span,
+                                    "a drive acts along a revolute or prismatic joint",
+                                ),
                             );
                         }
                         ok = false;
@@ -634,7 +788,11 @@ impl<'a> Lowerer<'a> {
                     } else {
                         Dimension::FORCE.mul(Dimension::LENGTH)
                     };
-                    let what = if dim == Dimension::FORCE { "a drive on a prismatic joint (a force)" } else { "a drive on a revolute joint (a torque)" };
+                    let what = if dim == Dimension::FORCE {
+                        "a drive on a prismatic joint (a force)"
+                    } else {
+                        "a drive on a revolute joint (a torque)"
+                    };
                     let Some(value) = self.scalar_of(decl.scope, &d.value, dim, what) else {
                         ok = false;
                         continue;
@@ -650,13 +808,24 @@ impl<'a> Lowerer<'a> {
         Some(q.into_iter().map(|terms| self.arena.sum(terms)).collect())
     }
 
-    fn spring_tension(&mut self, scope: ScopeId, s: &ast::Spring, g: &ElementGeometry) -> Option<ExprId> {
+    fn spring_tension(
+        &mut self,
+        scope: ScopeId,
+        s: &ast::Spring,
+        g: &ElementGeometry,
+    ) -> Option<ExprId> {
         if let Some(p) = Self::prop(&s.props, "tension") {
-            if let Some(other) = ["stiffness", "damping", "free_length"].iter().find_map(|n| Self::prop(&s.props, n)) {
+            if let Some(other) = ["stiffness", "damping", "free_length"]
+                .iter()
+                .find_map(|n| Self::prop(&s.props, n))
+            {
                 self.error(
-                    Diagnostic::error("conflicting-properties", "a spring has either `tension` or `stiffness`/`damping`/`free_length`")
-                        .primary(other.name.span, "not used when `tension` is given")
-                        .secondary(p.name.span, "tension given here"),
+                    Diagnostic::error(
+                        "conflicting-properties",
+                        "a spring has either `tension` or `stiffness`/`damping`/`free_length`",
+                    )
+                    .primary(other.name.span, "not used when `tension` is given")
+                    .secondary(p.name.span, "tension given here"),
                 );
                 return None;
             }
@@ -677,8 +846,14 @@ impl<'a> Lowerer<'a> {
             None if self.arena.is_const(k, 0.0) => self.arena.zero(),
             None => {
                 self.error(
-                    Diagnostic::error("missing-property", format!("spring `{}` has a stiffness but no free length", s.name.name))
-                        .primary(s.name.span, "add `free_length = ...;`"),
+                    Diagnostic::error(
+                        "missing-property",
+                        format!(
+                            "spring `{}` has a stiffness but no free length",
+                            s.name.name
+                        ),
+                    )
+                    .primary(s.name.span, "add `free_length = ...;`"),
                 );
                 return None;
             }
@@ -694,11 +869,15 @@ impl<'a> Lowerer<'a> {
         let mut terms = Vec::new();
         for &id in decls {
             let decl = self.flat.decl(id);
-            let ast::Item::Spring(s) = decl.item else { continue };
+            let ast::Item::Spring(s) = decl.item else {
+                continue;
+            };
             if Self::prop(&s.props, "tension").is_some() {
                 continue;
             }
-            let Some(kp) = Self::prop(&s.props, "stiffness") else { continue };
+            let Some(kp) = Self::prop(&s.props, "stiffness") else {
+                continue;
+            };
             let g = self.element_geometry(id)?;
             let mut probe = crate::diag::Diagnostics::default();
             std::mem::swap(&mut probe, &mut self.diags);
@@ -707,7 +886,9 @@ impl<'a> Lowerer<'a> {
                 .and_then(|p| self.expr(decl.scope, &p.value))
                 .and_then(|t| t.as_scalar());
             std::mem::swap(&mut probe, &mut self.diags);
-            let (Some(k), Some(l0)) = (k, l0) else { continue };
+            let (Some(k), Some(l0)) = (k, l0) else {
+                continue;
+            };
             if self.first_non_param(k).is_some() {
                 continue;
             }
@@ -724,16 +905,24 @@ impl<'a> Lowerer<'a> {
         let mut gravity = None;
         for &id in decls {
             let decl = self.flat.decl(id);
-            let ast::Item::Gravity(g) = decl.item else { continue };
+            let ast::Item::Gravity(g) = decl.item else {
+                continue;
+            };
             if decl.scope != crate::lower::scope::ROOT_SCOPE {
                 self.error(
-                    Diagnostic::error("misplaced-item", "gravity belongs to the model, not to a component")
-                        .primary(g.span, "declared inside a component"),
+                    Diagnostic::error(
+                        "misplaced-item",
+                        "gravity belongs to the model, not to a component",
+                    )
+                    .primary(g.span, "declared inside a component"),
                 );
                 continue;
             }
             if gravity.is_some() {
-                self.error(Diagnostic::error("duplicate-definition", "gravity is given twice").primary(g.span, "second definition"));
+                self.error(
+                    Diagnostic::error("duplicate-definition", "gravity is given twice")
+                        .primary(g.span, "second definition"),
+                );
                 continue;
             }
             let accel = Dimension::LENGTH.div(Dimension::TIME.powi(2));
@@ -765,7 +954,14 @@ impl<'a> Lowerer<'a> {
                     };
                     let moved = self.mat_vec(&pose.rotation, &com);
                     let com_world = [0, 1, 2].map(|i| self.arena.add(pose.origin[i], moved[i]));
-                    out.push(ir::Inertial { name, mass, com_world, inertia_body: inertia, omega_jacobian: pose.omega_jacobian.clone(), span: b.name.span });
+                    out.push(ir::Inertial {
+                        name,
+                        mass,
+                        com_world,
+                        inertia_body: inertia,
+                        omega_jacobian: pose.omega_jacobian.clone(),
+                        span: b.name.span,
+                    });
                 }
                 ast::Item::PointMass(pm) => {
                     self.check_props(&pm.props, &["mass", "at"], "a point mass");
@@ -776,10 +972,20 @@ impl<'a> Lowerer<'a> {
                         ok = false;
                         continue;
                     };
-                    let Some(com_world) = self.point_position(point) else { ok = false; continue };
+                    let Some(com_world) = self.point_position(point) else {
+                        ok = false;
+                        continue;
+                    };
                     let z = self.arena.zero();
                     let n = self.coord_index.len();
-                    out.push(ir::Inertial { name, mass, com_world, inertia_body: [[z; 3]; 3], omega_jacobian: vec![[z; 3]; n], span: pm.name.span });
+                    out.push(ir::Inertial {
+                        name,
+                        mass,
+                        com_world,
+                        inertia_body: [[z; 3]; 3],
+                        omega_jacobian: vec![[z; 3]; n],
+                        span: pm.name.span,
+                    });
                 }
                 _ => {}
             }
@@ -789,7 +995,10 @@ impl<'a> Lowerer<'a> {
 
     fn point_mass_position(&mut self, id: DeclId, pm: &ast::PointMass) -> Option<PointRef> {
         let scope = self.flat.decl(id).scope;
-        let path = ast::Path { segments: vec![pm.body.clone()], span: pm.body.span };
+        let path = ast::Path {
+            segments: vec![pm.body.clone()],
+            span: pm.body.span,
+        };
         let body = match self.resolve_path(scope, &path)? {
             Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => b,
             _ => {
@@ -802,7 +1011,10 @@ impl<'a> Lowerer<'a> {
         };
         let Some(at) = Self::prop(&pm.props, "at") else {
             let z = self.arena.zero();
-            return Some(PointRef::OnBody { body, local: [z, z, z] });
+            return Some(PointRef::OnBody {
+                body,
+                local: [z, z, z],
+            });
         };
         // `at = tip` names a marker of the carrying body; otherwise it is a body-frame vector.
         if let ast::ExprKind::Path(p) = &at.value.kind
@@ -810,7 +1022,10 @@ impl<'a> Lowerer<'a> {
             && let Some(b) = self.body_item(body)
             && b.markers.iter().any(|m| m.name.name == p.segments[0].name)
         {
-            return Some(PointRef::OnBody { body, local: self.body_point_local(body, &p.segments[0])? });
+            return Some(PointRef::OnBody {
+                body,
+                local: self.body_point_local(body, &p.segments[0])?,
+            });
         }
         let local = self.vector_of(scope, &at.value, Dimension::LENGTH, "a point mass position")?;
         Some(PointRef::OnBody { body, local })
@@ -823,7 +1038,13 @@ impl<'a> Lowerer<'a> {
         self.vector_of(scope, &m.position, Dimension::LENGTH, "a marker position")
     }
 
-    fn positive_mass(&mut self, scope: ScopeId, props: &[ast::Property], name: &str, span: crate::diag::Span) -> Option<ExprId> {
+    fn positive_mass(
+        &mut self,
+        scope: ScopeId,
+        props: &[ast::Property],
+        name: &str,
+        span: crate::diag::Span,
+    ) -> Option<ExprId> {
         let Some(p) = Self::prop(props, "mass") else {
             self.error(
                 Diagnostic::error("missing-property", format!("`{name}` has no mass"))
@@ -836,8 +1057,11 @@ impl<'a> Lowerer<'a> {
             Some(v) if v > 0.0 && v.is_finite() => Some(mass),
             Some(v) => {
                 self.error(
-                    Diagnostic::error("non-positive-mass", format!("the mass of `{name}` is {v} kg"))
-                        .primary(p.value.span, "masses must be positive"),
+                    Diagnostic::error(
+                        "non-positive-mass",
+                        format!("the mass of `{name}` is {v} kg"),
+                    )
+                    .primary(p.value.span, "masses must be positive"),
                 );
                 None
             }
@@ -870,7 +1094,10 @@ impl<'a> Lowerer<'a> {
         if t.dim != dim && !m.iter().flatten().all(|&c| self.arena.is_const(c, 0.0)) {
             self.error(
                 Diagnostic::error("unit-mismatch", "an inertia tensor has the wrong dimension")
-                    .primary(p.value.span, format!("this has dimension {}", t.dim.describe()))
+                    .primary(
+                        p.value.span,
+                        format!("this has dimension {}", t.dim.describe()),
+                    )
                     .note(format!("expected {}", dim.describe())),
             );
             return None;
@@ -880,8 +1107,11 @@ impl<'a> Lowerer<'a> {
             for j in 0..3 {
                 let Some(v) = self.constant_value(m[i][j]) else {
                     self.error(
-                        Diagnostic::error("initial-not-constant", "an inertia tensor must be known before the run")
-                            .primary(p.value.span, "depends on a coordinate, state or time"),
+                        Diagnostic::error(
+                            "initial-not-constant",
+                            "an inertia tensor must be known before the run",
+                        )
+                        .primary(p.value.span, "depends on a coordinate, state or time"),
                     );
                     return None;
                 };
@@ -907,7 +1137,13 @@ fn check_inertia(m: &[[f64; 3]; 3]) -> Result<(), String> {
     for i in 0..3 {
         for j in 0..i {
             if (m[i][j] - m[j][i]).abs() > tol {
-                return Err(format!("is not symmetric (entry {}{} differs from {}{})", i + 1, j + 1, j + 1, i + 1));
+                return Err(format!(
+                    "is not symmetric (entry {}{} differs from {}{})",
+                    i + 1,
+                    j + 1,
+                    j + 1,
+                    i + 1
+                ));
             }
         }
     }
@@ -916,7 +1152,10 @@ fn check_inertia(m: &[[f64; 3]; 3]) -> Result<(), String> {
     let mut e = [eig[0], eig[1], eig[2]];
     e.sort_by(f64::total_cmp);
     if e[0] < -tol {
-        return Err(format!("is not positive definite (principal moment {:.6e} kg*m^2)", e[0]));
+        return Err(format!(
+            "is not positive definite (principal moment {:.6e} kg*m^2)",
+            e[0]
+        ));
     }
     if e[0] + e[1] < e[2] - tol {
         return Err(format!(

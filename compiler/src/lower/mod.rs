@@ -172,13 +172,23 @@ impl<'a> Lowerer<'a> {
             .map(|(name, _)| name)
             .collect();
         unused.sort();
-        let known: Vec<String> = self.params.iter().flatten().map(|p| p.name.clone()).collect();
+        let known: Vec<String> = self
+            .params
+            .iter()
+            .flatten()
+            .map(|p| p.name.clone())
+            .collect();
         for name in unused {
             let mut d = Diagnostic::error(
                 "unknown-parameter",
-                format!("`--set {name}`: model `{}` has no parameter `{name}`", self.name),
+                format!(
+                    "`--set {name}`: model `{}` has no parameter `{name}`",
+                    self.name
+                ),
             );
-            if let Some(s) = crate::diag::suggest::did_you_mean(name, known.iter().map(String::as_str)) {
+            if let Some(s) =
+                crate::diag::suggest::did_you_mean(name, known.iter().map(String::as_str))
+            {
                 d = d.help(format!("did you mean `{s}`?"));
             }
             self.diags.push(d);

@@ -126,8 +126,11 @@ impl<'a> Flat<'a> {
     ) {
         let comp_name = instance.component.dotted();
         let Some(component) = components.get(&comp_name).copied() else {
-            let mut d = Diagnostic::error("unknown-component", format!("unknown component `{comp_name}`"))
-                .primary(instance.component.span, "not a component in scope");
+            let mut d = Diagnostic::error(
+                "unknown-component",
+                format!("unknown component `{comp_name}`"),
+            )
+            .primary(instance.component.span, "not a component in scope");
             let names: Vec<&str> = components.keys().map(String::as_str).collect();
             if let Some(s) = crate::diag::suggest::did_you_mean(&comp_name, names) {
                 d = d.help(format!("did you mean `{s}`?"));
@@ -160,11 +163,22 @@ impl<'a> Flat<'a> {
 
         // Arguments bind component parameters; missing ones fall back to defaults.
         for arg in &instance.args {
-            if !component.params.iter().any(|p| p.name.name == arg.name.name) {
-                let names: Vec<&str> = component.params.iter().map(|p| p.name.name.as_str()).collect();
+            if !component
+                .params
+                .iter()
+                .any(|p| p.name.name == arg.name.name)
+            {
+                let names: Vec<&str> = component
+                    .params
+                    .iter()
+                    .map(|p| p.name.name.as_str())
+                    .collect();
                 let mut d = Diagnostic::error(
                     "unknown-argument",
-                    format!("component `{comp_name}` has no parameter `{}`", arg.name.name),
+                    format!(
+                        "component `{comp_name}` has no parameter `{}`",
+                        arg.name.name
+                    ),
                 )
                 .primary(arg.name.span, "unknown parameter")
                 .secondary(component.name.span, "component defined here");
@@ -175,7 +189,10 @@ impl<'a> Flat<'a> {
             }
         }
         for param in &component.params {
-            let mut args = instance.args.iter().filter(|a| a.name.name == param.name.name);
+            let mut args = instance
+                .args
+                .iter()
+                .filter(|a| a.name.name == param.name.name);
             let entity = match (args.next(), &param.default) {
                 (Some(arg), _) => Entity::Alias {
                     scope,
@@ -191,7 +208,10 @@ impl<'a> Flat<'a> {
                     diags.push(
                         Diagnostic::error(
                             "missing-argument",
-                            format!("missing argument `{}` of component `{comp_name}`", param.name.name),
+                            format!(
+                                "missing argument `{}` of component `{comp_name}`",
+                                param.name.name
+                            ),
                         )
                         .primary(instance.span, format!("`{}` is not given", param.name.name))
                         .secondary(param.span, "parameter declared here without a default"),
@@ -214,12 +234,21 @@ impl<'a> Flat<'a> {
         self.add_items(child, &component.items, components, depth + 1, diags);
     }
 
-    fn define(&mut self, scope: ScopeId, name: &ast::Ident, entity: Entity<'a>, diags: &mut Diagnostics) {
+    fn define(
+        &mut self,
+        scope: ScopeId,
+        name: &ast::Ident,
+        entity: Entity<'a>,
+        diags: &mut Diagnostics,
+    ) {
         if is_reserved(&name.name) {
             diags.push(
-                Diagnostic::error("reserved-name", format!("`{}` is a reserved name", name.name))
-                    .primary(name.span, "cannot be declared")
-                    .note("`world`, `time` and `pi` have built-in meanings"),
+                Diagnostic::error(
+                    "reserved-name",
+                    format!("`{}` is a reserved name", name.name),
+                )
+                .primary(name.span, "cannot be declared")
+                .note("`world`, `time` and `pi` have built-in meanings"),
             );
             return;
         }
@@ -227,9 +256,12 @@ impl<'a> Flat<'a> {
         let names = &mut self.scopes[scope.0 as usize].names;
         if let Some((_, first)) = names.get(&name.name) {
             diags.push(
-                Diagnostic::error("duplicate-definition", format!("`{qualified}` is defined twice"))
-                    .primary(name.span, "defined again here")
-                    .secondary(*first, "first defined here"),
+                Diagnostic::error(
+                    "duplicate-definition",
+                    format!("`{qualified}` is defined twice"),
+                )
+                .primary(name.span, "defined again here")
+                .secondary(*first, "first defined here"),
             );
             return;
         }
@@ -256,6 +288,9 @@ pub fn declared_name(item: &ast::Item) -> Option<&ast::Ident> {
         ast::Item::Table(t) => Some(&t.name),
         ast::Item::Output(o) => Some(&o.name),
         ast::Item::Instance(i) => Some(&i.name),
-        ast::Item::Der(_) | ast::Item::Gravity(_) | ast::Item::World(_) | ast::Item::Simulation(_) => None,
+        ast::Item::Der(_)
+        | ast::Item::Gravity(_)
+        | ast::Item::World(_)
+        | ast::Item::Simulation(_) => None,
     }
 }

@@ -36,7 +36,12 @@ pub struct Files {
 
 impl Files {
     /// Parse `root` and everything it imports, transitively, each file once.
-    pub fn load(sources: &mut SourceMap, root: FileId, loader: &dyn FileLoader, diags: &mut Diagnostics) -> Files {
+    pub fn load(
+        sources: &mut SourceMap,
+        root: FileId,
+        loader: &dyn FileLoader,
+        diags: &mut Diagnostics,
+    ) -> Files {
         let mut files = Files::default();
         let mut queue = vec![root];
         let mut seen = vec![root];
@@ -53,15 +58,23 @@ impl Files {
                         let name = path.dotted();
                         match stdlib::source(&name) {
                             Some(text) => Ok((format!("<{name}>"), text.to_string())),
-                            None => Err(Diagnostic::error("unknown-library", format!("no library `{name}`"))
-                                .primary(path.span, "not in the standard library")
-                                .note(format!("available: {}", stdlib::names().join(", ")))),
+                            None => Err(Diagnostic::error(
+                                "unknown-library",
+                                format!("no library `{name}`"),
+                            )
+                            .primary(path.span, "not in the standard library")
+                            .note(format!("available: {}", stdlib::names().join(", ")))),
                         }
                     }
-                    ast::UseTarget::File { path, span } => loader.load(&importer, path).map_err(|e| {
-                        Diagnostic::error("unreadable-import", format!("cannot import `{path}`"))
+                    ast::UseTarget::File { path, span } => {
+                        loader.load(&importer, path).map_err(|e| {
+                            Diagnostic::error(
+                                "unreadable-import",
+                                format!("cannot import `{path}`"),
+                            )
                             .primary(*span, e)
-                    }),
+                        })
+                    }
                 };
                 match loaded {
                     Ok((name, text)) => {
@@ -91,12 +104,17 @@ impl Files {
         let mut table: HashMap<String, &ast::Component> = HashMap::new();
         for (_, file) in &self.parsed {
             for item in &file.items {
-                let ast::TopItem::Component(c) = item else { continue };
+                let ast::TopItem::Component(c) = item else {
+                    continue;
+                };
                 if let Some(first) = table.get(&c.name.name) {
                     diags.push(
-                        Diagnostic::error("duplicate-definition", format!("component `{}` is defined twice", c.name.name))
-                            .primary(c.name.span, "defined again here")
-                            .secondary(first.name.span, "first defined here"),
+                        Diagnostic::error(
+                            "duplicate-definition",
+                            format!("component `{}` is defined twice", c.name.name),
+                        )
+                        .primary(c.name.span, "defined again here")
+                        .secondary(first.name.span, "first defined here"),
                     );
                     continue;
                 }

@@ -9,6 +9,7 @@
 //! arithmetic (`x + 0`, `x * 1`, `x * 0`, `--x`, `x - x`); deeper rewrites live in `simplify`.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 /// An expression node's identity in its [`Arena`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -122,7 +123,7 @@ pub struct TableData {
 #[derive(Clone, Debug, Default)]
 pub struct Arena {
     nodes: Vec<Node>,
-    dedup: HashMap<Node, ExprId>,
+    dedup: HashMap<Node, ExprId, BuildHasherDefault<NodeHasher>>,
     pub tables: Vec<TableData>,
 }
 
@@ -537,6 +538,49 @@ impl Arena {
         self.reachable(&[id])
             .iter()
             .any(|&n| self.node(n) == Node::Var(var))
+    }
+}
+
+/// Multiply-rotate hashing (the FxHash scheme) for the dedup table: every constructor call
+/// hashes a node, and SipHash's protection against adversarial keys buys nothing for ids the
+/// compiler makes itself, at several times the cost.
+#[derive(Clone, Copy, Debug, Default)]
+struct NodeHasher {
+    hash: u64,
+}
+
+impl Hasher for NodeHasher {
+    fn finish(&self) -> u64 {
+        self.hash
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u8(&mut self, value: u8) {
+        self.write_u64(u64::from(value));
+    }
+
+    fn write_u32(&mut self, value: u32) {
+        self.write_u64(u64::from(value));
+    }
+
+    fn write_i32(&mut self, value: i32) {
+        self.write_u64(u64::from(value as u32));
+    }
+
+    fn write_isize(&mut self, value: isize) {
+        self.write_u64(value as u64);
+    }
+
+    fn write_u64(&mut self, value: u64) {
+        const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+        self.hash = (self.hash.rotate_left(5) ^ value).wrapping_mul(SEED);
     }
 }
 

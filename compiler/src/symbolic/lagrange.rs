@@ -52,14 +52,22 @@ pub fn derive(
         .iter()
         .map(|e| {
             (0..n)
-                .map(|k| e.com.map(|c| diff(arena, c, Var::Coord(k as u32), &mut cache)))
+                .map(|k| {
+                    e.com
+                        .map(|c| diff(arena, c, Var::Coord(k as u32), &mut cache))
+                })
                 .collect()
         })
         .collect();
     // I J_ω columns, reused by every M_ij.
     let inertia_omega: Vec<Vec<[ExprId; 3]>> = elements
         .iter()
-        .map(|e| e.omega_jacobian.iter().map(|col| mat_vec(arena, &e.inertia, col)).collect())
+        .map(|e| {
+            e.omega_jacobian
+                .iter()
+                .map(|col| mat_vec(arena, &e.inertia, col))
+                .collect()
+        })
         .collect();
 
     let mut mass_matrix = vec![arena.zero(); n * n];
@@ -106,7 +114,12 @@ pub fn derive(
     for i in 0..n {
         for j in i..n {
             for k in 0..n {
-                let d = diff(arena, mass_matrix[i * n + j], Var::Coord(k as u32), &mut cache);
+                let d = diff(
+                    arena,
+                    mass_matrix[i * n + j],
+                    Var::Coord(k as u32),
+                    &mut cache,
+                );
                 dm[(i * n + j) * n + k] = d;
                 dm[(j * n + i) * n + k] = d;
             }
@@ -134,18 +147,32 @@ pub fn derive(
         }
         let c = arena.sum(c_terms);
         let dpi = diff(arena, gravity_potential, Var::Coord(i as u32), &mut cache);
-        let q = generalized_forces.get(i).copied().unwrap_or_else(|| arena.zero());
+        let q = generalized_forces
+            .get(i)
+            .copied()
+            .unwrap_or_else(|| arena.zero());
         let f = arena.sub(q, dpi);
         forcing.push(arena.sub(f, c));
     }
-    Equations { mass_matrix, forcing, kinetic, gravity_potential }
+    Equations {
+        mass_matrix,
+        forcing,
+        kinetic,
+        gravity_potential,
+    }
 }
 
 /// T computed directly as Σ ½ m v·v + ½ ωᵀ I ω, with v and ω from the velocities of the
 /// coordinates: an independent second derivation of the kinetic energy used to check M.
-pub fn kinetic_energy_direct(arena: &mut Arena, n_coords: usize, elements: &[MassElement<'_>]) -> ExprId {
+pub fn kinetic_energy_direct(
+    arena: &mut Arena,
+    n_coords: usize,
+    elements: &[MassElement<'_>],
+) -> ExprId {
     let mut cache = DiffCache::default();
-    let rates: Vec<ExprId> = (0..n_coords).map(|k| arena.var(Var::Rate(k as u32))).collect();
+    let rates: Vec<ExprId> = (0..n_coords)
+        .map(|k| arena.var(Var::Rate(k as u32)))
+        .collect();
     let mut terms = Vec::new();
     for e in elements {
         let mut v = [arena.zero(); 3];

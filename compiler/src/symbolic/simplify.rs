@@ -378,7 +378,10 @@ impl<'a> Pass<'a> {
         for (base, e) in term.factors {
             let Some(exponent) = e.checked_mul(n) else {
                 self.poisoned = true;
-                return Poly::from_term(Term { coeff: 1.0, factors });
+                return Poly::from_term(Term {
+                    coeff: 1.0,
+                    factors,
+                });
             };
             factors.push((base, exponent));
         }
@@ -667,8 +670,18 @@ impl<'a> Pass<'a> {
                     None => rest.push(term),
                 }
             }
-            inner.terms.sort_by(|x, y| x.factors.cmp(&y.factors));
-            let mut factored = self.as_factor_term(inner);
+            self.collect(&mut inner);
+            // Factor the cofactor first: if it collapses to one product, its factors join the
+            // pulled one in a flat product, which is what a second pass would make of it.
+            self.factor_common(&mut inner.terms);
+            let mut factored = match inner.terms.pop() {
+                Some(term) if inner.constant == 0.0 && inner.terms.is_empty() => term,
+                Some(term) => {
+                    inner.terms.push(term);
+                    self.as_factor_term(inner)
+                }
+                None => self.as_factor_term(inner),
+            };
             factored.factors.push((base, exponent));
             self.normalize_term(&mut factored);
             rest.push(factored);
@@ -734,7 +747,9 @@ fn most_common_factor(terms: &[Term]) -> Option<(ExprId, i32)> {
         let (base, negative, _) = occurrences[start];
         let mut end = start;
         let mut smallest = i32::MAX;
-        while end < occurrences.len() && occurrences[end].0 == base && occurrences[end].1 == negative
+        while end < occurrences.len()
+            && occurrences[end].0 == base
+            && occurrences[end].1 == negative
         {
             smallest = smallest.min(occurrences[end].2.abs());
             end += 1;
@@ -747,4 +762,7 @@ fn most_common_factor(terms: &[Term]) -> Option<(ExprId, i32)> {
         start = end;
     }
     best.map(|(_, base, exponent)| (base, exponent))
+}
+pub fn simplify_once_experiment(arena: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
+    Pass::run(arena, roots).unwrap_or(roots.to_vec())
 }

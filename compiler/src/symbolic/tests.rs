@@ -12,7 +12,7 @@ mod simplify;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-use super::expr::{Arena, CmpOp, ExprId, Func1, Func2, TableData, TableMethod, TableId, Var};
+use super::expr::{Arena, CmpOp, ExprId, Func1, Func2, TableData, TableId, TableMethod, Var};
 
 const DEFAULT_CASES: u32 = 256;
 
@@ -116,12 +116,12 @@ type Step = (u8, u16, u16, u16, i8);
 /// one node built with the folding constructors from earlier nodes. Operands are biased towards
 /// recent nodes so that expressions get deep, and sums of like terms and `sin² + cos²` pairs
 /// are generated on purpose so that simplification has something to find.
-struct RandomDag {
-    arena: Arena,
-    roots: Vec<ExprId>,
+pub(super) struct RandomDag {
+    pub(super) arena: Arena,
+    pub(super) roots: Vec<ExprId>,
 }
 
-fn random_dag(steps: &[Step], n_roots: usize) -> RandomDag {
+pub(super) fn random_dag(steps: &[Step], n_roots: usize) -> RandomDag {
     let mut arena = Arena::new();
     let linear = arena.add_table(TableData::new(
         vec![-1.0, 0.0, 0.5, 2.0],
@@ -248,6 +248,11 @@ fn random_node(arena: &mut Arena, pool: &[ExprId], step: Step, tables: [TableId;
     }
 }
 
+/// The cubic table [`random_dag`] registers.
+fn cubic_table() -> TableId {
+    TableId(1)
+}
+
 fn steps_strategy(max_steps: usize) -> impl Strategy<Value = (Vec<Step>, u64)> {
     (
         prop::collection::vec(any::<Step>(), 1..max_steps),
@@ -255,12 +260,47 @@ fn steps_strategy(max_steps: usize) -> impl Strategy<Value = (Vec<Step>, u64)> {
     )
 }
 
-/// All values of the nodes reachable from `roots` (the largest finite one bounds how much
-/// rounding a rearrangement of the arithmetic can change the result).
-fn largest_intermediate(arena: &Arena, roots: &[ExprId], point: &Point) -> f64 {
+/// The largest magnitude among the values of the nodes reachable from `roots` (it bounds how
+/// much rounding a rearrangement of the arithmetic can change the result), or infinity if any
+/// of them is not finite: a NaN swallowed by a comparison, or by `sin² + cos²` which
+/// simplification replaces by 1, makes the original's value meaningless to compare against.
+/// With `strict` false, non-finite values are ignored instead (for the rewritten expression,
+/// whose untaken select branches may legitimately be NaN).
+fn largest_intermediate(arena: &Arena, roots: &[ExprId], point: &Point, strict: bool) -> f64 {
     let nodes = arena.reachable(roots);
     super::eval::eval(arena, &nodes, &point.env())
         .into_iter()
-        .filter(|value| value.is_finite())
-        .fold(0.0, |acc: f64, value| acc.max(value.abs()))
+        .fold(0.0, |acc: f64, value| match (value.is_finite(), strict) {
+            (true, _) => acc.max(value.abs()),
+            (false, true) => f64::INFINITY,
+            (false, false) => acc,
+        })
+}
+
+/// Whether some node under `roots` sits within `margin` of a point where it jumps or leaves its
+/// domain (a comparison between nearly equal values, a select condition or `sign` argument near
+/// zero, a table slope near a break point, `sqrt`/`log`/`pow` near zero, `asin`/`acos` near ±1).
+/// There, rounding differences of a rewritten expression legitimately change the result.
+fn near_discontinuity(arena: &Arena, roots: &[ExprId], point: &Point, margin: f64) -> bool {
+    use super::expr::Node;
+    let nodes = arena.reachable(roots);
+    let values = super::eval::eval(arena, &nodes, &point.env());
+    let mut value_of = vec![f64::NAN; arena.len()];
+    for (&id, &value) in nodes.iter().zip(&values) {
+        value_of[id.index()] = value;
+    }
+    let v = |id: ExprId| value_of[id.index()];
+    let near = |x: f64, at: f64| (x - at).abs() <= margin;
+    nodes.iter().any(|&id| match arena.node(id) {
+        Node::Cmp(_, a, b) => near(v(a), v(b)),
+        Node::Select(cond, _, _) => near(v(cond), 0.0),
+        Node::Func1(Func1::Sign | Func1::Sqrt | Func1::Log, a) => near(v(a), 0.0),
+        Node::Func1(Func1::Asin | Func1::Acos, a) => near(v(a).abs(), 1.0),
+        Node::Func2(Func2::Pow, a, _) => near(v(a), 0.0),
+        Node::TableSlope(table, x) => arena
+            .tables
+            .get(table.0 as usize)
+            .is_some_and(|data| data.xs.iter().any(|&knot| near(v(x), knot))),
+        _ => false,
+    })
 }

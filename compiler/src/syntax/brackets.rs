@@ -39,7 +39,8 @@ pub(super) fn innermost_unclosed(source: &str) -> Option<(usize, char)> {
         }
         true
     });
-    open.last().map(|&(offset, byte)| (offset, char::from(byte)))
+    open.last()
+        .map(|&(offset, byte)| (offset, char::from(byte)))
 }
 
 fn is_opener(byte: u8) -> bool {

@@ -88,7 +88,10 @@ pub(super) fn from_pest(file: FileId, source: &str, error: &Error<Rule>) -> Diag
 
     if rest.starts_with("/*") {
         return Diagnostic::error("syntax-error", "unclosed block comment")
-            .primary(Span::new(file, offset, offset + 2), "this comment is never closed")
+            .primary(
+                Span::new(file, offset, offset + 2),
+                "this comment is never closed",
+            )
             .help("close it with `*/`");
     }
 
@@ -111,14 +114,19 @@ pub(super) fn from_pest(file: FileId, source: &str, error: &Error<Rule>) -> Diag
     let expects_name = expected.contains(&"a name");
     let found_keyword = found.is_keyword && expects_name;
     let label = if found_keyword {
-        format!("{} is a keyword and cannot be used as a name", found.description)
+        format!(
+            "{} is a keyword and cannot be used as a name",
+            found.description
+        )
     } else {
         format!("found {}", found.description)
     };
     let mut diagnostic = Diagnostic::error("syntax-error", message).primary(found_span, label);
 
     if found.is_end
-        && expected.iter().any(|text| matches!(*text, "`}`" | "`)`" | "`]`"))
+        && expected
+            .iter()
+            .any(|text| matches!(*text, "`}`" | "`)`" | "`]`"))
         && let Some((open_offset, open_char)) = brackets::innermost_unclosed(source)
     {
         diagnostic = diagnostic.secondary(
@@ -141,8 +149,7 @@ pub(super) fn from_pest(file: FileId, source: &str, error: &Error<Rule>) -> Diag
         diagnostic = diagnostic.help(format!(
             "a unit is written without spaces: `{unit}*{word}` or `{unit}/{word}`"
         ));
-    } else if expects_operator && rest.starts_with("1/") && unit_before(source, offset).is_none()
-    {
+    } else if expects_operator && rest.starts_with("1/") && unit_before(source, offset).is_none() {
         diagnostic = diagnostic.help(
             "a unit after a number starts with a unit name: write `2 Hz`, `2 rad/s` or `2 / 1 s`",
         );
@@ -381,7 +388,8 @@ fn unit_before(source: &str, offset: usize) -> Option<&str> {
     if trimmed.len() == before.len() {
         return None;
     }
-    let is_unit_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '*' | '/' | '^' | '-');
+    let is_unit_char =
+        |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '*' | '/' | '^' | '-');
     let unit_start = trimmed
         .rfind(|c: char| !is_unit_char(c))
         .map_or(0, |index| index + 1);
@@ -405,7 +413,9 @@ fn is_after_dotted_path(source: &str, offset: usize) -> bool {
     };
     let before = before.trim_end_matches([' ', '\t']);
     let is_path_char = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.';
-    let start = before.rfind(|c: char| !is_path_char(c)).map_or(0, |index| index + 1);
+    let start = before
+        .rfind(|c: char| !is_path_char(c))
+        .map_or(0, |index| index + 1);
     let path = before.get(start..).unwrap_or_default();
     path.contains('.') && path.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
 }

@@ -18,8 +18,9 @@ use super::parse::Rule;
 use crate::ast::{self, BinOp, ExprKind, UnOp};
 use crate::diag::{Diagnostic, Span};
 
-/// Deepest recursion of the expression rules (parentheses, prefix operators, `^`, `if`).
-pub(super) const MAX_EXPR_DEPTH: usize = 200;
+/// Deepest recursion of the expression builder, counted in nested nodes: brackets, call
+/// arguments, prefix operators, `^` and `if` branches.
+pub(super) const MAX_EXPR_DEPTH: usize = 256;
 /// Highest expression tree, which long operator chains such as `a + b + ... + z` grow too.
 pub(super) const MAX_EXPR_HEIGHT: u32 = 1000;
 
@@ -41,8 +42,11 @@ impl Builder {
         self.nested(pair).map(|built| built.expr)
     }
 
-    /// Build any expression-level pair, guarding the recursion depth.
+    /// Build any expression-level pair, guarding the recursion depth. Levels that only pass
+    /// one operand through (most of them, most of the time) are skipped in a loop, so the
+    /// stack grows only with the nesting the user wrote.
     fn nested(&mut self, pair: Pair<'_, Rule>) -> Option<Built> {
+        let pair = pass_through(pair);
         if self.depth >= MAX_EXPR_DEPTH {
             let span = self.span(&pair);
             self.too_deep(span);
@@ -271,12 +275,9 @@ impl Builder {
             Ok(value) => {
                 let span = self.span(pair);
                 self.diagnostics.push(
-                    Diagnostic::error(
-                        "invalid-number",
-                        format!("number `{text}` is too large"),
-                    )
-                    .primary(span, "does not fit in a 64-bit float")
-                    .note("the largest finite number is about 1.8e308"),
+                    Diagnostic::error("invalid-number", format!("number `{text}` is too large"))
+                        .primary(span, "does not fit in a 64-bit float")
+                        .note("the largest finite number is about 1.8e308"),
                 );
                 value
             }
@@ -325,7 +326,12 @@ impl Builder {
         ast::UnitExpr { factors, span }
     }
 
-    fn unit_factors(&mut self, pair: Pair<'_, Rule>, first_sign: i32, out: &mut Vec<ast::UnitFactor>) {
+    fn unit_factors(
+        &mut self,
+        pair: Pair<'_, Rule>,
+        first_sign: i32,
+        out: &mut Vec<ast::UnitFactor>,
+    ) {
         let mut sign = first_sign;
         for child in pair.into_inner() {
             if child.as_rule() == Rule::unit_op {
@@ -358,8 +364,11 @@ impl Builder {
             None => {
                 let exponent_text = exponent_text.unwrap_or_default();
                 let exponent_start = start + name_text.len() + 1;
-                let exponent_span =
-                    Span::new(self.file, exponent_start, exponent_start + exponent_text.len());
+                let exponent_span = Span::new(
+                    self.file,
+                    exponent_start,
+                    exponent_start + exponent_text.len(),
+                );
                 self.diagnostics.push(
                     Diagnostic::error(
                         "invalid-number",
@@ -375,6 +384,33 @@ impl Builder {
             }
         };
         ast::UnitFactor { name, exponent }
+    }
+}
+
+/// The first pair below `pair` that does more than hand a single operand to the next level.
+fn pass_through(mut pair: Pair<'_, Rule>) -> Pair<'_, Rule> {
+    loop {
+        let is_level = matches!(
+            pair.as_rule(),
+            Rule::expr
+                | Rule::or_expr
+                | Rule::and_expr
+                | Rule::not_expr
+                | Rule::cmp_expr
+                | Rule::add_expr
+                | Rule::mul_expr
+                | Rule::unary_expr
+                | Rule::pow_expr
+                | Rule::postfix_expr
+        );
+        if !is_level {
+            return pair;
+        }
+        let mut inner = pair.clone().into_inner();
+        match (inner.next(), inner.next()) {
+            (Some(only), None) => pair = only,
+            _ => return pair,
+        }
     }
 }
 

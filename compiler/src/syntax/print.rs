@@ -190,9 +190,13 @@ impl Printer {
 
     fn item(&mut self, item: &ast::Item) {
         match item {
-            ast::Item::Param(param) => {
-                self.binding("param", &param.name, param.unit.as_ref(), &param.value, param.span)
-            }
+            ast::Item::Param(param) => self.binding(
+                "param",
+                &param.name,
+                param.unit.as_ref(),
+                &param.value,
+                param.span,
+            ),
             ast::Item::Let(binding) => self.binding(
                 "let",
                 &binding.name,
@@ -200,9 +204,13 @@ impl Printer {
                 &binding.value,
                 binding.span,
             ),
-            ast::Item::State(state) => {
-                self.binding("state", &state.name, state.unit.as_ref(), &state.initial, state.span)
-            }
+            ast::Item::State(state) => self.binding(
+                "state",
+                &state.name,
+                state.unit.as_ref(),
+                &state.initial,
+                state.span,
+            ),
             ast::Item::Output(output) => self.binding(
                 "output",
                 &output.name,

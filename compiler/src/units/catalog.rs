@@ -87,152 +87,69 @@ const EXA: Prefix = prefix("E", "exa", 18);
 
 /// Every SI prefix emtm knows. `u` is the ASCII spelling of micro; both the micro sign `µ`
 /// (U+00B5) and the Greek letter `μ` (U+03BC) are accepted because they look identical.
+#[rustfmt::skip]
 pub const PREFIXES: [Prefix; 20] = [
-    YOCTO,
-    ZEPTO,
-    ATTO,
-    FEMTO,
-    PICO,
-    NANO,
-    MICRO_ASCII,
-    MICRO_SIGN,
-    MICRO_GREEK,
-    MILLI,
-    CENTI,
-    DECI,
-    DECA,
-    HECTO,
-    KILO,
-    MEGA,
-    GIGA,
-    TERA,
-    PETA,
-    EXA,
+    YOCTO, ZEPTO, ATTO, FEMTO, PICO, NANO, MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI,
+    CENTI, DECI, DECA, HECTO, KILO, MEGA, GIGA, TERA, PETA, EXA,
 ];
 
 const ALL_PREFIXES: &[Prefix] = &PREFIXES;
 /// Sub-multiples only, for units whose multiples have their own names (the second has minutes
 /// and hours; nobody writes kK).
+#[rustfmt::skip]
 const SUBMULTIPLES: &[Prefix] = &[
-    YOCTO,
-    ZEPTO,
-    ATTO,
-    FEMTO,
-    PICO,
-    NANO,
-    MICRO_ASCII,
-    MICRO_SIGN,
-    MICRO_GREEK,
-    MILLI,
+    YOCTO, ZEPTO, ATTO, FEMTO, PICO, NANO, MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI,
 ];
 const MILLI_MICRO: &[Prefix] = &[MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI];
 const MILLI_ONLY: &[Prefix] = &[MILLI];
 const MOLE_PREFIXES: &[Prefix] = &[MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI, KILO];
+#[rustfmt::skip]
 const LITRE_PREFIXES: &[Prefix] = &[
-    MICRO_ASCII,
-    MICRO_SIGN,
-    MICRO_GREEK,
-    MILLI,
-    CENTI,
-    DECI,
-    HECTO,
+    MICRO_ASCII, MICRO_SIGN, MICRO_GREEK, MILLI, CENTI, DECI, HECTO,
 ];
 const WATT_HOUR_PREFIXES: &[Prefix] = &[KILO, MEGA, GIGA, TERA];
 const NO_PREFIXES: &[Prefix] = &[];
 
-/// The catalogue, in the order of the table in `spec/units.md`.
+/// The catalogue, in the order of the table in `spec/units.md`. Columns: symbol, name,
+/// coefficient, decimal exponent (the unit is `coefficient × 10^exponent` SI units), dimension,
+/// allowed prefixes.
+#[rustfmt::skip]
 pub const CATALOGUE: [CatalogueEntry; 24] = [
     // SI base units. The kilogram is the gram with the `k` prefix.
-    entry("m", "metre", 1.0, 0, Dimension::LENGTH, ALL_PREFIXES),
-    entry("g", "gram", 1.0, -3, Dimension::MASS, ALL_PREFIXES),
-    entry("s", "second", 1.0, 0, Dimension::TIME, SUBMULTIPLES),
-    entry("A", "ampere", 1.0, 0, Dimension::CURRENT, ALL_PREFIXES),
-    entry("K", "kelvin", 1.0, 0, Dimension::TEMPERATURE, SUBMULTIPLES),
-    entry("mol", "mole", 1.0, 0, Dimension::AMOUNT, MOLE_PREFIXES),
-    entry(
-        "cd",
-        "candela",
-        1.0,
-        0,
-        Dimension::LUMINOUS_INTENSITY,
-        MILLI_ONLY,
-    ),
+    entry("m",   "metre",                       1.0,           0,  Dimension::LENGTH,             ALL_PREFIXES),
+    entry("g",   "gram",                        1.0,           -3, Dimension::MASS,               ALL_PREFIXES),
+    entry("s",   "second",                      1.0,           0,  Dimension::TIME,               SUBMULTIPLES),
+    entry("A",   "ampere",                      1.0,           0,  Dimension::CURRENT,            ALL_PREFIXES),
+    entry("K",   "kelvin",                      1.0,           0,  Dimension::TEMPERATURE,        SUBMULTIPLES),
+    entry("mol", "mole",                        1.0,           0,  Dimension::AMOUNT,             MOLE_PREFIXES),
+    entry("cd",  "candela",                     1.0,           0,  Dimension::LUMINOUS_INTENSITY, MILLI_ONLY),
     // Mass and time outside SI but in daily use.
-    entry("t", "tonne", 1.0, 3, Dimension::MASS, NO_PREFIXES),
-    entry("min", "minute", 60.0, 0, Dimension::TIME, NO_PREFIXES),
-    entry("h", "hour", 3600.0, 0, Dimension::TIME, NO_PREFIXES),
+    entry("t",   "tonne",                       1.0,           3,  Dimension::MASS,               NO_PREFIXES),
+    entry("min", "minute",                      60.0,          0,  Dimension::TIME,               NO_PREFIXES),
+    entry("h",   "hour",                        3600.0,        0,  Dimension::TIME,               NO_PREFIXES),
     // Angles are dimensionless (SI), so these are pure numbers.
-    entry(
-        "rad",
-        "radian",
-        1.0,
-        0,
-        Dimension::DIMENSIONLESS,
-        MILLI_MICRO,
-    ),
-    entry(
-        "deg",
-        "degree",
-        PI / 180.0,
-        0,
-        Dimension::DIMENSIONLESS,
-        NO_PREFIXES,
-    ),
-    entry(
-        "rev",
-        "revolution",
-        TAU,
-        0,
-        Dimension::DIMENSIONLESS,
-        NO_PREFIXES,
-    ),
+    entry("rad", "radian",                      1.0,           0,  Dimension::DIMENSIONLESS,      MILLI_MICRO),
+    entry("deg", "degree",                      PI / 180.0,    0,  Dimension::DIMENSIONLESS,      NO_PREFIXES),
+    entry("rev", "revolution",                  TAU,           0,  Dimension::DIMENSIONLESS,      NO_PREFIXES),
     // Rates of rotation: with dimensionless angles these are `1/s`.
-    entry("Hz", "hertz", 1.0, 0, Dimension::FREQUENCY, ALL_PREFIXES),
-    entry(
-        "rpm",
-        "revolution per minute",
-        TAU / 60.0,
-        0,
-        Dimension::FREQUENCY,
-        NO_PREFIXES,
-    ),
+    entry("Hz",  "hertz",                       1.0,           0,  Dimension::FREQUENCY,          ALL_PREFIXES),
+    entry("rpm", "revolution per minute",       TAU / 60.0,    0,  Dimension::FREQUENCY,          NO_PREFIXES),
     // Volume: only `L`, never `l`, which reads like the digit one and like a length name.
-    entry("L", "litre", 1.0, -3, Dimension::VOLUME, LITRE_PREFIXES),
+    entry("L",   "litre",                       1.0,           -3, Dimension::VOLUME,             LITRE_PREFIXES),
     // Mechanics.
-    entry("N", "newton", 1.0, 0, Dimension::FORCE, ALL_PREFIXES),
-    entry("J", "joule", 1.0, 0, Dimension::ENERGY, ALL_PREFIXES),
-    entry(
-        "Wh",
-        "watt-hour",
-        3600.0,
-        0,
-        Dimension::ENERGY,
-        WATT_HOUR_PREFIXES,
-    ),
-    entry("W", "watt", 1.0, 0, Dimension::POWER, ALL_PREFIXES),
+    entry("N",   "newton",                      1.0,           0,  Dimension::FORCE,              ALL_PREFIXES),
+    entry("J",   "joule",                       1.0,           0,  Dimension::ENERGY,             ALL_PREFIXES),
+    entry("Wh",  "watt-hour",                   3600.0,        0,  Dimension::ENERGY,             WATT_HOUR_PREFIXES),
+    entry("W",   "watt",                        1.0,           0,  Dimension::POWER,              ALL_PREFIXES),
     // Pressure, as hydraulics quotes it.
-    entry("Pa", "pascal", 1.0, 0, Dimension::PRESSURE, ALL_PREFIXES),
-    entry("bar", "bar", 1.0, 5, Dimension::PRESSURE, MILLI_ONLY),
-    entry(
-        "atm",
-        "standard atmosphere",
-        101_325.0,
-        0,
-        Dimension::PRESSURE,
-        NO_PREFIXES,
-    ),
-    // Pound-force per square inch, 0.45359237 kg × 9.80665 m/s² / (0.0254 m)²: the one
-    // imperial unit hydraulic data sheets still use.
-    entry(
-        "psi",
-        "pound-force per square inch",
-        PSI_IN_PASCAL,
-        0,
-        Dimension::PRESSURE,
-        NO_PREFIXES,
-    ),
+    entry("Pa",  "pascal",                      1.0,           0,  Dimension::PRESSURE,           ALL_PREFIXES),
+    entry("bar", "bar",                         1.0,           5,  Dimension::PRESSURE,           MILLI_ONLY),
+    entry("atm", "standard atmosphere",         101_325.0,     0,  Dimension::PRESSURE,           NO_PREFIXES),
+    entry("psi", "pound-force per square inch", PSI_IN_PASCAL, 0,  Dimension::PRESSURE,           NO_PREFIXES),
 ];
 
+/// Pound-force per square inch, 0.45359237 kg × 9.80665 m/s² / (0.0254 m)², correctly rounded:
+/// the one imperial unit, because hydraulic data sheets still quote it.
 const PSI_IN_PASCAL: f64 = 6_894.757_293_168_362;
 
 /// Prefixed forms common enough to offer as suggestions (`did you mean `kN`?`). The general

@@ -330,7 +330,11 @@ impl Div for Dimension {
     type Output = Dimension;
 
     fn div(self, rhs: Dimension) -> Dimension {
-        self * rhs.inverse()
+        let mut exponents = self.exponents;
+        for (slot, rhs) in exponents.iter_mut().zip(rhs.exponents) {
+            *slot = slot.saturating_sub(rhs);
+        }
+        Dimension { exponents }
     }
 }
 

@@ -121,11 +121,21 @@ fn badly_scaled_but_regular_matrix_is_accepted() {
     }
     let mut factor = matrix;
     cholesky_in_place(&mut factor, 2).expect("scaled SPD matrix is positive definite");
+    // D S D x = D S z has the solution x = D⁻¹ z; Cholesky's rounding errors are invariant
+    // under diagonal scaling, so x comes out to full relative precision.
+    let z = [1.0, 2.0];
     let mut solution = [
-        matrix[0] * 1.0 + matrix[1] * 2.0,
-        matrix[2] * 1.0 + matrix[3] * 2.0,
+        scale[0] * (well_conditioned[0] * z[0] + well_conditioned[1] * z[1]),
+        scale[1] * (well_conditioned[2] * z[0] + well_conditioned[3] * z[1]),
     ];
     cholesky_solve_in_place(&factor, 2, &mut solution);
-    assert!((solution[0] - 1.0).abs() <= 1e-12, "x0 = {}", solution[0]);
-    assert!((solution[1] - 2.0).abs() <= 1e-12, "x1 = {}", solution[1]);
+    for idx in 0..2 {
+        let expected = z[idx] / scale[idx];
+        let relative_error = ((solution[idx] - expected) / expected).abs();
+        assert!(
+            relative_error <= 1e-14,
+            "x{idx} = {} vs {expected}",
+            solution[idx]
+        );
+    }
 }

@@ -130,16 +130,16 @@ pub(crate) fn initial_step(
     };
     h = h.min(inputs.h_max);
 
-    for idx in 0..n {
-        y_trial[idx] = inputs.y0[idx] + h * inputs.f0[idx];
+    for ((trial, y0), f0) in y_trial.iter_mut().zip(inputs.y0).zip(inputs.f0) {
+        *trial = y0 + h * f0;
     }
     // On failure `y_trial` holds the state the system refused, for the error report.
     system.rhs(inputs.t0 + h, y_trial, f_trial)?;
 
     let mut second_derivative_squared = 0.0;
-    for idx in 0..n {
+    for (idx, f_at_trial) in f_trial.iter().enumerate() {
         let scale = inputs.atol[idx] + inputs.rtol * inputs.y0[idx].abs();
-        second_derivative_squared += ((f_trial[idx] - inputs.f0[idx]) / scale).powi(2);
+        second_derivative_squared += ((f_at_trial - inputs.f0[idx]) / scale).powi(2);
     }
     let second_derivative = second_derivative_squared.sqrt() / h;
     let largest_derivative = second_derivative.abs().max(norm_f0_squared.sqrt());

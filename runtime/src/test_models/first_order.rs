@@ -33,10 +33,12 @@ pub struct Arenstorf;
 impl Arenstorf {
     /// Moon mass over total mass.
     pub const MU: f64 = 0.012277471;
-    /// The orbit's period.
+    /// The orbit's period (the published digits, so the constant can be checked against the
+    /// literature).
     pub const PERIOD: f64 = 17.065_216_560_157_962_558_891_720_624_9;
 
     /// The start of the periodic orbit; the solution returns here after [`Arenstorf::PERIOD`].
+    #[expect(clippy::excessive_precision, reason = "published digits")]
     pub fn initial_state() -> [f64; 4] {
         [0.994, 0.0, 0.0, -2.001_585_106_379_082_522_405_378_622_24]
     }

@@ -15,14 +15,3 @@ pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
         output,
     }
 }
-
-/// Constant steps of size `step` (no error control).
-pub fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
-    Config {
-        rtol: 1e-6,
-        atol: AbsoluteTolerance::Scalar(1e-6),
-        step_size: StepSize::Fixed(step),
-        max_steps: 1_000_000,
-        output,
-    }
-}

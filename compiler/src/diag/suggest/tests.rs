@@ -26,4 +26,9 @@ fn did_you_mean_prefers_case_slips_then_nearest() {
     // Too far from everything: no suggestion rather than a random one.
     assert_eq!(did_you_mean("xyz", candidates), None);
     assert_eq!(did_you_mean("kN", ["kN"]), None);
+    // A one-letter name is not one substitution away from every other letter.
+    assert_eq!(did_you_mean("x", ["m", "y"]), None);
+    assert_eq!(did_you_mean("X", ["m", "x"]), Some("x"));
+    // Non-ASCII case folding counts as a case slip too.
+    assert_eq!(did_you_mean("ΜM", ["μm"]), Some("μm"));
 }

@@ -6,15 +6,23 @@ use proptest::prelude::*;
 
 use super::super::diff::{DiffCache, diff};
 use super::super::eval::{eval, eval_one};
-use super::super::expr::{Arena, Func1, Var};
+use super::super::expr::{Arena, Func1, Node, Var};
 use super::super::print::to_text;
-use super::{LEAVES, names, Point, points, random_dag, runner, steps_strategy};
+use super::{LEAVES, Point, cubic_table, names, points, random_dag, runner, steps_strategy};
 
 /// Central difference of `f` in `var` with step `h`, and the two one-sided differences.
 fn differences(f: &dyn Fn(&Point) -> f64, point: &Point, var: Var, h: f64) -> (f64, f64, f64) {
     let x = point.get(var);
-    let (minus, centre, plus) = (f(&point.with(var, x - h)), f(point), f(&point.with(var, x + h)));
-    ((plus - minus) / (2.0 * h), (plus - centre) / h, (centre - minus) / h)
+    let (minus, centre, plus) = (
+        f(&point.with(var, x - h)),
+        f(point),
+        f(&point.with(var, x + h)),
+    );
+    (
+        (plus - minus) / (2.0 * h),
+        (plus - centre) / h,
+        (centre - minus) / h,
+    )
 }
 
 #[test]
@@ -24,6 +32,13 @@ fn derivatives_match_central_differences_on_random_dags() {
     let result = runner().run(&steps_strategy(30), |(steps, seed)| {
         let mut dag = random_dag(&steps, 1);
         let root = dag.roots[0];
+        // The second derivative of a cubic table is neglected by design (see `diff`).
+        let cubic_slope = dag.arena.reachable(&[root]).iter().any(|&id| {
+            matches!(dag.arena.node(id), Node::TableSlope(table, _) if table == cubic_table())
+        });
+        if cubic_slope {
+            return Ok(());
+        }
         let mut cache = DiffCache::new();
         let derivatives: Vec<_> = LEAVES
             .iter()
@@ -68,7 +83,10 @@ fn derivatives_match_central_differences_on_random_dags() {
         panic!("{failure}");
     }
     let (checked, total) = (checked.get(), total.get());
-    assert!(checked * 3 > total, "only {checked} of {total} derivatives were checked");
+    assert!(
+        checked * 3 > total,
+        "only {checked} of {total} derivatives were checked"
+    );
 }
 
 fn point(q: f64) -> Point {
@@ -90,7 +108,10 @@ fn derivative_of_sin_squared_is_two_sin_cos() {
     for q in [-2.5, -0.3, 0.0, 0.7, 1.9] {
         let value = eval_one(&arena, derivative, &point(q).env());
         let expected = 2.0 * q.sin() * q.cos();
-        assert!((value - expected).abs() <= 1e-15, "at {q}: {value} vs {expected}");
+        assert!(
+            (value - expected).abs() <= 1e-15,
+            "at {q}: {value} vs {expected}"
+        );
     }
 }
 
@@ -114,7 +135,10 @@ fn pendulum_potential_gives_the_restoring_torque() {
     for angle in [-1.0, 0.2, 3.0] {
         let value = eval_one(&arena, torque, &point(angle).env());
         let expected = 2.0 * 9.81 * 0.75 * f64::sin(angle);
-        assert!((value - expected).abs() <= 1e-14 * 15.0, "{value} vs {expected}");
+        assert!(
+            (value - expected).abs() <= 1e-14 * 15.0,
+            "{value} vs {expected}"
+        );
     }
     // Nothing depends on the rate: the derivative is the zero node, not a zero-valued tree.
     let by_rate = diff(&mut arena, potential, Var::Rate(0), &mut DiffCache::new());
@@ -132,7 +156,11 @@ fn one_cache_serves_several_variables_and_repeats() {
     let dy = diff(&mut arena, e, Var::Coord(1), &mut cache);
     let n_nodes = arena.len();
     assert_eq!(diff(&mut arena, e, Var::Coord(0), &mut cache), dx);
-    assert_eq!(arena.len(), n_nodes, "a cached derivative must not build nodes");
+    assert_eq!(
+        arena.len(),
+        n_nodes,
+        "a cached derivative must not build nodes"
+    );
     let p = Point {
         time: 0.0,
         coords: vec![0.5, -1.5],

@@ -1,7 +1,7 @@
 //! Evaluation: agreement with the documented functions, sharing, and out-of-range leaves.
 
 use super::super::eval::{Env, eval, eval_one};
-use super::super::expr::{Arena, CmpOp, Func2, TableData, TableMethod, TableId, Var};
+use super::super::expr::{Arena, CmpOp, Func2, TableData, TableId, TableMethod, Var};
 
 #[test]
 fn leaves_read_their_slices_and_missing_ones_are_nan() {

@@ -93,7 +93,11 @@ fn shared_listing_names_repeated_subexpressions() {
     let b = arena.add(shared, cos);
     let listing = to_text_with_shared(
         &arena,
-        &[("a".to_owned(), a), ("b".to_owned(), b), ("c".to_owned(), shared)],
+        &[
+            ("a".to_owned(), a),
+            ("b".to_owned(), b),
+            ("c".to_owned(), shared),
+        ],
         &names,
     );
     assert_eq!(
@@ -102,6 +106,13 @@ fn shared_listing_names_repeated_subexpressions() {
     );
     // Small repeats (a lone sin) stay inline.
     let twice = arena.add(cos, a);
-    let listing = to_text_with_shared(&arena, &[("d".to_owned(), twice), ("e".to_owned(), cos)], &names);
-    assert_eq!(listing, "d = (p0*sin(q0 + q1))^2 + cos(q0);\ne = cos(q0);\n");
+    let listing = to_text_with_shared(
+        &arena,
+        &[("d".to_owned(), twice), ("e".to_owned(), cos)],
+        &names,
+    );
+    assert_eq!(
+        listing,
+        "d = (p0*sin(q0 + q1))^2 + cos(q0);\ne = cos(q0);\n"
+    );
 }

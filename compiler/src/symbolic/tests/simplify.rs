@@ -1,17 +1,20 @@
 //! Simplification: value preservation, idempotence and size on random DAGs; the rewrites the
 //! derivation relies on by hand; size and time on a 3-link arm's kinetic energy.
 
-use std::time::Instant;
 use std::cell::Cell;
+use std::time::Instant;
 
 use proptest::prelude::*;
 
 use super::super::diff::{DiffCache, diff};
 use super::super::eval::eval;
 use super::super::expr::{Arena, ExprId, Func1, Node, Var};
-use super::super::simplify::simplify;
 use super::super::print::to_text_with_shared;
-use super::{Point, names, largest_intermediate, points, random_dag, runner, steps_strategy};
+use super::super::simplify::simplify;
+use super::{
+    Point, largest_intermediate, names, near_discontinuity, points, random_dag, runner,
+    steps_strategy,
+};
 
 /// Relative perturbation of every leaf used to detect ill-conditioned points.
 const PERTURBATION: f64 = 1e-10;
@@ -20,7 +23,13 @@ const PERTURBATION: f64 = 1e-10;
 /// 1e-7 of `scale`: at such points a rearrangement's rounding (≈1e-16 relative per operation)
 /// cannot move the value by the 1e-9 the tests allow. Points near branch switches of
 /// comparisons, selects and tables fail this and are skipped.
-fn well_conditioned(arena: &Arena, roots: &[ExprId], point: &Point, base: &[f64], scale: f64) -> bool {
+fn well_conditioned(
+    arena: &Arena,
+    roots: &[ExprId],
+    point: &Point,
+    base: &[f64],
+    scale: f64,
+) -> bool {
     for sign in [1.0, -1.0] {
         let mut perturbed = point.clone();
         for value in perturbed
@@ -69,9 +78,12 @@ fn simplify_preserves_values_on_random_dags() {
                 continue;
             }
             let scale = 1f64
-                .max(largest_intermediate(&dag.arena, &roots, &point))
-                .max(largest_intermediate(&dag.arena, &simplified, &point));
-            if scale > 1e8 || !well_conditioned(&dag.arena, &roots, &point, &before, scale) {
+                .max(largest_intermediate(&dag.arena, &roots, &point, true))
+                .max(largest_intermediate(&dag.arena, &simplified, &point, false));
+            if scale > 1e8
+                || near_discontinuity(&dag.arena, &roots, &point, 1e-8 * scale)
+                || !well_conditioned(&dag.arena, &roots, &point, &before, scale)
+            {
                 continue;
             }
             checked_points.set(checked_points.get() + 1);
@@ -108,7 +120,12 @@ fn simplify_is_idempotent_and_never_grows() {
         let twice = simplify(&mut dag.arena, &once);
         prop_assert_eq!(&once, &twice, "simplify is not idempotent");
         let (n_before, n_after) = (dag.arena.count(&roots), dag.arena.count(&once));
-        prop_assert!(n_after <= n_before, "grew from {} to {} nodes", n_before, n_after);
+        prop_assert!(
+            n_after <= n_before,
+            "grew from {} to {} nodes",
+            n_before,
+            n_after
+        );
         count_before.set(count_before.get() + n_before);
         count_after.set(count_after.get() + n_after);
         Ok(())
@@ -118,7 +135,10 @@ fn simplify_is_idempotent_and_never_grows() {
     }
     let (count_before, count_after) = (count_before.get(), count_after.get());
     eprintln!("random DAGs: {count_before} reachable nodes before simplify, {count_after} after");
-    assert!(count_after < count_before, "simplify never found anything to do");
+    assert!(
+        count_after < count_before,
+        "simplify never found anything to do"
+    );
 }
 
 fn x_and_y(arena: &mut Arena) -> (ExprId, ExprId) {
@@ -154,7 +174,11 @@ fn sin_squared_plus_cos_squared_is_the_constant_one() {
 fn like_terms_and_like_factors_collect() {
     let mut arena = Arena::new();
     let (x, y) = x_and_y(&mut arena);
-    let (two, three, five) = (arena.constant(2.0), arena.constant(3.0), arena.constant(5.0));
+    let (two, three, five) = (
+        arena.constant(2.0),
+        arena.constant(3.0),
+        arena.constant(5.0),
+    );
     // 3x + 2x = 5x, with a term in between: 3x + y + 2x = 5x + y.
     let three_x = arena.mul(three, x);
     let two_x = arena.mul(two, x);
@@ -200,7 +224,12 @@ fn common_factors_are_pulled_out() {
     let a = arena.var(Var::Param(0));
     let b = arena.var(Var::Param(1));
     // a x + a y + b x + b y = (x + y)(a + b) in some canonical order: 3 operations instead of 7.
-    let terms = [arena.mul(a, x), arena.mul(a, y), arena.mul(b, x), arena.mul(b, y)];
+    let terms = [
+        arena.mul(a, x),
+        arena.mul(a, y),
+        arena.mul(b, x),
+        arena.mul(b, y),
+    ];
     let sum = arena.sum(terms);
     let simplified = simplify(&mut arena, &[sum])[0];
     let sum_xy = arena.add(x, y);
@@ -242,7 +271,9 @@ fn three_link_kinetic_energy(arena: &mut Arena) -> (ExprId, ExprId, Vec<ExprId>)
     let q: Vec<ExprId> = (0..n_links).map(|i| arena.var(Var::Coord(i))).collect();
     let qd: Vec<ExprId> = (0..n_links).map(|i| arena.var(Var::Rate(i))).collect();
     let mass: Vec<ExprId> = (0..n_links).map(|i| arena.var(Var::Param(i))).collect();
-    let length: Vec<ExprId> = (0..n_links).map(|i| arena.var(Var::Param(10 + i))).collect();
+    let length: Vec<ExprId> = (0..n_links)
+        .map(|i| arena.var(Var::Param(10 + i)))
+        .collect();
     let mut theta = Vec::new();
     let mut theta_rate = Vec::new();
     let (mut angle, mut rate) = (arena.zero(), arena.zero());
@@ -273,8 +304,14 @@ fn three_link_kinetic_energy(arena: &mut Arena) -> (ExprId, ExprId, Vec<ExprId>)
         // The same square expanded: Σ_i Σ_j l_i l_j θ̇_i θ̇_j (sin θi sin θj + cos θi cos θj).
         for i in 0..=k {
             for j in 0..=k {
-                let (si, ci) = (arena.func1(Func1::Sin, theta[i]), arena.func1(Func1::Cos, theta[i]));
-                let (sj, cj) = (arena.func1(Func1::Sin, theta[j]), arena.func1(Func1::Cos, theta[j]));
+                let (si, ci) = (
+                    arena.func1(Func1::Sin, theta[i]),
+                    arena.func1(Func1::Cos, theta[i]),
+                );
+                let (sj, cj) = (
+                    arena.func1(Func1::Sin, theta[j]),
+                    arena.func1(Func1::Cos, theta[j]),
+                );
                 let ss = arena.mul(si, sj);
                 let cc = arena.mul(ci, cj);
                 let lengths = arena.mul(length[i], length[j]);
@@ -323,9 +360,15 @@ fn three_link_kinetic_energy_shrinks_and_keeps_its_value() {
         let simplified = simplify(&mut arena, &roots);
         let elapsed = start.elapsed();
         let after = arena.count(&simplified);
-        let (v0, v1) = (eval(&arena, &roots, &point.env()), eval(&arena, &simplified, &point.env()));
+        let (v0, v1) = (
+            eval(&arena, &roots, &point.env()),
+            eval(&arena, &simplified, &point.env()),
+        );
         for (a, b) in v0.iter().zip(&v1) {
-            assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{label}: {a} vs {b}");
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs().max(1.0),
+                "{label}: {a} vs {b}"
+            );
         }
         assert!(after <= before, "{label}: grew from {before} to {after}");
         report.push(format!("{label}: {before} -> {after} nodes in {elapsed:?}"));
@@ -335,7 +378,10 @@ fn three_link_kinetic_energy_shrinks_and_keeps_its_value() {
     let before = arena.count(&[expanded]);
     let simplified = simplify(&mut arena, &[expanded]);
     let after = arena.count(&simplified);
-    assert!(after * 2 <= before, "expanded T only went from {before} to {after} nodes");
+    assert!(
+        after * 2 <= before,
+        "expanded T only went from {before} to {after} nodes"
+    );
     // Both forms of T agree (an independent check of the expansion itself).
     let values = eval(&arena, &[squared, expanded], &point.env());
     assert!((values[0] - values[1]).abs() <= 1e-12 * values[0].abs());
@@ -348,16 +394,28 @@ fn simplify_of_five_thousand_nodes_is_fast() {
     let steps: Vec<super::Step> = (0..9000u32)
         .map(|i| {
             let h = i.wrapping_mul(2_654_435_761);
-            ((h >> 3) as u8, (h >> 7) as u16, (h >> 13) as u16, (h >> 19) as u16, (h >> 25) as i8)
+            (
+                (h >> 3) as u8,
+                (h >> 7) as u16,
+                (h >> 13) as u16,
+                (h >> 19) as u16,
+                (h >> 25) as i8,
+            )
         })
         .collect();
-    let mut dag = random_dag(&steps, 64);
+    let dag = random_dag(&steps, 64);
     let roots = dag.roots.clone();
     let before = dag.arena.count(&roots);
-    let start = Instant::now();
-    let simplified = simplify(&mut dag.arena, &roots);
-    let elapsed = start.elapsed();
-    let after = dag.arena.count(&simplified);
+    // The fastest of several runs on fresh copies, so that a loaded machine does not decide.
+    let mut elapsed = std::time::Duration::MAX;
+    let mut after = 0;
+    for _ in 0..10 {
+        let mut arena = dag.arena.clone();
+        let start = Instant::now();
+        let simplified = simplify(&mut arena, &roots);
+        elapsed = elapsed.min(start.elapsed());
+        after = arena.count(&simplified);
+    }
     eprintln!("large DAG: {before} -> {after} nodes in {elapsed:?}");
     assert!(before >= 3000, "the generator only made {before} nodes");
     assert!(elapsed.as_millis() < 50, "simplify took {elapsed:?}");

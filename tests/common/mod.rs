@@ -1,0 +1,88 @@
+//! Shared helpers of the integration tests: compile a model from text, run it.
+
+#![allow(dead_code, reason = "each test file uses a different subset")]
+
+use emtm_compiler::compiled::{Backend, CompiledModel};
+use emtm_compiler::diag::{Diagnostics, SourceMap};
+use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
+use emtm_compiler::resolve::NoFiles;
+use emtm_runtime::output::Solution;
+use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, StepSize};
+
+pub fn example(name: &str) -> String {
+    let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"))
+}
+
+/// Compile `source`; panics with the rendered diagnostics if it does not compile.
+pub fn system(source: &str) -> System {
+    let mut sources = SourceMap::default();
+    let root = sources.add("test.emtm", source);
+    let options = CompileOptions {
+        model: None,
+        overrides: Vec::new(),
+        simplify: true,
+    };
+    let mut diags = Diagnostics::default();
+    let mut timings = Timings::default();
+    let system = pipeline::compile(
+        &mut sources,
+        root,
+        &NoFiles,
+        &options,
+        &mut diags,
+        &mut timings,
+    );
+    match system {
+        Some(s) => s,
+        None => panic!(
+            "{}",
+            emtm_compiler::diag::render::render(&diags.items, &sources, false)
+        ),
+    }
+}
+
+pub fn model(system: &System, backend: Backend) -> CompiledModel {
+    CompiledModel::build(system, backend).expect("code generation")
+}
+
+pub fn config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
+    Config {
+        rtol,
+        atol: AbsoluteTolerance::Scalar(atol),
+        step_size: StepSize::Adaptive {
+            initial: None,
+            max: f64::INFINITY,
+        },
+        max_steps: 10_000_000,
+        output,
+    }
+}
+
+pub fn simulate(model: &CompiledModel, t_end: f64, config: &Config) -> Solution {
+    let p = model.param_values.clone();
+    let solution = simulate_model(&mut Dopri5::new(), model, &p, 0.0, t_end, config);
+    if let Some(f) = &solution.failure {
+        panic!("run failed: {f}");
+    }
+    solution
+}
+
+/// A small deterministic generator for random states (xorshift64*).
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+}
