@@ -48,13 +48,20 @@ pub struct JitConfig {
     /// Run cranelift's IR verifier on every function: catches code generation bugs at the cost
     /// of some compile time.
     pub verify_ir: bool,
+    /// Modules whose largest tape has more instructions than this use cranelift's single-pass
+    /// register allocator instead of the backtracking one. Backtracking code is about 5% faster
+    /// on a crane mass matrix, but its cost grows faster than linearly (measured: 0.3 ms for
+    /// 64 instructions, 3 ms for 700, 75 ms for 7000, against 0.13, 0.9 and 9 ms single-pass).
+    pub single_pass_regalloc_above: usize,
 }
 
 impl JitConfig {
-    /// The verifier runs in debug builds only.
+    /// The verifier runs in debug builds only; backtracking allocation up to 1000 instructions,
+    /// which keeps any one compilation within a few milliseconds.
     pub fn standard() -> JitConfig {
         JitConfig {
             verify_ir: cfg!(debug_assertions),
+            single_pass_regalloc_above: 1000,
         }
     }
 }
@@ -216,21 +223,9 @@ pub fn compile_many_with(
             &mut builder_context,
             pointer_type,
         )?;
-        if std::env::var("XDIS").is_ok() {
-            context.set_disasm(true);
-        }
         module
             .define_function(func_id, &mut context)
             .map_err(|error| JitError::Codegen(error.to_string()))?;
-        if std::env::var("XDIS").is_ok() {
-            eprintln!(
-                "{}",
-                context
-                    .compiled_code()
-                    .and_then(|c| c.vcode.clone())
-                    .unwrap_or_default()
-            );
-        }
         module.clear_context(&mut context);
         func_ids.push(func_id);
     }
@@ -292,28 +287,19 @@ unsafe impl Sync for CodeMemory {}
 fn new_module(tapes: &[&Tape], config: &JitConfig) -> Result<JITModule, JitError> {
     let mut flags = settings::builder();
     let verifier = if config.verify_ir { "true" } else { "false" };
+    let largest_tape = tapes.iter().map(|tape| tape.ops.len()).max().unwrap_or(0);
+    let regalloc = if largest_tape > config.single_pass_regalloc_above {
+        "single_pass"
+    } else {
+        "backtracking"
+    };
     for (name, value) in [
         ("opt_level", "speed"),
         ("is_pic", "false"),
         // Shims may be anywhere in the address space, so calls use absolute addresses.
         ("use_colocated_libcalls", "false"),
         ("enable_verifier", verifier),
-        (
-            "regalloc_algorithm",
-            Box::leak(
-                std::env::var("XRA")
-                    .unwrap_or("backtracking".into())
-                    .into_boxed_str(),
-            ),
-        ),
-        (
-            "opt_level",
-            Box::leak(
-                std::env::var("XOPT")
-                    .unwrap_or("speed".into())
-                    .into_boxed_str(),
-            ),
-        ),
+        ("regalloc_algorithm", regalloc),
     ] {
         flags
             .set(name, value)

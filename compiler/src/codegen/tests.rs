@@ -253,7 +253,16 @@ fn case_count() -> usize {
 }
 
 fn verified_jit(tape: &Tape) -> JitFunction {
-    let config = JitConfig { verify_ir: true };
+    verified_jit_with_regalloc(tape, false)
+}
+
+/// Compiled with the IR verifier on, and with the register allocator chosen explicitly so that
+/// both of cranelift's allocators get tested.
+fn verified_jit_with_regalloc(tape: &Tape, single_pass: bool) -> JitFunction {
+    let config = JitConfig {
+        verify_ir: true,
+        single_pass_regalloc_above: if single_pass { 0 } else { usize::MAX },
+    };
     let mut functions = jit::compile_many_with(&[tape], &config).expect("tape compiles");
     functions.pop().expect("one function per tape")
 }
@@ -349,7 +358,7 @@ fn jit_matches_interpreter_bit_for_bit_on_random_tapes() {
         let tape = random_tape(&mut rng);
         n_ops_total += tape.ops.len();
         seen.extend(tape.ops.iter().map(|op| op_label(&tape, op)));
-        let jit = verified_jit(&tape);
+        let jit = verified_jit_with_regalloc(&tape, case_idx % 2 == 1);
         for point_idx in 0..16 {
             let t = random_input(&mut rng);
             let y: Vec<f64> = (0..N_STATE).map(|_| random_input(&mut rng)).collect();

@@ -122,12 +122,16 @@ enum Value {
 
 struct Pass<'a> {
     arena: &'a mut Arena,
+    /// Original node id → position in the per-node vectors below.
+    dense_index: Vec<u32>,
     values: Vec<Value>,
     /// Simplified id of an arithmetic node once it has been built.
     built: Vec<Option<ExprId>>,
     /// Remaining users of each node (the last user may take its polynomial instead of copying).
     uses_left: Vec<u32>,
     shared: Vec<bool>,
+    /// The primitive polynomial of every sum [`Pass::atomize`] built, by its id.
+    atomized: HashMap<ExprId, Poly>,
     /// A coefficient overflowed or an exponent left `i32`: the pass is abandoned, because such
     /// folding would hide the place that produced the non-finite value.
     poisoned: bool,
@@ -137,22 +141,29 @@ impl<'a> Pass<'a> {
     /// One rewrite of everything reachable from `roots`; `None` when the pass was abandoned.
     fn run(arena: &'a mut Arena, roots: &[ExprId]) -> Option<Vec<ExprId>> {
         let order = arena.reachable(roots);
-        let n_nodes = arena.len();
-        let mut uses = vec![0u32; n_nodes];
+        // Per-node state is indexed densely by position in `order`: the arena is usually several
+        // times larger than what the roots reach.
+        let mut dense_index = vec![u32::MAX; arena.len()];
+        for (position, &id) in order.iter().enumerate() {
+            dense_index[id.index()] = position as u32;
+        }
+        let mut uses = vec![0u32; order.len()];
         for &id in &order {
             for child in arena.children(id).iter() {
-                uses[child.index()] += 1;
+                uses[dense_index[child.index()] as usize] += 1;
             }
         }
         for root in roots {
-            uses[root.index()] += 1;
+            uses[dense_index[root.index()] as usize] += 1;
         }
         let mut pass = Pass {
             arena,
-            values: vec![Value::Pending; n_nodes],
-            built: vec![None; n_nodes],
+            dense_index,
+            values: vec![Value::Pending; order.len()],
+            built: vec![None; order.len()],
             shared: uses.iter().map(|&n| n > 1).collect(),
             uses_left: uses,
+            atomized: HashMap::new(),
             poisoned: false,
         };
         for &id in &order {
@@ -160,6 +171,11 @@ impl<'a> Pass<'a> {
         }
         let new_roots: Vec<ExprId> = roots.iter().map(|&root| pass.child_atom(root)).collect();
         (!pass.poisoned).then_some(new_roots)
+    }
+
+    /// Position of a reachable original node in the per-node state.
+    fn slot(&self, id: ExprId) -> usize {
+        self.dense_index[id.index()] as usize
     }
 
     fn visit(&mut self, id: ExprId) {
@@ -192,6 +208,21 @@ impl<'a> Pass<'a> {
                 let x = self.child_atom(a);
                 Value::Atom(self.arena.func1(f, x))
             }
+            Node::Func2(Func2::Pow, a, b) => {
+                let y = self.child_atom(b);
+                match self.arena.as_const(y) {
+                    // An integer exponent is an integer power, which the constructor would make
+                    // of it anyway; flattening it here lets its base join the product.
+                    Some(e) if e.fract() == 0.0 && e.abs() <= 64.0 => {
+                        let pa = self.child_poly(a);
+                        Value::Poly(self.poly_powi(pa, e as i32))
+                    }
+                    _ => {
+                        let x = self.child_atom(a);
+                        Value::Atom(self.arena.pow(x, y))
+                    }
+                }
+            }
             Node::Func2(f, a, b) => {
                 let (x, y) = (self.child_atom(a), self.child_atom(b));
                 Value::Atom(match f {
@@ -218,8 +249,9 @@ impl<'a> Pass<'a> {
                 Value::Atom(self.arena.table_slope(table, x))
             }
         };
-        self.values[id.index()] = match value {
-            Value::Poly(mut poly) if self.shared[id.index()] => {
+        let idx = self.slot(id);
+        self.values[idx] = match value {
+            Value::Poly(mut poly) if self.shared[idx] => {
                 // Shared polynomials are normalized once here rather than by every user.
                 self.collect(&mut poly);
                 if poly.n_parts() > 1 {
@@ -234,7 +266,7 @@ impl<'a> Pass<'a> {
 
     /// The flattened form of a child, for an arithmetic parent.
     fn child_poly(&mut self, child: ExprId) -> Poly {
-        let idx = child.index();
+        let idx = self.slot(child);
         self.uses_left[idx] = self.uses_left[idx].saturating_sub(1);
         match &self.values[idx] {
             Value::Atom(id) => {
@@ -255,7 +287,7 @@ impl<'a> Pass<'a> {
 
     /// The simplified id of a child, for a non-arithmetic parent or a root.
     fn child_atom(&mut self, child: ExprId) -> ExprId {
-        let idx = child.index();
+        let idx = self.slot(child);
         self.uses_left[idx] = self.uses_left[idx].saturating_sub(1);
         if let Some(id) = self.built[idx] {
             return id;
@@ -423,12 +455,22 @@ impl<'a> Pass<'a> {
     /// numeric content divided out, so that equal sums up to a factor become the same base.
     fn atomize(&mut self, poly: Poly) -> Term {
         let content = content(&poly);
-        let primitive = if content == 1.0 {
+        let mut primitive = if content == 1.0 {
             poly
         } else {
             self.poly_divide(poly, content)
         };
-        let id = self.build_sum(primitive);
+        self.factor_common(&mut primitive.terms);
+        // A sum that factors into one product is that product, not a base holding it.
+        if primitive.constant == 0.0
+            && primitive.terms.len() == 1
+            && let Some(mut term) = primitive.terms.pop()
+        {
+            term.coeff = self.checked(term.coeff * content);
+            return term;
+        }
+        let id = self.build_factored_sum(primitive.clone());
+        self.atomized.entry(id).or_insert(primitive);
         Term {
             coeff: content,
             factors: vec![(id, 1)],
@@ -439,8 +481,26 @@ impl<'a> Pass<'a> {
     fn collect(&mut self, poly: &mut Poly) {
         loop {
             let mut terms = std::mem::take(&mut poly.terms);
+            let mut expansions: Vec<(f64, ExprId)> = Vec::new();
             for term in &mut terms {
+                let n_factors = term.factors.len();
                 self.normalize_term(term);
+                // k S⁻¹ S² = k S: a sum that is left alone in a product after cancellation is
+                // distributed, as it would be had it been written `k S` in the first place.
+                if let [(base, 1)] = term.factors[..]
+                    && n_factors > 1
+                    && self.atomized.contains_key(&base)
+                {
+                    expansions.push((term.coeff, base));
+                    term.coeff = 0.0;
+                }
+            }
+            for (coeff, base) in expansions {
+                if let Some(sum) = self.atomized.get(&base).cloned() {
+                    let scaled = self.poly_scale(sum, coeff);
+                    poly.constant += scaled.constant;
+                    terms.extend(scaled.terms);
+                }
             }
             terms.retain(|term| {
                 if term.factors.is_empty() {
@@ -485,23 +545,36 @@ impl<'a> Pass<'a> {
             }
         }
         let mut coeff = term.coeff;
-        merged.retain(|&(base, e)| {
+        // Constant divisors that cannot be folded exactly are gathered into one, `x / 15` rather
+        // than `x / 3 / 5`, which is also what the constructors make of the rebuilt product.
+        let mut divisor = 1.0;
+        let mut factors: Factors = Vec::with_capacity(merged.len());
+        for (base, e) in merged {
             if e == 0 {
-                return false;
+                continue;
             }
             let Some(value) = self.arena.as_const(base) else {
-                return true;
+                factors.push((base, e));
+                continue;
             };
-            let power = eval_powi(value, e);
-            let folded = coeff * power;
-            let exact = e > 0 || is_power_of_two(value);
-            if exact && folded.is_finite() {
+            let folded = coeff * eval_powi(value, e);
+            if (e > 0 || is_power_of_two(value)) && folded.is_finite() {
                 coeff = folded;
-                false
-            } else {
-                true
+                continue;
             }
-        });
+            let power = eval_powi(value, -e);
+            if e < 0 && (divisor * power).is_finite() {
+                divisor *= power;
+            } else {
+                factors.push((base, e));
+            }
+        }
+        if divisor != 1.0 {
+            let divisor_id = self.arena.constant(divisor);
+            factors.push((divisor_id, -1));
+            factors.sort_by_key(|&(base, _)| base);
+        }
+        let merged = factors;
         term.coeff = coeff;
         term.factors = merged;
     }
@@ -575,6 +648,11 @@ impl<'a> Pass<'a> {
     /// Rebuild a collected polynomial with the constructors, factoring shared factors out.
     fn build_sum(&mut self, mut poly: Poly) -> ExprId {
         self.factor_common(&mut poly.terms);
+        self.build_factored_sum(poly)
+    }
+
+    /// [`Pass::build_sum`] after common factors have been pulled out.
+    fn build_factored_sum(&mut self, poly: Poly) -> ExprId {
         let content = content(&poly);
         if content != 1.0 && content != -1.0 {
             let n_scaled = |poly: &Poly| poly.terms.iter().filter(|t| t.coeff.abs() != 1.0).count();

@@ -36,8 +36,3 @@ pub fn parse(file: FileId, source: &str) -> (ast::File, Vec<Diagnostic>) {
 pub fn parse_expression(file: FileId, source: &str) -> (Option<ast::Expr>, Vec<Diagnostic>) {
     parse::parse_expression(file, source)
 }
-#[doc(hidden)]
-pub fn tmp_pest_only(source: &str) -> bool {
-    use pest::Parser;
-    parse::EmtmParser::parse(parse::Rule::expression, source).is_ok()
-}

@@ -357,9 +357,11 @@ fn deep_nesting_is_rejected_without_overflowing_the_stack() {
 /// and not the stack decide what is rejected.
 #[test]
 fn accepted_nesting_fits_in_a_small_stack() {
-    let deepest_brackets = format!("{}1{}", "(".repeat(64), ")".repeat(64));
-    let deepest_prefix = format!("{}x", "-".repeat(90));
-    let deepest_powers = vec!["x"; 90].join("^");
+    // Each prefix operator and each `^` is one level of the builder's depth limit.
+    let near_limit = super::expr::MAX_EXPR_DEPTH - 6;
+    let deepest_brackets = format!("{}1{}", "(-".repeat(64), ")".repeat(64));
+    let deepest_prefix = format!("{}x", "-".repeat(near_limit));
+    let deepest_powers = vec!["x"; near_limit].join("^");
     let handle = std::thread::Builder::new()
         .stack_size(1 << 20)
         .spawn(move || {
@@ -370,7 +372,7 @@ fn accepted_nesting_fits_in_a_small_stack() {
         })
         .expect("thread starts");
     let trees = handle.join().expect("no stack overflow");
-    assert_eq!(trees[0], "(num 1.0)");
+    assert!(trees[0].starts_with("(neg (neg"), "{}", trees[0]);
     assert!(trees[1].starts_with("(neg (neg"), "{}", trees[1]);
     assert!(trees[2].starts_with("(^ (path x) (^"), "{}", trees[2]);
 }

@@ -339,21 +339,67 @@ fn three_link_kinetic_energy(arena: &mut Arena) -> (ExprId, ExprId, Vec<ExprId>)
     (squared, expanded, mass_matrix)
 }
 
+/// The Lagrange residuals d/dt ∂L/∂q̇_i - ∂L/∂q_i of the arm with L = T - V, V = Σ m_k g y_k and
+/// the accelerations as states x_i, by the chain rule d/dt f = Σ_j ∂f/∂q_j q̇_j + ∂f/∂q̇_j x_j.
+fn three_link_lagrange_residuals(arena: &mut Arena, kinetic: ExprId) -> Vec<ExprId> {
+    let n_links = 3u32;
+    let gravity = arena.var(Var::Param(20));
+    let mut potential = arena.zero();
+    let mut height = arena.zero();
+    let mut angle = arena.zero();
+    for k in 0..n_links {
+        let q = arena.var(Var::Coord(k));
+        angle = arena.add(angle, q);
+        let sin = arena.func1(Func1::Sin, angle);
+        let length = arena.var(Var::Param(10 + k));
+        let rise = arena.mul(length, sin);
+        height = arena.add(height, rise);
+        let mass = arena.var(Var::Param(k));
+        let weight = arena.mul(mass, gravity);
+        let energy = arena.mul(weight, height);
+        potential = arena.add(potential, energy);
+    }
+    let lagrangian = arena.sub(kinetic, potential);
+    let mut cache = DiffCache::new();
+    let mut residuals = Vec::new();
+    for i in 0..n_links {
+        let momentum = diff(arena, lagrangian, Var::Rate(i), &mut cache);
+        let mut rate_of_change = arena.zero();
+        for j in 0..n_links {
+            let by_coord = diff(arena, momentum, Var::Coord(j), &mut cache);
+            let rate = arena.var(Var::Rate(j));
+            let term = arena.mul(by_coord, rate);
+            rate_of_change = arena.add(rate_of_change, term);
+            let by_rate = diff(arena, momentum, Var::Rate(j), &mut cache);
+            let acceleration = arena.var(Var::State(j));
+            let term = arena.mul(by_rate, acceleration);
+            rate_of_change = arena.add(rate_of_change, term);
+        }
+        let force = diff(arena, lagrangian, Var::Coord(i), &mut cache);
+        residuals.push(arena.sub(rate_of_change, force));
+    }
+    residuals
+}
+
 #[test]
 fn three_link_kinetic_energy_shrinks_and_keeps_its_value() {
     let mut arena = Arena::new();
     let (squared, expanded, mass_matrix) = three_link_kinetic_energy(&mut arena);
+    let residuals_squared = three_link_lagrange_residuals(&mut arena, squared);
+    let residuals_expanded = three_link_lagrange_residuals(&mut arena, expanded);
     let point = Point {
         time: 0.0,
         coords: vec![0.3, -0.7, 1.1],
         rates: vec![0.9, -0.4, 0.25],
-        params: (0..13).map(|i| 1.0 + 0.1 * f64::from(i)).collect(),
+        params: (0..21).map(|i| 1.0 + 0.1 * f64::from(i)).collect(),
     };
     let mut report = Vec::new();
     for (label, roots) in [
         ("T (squared sums)", vec![squared]),
         ("T (expanded)", vec![expanded]),
         ("mass matrix", mass_matrix.clone()),
+        ("Lagrange residuals from squared T", residuals_squared.clone()),
+        ("Lagrange residuals from expanded T", residuals_expanded.clone()),
     ] {
         let before = arena.count(&roots);
         let start = Instant::now();
