@@ -79,8 +79,8 @@ fn golden_dir() -> PathBuf {
 
 fn golden_sources() -> Vec<PathBuf> {
     let dir = golden_dir();
-    let entries = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()));
+    let entries =
+        std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()));
     let mut paths: Vec<PathBuf> = entries
         .map(|entry| entry.expect("readable directory entry").path())
         .filter(|path| path.extension().is_some_and(|ext| ext == "emtm"))
@@ -143,7 +143,8 @@ fn rendered_diagnostics_match_the_golden_files() {
     let dir = golden_dir();
     for entry in std::fs::read_dir(&dir).expect("golden directory is listable") {
         let path = entry.expect("readable directory entry").path();
-        if path.extension().is_some_and(|ext| ext == "diag") && !path.with_extension("emtm").exists()
+        if path.extension().is_some_and(|ext| ext == "diag")
+            && !path.with_extension("emtm").exists()
         {
             failures.push(format!("{}: no matching .emtm", path.display()));
         }

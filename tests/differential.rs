@@ -10,7 +10,10 @@ use emtm_compiler::compiled::Backend;
 use emtm_runtime::model::Model;
 
 fn same_bits(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
 }
 
 fn check_model(file: &str) {
@@ -22,21 +25,36 @@ fn check_model(file: &str) {
     let (mut y0_jit, mut y0_interp) = (vec![0.0; dims.n_y()], vec![0.0; dims.n_y()]);
     jit.initial_state(&p, &mut y0_jit);
     interp.initial_state(&p, &mut y0_interp);
-    assert!(same_bits(&y0_jit, &y0_interp), "{file}: initial states differ");
+    assert!(
+        same_bits(&y0_jit, &y0_interp),
+        "{file}: initial states differ"
+    );
     let mut rng = Rng(0xd1ff_0000 ^ file.len() as u64);
     let (mut a, mut b) = (vec![0.0; dims.n_dynamics()], vec![0.0; dims.n_dynamics()]);
     let (mut oa, mut ob) = (vec![0.0; dims.n_outputs], vec![0.0; dims.n_outputs]);
     for _ in 0..2000 {
         let t = rng.uniform(0.0, 20.0);
-        let y: Vec<f64> = y0_jit.iter().map(|&v| v * rng.uniform(0.5, 1.5) + rng.uniform(-3.0, 3.0)).collect();
+        let y: Vec<f64> = y0_jit
+            .iter()
+            .map(|&v| v * rng.uniform(0.5, 1.5) + rng.uniform(-3.0, 3.0))
+            .collect();
         jit.eval_dynamics(t, &y, &p, &mut a);
         interp.eval_dynamics(t, &y, &p, &mut b);
-        assert!(same_bits(&a, &b), "{file}: dynamics differ at t = {t}, y = {y:?}:\n{a:?}\n{b:?}");
+        assert!(
+            same_bits(&a, &b),
+            "{file}: dynamics differ at t = {t}, y = {y:?}:\n{a:?}\n{b:?}"
+        );
         jit.eval_outputs(t, &y, &p, &mut oa);
         interp.eval_outputs(t, &y, &p, &mut ob);
-        assert!(same_bits(&oa, &ob), "{file}: outputs differ at t = {t}, y = {y:?}");
+        assert!(
+            same_bits(&oa, &ob),
+            "{file}: outputs differ at t = {t}, y = {y:?}"
+        );
         let (ea, eb) = (jit.energy(t, &y, &p), interp.energy(t, &y, &p));
-        assert!(same_bits(&[ea.0, ea.1], &[eb.0, eb.1]), "{file}: energies differ");
+        assert!(
+            same_bits(&[ea.0, ea.1], &[eb.0, eb.1]),
+            "{file}: energies differ"
+        );
     }
 }
 
@@ -50,7 +68,10 @@ fn every_example_agrees_between_jit_and_interpreter() {
         .filter(|n| n.ends_with(".emtm"))
         .collect();
     files.sort();
-    assert!(files.len() >= 4, "expected the shipped examples, found {files:?}");
+    assert!(
+        files.len() >= 4,
+        "expected the shipped examples, found {files:?}"
+    );
     for f in &files {
         check_model(f);
     }

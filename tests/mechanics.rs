@@ -187,11 +187,11 @@ fn crane_mass_matrix_is_symmetric_positive_definite() {
 fn arenstorf_orbit_returns_to_its_start_after_one_period() {
     let sys = system(&example("arenstorf.emtm"));
     let m = model(&sys, Backend::Jit);
-    let period = 17.065_216_560_157_962_558_891_720_624_9_f64;
+    let period = 17.065_216_560_157_96_f64;
     let cfg = config(1e-12, 1e-14, OutputGrid::Times(vec![period]));
     let sol = simulate(&m, period, &cfg);
     let y = sol.last_y().expect("a sample at the period");
-    let start = [0.994, 0.0, 0.0, -2.001_585_106_379_082_522_405_378_622_24];
+    let start = [0.994, 0.0, 0.0, -2.001_585_106_379_082_5];
     for k in 0..4 {
         assert!(
             (y[k] - start[k]).abs() <= 1e-6,

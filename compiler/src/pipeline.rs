@@ -280,7 +280,7 @@ fn cholesky_failure(a: &mut [f64], n: usize) -> Option<usize> {
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > 1e-12 * scale) {
+        if d.is_nan() || d <= 1e-12 * scale {
             return Some(j);
         }
         let d = d.sqrt();

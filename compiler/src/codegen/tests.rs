@@ -177,7 +177,13 @@ fn random_dag(rng: &mut Rng) -> (Arena, Vec<ExprId>) {
     for _ in 0..3 {
         pool.push(random_constant(rng, &mut arena));
     }
-    let n_nodes = 20 + rng.below(100);
+    // Mostly small tapes, which find bugs fastest, and now and then one large enough to make
+    // the register allocator spill heavily.
+    let n_nodes = if rng.chance(0.03) {
+        400 + rng.below(800)
+    } else {
+        20 + rng.below(100)
+    };
     for _ in 0..n_nodes {
         let operand = |rng: &mut Rng| {
             if rng.chance(0.6) {
@@ -376,6 +382,22 @@ fn jit_matches_interpreter_bit_for_bit_on_random_tapes() {
         n_ops_total > 20 * n_cases,
         "tapes are too small to test much"
     );
+}
+
+#[test]
+fn offsets_beyond_the_immediate_range_compile() {
+    // y[3e8] lies 2.4 GB into the array, past a 32-bit load offset; the test only checks that
+    // the address arithmetic passes cranelift's verifier, since no such array can be allocated.
+    let far = 300_000_000;
+    let tape = Tape {
+        ops: vec![Op::Input(Input::State(far)), Op::Input(Input::Param(0))],
+        outputs: vec![Reg(0), Reg(1)],
+        tables: Vec::new(),
+        n_state: far as usize + 1,
+        n_param: 1,
+    };
+    let jit = verified_jit(&tape);
+    assert_eq!(jit.n_state(), far as usize + 1);
 }
 
 #[test]

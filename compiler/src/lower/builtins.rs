@@ -447,7 +447,9 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         }
-        if let Some(i) = (1..xs.len()).find(|&i| !(xs[i] > xs[i - 1])) {
+        if let Some(i) = (1..xs.len())
+            .find(|&i| xs[i].partial_cmp(&xs[i - 1]) != Some(std::cmp::Ordering::Greater))
+        {
             self.error(
                 Diagnostic::error(
                     "invalid-table",

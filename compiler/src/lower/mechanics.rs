@@ -516,7 +516,7 @@ impl<'a> Lowerer<'a> {
             return None;
         };
         let norm = values.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !(norm > 1e-12) || !norm.is_finite() {
+        if norm.is_nan() || norm <= 1e-12 || !norm.is_finite() {
             self.error(
                 Diagnostic::error(
                     "zero-axis",
@@ -1134,9 +1134,9 @@ impl<'a> Lowerer<'a> {
 fn check_inertia(m: &[[f64; 3]; 3]) -> Result<(), String> {
     let scale = m.iter().flatten().fold(0.0_f64, |a, &v| a.max(v.abs()));
     let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
-    for i in 0..3 {
-        for j in 0..i {
-            if (m[i][j] - m[j][i]).abs() > tol {
+    for (i, row) in m.iter().enumerate() {
+        for (j, &value) in row.iter().enumerate().take(i) {
+            if (value - m[j][i]).abs() > tol {
                 return Err(format!(
                     "is not symmetric (entry {}{} differs from {}{})",
                     i + 1,

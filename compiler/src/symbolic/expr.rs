@@ -12,7 +12,7 @@ use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
 /// An expression node's identity in its [`Arena`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ExprId(pub u32);
 
 impl ExprId {
@@ -599,12 +599,6 @@ impl Children {
 
     pub fn iter(&self) -> impl Iterator<Item = ExprId> + '_ {
         self.ids[..self.len].iter().copied()
-    }
-}
-
-impl Default for ExprId {
-    fn default() -> ExprId {
-        ExprId(0)
     }
 }
 

@@ -177,13 +177,13 @@ pub fn kinetic_energy_direct(
     for e in elements {
         let mut v = [arena.zero(); 3];
         let mut w = [arena.zero(); 3];
-        for k in 0..n_coords {
+        for (k, &rate) in rates.iter().enumerate() {
             for a in 0..3 {
                 let d = diff(arena, e.com[a], Var::Coord(k as u32), &mut cache);
-                let dv = arena.mul(d, rates[k]);
+                let dv = arena.mul(d, rate);
                 v[a] = arena.add(v[a], dv);
                 if k < e.omega_jacobian.len() {
-                    let dw = arena.mul(e.omega_jacobian[k][a], rates[k]);
+                    let dw = arena.mul(e.omega_jacobian[k][a], rate);
                     w[a] = arena.add(w[a], dw);
                 }
             }

@@ -42,12 +42,29 @@ const MAX_FACTOR_ROUNDS: usize = 32;
 pub fn simplify(arena: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
     let original_count = arena.count(roots);
     let mut current = roots.to_vec();
-    for _ in 0..MAX_PASSES {
+    for pass_idx in 0..MAX_PASSES {
         let Some(next) = Pass::run(arena, &current) else {
             break;
         };
         if next == current {
             break;
+        }
+        if pass_idx >= 1 && std::env::var("DUMP").is_ok() {
+            for (a, b) in current.iter().zip(&next) {
+                if a != b {
+                    let n = |v: super::expr::Var| {
+                        format!("{v:?}")
+                            .replace("Coord", "q")
+                            .replace("Rate", "qd")
+                            .replace("Param", "p")
+                    };
+                    eprintln!(
+                        "PASS DIFF\n  {}\n  {}",
+                        super::print::to_text(arena, *a, &n),
+                        super::print::to_text(arena, *b, &n)
+                    );
+                }
+            }
         }
         current = next;
     }

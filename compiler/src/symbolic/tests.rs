@@ -57,6 +57,7 @@ struct Point {
     time: f64,
     coords: Vec<f64>,
     rates: Vec<f64>,
+    states: Vec<f64>,
     params: Vec<f64>,
 }
 
@@ -66,7 +67,7 @@ impl Point {
             time: self.time,
             coords: &self.coords,
             rates: &self.rates,
-            states: &[],
+            states: &self.states,
             params: &self.params,
         }
     }
@@ -82,7 +83,7 @@ impl Point {
             Var::Coord(i) => point.coords[i as usize] = value,
             Var::Rate(i) => point.rates[i as usize] = value,
             Var::Param(i) => point.params[i as usize] = value,
-            Var::State(_) => {}
+            Var::State(i) => point.states[i as usize] = value,
         }
         point
     }
@@ -102,6 +103,7 @@ fn points(seed: u64, n_points: usize) -> Vec<Point> {
         .map(|_| Point {
             coords: vec![next(), next()],
             rates: vec![next()],
+            states: Vec::new(),
             params: vec![next()],
             time: next(),
         })

@@ -641,3 +641,37 @@ fn mutated_models_never_panic() {
         })
         .expect("no panic on mutated models");
 }
+
+/// The `emtm` blocks of `spec/syntax.md` are complete files: `emtm` blocks must parse cleanly
+/// and `emtm,error` blocks must be rejected, so the chapter cannot drift from the grammar.
+#[test]
+fn spec_examples_parse() {
+    let spec = include_str!("../../../spec/syntax.md");
+    let mut n_ok = 0;
+    let mut n_err = 0;
+    let mut lines = spec.lines();
+    while let Some(line) = lines.next() {
+        let expect_error = match line.trim_end() {
+            "```emtm" => false,
+            "```emtm,error" => true,
+            _ => continue,
+        };
+        let block: Vec<&str> = lines
+            .by_ref()
+            .take_while(|l| l.trim_end() != "```")
+            .collect();
+        let source = block.join("\n");
+        let (_, diagnostics) = parse(FILE, &source);
+        if expect_error {
+            assert!(!diagnostics.is_empty(), "should fail:\n{source}");
+            n_err += 1;
+        } else {
+            assert!(diagnostics.is_empty(), "{source}\n{diagnostics:#?}");
+            n_ok += 1;
+        }
+    }
+    assert!(
+        n_ok >= 10 && n_err >= 6,
+        "{n_ok} ok and {n_err} error blocks"
+    );
+}

@@ -94,6 +94,7 @@ fn point(q: f64) -> Point {
         time: 0.0,
         coords: vec![q],
         rates: vec![0.0],
+        states: Vec::new(),
         params: vec![2.0, 9.81, 0.75],
     }
 }
@@ -165,6 +166,7 @@ fn one_cache_serves_several_variables_and_repeats() {
         time: 0.0,
         coords: vec![0.5, -1.5],
         rates: vec![],
+        states: Vec::new(),
         params: vec![],
     };
     let values = eval(&arena, &[dx, dy], &p.env());

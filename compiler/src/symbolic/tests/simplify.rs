@@ -211,6 +211,7 @@ fn x_times_its_inverse_is_one_even_where_x_is_zero() {
         time: 0.0,
         coords: vec![0.0, 2.0],
         rates: vec![],
+        states: Vec::new(),
         params: vec![],
     };
     assert!(eval(&arena, &[product], &at_zero.env())[0].is_nan());
@@ -255,6 +256,7 @@ fn overflowing_coefficients_are_left_alone() {
         time: 0.0,
         coords: vec![1e-300, 2.0],
         rates: vec![],
+        states: Vec::new(),
         params: vec![],
     };
     let before = eval(&arena, &roots, &point.env());
@@ -391,6 +393,7 @@ fn three_link_kinetic_energy_shrinks_and_keeps_its_value() {
         time: 0.0,
         coords: vec![0.3, -0.7, 1.1],
         rates: vec![0.9, -0.4, 0.25],
+        states: vec![0.2, -0.1, 0.4],
         params: (0..21).map(|i| 1.0 + 0.1 * f64::from(i)).collect(),
     };
     let mut report = Vec::new();
@@ -398,8 +401,14 @@ fn three_link_kinetic_energy_shrinks_and_keeps_its_value() {
         ("T (squared sums)", vec![squared]),
         ("T (expanded)", vec![expanded]),
         ("mass matrix", mass_matrix.clone()),
-        ("Lagrange residuals from squared T", residuals_squared.clone()),
-        ("Lagrange residuals from expanded T", residuals_expanded.clone()),
+        (
+            "Lagrange residuals from squared T",
+            residuals_squared.clone(),
+        ),
+        (
+            "Lagrange residuals from expanded T",
+            residuals_expanded.clone(),
+        ),
     ] {
         let before = arena.count(&roots);
         let start = Instant::now();

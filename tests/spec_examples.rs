@@ -1,0 +1,262 @@
+//! Every ```` ```emtm ```` block of every `spec/*.md` chapter is compiled here, so the language
+//! reference cannot drift from the compiler.
+//!
+//! Fence tags:
+//! - ```` ```emtm ```` — a complete file that must compile without error diagnostics.
+//! - ```` ```emtm,error-CODE ```` — a complete file that must fail with diagnostic `CODE`.
+//! - anything else (```` ```text ````, ```` ```sh ````, ...) — not compiled.
+//!
+//! Chapters written as references of the whole language (`STRICT_CHAPTERS`) must use complete
+//! models in every `emtm` block. Other chapters may show fragments under an `emtm` tag; those
+//! blocks (they contain no `model `) are skipped and listed on standard error, so that they can
+//! be retagged by the chapter's author.
+
+use std::path::{Path, PathBuf};
+
+use emtm_compiler::diag::render::render;
+use emtm_compiler::diag::{Diagnostics, SourceMap};
+use emtm_compiler::pipeline::{self, CompileOptions, Timings};
+use emtm_compiler::resolve::NoFiles;
+
+/// Chapters in which every `emtm` block must be a complete, compiling file.
+const STRICT_CHAPTERS: &[&str] = &["language.md", "cli.md", "README.md"];
+
+/// What a fenced block claims about itself.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Expectation {
+    Compiles,
+    FailsWith(String),
+}
+
+/// One fenced `emtm` block of a Markdown file.
+#[derive(Clone, Debug)]
+struct Block {
+    /// 1-based line of the opening fence.
+    line: usize,
+    expectation: Expectation,
+    text: String,
+}
+
+/// The `emtm` blocks of a Markdown text, in order. Fences may be indented (inside lists); the
+/// closing fence is the next line that is a bare run of backticks.
+fn emtm_blocks(markdown: &str) -> Vec<Block> {
+    let mut blocks = Vec::new();
+    let mut open: Option<(usize, Option<Expectation>, Vec<&str>)> = None;
+    for (index, line) in markdown.lines().enumerate() {
+        let trimmed = line.trim_start();
+        match open.take() {
+            None => {
+                if let Some(info) = trimmed.strip_prefix("```") {
+                    open = Some((index + 1, expectation(info.trim()), Vec::new()));
+                }
+            }
+            Some((start, expect, mut body)) => {
+                if trimmed.trim_end() == "```" {
+                    if let Some(expectation) = expect {
+                        blocks.push(Block {
+                            line: start,
+                            expectation,
+                            text: body.join("\n"),
+                        });
+                    }
+                } else {
+                    // Indented fences indent their content the same way; the parser does not care.
+                    body.push(line);
+                    open = Some((start, expect, body));
+                }
+            }
+        }
+    }
+    blocks
+}
+
+/// `emtm` → must compile; `emtm,error-CODE` → must fail with CODE; anything else → `None`.
+fn expectation(info: &str) -> Option<Expectation> {
+    let mut parts = info.split(',').map(str::trim);
+    if parts.next() != Some("emtm") {
+        return None;
+    }
+    let mut expectation = Expectation::Compiles;
+    for part in parts {
+        if let Some(code) = part.strip_prefix("error-") {
+            expectation = Expectation::FailsWith(code.to_string());
+        }
+    }
+    Some(expectation)
+}
+
+/// Compile one block as the root file `name`; the rendered diagnostics and whether a system
+/// came out.
+fn compile(name: &str, text: &str) -> (Diagnostics, String, bool) {
+    let mut sources = SourceMap::default();
+    let root = sources.add(name, text);
+    let options = CompileOptions {
+        model: None,
+        overrides: Vec::new(),
+        simplify: true,
+    };
+    let mut diags = Diagnostics::default();
+    let mut timings = Timings::default();
+    let system = pipeline::compile(
+        &mut sources,
+        root,
+        &NoFiles,
+        &options,
+        &mut diags,
+        &mut timings,
+    );
+    let rendered = render(&diags.items, &sources, false);
+    (diags, rendered, system.is_some())
+}
+
+fn spec_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("spec")
+}
+
+/// Every `spec/*.md` file, sorted by name so failures are reported in a stable order.
+fn chapters() -> Vec<PathBuf> {
+    let dir = spec_dir();
+    let entries =
+        std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()));
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|ext| ext == "md"))
+        .collect();
+    paths.sort();
+    paths
+}
+
+/// Check one block; a description of the failure, if any.
+fn check_block(file_name: &str, block: &Block) -> Option<String> {
+    let name = format!("spec/{file_name}:{}", block.line);
+    let (diags, rendered, compiled) = compile(&name, &block.text);
+    match &block.expectation {
+        Expectation::Compiles => {
+            if diags.has_errors() || !compiled {
+                return Some(format!(
+                    "spec/{file_name}, block at line {} should compile but does not:\n{rendered}",
+                    block.line
+                ));
+            }
+        }
+        Expectation::FailsWith(code) => {
+            let found = diags.items.iter().any(|d| d.is_error() && d.code == code);
+            if !found {
+                return Some(format!(
+                    "spec/{file_name}, block at line {} should fail with `{code}`; diagnostics were:\n{}",
+                    block.line,
+                    if rendered.is_empty() {
+                        "(none)"
+                    } else {
+                        &rendered
+                    }
+                ));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn every_emtm_block_in_the_spec_compiles_as_tagged() {
+    let mut failures = Vec::new();
+    let mut skipped = Vec::new();
+    let mut checked = 0;
+    for path in chapters() {
+        let file_name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let markdown = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+        let strict = STRICT_CHAPTERS.contains(&file_name.as_str());
+        for block in emtm_blocks(&markdown) {
+            if !block.text.contains("model ") {
+                if strict {
+                    failures.push(format!(
+                        "spec/{file_name}, block at line {}: an `emtm` block must be a complete file with a model (tag fragments `text`)",
+                        block.line
+                    ));
+                } else {
+                    skipped.push(format!("spec/{file_name}:{}", block.line));
+                }
+                continue;
+            }
+            checked += 1;
+            failures.extend(check_block(&file_name, &block));
+        }
+    }
+    if !skipped.is_empty() {
+        eprintln!(
+            "skipped {} `emtm` blocks without a model: {}",
+            skipped.len(),
+            skipped.join(", ")
+        );
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {checked} spec blocks failed:\n\n{}",
+        failures.len(),
+        failures.join("\n\n")
+    );
+}
+
+/// The language reference must keep its examples: a chapter that lost its fences (or a parser
+/// that stopped finding them) would otherwise pass the test above vacuously.
+#[test]
+fn the_language_reference_has_compiling_and_failing_examples() {
+    let path = spec_dir().join("language.md");
+    let markdown = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    let blocks = emtm_blocks(&markdown);
+    let compiling = blocks
+        .iter()
+        .filter(|b| b.expectation == Expectation::Compiles)
+        .count();
+    let failing = blocks.len() - compiling;
+    assert!(
+        compiling >= 20,
+        "expected at least 20 compiling examples, found {compiling}"
+    );
+    assert!(
+        failing >= 2,
+        "expected at least 2 error examples, found {failing}"
+    );
+}
+
+#[test]
+fn fences_are_split_by_tag_and_closed_by_a_bare_fence() {
+    let markdown = "text\n```emtm\nmodel A {}\n```\n```text\nmodel B\n```\n  ```emtm,error-unknown-name\n  model C { let a = b; }\n  ```\n```emtm-fragment\nx\n```\n";
+    let blocks = emtm_blocks(markdown);
+    assert_eq!(blocks.len(), 2, "{blocks:?}");
+    assert_eq!(blocks[0].line, 2);
+    assert_eq!(blocks[0].expectation, Expectation::Compiles);
+    assert_eq!(blocks[0].text, "model A {}");
+    assert_eq!(blocks[1].line, 8);
+    assert_eq!(
+        blocks[1].expectation,
+        Expectation::FailsWith("unknown-name".to_string())
+    );
+    assert_eq!(blocks[1].text, "  model C { let a = b; }");
+}
+
+#[test]
+fn an_error_block_fails_the_check_when_the_code_differs() {
+    let block = Block {
+        line: 1,
+        expectation: Expectation::FailsWith("unit-mismatch".to_string()),
+        text: "model A { let a = b; }".to_string(),
+    };
+    let failure = check_block("test.md", &block);
+    assert!(
+        failure
+            .as_deref()
+            .is_some_and(|f| f.contains("unknown-name")),
+        "{failure:?}"
+    );
+    let good = Block {
+        expectation: Expectation::FailsWith("unknown-name".to_string()),
+        ..block
+    };
+    assert_eq!(check_block("test.md", &good), None);
+}
