@@ -198,11 +198,15 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     roots.extend(&equations.forcing);
     roots.extend(&state_rates);
     let derived = lowered.arena.count(&roots);
-    let roots = if options.simplify {
+    roots.push(equations.kinetic);
+    roots.push(potential);
+    let mut roots = if options.simplify {
         simplify(&mut lowered.arena, &roots)
     } else {
         roots
     };
+    let potential = roots.pop().expect("invariant: potential root pushed above");
+    let kinetic = roots.pop().expect("invariant: kinetic root pushed above");
     let simplified = lowered.arena.count(&roots);
     let mut mass_matrix = vec![ExprId(0); n * n];
     let mut next = roots.iter().copied();
@@ -232,7 +236,7 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         mass_matrix,
         forcing,
         state_rates,
-        kinetic: equations.kinetic,
+        kinetic,
         potential,
         initial,
         simulation: lowered.simulation,

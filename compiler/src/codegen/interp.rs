@@ -3,7 +3,7 @@
 //! The interpreter is the executable definition of [`Op`]'s semantics: one `f64` register per
 //! instruction, evaluated in order. It is what the JIT is tested against, what runs where no JIT
 //! is available, and what a debugger can single-step. Speed is secondary to being obviously
-//! right, but it still does not allocate per call ([`Interpreter::eval_with`]).
+//! right, but it still does not allocate per call.
 //!
 //! [`verify`] is the gate in front of both back ends: a [`Tape`] is plain data with public
 //! fields, and an out-of-range register or a malformed table would otherwise become an index
@@ -15,6 +15,7 @@
 //! - every table has at least two points, strictly increasing abscissas, as many values as
 //!   abscissas, and (cubic method) one node slope per point.
 
+use std::cell::RefCell;
 use std::cmp::Ordering;
 use std::fmt;
 
@@ -238,9 +239,19 @@ impl Interpreter {
         }
     }
 
-    /// [`Interpreter::eval_with`] with a fresh scratch buffer: convenient, but allocates.
+    /// [`Interpreter::eval_with`] with a per-thread scratch buffer, so that callers holding only
+    /// `&self` do not allocate per call either (the buffer grows to the largest tape the thread
+    /// has run and stays).
     pub fn eval(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
-        let mut registers = Vec::with_capacity(self.tape.ops.len());
-        self.eval_with(&mut registers, t, y, p, out);
+        SCRATCH.with(|scratch| match scratch.try_borrow_mut() {
+            Ok(mut registers) => self.eval_with(&mut registers, t, y, p, out),
+            // Evaluation never calls back into user code, so the buffer cannot be in use; a
+            // fresh one keeps this correct even if that ever changes.
+            Err(_) => self.eval_with(&mut Vec::new(), t, y, p, out),
+        });
     }
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
 }

@@ -551,7 +551,9 @@ struct NodeHasher {
 
 impl Hasher for NodeHasher {
     fn finish(&self) -> u64 {
-        self.hash
+        // The multiplication leaves its best bits at the top, while the table picks buckets
+        // with the low ones (and constants such as 2.0 have all-zero low bits).
+        self.hash.rotate_left(26)
     }
 
     fn write(&mut self, bytes: &[u8]) {

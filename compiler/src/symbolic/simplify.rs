@@ -26,7 +26,7 @@
 //! the roots stop changing (at most [`MAX_PASSES`]), which is what makes `simplify` idempotent,
 //! and the result is only accepted when it has no more reachable nodes than the input.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use super::expr::{Arena, ExprId, Func1, Func2, Node, eval_powi};
 
@@ -42,29 +42,12 @@ const MAX_FACTOR_ROUNDS: usize = 32;
 pub fn simplify(arena: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
     let original_count = arena.count(roots);
     let mut current = roots.to_vec();
-    for pass_idx in 0..MAX_PASSES {
+    for _ in 0..MAX_PASSES {
         let Some(next) = Pass::run(arena, &current) else {
             break;
         };
         if next == current {
             break;
-        }
-        if pass_idx >= 1 && std::env::var("DUMP").is_ok() {
-            for (a, b) in current.iter().zip(&next) {
-                if a != b {
-                    let n = |v: super::expr::Var| {
-                        format!("{v:?}")
-                            .replace("Coord", "q")
-                            .replace("Rate", "qd")
-                            .replace("Param", "p")
-                    };
-                    eprintln!(
-                        "PASS DIFF\n  {}\n  {}",
-                        super::print::to_text(arena, *a, &n),
-                        super::print::to_text(arena, *b, &n)
-                    );
-                }
-            }
         }
         current = next;
     }
@@ -512,6 +495,7 @@ impl<'a> Pass<'a> {
                     term.coeff = 0.0;
                 }
             }
+            self.expand_cancelling_sums(&mut terms, &mut expansions);
             for (coeff, base) in expansions {
                 if let Some(sum) = self.atomized.get(&base).cloned() {
                     let scaled = self.poly_scale(sum, coeff);
@@ -529,71 +513,109 @@ impl<'a> Pass<'a> {
             });
             poly.constant = self.checked(poly.constant);
             terms.sort_by(|x, y| x.factors.cmp(&y.factors));
-            let mut merged: Vec<Term> = Vec::with_capacity(terms.len());
-            for term in terms {
-                match merged.last_mut() {
-                    Some(last) if last.factors == term.factors => {
-                        last.coeff += term.coeff;
-                        if !last.coeff.is_finite() {
-                            self.poisoned = true;
-                        }
-                    }
-                    _ => merged.push(term),
+            let mut overflow = false;
+            // `dedup_by` hands over (later, kept): like terms add into the one kept.
+            terms.dedup_by(|later, kept| {
+                if later.factors != kept.factors {
+                    return false;
                 }
-            }
-            merged.retain(|term| term.coeff != 0.0);
-            poly.terms = merged;
+                kept.coeff += later.coeff;
+                overflow |= !kept.coeff.is_finite();
+                true
+            });
+            self.poisoned |= overflow;
+            terms.retain(|term| term.coeff != 0.0);
+            poly.terms = terms;
             if !self.apply_pythagoras(poly) {
                 return;
             }
         }
     }
 
-    fn normalize_term(&mut self, term: &mut Term) {
-        term.factors.sort_by_key(|&(base, _)| base);
-        let mut merged: Factors = Vec::with_capacity(term.factors.len());
-        for &(base, e) in &term.factors {
-            match merged.last_mut() {
-                Some(last) if last.0 == base => match last.1.checked_add(e) {
-                    Some(sum) => last.1 = sum,
-                    None => self.poisoned = true,
-                },
-                _ => merged.push((base, e)),
+    /// `k S` for a shared sum `S` stays one term unless one of the terms of `S` also occurs
+    /// among `terms`: then it is distributed, so that `x - (x + y)` becomes `-y` even when
+    /// `x + y` is used elsewhere.
+    fn expand_cancelling_sums(&self, terms: &mut [Term], expansions: &mut Vec<(f64, ExprId)>) {
+        let is_sum_term = |term: &Term| matches!(term.factors[..], [(base, 1)] if self.atomized.contains_key(&base));
+        if !terms.iter().any(is_sum_term) {
+            return;
+        }
+        let present: HashSet<&[(ExprId, i32)]> = terms
+            .iter()
+            .filter(|term| term.coeff != 0.0 && !is_sum_term(term))
+            .map(|term| term.factors.as_slice())
+            .collect();
+        let mut chosen = Vec::new();
+        for (term_idx, term) in terms.iter().enumerate() {
+            if term.coeff == 0.0 || !is_sum_term(term) {
+                continue;
+            }
+            let base = term.factors[0].0;
+            let cancels = self.atomized.get(&base).is_some_and(|sum| {
+                sum.terms
+                    .iter()
+                    .any(|inner| present.contains(inner.factors.as_slice()))
+            });
+            if cancels {
+                chosen.push((term_idx, term.coeff, base));
             }
         }
+        for (term_idx, coeff, base) in chosen {
+            expansions.push((coeff, base));
+            terms[term_idx].coeff = 0.0;
+        }
+    }
+
+    /// Sort and merge the factors of a term and fold its constant factors, in place (this runs
+    /// for every term of every sum, so it does not allocate).
+    fn normalize_term(&mut self, term: &mut Term) {
+        let factors = &mut term.factors;
+        factors.sort_unstable_by_key(|&(base, _)| base);
+        let mut n_kept = 0;
+        for read in 0..factors.len() {
+            let (base, e) = factors[read];
+            if n_kept > 0 && factors[n_kept - 1].0 == base {
+                match factors[n_kept - 1].1.checked_add(e) {
+                    Some(sum) => factors[n_kept - 1].1 = sum,
+                    None => self.poisoned = true,
+                }
+            } else {
+                factors[n_kept] = (base, e);
+                n_kept += 1;
+            }
+        }
+        factors.truncate(n_kept);
         let mut coeff = term.coeff;
         // Constant divisors that cannot be folded exactly are gathered into one, `x / 15` rather
         // than `x / 3 / 5`, which is also what the constructors make of the rebuilt product.
         let mut divisor = 1.0;
-        let mut factors: Factors = Vec::with_capacity(merged.len());
-        for (base, e) in merged {
+        let arena = &*self.arena;
+        factors.retain(|&(base, e)| {
             if e == 0 {
-                continue;
+                return false;
             }
-            let Some(value) = self.arena.as_const(base) else {
-                factors.push((base, e));
-                continue;
+            let Some(value) = arena.as_const(base) else {
+                return true;
             };
             let folded = coeff * eval_powi(value, e);
             if (e > 0 || is_power_of_two(value)) && folded.is_finite() {
                 coeff = folded;
-                continue;
+                return false;
             }
             let power = eval_powi(value, -e);
             if e < 0 && (divisor * power).is_finite() {
                 divisor *= power;
+                false
             } else {
-                factors.push((base, e));
+                true
             }
-        }
+        });
         if divisor != 1.0 {
             let divisor_id = self.arena.constant(divisor);
-            factors.push((divisor_id, -1));
-            factors.sort_by_key(|&(base, _)| base);
+            term.factors.push((divisor_id, -1));
+            term.factors.sort_unstable_by_key(|&(base, _)| base);
         }
-        let merged = factors;
         term.coeff = coeff;
-        term.factors = merged;
     }
 
     /// Replace each pair `k sin²u · m`, `k cos²u · m` by `k m`; whether anything changed.
@@ -857,7 +879,4 @@ fn most_common_factor(terms: &[Term]) -> Option<(ExprId, i32)> {
         start = end;
     }
     best.map(|(_, base, exponent)| (base, exponent))
-}
-pub fn simplify_once_experiment(arena: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
-    Pass::run(arena, roots).unwrap_or(roots.to_vec())
 }

@@ -118,12 +118,12 @@ type Step = (u8, u16, u16, u16, i8);
 /// one node built with the folding constructors from earlier nodes. Operands are biased towards
 /// recent nodes so that expressions get deep, and sums of like terms and `sin² + cos²` pairs
 /// are generated on purpose so that simplification has something to find.
-pub(super) struct RandomDag {
-    pub(super) arena: Arena,
-    pub(super) roots: Vec<ExprId>,
+struct RandomDag {
+    arena: Arena,
+    roots: Vec<ExprId>,
 }
 
-pub(super) fn random_dag(steps: &[Step], n_roots: usize) -> RandomDag {
+fn random_dag(steps: &[Step], n_roots: usize) -> RandomDag {
     let mut arena = Arena::new();
     let linear = arena.add_table(TableData::new(
         vec![-1.0, 0.0, 0.5, 2.0],
@@ -281,7 +281,8 @@ fn largest_intermediate(arena: &Arena, roots: &[ExprId], point: &Point, strict: 
 
 /// Whether some node under `roots` sits within `margin` of a point where it jumps or leaves its
 /// domain (a comparison between nearly equal values, a select condition or `sign` argument near
-/// zero, a table slope near a break point, `sqrt`/`log`/`pow` near zero, `asin`/`acos` near ±1).
+/// zero, a table slope near a break point, `sqrt`/`log`/`pow` near zero, `asin`/`acos` near ±1,
+/// `atan2` near its branch cut).
 /// There, rounding differences of a rewritten expression legitimately change the result.
 fn near_discontinuity(arena: &Arena, roots: &[ExprId], point: &Point, margin: f64) -> bool {
     use super::expr::Node;
@@ -299,6 +300,8 @@ fn near_discontinuity(arena: &Arena, roots: &[ExprId], point: &Point, margin: f6
         Node::Func1(Func1::Sign | Func1::Sqrt | Func1::Log, a) => near(v(a), 0.0),
         Node::Func1(Func1::Asin | Func1::Acos, a) => near(v(a).abs(), 1.0),
         Node::Func2(Func2::Pow, a, _) => near(v(a), 0.0),
+        // The branch cut along the negative x axis, where the sign of a zero y decides ±π.
+        Node::Func2(Func2::Atan2, y, x) => near(v(y), 0.0) && v(x) <= margin,
         Node::TableSlope(table, x) => arena
             .tables
             .get(table.0 as usize)

@@ -118,7 +118,7 @@ fn is_punctuation(rule: Rule) -> bool {
 }
 
 impl Builder {
-    pub(super) fn new(file: FileId, _source: &str, base: usize) -> Builder {
+    pub(super) fn new(file: FileId, base: usize) -> Builder {
         Builder {
             file,
             base,

@@ -28,7 +28,7 @@ pub(super) fn parse_file(file: FileId, source: &str) -> (ast::File, Vec<Diagnost
     }
     match EmtmParser::parse(Rule::file, source) {
         Ok(mut pairs) => {
-            let mut builder = Builder::new(file, source, 0);
+            let mut builder = Builder::new(file, 0);
             let items = match pairs.next() {
                 Some(file_pair) => builder.file(file_pair),
                 None => Vec::new(),
@@ -51,7 +51,7 @@ pub(super) fn parse_expression(file: FileId, source: &str) -> (Option<ast::Expr>
     }
     match EmtmParser::parse(Rule::expression, source) {
         Ok(mut pairs) => {
-            let mut builder = Builder::new(file, source, 0);
+            let mut builder = Builder::new(file, 0);
             let expr = pairs.next().and_then(|pair| builder.expression_entry(pair));
             (expr, builder.finish())
         }
@@ -82,7 +82,7 @@ fn leading_items(
         if end > error_offset || end == offset {
             break;
         }
-        let mut builder = Builder::new(file, source, offset);
+        let mut builder = Builder::new(file, offset);
         items.extend(builder.leading_item(pair));
         diagnostics.extend(builder.finish());
         offset = end;

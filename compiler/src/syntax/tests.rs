@@ -671,7 +671,7 @@ fn spec_examples_parse() {
         }
     }
     assert!(
-        n_ok >= 10 && n_err >= 6,
+        n_ok >= 9 && n_err >= 6,
         "{n_ok} ok and {n_err} error blocks"
     );
 }

@@ -8,7 +8,10 @@ use super::super::diff::{DiffCache, diff};
 use super::super::eval::{eval, eval_one};
 use super::super::expr::{Arena, Func1, Node, Var};
 use super::super::print::to_text;
-use super::{LEAVES, Point, cubic_table, names, points, random_dag, runner, steps_strategy};
+use super::{
+    LEAVES, Point, cubic_table, largest_intermediate, names, points, random_dag, runner,
+    steps_strategy,
+};
 
 /// Central difference of `f` in `var` with step `h`, and the two one-sided differences.
 fn differences(f: &dyn Fn(&Point) -> f64, point: &Point, var: Var, h: f64) -> (f64, f64, f64) {
@@ -51,7 +54,9 @@ fn derivatives_match_central_differences_on_random_dags() {
                 total.set(total.get() + 1);
                 let value = f(&point);
                 let symbolic = eval_one(arena, derivative, &point.env());
-                if !value.is_finite() || !symbolic.is_finite() || value.abs() > 1e6 {
+                // Huge intermediates (cos of 1e60) make finite differences meaningless.
+                let largest = largest_intermediate(arena, &[root], &point, false);
+                if !value.is_finite() || !symbolic.is_finite() || largest > 1e6 {
                     continue;
                 }
                 let h = 1e-6 * point.get(var).abs().max(1.0);

@@ -1,0 +1,382 @@
+//! The loader crane benchmark: how long `examples/crane.emtm` takes to compile, stage by stage,
+//! and how fast the compiled right-hand side runs next to a hand-written native one
+//! ([`HandCrane`]) and the reference interpreter.
+//!
+//! Criterion measures each case first (short measurement times, so the whole run stays under a
+//! minute); a summary table with our own timing loops follows, with the ratios and the peer
+//! figures we compare against. Under `cargo test --benches` every case runs once.
+
+#[path = "../tests/hand_crane/mod.rs"]
+mod hand_crane;
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::Criterion;
+use emtm_compiler::compiled::{Backend, CompiledModel};
+use emtm_compiler::diag::{Diagnostics, SourceMap};
+use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
+use emtm_compiler::resolve::NoFiles;
+use emtm_runtime::model::Model;
+use emtm_runtime::output::Observer;
+use emtm_runtime::solvers::{
+    AbsoluteTolerance, Config, Dopri5, OutputGrid, Solver, Stats, StepSize,
+};
+use emtm_runtime::system::{MechanicalSystem, OdeSystem};
+use hand_crane::{HandCrane, N_DYNAMICS, N_Y};
+
+const CRANE_SOURCE: &str = include_str!("../examples/crane.emtm");
+
+/// The example's `simulation` block: 5 s at rtol 1e-8, output every 10 ms; atol as `emtm run`
+/// derives it (rtol · 1e-3).
+const T_END: f64 = 5.0;
+const RTOL: f64 = 1e-8;
+const ATOL: f64 = 1e-11;
+const DT_OUT: f64 = 0.01;
+
+/// Peer figures for a comparable three-link crane (no hydraulic states).
+const PEER_CASADI_QDD_NS: f64 = 270.0;
+const PEER_DIFFSOL_TRAJECTORY_MS: f64 = 0.12;
+const PEER_CASADI_DERIVATION_MS: f64 = 6.5;
+
+fn compile_system(timings: &mut Timings) -> System {
+    let mut sources = SourceMap::default();
+    let root = sources.add("crane.emtm", CRANE_SOURCE);
+    let options = CompileOptions {
+        model: None,
+        overrides: Vec::new(),
+        simplify: true,
+    };
+    let mut diags = Diagnostics::default();
+    let system = pipeline::compile(&mut sources, root, &NoFiles, &options, &mut diags, timings);
+    system.unwrap_or_else(|| {
+        panic!(
+            "the crane example does not compile:\n{}",
+            emtm_compiler::diag::render::render(&diags.items, &sources, false)
+        )
+    })
+}
+
+fn build(system: &System, backend: Backend) -> CompiledModel {
+    CompiledModel::build(system, backend).expect("the crane compiles to code")
+}
+
+/// A representative moving state: the initial pose with all joints turning, the motor on.
+fn moving_state() -> (f64, [f64; N_Y]) {
+    let mut y = [0.0; N_Y];
+    HandCrane.initial_state(&[], &mut y);
+    y[3..6].copy_from_slice(&[0.3, -0.2, 0.4]);
+    (1.0, y)
+}
+
+fn trajectory_config() -> Config {
+    Config {
+        rtol: RTOL,
+        atol: AbsoluteTolerance::Scalar(ATOL),
+        step_size: StepSize::Adaptive {
+            initial: None,
+            max: f64::INFINITY,
+        },
+        max_steps: 1_000_000,
+        output: OutputGrid::Interval(DT_OUT),
+    }
+}
+
+/// Keeps only the last sample, so the timing is the solver's and not a recorder's.
+struct LastSample {
+    y: [f64; N_Y],
+}
+
+impl Observer for LastSample {
+    fn record(&mut self, _t: f64, y: &[f64]) {
+        self.y.copy_from_slice(y);
+    }
+}
+
+/// One 5 s run from the model's initial state; its stats and final state.
+fn run_trajectory(model: &dyn Model, p: &[f64], solver: &mut Dopri5) -> (Stats, [f64; N_Y]) {
+    let mut system = MechanicalSystem::new(model, p).expect("parameter vector of the crane");
+    let y0 = system.initial_state();
+    let mut last = LastSample { y: [0.0; N_Y] };
+    let stats = solver
+        .integrate(
+            &mut system,
+            0.0,
+            &y0,
+            T_END,
+            &trajectory_config(),
+            &mut last,
+        )
+        .unwrap_or_else(|failure| panic!("the crane run failed: {}", failure.error));
+    (stats, last.y)
+}
+
+/// Every case the benchmark times, built once.
+struct Cases {
+    jit: CompiledModel,
+    interpreter: CompiledModel,
+    p: Vec<f64>,
+    t: f64,
+    y: [f64; N_Y],
+}
+
+impl Cases {
+    fn new() -> Cases {
+        let system = compile_system(&mut Timings::default());
+        let jit = build(&system, Backend::Jit);
+        let interpreter = build(&system, Backend::Interpreter);
+        let p = jit.param_values.clone();
+        let (t, y) = moving_state();
+        Cases {
+            jit,
+            interpreter,
+            p,
+            t,
+            y,
+        }
+    }
+
+    fn jit_raw(&self, out: &mut [f64; N_DYNAMICS]) {
+        let function = self.jit.dynamics_jit().expect("the JIT model has JIT code");
+        assert!(
+            function.n_state() == N_Y
+                && function.n_param() == self.p.len()
+                && function.n_outputs() == N_DYNAMICS
+        );
+        let raw = function.raw();
+        // SAFETY: the lengths were checked against the function's just above, `out` is a unique
+        // borrow, and `self.jit` keeps the code alive for the call.
+        unsafe {
+            raw(
+                black_box(self.t),
+                black_box(self.y.as_ptr()),
+                self.p.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        }
+    }
+}
+
+fn criterion_benches(criterion: &mut Criterion, cases: &Cases) {
+    let mut group = criterion.benchmark_group("crane_compile");
+    group.bench_function("parse_to_jit", |b| {
+        b.iter(|| build(&compile_system(&mut Timings::default()), Backend::Jit))
+    });
+    group.finish();
+
+    let mut group = criterion.benchmark_group("crane_dynamics");
+    let mut out = [0.0; N_DYNAMICS];
+    group.bench_function("jit_raw", |b| {
+        b.iter(|| {
+            cases.jit_raw(&mut out);
+            black_box(&out);
+        })
+    });
+    let dynamics_cases: [(&str, &dyn Model); 3] = [
+        ("jit_model", &cases.jit),
+        ("interpreter", &cases.interpreter),
+        ("hand_written", &HandCrane),
+    ];
+    for (name, model) in dynamics_cases {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                model.eval_dynamics(black_box(cases.t), black_box(&cases.y), &cases.p, &mut out);
+                black_box(&out);
+            })
+        });
+    }
+    group.finish();
+
+    let mut group = criterion.benchmark_group("crane_qdd");
+    let rhs_cases: [(&str, &dyn Model); 2] = [("jit", &cases.jit), ("hand_written", &HandCrane)];
+    for (name, model) in rhs_cases {
+        let mut system = MechanicalSystem::new(model, &cases.p).expect("crane parameters");
+        let mut dy = [0.0; N_Y];
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                system
+                    .rhs(black_box(cases.t), black_box(&cases.y), &mut dy)
+                    .expect("a regular state");
+                black_box(&dy);
+            })
+        });
+    }
+    group.finish();
+
+    let mut group = criterion.benchmark_group("crane_trajectory_5s");
+    group.sample_size(10);
+    let mut solver = Dopri5::new();
+    for (name, model) in rhs_cases {
+        group.bench_function(name, |b| {
+            b.iter(|| run_trajectory(model, &cases.p, &mut solver))
+        });
+    }
+    group.finish();
+}
+
+/// Mean nanoseconds per call of `work`, the best of five batches of `n_calls` (the minimum
+/// discards batches another process interrupted).
+fn nanoseconds_per_call(n_calls: u32, mut work: impl FnMut()) -> f64 {
+    (0..5)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..n_calls {
+                work();
+            }
+            start.elapsed().as_secs_f64() * 1e9 / f64::from(n_calls)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn print_compile_table(n_compiles: u32) {
+    let mut sum = [0.0_f64; 6];
+    let mut best_total = f64::INFINITY;
+    let mut last_ops = 0;
+    for _ in 0..n_compiles {
+        let start = Instant::now();
+        let mut timings = Timings::default();
+        let system = compile_system(&mut timings);
+        let model = build(&system, Backend::Jit);
+        let total = start.elapsed().as_secs_f64();
+        let stages = [
+            timings.parse,
+            timings.lower,
+            timings.derive,
+            timings.simplify,
+            model.codegen_seconds,
+            total,
+        ];
+        for (acc, stage) in sum.iter_mut().zip(stages) {
+            *acc += stage;
+        }
+        best_total = best_total.min(total);
+        last_ops = model.dynamics_ops;
+    }
+    let names = [
+        "parse",
+        "lower",
+        "derive",
+        "simplify",
+        "codegen (JIT)",
+        "total",
+    ];
+    println!("\ncrane compile time, mean of {n_compiles} compilations (parse → finalized JIT)");
+    for (name, acc) in names.iter().zip(sum) {
+        println!("  {name:<14} {:>8.3} ms", acc * 1e3 / f64::from(n_compiles));
+    }
+    println!(
+        "  best total     {:>8.3} ms   (target < 20 ms)",
+        best_total * 1e3
+    );
+    println!("  dynamics tape: {last_ops} instructions");
+    let derive_ms = (sum[2] + sum[3]) * 1e3 / f64::from(n_compiles);
+    println!(
+        "  derive + simplify {derive_ms:.3} ms vs CasADi derivation ~{PEER_CASADI_DERIVATION_MS} ms \
+         (ratio {:.2})",
+        derive_ms / PEER_CASADI_DERIVATION_MS
+    );
+}
+
+fn print_summary(cases: &Cases) {
+    const N_CALLS: u32 = 200_000;
+    let mut out = [0.0; N_DYNAMICS];
+    let jit_raw = nanoseconds_per_call(N_CALLS, || {
+        cases.jit_raw(&mut out);
+        black_box(&out);
+    });
+    let mut eval = |model: &dyn Model, n_calls: u32| {
+        nanoseconds_per_call(n_calls, || {
+            model.eval_dynamics(black_box(cases.t), black_box(&cases.y), &cases.p, &mut out);
+            black_box(&out);
+        })
+    };
+    let jit_model = eval(&cases.jit, N_CALLS);
+    let interpreter = eval(&cases.interpreter, N_CALLS / 10);
+    let hand = eval(&HandCrane, N_CALLS);
+    let qdd = |model: &dyn Model| {
+        let mut system = MechanicalSystem::new(model, &cases.p).expect("crane parameters");
+        let mut dy = [0.0; N_Y];
+        nanoseconds_per_call(N_CALLS, || {
+            system
+                .rhs(black_box(cases.t), black_box(&cases.y), &mut dy)
+                .expect("a regular state");
+            black_box(&dy);
+        })
+    };
+    let jit_qdd = qdd(&cases.jit);
+    let hand_qdd = qdd(&HandCrane);
+
+    println!("\ncrane dynamics [M, f, g], ns per evaluation (best of 5 batches)");
+    println!("  JIT, raw entry point     {jit_raw:>9.1}");
+    println!("  JIT, Model::eval_dynamics{jit_model:>9.1}");
+    println!("  interpreter              {interpreter:>9.1}");
+    println!("  hand-written Rust        {hand:>9.1}");
+    println!(
+        "  ratios: JIT/hand {:.2}, interpreter/JIT {:.1}",
+        jit_model / hand,
+        interpreter / jit_model
+    );
+    println!("\ncrane q̈ (dynamics + Cholesky solve, MechanicalSystem::rhs), ns per evaluation");
+    println!("  JIT                      {jit_qdd:>9.1}");
+    println!("  hand-written Rust        {hand_qdd:>9.1}");
+    println!(
+        "  ratios: JIT/hand {:.2}; JIT vs CasADi generated C ~{PEER_CASADI_QDD_NS} ns: {:.2}",
+        jit_qdd / hand_qdd,
+        jit_qdd / PEER_CASADI_QDD_NS
+    );
+
+    println!(
+        "\ncrane trajectory, {T_END} s, Dopri5, rtol {RTOL:e}, atol {ATOL:e}, output every {DT_OUT} s"
+    );
+    let mut solver = Dopri5::new();
+    let mut finals = Vec::new();
+    let trajectory_cases: [(&str, &dyn Model); 2] =
+        [("JIT", &cases.jit), ("hand-written", &HandCrane)];
+    let mut jit_ms = 0.0;
+    for (name, model) in trajectory_cases {
+        let (stats, final_y) = run_trajectory(model, &cases.p, &mut solver);
+        let ms = nanoseconds_per_call(20, || {
+            black_box(run_trajectory(model, &cases.p, &mut solver));
+        }) * 1e-6;
+        if name == "JIT" {
+            jit_ms = ms;
+        }
+        println!(
+            "  {name:<13} {ms:>8.3} ms   {} accepted + {} rejected steps, {} rhs evaluations",
+            stats.n_accepted_steps, stats.n_rejected_steps, stats.n_rhs_evals
+        );
+        finals.push(final_y);
+    }
+    let largest_difference = finals[0]
+        .iter()
+        .zip(&finals[1])
+        .map(|(a, b)| (a - b).abs() / b.abs().max(1.0))
+        .fold(0.0_f64, f64::max);
+    println!("  final states of the two runs differ by {largest_difference:e} (relative)");
+    println!(
+        "  JIT vs diffsol ~{PEER_DIFFSOL_TRAJECTORY_MS} ms at tol 1e-8: {:.2}",
+        jit_ms / PEER_DIFFSOL_TRAJECTORY_MS
+    );
+    println!(
+        "\nnote: the peer figures are for a comparable 3-link crane without hydraulics; this crane \
+         also has two cylinder forces with pressure states and a slew drive ({} dynamics \
+         outputs).",
+        N_DYNAMICS
+    );
+}
+
+fn main() {
+    let is_bench = std::env::args().any(|arg| arg == "--bench");
+    let cases = Cases::new();
+    let mut criterion = Criterion::default()
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(1))
+        .sample_size(20)
+        .configure_from_args();
+    criterion_benches(&mut criterion, &cases);
+    criterion.final_summary();
+    if is_bench {
+        print_compile_table(100);
+        print_summary(&cases);
+    }
+}
