@@ -65,6 +65,7 @@ fn energy_drift(source: &str, t_end: f64) -> f64 {
 #[test]
 fn double_pendulum_conserves_energy_over_ten_seconds() {
     let drift = energy_drift(&example("double_pendulum.emtm"), 10.0);
+    eprintln!("double pendulum: relative energy drift {drift:e}");
     assert!(drift <= 1e-8, "relative energy drift {drift:e}");
 }
 
@@ -73,7 +74,7 @@ fn double_pendulum_conserves_energy_over_ten_seconds() {
 fn conservative_crane() -> String {
     let crane = example("crane.emtm");
     let start = crane
-        .find("    // Cylinder pressures")
+        .find("    // Stroke targets")
         .expect("crane layout");
     let end = crane.find("    output reach").expect("crane layout");
     let springs = "    spring lift_cyl(column.lift_base -> boom.lift_end) { stiffness = 4e5 N/m; free_length = 1.0 m; }\n    spring fold_cyl(boom.fold_base -> jib.fold_end) { stiffness = 1.5e5 N/m; free_length = 1.2 m; }\n    drive spin on slew = 0 N*m;\n";
@@ -82,12 +83,14 @@ fn conservative_crane() -> String {
     s.push_str(springs);
     s.push_str(&crane[end..]);
     s.replace("output lift_force: kN = p_lift * area_lift;", "")
+        .replace("output lift_length: m = length(lift_cyl);", "")
         .replace("init = 0 deg;", "init = 0 deg; rate = 0.8 rad/s;")
 }
 
 #[test]
 fn crane_with_conservative_forces_conserves_energy_over_ten_seconds() {
     let drift = energy_drift(&conservative_crane(), 10.0);
+    eprintln!("conservative crane: relative energy drift {drift:e}");
     assert!(drift <= 1e-8, "relative energy drift {drift:e}");
 }
 

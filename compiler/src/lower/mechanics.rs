@@ -34,6 +34,23 @@ pub(crate) struct BodyPose {
     pub origin: Vec3,
     /// `ω_body = Σ_k omega_jacobian[k] q̇_k`.
     pub omega_jacobian: Vec<Vec3>,
+    /// The run of revolute joints about one constant axis that ends at this body.
+    tail: Option<AxisRun>,
+}
+
+/// Consecutive revolute joints about the same constant axis rotate by the sum of their angles:
+/// keeping `rotation = base_rotation · Rot(axis, q1 + q2 + …)` lets the derivation see
+/// `cos(q1 + q2)` instead of products of cosines, which simplifies far better (a boom and a jib
+/// both about y, the links of a planar arm).
+#[derive(Clone, Debug)]
+struct AxisRun {
+    base_rotation: Mat3,
+    /// Angular-velocity Jacobian columns in the frame before the run.
+    omega_base: Vec<Vec3>,
+    axis: [f64; 3],
+    angle: ExprId,
+    /// Coordinates of the joints in the run: their columns are the axis itself.
+    coords: Vec<u32>,
 }
 
 /// Length of a two-point element, its rate, and ∂L/∂q.
@@ -291,6 +308,7 @@ impl<'a> Lowerer<'a> {
             rotation: [[o, z, z], [z, o, z], [z, z, o]],
             origin: [z, z, z],
             omega_jacobian: vec![[z, z, z]; n_coords],
+            tail: None,
         }
     }
 
@@ -318,27 +336,83 @@ impl<'a> Lowerer<'a> {
                 ([[o, z, z], [z, o, z], [z, z, o]], joint.origin)
             }
         };
-        let rotation = self.matmul(&parent.rotation, &local_rotation);
         let moved = self.mat_vec(&parent.rotation, &offset);
         let mut origin = [z; 3];
         for i in 0..3 {
             origin[i] = self.arena.add(parent.origin[i], moved[i]);
         }
-        // ω_child = Rᵀ ω_parent (+ axis q̇ for a revolute joint), all in body frames. The axis
-        // is invariant under its own rotation, so it is the same in parent and child frames.
-        let rt = transpose(&local_rotation);
-        let mut omega_jacobian: Vec<Vec3> = parent
-            .omega_jacobian
-            .iter()
-            .map(|col| self.mat_vec(&rt, col))
-            .collect();
-        if let (ast::JointKind::Revolute, Some(k)) = (joint.kind, coord) {
-            omega_jacobian[k as usize] = joint.axis;
-        }
-        BodyPose {
-            rotation,
-            origin,
-            omega_jacobian,
+        let constant_axis = match joint.axis.map(|c| self.arena.as_const(c)) {
+            [Some(x), Some(y), Some(w)] => Some([x, y, w]),
+            _ => None,
+        };
+        match (joint.kind, coord, constant_axis) {
+            (ast::JointKind::Revolute, Some(k), Some(axis)) => {
+                let q = self.coord_var(k);
+                let run = match &parent.tail {
+                    Some(run) if run.axis == axis => {
+                        let angle = self.arena.add(run.angle, q);
+                        let mut coords = run.coords.clone();
+                        coords.push(k);
+                        AxisRun {
+                            base_rotation: run.base_rotation,
+                            omega_base: run.omega_base.clone(),
+                            axis,
+                            angle,
+                            coords,
+                        }
+                    }
+                    _ => AxisRun {
+                        base_rotation: parent.rotation,
+                        omega_base: parent.omega_jacobian.clone(),
+                        axis,
+                        angle: q,
+                        coords: vec![k],
+                    },
+                };
+                let run_rotation = self.axis_rotation(&joint.axis, run.angle);
+                let rotation = self.matmul(&run.base_rotation, &run_rotation);
+                // ω_body = Rot(axis, angle)ᵀ ω_base; each joint of the run turns about the axis,
+                // which its own rotation leaves unchanged.
+                let rt = transpose(&run_rotation);
+                let mut omega_jacobian: Vec<Vec3> = run
+                    .omega_base
+                    .iter()
+                    .map(|col| self.mat_vec(&rt, col))
+                    .collect();
+                for &c in &run.coords {
+                    omega_jacobian[c as usize] = joint.axis;
+                }
+                BodyPose {
+                    rotation,
+                    origin,
+                    omega_jacobian,
+                    tail: Some(run),
+                }
+            }
+            (ast::JointKind::Revolute, Some(k), None) => {
+                let rotation = self.matmul(&parent.rotation, &local_rotation);
+                let rt = transpose(&local_rotation);
+                let mut omega_jacobian: Vec<Vec3> = parent
+                    .omega_jacobian
+                    .iter()
+                    .map(|col| self.mat_vec(&rt, col))
+                    .collect();
+                omega_jacobian[k as usize] = joint.axis;
+                BodyPose {
+                    rotation,
+                    origin,
+                    omega_jacobian,
+                    tail: None,
+                }
+            }
+            // Prismatic and fixed joints translate only: the orientation (and a run of
+            // revolute joints) carries through.
+            _ => BodyPose {
+                rotation: parent.rotation,
+                origin,
+                omega_jacobian: parent.omega_jacobian.clone(),
+                tail: parent.tail.clone(),
+            },
         }
     }
 
