@@ -33,6 +33,7 @@ fn pendulum_period_at_170_degrees_matches_the_elliptic_integral() {
     let accel = -(g / l) * theta0.sin();
     let dt = y[1] / accel;
     let relative = (dt / period).abs();
+    eprintln!("pendulum at 170 deg: period {period} s, relative error {relative:e}");
     assert!(
         relative <= 1e-8,
         "period off by {relative:e} relative (T = {period} s)"
