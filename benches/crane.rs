@@ -62,9 +62,9 @@ fn build(system: &System, backend: Backend) -> CompiledModel {
 }
 
 /// A representative moving state: the initial pose with all joints turning, the motor on.
-fn moving_state() -> (f64, [f64; N_Y]) {
+fn moving_state(p: &[f64]) -> (f64, [f64; N_Y]) {
     let mut y = [0.0; N_Y];
-    HandCrane.initial_state(&[], &mut y);
+    HandCrane.initial_state(p, &mut y);
     y[3..6].copy_from_slice(&[0.3, -0.2, 0.4]);
     (1.0, y)
 }
@@ -126,7 +126,7 @@ impl Cases {
         let jit = build(&system, Backend::Jit);
         let interpreter = build(&system, Backend::Interpreter);
         let p = jit.param_values.clone();
-        let (t, y) = moving_state();
+        let (t, y) = moving_state(&p);
         Cases {
             jit,
             interpreter,

@@ -36,6 +36,33 @@ fn random_state(rng: &mut Rng) -> (f64, [f64; N_Y]) {
     (rng.uniform(0.0, 4.0), y)
 }
 
+/// Sum of the magnitudes of the terms of `der(p_lift)` (`which` 0) or `der(p_fold)` (1):
+/// `(hold + gain (target − length) − pressure) / τ` cancels, so its own size is no scale.
+fn state_rate_scale(which: usize, y: &[f64; N_Y], p: &[f64]) -> f64 {
+    let param = |name: &str| {
+        p[PARAM_NAMES
+            .iter()
+            .position(|n| *n == name)
+            .expect("a crane parameter")]
+    };
+    let (hold, gain, stroke, start) = match which {
+        0 => (
+            param("p_lift_hold"),
+            param("gain_lift"),
+            param("lift_stroke"),
+            1.1277,
+        ),
+        _ => (
+            param("p_fold_hold"),
+            param("gain_fold"),
+            param("fold_stroke"),
+            0.7518,
+        ),
+    };
+    let length = HandCrane.cylinder_lengths(y)[which];
+    (hold + gain * (start + stroke + length) + y[6 + which].abs()) / param("tau_valve")
+}
+
 #[test]
 fn hand_crane_takes_the_compiled_parameters_in_order() {
     let compiled = model(&system(&example("crane.emtm")), Backend::Jit);
@@ -50,7 +77,7 @@ fn jit_crane_matches_the_hand_derivation_at_random_states() {
     let compiled = model(&system(&example("crane.emtm")), Backend::Jit);
     let p = compiled.param_values.clone();
     let hand = HandCrane;
-    let mut rng = Rng(0x5eed_c4a1e);
+    let mut rng = Rng(0x0005_eedc_4a1e);
     let (mut jit_out, mut hand_out) = ([0.0; N_DYNAMICS], [0.0; N_DYNAMICS]);
     let mut worst = [0.0_f64; 3]; // M, f, g
     for _ in 0..N_RANDOM_STATES {
@@ -67,7 +94,10 @@ fn jit_crane_matches_the_hand_derivation_at_random_states() {
                 let k = idx - N_COORDS * N_COORDS;
                 (1, parts.applied[k].abs() + parts.inverse_dynamics[k].abs())
             } else {
-                (2, hand_out[idx].abs())
+                (
+                    2,
+                    state_rate_scale(idx - N_COORDS * N_COORDS - N_COORDS, &y, &p),
+                )
             };
             let error = (jit_out[idx] - hand_out[idx]).abs() / scale.max(f64::MIN_POSITIVE);
             worst[group] = worst[group].max(error);
@@ -99,8 +129,8 @@ fn jit_crane_matches_the_hand_energies_outputs_and_initial_state() {
             "y0 {jit_y0:?} vs {hand_y0:?}"
         );
     }
-    let mut rng = Rng(0xe4e1_9c);
-    let (mut jit_outputs, mut hand_outputs) = ([0.0; 4], [0.0; 4]);
+    let mut rng = Rng(0x00e4_e19c);
+    let (mut jit_outputs, mut hand_outputs) = ([0.0; 5], [0.0; 5]);
     for _ in 0..200 {
         let (t, y) = random_state(&mut rng);
         let (jit_kinetic, jit_potential) = compiled.energy(t, &y, &p);
@@ -142,7 +172,7 @@ fn directional_derivative(
 fn hand_inverse_dynamics_is_coriolis_plus_gravity_of_its_own_mass_matrix_and_potential() {
     let p = common::model(&system(&example("crane.emtm")), Backend::Jit).param_values;
     let hand = HandCrane;
-    let mut rng = Rng(0x0dd_ba11);
+    let mut rng = Rng(0x000d_dba1);
     // Central differences with h = 1e-5 are accurate to about h² · |third derivative| plus
     // rounding ε |value| / h, both near 1e-10 relative here.
     let (h, tolerance) = (1e-5, 1e-8);

@@ -74,9 +74,7 @@ fn double_pendulum_conserves_energy_over_ten_seconds() {
 /// conservative system with gravity, three coupled links and full inertia tensors.
 fn conservative_crane() -> String {
     let crane = example("crane.emtm");
-    let start = crane
-        .find("    // Stroke targets")
-        .expect("crane layout");
+    let start = crane.find("    // Stroke targets").expect("crane layout");
     let end = crane.find("    output reach").expect("crane layout");
     let springs = "    spring lift_cyl(column.lift_base -> boom.lift_end) { stiffness = 4e5 N/m; free_length = 1.0 m; }\n    spring fold_cyl(boom.fold_base -> jib.fold_end) { stiffness = 1.5e5 N/m; free_length = 1.2 m; }\n    drive spin on slew = 0 N*m;\n";
     let mut s = String::new();

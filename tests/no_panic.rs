@@ -7,7 +7,9 @@
 //! names the step and prints the offending source in full.
 //!
 //! The seed is fixed so that a failure reproduces; `EMTM_PROPTEST_CASES` scales the number of
-//! cases (the default keeps the test within a few seconds in release).
+//! cases (the default keeps the test within a few seconds in release). A hang or an exhausted
+//! memory cannot be caught by `catch_unwind`; `EMTM_FUZZ_TRACE=1` prints every case before it
+//! runs, so the last one printed is the culprit.
 
 use std::panic::{self, AssertUnwindSafe};
 use std::path::Path;
@@ -333,10 +335,14 @@ fn mutated_sources_never_panic_the_compiler() {
         proptest::collection::vec(mutation_strategy(), 1..4),
     );
     let reached = Reached::default();
+    let trace = std::env::var_os("EMTM_FUZZ_TRACE").is_some_and(|v| v == "1");
     let result = runner.run(&strategy, |(seed_idx, mutations)| {
         let mut text = seeds[seed_idx].1.clone();
         for m in &mutations {
             text = apply(&text, m);
+        }
+        if trace {
+            eprintln!("--- case from {}\n{text}", seeds[seed_idx].0);
         }
         if let Err(why) = run_whole_pipeline(&text, &reached) {
             return Err(TestCaseError::fail(format!(

@@ -14,16 +14,19 @@
 //!   compiler does, so the two derivations share no algebra.
 //! - Cylinder forces by virtual work, `F ∂L/∂q` with `∂L/∂q = (d/L)·(axis × (end − joint))`.
 //!
-//! Masses and force-element constants come from the parameter vector in the compiled model's
-//! order ([`PARAM_NAMES`]); geometry, inertia tensors, gravity and initial values are the
-//! example's numbers, hard-coded. Evaluation allocates nothing.
+//! - The pressure states follow position servos: the valve commands the holding pressure plus
+//!   a gain times the stroke error against a target length that ramps over the first 3 s.
+//!
+//! Masses, force-element and servo constants come from the parameter vector in the compiled
+//! model's order ([`PARAM_NAMES`]); geometry, inertia tensors, gravity, initial angles and the
+//! ramp are the example's numbers, hard-coded. Evaluation allocates nothing.
 
 #![allow(dead_code, reason = "the test and the benchmark use different parts")]
 
 use emtm_runtime::model::{Dims, Model};
 
 /// The compiled crane's parameters, in its order. Indices below point into this.
-pub const PARAM_NAMES: [&str; 12] = [
+pub const PARAM_NAMES: [&str; 16] = [
     "m_column",
     "m_boom",
     "m_jib",
@@ -32,8 +35,12 @@ pub const PARAM_NAMES: [&str; 12] = [
     "area_fold",
     "c_cyl",
     "tau_valve",
-    "p_lift_set",
-    "p_fold_set",
+    "p_lift_hold",
+    "p_fold_hold",
+    "gain_lift",
+    "gain_fold",
+    "lift_stroke",
+    "fold_stroke",
     "slew_torque",
     "c_slew",
 ];
@@ -45,10 +52,14 @@ const AREA_LIFT: usize = 4;
 const AREA_FOLD: usize = 5;
 const C_CYL: usize = 6;
 const TAU_VALVE: usize = 7;
-const P_LIFT_SET: usize = 8;
-const P_FOLD_SET: usize = 9;
-const SLEW_TORQUE: usize = 10;
-const C_SLEW: usize = 11;
+const P_LIFT_HOLD: usize = 8;
+const P_FOLD_HOLD: usize = 9;
+const GAIN_LIFT: usize = 10;
+const GAIN_FOLD: usize = 11;
+const LIFT_STROKE: usize = 12;
+const FOLD_STROKE: usize = 13;
+const SLEW_TORQUE: usize = 14;
+const C_SLEW: usize = 15;
 
 pub const N_COORDS: usize = 3;
 pub const N_STATES: usize = 2;
@@ -84,8 +95,11 @@ const JIB_TIP: Vec3 = [2.0, 0.0, 0.0];
 
 const INITIAL_LIFT_DEG: f64 = -20.0;
 const INITIAL_FOLD_DEG: f64 = 40.0;
-const INITIAL_P_LIFT: f64 = 2.7e6;
-const INITIAL_P_FOLD: f64 = 8.3e6;
+
+/// The cylinder length targets ramp by their strokes over this time, from these lengths.
+const STROKE_RAMP_TIME: f64 = 3.0;
+const LIFT_TARGET_START: f64 = 1.1277;
+const FOLD_TARGET_START: f64 = 0.7518;
 
 /// The hand-written crane. Stateless: every call derives from `(t, y, p)` alone.
 #[derive(Clone, Copy, Debug, Default)]
@@ -150,7 +164,13 @@ impl HandCrane {
     /// Applied generalized forces and inverse dynamics at `(t, y)`.
     pub fn forcing_parts(&self, t: f64, y: &[f64], p: &[f64]) -> ForcingParts {
         let pose = Pose::new(y[1], y[2]);
-        forcing_parts(&pose, t, y, p)
+        forcing_parts(&pose, &Cylinders::new(&pose), t, y, p)
+    }
+
+    /// Lengths of the lift and fold cylinders.
+    pub fn cylinder_lengths(&self, y: &[f64]) -> [f64; 2] {
+        let cylinders = Cylinders::new(&Pose::new(y[1], y[2]));
+        [cylinders.lift_length, cylinders.fold_length]
     }
 
     /// Kinetic and potential energy (gravity, zero at world height 0).
@@ -175,7 +195,7 @@ impl Model for HandCrane {
             n_coords: N_COORDS,
             n_states: N_STATES,
             n_params: PARAM_NAMES.len(),
-            n_outputs: 4,
+            n_outputs: 5,
         }
     }
 
@@ -195,13 +215,19 @@ impl Model for HandCrane {
     }
 
     fn output_names(&self) -> Vec<String> {
-        ["reach", "tip_height", "slew_angle", "lift_force"]
-            .iter()
-            .map(|name| name.to_string())
-            .collect()
+        [
+            "reach",
+            "tip_height",
+            "slew_angle",
+            "lift_force",
+            "lift_length",
+        ]
+        .iter()
+        .map(|name| name.to_string())
+        .collect()
     }
 
-    fn initial_state(&self, _p: &[f64], y0: &mut [f64]) {
+    fn initial_state(&self, p: &[f64], y0: &mut [f64]) {
         y0.copy_from_slice(&[
             0.0,
             INITIAL_LIFT_DEG.to_radians(),
@@ -209,8 +235,8 @@ impl Model for HandCrane {
             0.0,
             0.0,
             0.0,
-            INITIAL_P_LIFT,
-            INITIAL_P_FOLD,
+            p[P_LIFT_HOLD],
+            p[P_FOLD_HOLD],
         ]);
     }
 
@@ -218,15 +244,21 @@ impl Model for HandCrane {
         debug_assert_eq!(out.len(), N_DYNAMICS);
         let pose = Pose::new(y[1], y[2]);
         let mass = mass_matrix(&pose, p);
-        let parts = forcing_parts(&pose, t, y, p);
+        let cylinders = Cylinders::new(&pose);
+        let parts = forcing_parts(&pose, &cylinders, t, y, p);
         for row_idx in 0..N_COORDS {
             out[row_idx * N_COORDS..(row_idx + 1) * N_COORDS].copy_from_slice(&mass[row_idx]);
             out[N_COORDS * N_COORDS + row_idx] =
                 parts.applied[row_idx] - parts.inverse_dynamics[row_idx];
         }
+        let ramp = (t / STROKE_RAMP_TIME).min(1.0);
+        let lift_target = LIFT_TARGET_START + p[LIFT_STROKE] * ramp;
+        let fold_target = FOLD_TARGET_START + p[FOLD_STROKE] * ramp;
+        let lift_command = p[P_LIFT_HOLD] + p[GAIN_LIFT] * (lift_target - cylinders.lift_length);
+        let fold_command = p[P_FOLD_HOLD] + p[GAIN_FOLD] * (fold_target - cylinders.fold_length);
         let rates = &mut out[N_COORDS * N_COORDS + N_COORDS..];
-        rates[0] = (p[P_LIFT_SET] - y[6]) / p[TAU_VALVE];
-        rates[1] = (p[P_FOLD_SET] - y[7]) / p[TAU_VALVE];
+        rates[0] = (lift_command - y[6]) / p[TAU_VALVE];
+        rates[1] = (fold_command - y[7]) / p[TAU_VALVE];
     }
 
     fn eval_outputs(&self, _t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
@@ -241,6 +273,7 @@ impl Model for HandCrane {
         out[1] = tip_height;
         out[2] = y[0];
         out[3] = y[6] * p[AREA_LIFT];
+        out[4] = Cylinders::new(&pose).lift_length;
     }
 }
 
@@ -298,30 +331,56 @@ fn mass_matrix(pose: &Pose, p: &[f64]) -> Mat3 {
     m
 }
 
-fn forcing_parts(pose: &Pose, t: f64, y: &[f64], p: &[f64]) -> ForcingParts {
+fn forcing_parts(pose: &Pose, cylinders: &Cylinders, t: f64, y: &[f64], p: &[f64]) -> ForcingParts {
     let rates = [y[3], y[4], y[5]];
     ForcingParts {
-        applied: applied_forces(pose, t, y, p),
+        applied: applied_forces(cylinders, t, y, p),
         inverse_dynamics: inverse_dynamics(pose, rates, p),
     }
 }
 
-/// Cylinders and slew drive by virtual work.
+/// Lengths of the two cylinders and their derivatives in the coordinates.
 ///
 /// Both cylinders ride on the slewing column, so slewing does not change their lengths; the
 /// lift cylinder sits before the fold joint and the fold cylinder after the lift joint, so
 /// each depends on one angle only. Those derivatives are zero exactly and are not computed.
-fn applied_forces(pose: &Pose, t: f64, y: &[f64], p: &[f64]) -> Vec3 {
-    let lift_end = pose.on_boom(LIFT_END);
-    let d = sub(lift_end, LIFT_BASE);
-    let dl_dlift = dot(d, cross_y(sub(lift_end, LIFT_JOINT))) / norm(d);
+struct Cylinders {
+    lift_length: f64,
+    /// ∂(lift length)/∂(lift angle).
+    dl_dlift: f64,
+    fold_length: f64,
+    /// ∂(fold length)/∂(fold angle).
+    dl_dfold: f64,
+}
+
+impl Cylinders {
+    /// `∂L/∂q = (d/L)·∂d/∂q`, and `∂d/∂q` is `ŷ × (moving end − joint)`.
+    fn new(pose: &Pose) -> Cylinders {
+        let lift_end = pose.on_boom(LIFT_END);
+        let d = sub(lift_end, LIFT_BASE);
+        let lift_length = norm(d);
+        let dl_dlift = dot(d, cross_y(sub(lift_end, LIFT_JOINT))) / lift_length;
+
+        let fold_end = pose.on_jib(FOLD_END);
+        let d = sub(fold_end, pose.on_boom(FOLD_BASE));
+        let fold_length = norm(d);
+        let dl_dfold = dot(d, cross_y(sub(fold_end, pose.fold_joint))) / fold_length;
+        Cylinders {
+            lift_length,
+            dl_dlift,
+            fold_length,
+            dl_dfold,
+        }
+    }
+}
+
+/// Cylinders (`F ∂L/∂q`) and slew drive by virtual work.
+fn applied_forces(cylinders: &Cylinders, t: f64, y: &[f64], p: &[f64]) -> Vec3 {
+    let Cylinders {
+        dl_dlift, dl_dfold, ..
+    } = *cylinders;
     let lift_force = y[6] * p[AREA_LIFT] - p[C_CYL] * dl_dlift * y[4];
-
-    let fold_end = pose.on_jib(FOLD_END);
-    let d = sub(fold_end, pose.on_boom(FOLD_BASE));
-    let dl_dfold = dot(d, cross_y(sub(fold_end, pose.fold_joint))) / norm(d);
     let fold_force = y[7] * p[AREA_FOLD] - p[C_CYL] * dl_dfold * y[5];
-
     let motor = if t < SLEW_CUTOFF_TIME {
         p[SLEW_TORQUE]
     } else {
@@ -338,98 +397,149 @@ fn applied_forces(pose: &Pose, t: f64, y: &[f64], p: &[f64]) -> Vec3 {
 ///
 /// Vectors are inertial (world) quantities written in the column-frame basis of this instant.
 /// The joint axes there are ẑ, ŷ, ŷ; the body rotations are identity, `R_y(lift)` and
-/// `R_y(lift + fold)`.
+/// `R_y(lift + fold)`. Every body turns at `ω = [0, pitch rate, slew rate]` and, with `q̈ = 0`,
+/// accelerates angularly only about x (`α = ω_parent × ŷ q̇`), which the helpers exploit; joint
+/// torques need only the moments' ŷ and ẑ parts.
 fn inverse_dynamics(pose: &Pose, rates: Vec3, p: &[f64]) -> Vec3 {
     let [slew_rate, lift_rate, fold_rate] = rates;
-    let pitch_rate = lift_rate + fold_rate;
+    let jib_pitch_rate = lift_rate + fold_rate;
 
-    // Outward pass: angular velocity and acceleration, accelerations of the joints and centres
-    // of mass. An upward base acceleration of g replaces gravity.
-    let column_omega = [0.0, 0.0, slew_rate];
-    let slew_joint_accel = [0.0, 0.0, GRAVITY];
-    let column_com_accel = add(slew_joint_accel, centripetal(column_omega, COLUMN_COM));
+    // The column turns steadily about the vertical through the slew joint, with gravity along
+    // that axis: its inertial forces have no moment about the axis, so it adds nothing here.
+    // The lift joint lies on the same axis, so it only sees the upward base acceleration g
+    // that replaces gravity.
+    let lift_joint_accel = [0.0, 0.0, GRAVITY];
 
-    let boom_omega = [0.0, lift_rate, slew_rate];
-    // ω_column × ŷ q̇_lift; the column itself has no angular acceleration.
-    let boom_alpha = [-slew_rate * lift_rate, 0.0, 0.0];
-    let lift_joint_accel = add(slew_joint_accel, centripetal(column_omega, LIFT_JOINT));
+    // Outward pass.
+    let boom_alpha_x = -slew_rate * lift_rate;
     let boom_arm = sub(pose.boom_com, LIFT_JOINT);
-    let boom_com_accel = point_accel(lift_joint_accel, boom_alpha, boom_omega, boom_arm);
-
-    let jib_omega = [0.0, pitch_rate, slew_rate];
-    let jib_alpha = [-slew_rate * pitch_rate, 0.0, 0.0];
+    let boom_com_accel = point_accel(
+        lift_joint_accel,
+        boom_alpha_x,
+        lift_rate,
+        slew_rate,
+        boom_arm,
+    );
     let fold_arm = sub(pose.fold_joint, LIFT_JOINT);
-    let fold_joint_accel = point_accel(lift_joint_accel, boom_alpha, boom_omega, fold_arm);
+    let fold_joint_accel = point_accel(
+        lift_joint_accel,
+        boom_alpha_x,
+        lift_rate,
+        slew_rate,
+        fold_arm,
+    );
+    let jib_alpha_x = -slew_rate * jib_pitch_rate;
     let jib_arm = sub(pose.jib_com, pose.fold_joint);
-    let jib_com_accel = point_accel(fold_joint_accel, jib_alpha, jib_omega, jib_arm);
+    let jib_com_accel = point_accel(
+        fold_joint_accel,
+        jib_alpha_x,
+        jib_pitch_rate,
+        slew_rate,
+        jib_arm,
+    );
     let cargo_arm = sub(pose.cargo, pose.fold_joint);
-    let cargo_accel = point_accel(fold_joint_accel, jib_alpha, jib_omega, cargo_arm);
+    let cargo_accel = point_accel(
+        fold_joint_accel,
+        jib_alpha_x,
+        jib_pitch_rate,
+        slew_rate,
+        cargo_arm,
+    );
 
-    // Inertial forces and moments about each centre of mass.
-    let column_force = scale(p[M_COLUMN], column_com_accel);
-    let column_moment = cross(column_omega, mat_vec(&COLUMN_INERTIA, column_omega));
+    // Inertial forces, and moments about each centre of mass.
     let boom_force = scale(p[M_BOOM], boom_com_accel);
+    let jib_force = scale(p[M_JIB], jib_com_accel);
+    let cargo_force = scale(p[M_CARGO], cargo_accel);
     let boom_moment = euler_moment(
         &BOOM_INERTIA,
         pose.lift_cos,
         pose.lift_sin,
-        boom_omega,
-        boom_alpha,
+        lift_rate,
+        slew_rate,
+        boom_alpha_x,
     );
-    let jib_force = scale(p[M_JIB], jib_com_accel);
     let jib_moment = euler_moment(
         &JIB_INERTIA,
         pose.jib_cos,
         pose.jib_sin,
-        jib_omega,
-        jib_alpha,
+        jib_pitch_rate,
+        slew_rate,
+        jib_alpha_x,
     );
-    let cargo_force = scale(p[M_CARGO], cargo_accel);
 
-    // Inward pass: force and moment each joint transmits, moments about the joint.
-    let fold_joint_force = add(jib_force, cargo_force);
-    let fold_joint_moment = add(
-        add(jib_moment, cross(jib_arm, jib_force)),
-        cross(cargo_arm, cargo_force),
-    );
-    let lift_joint_force = add(boom_force, fold_joint_force);
-    let lift_joint_moment = add(
-        add(boom_moment, cross(boom_arm, boom_force)),
-        add(fold_joint_moment, cross(fold_arm, fold_joint_force)),
-    );
-    let slew_joint_moment = add(
-        add(column_moment, cross(COLUMN_COM, column_force)),
-        add(lift_joint_moment, cross(LIFT_JOINT, lift_joint_force)),
-    );
+    // Inward pass: moments each joint transmits, about the joint.
+    let fold_joint_moment = jib_moment
+        .plus(moment_of(jib_arm, jib_force))
+        .plus(moment_of(cargo_arm, cargo_force));
+    let lift_joint_moment = boom_moment
+        .plus(moment_of(boom_arm, boom_force))
+        .plus(fold_joint_moment)
+        .plus(moment_of(fold_arm, add(jib_force, cargo_force)));
     [
-        slew_joint_moment[2],
-        lift_joint_moment[1],
-        fold_joint_moment[1],
+        lift_joint_moment.yaw,
+        lift_joint_moment.pitch,
+        fold_joint_moment.pitch,
     ]
 }
 
-/// `I α + ω × I ω` of a body pitched by `R_y` (given by cosine and sine), evaluated in the body
-/// frame where `I` is constant and turned back into the column basis.
-fn euler_moment(inertia: &Mat3, cos: f64, sin: f64, omega: Vec3, alpha: Vec3) -> Vec3 {
-    let omega_body = rotate_y(cos, -sin, omega);
-    let alpha_body = rotate_y(cos, -sin, alpha);
-    let moment_body = add(
+/// The ŷ (pitch) and ẑ (yaw) components of a moment in the column basis.
+#[derive(Clone, Copy)]
+struct PitchYaw {
+    pitch: f64,
+    yaw: f64,
+}
+
+impl PitchYaw {
+    fn plus(self, other: PitchYaw) -> PitchYaw {
+        PitchYaw {
+            pitch: self.pitch + other.pitch,
+            yaw: self.yaw + other.yaw,
+        }
+    }
+}
+
+/// `arm × force`, pitch and yaw parts.
+fn moment_of(arm: Vec3, force: Vec3) -> PitchYaw {
+    PitchYaw {
+        pitch: arm[2] * force[0] - arm[0] * force[2],
+        yaw: arm[0] * force[1] - arm[1] * force[0],
+    }
+}
+
+/// `I α + ω × I ω` of a body pitched by `R_y` (given by cosine and sine) and turning at
+/// `ω = [0, pitch_rate, yaw_rate]`, `α = [alpha_x, 0, 0]`: evaluated in the body frame, where `I`
+/// is constant, and turned back into the column basis.
+fn euler_moment(
+    inertia: &Mat3,
+    cos: f64,
+    sin: f64,
+    pitch_rate: f64,
+    yaw_rate: f64,
+    alpha_x: f64,
+) -> PitchYaw {
+    let omega_body = [-sin * yaw_rate, pitch_rate, cos * yaw_rate];
+    let alpha_body = [cos * alpha_x, 0.0, sin * alpha_x];
+    let moment = add(
         mat_vec(inertia, alpha_body),
         cross(omega_body, mat_vec(inertia, omega_body)),
     );
-    rotate_y(cos, sin, moment_body)
+    PitchYaw {
+        pitch: moment[1],
+        yaw: -sin * moment[0] + cos * moment[2],
+    }
 }
 
-/// Acceleration of a point at `arm` from a reference point of the same body.
-fn point_accel(reference_accel: Vec3, alpha: Vec3, omega: Vec3, arm: Vec3) -> Vec3 {
-    add(
-        add(reference_accel, cross(alpha, arm)),
-        centripetal(omega, arm),
-    )
-}
-
-fn centripetal(omega: Vec3, arm: Vec3) -> Vec3 {
-    cross(omega, cross(omega, arm))
+/// Acceleration of the point at `arm` from a reference point of the same body, for
+/// `ω = [0, pitch_rate, yaw_rate]` and `α = [alpha_x, 0, 0]`:
+/// `a_ref + α × r + ω (ω·r) − r |ω|²`.
+fn point_accel(reference: Vec3, alpha_x: f64, pitch_rate: f64, yaw_rate: f64, arm: Vec3) -> Vec3 {
+    let omega_dot_arm = pitch_rate * arm[1] + yaw_rate * arm[2];
+    let omega_squared = pitch_rate * pitch_rate + yaw_rate * yaw_rate;
+    [
+        reference[0] - omega_squared * arm[0],
+        reference[1] - alpha_x * arm[2] + pitch_rate * omega_dot_arm - omega_squared * arm[1],
+        reference[2] + alpha_x * arm[1] + yaw_rate * omega_dot_arm - omega_squared * arm[2],
+    ]
 }
 
 /// `R_y(angle) v` for `angle` given by its cosine and sine.

@@ -9,8 +9,13 @@
 //! The interpreter calls the same shims, which is why the two back ends agree bit for bit.
 //!
 //! `fmin`/`fmax` are deliberately not used for `Min`/`Max`: cranelift orders `-0.0` below `0.0`
-//! while Rust's `f64::min` leaves that case unspecified, so only a call to the one shim keeps the
-//! back ends identical.
+//! while Rust's `f64::min` leaves that case unspecified (and, measured, returns `0.0` for
+//! `min(0.0, -0.0)`), so only a call to the one shim keeps the back ends identical.
+//!
+//! Input loads are marked read-only and movable: by [`RawTapeFn`]'s contract `out` overlaps
+//! neither input, so cranelift may fold each load into its first use instead of keeping every
+//! input live (and spilled across shim calls) from the top of the function. Outputs are stored
+//! as soon as they are computed, for the same reason.
 //!
 //! All cranelift code of the compiler lives in this file.
 

@@ -1,16 +1,18 @@
 //! The math functions compiled tapes call, as plain `extern "C"` symbols.
 //!
 //! Both back ends must produce the same bits for every input. Arithmetic, `sqrt` and `abs` are
-//! correctly rounded, so they can be emitted inline; everything else (libm's transcendental
-//! functions, `min`/`max` whose treatment of signed zeros Rust leaves unspecified, the tables)
-//! goes through exactly one machine-code definition: the shims below. The JIT registers them by
-//! name with `JITBuilder::symbol` and the interpreter calls the very same functions, so the two
-//! cannot drift apart even if the optimiser would compile an inlined copy differently.
+//! correctly rounded, so they can be emitted inline; libm's transcendental functions and
+//! `min`/`max` (whose treatment of signed zeros Rust leaves unspecified, and which cranelift's
+//! `fmin`/`fmax` resolve differently) must come from exactly one machine-code definition: the
+//! shims below. The JIT registers them by name with `JITBuilder::symbol` and the interpreter
+//! calls the very same functions, so the two cannot drift apart even where the optimiser would
+//! compile an inlined copy differently. `#[inline(never)]` keeps that one copy.
 //!
 //! Every shim forwards to the single definition of the function's value in
 //! [`crate::symbolic::expr`] (`eval_func1`, `eval_func2`, `TableData::eval`/`slope`), which
-//! constant folding uses as well. `#[inline(never)]` keeps the interpreter from getting its own
-//! inlined copy.
+//! constant folding uses as well. The table shims exist for the JIT only: table look-ups are
+//! plain IEEE arithmetic, which Rust never contracts or reorders, so the interpreter can call
+//! `TableData` directly and still match.
 
 use crate::symbolic::expr::{Func1, Func2, TableData, eval_func1, eval_func2};
 

@@ -691,6 +691,7 @@ impl<'a> Lowerer<'a> {
                 );
                 None
             }
+            Some(Entity::Missing) => None,
             Some(Entity::Alias {
                 scope: alias_scope,
                 expr,

@@ -25,6 +25,9 @@ pub struct Param {
     pub unit_scale: f64,
     /// The value as an expression of other parameters (a parameter-only expression).
     pub expr: ExprId,
+    /// Computed from other parameters: the model uses `expr`, not an input of its own, and
+    /// the entry of the parameter vector is informative only.
+    pub derived: bool,
     pub span: Span,
 }
 

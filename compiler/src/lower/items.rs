@@ -179,7 +179,13 @@ impl<'a> Lowerer<'a> {
             Some(((scale, _), unit)) => (Some(unit_text(unit)), scale),
             None => (None, 1.0),
         };
+        let derived = self
+            .arena
+            .reachable(&[param_expr])
+            .iter()
+            .any(|&n| matches!(self.arena.node(n), Node::Var(Var::Param(_))));
         self.params[index as usize] = Some(ir::Param {
+            derived,
             name,
             dim,
             value: si_value,
@@ -188,6 +194,11 @@ impl<'a> Lowerer<'a> {
             expr: param_expr,
             span: p.span,
         });
+        if derived {
+            // A parameter computed from others stays their function, so that changing an
+            // input parameter at run time (a parameter sweep, Monte Carlo) updates it too.
+            return Some(Typed::scalar(param_expr, dim));
+        }
         let var = self.arena.var(Var::Param(index));
         Some(Typed::scalar(var, dim))
     }
@@ -218,14 +229,32 @@ impl<'a> Lowerer<'a> {
                 let what = match var {
                     Var::Param(_) => continue,
                     Var::Time => "`time`".to_string(),
-                    Var::Coord(k) => format!("coordinate #{k}"),
-                    Var::Rate(k) => format!("the rate of coordinate #{k}"),
-                    Var::State(k) => format!("state #{k}"),
+                    Var::Coord(k) => format!("coordinate `{}`", self.coord_name(k)),
+                    Var::Rate(k) => format!("the rate of coordinate `{}`", self.coord_name(k)),
+                    Var::State(k) => format!("state `{}`", self.state_name(k)),
                 };
                 return Some(what);
             }
         }
         None
+    }
+
+    fn coord_name(&self, k: u32) -> String {
+        let decl = self
+            .coord_index
+            .iter()
+            .find(|(_, c)| **c == k)
+            .map(|(d, _)| *d);
+        decl.map_or_else(|| format!("#{k}"), |d| self.qualified_name(d))
+    }
+
+    fn state_name(&self, k: u32) -> String {
+        let decl = self
+            .state_index
+            .iter()
+            .find(|(_, c)| **c == k)
+            .map(|(d, _)| *d);
+        decl.map_or_else(|| format!("#{k}"), |d| self.qualified_name(d))
     }
 
     pub(super) fn decl_span(&self, id: DeclId) -> crate::diag::Span {

@@ -204,6 +204,10 @@ impl<'a> Lowerer<'a> {
             }
             carrier[bi] = Some(ji);
         }
+        if !ok {
+            // A joint that failed to resolve would make its bodies look unconnected.
+            return None;
+        }
         // Every body must reach the world through its parents without a cycle.
         let mut reported = vec![false; n_bodies];
         for start in 0..n_bodies {
@@ -239,13 +243,18 @@ impl<'a> Lowerer<'a> {
                                 for &b in &cycle {
                                     reported[b] = true;
                                 }
-                                let names: Vec<String> = cycle
+                                let mut names: Vec<String> = cycle
                                     .iter()
                                     .filter_map(|&b| {
                                         self.body_item(self.body_decls[b])
                                             .map(|x| x.name.name.clone())
                                     })
                                     .collect();
+                                // Name the cycle as it closes: a -> b -> a.
+                                names.reverse();
+                                if let Some(first) = names.first().cloned() {
+                                    names.push(first);
+                                }
                                 let ast::Item::Joint(jj) = self.flat.decl(joints[ji].decl).item
                                 else {
                                     break;
@@ -1196,7 +1205,7 @@ impl<'a> Lowerer<'a> {
             self.error(
                 Diagnostic::error("invalid-inertia", format!("the inertia tensor of `{name}` {problem}"))
                     .primary(p.value.span, "not a physical inertia tensor")
-                    .note("an inertia tensor about the centre of mass is symmetric, positive (semi-)definite, and its principal moments satisfy I1 + I2 >= I3"),
+                    .note("an inertia tensor about the centre of mass is symmetric, has no negative principal moment, and its principal moments satisfy I1 + I2 >= I3"),
             );
             return None;
         }
@@ -1227,7 +1236,7 @@ fn check_inertia(m: &[[f64; 3]; 3]) -> Result<(), String> {
     e.sort_by(f64::total_cmp);
     if e[0] < -tol {
         return Err(format!(
-            "is not positive definite (principal moment {:.6e} kg*m^2)",
+            "is not positive definite (principal moment {:.4e} kg*m^2)",
             e[0]
         ));
     }

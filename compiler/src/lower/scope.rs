@@ -43,6 +43,9 @@ pub enum Entity<'a> {
     Decl(DeclId),
     /// A component instance: names inside are reached with a dot.
     Instance(ScopeId),
+    /// A component parameter whose argument is missing (already reported): uses of it stay
+    /// silent instead of adding an "unknown name" for every one.
+    Missing,
     /// A component parameter bound to an expression written in another scope.
     Alias {
         scope: ScopeId,
@@ -61,9 +64,11 @@ pub struct Flat<'a> {
 /// Components visible to a model, by name, from its own file and its imports.
 pub type ComponentTable<'a> = HashMap<String, &'a ast::Component>;
 
-/// Deepest nesting of instances, so that a component instantiating itself is an error and not
-/// an endless expansion.
+/// Deepest nesting of instances and largest number of instances in one model: bounds that keep
+/// a pathological component graph (each level instantiating the next twice) from exhausting
+/// memory.
 const MAX_INSTANCE_DEPTH: usize = 32;
+const MAX_SCOPES: usize = 20_000;
 
 impl<'a> Flat<'a> {
     pub fn build(
@@ -109,9 +114,14 @@ impl<'a> Flat<'a> {
                 continue;
             }
             let id = DeclId(self.decls.len() as u32);
-            self.decls.push(Decl { scope, item });
-            if let Some(name) = declared_name(item) {
-                self.define(scope, name, Entity::Decl(id), diags);
+            // A declaration whose name is taken is reported and then left out, so that it does
+            // not produce follow-up errors of its own.
+            let defined = match declared_name(item) {
+                Some(name) => self.define(scope, name, Entity::Decl(id), diags),
+                None => true,
+            };
+            if defined {
+                self.decls.push(Decl { scope, item });
             }
         }
     }
@@ -140,13 +150,30 @@ impl<'a> Flat<'a> {
             diags.push(d);
             return;
         };
-        if depth >= MAX_INSTANCE_DEPTH {
+        if self.expands(scope, &component.name.name) {
             diags.push(
                 Diagnostic::error(
                     "recursive-component",
                     format!("component `{comp_name}` instantiates itself"),
                 )
-                .primary(instance.span, "instances nest deeper than 32 levels here")
+                .primary(
+                    instance.span,
+                    "this instance is inside the expansion of the same component",
+                )
+                .secondary(component.name.span, "component defined here"),
+            );
+            return;
+        }
+        if depth >= MAX_INSTANCE_DEPTH || self.scopes.len() >= MAX_SCOPES {
+            diags.push(
+                Diagnostic::error(
+                    "too-many-instances",
+                    "components nest too deeply or expand to too many instances",
+                )
+                .primary(
+                    instance.span,
+                    format!("limits: {MAX_INSTANCE_DEPTH} levels, {MAX_SCOPES} instances"),
+                )
                 .secondary(component.name.span, "component defined here"),
             );
             return;
@@ -159,7 +186,7 @@ impl<'a> Flat<'a> {
             origin: Some((component, instance)),
             names: HashMap::new(),
         });
-        self.define(scope, &instance.name, Entity::Instance(child), diags);
+        let _ = self.define(scope, &instance.name, Entity::Instance(child), diags);
 
         // Arguments bind component parameters; missing ones fall back to defaults.
         for arg in &instance.args {
@@ -216,7 +243,7 @@ impl<'a> Flat<'a> {
                         .primary(instance.span, format!("`{}` is not given", param.name.name))
                         .secondary(param.span, "parameter declared here without a default"),
                     );
-                    continue;
+                    Entity::Missing
                 }
             };
             if let Some(extra) = args.next() {
@@ -229,7 +256,7 @@ impl<'a> Flat<'a> {
                     .secondary(instance.span, "in this instance"),
                 );
             }
-            self.define(child, &param.name, entity, diags);
+            let _ = self.define(child, &param.name, entity, diags);
         }
         self.add_items(child, &component.items, components, depth + 1, diags);
     }
@@ -240,7 +267,7 @@ impl<'a> Flat<'a> {
         name: &ast::Ident,
         entity: Entity<'a>,
         diags: &mut Diagnostics,
-    ) {
+    ) -> bool {
         if is_reserved(&name.name) {
             diags.push(
                 Diagnostic::error(
@@ -250,7 +277,7 @@ impl<'a> Flat<'a> {
                 .primary(name.span, "cannot be declared")
                 .note("`world`, `time` and `pi` have built-in meanings"),
             );
-            return;
+            return false;
         }
         let qualified = self.qualified(scope, &name.name);
         let names = &mut self.scopes[scope.0 as usize].names;
@@ -263,9 +290,23 @@ impl<'a> Flat<'a> {
                 .primary(name.span, "defined again here")
                 .secondary(*first, "first defined here"),
             );
-            return;
+            return false;
         }
         names.insert(name.name.clone(), (entity, name.span));
+        true
+    }
+
+    /// Whether `scope` lies inside an expansion of the component named `component`.
+    fn expands(&self, scope: ScopeId, component: &str) -> bool {
+        let mut current = Some(scope);
+        while let Some(id) = current {
+            let s = self.scope(id);
+            if s.origin.is_some_and(|(c, _)| c.name.name == component) {
+                return true;
+            }
+            current = s.parent;
+        }
+        false
     }
 }
 

@@ -228,14 +228,19 @@ impl<'a> Printer<'a> {
 
     /// Whether the printed form begins with a minus sign.
     fn starts_negative(&self, id: ExprId) -> bool {
-        match self.arena.node(id) {
-            Node::Const(bits) => f64::from_bits(bits) < 0.0,
-            Node::Neg(_) => true,
-            Node::Mul(a, _) | Node::Div(a, _) if self.flavor == Flavor::Text => {
-                self.shared_name(a).is_none() && self.starts_negative(a)
+        // Walks down the left operands of a product chain, which can be long: a loop, not
+        // recursion.
+        let mut id = id;
+        loop {
+            match self.arena.node(id) {
+                Node::Const(bits) => return f64::from_bits(bits) < 0.0,
+                Node::Neg(_) => return true,
+                Node::Mul(a, _) if self.shared_name(a).is_none() => id = a,
+                Node::Div(a, _) if self.flavor == Flavor::Text && self.shared_name(a).is_none() => {
+                    id = a;
+                }
+                _ => return false,
             }
-            Node::Mul(a, _) => self.shared_name(a).is_none() && self.starts_negative(a),
-            _ => false,
         }
     }
 

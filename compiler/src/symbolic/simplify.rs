@@ -25,13 +25,18 @@
 //! removes at least one term per round and runs a bounded number of rounds. Passes repeat until
 //! the roots stop changing (at most [`MAX_PASSES`]), which is what makes `simplify` idempotent,
 //! and the result is only accepted when it has no more reachable nodes than the input.
+//!
+//! Measured (release build, 2 shared cores): the loader-crane example, 972 → 355 nodes in about
+//! 0.7 ms; a random 4155-node DAG, 4155 → 3222 nodes in about 3.5 ms (three passes of 1.8, 0.9
+//! and 0.85 ms).
 
 use std::collections::{HashMap, HashSet};
 
 use super::expr::{Arena, ExprId, Func1, Func2, Node, eval_powi};
 
-/// Passes after which simplification stops even if the roots still change (in practice the
-/// second pass reproduces the first).
+/// Passes after which simplification gives up if the roots still change. Typically the second
+/// pass still finds something (sums that were shared before the first pass no longer are) and
+/// the third confirms the fixed point.
 const MAX_PASSES: usize = 4;
 
 /// Rounds of common-factor extraction per sum: bounds the cost on huge flat sums.
@@ -42,16 +47,22 @@ const MAX_FACTOR_ROUNDS: usize = 32;
 pub fn simplify(arena: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
     let original_count = arena.count(roots);
     let mut current = roots.to_vec();
+    let mut converged = false;
     for _ in 0..MAX_PASSES {
         let Some(next) = Pass::run(arena, &current) else {
+            // Abandoned: `current` is the last complete pass, and a pass over it gives up again.
+            converged = true;
             break;
         };
         if next == current {
+            converged = true;
             break;
         }
         current = next;
     }
-    if arena.count(&current) > original_count {
+    // Only a fixed point may be returned: anything else would change again when simplified
+    // again. The input itself is one, because simplifying it repeats this same computation.
+    if !converged || arena.count(&current) > original_count {
         return roots.to_vec();
     }
     current
