@@ -13,6 +13,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::Criterion;
+use emtm_compiler::codegen::jit::RawTapeFn;
 use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
@@ -114,6 +115,8 @@ fn run_trajectory(model: &dyn Model, p: &[f64], solver: &mut Dopri5) -> (Stats, 
 /// Every case the benchmark times, built once.
 struct Cases {
     jit: CompiledModel,
+    /// The dynamics entry point of `jit`, its lengths checked once in [`Cases::new`].
+    jit_entry: RawTapeFn,
     interpreter: CompiledModel,
     p: Vec<f64>,
     t: f64,
@@ -127,8 +130,17 @@ impl Cases {
         let interpreter = build(&system, Backend::Interpreter);
         let p = jit.param_values.clone();
         let (t, y) = moving_state(&p);
+        let function = jit.dynamics_jit().expect("the JIT model has JIT code");
+        assert!(
+            function.n_state() == N_Y
+                && function.n_param() == p.len()
+                && function.n_outputs() == N_DYNAMICS,
+            "the compiled crane has the hand-written crane's dimensions"
+        );
+        let jit_entry = function.raw();
         Cases {
             jit,
+            jit_entry,
             interpreter,
             p,
             t,
@@ -137,17 +149,10 @@ impl Cases {
     }
 
     fn jit_raw(&self, out: &mut [f64; N_DYNAMICS]) {
-        let function = self.jit.dynamics_jit().expect("the JIT model has JIT code");
-        assert!(
-            function.n_state() == N_Y
-                && function.n_param() == self.p.len()
-                && function.n_outputs() == N_DYNAMICS
-        );
-        let raw = function.raw();
-        // SAFETY: the lengths were checked against the function's just above, `out` is a unique
-        // borrow, and `self.jit` keeps the code alive for the call.
+        // SAFETY: `new` checked the lengths of `y`, `p` and `out` against the function's, `out`
+        // is a unique borrow, and `self.jit` keeps the code alive for the call.
         unsafe {
-            raw(
+            (self.jit_entry)(
                 black_box(self.t),
                 black_box(self.y.as_ptr()),
                 self.p.as_ptr(),

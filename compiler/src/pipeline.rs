@@ -108,7 +108,7 @@ pub fn compile(
     timings.parse = start.elapsed().as_secs_f64();
 
     let start = Instant::now();
-    let components = files.components(diags);
+    let components = files.components(sources, diags);
     let models = files.models();
     let model = match (&options.model, models.as_slice()) {
         (_, []) => {

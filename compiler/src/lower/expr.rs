@@ -844,7 +844,7 @@ impl<'a> Lowerer<'a> {
         let item = self.flat.decl(id).item;
         match item {
             ast::Item::Param(_) => self.param(id),
-            ast::Item::Let(_) => self.let_value(id),
+            ast::Item::Let(_) | ast::Item::Output(_) => self.let_value(id),
             ast::Item::State(s) => {
                 let k = self.state_index[&id];
                 let dim = self.declared_dim(s.unit.as_ref())?;

@@ -285,6 +285,10 @@ impl<'a> Lowerer<'a> {
             ast::Item::Let(l) => {
                 self.checked_expr(decl.scope, &l.value, l.unit.as_ref(), &l.name.name)
             }
+            // An output is a named value too; other expressions may use it.
+            ast::Item::Output(o) => {
+                self.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &o.name.name)
+            }
             _ => None,
         };
         self.let_slots.insert(id, Slot::Done(result));
@@ -490,8 +494,7 @@ impl<'a> Lowerer<'a> {
                 continue;
             };
             let name = self.qualified_name(id);
-            let Some(value) = self.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &name)
-            else {
+            let Some(value) = self.let_value(id) else {
                 ok = false;
                 continue;
             };
@@ -540,6 +543,13 @@ impl<'a> Lowerer<'a> {
                 continue;
             }
             seen = Some(block.span);
+            if decl.scope != crate::lower::scope::ROOT_SCOPE {
+                self.error(
+                    Diagnostic::error("misplaced-item", "the simulation block belongs to the model, not to a component")
+                        .primary(block.span, "declared inside a component"),
+                );
+                continue;
+            }
             for prop in &block.props {
                 let dim = match prop.name.name.as_str() {
                     "t_end" | "dt_out" => Dimension::TIME,

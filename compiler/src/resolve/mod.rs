@@ -99,10 +99,19 @@ impl Files {
         &self.parsed[0].1
     }
 
-    /// Components of every loaded file by name; a name defined twice is an error.
-    pub fn components(&self, diags: &mut Diagnostics) -> ComponentTable<'_> {
+    /// Components of every loaded file by name; a name defined twice is an error. Library
+    /// components are also reachable by their qualified name (`std.mechanics.SpringDamper`).
+    pub fn components(&self, sources: &SourceMap, diags: &mut Diagnostics) -> ComponentTable<'_> {
         let mut table: HashMap<String, &ast::Component> = HashMap::new();
-        for (_, file) in &self.parsed {
+        for (file_id, file) in &self.parsed {
+            let file_name = &sources.get(*file_id).name;
+            if let Some(library) = file_name.strip_prefix('<').and_then(|n| n.strip_suffix('>')) {
+                for item in &file.items {
+                    if let ast::TopItem::Component(c) = item {
+                        table.insert(format!("{library}.{}", c.name.name), c);
+                    }
+                }
+            }
             for item in &file.items {
                 let ast::TopItem::Component(c) = item else {
                     continue;
