@@ -184,6 +184,9 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     let potential = lowered
         .arena
         .add(equations.gravity_potential, lowered.elastic_potential);
+    // The energy reported (and checked by the tests) comes from the velocities directly,
+    // Σ ½ m v·v + ½ ωᵀ I ω, not from M: a second derivation that ½ q̇ᵀ M q̇ must match.
+    let kinetic_direct = lagrange::kinetic_energy_direct(&mut lowered.arena, n, &elements);
     let state_rates: Vec<ExprId> = lowered.states.iter().map(|s| s.rate).collect();
     timings.derive = start.elapsed().as_secs_f64();
 
@@ -198,7 +201,7 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     roots.extend(&equations.forcing);
     roots.extend(&state_rates);
     let derived = lowered.arena.count(&roots);
-    roots.push(equations.kinetic);
+    roots.push(kinetic_direct);
     roots.push(potential);
     let mut roots = if options.simplify {
         simplify(&mut lowered.arena, &roots)

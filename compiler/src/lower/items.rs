@@ -545,8 +545,11 @@ impl<'a> Lowerer<'a> {
             seen = Some(block.span);
             if decl.scope != crate::lower::scope::ROOT_SCOPE {
                 self.error(
-                    Diagnostic::error("misplaced-item", "the simulation block belongs to the model, not to a component")
-                        .primary(block.span, "declared inside a component"),
+                    Diagnostic::error(
+                        "misplaced-item",
+                        "the simulation block belongs to the model, not to a component",
+                    )
+                    .primary(block.span, "declared inside a component"),
                 );
                 continue;
             }

@@ -105,7 +105,10 @@ impl Files {
         let mut table: HashMap<String, &ast::Component> = HashMap::new();
         for (file_id, file) in &self.parsed {
             let file_name = &sources.get(*file_id).name;
-            if let Some(library) = file_name.strip_prefix('<').and_then(|n| n.strip_suffix('>')) {
+            if let Some(library) = file_name
+                .strip_prefix('<')
+                .and_then(|n| n.strip_suffix('>'))
+            {
                 for item in &file.items {
                     if let ast::TopItem::Component(c) = item {
                         table.insert(format!("{library}.{}", c.name.name), c);
