@@ -118,7 +118,10 @@ struct Cases {
     /// The dynamics entry point of `jit`, its lengths checked once in [`Cases::new`].
     jit_entry: RawTapeFn,
     interpreter: CompiledModel,
+    /// The prepared parameter vector the evaluation functions take.
     p: Vec<f64>,
+    /// The user's parameters, which `MechanicalSystem` prepares itself.
+    user_p: Vec<f64>,
     t: f64,
     y: [f64; N_Y],
 }
@@ -128,7 +131,8 @@ impl Cases {
         let system = compile_system(&mut Timings::default());
         let jit = build(&system, Backend::Jit);
         let interpreter = build(&system, Backend::Interpreter);
-        let p = jit.param_values.clone();
+        let p = jit.default_params();
+        let user_p = jit.param_values.clone();
         let (t, y) = moving_state(&p);
         let function = jit.dynamics_jit().expect("the JIT model has JIT code");
         assert!(
@@ -143,6 +147,7 @@ impl Cases {
             jit_entry,
             interpreter,
             p,
+            user_p,
             t,
             y,
         }
@@ -195,7 +200,7 @@ fn criterion_benches(criterion: &mut Criterion, cases: &Cases) {
     let mut group = criterion.benchmark_group("crane_qdd");
     let rhs_cases: [(&str, &dyn Model); 2] = [("jit", &cases.jit), ("hand_written", &HandCrane)];
     for (name, model) in rhs_cases {
-        let mut system = MechanicalSystem::new(model, &cases.p).expect("crane parameters");
+        let mut system = MechanicalSystem::new(model, &cases.user_p).expect("crane parameters");
         let mut dy = [0.0; N_Y];
         group.bench_function(name, |b| {
             b.iter(|| {
@@ -213,7 +218,7 @@ fn criterion_benches(criterion: &mut Criterion, cases: &Cases) {
     let mut solver = Dopri5::new();
     for (name, model) in rhs_cases {
         group.bench_function(name, |b| {
-            b.iter(|| run_trajectory(model, &cases.p, &mut solver))
+            b.iter(|| run_trajectory(model, &cases.user_p, &mut solver))
         });
     }
     group.finish();
@@ -299,7 +304,7 @@ fn print_summary(cases: &Cases) {
     let interpreter = eval(&cases.interpreter, N_CALLS / 10);
     let hand = eval(&HandCrane, N_CALLS);
     let qdd = |model: &dyn Model| {
-        let mut system = MechanicalSystem::new(model, &cases.p).expect("crane parameters");
+        let mut system = MechanicalSystem::new(model, &cases.user_p).expect("crane parameters");
         let mut dy = [0.0; N_Y];
         nanoseconds_per_call(N_CALLS, || {
             system
@@ -339,9 +344,9 @@ fn print_summary(cases: &Cases) {
         [("JIT", &cases.jit), ("hand-written", &HandCrane)];
     let mut jit_ms = 0.0;
     for (name, model) in trajectory_cases {
-        let (stats, final_y) = run_trajectory(model, &cases.p, &mut solver);
+        let (stats, final_y) = run_trajectory(model, &cases.user_p, &mut solver);
         let ms = nanoseconds_per_call(20, || {
-            black_box(run_trajectory(model, &cases.p, &mut solver));
+            black_box(run_trajectory(model, &cases.user_p, &mut solver));
         }) * 1e-6;
         if name == "JIT" {
             jit_ms = ms;

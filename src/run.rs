@@ -109,7 +109,7 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from(1));
     };
     let model = CompiledModel::build(&c.system, backend(args.backend))?;
-    let p = model.param_values.clone();
+    let p = model.default_params();
     let dims = model.dims();
     let mut y = vec![0.0; dims.n_y()];
     model.initial_state(&p, &mut y);
@@ -153,6 +153,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         output: OutputGrid::Interval(dt_out),
     };
     let p = model.param_values.clone();
+    let prepared = model.default_params();
     let start = Instant::now();
     let mut solution = simulate_model(&mut Dopri5::new(), &model, &p, 0.0, t_end, &config);
     let wall = start.elapsed().as_secs_f64();
@@ -180,7 +181,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         let mut outputs = Vec::with_capacity(solution.n_samples() * (n_out + 2));
         for k in 0..solution.n_samples() {
             let y = solution.y(k).context("sample")?;
-            let (kinetic, potential) = model.energy(solution.times[k], y, &p);
+            let (kinetic, potential) = model.energy(solution.times[k], y, &prepared);
             outputs.extend_from_slice(solution.outputs_at(k).context("sample")?);
             outputs.push(kinetic);
             outputs.push(potential);

@@ -20,7 +20,7 @@ fn check_model(file: &str) {
     let sys = system(&example(file));
     let jit = model(&sys, Backend::Jit);
     let interp = model(&sys, Backend::Interpreter);
-    let p = jit.param_values.clone();
+    let p = jit.default_params();
     let dims = jit.dims();
     let (mut y0_jit, mut y0_interp) = (vec![0.0; dims.n_y()], vec![0.0; dims.n_y()]);
     jit.initial_state(&p, &mut y0_jit);

@@ -75,7 +75,7 @@ fn hand_crane_takes_the_compiled_parameters_in_order() {
 #[test]
 fn jit_crane_matches_the_hand_derivation_at_random_states() {
     let compiled = model(&system(&example("crane.emtm")), Backend::Jit);
-    let p = compiled.param_values.clone();
+    let p = compiled.default_params();
     let hand = HandCrane;
     let mut rng = Rng(0x0005_eedc_4a1e);
     let (mut jit_out, mut hand_out) = ([0.0; N_DYNAMICS], [0.0; N_DYNAMICS]);
@@ -118,7 +118,7 @@ fn jit_crane_matches_the_hand_derivation_at_random_states() {
 #[test]
 fn jit_crane_matches_the_hand_energies_outputs_and_initial_state() {
     let compiled = model(&system(&example("crane.emtm")), Backend::Jit);
-    let p = compiled.param_values.clone();
+    let p = compiled.default_params();
     let hand = HandCrane;
     let (mut jit_y0, mut hand_y0) = ([0.0; N_Y], [0.0; N_Y]);
     compiled.initial_state(&p, &mut jit_y0);
@@ -170,7 +170,7 @@ fn directional_derivative(
 
 #[test]
 fn hand_inverse_dynamics_is_coriolis_plus_gravity_of_its_own_mass_matrix_and_potential() {
-    let p = common::model(&system(&example("crane.emtm")), Backend::Jit).param_values;
+    let p = common::model(&system(&example("crane.emtm")), Backend::Jit).default_params();
     let hand = HandCrane;
     let mut rng = Rng(0x000d_dba1);
     // Central differences with h = 1e-5 are accurate to about h² · |third derivative| plus

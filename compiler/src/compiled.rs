@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use emtm_runtime::model::{Dims, Model};
 
+use crate::codegen::hoist::hoist_parameters;
 use crate::codegen::interp::Interpreter;
 use crate::codegen::jit::{self, JitFunction};
 use crate::codegen::tape::{Input, Tape, VarLayout};
@@ -59,6 +60,10 @@ pub struct Tapes {
     pub outputs: Tape,
     pub energy: Tape,
     pub initial: Tape,
+    /// Computes the hoisted parameter-only values from the user's parameters.
+    pub prelude: Tape,
+    /// Length of the prepared parameter vector: user parameters, then the prelude's values.
+    pub n_prepared: usize,
 }
 
 impl Tapes {
@@ -67,16 +72,29 @@ impl Tapes {
         let layout = SolverLayout { n_coords: n };
         let n_y = 2 * n + system.states.len();
         let n_p = system.params.len();
-        let mut dynamics_roots: Vec<ExprId> = system.mass_matrix.clone();
-        dynamics_roots.extend(&system.forcing);
-        dynamics_roots.extend(&system.state_rates);
-        let output_roots: Vec<ExprId> = system.outputs.iter().map(|o| o.value).collect();
-        let tape = |roots: &[ExprId]| Tape::build(&system.arena, roots, &layout, n_y, n_p);
+        let mut roots: Vec<ExprId> = system.mass_matrix.clone();
+        roots.extend(&system.forcing);
+        roots.extend(&system.state_rates);
+        let n_dynamics = roots.len();
+        roots.extend(system.outputs.iter().map(|o| o.value));
+        let n_outputs = system.outputs.len();
+        roots.push(system.kinetic);
+        roots.push(system.potential);
+        // One hoisting over all evaluation tapes, so they share the prepared slots.
+        let mut arena = system.arena.clone();
+        let hoisted = hoist_parameters(&mut arena, &roots, n_p as u32);
+        let n_prepared = n_p + hoisted.prelude.len();
+        let (dynamics_roots, rest) = hoisted.roots.split_at(n_dynamics);
+        let (output_roots, energy_roots) = rest.split_at(n_outputs);
+        let tape =
+            |roots: &[ExprId], n_param: usize| Tape::build(&arena, roots, &layout, n_y, n_param);
         Tapes {
-            dynamics: tape(&dynamics_roots),
-            outputs: tape(&output_roots),
-            energy: tape(&[system.kinetic, system.potential]),
-            initial: tape(&system.initial),
+            dynamics: tape(dynamics_roots, n_prepared),
+            outputs: tape(output_roots, n_prepared),
+            energy: tape(energy_roots, n_prepared),
+            initial: tape(&system.initial, n_prepared),
+            prelude: tape(&hoisted.prelude, n_p),
+            n_prepared,
         }
     }
 }
@@ -94,6 +112,8 @@ pub struct CompiledModel {
     outputs: Code,
     energy: Code,
     initial: Code,
+    prelude: Code,
+    n_prepared: usize,
     /// Seconds spent generating code.
     pub codegen_seconds: f64,
     /// Instruction count of the dynamics tape.
@@ -116,13 +136,15 @@ impl CompiledModel {
         let start = Instant::now();
         let tapes = Tapes::build(system);
         let dynamics_ops = tapes.dynamics.ops.len();
-        let [dynamics, outputs, energy, initial] = match backend {
+        let n_prepared = tapes.n_prepared;
+        let [dynamics, outputs, energy, initial, prelude] = match backend {
             Backend::Jit => {
                 let functions = jit::compile_many(&[
                     &tapes.dynamics,
                     &tapes.outputs,
                     &tapes.energy,
                     &tapes.initial,
+                    &tapes.prelude,
                 ])
                 .map_err(|e| BuildError(e.to_string()))?;
                 let mut it = functions.into_iter().map(Code::Jit);
@@ -130,19 +152,20 @@ impl CompiledModel {
                     it.next()
                         .ok_or_else(|| BuildError("missing function".into()))
                 };
-                [next()?, next()?, next()?, next()?]
+                [next()?, next()?, next()?, next()?, next()?]
             }
             Backend::Interpreter => {
                 let mk = |t: Tape| {
                     Interpreter::new(t)
                         .map(Code::Interpreter)
-                        .map_err(|e| BuildError(format!("{e:?}")))
+                        .map_err(|e| BuildError(e.to_string()))
                 };
                 [
                     mk(tapes.dynamics)?,
                     mk(tapes.outputs)?,
                     mk(tapes.energy)?,
                     mk(tapes.initial)?,
+                    mk(tapes.prelude)?,
                 ]
             }
         };
@@ -162,12 +185,19 @@ impl CompiledModel {
             outputs,
             energy,
             initial,
+            prelude,
+            n_prepared,
             codegen_seconds: start.elapsed().as_secs_f64(),
             dynamics_ops,
         })
     }
 
-    /// Kinetic and potential energy at `(t, y)`.
+    /// The prepared parameter vector for the default parameter values.
+    pub fn default_params(&self) -> Vec<f64> {
+        self.prepare_params(&self.param_values)
+    }
+
+    /// Kinetic and potential energy at `(t, y)` for the prepared parameter vector `p`.
     pub fn energy(&self, t: f64, y: &[f64], p: &[f64]) -> (f64, f64) {
         let mut out = [0.0; 2];
         self.energy.call(t, y, p, &mut out);
@@ -194,6 +224,15 @@ impl Model for CompiledModel {
 
     fn output_names(&self) -> Vec<String> {
         self.output_names.clone()
+    }
+
+    fn prepare_params(&self, p: &[f64]) -> Vec<f64> {
+        let mut prepared = vec![0.0; self.n_prepared];
+        prepared[..p.len()].copy_from_slice(p);
+        let zeros = vec![0.0; self.dims.n_y()];
+        let (user, derived) = prepared.split_at_mut(p.len());
+        self.prelude.call(0.0, &zeros, user, derived);
+        prepared
     }
 
     fn initial_state(&self, p: &[f64], y0: &mut [f64]) {

@@ -43,12 +43,20 @@ pub trait Model: Send + Sync {
     /// Names of the outputs, in [`Model::eval_outputs`] order.
     fn output_names(&self) -> Vec<String>;
 
-    /// Write the initial state `y0` (length `n_y`) for parameter vector `p`.
+    /// The parameter vector the other methods receive, for the user's parameters `p`
+    /// (length `n_params`): `p` followed by whatever the model computes from the parameters
+    /// alone. It is called once per parameter set, so that work leaves the inner loop.
+    fn prepare_params(&self, p: &[f64]) -> Vec<f64> {
+        p.to_vec()
+    }
+
+    /// Write the initial state `y0` (length `n_y`) for the prepared parameter vector `p`.
     fn initial_state(&self, p: &[f64], y0: &mut [f64]);
 
-    /// Write `[M (row-major), f, g]` (length `n_dynamics`) at `(t, y)` for parameters `p`.
+    /// Write `[M (row-major), f, g]` (length `n_dynamics`) at `(t, y)` for the prepared
+    /// parameter vector `p` (see [`Model::prepare_params`]).
     fn eval_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);
 
-    /// Write the outputs (length `n_outputs`).
+    /// Write the outputs (length `n_outputs`) for the prepared parameter vector `p`.
     fn eval_outputs(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);
 }

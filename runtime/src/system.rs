@@ -28,7 +28,8 @@ pub trait OdeSystem {
 /// once here. Only the lower triangle of `M` is read (`M` is symmetric by contract).
 pub struct MechanicalSystem<'m> {
     model: &'m dyn Model,
-    params: &'m [f64],
+    /// The prepared parameter vector ([`Model::prepare_params`]).
+    params: Vec<f64>,
     dims: Dims,
     /// `[M (row-major), f, g]` as written by `eval_dynamics`; `M` is factored in place.
     dynamics: Vec<f64>,
@@ -48,7 +49,7 @@ impl<'m> MechanicalSystem<'m> {
         }
         Ok(MechanicalSystem {
             model,
-            params,
+            params: model.prepare_params(params),
             dims,
             dynamics: vec![0.0; dims.n_dynamics()],
             n_evals: 0,
@@ -59,8 +60,9 @@ impl<'m> MechanicalSystem<'m> {
         self.model
     }
 
-    pub fn params(&self) -> &'m [f64] {
-        self.params
+    /// The prepared parameter vector the model is evaluated with.
+    pub fn params(&self) -> &[f64] {
+        &self.params
     }
 
     pub fn dims(&self) -> Dims {
@@ -70,7 +72,7 @@ impl<'m> MechanicalSystem<'m> {
     /// The model's initial state for these parameters.
     pub fn initial_state(&self) -> Vec<f64> {
         let mut y0 = vec![0.0; self.dims.n_y()];
-        self.model.initial_state(self.params, &mut y0);
+        self.model.initial_state(&self.params, &mut y0);
         y0
     }
 
@@ -93,7 +95,7 @@ impl OdeSystem for MechanicalSystem<'_> {
         debug_assert_eq!(dy.len(), self.dims.n_y());
 
         self.model
-            .eval_dynamics(t, y, self.params, &mut self.dynamics);
+            .eval_dynamics(t, y, &self.params, &mut self.dynamics);
         let (mass, forces_and_rates) = self.dynamics.split_at_mut(n_coords * n_coords);
         let (forces, rates) = forces_and_rates.split_at_mut(n_coords);
 

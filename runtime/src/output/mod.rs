@@ -26,7 +26,8 @@ pub struct Recorder<'m> {
 
 struct ModelOutputs<'m> {
     model: &'m dyn Model,
-    params: &'m [f64],
+    /// The prepared parameter vector ([`Model::prepare_params`]).
+    params: Vec<f64>,
     n_outputs: usize,
     values: Vec<f64>,
 }
@@ -51,7 +52,13 @@ impl<'m> Recorder<'m> {
             values: Vec::new(),
             outputs: Some(ModelOutputs {
                 model,
-                params,
+                // A parameter vector of the wrong length is reported by the system that
+                // integrates; the recorder just must not prepare it.
+                params: if params.len() == dims.n_params {
+                    model.prepare_params(params)
+                } else {
+                    params.to_vec()
+                },
                 n_outputs: dims.n_outputs,
                 values: Vec::new(),
             }),
@@ -96,7 +103,7 @@ impl Observer for Recorder<'_> {
             outputs.values.resize(start + outputs.n_outputs, 0.0);
             outputs
                 .model
-                .eval_outputs(t, y, outputs.params, &mut outputs.values[start..]);
+                .eval_outputs(t, y, &outputs.params, &mut outputs.values[start..]);
         }
     }
 }
