@@ -168,3 +168,25 @@ fn eval_prints_the_mass_matrix_as_json() {
     let f = doc["f"][0].as_f64().expect("f");
     assert!((f + 9.81 * 0.5_f64.sin()).abs() < 1e-12, "f = {f}");
 }
+
+#[test]
+fn a_local_import_is_resolved_relative_to_the_importing_file() {
+    let out = emtm(&["run", "tests/cli/imports.emtm", "-o", "-"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let header = text.lines().next().expect("header");
+    assert_eq!(header, "time,arm.swing,der(arm.swing),arm.tip_z [m]");
+    // At rest at 0.1 rad the tip of a 1 m rod hangs at z = -cos(0.1).
+    let first: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .expect("row")
+        .split(',')
+        .map(|c| c.parse().expect("number"))
+        .collect();
+    assert!((first[3] + 0.1_f64.cos()).abs() < 1e-15, "{first:?}");
+}
