@@ -375,6 +375,113 @@ fn print_summary(cases: &Cases) {
     );
 }
 
+/// The crane without hydraulics: the cylinders become linear springs, no drive or damping —
+/// the kind of three-link crane the peer figures are for.
+fn passive_crane_source() -> String {
+    let start = CRANE_SOURCE
+        .find("    // Stroke targets")
+        .expect("crane layout");
+    let end = CRANE_SOURCE.find("    output reach").expect("crane layout");
+    let springs = "    spring lift_cyl(column.lift_base -> boom.lift_end) { stiffness = 4e5 N/m; free_length = 1.0 m; }\n    spring fold_cyl(boom.fold_base -> jib.fold_end) { stiffness = 1.5e5 N/m; free_length = 1.2 m; }\n";
+    let mut source = String::new();
+    source.push_str(&CRANE_SOURCE[..start]);
+    source.push_str(springs);
+    source.push_str(&CRANE_SOURCE[end..]);
+    source
+        .replace("output lift_force: kN = p_lift * area_lift;", "")
+        .replace("output lift_length: m = length(lift_cyl);", "")
+        .replace("init = 0 deg;", "init = 0 deg; rate = 0.8 rad/s;")
+}
+
+/// The passive crane: one trajectory, and many with the cargo mass varied (one compiled model,
+/// only the parameter vector changes), as a Monte Carlo run on one core would do them.
+fn print_passive_summary() {
+    let mut sources = SourceMap::default();
+    let root = sources.add("passive_crane.emtm", passive_crane_source());
+    let options = CompileOptions {
+        model: None,
+        overrides: Vec::new(),
+        simplify: true,
+    };
+    let mut diags = Diagnostics::default();
+    let system = pipeline::compile(
+        &mut sources,
+        root,
+        &NoFiles,
+        &options,
+        &mut diags,
+        &mut Timings::default(),
+    )
+    .unwrap_or_else(|| {
+        panic!(
+            "{}",
+            emtm_compiler::diag::render::render(&diags.items, &sources, false)
+        )
+    });
+    let model = build(&system, Backend::Jit);
+    let cargo_idx = model
+        .param_names
+        .iter()
+        .position(|n| n == "m_cargo")
+        .expect("m_cargo parameter");
+    let base = model.param_values.clone();
+    let n_y = model.dims().n_y();
+    let mut solver = Dopri5::new();
+    let config = trajectory_config();
+    let mut run = |p: &[f64]| -> Stats {
+        let mut system = MechanicalSystem::new(&model, p).expect("parameters");
+        let y0 = system.initial_state();
+        let mut last = vec![0.0; n_y];
+        solver
+            .integrate(
+                &mut system,
+                0.0,
+                &y0,
+                T_END,
+                &config,
+                &mut LastAny(&mut last),
+            )
+            .unwrap_or_else(|failure| panic!("the passive crane run failed: {}", failure.error))
+    };
+    let stats = run(&base);
+    let ms = nanoseconds_per_call(20, || {
+        black_box(run(&base));
+    }) * 1e-6;
+    println!(
+        "
+passive crane (springs for cylinders, no hydraulics), {T_END} s, Dopri5, rtol {RTOL:e}"
+    );
+    println!(
+        "  one trajectory  {ms:>8.3} ms   {} accepted + {} rejected steps, {} rhs evaluations",
+        stats.n_accepted_steps, stats.n_rejected_steps, stats.n_rhs_evals
+    );
+    println!(
+        "  vs diffsol ~{PEER_DIFFSOL_TRAJECTORY_MS} ms at tol 1e-8: {:.2}",
+        ms / PEER_DIFFSOL_TRAJECTORY_MS
+    );
+    let n_samples = 200;
+    let start = Instant::now();
+    for k in 0..n_samples {
+        let mut p = base.clone();
+        p[cargo_idx] = 150.0 + 200.0 * f64::from(k) / f64::from(n_samples);
+        black_box(run(&p));
+    }
+    let per_second = f64::from(n_samples) / start.elapsed().as_secs_f64();
+    println!(
+        "  {n_samples} samples with m_cargo from 150 to 350 kg: {per_second:.0} samples/s on one core (peer: ~8500)"
+    );
+}
+
+/// Keeps only the last sample, for a state of any length.
+struct LastAny<'a>(&'a mut [f64]);
+
+impl Observer for LastAny<'_> {
+    fn record(&mut self, _t: f64, y: &[f64]) {
+        let n = self.0.len().min(y.len());
+        self.0[..n].copy_from_slice(&y[..n]);
+    }
+}
+
 fn main() {
     let is_bench = std::env::args().any(|arg| arg == "--bench");
     let cases = Cases::new();
@@ -388,5 +495,6 @@ fn main() {
     if is_bench {
         print_compile_table(100);
         print_summary(&cases);
+        print_passive_summary();
     }
 }

@@ -90,7 +90,8 @@ fn check(file: &str, source: &str, backend: Backend) -> Vec<String> {
             ));
             continue;
         };
-        if !((got - e.value).abs() <= e.tolerance) {
+        let within = (got - e.value).abs() <= e.tolerance;
+        if !within {
             failures.push(format!(
                 "{file}:{} ({backend:?}): {}({}) = {got}, expected {} ± {} (off by {:e})",
                 e.line,

@@ -5,14 +5,18 @@
 //! error and the stats so far. Grid times passed before a failure have already reached the
 //! observer, which is how a caller gets the partial trajectory.
 //!
-//! Only the explicit Dormand–Prince 5(4) method ([`Dopri5`]) exists so far. A stiff solver
-//! slots in as another `Solver` and extends [`OdeSystem`] with a Jacobian.
+//! Two explicit methods exist so far: Dormand–Prince 5(4) ([`Dopri5`]), the default, and the
+//! 8th-order Dormand–Prince 8(5,3) ([`Dop853`]) for tight tolerances. A stiff solver slots in
+//! as another `Solver` and extends [`OdeSystem`] with a Jacobian.
 
 mod config;
 mod control;
+mod dop853;
+mod dop853_tableau;
 mod dopri5;
 
 pub use config::{AbsoluteTolerance, Config, OutputGrid, StepSize};
+pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 
 use crate::error::{InputError, SolveError};

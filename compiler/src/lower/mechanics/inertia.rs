@@ -1,0 +1,246 @@
+//! The mass-carrying elements: bodies (mass, centre of mass, inertia tensor with its physical
+//! checks) and point masses, as the Lagrange derivation consumes them.
+
+use std::ops::Mul as _;
+
+use crate::ast;
+use crate::diag::Diagnostic;
+use crate::lower::Lowerer;
+use crate::lower::expr::{PointRef, Target};
+use crate::lower::ir::{self, Mat3, Vec3};
+use crate::lower::scope::{DeclId, ScopeId};
+use crate::symbolic::expr::ExprId;
+use crate::units::Dimension;
+
+impl<'a> Lowerer<'a> {
+    pub(crate) fn inertials(&mut self, decls: &[DeclId]) -> Option<Vec<ir::Inertial>> {
+        let kin = self.kinematics()?;
+        let mut out = Vec::new();
+        let mut ok = true;
+        for &id in decls {
+            let decl = self.flat.decl(id);
+            match decl.item {
+                ast::Item::Body(b) => {
+                    self.check_props(&b.props, &["mass", "com", "inertia"], "a body");
+                    let pose = &kin.bodies[self.body_index[&id].0 as usize];
+                    let name = self.qualified_name(id);
+                    let mass = self.positive_mass(decl.scope, &b.props, &name, b.name.span);
+                    let com = self.body_com(id);
+                    let inertia = self.inertia(decl.scope, b, &name);
+                    let (Some(mass), Some(com), Some(inertia)) = (mass, com, inertia) else {
+                        ok = false;
+                        continue;
+                    };
+                    let moved = self.mat_vec(&pose.rotation, &com);
+                    let com_world = [0, 1, 2].map(|i| self.arena.add(pose.origin[i], moved[i]));
+                    out.push(ir::Inertial {
+                        name,
+                        mass,
+                        com_world,
+                        inertia_body: inertia,
+                        omega_jacobian: pose.omega_jacobian.clone(),
+                        span: b.name.span,
+                    });
+                }
+                ast::Item::PointMass(pm) => {
+                    self.check_props(&pm.props, &["mass", "at"], "a point mass");
+                    let name = self.qualified_name(id);
+                    let mass = self.positive_mass(decl.scope, &pm.props, &name, pm.name.span);
+                    let at = self.point_mass_position(id, pm);
+                    let (Some(mass), Some(point)) = (mass, at) else {
+                        ok = false;
+                        continue;
+                    };
+                    let Some(com_world) = self.point_position(point) else {
+                        ok = false;
+                        continue;
+                    };
+                    let z = self.arena.zero();
+                    let n = self.coord_index.len();
+                    out.push(ir::Inertial {
+                        name,
+                        mass,
+                        com_world,
+                        inertia_body: [[z; 3]; 3],
+                        omega_jacobian: vec![[z; 3]; n],
+                        span: pm.name.span,
+                    });
+                }
+                _ => {}
+            }
+        }
+        ok.then_some(out)
+    }
+
+    fn point_mass_position(&mut self, id: DeclId, pm: &ast::PointMass) -> Option<PointRef> {
+        let scope = self.flat.decl(id).scope;
+        let path = ast::Path {
+            segments: vec![pm.body.clone()],
+            span: pm.body.span,
+        };
+        let body = match self.resolve_path(scope, &path)? {
+            Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => b,
+            _ => {
+                self.error(
+                    Diagnostic::error("type-mismatch", format!("`{}` is not a body", pm.body.name))
+                        .primary(pm.body.span, "a point mass rides on a body"),
+                );
+                return None;
+            }
+        };
+        let Some(at) = Self::prop(&pm.props, "at") else {
+            let z = self.arena.zero();
+            return Some(PointRef::OnBody {
+                body,
+                local: [z, z, z],
+            });
+        };
+        // `at = tip` names a marker of the carrying body; otherwise it is a body-frame vector.
+        if let ast::ExprKind::Path(p) = &at.value.kind
+            && p.segments.len() == 1
+            && let Some(b) = self.body_item(body)
+            && b.markers.iter().any(|m| m.name.name == p.segments[0].name)
+        {
+            return Some(PointRef::OnBody {
+                body,
+                local: self.body_point_local(body, &p.segments[0])?,
+            });
+        }
+        let local = self.vector_of(scope, &at.value, Dimension::LENGTH, "a point mass position")?;
+        Some(PointRef::OnBody { body, local })
+    }
+
+    fn body_point_local(&mut self, body: DeclId, marker: &ast::Ident) -> Option<Vec3> {
+        let b = self.body_item(body)?;
+        let m = b.markers.iter().find(|m| m.name.name == marker.name)?;
+        let scope = self.flat.decl(body).scope;
+        self.vector_of(scope, &m.position, Dimension::LENGTH, "a marker position")
+    }
+
+    fn positive_mass(
+        &mut self,
+        scope: ScopeId,
+        props: &[ast::Property],
+        name: &str,
+        span: crate::diag::Span,
+    ) -> Option<ExprId> {
+        let Some(p) = Self::prop(props, "mass") else {
+            self.error(
+                Diagnostic::error("missing-property", format!("`{name}` has no mass"))
+                    .primary(span, "add `mass = ...;`"),
+            );
+            return None;
+        };
+        let mass = self.scalar_of(scope, &p.value, Dimension::MASS, "a mass")?;
+        match self.constant_value(mass) {
+            Some(v) if v > 0.0 && v.is_finite() => Some(mass),
+            Some(v) => {
+                self.error(
+                    Diagnostic::error(
+                        "non-positive-mass",
+                        format!("the mass of `{name}` is {v} kg"),
+                    )
+                    .primary(p.value.span, "masses must be positive"),
+                );
+                None
+            }
+            None => {
+                self.error(
+                    Diagnostic::error("initial-not-constant", format!("the mass of `{name}` changes during the run"))
+                        .primary(p.value.span, "depends on a coordinate, state or time")
+                        .note("variable masses (a soil prism, a filling bucket) are modelled with states and forces"),
+                );
+                None
+            }
+        }
+    }
+
+    fn inertia(&mut self, scope: ScopeId, b: &ast::Body, name: &str) -> Option<Mat3> {
+        let Some(p) = Self::prop(&b.props, "inertia") else {
+            let z = self.arena.zero();
+            return Some([[z; 3]; 3]);
+        };
+        let dim = Dimension::MASS.mul(Dimension::LENGTH.powi(2));
+        let t = self.expr(scope, &p.value)?;
+        let crate::lower::value::Value::Matrix(m) = t.value else {
+            self.error(
+                Diagnostic::error("type-mismatch", "an inertia tensor is a 3×3 matrix")
+                    .primary(p.value.span, format!("this is {}", t.shape_name()))
+                    .help("write `diag(Ixx, Iyy, Izz)` or `[[..], [..], [..]]`"),
+            );
+            return None;
+        };
+        if t.dim != dim && !m.iter().flatten().all(|&c| self.arena.is_const(c, 0.0)) {
+            self.error(
+                Diagnostic::error("unit-mismatch", "an inertia tensor has the wrong dimension")
+                    .primary(
+                        p.value.span,
+                        format!("this has dimension {}", t.dim.describe()),
+                    )
+                    .note(format!("expected {}", dim.describe())),
+            );
+            return None;
+        }
+        let mut values = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let Some(v) = self.constant_value(m[i][j]) else {
+                    self.error(
+                        Diagnostic::error(
+                            "initial-not-constant",
+                            "an inertia tensor must be known before the run",
+                        )
+                        .primary(p.value.span, "depends on a coordinate, state or time"),
+                    );
+                    return None;
+                };
+                values[i][j] = v;
+            }
+        }
+        if let Err(problem) = check_inertia(&values) {
+            self.error(
+                Diagnostic::error("invalid-inertia", format!("the inertia tensor of `{name}` {problem}"))
+                    .primary(p.value.span, "not a physical inertia tensor")
+                    .note("an inertia tensor about the centre of mass is symmetric, has no negative principal moment, and its principal moments satisfy I1 + I2 >= I3"),
+            );
+            return None;
+        }
+        Some(m)
+    }
+}
+
+/// Symmetric, principal moments non-negative and satisfying the triangle inequality.
+fn check_inertia(m: &[[f64; 3]; 3]) -> Result<(), String> {
+    let scale = m.iter().flatten().fold(0.0_f64, |a, &v| a.max(v.abs()));
+    let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
+    for (i, row) in m.iter().enumerate() {
+        for (j, &value) in row.iter().enumerate().take(i) {
+            if (value - m[j][i]).abs() > tol {
+                return Err(format!(
+                    "is not symmetric (entry {}{} differs from {}{})",
+                    i + 1,
+                    j + 1,
+                    j + 1,
+                    i + 1
+                ));
+            }
+        }
+    }
+    let mat = nalgebra::Matrix3::from_fn(|i, j| m[i][j]);
+    let eig = mat.symmetric_eigenvalues();
+    let mut e = [eig[0], eig[1], eig[2]];
+    e.sort_by(f64::total_cmp);
+    if e[0] < -tol {
+        return Err(format!(
+            "is not positive definite (principal moment {:.4e} kg*m^2)",
+            e[0]
+        ));
+    }
+    if e[0] + e[1] < e[2] - tol {
+        return Err(format!(
+            "violates the triangle inequality (principal moments {:.4e}, {:.4e}, {:.4e} kg*m^2)",
+            e[0], e[1], e[2]
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,554 @@
+//! The joint tree: checking that bodies form a tree rooted at `world`, the pose of every body
+//! as expressions of the coordinates, and the coordinates with their initial values.
+
+use std::ops::Div as _;
+
+use crate::ast;
+use crate::diag::Diagnostic;
+use crate::lower::expr::Target;
+use crate::lower::ir::{self, Mat3, Vec3};
+use crate::lower::scope::{DeclId, ScopeId};
+use crate::lower::{Lowerer, Slot};
+use crate::symbolic::expr::{ExprId, Func1};
+use crate::units::Dimension;
+
+use super::{AxisRun, BodyPose, JointInfo, Kinematics, kind_word, transpose};
+
+impl<'a> Lowerer<'a> {
+    /// Build (once) the pose of every body.
+    pub(crate) fn kinematics(&mut self) -> Option<Kinematics> {
+        match &self.mechanics {
+            Some(Slot::Done(k)) => return k.clone(),
+            Some(Slot::InProgress) => {
+                self.error(Diagnostic::error(
+                    "cyclic-definition",
+                    "the mechanism's geometry depends on a position it defines (a `pos()` or `length()` inside a body, marker or joint origin)",
+                ));
+                return None;
+            }
+            None => {}
+        }
+        self.mechanics = Some(Slot::InProgress);
+        let k = self.build_kinematics();
+        self.mechanics = Some(Slot::Done(k.clone()));
+        k
+    }
+
+    fn build_kinematics(&mut self) -> Option<Kinematics> {
+        let joints = self.joints()?;
+        let n_bodies = self.body_decls.len();
+        // The joint that carries each body.
+        let mut carrier: Vec<Option<usize>> = vec![None; n_bodies];
+        let mut ok = true;
+        for (ji, j) in joints.iter().enumerate() {
+            let ast::Item::Joint(ast_joint) = self.flat.decl(j.decl).item else {
+                continue;
+            };
+            let Some(child) = self.joint_child(j.decl, ast_joint) else {
+                ok = false;
+                continue;
+            };
+            let bi = self.body_index[&child].0 as usize;
+            if let Some(other) = carrier[bi] {
+                let ast::Item::Joint(first) = self.flat.decl(joints[other].decl).item else {
+                    continue;
+                };
+                self.error(
+                    Diagnostic::error("closed-loop", format!("body `{}` is the child of two joints", ast_joint.child.name))
+                        .primary(ast_joint.child.span, "second parent joint")
+                        .secondary(first.child.span, "first parent joint")
+                        .note("bodies form a tree rooted at `world`; closed kinematic loops are not supported"),
+                );
+                ok = false;
+                continue;
+            }
+            carrier[bi] = Some(ji);
+        }
+        if !ok {
+            // A joint that failed to resolve would make its bodies look unconnected.
+            return None;
+        }
+        // Every body must reach the world through its parents without a cycle.
+        let mut reported = vec![false; n_bodies];
+        for start in 0..n_bodies {
+            let mut path = vec![start];
+            let mut current = start;
+            loop {
+                let Some(ji) = carrier[current] else {
+                    if !reported[current] {
+                        reported[current] = true;
+                        let b = self.body_item(self.body_decls[current])?;
+                        self.error(
+                            Diagnostic::error(
+                                "unconnected-body",
+                                format!("body `{}` has no joint path to `world`", b.name.name),
+                            )
+                            .primary(b.name.span, "no joint has this body as its child")
+                            .help(format!(
+                                "connect it, e.g. `joint j: revolute(world -> {}) {{ ... }}`",
+                                b.name.name
+                            )),
+                        );
+                    }
+                    ok = false;
+                    break;
+                };
+                match joints[ji].parent {
+                    None => break,
+                    Some(parent) => {
+                        let pi = self.body_index[&parent].0 as usize;
+                        if let Some(pos) = path.iter().position(|&b| b == pi) {
+                            if !path[pos..].iter().any(|&b| reported[b]) {
+                                let cycle: Vec<usize> = path[pos..].to_vec();
+                                for &b in &cycle {
+                                    reported[b] = true;
+                                }
+                                let mut names: Vec<String> = cycle
+                                    .iter()
+                                    .filter_map(|&b| {
+                                        self.body_item(self.body_decls[b])
+                                            .map(|x| x.name.name.clone())
+                                    })
+                                    .collect();
+                                // Name the cycle as it closes: a -> b -> a.
+                                names.reverse();
+                                if let Some(first) = names.first().cloned() {
+                                    names.push(first);
+                                }
+                                let ast::Item::Joint(jj) = self.flat.decl(joints[ji].decl).item
+                                else {
+                                    break;
+                                };
+                                self.error(
+                                    Diagnostic::error(
+                                        "joint-cycle",
+                                        format!("joints form a cycle: {}", names.join(" -> ")),
+                                    )
+                                    .primary(jj.span, "this joint closes the cycle")
+                                    .note("bodies form a tree rooted at `world`"),
+                                );
+                            }
+                            ok = false;
+                            break;
+                        }
+                        path.push(pi);
+                        current = pi;
+                    }
+                }
+            }
+        }
+        if !ok {
+            return None;
+        }
+        // Poses in tree order: a body after its parent.
+        let n_coords = self.coord_index.len();
+        let mut poses: Vec<Option<BodyPose>> = vec![None; n_bodies];
+        let mut remaining: Vec<usize> = (0..n_bodies).collect();
+        while !remaining.is_empty() {
+            let before = remaining.len();
+            let mut next = Vec::new();
+            for bi in remaining {
+                let ji = carrier[bi]
+                    .expect("invariant: every body has a carrier joint after the checks");
+                let j = joints[ji].clone();
+                let parent_pose = match j.parent {
+                    None => Some(self.world_pose(n_coords)),
+                    Some(p) => poses[self.body_index[&p].0 as usize].clone(),
+                };
+                match parent_pose {
+                    Some(pp) => poses[bi] = Some(self.child_pose(&pp, &j)),
+                    None => next.push(bi),
+                }
+            }
+            remaining = next;
+            if remaining.len() == before {
+                return None;
+            }
+        }
+        Some(Kinematics {
+            bodies: poses.into_iter().collect::<Option<Vec<_>>>()?,
+        })
+    }
+
+    fn world_pose(&mut self, n_coords: usize) -> BodyPose {
+        let z = self.arena.zero();
+        let o = self.arena.one();
+        BodyPose {
+            rotation: [[o, z, z], [z, o, z], [z, z, o]],
+            origin: [z, z, z],
+            omega_jacobian: vec![[z, z, z]; n_coords],
+            tail: None,
+        }
+    }
+
+    fn child_pose(&mut self, parent: &BodyPose, joint: &JointInfo) -> BodyPose {
+        let z = self.arena.zero();
+        let coord = self.coord_index.get(&joint.decl).copied();
+        // Joint rotation (parent frame → child frame) and translation in the parent frame.
+        let (local_rotation, offset) = match (joint.kind, coord) {
+            (ast::JointKind::Revolute, Some(k)) => {
+                let q = self.coord_var(k);
+                (self.axis_rotation(&joint.axis, q), joint.origin)
+            }
+            (ast::JointKind::Prismatic, Some(k)) => {
+                let q = self.coord_var(k);
+                let shift = joint.axis.map(|a| self.arena.mul(a, q));
+                let o = self.arena.one();
+                let mut offset = joint.origin;
+                for i in 0..3 {
+                    offset[i] = self.arena.add(offset[i], shift[i]);
+                }
+                ([[o, z, z], [z, o, z], [z, z, o]], offset)
+            }
+            _ => {
+                let o = self.arena.one();
+                ([[o, z, z], [z, o, z], [z, z, o]], joint.origin)
+            }
+        };
+        let moved = self.mat_vec(&parent.rotation, &offset);
+        let mut origin = [z; 3];
+        for i in 0..3 {
+            origin[i] = self.arena.add(parent.origin[i], moved[i]);
+        }
+        let constant_axis = match joint.axis.map(|c| self.arena.as_const(c)) {
+            [Some(x), Some(y), Some(w)] => Some([x, y, w]),
+            _ => None,
+        };
+        match (joint.kind, coord, constant_axis) {
+            (ast::JointKind::Revolute, Some(k), Some(axis)) => {
+                let q = self.coord_var(k);
+                let run = match &parent.tail {
+                    Some(run) if run.axis == axis => {
+                        let angle = self.arena.add(run.angle, q);
+                        let mut coords = run.coords.clone();
+                        coords.push(k);
+                        AxisRun {
+                            base_rotation: run.base_rotation,
+                            omega_base: run.omega_base.clone(),
+                            axis,
+                            angle,
+                            coords,
+                        }
+                    }
+                    _ => AxisRun {
+                        base_rotation: parent.rotation,
+                        omega_base: parent.omega_jacobian.clone(),
+                        axis,
+                        angle: q,
+                        coords: vec![k],
+                    },
+                };
+                let run_rotation = self.axis_rotation(&joint.axis, run.angle);
+                let rotation = self.matmul(&run.base_rotation, &run_rotation);
+                // ω_body = Rot(axis, angle)ᵀ ω_base; each joint of the run turns about the axis,
+                // which its own rotation leaves unchanged.
+                let rt = transpose(&run_rotation);
+                let mut omega_jacobian: Vec<Vec3> = run
+                    .omega_base
+                    .iter()
+                    .map(|col| self.mat_vec(&rt, col))
+                    .collect();
+                for &c in &run.coords {
+                    omega_jacobian[c as usize] = joint.axis;
+                }
+                BodyPose {
+                    rotation,
+                    origin,
+                    omega_jacobian,
+                    tail: Some(run),
+                }
+            }
+            (ast::JointKind::Revolute, Some(k), None) => {
+                let rotation = self.matmul(&parent.rotation, &local_rotation);
+                let rt = transpose(&local_rotation);
+                let mut omega_jacobian: Vec<Vec3> = parent
+                    .omega_jacobian
+                    .iter()
+                    .map(|col| self.mat_vec(&rt, col))
+                    .collect();
+                omega_jacobian[k as usize] = joint.axis;
+                BodyPose {
+                    rotation,
+                    origin,
+                    omega_jacobian,
+                    tail: None,
+                }
+            }
+            // Prismatic and fixed joints translate only: the orientation (and a run of
+            // revolute joints) carries through.
+            _ => BodyPose {
+                rotation: parent.rotation,
+                origin,
+                omega_jacobian: parent.omega_jacobian.clone(),
+                tail: parent.tail.clone(),
+            },
+        }
+    }
+
+    /// Rodrigues' formula: R = cos q · I + sin q · [a]× + (1 − cos q) · a aᵀ for a unit axis a.
+    fn axis_rotation(&mut self, a: &Vec3, q: ExprId) -> Mat3 {
+        let c = self.arena.func1(Func1::Cos, q);
+        let s = self.arena.func1(Func1::Sin, q);
+        let one = self.arena.one();
+        let v = self.arena.sub(one, c);
+        let mut r = [[ExprId(0); 3]; 3];
+        let cross = [
+            [None, Some((2, -1.0)), Some((1, 1.0))],
+            [Some((2, 1.0)), None, Some((0, -1.0))],
+            [Some((1, -1.0)), Some((0, 1.0)), None],
+        ];
+        for i in 0..3 {
+            for j in 0..3 {
+                let aa = self.arena.mul(a[i], a[j]);
+                let mut term = self.arena.mul(v, aa);
+                if i == j {
+                    term = self.arena.add(term, c);
+                }
+                if let Some((k, sign)) = cross[i][j] {
+                    let sign = self.arena.constant(sign);
+                    let sa = self.arena.mul(sign, a[k]);
+                    let ss = self.arena.mul(s, sa);
+                    term = self.arena.add(term, ss);
+                }
+                r[i][j] = term;
+            }
+        }
+        r
+    }
+
+    fn matmul(&mut self, a: &Mat3, b: &Mat3) -> Mat3 {
+        let mut out = [[ExprId(0); 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                let col = [b[0][j], b[1][j], b[2][j]];
+                out[i][j] = self.dot3(&a[i], &col);
+            }
+        }
+        out
+    }
+
+    fn joint_child(&mut self, id: DeclId, joint: &ast::Joint) -> Option<DeclId> {
+        let scope = self.flat.decl(id).scope;
+        let path = ast::Path {
+            segments: vec![joint.child.clone()],
+            span: joint.child.span,
+        };
+        match self.resolve_path(scope, &path)? {
+            Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => Some(b),
+            Target::World => {
+                self.error(
+                    Diagnostic::error("type-mismatch", "the world cannot be a joint's child")
+                        .primary(
+                            joint.child.span,
+                            "write `parent -> child` with the world first",
+                        ),
+                );
+                None
+            }
+            _ => {
+                self.error(
+                    Diagnostic::error(
+                        "type-mismatch",
+                        format!("`{}` is not a body", joint.child.name),
+                    )
+                    .primary(joint.child.span, "a joint's child must be a body"),
+                );
+                None
+            }
+        }
+    }
+
+    fn joint_parent(&mut self, id: DeclId, joint: &ast::Joint) -> Option<Option<DeclId>> {
+        let scope = self.flat.decl(id).scope;
+        let path = ast::Path {
+            segments: vec![joint.parent.clone()],
+            span: joint.parent.span,
+        };
+        match self.resolve_path(scope, &path)? {
+            Target::World => Some(None),
+            Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => {
+                Some(Some(b))
+            }
+            _ => {
+                self.error(
+                    Diagnostic::error(
+                        "type-mismatch",
+                        format!("`{}` is not a body", joint.parent.name),
+                    )
+                    .primary(
+                        joint.parent.span,
+                        "a joint's parent must be `world` or a body",
+                    ),
+                );
+                None
+            }
+        }
+    }
+
+    fn joints(&mut self) -> Option<Vec<JointInfo>> {
+        let mut joints = Vec::new();
+        let mut ok = true;
+        for i in 0..self.flat.decls.len() {
+            let id = DeclId(i as u32);
+            let decl = self.flat.decl(id);
+            let ast::Item::Joint(j) = decl.item else {
+                continue;
+            };
+            let known: &[&str] = match j.kind {
+                ast::JointKind::Fixed => &["origin"],
+                ast::JointKind::Revolute | ast::JointKind::Prismatic => {
+                    &["axis", "origin", "init", "rate"]
+                }
+            };
+            self.check_props(&j.props, known, &format!("a {} joint", kind_word(j.kind)));
+            let parent = self.joint_parent(id, j);
+            let origin = match Self::prop(&j.props, "origin") {
+                Some(p) => {
+                    self.vector_of(decl.scope, &p.value, Dimension::LENGTH, "a joint origin")
+                }
+                None => {
+                    let z = self.arena.zero();
+                    Some([z, z, z])
+                }
+            };
+            let axis = match j.kind {
+                ast::JointKind::Fixed => {
+                    let z = self.arena.zero();
+                    Some([z, z, z])
+                }
+                _ => self.joint_axis(decl.scope, j),
+            };
+            match (parent, origin, axis) {
+                (Some(parent), Some(origin), Some(axis)) => joints.push(JointInfo {
+                    decl: id,
+                    kind: j.kind,
+                    parent,
+                    axis,
+                    origin,
+                }),
+                _ => ok = false,
+            }
+        }
+        ok.then_some(joints)
+    }
+
+    fn joint_axis(&mut self, scope: ScopeId, j: &ast::Joint) -> Option<Vec3> {
+        let Some(p) = Self::prop(&j.props, "axis") else {
+            self.error(
+                Diagnostic::error(
+                    "missing-property",
+                    format!("joint `{}` has no axis", j.name.name),
+                )
+                .primary(
+                    j.name.span,
+                    format!("a {} joint needs `axis = [x, y, z];`", kind_word(j.kind)),
+                ),
+            );
+            return None;
+        };
+        let axis = self.vector_of(scope, &p.value, Dimension::DIMENSIONLESS, "a joint axis")?;
+        let values: Option<Vec<f64>> = axis.iter().map(|&c| self.constant_value(c)).collect();
+        let Some(values) = values else {
+            self.error(
+                Diagnostic::error(
+                    "initial-not-constant",
+                    "a joint axis must be known before the run",
+                )
+                .primary(p.value.span, "depends on a coordinate, state or time"),
+            );
+            return None;
+        };
+        let norm = values.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm.is_nan() || norm <= 1e-12 || !norm.is_finite() {
+            self.error(
+                Diagnostic::error(
+                    "zero-axis",
+                    format!("joint `{}` has a zero axis", j.name.name),
+                )
+                .primary(p.value.span, "this vector has no direction"),
+            );
+            return None;
+        }
+        // Constant axes are normalized numerically so that principal axes stay exact zeros and
+        // ones; parameter-dependent axes are normalized symbolically.
+        if axis.iter().all(|&c| self.arena.as_const(c).is_some()) {
+            return Some([0, 1, 2].map(|i| self.arena.constant(values[i] / norm)));
+        }
+        let sq = self.dot3(&axis, &axis);
+        let n = self.arena.func1(Func1::Sqrt, sq);
+        Some(axis.map(|c| self.arena.div(c, n)))
+    }
+
+    pub(crate) fn coords(&mut self, decls: &[DeclId]) -> Option<Vec<ir::Coord>> {
+        let mut coords: Vec<Option<ir::Coord>> = vec![None; self.coord_index.len()];
+        let mut ok = true;
+        for &id in decls {
+            let decl = self.flat.decl(id);
+            let ast::Item::Joint(j) = decl.item else {
+                continue;
+            };
+            let Some(&k) = self.coord_index.get(&id) else {
+                continue;
+            };
+            let name = self.qualified_name(id);
+            let dim = self.coord_dims[k as usize];
+            let initial = match Self::prop(&j.props, "init") {
+                Some(p) => self
+                    .scalar_of(
+                        decl.scope,
+                        &p.value,
+                        dim,
+                        &format!("the initial value of `{name}`"),
+                    )
+                    .and_then(|e| self.initial_id(e, &p.value, &name)),
+                None => {
+                    self.error(
+                        Diagnostic::error(
+                            "missing-initial",
+                            format!("coordinate `{name}` has no initial value"),
+                        )
+                        .primary(j.name.span, "declared here")
+                        .help(format!(
+                            "add `init = 0 {};` to the joint",
+                            if dim == Dimension::LENGTH { "m" } else { "deg" }
+                        )),
+                    );
+                    None
+                }
+            };
+            let rate_dim = dim.div(Dimension::TIME);
+            let initial_rate = match Self::prop(&j.props, "rate") {
+                Some(p) => self
+                    .scalar_of(
+                        decl.scope,
+                        &p.value,
+                        rate_dim,
+                        &format!("the initial rate of `{name}`"),
+                    )
+                    .and_then(|e| self.initial_id(e, &p.value, &name)),
+                None => Some(self.arena.zero()),
+            };
+            match (initial, initial_rate) {
+                (Some(initial), Some(initial_rate)) => {
+                    coords[k as usize] = Some(ir::Coord {
+                        name,
+                        dim,
+                        initial,
+                        initial_rate,
+                        span: j.name.span,
+                    })
+                }
+                _ => ok = false,
+            }
+        }
+        if !ok {
+            return None;
+        }
+        coords.into_iter().collect()
+    }
+
+    fn initial_id(&mut self, e: ExprId, expr: &ast::Expr, name: &str) -> Option<ExprId> {
+        let t = crate::lower::value::Typed::scalar(e, Dimension::DIMENSIONLESS);
+        self.initial_scalar(t, expr, name)
+    }
+}
