@@ -90,6 +90,12 @@ pub struct EvalArgs {
     pub backend: BackendArg,
 }
 
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverArg {
+    Dopri5,
+    Dop853,
+}
+
 #[derive(Args, Debug)]
 pub struct RunArgs {
     #[command(flatten)]
@@ -114,4 +120,7 @@ pub struct RunArgs {
     pub energy: bool,
     #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
     pub backend: BackendArg,
+    /// The integrator: Dormand–Prince 5(4), or 8(5,3) for tight tolerances.
+    #[arg(long, value_enum, default_value_t = SolverArg::Dopri5)]
+    pub solver: SolverArg,
 }

@@ -11,9 +11,11 @@ use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_runtime::model::Model;
 use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, StepSize};
+use emtm_runtime::solvers::{
+    AbsoluteTolerance, Config, Dop853, Dopri5, OutputGrid, Solver, StepSize,
+};
 
-use crate::cli::{BackendArg, Color, CompileArgs, Emit, EvalArgs, ModelArgs, RunArgs};
+use crate::cli::{BackendArg, Color, CompileArgs, Emit, EvalArgs, ModelArgs, RunArgs, SolverArg};
 use crate::load;
 
 struct Compiled {
@@ -155,7 +157,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let p = model.param_values.clone();
     let prepared = model.default_params();
     let start = Instant::now();
-    let mut solution = simulate_model(&mut Dopri5::new(), &model, &p, 0.0, t_end, &config);
+    let mut solver: Box<dyn Solver> = match args.solver {
+        SolverArg::Dopri5 => Box::new(Dopri5::new()),
+        SolverArg::Dop853 => Box::new(Dop853::new()),
+    };
+    let mut solution = simulate_model(solver.as_mut(), &model, &p, 0.0, t_end, &config);
     let wall = start.elapsed().as_secs_f64();
 
     // Outputs are reported in their declared units.
@@ -211,9 +217,10 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         _ => String::new(),
     };
     eprintln!(
-        "{}: t = 0 .. {} s, {} steps ({} rejected), {} evaluations, {:.3} ms{written}",
+        "{}: t = 0 .. {} s, {}, {} steps ({} rejected), {} evaluations, {:.3} ms{written}",
         c.system.name,
         solution.times.last().copied().unwrap_or(0.0),
+        solver.name(),
         s.n_accepted_steps,
         s.n_rejected_steps,
         s.n_rhs_evals,

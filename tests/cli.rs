@@ -190,3 +190,40 @@ fn a_local_import_is_resolved_relative_to_the_importing_file() {
         .collect();
     assert!((first[3] + 0.1_f64.cos()).abs() < 1e-15, "{first:?}");
 }
+
+#[test]
+fn both_solvers_close_the_arenstorf_orbit() {
+    for solver in ["dopri5", "dop853"] {
+        let out = emtm(&[
+            "run",
+            "examples/arenstorf.emtm",
+            "--solver",
+            solver,
+            "--rtol",
+            "1e-12",
+            "--atol",
+            "1e-14",
+            "-o",
+            "-",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(String::from_utf8_lossy(&out.stderr).contains(solver));
+        let text = String::from_utf8(out.stdout).expect("utf-8");
+        let last: Vec<f64> = text
+            .lines()
+            .last()
+            .expect("row")
+            .split(',')
+            .map(|c| c.parse().expect("number"))
+            .collect();
+        // After one period the orbit is back at x = 0.994, y = 0 (positions within 1e-6).
+        assert!(
+            (last[1] - 0.994).abs() < 1e-6 && last[2].abs() < 1e-6,
+            "{solver}: {last:?}"
+        );
+    }
+}
