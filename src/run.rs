@@ -18,6 +18,9 @@ use emtm_runtime::solvers::{
 use crate::cli::{BackendArg, Color, CompileArgs, Emit, EvalArgs, ModelArgs, RunArgs, SolverArg};
 use crate::load;
 
+/// Largest trajectory `emtm run` records (rows × columns stay well below memory limits).
+const MAX_OUTPUT_ROWS: f64 = 20_000_000.0;
+
 struct Compiled {
     system: System,
     timings: Timings,
@@ -138,6 +141,13 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         Some(t) => load::time(t, "--dt-out")?,
         None => sim.dt_out.unwrap_or(t_end / 1000.0),
     };
+    // Every row is kept in memory until the run ends, so an absurd grid is refused up front.
+    let n_rows = (t_end / dt_out).ceil() + 1.0;
+    if n_rows > MAX_OUTPUT_ROWS {
+        bail!(
+            "--dt-out {dt_out} s over {t_end} s would write {n_rows:.0} rows (at most {MAX_OUTPUT_ROWS:.0}); choose a larger --dt-out"
+        );
+    }
     let rtol = args.rtol.or(sim.rtol).unwrap_or(1e-6);
     let atol = args.atol.or(sim.atol).unwrap_or(rtol * 1e-3);
     if !(rtol > 0.0 && atol > 0.0) {
