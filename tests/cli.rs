@@ -227,3 +227,26 @@ fn both_solvers_close_the_arenstorf_orbit() {
         );
     }
 }
+
+#[test]
+fn two_runs_of_the_same_model_write_identical_bytes() {
+    // Separate processes, so hash seeds and allocation addresses differ between the runs.
+    let (a, b) = (scratch("same-a.csv"), scratch("same-b.csv"));
+    for path in [&a, &b] {
+        let out = emtm(&[
+            "run",
+            "examples/crane.emtm",
+            "--energy",
+            "-o",
+            path.to_str().expect("path"),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let (a, b) = (std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
+    assert!(!a.is_empty());
+    assert!(a == b, "two runs of the crane differ");
+}

@@ -351,7 +351,9 @@ impl<'a> Lowerer<'a> {
         let is_table = matches!(self.flat.scope(scope).names.get(&func.name), Some((crate::lower::scope::Entity::Decl(id), _)) if matches!(self.flat.decl(*id).item, ast::Item::Table(_)));
         if !is_table {
             let mut candidates: Vec<String> = BUILTIN_NAMES.iter().map(|s| s.to_string()).collect();
-            candidates.extend(self.flat.scope(scope).names.keys().cloned());
+            let mut names: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
+            names.sort_unstable();
+            candidates.extend(names);
             let mut d = Diagnostic::error(
                 "unknown-function",
                 format!("unknown function `{}`", func.name),

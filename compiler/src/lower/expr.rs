@@ -709,7 +709,9 @@ impl<'a> Lowerer<'a> {
     }
 
     fn unknown_name(&mut self, scope: ScopeId, name: &ast::Ident) {
-        let candidates: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
+        // Sorted, so that a tie between equally close names is broken the same way every run.
+        let mut candidates: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
+        candidates.sort_unstable();
         let mut d = Diagnostic::error("unknown-name", format!("unknown name `{}`", name.name))
             .primary(name.span, "not defined in this model");
         if let Some(s) =

@@ -141,7 +141,9 @@ impl<'a> Flat<'a> {
                 format!("unknown component `{comp_name}`"),
             )
             .primary(instance.component.span, "not a component in scope");
-            let names: Vec<&str> = components.keys().map(String::as_str).collect();
+            // Sorted, so that a tie between equally close names is broken the same way every run.
+            let mut names: Vec<&str> = components.keys().map(String::as_str).collect();
+            names.sort_unstable();
             if let Some(s) = crate::diag::suggest::did_you_mean(&comp_name, names) {
                 d = d.help(format!("did you mean `{s}`?"));
             } else {
