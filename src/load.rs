@@ -38,6 +38,9 @@ pub fn overrides(settings: &[String]) -> Result<Vec<Override>> {
         };
         let (number, unit) =
             units::parse_quantity(value.trim()).map_err(|e| anyhow::anyhow!("`--set {s}`: {e}"))?;
+        if out.iter().any(|o: &Override| o.name == name.trim()) {
+            bail!("`--set {}` is given twice", name.trim());
+        }
         out.push(Override {
             name: name.trim().to_string(),
             value: number * unit.scale,

@@ -18,6 +18,9 @@ use emtm_runtime::solvers::{
 use crate::cli::{BackendArg, Color, CompileArgs, Emit, EvalArgs, ModelArgs, RunArgs, SolverArg};
 use crate::load;
 
+/// Smallest relative tolerance `emtm run` accepts (about 100 ε).
+const MIN_RTOL: f64 = 1e-14;
+
 /// Largest trajectory `emtm run` records (rows × columns stay well below memory limits).
 const MAX_OUTPUT_ROWS: f64 = 20_000_000.0;
 
@@ -150,9 +153,22 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
     let rtol = args.rtol.or(sim.rtol).unwrap_or(1e-6);
     let atol = args.atol.or(sim.atol).unwrap_or(rtol * 1e-3);
-    if !(rtol > 0.0 && atol > 0.0) {
-        bail!("tolerances must be positive (rtol {rtol}, atol {atol})");
+    // Below about 100 ε no step can meet the relative tolerance in f64 arithmetic.
+    if !(rtol.is_finite() && (MIN_RTOL..1.0).contains(&rtol)) {
+        bail!("--rtol {rtol:e}: must be between {MIN_RTOL:e} and 1");
     }
+    if !(atol.is_finite() && atol > 0.0) {
+        bail!("--atol {atol:e}: must be a positive number");
+    }
+    // The file is opened before the run, so that a bad path fails in a millisecond, not after
+    // the whole integration.
+    let mut file = match &args.output {
+        Some(path) if path.as_os_str() != "-" => Some(std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?,
+        )),
+        _ => None,
+    };
     let model = CompiledModel::build(&c.system, backend(args.backend))?;
     let config = Config {
         rtol,
@@ -211,11 +227,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             emtm_runtime::output::csv::write_solution(stdout, &y_names, &output_names, &solution)?;
         }
         Some(path) => {
-            let file = std::fs::File::create(path)
-                .with_context(|| format!("cannot create {}", path.display()))?;
-            let mut w = std::io::BufWriter::new(file);
-            emtm_runtime::output::csv::write_solution(&mut w, &y_names, &output_names, &solution)?;
-            w.flush()?;
+            let w = file.as_mut().context("output file opened above")?;
+            emtm_runtime::output::csv::write_solution(w, &y_names, &output_names, &solution)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            w.flush()
+                .with_context(|| format!("cannot write {}", path.display()))?;
         }
         None => {}
     }

@@ -250,3 +250,54 @@ fn two_runs_of_the_same_model_write_identical_bytes() {
     assert!(!a.is_empty());
     assert!(a == b, "two runs of the crane differ");
 }
+
+#[test]
+fn the_cli_reference_shows_the_equations_the_compiler_emits() {
+    let spec = std::fs::read_to_string(root().join("spec/cli.md")).expect("spec/cli.md");
+    let marker = "$ emtm compile --emit equations examples/pendulum.emtm\n";
+    let start = spec.find(marker).expect("the example in spec/cli.md") + marker.len();
+    let end = start + spec[start..].find("```").expect("end of the block");
+    let golden =
+        std::fs::read_to_string(root().join("tests/equations/pendulum.txt")).expect("golden");
+    assert_eq!(
+        &spec[start..end],
+        golden,
+        "spec/cli.md shows stale equations"
+    );
+}
+
+#[test]
+fn bad_run_settings_are_usage_errors_before_any_work() {
+    for args in [
+        &["run", "examples/pendulum.emtm", "--rtol", "1e-300"][..],
+        &["run", "examples/pendulum.emtm", "--rtol", "inf"],
+        &["run", "examples/pendulum.emtm", "--atol", "-1"],
+        &[
+            "run",
+            "examples/pendulum.emtm",
+            "--set",
+            "l=1m",
+            "--set",
+            "l=2m",
+        ],
+        &[
+            "run",
+            "examples/pendulum.emtm",
+            "-o",
+            "/nonexistent-dir/x.csv",
+        ],
+        &["run", "examples/pendulum.emtm", "--dt-out", "1e-12s"],
+    ] {
+        let out = emtm(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            String::from_utf8_lossy(&out.stderr).starts_with("error: "),
+            "{args:?}"
+        );
+    }
+}

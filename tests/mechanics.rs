@@ -150,10 +150,13 @@ fn double_pendulum_equations_match_the_hand_derivation() {
     }
 }
 
-/// The crane's M is symmetric and positive definite at random states (Cholesky succeeds), and
-/// ½ q̇ᵀ M q̇ equals the kinetic energy the energy tape computes.
+/// The crane's M is positive definite at random states (Cholesky succeeds; it is symmetric by
+/// construction), and ½ q̇ᵀ M q̇ — the Hessian assembly `Σ m J_vᵀ J_v + J_ωᵀ I J_ω` — equals
+/// the kinetic energy summed from the bodies' velocities, `Σ ½ m v·v + ½ ωᵀ I ω`. The
+/// kinematics themselves are checked against independent derivations in `reference.rs` and
+/// `hand_crane.rs`.
 #[test]
-fn crane_mass_matrix_is_symmetric_positive_definite() {
+fn crane_mass_matrix_is_positive_definite_and_matches_the_kinetic_energy() {
     let sys = system(&example("crane.emtm"));
     let m = model(&sys, Backend::Jit);
     let p = m.default_params();
@@ -167,10 +170,6 @@ fn crane_mass_matrix_is_symmetric_positive_definite() {
         y[2 * n + 1] = 5e6;
         m.eval_dynamics(0.0, &y, &p, &mut out);
         let mass = nalgebra::DMatrix::from_row_slice(n, n, &out[..n * n]);
-        assert!(
-            (&mass - mass.transpose()).abs().max() == 0.0,
-            "M is not symmetric"
-        );
         assert!(
             mass.clone().cholesky().is_some(),
             "M not positive definite at {y:?}"

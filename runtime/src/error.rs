@@ -44,13 +44,15 @@ impl RhsError {
                 pivot,
                 threshold,
             } => format!(
-                "mass matrix is not positive definite at t = {time}: pivot of coordinate {} \
+                "mass matrix is not positive definite at t = {}: pivot of coordinate {} \
                  is {pivot:e} (needs > {threshold:e})",
+                Number(*time),
                 component_name(y_names, *pivot_index)
             ),
             RhsError::NonFinite { time, index, value } => format!(
-                "derivative of {} is {value} at t = {time}",
-                component_name(y_names, *index)
+                "derivative of {} is {value} at t = {}",
+                component_name(y_names, *index),
+                Number(*time)
             ),
         }
     }
@@ -162,13 +164,13 @@ impl SolveError {
     pub fn describe(&self, y_names: &[String]) -> String {
         let headline = match self {
             SolveError::StepSizeTooSmall { time, step, .. } => {
-                format!("step size {step:e} too small at t = {time}")
+                format!("step size {step:e} too small at t = {}", Number(*time))
             }
             SolveError::TooManySteps {
                 time, max_steps, ..
-            } => format!("gave up at t = {time} after {max_steps} steps"),
+            } => format!("gave up at t = {} after {max_steps} steps", Number(*time)),
             SolveError::NonFinite { time, .. } => {
-                format!("state became NaN or infinite at t = {time}")
+                format!("state became NaN or infinite at t = {}", Number(*time))
             }
             SolveError::Rhs { error, .. } => error.describe(y_names),
             SolveError::Input(error) => error.to_string(),
@@ -203,7 +205,7 @@ pub fn format_state(state: &[f64], y_names: &[String]) -> String {
         }
         text.push_str(&component_name(y_names, component_idx));
         text.push_str(" = ");
-        text.push_str(&value.to_string());
+        text.push_str(&Number(*value).to_string());
     }
     text
 }
@@ -212,5 +214,20 @@ fn component_name(y_names: &[String], component_idx: usize) -> String {
     match y_names.get(component_idx) {
         Some(name) => name.clone(),
         None => format!("y[{component_idx}]"),
+    }
+}
+
+/// A number for messages: plain decimals for everyday magnitudes, scientific notation for the
+/// very small and very large, always the shortest form that reads back to the same value.
+struct Number(f64);
+
+impl fmt::Display for Number {
+    fn fmt(&self, formatter: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x != 0.0 && x.is_finite() && !(1e-4..1e15).contains(&x.abs()) {
+            write!(formatter, "{x:e}")
+        } else {
+            write!(formatter, "{x}")
+        }
     }
 }

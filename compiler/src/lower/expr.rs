@@ -893,7 +893,7 @@ impl<'a> Lowerer<'a> {
         if let Some(m) = b.markers.iter().find(|m| m.name.name == seg.name) {
             let scope = self.flat.decl(body).scope;
             let local =
-                self.vector_of(scope, &m.position, Dimension::LENGTH, "a marker position")?;
+                self.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name))?;
             return Some(PointRef::OnBody { body, local });
         }
         match seg.name.as_str() {

@@ -128,6 +128,11 @@ pub(crate) fn initial_step(
     } else {
         (norm_y0_squared / norm_f0_squared).sqrt() * 0.01
     };
+    // With extreme tolerances both norms overflow and their ratio is NaN; `min` would then
+    // pick `h_max`, which may be infinite.
+    if !(h.is_finite() && h > 0.0) {
+        h = 1e-6;
+    }
     h = h.min(inputs.h_max);
 
     for ((trial, y0), f0) in y_trial.iter_mut().zip(inputs.y0).zip(inputs.f0) {
@@ -151,5 +156,9 @@ pub(crate) fn initial_step(
     let h = (100.0 * h).min(h_from_derivatives).min(inputs.h_max);
     // A NaN here (NaN in f_trial) would poison every later step; fall back to the tiny step
     // and let the first step's finiteness check report the problem.
-    Ok(if h.is_nan() { 1e-6 } else { h })
+    Ok(if h.is_finite() && h > 0.0 {
+        h
+    } else {
+        1e-6_f64.min(inputs.h_max)
+    })
 }

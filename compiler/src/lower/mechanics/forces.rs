@@ -303,7 +303,20 @@ impl<'a> Lowerer<'a> {
                 continue;
             }
             let accel = Dimension::LENGTH.div(Dimension::TIME.powi(2));
-            gravity = Some(self.vector_of(decl.scope, &g.value, accel, "gravity")?);
+            let value = self.vector_of(decl.scope, &g.value, accel, "gravity")?;
+            // A gravity field that changed with the motion would need terms the potential
+            // −Σ m g·r does not have.
+            if let Some(dependency) = value.iter().find_map(|&c| self.first_non_param(c)) {
+                self.error(
+                    Diagnostic::error(
+                        "moving-geometry",
+                        format!("gravity depends on {dependency}"),
+                    )
+                    .primary(g.value.span, "gravity may use only numbers and parameters"),
+                );
+                return None;
+            }
+            gravity = Some(value);
         }
         Some(gravity.unwrap_or_else(|| {
             let z = self.arena.zero();

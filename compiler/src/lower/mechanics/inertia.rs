@@ -106,7 +106,7 @@ impl<'a> Lowerer<'a> {
                 local: self.body_point_local(body, &p.segments[0])?,
             });
         }
-        let local = self.vector_of(scope, &at.value, Dimension::LENGTH, "a point mass position")?;
+        let local = self.geometry_of(scope, &at.value, "a point mass position")?;
         Some(PointRef::OnBody { body, local })
     }
 
@@ -114,7 +114,7 @@ impl<'a> Lowerer<'a> {
         let b = self.body_item(body)?;
         let m = b.markers.iter().find(|m| m.name.name == marker.name)?;
         let scope = self.flat.decl(body).scope;
-        self.vector_of(scope, &m.position, Dimension::LENGTH, "a marker position")
+        self.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name))
     }
 
     fn positive_mass(

@@ -82,11 +82,10 @@ impl<'a> Lowerer<'a> {
                 continue;
             };
             for m in &block.markers {
-                let Some(p) = self.vector_of(
+                let Some(p) = self.geometry_of(
                     decl.scope,
                     &m.position,
-                    Dimension::LENGTH,
-                    "a marker position",
+                    &format!("world marker `{}`", m.name.name),
                 ) else {
                     continue;
                 };
@@ -146,11 +145,36 @@ impl<'a> Lowerer<'a> {
         }
     }
 
+    /// A position fixed in its frame: a centre of mass, a marker, a joint origin. The derivation
+    /// takes every position to depend on the coordinates only (T = ½ q̇ᵀ M(q) q̇), so geometry
+    /// that moved with time or a state would silently lose its velocity terms: it is refused.
+    pub(crate) fn geometry_of(
+        &mut self,
+        scope: ScopeId,
+        expr: &ast::Expr,
+        what: &str,
+    ) -> Option<Vec3> {
+        let v = self.vector_of(scope, expr, Dimension::LENGTH, what)?;
+        if let Some(dependency) = v.iter().find_map(|&c| self.first_non_param(c)) {
+            self.error(
+                Diagnostic::error("moving-geometry", format!("{what} depends on {dependency}"))
+                    .primary(expr.span, "positions inside a frame may use only numbers and parameters")
+                    .help("move things with joints: a prismatic or revolute joint whose coordinate a drive or a force moves"),
+            );
+            return None;
+        }
+        Some(v)
+    }
+
     pub(crate) fn body_com(&mut self, body: DeclId) -> Option<Vec3> {
         let b = self.body_item(body)?;
         let scope = self.flat.decl(body).scope;
         match Self::prop(&b.props, "com") {
-            Some(p) => self.vector_of(scope, &p.value, Dimension::LENGTH, "a centre of mass"),
+            Some(p) => self.geometry_of(
+                scope,
+                &p.value,
+                &format!("the centre of mass of `{}`", b.name.name),
+            ),
             None => {
                 let z = self.arena.zero();
                 Some([z, z, z])

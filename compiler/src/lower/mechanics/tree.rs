@@ -403,9 +403,11 @@ impl<'a> Lowerer<'a> {
             self.check_props(&j.props, known, &format!("a {} joint", kind_word(j.kind)));
             let parent = self.joint_parent(id, j);
             let origin = match Self::prop(&j.props, "origin") {
-                Some(p) => {
-                    self.vector_of(decl.scope, &p.value, Dimension::LENGTH, "a joint origin")
-                }
+                Some(p) => self.geometry_of(
+                    decl.scope,
+                    &p.value,
+                    &format!("the origin of joint `{}`", j.name.name),
+                ),
                 None => {
                     let z = self.arena.zero();
                     Some([z, z, z])
