@@ -5,6 +5,11 @@
 //! velocities, and differentiates the Lagrangian with SymPy — no code shared with emtm. They are
 //! printed to 17 digits there and compared here to 1e-12 relative to each group's magnitude.
 
+#![expect(
+    clippy::excessive_precision,
+    reason = "the reference values are quoted with every digit the derivation printed"
+)]
+
 mod common;
 
 use common::{model, system};
