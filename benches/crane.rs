@@ -47,6 +47,7 @@ fn compile_system(timings: &mut Timings) -> System {
         model: None,
         overrides: Vec::new(),
         simplify: true,
+        form: None,
     };
     let mut diags = Diagnostics::default();
     let system = pipeline::compile(&mut sources, root, &NoFiles, &options, &mut diags, timings);
@@ -402,6 +403,7 @@ fn print_passive_summary() {
         model: None,
         overrides: Vec::new(),
         simplify: true,
+        form: None,
     };
     let mut diags = Diagnostics::default();
     let system = pipeline::compile(

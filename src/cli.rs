@@ -43,6 +43,18 @@ pub struct ModelArgs {
     /// Skip the simplifier (for comparing node counts and debugging it).
     #[arg(long)]
     pub no_simplify: bool,
+    /// Form of the Lagrange velocity terms: `auto` derives both and keeps the smaller code.
+    #[arg(long, value_enum, default_value_t = DerivationArg::Auto)]
+    pub derivation: DerivationArg,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DerivationArg {
+    Auto,
+    /// Christoffel symbols from ∂M/∂q (smallest for a few coordinates).
+    Christoffel,
+    /// Generalized momenta from the body velocities (grows more slowly with chain length).
+    Momentum,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]

@@ -15,7 +15,11 @@ use emtm_runtime::solvers::{
     AbsoluteTolerance, Config, Dop853, Dopri5, OutputGrid, Solver, StepSize,
 };
 
-use crate::cli::{BackendArg, Color, CompileArgs, Emit, EvalArgs, ModelArgs, RunArgs, SolverArg};
+use emtm_compiler::symbolic::lagrange::Form;
+
+use crate::cli::{
+    BackendArg, Color, CompileArgs, DerivationArg, Emit, EvalArgs, ModelArgs, RunArgs, SolverArg,
+};
 use crate::load;
 
 /// Smallest relative tolerance `emtm run` accepts (about 100 ε).
@@ -36,6 +40,11 @@ fn compile_model(args: &ModelArgs) -> Result<(Option<Compiled>, SourceMap, Diagn
         model: args.model.clone(),
         overrides: load::overrides(&args.set)?,
         simplify: !args.no_simplify,
+        form: match args.derivation {
+            DerivationArg::Auto => None,
+            DerivationArg::Christoffel => Some(Form::Christoffel),
+            DerivationArg::Momentum => Some(Form::Momentum),
+        },
     };
     let mut diags = Diagnostics::default();
     let mut timings = Timings::default();

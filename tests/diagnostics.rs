@@ -54,6 +54,7 @@ fn compile_golden(file_name: &str, source: &str, model: Option<String>) -> Outco
         model,
         overrides: Vec::new(),
         simplify: true,
+        form: None,
     };
     let mut diags = Diagnostics::default();
     let mut timings = Timings::default();

@@ -3,8 +3,9 @@
 
 mod common;
 
-use common::{Rng, config, example, model, simulate, system};
+use common::{Rng, config, example, model, simulate, system, system_with_form};
 use emtm_compiler::compiled::Backend;
+use emtm_compiler::symbolic::lagrange::Form;
 use emtm_runtime::model::Model;
 use emtm_runtime::solvers::OutputGrid;
 
@@ -99,53 +100,55 @@ fn crane_with_conservative_forces_conserves_energy_over_ten_seconds() {
 /// − m2 c2 g sin(q1 + q2); f2 = −m2 l1 c2 sin q2 q1'² − m2 c2 g sin(q1 + q2).
 #[test]
 fn double_pendulum_equations_match_the_hand_derivation() {
-    let sys = system(&example("double_pendulum.emtm"));
-    let m = model(&sys, Backend::Jit);
-    let (m1, m2, l1, l2, g) = (2.0, 1.0, 1.0, 0.7, 9.81);
-    let (c1, c2) = (l1 / 2.0, l2 / 2.0);
-    let (i1, i2) = (m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0);
-    let p = m.default_params();
-    let mut rng = Rng(0x5eed_0001);
-    let mut out = vec![0.0; m.dims().n_dynamics()];
-    for _ in 0..200 {
-        let y: Vec<f64> = (0..4)
-            .map(|k| {
-                if k < 2 {
-                    rng.uniform(-3.2, 3.2)
-                } else {
-                    rng.uniform(-5.0, 5.0)
-                }
-            })
-            .collect();
-        let (q1, q2, u1, u2) = (y[0], y[1], y[2], y[3]);
-        m.eval_dynamics(0.0, &y, &p, &mut out);
-        let expected_m = [
-            i1 + i2 + m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2 * q2.cos()),
-            i2 + m2 * (c2 * c2 + l1 * c2 * q2.cos()),
-            i2 + m2 * (c2 * c2 + l1 * c2 * q2.cos()),
-            i2 + m2 * c2 * c2,
-        ];
-        let expected_f = [
-            m2 * l1 * c2 * q2.sin() * (2.0 * u1 * u2 + u2 * u2)
-                - (m1 * c1 + m2 * l1) * g * q1.sin()
-                - m2 * c2 * g * (q1 + q2).sin(),
-            -m2 * l1 * c2 * q2.sin() * u1 * u1 - m2 * c2 * g * (q1 + q2).sin(),
-        ];
-        for k in 0..4 {
-            assert!(
-                (out[k] - expected_m[k]).abs() <= 1e-12 * (1.0 + expected_m[k].abs()),
-                "M[{k}] = {} vs {}",
-                out[k],
-                expected_m[k]
-            );
-        }
-        for k in 0..2 {
-            assert!(
-                (out[4 + k] - expected_f[k]).abs() <= 1e-11 * (1.0 + expected_f[k].abs()),
-                "f[{k}] = {} vs {}",
-                out[4 + k],
-                expected_f[k]
-            );
+    for form in [Form::Christoffel, Form::Momentum] {
+        let sys = system_with_form(&example("double_pendulum.emtm"), Some(form));
+        let m = model(&sys, Backend::Jit);
+        let (m1, m2, l1, l2, g) = (2.0, 1.0, 1.0, 0.7, 9.81);
+        let (c1, c2) = (l1 / 2.0, l2 / 2.0);
+        let (i1, i2) = (m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0);
+        let p = m.default_params();
+        let mut rng = Rng(0x5eed_0001);
+        let mut out = vec![0.0; m.dims().n_dynamics()];
+        for _ in 0..200 {
+            let y: Vec<f64> = (0..4)
+                .map(|k| {
+                    if k < 2 {
+                        rng.uniform(-3.2, 3.2)
+                    } else {
+                        rng.uniform(-5.0, 5.0)
+                    }
+                })
+                .collect();
+            let (q1, q2, u1, u2) = (y[0], y[1], y[2], y[3]);
+            m.eval_dynamics(0.0, &y, &p, &mut out);
+            let expected_m = [
+                i1 + i2 + m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2 * q2.cos()),
+                i2 + m2 * (c2 * c2 + l1 * c2 * q2.cos()),
+                i2 + m2 * (c2 * c2 + l1 * c2 * q2.cos()),
+                i2 + m2 * c2 * c2,
+            ];
+            let expected_f = [
+                m2 * l1 * c2 * q2.sin() * (2.0 * u1 * u2 + u2 * u2)
+                    - (m1 * c1 + m2 * l1) * g * q1.sin()
+                    - m2 * c2 * g * (q1 + q2).sin(),
+                -m2 * l1 * c2 * q2.sin() * u1 * u1 - m2 * c2 * g * (q1 + q2).sin(),
+            ];
+            for k in 0..4 {
+                assert!(
+                    (out[k] - expected_m[k]).abs() <= 1e-12 * (1.0 + expected_m[k].abs()),
+                    "M[{k}] = {} vs {}",
+                    out[k],
+                    expected_m[k]
+                );
+            }
+            for k in 0..2 {
+                assert!(
+                    (out[4 + k] - expected_f[k]).abs() <= 1e-11 * (1.0 + expected_f[k].abs()),
+                    "f[{k}] = {} vs {}",
+                    out[4 + k],
+                    expected_f[k]
+                );
+            }
         }
     }
 }

@@ -261,6 +261,7 @@ fn run_whole_pipeline(source: &str, reached: &Reached) -> Result<(), String> {
             model: None,
             overrides: Vec::new(),
             simplify: true,
+            form: None,
         };
         let mut diags = Diagnostics::default();
         let mut timings = Timings::default();

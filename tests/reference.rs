@@ -12,8 +12,9 @@
 
 mod common;
 
-use common::{model, system};
+use common::{model, system_with_form};
 use emtm_compiler::compiled::Backend;
+use emtm_compiler::symbolic::lagrange::Form;
 use emtm_runtime::model::Model;
 
 struct Reference {
@@ -79,8 +80,14 @@ fn check(reference: &Reference) {
         reference.file
     );
     let source = std::fs::read_to_string(&path).expect("reference model");
-    for backend in [Backend::Jit, Backend::Interpreter] {
-        let m = model(&system(&source), backend);
+    // Both forms of the velocity terms, on both back ends.
+    for (form, backend) in [
+        (Form::Christoffel, Backend::Jit),
+        (Form::Momentum, Backend::Jit),
+        (Form::Christoffel, Backend::Interpreter),
+        (Form::Momentum, Backend::Interpreter),
+    ] {
+        let m = model(&system_with_form(&source, Some(form)), backend);
         let p = m.default_params();
         let n = m.dims().n_coords;
         let mut out = vec![0.0; m.dims().n_dynamics()];
@@ -110,4 +117,101 @@ fn a_spatial_two_link_arm_matches_the_sympy_derivation() {
 #[test]
 fn a_revolute_prismatic_revolute_chain_with_force_elements_matches_the_sympy_derivation() {
     check(&SLIDER_ARM);
+}
+
+/// A spatial chain of `n` links with full inertia tensors and axes cycling through y, x, z.
+fn spatial_chain(n: usize) -> String {
+    let axes = ["[0, 1, 0]", "[1, 0, 0]", "[0, 0, 1]"];
+    let mut s = String::from("model Chain {\n    gravity = [0, 0, -9.81] m/s^2;\n");
+    for i in 0..n {
+        s.push_str(&format!(
+            "    body b{i} {{ mass = {} kg; com = [0.1 m, 0.02 m, -0.5 m]; inertia = [[0.1, 0.01, 0], [0.01, 0.12, 0.005], [0, 0.005, 0.05]] kg*m^2; }}\n",
+            1.0 + 0.1 * i as f64
+        ));
+        let parent = if i == 0 {
+            "world".to_string()
+        } else {
+            format!("b{}", i - 1)
+        };
+        let origin = if i == 0 {
+            "[0, 0, 0] m"
+        } else {
+            "[0.05, 0, -1] m"
+        };
+        s.push_str(&format!(
+            "    joint q{i}: revolute({parent} -> b{i}) {{ axis = {}; origin = {origin}; init = {} deg; }}\n",
+            axes[i % 3],
+            10 + i
+        ));
+    }
+    s.push_str("}\n");
+    s
+}
+
+/// The two forms of the velocity terms are different expressions of the same Lagrange
+/// equations: on a 7-link spatial chain they agree at random states.
+#[test]
+fn christoffel_and_momentum_forms_agree_on_a_seven_link_chain() {
+    let source = spatial_chain(7);
+    let christoffel = model(
+        &system_with_form(&source, Some(Form::Christoffel)),
+        Backend::Jit,
+    );
+    let momentum = model(
+        &system_with_form(&source, Some(Form::Momentum)),
+        Backend::Jit,
+    );
+    let p = christoffel.default_params();
+    let n_dyn = christoffel.dims().n_dynamics();
+    let (mut a, mut b) = (vec![0.0; n_dyn], vec![0.0; n_dyn]);
+    let mut rng = common::Rng(0x7c4a_1000);
+    for _ in 0..100 {
+        let y: Vec<f64> = (0..14)
+            .map(|k| {
+                if k < 7 {
+                    rng.uniform(-3.0, 3.0)
+                } else {
+                    rng.uniform(-2.0, 2.0)
+                }
+            })
+            .collect();
+        christoffel.eval_dynamics(0.0, &y, &p, &mut a);
+        momentum.eval_dynamics(0.0, &y, &p, &mut b);
+        let scale = a.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+        for k in 0..n_dyn {
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-11 * scale,
+                "entry {k}: {} vs {} at {y:?}",
+                a[k],
+                b[k]
+            );
+        }
+    }
+}
+
+/// The compiler keeps the smaller form: Christoffel for the 3-link crane, momentum for a
+/// 9-link chain (where it is about half the size).
+#[test]
+fn the_automatic_form_is_the_smaller_one() {
+    let crane = std::fs::read_to_string(format!(
+        "{}/examples/crane.emtm",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .expect("crane");
+    for source in [crane, spatial_chain(5)] {
+        let auto = system_with_form(&source, None).nodes.simplified;
+        let christoffel = system_with_form(&source, Some(Form::Christoffel))
+            .nodes
+            .simplified;
+        let momentum = system_with_form(&source, Some(Form::Momentum))
+            .nodes
+            .simplified;
+        assert_eq!(auto, christoffel.min(momentum));
+    }
+    let chain = spatial_chain(9);
+    let auto = system_with_form(&chain, None).nodes.simplified;
+    let momentum = system_with_form(&chain, Some(Form::Momentum))
+        .nodes
+        .simplified;
+    assert_eq!(auto, momentum);
 }

@@ -112,6 +112,7 @@ fn compile(name: &str, text: &str) -> (Diagnostics, String, bool) {
         model: None,
         overrides: Vec::new(),
         simplify: true,
+        form: None,
     };
     let mut diags = Diagnostics::default();
     let mut timings = Timings::default();

@@ -10,7 +10,7 @@ use crate::lower::{Override, ir};
 use crate::resolve::{FileLoader, Files};
 use crate::symbolic::eval::{Env, eval};
 use crate::symbolic::expr::{Arena, ExprId};
-use crate::symbolic::lagrange::{self, MassElement};
+use crate::symbolic::lagrange::{self, Form, MassElement};
 use crate::symbolic::simplify::simplify;
 
 /// What to compile and how.
@@ -22,6 +22,8 @@ pub struct CompileOptions {
     pub overrides: Vec<Override>,
     /// Run the simplifier over the derived equations.
     pub simplify: bool,
+    /// The form of the velocity terms; `None` derives both and keeps the smaller.
+    pub form: Option<Form>,
 }
 
 /// Wall time of each stage, in seconds.
@@ -160,8 +162,67 @@ pub fn compile(
     }
 }
 
-/// Lagrange derivation and simplification of a lowered model.
+/// The derived and simplified equations of one form of the derivation.
+struct Derived {
+    mass_matrix: Vec<ExprId>,
+    forcing: Vec<ExprId>,
+    state_rates: Vec<ExprId>,
+    kinetic: ExprId,
+    potential: ExprId,
+    nodes: NodeCounts,
+}
+
+/// Lagrange derivation and simplification of a lowered model. Unless the options fix the form,
+/// both forms of the velocity terms are derived and the smaller result is kept: the
+/// Christoffel form wins for a few coordinates, the momentum form for long chains.
 pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut Timings) -> System {
+    let forms: &[Form] = match options.form {
+        Some(Form::Christoffel) => &[Form::Christoffel],
+        Some(Form::Momentum) => &[Form::Momentum],
+        // Past six coordinates the Christoffel form has always come out at least 1.7× larger
+        // (spatial chains of 2 to 9 links), so it is not worth deriving.
+        None if lowered.coords.len() > 6 => &[Form::Momentum],
+        None => &[Form::Christoffel, Form::Momentum],
+    };
+    let mut best: Option<Derived> = None;
+    for &form in forms {
+        let derived = derive_form(&mut lowered, form, options.simplify, timings);
+        if best
+            .as_ref()
+            .is_none_or(|b| derived.nodes.simplified < b.nodes.simplified)
+        {
+            best = Some(derived);
+        }
+    }
+    let best = best.expect("invariant: at least one form is derived");
+
+    let mut initial: Vec<ExprId> = lowered.coords.iter().map(|c| c.initial).collect();
+    initial.extend(lowered.coords.iter().map(|c| c.initial_rate));
+    initial.extend(lowered.states.iter().map(|s| s.initial));
+    System {
+        name: lowered.name,
+        arena: lowered.arena,
+        params: lowered.params,
+        coords: lowered.coords,
+        states: lowered.states,
+        outputs: lowered.outputs,
+        mass_matrix: best.mass_matrix,
+        forcing: best.forcing,
+        state_rates: best.state_rates,
+        kinetic: best.kinetic,
+        potential: best.potential,
+        initial,
+        simulation: lowered.simulation,
+        nodes: best.nodes,
+    }
+}
+
+fn derive_form(
+    lowered: &mut ir::Lowered,
+    form: Form,
+    run_simplifier: bool,
+    timings: &mut Timings,
+) -> Derived {
     let start = Instant::now();
     let n = lowered.coords.len();
     let elements: Vec<MassElement<'_>> = lowered
@@ -180,15 +241,13 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         &elements,
         lowered.gravity,
         &lowered.generalized_forces,
+        form,
     );
     let potential = lowered
         .arena
         .add(equations.gravity_potential, lowered.elastic_potential);
-    // The energy reported (and checked by the tests) comes from the velocities directly,
-    // Σ ½ m v·v + ½ ωᵀ I ω, not from M: a second derivation that ½ q̇ᵀ M q̇ must match.
-    let kinetic_direct = lagrange::kinetic_energy_direct(&mut lowered.arena, n, &elements);
     let state_rates: Vec<ExprId> = lowered.states.iter().map(|s| s.rate).collect();
-    timings.derive = start.elapsed().as_secs_f64();
+    timings.derive += start.elapsed().as_secs_f64();
 
     let start = Instant::now();
     // The mass matrix goes in as its upper triangle; the symmetric copy is restored after.
@@ -201,9 +260,10 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     roots.extend(&equations.forcing);
     roots.extend(&state_rates);
     let derived = lowered.arena.count(&roots);
-    roots.push(kinetic_direct);
+    // The energies ride along so that they are simplified with the same sharing.
+    roots.push(equations.kinetic);
     roots.push(potential);
-    let mut roots = if options.simplify {
+    let mut roots = if run_simplifier {
         simplify(&mut lowered.arena, &roots)
     } else {
         roots
@@ -224,25 +284,13 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     }
     let forcing: Vec<ExprId> = next.by_ref().take(n).collect();
     let state_rates: Vec<ExprId> = next.collect();
-    timings.simplify = start.elapsed().as_secs_f64();
-
-    let mut initial: Vec<ExprId> = lowered.coords.iter().map(|c| c.initial).collect();
-    initial.extend(lowered.coords.iter().map(|c| c.initial_rate));
-    initial.extend(lowered.states.iter().map(|s| s.initial));
-    System {
-        name: lowered.name,
-        arena: lowered.arena,
-        params: lowered.params,
-        coords: lowered.coords,
-        states: lowered.states,
-        outputs: lowered.outputs,
+    timings.simplify += start.elapsed().as_secs_f64();
+    Derived {
         mass_matrix,
         forcing,
         state_rates,
         kinetic,
         potential,
-        initial,
-        simulation: lowered.simulation,
         nodes: NodeCounts {
             derived,
             simplified,

@@ -6,6 +6,7 @@ use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
+use emtm_compiler::symbolic::lagrange::Form;
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, StepSize};
@@ -17,12 +18,18 @@ pub fn example(name: &str) -> String {
 
 /// Compile `source`; panics with the rendered diagnostics if it does not compile.
 pub fn system(source: &str) -> System {
+    system_with_form(source, None)
+}
+
+/// [`system`] with the form of the Lagrange velocity terms fixed (`None`: the compiler picks).
+pub fn system_with_form(source: &str, form: Option<Form>) -> System {
     let mut sources = SourceMap::default();
     let root = sources.add("test.emtm", source);
     let options = CompileOptions {
         model: None,
         overrides: Vec::new(),
         simplify: true,
+        form,
     };
     let mut diags = Diagnostics::default();
     let mut timings = Timings::default();

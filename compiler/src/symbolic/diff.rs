@@ -53,7 +53,20 @@ pub fn diff(arena: &mut Arena, expr: ExprId, var: Var, cache: &mut DiffCache) ->
             continue;
         }
         if children_done {
-            let derivative = diff_node(arena, id, var, cache);
+            let derivatives = &cache.derivatives;
+            let d = |child: ExprId| -> ExprId {
+                *derivatives
+                    .get(&(child, var))
+                    .expect("invariant: children are differentiated before their parent")
+            };
+            let leaf = |arena: &mut Arena, leaf: Var| {
+                if leaf == var {
+                    arena.one()
+                } else {
+                    arena.zero()
+                }
+            };
+            let derivative = diff_node(arena, id, &leaf, &d);
             cache.derivatives.insert((id, var), derivative);
             continue;
         }
@@ -70,23 +83,64 @@ pub fn diff(arena: &mut Arena, expr: ExprId, var: Var, cache: &mut DiffCache) ->
         .expect("invariant: the walk ends with the root differentiated")
 }
 
-/// The derivative of one node, given that its children's derivatives are in the cache.
-fn diff_node(arena: &mut Arena, id: ExprId, var: Var, cache: &DiffCache) -> ExprId {
-    let d = |child: ExprId| -> ExprId {
-        *cache
-            .derivatives
-            .get(&(child, var))
-            .expect("invariant: children are differentiated before their parent")
-    };
-    match arena.node(id) {
-        Node::Const(_) => arena.zero(),
-        Node::Var(leaf) => {
-            if leaf == var {
-                arena.one()
-            } else {
-                arena.zero()
+/// Memo for [`directional`]: one derivative per node.
+#[derive(Clone, Debug, Default)]
+pub struct DirectionalCache {
+    derivatives: HashMap<ExprId, ExprId>,
+}
+
+/// The directional derivative `Σ_v seed(v) ∂e/∂v`, for all leaves `v` with a seed (others
+/// count as constants). With `seed(q_k) = q̇_k` this is the time derivative along the motion at
+/// zero acceleration, which the Lagrange derivation needs for `d/dt ∂T/∂q̇`: one pass over the
+/// expression instead of one partial derivative per coordinate.
+pub fn directional(
+    arena: &mut Arena,
+    expr: ExprId,
+    seed: &dyn Fn(&mut Arena, Var) -> Option<ExprId>,
+    cache: &mut DirectionalCache,
+) -> ExprId {
+    let mut stack: Vec<(ExprId, bool)> = vec![(expr, false)];
+    while let Some((id, children_done)) = stack.pop() {
+        if cache.derivatives.contains_key(&id) {
+            continue;
+        }
+        if children_done {
+            let derivatives = &cache.derivatives;
+            let d = |child: ExprId| -> ExprId {
+                *derivatives
+                    .get(&child)
+                    .expect("invariant: children are differentiated before their parent")
+            };
+            let leaf =
+                |arena: &mut Arena, leaf: Var| seed(arena, leaf).unwrap_or_else(|| arena.zero());
+            let derivative = diff_node(arena, id, &leaf, &d);
+            cache.derivatives.insert(id, derivative);
+            continue;
+        }
+        stack.push((id, true));
+        for child in arena.children(id).iter() {
+            if !cache.derivatives.contains_key(&child) {
+                stack.push((child, false));
             }
         }
+    }
+    *cache
+        .derivatives
+        .get(&expr)
+        .expect("invariant: the walk ends with the root differentiated")
+}
+
+/// The derivative of one node from its children's derivatives `d` and the derivatives of the
+/// leaves.
+fn diff_node(
+    arena: &mut Arena,
+    id: ExprId,
+    leaf: &dyn Fn(&mut Arena, Var) -> ExprId,
+    d: &dyn Fn(ExprId) -> ExprId,
+) -> ExprId {
+    match arena.node(id) {
+        Node::Const(_) => arena.zero(),
+        Node::Var(var) => leaf(arena, var),
         Node::Add(a, b) => arena.add(d(a), d(b)),
         Node::Neg(a) => arena.neg(d(a)),
         Node::Mul(a, b) => {
