@@ -197,3 +197,59 @@ fn deep_chains_do_not_overflow_the_stack() {
     // Σ k cos 0 = n (n + 1) / 2, exact in binary64 at this size.
     assert_eq!(value, 100_000.0 * 100_001.0 / 2.0);
 }
+
+/// The directional derivative is the seed-weighted sum of the partial derivatives: checked
+/// against `diff` on random DAGs, with constant seeds and with a variable as a seed (the way
+/// the Lagrange derivation uses it, `D q = q̇`).
+#[test]
+fn directional_derivative_is_the_weighted_sum_of_partials() {
+    use super::super::diff::{DirectionalCache, directional};
+    let checked = Cell::new(0usize);
+    let result = runner().run(&steps_strategy(30), |(steps, seed)| {
+        let mut dag = random_dag(&steps, 1);
+        let root = dag.roots[0];
+        let weights = [1.5, -0.75, 0.0, 2.0, -1.25];
+        let seed_of = |arena: &mut Arena, var: Var| {
+            let k = LEAVES.iter().position(|&v| v == var)?;
+            // The first leaf is seeded with the second leaf itself, the rest with constants.
+            Some(if k == 0 {
+                arena.var(LEAVES[1])
+            } else {
+                arena.constant(weights[k])
+            })
+        };
+        let mut cache = DirectionalCache::default();
+        let along = directional(&mut dag.arena, root, &seed_of, &mut cache);
+        let mut partial_cache = DiffCache::new();
+        let mut terms = Vec::new();
+        for (k, &var) in LEAVES.iter().enumerate() {
+            let d = diff(&mut dag.arena, root, var, &mut partial_cache);
+            let w = if k == 0 {
+                dag.arena.var(LEAVES[1])
+            } else {
+                dag.arena.constant(weights[k])
+            };
+            terms.push(dag.arena.mul(w, d));
+        }
+        let expected = dag.arena.sum(terms);
+        for point in points(seed, 4) {
+            let values = eval(&dag.arena, &[along, expected], &point.env());
+            let (a, b) = (values[0], values[1]);
+            if !(a.is_finite() && b.is_finite())
+                || largest_intermediate(&dag.arena, &[root], &point, false) > 1e6
+            {
+                continue;
+            }
+            checked.set(checked.get() + 1);
+            prop_assert!(
+                (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0),
+                "directional {a} vs Σ w ∂ {b} at {point:?}"
+            );
+        }
+        Ok(())
+    });
+    if let Err(failure) = result {
+        panic!("{failure}");
+    }
+    assert!(checked.get() > 100, "only {} points checked", checked.get());
+}
