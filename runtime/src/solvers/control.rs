@@ -6,7 +6,8 @@
 //! DOPRI5 code (Gustafsson's stabilisation, §IV.2), so step counts are comparable with that
 //! well-studied code.
 
-use crate::error::RhsError;
+use super::config::StepSize;
+use crate::error::{RhsError, SolveError};
 use crate::system::OdeSystem;
 
 /// Safety factor: aim for 90 % of the step the error estimate would allow.
@@ -161,4 +162,52 @@ pub(crate) fn initial_step(
     } else {
         1e-6_f64.min(inputs.h_max)
     })
+}
+
+/// The first step of an explicit method, its upper bound for later steps, and whether steps
+/// are fixed: the configured step, or Hairer's starting step of the given `order` (one more
+/// evaluation, counted in `n_rhs_evals`). `f0 = F(t0, y0)` is already evaluated; `y_scratch`
+/// and `f_scratch` are work space, and on failure `y_scratch` holds the state the system
+/// refused.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the solvers' work space is passed in pieces"
+)]
+pub(crate) fn first_step(
+    system: &mut dyn OdeSystem,
+    step_size: &StepSize,
+    (t0, y0, f0): (f64, &[f64], &[f64]),
+    (atol, rtol): (&[f64], f64),
+    order: u32,
+    y_scratch: &mut [f64],
+    f_scratch: &mut [f64],
+    n_rhs_evals: &mut u64,
+) -> Result<(f64, f64, bool), SolveError> {
+    match *step_size {
+        StepSize::Adaptive { initial, max } => {
+            let h = match initial {
+                Some(h) => h,
+                None => {
+                    let inputs = InitialStepInputs {
+                        t0,
+                        y0,
+                        f0,
+                        atol,
+                        rtol,
+                        h_max: max,
+                        order,
+                    };
+                    *n_rhs_evals += 1;
+                    initial_step(system, &inputs, y_scratch, f_scratch).map_err(|error| {
+                        SolveError::Rhs {
+                            error,
+                            state: y_scratch.to_vec(),
+                        }
+                    })?
+                }
+            };
+            Ok((h.min(max), max, false))
+        }
+        StepSize::Fixed(h) => Ok((h, h, true)),
+    }
 }

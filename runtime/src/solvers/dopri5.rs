@@ -10,9 +10,9 @@
 //! Nørsett & Wanner, *Solving ODEs I*, §II.6. All buffers live in [`Dopri5`] and are sized once
 //! per integration; steps do not allocate.
 
-use super::config::{GridCursor, StepSize};
-use super::control::{InitialStepInputs, PiController, initial_step, scaled_rms_norm};
-use super::{Config, Failure, Solver, Stats, check_problem};
+use super::config::GridCursor;
+use super::control::{PiController, first_step, scaled_rms_norm};
+use super::{Config, Failure, Solver, Stats, checked_start};
 use crate::error::{RhsError, SolveError};
 use crate::output::Observer;
 use crate::system::OdeSystem;
@@ -161,18 +161,10 @@ fn integrate_into(
     observer: &mut dyn Observer,
     stats: &mut Stats,
 ) -> Result<(), SolveError> {
-    check_problem(system, t0, y0, t_end)?;
+    let atol = checked_start(system, t0, y0, t_end, config)?;
     let n = y0.len();
-    let atol = config.atol_per_component(n)?;
     let rtol = config.rtol;
-    config.check_step_size()?;
     let mut grid = GridCursor::new(&config.output, t0, t_end)?;
-    if y0.iter().any(|value| !value.is_finite()) {
-        return Err(SolveError::NonFinite {
-            time: t0,
-            state: y0.to_vec(),
-        });
-    }
 
     ws.resize(n);
     ws.y.copy_from_slice(y0);
@@ -191,33 +183,18 @@ fn integrate_into(
             state: ws.y.clone(),
         });
     }
-    let (mut h, h_max, is_fixed) = match config.step_size {
-        StepSize::Adaptive { initial, max } => {
-            let h = match initial {
-                Some(h) => h,
-                None => {
-                    let [f0, f_trial, ..] = &mut ws.stages;
-                    let inputs = InitialStepInputs {
-                        t0,
-                        y0: &ws.y,
-                        f0,
-                        atol: &atol,
-                        rtol,
-                        h_max: max,
-                        order: SOLUTION_ORDER,
-                    };
-                    stats.n_rhs_evals += 1;
-                    initial_step(system, &inputs, &mut ws.y_stage, f_trial).map_err(|error| {
-                        SolveError::Rhs {
-                            error,
-                            state: ws.y_stage.clone(),
-                        }
-                    })?
-                }
-            };
-            (h.min(max), max, false)
-        }
-        StepSize::Fixed(h) => (h, h, true),
+    let (mut h, h_max, is_fixed) = {
+        let [f0, f_trial, ..] = &mut ws.stages;
+        first_step(
+            system,
+            &config.step_size,
+            (t0, &ws.y, f0),
+            (&atol, rtol),
+            SOLUTION_ORDER,
+            &mut ws.y_stage,
+            f_trial,
+            &mut stats.n_rhs_evals,
+        )?
     };
 
     let mut t = t0;

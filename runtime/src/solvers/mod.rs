@@ -69,6 +69,28 @@ pub struct Failure {
     pub stats: Stats,
 }
 
+/// Every check an explicit solver makes before its first evaluation, in order: the problem
+/// (`check_problem`), the tolerances, the step size, and a finite `y0`. Returns the absolute
+/// tolerance of each component.
+pub(crate) fn checked_start(
+    system: &dyn OdeSystem,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    config: &Config,
+) -> Result<Vec<f64>, SolveError> {
+    check_problem(system, t0, y0, t_end)?;
+    let atol = config.atol_per_component(y0.len())?;
+    config.check_step_size()?;
+    if y0.iter().any(|value| !value.is_finite()) {
+        return Err(SolveError::NonFinite {
+            time: t0,
+            state: y0.to_vec(),
+        });
+    }
+    Ok(atol)
+}
+
 /// Checks common to all solvers, before any evaluation.
 pub(crate) fn check_problem(
     system: &dyn OdeSystem,
