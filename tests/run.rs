@@ -141,3 +141,35 @@ fn expectations_are_parsed_from_comments() {
         ("der(q)", 1.5, -2.0, 1e-6)
     );
 }
+
+/// Components are checked only where they are instantiated, so every component of the
+/// standard library must be instantiated by some run file (and so compiled and simulated
+/// against a closed-form solution).
+#[test]
+fn every_stdlib_component_is_exercised_by_a_run_file() {
+    use emtm_compiler::ast::TopItem;
+    use emtm_compiler::diag::FileId;
+    let dir = format!("{}/tests/run", env!("CARGO_MANIFEST_DIR"));
+    let run_sources: String = std::fs::read_dir(&dir)
+        .expect("tests/run")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().extension().is_some_and(|x| x == "emtm"))
+        .map(|e| std::fs::read_to_string(e.path()).expect("read"))
+        .collect();
+    let mut missing = Vec::new();
+    for (module, source) in emtm_compiler::resolve::stdlib::all() {
+        let (file, diags) = emtm_compiler::syntax::parse(FileId(0), source);
+        assert!(diags.is_empty(), "{module} does not parse: {diags:?}");
+        for item in &file.items {
+            if let TopItem::Component(c) = item
+                && !run_sources.contains(&format!(": {}(", c.name.name))
+            {
+                missing.push(format!("{module}.{}", c.name.name));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "not instantiated by any tests/run file: {missing:?}"
+    );
+}
