@@ -63,6 +63,20 @@ const SLIDER_ARM: Reference = Reference {
     potential: 48.244_342_203_584_203,
 };
 
+const ORIENTED_ARM: Reference = Reference {
+    file: "oriented_arm.emtm",
+    y: &[0.3, -0.5, 0.9, 1.4],
+    mass: &[
+        1.253_432_053_017_515_6,
+        0.383_820_397_515_577_65,
+        0.383_820_397_515_577_65,
+        0.178_711_043_159_790_60,
+    ],
+    forcing: &[-0.142_143_231_231_884_14, 1.485_696_592_678_888_9],
+    kinetic: 1.166_390_504_638_316_4,
+    potential: 12.810_940_347_833_589,
+};
+
 fn close(got: &[f64], expected: &[f64], what: &str, file: &str) {
     let scale = expected.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
     for (k, (g, e)) in got.iter().zip(expected).enumerate() {
@@ -112,6 +126,11 @@ fn check(reference: &Reference) {
 #[test]
 fn a_spatial_two_link_arm_matches_the_sympy_derivation() {
     check(&SPATIAL_ARM);
+}
+
+#[test]
+fn joints_with_fixed_orientations_match_the_sympy_derivation() {
+    check(&ORIENTED_ARM);
 }
 
 #[test]

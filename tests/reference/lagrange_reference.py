@@ -100,3 +100,23 @@ Q[1] += 3 - 2 * u2
 Q[2] += 1.5
 # The potential energy reported includes the spring's 1/2 k (L - L0)^2.
 report("SliderArm", q, u, T, Vg, Q, [0.4, 0.1, -0.6, 1.3, -0.8, 0.5], Vg + 50 * (Ls - 0.3) ** 2)
+
+# OrientedArm: R_child = R_parent · Rot(axis, q) · R0 for a joint with orientation R0.
+q1, q2, u1, u2 = sp.symbols("q1 q2 u1 u2")
+q, u = [q1, q2], [u1, u2]
+R_base = rot_z(q1)
+R0_arm = rot_y(sp.pi / 6)
+R_arm = R_base * rot_x(q2) * R0_arm
+R0_tool = rot_x(sp.pi / 2) * rot_z(sp.pi / 12)
+R_tool = R_arm * R0_tool
+o_arm = R_base * vec(0.2, 0, 0.5)
+o_tool = o_arm + R_arm * vec(0.8, 0, 0)
+r_base = R_base * vec(0.1, 0, 0.2)
+r_arm = o_arm + R_arm * vec(0.4, 0.05, 0)
+r_tool = o_tool + R_tool * vec(0, 0.1, -0.05)
+I_base = sp.diag(0.2, 0.25, 0.1)
+I_arm = sp.Matrix([[0.02, 0.003, 0], [0.003, 0.1, 0.001], [0, 0.001, 0.11]])
+I_tool = sp.diag(0.004, 0.003, 0.002)
+T = body_terms(q, u, [(3, r_base, R_base, I_base), (2, r_arm, R_arm, I_arm), (0.5, r_tool, R_tool, I_tool)])
+V = -(3 * g.dot(r_base) + 2 * g.dot(r_arm) + 0.5 * g.dot(r_tool))
+report("OrientedArm", q, u, T, V, [0, 0], [0.3, -0.5, 0.9, 1.4])

@@ -37,7 +37,7 @@ const TRANSCENDENTAL: &[(&str, Func1)] = &[
 pub(crate) const BUILTIN_NAMES: &[&str] = &[
     "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "exp", "log",
     "sqrt", "abs", "sign", "min", "max", "pos", "vel", "length", "rate", "der", "dot", "cross",
-    "norm", "diag",
+    "norm", "diag", "rot",
 ];
 
 impl<'a> Lowerer<'a> {
@@ -164,6 +164,39 @@ impl<'a> Lowerer<'a> {
                     });
                     Some(Typed::vector(c, dim))
                 }
+            }
+            "rot" => {
+                let [a, q] = self.args::<2>(func, args, span)?;
+                let axis = self.expr(scope, a);
+                let angle = self.dimensionless_scalar(scope, q, "rot");
+                let (axis, angle) = (axis?, angle?);
+                let Some(v) = axis
+                    .as_vector()
+                    .filter(|_| axis.dim == Dimension::DIMENSIONLESS)
+                else {
+                    self.error(
+                        Diagnostic::error(
+                            "type-mismatch",
+                            "`rot` takes a dimensionless axis vector and an angle",
+                        )
+                        .primary(
+                            a.span,
+                            format!(
+                                "this is {} with dimension {}",
+                                axis.shape_name(),
+                                axis.dim.describe()
+                            ),
+                        ),
+                    );
+                    return None;
+                };
+                // The axis is normalized; a zero axis gives NaN, which the orientation check
+                // reports as not a rotation.
+                let sq = self.dot3(&v, &v);
+                let n = self.arena.func1(Func1::Sqrt, sq);
+                let unit = v.map(|c| self.arena.div(c, n));
+                let m = self.axis_rotation(&unit, angle);
+                Some(Typed::matrix(m, Dimension::DIMENSIONLESS))
             }
             "norm" => {
                 let [a] = self.args::<1>(func, args, span)?;

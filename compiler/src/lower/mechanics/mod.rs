@@ -3,9 +3,9 @@
 //! Lagrange derivation needs.
 //!
 //! Frames: every body has a frame whose origin is the point of its parent joint; at zero
-//! coordinates the body frame is the parent frame translated to the joint origin. A revolute
-//! joint rotates the child about `axis` (in the parent frame) by q; a prismatic joint moves it
-//! along `axis` by q. Positions are world-frame expressions; angular velocities are kept in the
+//! coordinates the body frame is the parent frame translated to the joint origin and turned by
+//! the joint's `orientation` (none by default). A revolute joint rotates the child about `axis`
+//! (in the parent frame) by q; a prismatic joint moves it along `axis` by q. Positions are world-frame expressions; angular velocities are kept in the
 //! body frame, where the inertia tensor is constant.
 
 mod forces;
@@ -72,6 +72,8 @@ struct JointInfo {
     parent: Option<DeclId>,
     axis: Vec3,
     origin: Vec3,
+    /// Rotation of the child frame relative to the parent at zero coordinate (`None`: none).
+    orientation: Option<Mat3>,
 }
 
 impl<'a> Lowerer<'a> {

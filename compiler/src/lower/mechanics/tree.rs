@@ -214,6 +214,16 @@ impl<'a> Lowerer<'a> {
             [Some(x), Some(y), Some(w)] => Some([x, y, w]),
             _ => None,
         };
+        if let Some(orientation) = joint.orientation {
+            return self.oriented_child_pose(
+                parent,
+                joint,
+                coord,
+                origin,
+                local_rotation,
+                orientation,
+            );
+        }
         match (joint.kind, coord, constant_axis) {
             (ast::JointKind::Revolute, Some(k), Some(axis)) => {
                 let q = self.coord_var(k);
@@ -285,8 +295,40 @@ impl<'a> Lowerer<'a> {
         }
     }
 
+    /// A child frame turned by a fixed `orientation` R0 after the joint motion:
+    /// `R_child = R_parent · R_joint(q) · R0`, so `ω_child = (R_joint R0)ᵀ ω_parent + R0ᵀ a q̇`
+    /// for a revolute joint about `a`. The frame no longer continues a run about one axis.
+    fn oriented_child_pose(
+        &mut self,
+        parent: &BodyPose,
+        joint: &JointInfo,
+        coord: Option<u32>,
+        origin: Vec3,
+        joint_rotation: Mat3,
+        orientation: Mat3,
+    ) -> BodyPose {
+        let local_rotation = self.matmul(&joint_rotation, &orientation);
+        let rotation = self.matmul(&parent.rotation, &local_rotation);
+        let rt = transpose(&local_rotation);
+        let mut omega_jacobian: Vec<Vec3> = parent
+            .omega_jacobian
+            .iter()
+            .map(|col| self.mat_vec(&rt, col))
+            .collect();
+        if let (ast::JointKind::Revolute, Some(k)) = (joint.kind, coord) {
+            let r0t = transpose(&orientation);
+            omega_jacobian[k as usize] = self.mat_vec(&r0t, &joint.axis);
+        }
+        BodyPose {
+            rotation,
+            origin,
+            omega_jacobian,
+            tail: None,
+        }
+    }
+
     /// Rodrigues' formula: R = cos q · I + sin q · [a]× + (1 − cos q) · a aᵀ for a unit axis a.
-    fn axis_rotation(&mut self, a: &Vec3, q: ExprId) -> Mat3 {
+    pub(crate) fn axis_rotation(&mut self, a: &Vec3, q: ExprId) -> Mat3 {
         let c = self.arena.func1(Func1::Cos, q);
         let s = self.arena.func1(Func1::Sin, q);
         let one = self.arena.one();
@@ -395,9 +437,9 @@ impl<'a> Lowerer<'a> {
                 continue;
             };
             let known: &[&str] = match j.kind {
-                ast::JointKind::Fixed => &["origin"],
+                ast::JointKind::Fixed => &["origin", "orientation"],
                 ast::JointKind::Revolute | ast::JointKind::Prismatic => {
-                    &["axis", "origin", "init", "rate"]
+                    &["axis", "origin", "orientation", "init", "rate"]
                 }
             };
             self.check_props(&j.props, known, &format!("a {} joint", kind_word(j.kind)));
@@ -420,18 +462,108 @@ impl<'a> Lowerer<'a> {
                 }
                 _ => self.joint_axis(decl.scope, j),
             };
-            match (parent, origin, axis) {
-                (Some(parent), Some(origin), Some(axis)) => joints.push(JointInfo {
-                    decl: id,
-                    kind: j.kind,
-                    parent,
-                    axis,
-                    origin,
-                }),
+            let orientation = match Self::prop(&j.props, "orientation") {
+                Some(p) => self.joint_orientation(decl.scope, p, &j.name.name),
+                None => Some(None),
+            };
+            match (parent, origin, axis, orientation) {
+                (Some(parent), Some(origin), Some(axis), Some(orientation)) => {
+                    joints.push(JointInfo {
+                        decl: id,
+                        kind: j.kind,
+                        parent,
+                        axis,
+                        origin,
+                        orientation,
+                    })
+                }
                 _ => ok = false,
             }
         }
         ok.then_some(joints)
+    }
+
+    /// A joint's `orientation`: a constant proper rotation matrix (`rot(axis, angle)` and
+    /// products of them). The identity counts as none, so that the frame can continue a run of
+    /// joints about one axis.
+    fn joint_orientation(
+        &mut self,
+        scope: ScopeId,
+        p: &ast::Property,
+        joint: &str,
+    ) -> Option<Option<Mat3>> {
+        let t = self.expr(scope, &p.value)?;
+        let crate::lower::value::Value::Matrix(m) = t.value else {
+            self.error(
+                Diagnostic::error("type-mismatch", "an orientation is a 3×3 rotation matrix")
+                    .primary(p.value.span, format!("this is {}", t.shape_name()))
+                    .help("write `rot([0, 1, 0], 30 deg)`, or a product of such rotations"),
+            );
+            return None;
+        };
+        if t.dim != Dimension::DIMENSIONLESS {
+            self.error(
+                Diagnostic::error("unit-mismatch", "an orientation is dimensionless").primary(
+                    p.value.span,
+                    format!("this has dimension {}", t.dim.describe()),
+                ),
+            );
+            return None;
+        }
+        let mut values = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for k in 0..3 {
+                let Some(v) = self.constant_value(m[i][k]) else {
+                    self.error(
+                        Diagnostic::error(
+                            "moving-geometry",
+                            format!("the orientation of joint `{joint}` changes during the run"),
+                        )
+                        .primary(
+                            p.value.span,
+                            "orientations may use only numbers and parameters",
+                        ),
+                    );
+                    return None;
+                };
+                values[i][k] = v;
+            }
+        }
+        // Orthonormal with determinant +1, to rounding.
+        let mut worst = 0.0_f64;
+        for i in 0..3 {
+            for k in 0..3 {
+                let dot: f64 = (0..3).map(|r| values[r][i] * values[r][k]).sum();
+                worst = worst.max((dot - if i == k { 1.0 } else { 0.0 }).abs());
+            }
+        }
+        let det = values[0][0] * (values[1][1] * values[2][2] - values[1][2] * values[2][1])
+            - values[0][1] * (values[1][0] * values[2][2] - values[1][2] * values[2][0])
+            + values[0][2] * (values[1][0] * values[2][1] - values[1][1] * values[2][0]);
+        // Written so that NaN (a zero `rot` axis) fails too.
+        if !(worst <= 1e-9 && det > 0.0) {
+            self.error(
+                Diagnostic::error(
+                    "invalid-orientation",
+                    format!("the orientation of joint `{joint}` is not a rotation"),
+                )
+                .primary(
+                    p.value.span,
+                    if det.is_nan() || worst.is_nan() {
+                        "it has no defined value (a zero axis?)".to_string()
+                    } else if det <= 0.0 {
+                        "its determinant is not +1 (a reflection)".to_string()
+                    } else {
+                        format!("its columns are not orthonormal (off by {worst:.2e})")
+                    },
+                )
+                .help("build it from `rot(axis, angle)`"),
+            );
+            return None;
+        }
+        let identity = (0..3)
+            .all(|i| (0..3).all(|k| self.arena.is_const(m[i][k], if i == k { 1.0 } else { 0.0 })));
+        Some((!identity).then_some(m))
     }
 
     fn joint_axis(&mut self, scope: ScopeId, j: &ast::Joint) -> Option<Vec3> {
