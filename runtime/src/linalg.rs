@@ -25,7 +25,8 @@ pub struct NotPositiveDefinite {
 }
 
 /// Overwrite the lower triangle of the row-major `n × n` matrix `matrix` with `L` such that
-/// `L Lᵀ = matrix`.
+/// `L Lᵀ = matrix`, except that the diagonal holds `1 / L_jj`: the factorization computes
+/// those reciprocals anyway, and storing them lets the solves multiply instead of divide.
 ///
 /// Only the lower triangle (`j <= i`) is read, so the matrix is taken to be symmetric; the
 /// strict upper triangle is left untouched. Fails when a pivot is NaN or not above
@@ -49,9 +50,8 @@ pub fn cholesky_in_place(matrix: &mut [f64], n: usize) -> Result<(), NotPositive
                 threshold,
             });
         }
-        let l_jj = pivot.sqrt();
-        matrix[col_idx * n + col_idx] = l_jj;
-        let inverse_l_jj = 1.0 / l_jj;
+        let inverse_l_jj = 1.0 / pivot.sqrt();
+        matrix[col_idx * n + col_idx] = inverse_l_jj;
         for row_idx in col_idx + 1..n {
             let mut value = matrix[row_idx * n + col_idx];
             for k in 0..col_idx {
@@ -63,7 +63,8 @@ pub fn cholesky_in_place(matrix: &mut [f64], n: usize) -> Result<(), NotPositive
     Ok(())
 }
 
-/// Solve `L Lᵀ x = rhs` in place, with `L` the lower triangle left by [`cholesky_in_place`].
+/// Solve `L Lᵀ x = rhs` in place, with `L` the lower triangle left by [`cholesky_in_place`]
+/// (reciprocal diagonal included).
 pub fn cholesky_solve_in_place(factor: &[f64], n: usize, rhs: &mut [f64]) {
     debug_assert_eq!(factor.len(), n * n);
     debug_assert_eq!(rhs.len(), n);
@@ -73,7 +74,7 @@ pub fn cholesky_solve_in_place(factor: &[f64], n: usize, rhs: &mut [f64]) {
         for k in 0..row_idx {
             value -= factor[row_idx * n + k] * rhs[k];
         }
-        rhs[row_idx] = value / factor[row_idx * n + row_idx];
+        rhs[row_idx] = value * factor[row_idx * n + row_idx];
     }
     // Back substitution: Lᵀ x = z, reading column `row_idx` of L as row `row_idx` of Lᵀ.
     for row_idx in (0..n).rev() {
@@ -81,6 +82,6 @@ pub fn cholesky_solve_in_place(factor: &[f64], n: usize, rhs: &mut [f64]) {
         for k in row_idx + 1..n {
             value -= factor[k * n + row_idx] * rhs[k];
         }
-        rhs[row_idx] = value / factor[row_idx * n + row_idx];
+        rhs[row_idx] = value * factor[row_idx * n + row_idx];
     }
 }

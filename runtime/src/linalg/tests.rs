@@ -67,11 +67,18 @@ fn factor_reproduces_the_lower_triangle() {
     let matrix = spd_matrix(n, 42);
     let mut factor = matrix.clone();
     cholesky_in_place(&mut factor, n).expect("invariant: B Bᵀ + n I is positive definite");
+    // The diagonal holds 1 / L_jj.
+    let l = |row_idx: usize, col_idx: usize| {
+        let value = factor[row_idx * n + col_idx];
+        if row_idx == col_idx {
+            1.0 / value
+        } else {
+            value
+        }
+    };
     for row_idx in 0..n {
         for col_idx in 0..=row_idx {
-            let product: f64 = (0..=col_idx)
-                .map(|k| factor[row_idx * n + k] * factor[col_idx * n + k])
-                .sum();
+            let product: f64 = (0..=col_idx).map(|k| l(row_idx, k) * l(col_idx, k)).sum();
             let difference = (product - matrix[row_idx * n + col_idx]).abs();
             assert!(
                 difference <= 1e-13 * n as f64,
