@@ -11,7 +11,7 @@ use crate::resolve::{FileLoader, Files};
 use crate::symbolic::eval::{Env, eval};
 use crate::symbolic::expr::{Arena, ExprId};
 use crate::symbolic::lagrange::{self, Form, MassElement};
-use crate::symbolic::simplify::simplify;
+use crate::symbolic::simplify::simplify_smallest;
 
 /// What to compile and how.
 #[derive(Clone, Debug)]
@@ -179,22 +179,28 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     let forms: &[Form] = match options.form {
         Some(Form::Christoffel) => &[Form::Christoffel],
         Some(Form::Momentum) => &[Form::Momentum],
-        // Past six coordinates the Christoffel form has always come out at least 1.7× larger
-        // (spatial chains of 2 to 9 links), so it is not worth deriving.
+        // The Christoffel form's lead shrinks with chain length: on spatial chains of 3 to 7
+        // links its dynamics tape is 0.66, 0.87, 1.06, 1.25 and 1.45 times the momentum
+        // form's. Past six coordinates it is not worth deriving.
         None if lowered.coords.len() > 6 => &[Form::Momentum],
         None => &[Form::Christoffel, Form::Momentum],
     };
-    let mut best: Option<Derived> = None;
+    // Each form is derived in its own copy of the arena, so that the one kept is bit for bit
+    // what `--derivation` of that form alone would give (the simplifier's canonical order
+    // depends on node ids).
+    let mut best: Option<(Derived, Arena)> = None;
     for &form in forms {
-        let derived = derive_form(&mut lowered, form, options.simplify, timings);
+        let mut arena = lowered.arena.clone();
+        let derived = derive_form(&mut arena, &lowered, form, options.simplify, timings);
         if best
             .as_ref()
-            .is_none_or(|b| derived.nodes.simplified < b.nodes.simplified)
+            .is_none_or(|(b, _)| derived.nodes.simplified < b.nodes.simplified)
         {
-            best = Some(derived);
+            best = Some((derived, arena));
         }
     }
-    let best = best.expect("invariant: at least one form is derived");
+    let (best, arena) = best.expect("invariant: at least one form is derived");
+    lowered.arena = arena;
 
     let mut initial: Vec<ExprId> = lowered.coords.iter().map(|c| c.initial).collect();
     initial.extend(lowered.coords.iter().map(|c| c.initial_rate));
@@ -218,7 +224,8 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
 }
 
 fn derive_form(
-    lowered: &mut ir::Lowered,
+    arena: &mut Arena,
+    lowered: &ir::Lowered,
     form: Form,
     run_simplifier: bool,
     timings: &mut Timings,
@@ -236,16 +243,14 @@ fn derive_form(
         })
         .collect();
     let equations = lagrange::derive(
-        &mut lowered.arena,
+        arena,
         n,
         &elements,
         lowered.gravity,
         &lowered.generalized_forces,
         form,
     );
-    let potential = lowered
-        .arena
-        .add(equations.gravity_potential, lowered.elastic_potential);
+    let potential = arena.add(equations.gravity_potential, lowered.elastic_potential);
     let state_rates: Vec<ExprId> = lowered.states.iter().map(|s| s.rate).collect();
     timings.derive += start.elapsed().as_secs_f64();
 
@@ -259,18 +264,18 @@ fn derive_form(
     }
     roots.extend(&equations.forcing);
     roots.extend(&state_rates);
-    let derived = lowered.arena.count(&roots);
+    let derived = arena.count(&roots);
     // The energies ride along so that they are simplified with the same sharing.
     roots.push(equations.kinetic);
     roots.push(potential);
     let mut roots = if run_simplifier {
-        simplify(&mut lowered.arena, &roots)
+        simplify_smallest(arena, &roots)
     } else {
         roots
     };
     let potential = roots.pop().expect("invariant: potential root pushed above");
     let kinetic = roots.pop().expect("invariant: kinetic root pushed above");
-    let simplified = lowered.arena.count(&roots);
+    let simplified = arena.count(&roots);
     let mut mass_matrix = vec![ExprId(0); n * n];
     let mut next = roots.iter().copied();
     for i in 0..n {

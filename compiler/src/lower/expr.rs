@@ -632,8 +632,9 @@ impl<'a> Lowerer<'a> {
                     if seg.name == "origin" {
                         let z = self.arena.zero();
                         Target::Point(PointRef::World([z, z, z]))
-                    } else if let Some((p, _)) = self.world_marker(current_scope, &seg.name) {
-                        Target::Point(PointRef::World(p))
+                    } else if let Some(p) = self.world_marker(current_scope, &seg.name) {
+                        // A marker whose position was reported wrong stays silent here.
+                        Target::Point(PointRef::World(p?))
                     } else {
                         self.error(
                             Diagnostic::error(
@@ -890,10 +891,8 @@ impl<'a> Lowerer<'a> {
         let ast::Item::Body(b) = self.flat.decl(body).item else {
             return None;
         };
-        if let Some(m) = b.markers.iter().find(|m| m.name.name == seg.name) {
-            let scope = self.flat.decl(body).scope;
-            let local =
-                self.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name))?;
+        if let Some(index) = b.markers.iter().position(|m| m.name.name == seg.name) {
+            let local = self.marker_position(body, index)?;
             return Some(PointRef::OnBody { body, local });
         }
         match seg.name.as_str() {

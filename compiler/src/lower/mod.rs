@@ -81,7 +81,11 @@ pub(crate) struct Lowerer<'a> {
     mechanics: Option<Slot<mechanics::Kinematics>>,
     element_slots: HashMap<DeclId, Slot<mechanics::ElementGeometry>>,
     table_slots: HashMap<DeclId, Slot<builtins::TableInfo>>,
-    world_markers: HashMap<(ScopeId, String), (ir::Vec3, Span)>,
+    /// World markers by scope and name; `None` for one whose position was already reported
+    /// as wrong, so that its uses stay silent.
+    world_markers: HashMap<(ScopeId, String), (Option<ir::Vec3>, Span)>,
+    /// Body-frame positions of body markers, checked once: `(body, marker index)`.
+    marker_positions: HashMap<(DeclId, usize), Option<ir::Vec3>>,
 }
 
 impl<'a> Lowerer<'a> {
@@ -110,6 +114,7 @@ impl<'a> Lowerer<'a> {
             element_slots: HashMap::new(),
             table_slots: HashMap::new(),
             world_markers: HashMap::new(),
+            marker_positions: HashMap::new(),
         };
         lowerer.number_declarations();
         lowerer

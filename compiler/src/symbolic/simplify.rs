@@ -68,6 +68,30 @@ pub fn simplify(arena: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
     current
 }
 
+/// Like [`simplify`], but returns the smallest result of any complete pass even when the passes
+/// have not reached a fixed point (and the input when no pass made it smaller). Not idempotent,
+/// which code generation does not need; what it needs is the smallest code.
+pub fn simplify_smallest(arena: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
+    let mut best_count = arena.count(roots);
+    let mut best = roots.to_vec();
+    let mut current = roots.to_vec();
+    for _ in 0..MAX_PASSES {
+        let Some(next) = Pass::run(arena, &current) else {
+            break;
+        };
+        if next == current {
+            break;
+        }
+        let count = arena.count(&next);
+        if count < best_count {
+            best_count = count;
+            best = next.clone();
+        }
+        current = next;
+    }
+    best
+}
+
 /// `(base, exponent)` pairs of a product.
 type Factors = Vec<(ExprId, i32)>;
 

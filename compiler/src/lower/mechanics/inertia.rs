@@ -112,9 +112,8 @@ impl<'a> Lowerer<'a> {
 
     fn body_point_local(&mut self, body: DeclId, marker: &ast::Ident) -> Option<Vec3> {
         let b = self.body_item(body)?;
-        let m = b.markers.iter().find(|m| m.name.name == marker.name)?;
-        let scope = self.flat.decl(body).scope;
-        self.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name))
+        let index = b.markers.iter().position(|m| m.name.name == marker.name)?;
+        self.marker_position(body, index)
     }
 
     fn positive_mass(

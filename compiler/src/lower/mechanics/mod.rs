@@ -84,13 +84,11 @@ impl<'a> Lowerer<'a> {
                 continue;
             };
             for m in &block.markers {
-                let Some(p) = self.geometry_of(
+                let p = self.geometry_of(
                     decl.scope,
                     &m.position,
                     &format!("world marker `{}`", m.name.name),
-                ) else {
-                    continue;
-                };
+                );
                 let key = (decl.scope, m.name.name.clone());
                 if let Some((_, first)) = self.world_markers.get(&key) {
                     let first = *first;
@@ -109,12 +107,25 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    pub(crate) fn world_marker(
-        &self,
-        scope: ScopeId,
-        name: &str,
-    ) -> Option<(Vec3, crate::diag::Span)> {
-        self.world_markers.get(&(scope, name.to_string())).copied()
+    /// A world marker: `None` if there is no such marker, `Some(None)` if it exists but its
+    /// position was already reported as wrong.
+    pub(crate) fn world_marker(&self, scope: ScopeId, name: &str) -> Option<Option<Vec3>> {
+        self.world_markers
+            .get(&(scope, name.to_string()))
+            .map(|(p, _)| *p)
+    }
+
+    /// The body-frame position of marker `index` of `body`, checked (and reported) once.
+    pub(crate) fn marker_position(&mut self, body: DeclId, index: usize) -> Option<Vec3> {
+        if let Some(p) = self.marker_positions.get(&(body, index)) {
+            return *p;
+        }
+        let b = self.body_item(body)?;
+        let m = &b.markers[index];
+        let scope = self.flat.decl(body).scope;
+        let p = self.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name));
+        self.marker_positions.insert((body, index), p);
+        p
     }
 
     pub(crate) fn body_item(&self, body: DeclId) -> Option<&'a ast::Body> {
