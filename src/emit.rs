@@ -7,6 +7,7 @@ use emtm_compiler::compiled::CompiledModel;
 use emtm_compiler::pipeline::{System, Timings};
 use emtm_compiler::symbolic::expr::{ExprId, Var};
 use emtm_compiler::symbolic::print::{to_latex, to_text, to_text_with_shared};
+use emtm_compiler::units;
 use emtm_runtime::model::Model;
 use serde_json::{Value, json};
 
@@ -35,7 +36,18 @@ pub fn summary(
     writeln!(out, "  parameters ({}):", system.params.len())?;
     for p in &system.params {
         match &p.unit_text {
-            Some(u) => writeln!(out, "    {} = {} {u}", p.name, p.value / p.unit_scale)?,
+            Some(u) => {
+                let unit = units::Unit {
+                    scale: p.unit_scale,
+                    dim: p.dim,
+                };
+                writeln!(
+                    out,
+                    "    {} = {}",
+                    p.name,
+                    units::format_value(p.value, &unit, u)
+                )?
+            }
             None => writeln!(out, "    {} = {}", p.name, p.value)?,
         }
     }

@@ -154,7 +154,7 @@ pub fn compile(
         return None;
     }
     let system = derive(lowered, options, timings);
-    check_mass_matrix(&system, sources, diags);
+    check_mass_matrix(&system, diags);
     if diags.has_errors() {
         None
     } else {
@@ -306,7 +306,7 @@ fn derive_form(
 /// A mass matrix that is singular at the initial state means a coordinate moves nothing with
 /// mass (a revolute joint about a point mass's own line, a body with no mass downstream):
 /// report it before the run, naming the coordinate.
-fn check_mass_matrix(system: &System, _sources: &SourceMap, diags: &mut Diagnostics) {
+fn check_mass_matrix(system: &System, diags: &mut Diagnostics) {
     let n = system.n_coords();
     if n == 0 {
         return;
@@ -321,8 +321,9 @@ fn check_mass_matrix(system: &System, _sources: &SourceMap, diags: &mut Diagnost
         params: &p,
     };
     let mut m = eval(&system.arena, &system.mass_matrix, &env);
-    if let Some(k) = cholesky_failure(&mut m, n) {
-        let c = &system.coords[k];
+    // The same factorization, and so the same verdict, as every evaluation during the run.
+    if let Err(failure) = emtm_runtime::linalg::cholesky_in_place(&mut m, n) {
+        let c = &system.coords[failure.pivot_index];
         diags.push(
             Diagnostic::error("singular-mass-matrix", format!("the mass matrix is singular at the initial state: coordinate `{}` moves no inertia", c.name))
                 .primary(c.span, "this coordinate")
@@ -330,28 +331,4 @@ fn check_mass_matrix(system: &System, _sources: &SourceMap, diags: &mut Diagnost
                 .help("give the bodies after this joint a mass and an inertia tensor"),
         );
     }
-}
-
-/// In-place Cholesky; the index of the first pivot that is not clearly positive.
-fn cholesky_failure(a: &mut [f64], n: usize) -> Option<usize> {
-    let scale = (0..n).map(|i| a[i * n + i].abs()).fold(0.0_f64, f64::max);
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if d.is_nan() || d <= 1e-12 * scale {
-            return Some(j);
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
-    }
-    None
 }
