@@ -301,3 +301,19 @@ fn bad_run_settings_are_usage_errors_before_any_work() {
         );
     }
 }
+
+#[test]
+fn an_unknown_parameter_override_is_reported_with_a_suggestion() {
+    let out = emtm(&[
+        "check",
+        "examples/crane.emtm",
+        "--set",
+        "m_carg=450kg",
+        "--color",
+        "never",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("error[unknown-parameter]"), "{stderr}");
+    assert!(stderr.contains("did you mean `m_cargo`?"), "{stderr}");
+}
