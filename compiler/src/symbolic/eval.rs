@@ -3,8 +3,8 @@
 //! This is the reference semantics the property tests compare simplification and
 //! differentiation against, and what the compiler uses for one-off values (initial conditions,
 //! constant folding of user parameters). It calls exactly the functions documented in `expr`
-//! ([`eval_func1`], [`eval_func2`], [`eval_powi`], [`eval_cmp`], [`TableData::eval`] and
-//! [`TableData::slope`]), so it agrees bit for bit with the tape interpreter and the JIT on the
+//! ([`eval_func1`], [`eval_func2`], [`eval_powi`], [`eval_cmp`], [`TableData::eval`](super::expr::TableData::eval) and
+//! [`TableData::slope`](super::expr::TableData::slope)), so it agrees bit for bit with the tape interpreter and the JIT on the
 //! same DAG. It is not a hot path: every call allocates its scratch.
 
 use super::expr::{Arena, ExprId, Node, Var, eval_cmp, eval_func1, eval_func2, eval_powi};

@@ -6,7 +6,7 @@
 //! sums and products at once:
 //!
 //! 1. Sums, differences, negations, products, quotients and integer powers are flattened into a
-//!    polynomial-like [`Poly`]: a constant plus terms `coeff · Π baseᵉ`, where the bases are
+//!    polynomial-like `Poly`: a constant plus terms `coeff · Π baseᵉ`, where the bases are
 //!    already simplified non-arithmetic nodes (variables, function calls, selects, ...) or sums
 //!    that cannot be distributed (a sum times a non-constant stays a product of two factors).
 //! 2. Like factors merge (`x^a x^b = x^(a+b)`, so `x · x⁻¹ = 1`), like terms merge
@@ -23,7 +23,7 @@
 //! memoizes by id; a sum is flattened into its parent only when the parent is its single user,
 //! so long chains cost linear time and shared sums are never copied into every user. Factoring
 //! removes at least one term per round and runs a bounded number of rounds. Passes repeat until
-//! the roots stop changing (at most [`MAX_PASSES`]), which is what makes `simplify` idempotent,
+//! the roots stop changing (at most `MAX_PASSES`), which is what makes `simplify` idempotent,
 //! and the result is only accepted when it has no more reachable nodes than the input.
 //!
 //! Measured (release build, 2 shared cores): the loader-crane example, 972 → 355 nodes in about

@@ -8,7 +8,7 @@
 //!
 //! The module is split by job: `parse` drives pest and recovers a partial file, `build` turns
 //! items into the AST, `expr` does expressions and units, `errors` turns pest errors into
-//! readable diagnostics, `brackets` pre-checks nesting, and [`print`] writes the AST as text
+//! readable diagnostics, `brackets` pre-checks nesting, and [`print`](mod@print) writes the AST as text
 //! for golden tests.
 
 mod brackets;

@@ -4,7 +4,7 @@
 //! SI plus a dimension (`value_si = value × scale`). [`resolve_unit`] turns a unit as written
 //! in a `.emtm` file into a [`Unit`], reporting unknown names with a suggestion;
 //! [`parse_unit_str`] and [`parse_quantity`] do the same for command-line text. The checker
-//! (`check/`) does the dimension inference itself and only uses these types.
+//! (`lower/`) does the dimension inference itself and only uses these types.
 //!
 //! Two modelling choices, documented for users in `spec/units.md`:
 //! - Angles are dimensionless, as in SI, so `sin(30 deg)` is fine and `rad/s` is `1/s`.
