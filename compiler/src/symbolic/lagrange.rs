@@ -234,43 +234,6 @@ fn combine(arena: &mut Arena, columns: &[[ExprId; 3]], rates: &[ExprId]) -> [Exp
     out
 }
 
-/// T computed directly as Σ ½ m v·v + ½ ωᵀ I ω, with v and ω from the velocities of the
-/// coordinates: an independent second derivation of the kinetic energy used to check M.
-pub fn kinetic_energy_direct(
-    arena: &mut Arena,
-    n_coords: usize,
-    elements: &[MassElement<'_>],
-) -> ExprId {
-    let mut cache = DiffCache::default();
-    let rates: Vec<ExprId> = (0..n_coords)
-        .map(|k| arena.var(Var::Rate(k as u32)))
-        .collect();
-    let mut terms = Vec::new();
-    for e in elements {
-        let mut v = [arena.zero(); 3];
-        let mut w = [arena.zero(); 3];
-        for (k, &rate) in rates.iter().enumerate() {
-            for a in 0..3 {
-                let d = diff(arena, e.com[a], Var::Coord(k as u32), &mut cache);
-                let dv = arena.mul(d, rate);
-                v[a] = arena.add(v[a], dv);
-                if k < e.omega_jacobian.len() {
-                    let dw = arena.mul(e.omega_jacobian[k][a], rate);
-                    w[a] = arena.add(w[a], dw);
-                }
-            }
-        }
-        let vv = dot(arena, &v, &v);
-        let mvv = arena.mul(e.mass, vv);
-        let iw = mat_vec(arena, &e.inertia, &w);
-        let wiw = dot(arena, &w, &iw);
-        let sum = arena.add(mvv, wiw);
-        let half = arena.constant(0.5);
-        terms.push(arena.mul(half, sum));
-    }
-    arena.sum(terms)
-}
-
 fn dot(arena: &mut Arena, a: &[ExprId; 3], b: &[ExprId; 3]) -> ExprId {
     let terms: Vec<ExprId> = (0..3).map(|k| arena.mul(a[k], b[k])).collect();
     arena.sum(terms)
