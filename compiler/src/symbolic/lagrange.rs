@@ -117,6 +117,12 @@ pub fn derive(
         let twice = arena.add(mvv, wiw);
         let half = arena.constant(0.5);
         kinetic_terms.push(arena.mul(half, twice));
+        // Only the momentum form needs the generalized momenta.
+        let momentum_terms = if form == Form::Momentum {
+            &mut momentum_terms[..]
+        } else {
+            &mut []
+        };
         for (i, terms) in momentum_terms.iter_mut().enumerate() {
             let vj = dot(arena, &v, &jacobians[b][i]);
             terms.push(arena.mul(e.mass, vj));
