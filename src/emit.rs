@@ -6,6 +6,7 @@ use anyhow::{Result, bail};
 use emtm_compiler::compiled::CompiledModel;
 use emtm_compiler::pipeline::{System, Timings};
 use emtm_compiler::symbolic::expr::{ExprId, Var};
+use emtm_compiler::symbolic::lagrange::Form;
 use emtm_compiler::symbolic::print::{to_latex, to_text, to_text_with_shared};
 use emtm_compiler::units;
 use emtm_runtime::model::Model;
@@ -58,6 +59,11 @@ pub fn summary(
         "  expression nodes: {} derived, {} after simplification",
         system.nodes.derived, system.nodes.simplified
     )?;
+    let form = match system.form {
+        Form::Christoffel => "Christoffel",
+        Form::Momentum => "momentum",
+    };
+    writeln!(out, "  velocity terms: {form} form")?;
     writeln!(out, "  dynamics tape: {} instructions", model.dynamics_ops)?;
     let ms = |s: f64| s * 1e3;
     writeln!(

@@ -64,6 +64,8 @@ pub struct System {
     pub initial: Vec<ExprId>,
     pub simulation: ir::Simulation,
     pub nodes: NodeCounts,
+    /// The form of the Lagrange velocity terms that was kept.
+    pub form: Form,
 }
 
 impl System {
@@ -164,6 +166,7 @@ pub fn compile(
 
 /// The derived and simplified equations of one form of the derivation.
 struct Derived {
+    form: Form,
     mass_matrix: Vec<ExprId>,
     forcing: Vec<ExprId>,
     state_rates: Vec<ExprId>,
@@ -220,6 +223,7 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         initial,
         simulation: lowered.simulation,
         nodes: best.nodes,
+        form: best.form,
     }
 }
 
@@ -291,6 +295,7 @@ fn derive_form(
     let state_rates: Vec<ExprId> = next.collect();
     timings.simplify += start.elapsed().as_secs_f64();
     Derived {
+        form,
         mass_matrix,
         forcing,
         state_rates,
