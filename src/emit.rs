@@ -162,6 +162,7 @@ pub fn json(out: &mut dyn Write, system: &System) -> Result<()> {
         "kinetic_energy": text(system.kinetic),
         "potential_energy": text(system.potential),
         "nodes": {"derived": system.nodes.derived, "simplified": system.nodes.simplified},
+        "velocity_terms": match system.form { Form::Christoffel => "christoffel", Form::Momentum => "momentum" },
     });
     serde_json::to_writer_pretty(&mut *out, &doc)?;
     writeln!(out)?;
