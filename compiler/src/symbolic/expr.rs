@@ -344,7 +344,8 @@ impl Arena {
                 return self.scale(r, a);
             }
         }
-        if a == b {
+        // x / x = 1 except where x is known to be zero (0 / 0 stays NaN).
+        if a == b && !self.is_const(a, 0.0) {
             return self.one();
         }
         if let Node::Neg(x) = self.node(a) {
