@@ -86,3 +86,23 @@ fn shared_subexpressions_evaluate_once_and_agree_with_eval_one() {
     assert_eq!(together[1], c);
     assert_eq!(together[0], (c + 3.0) / c);
 }
+
+#[test]
+fn zero_over_zero_is_not_folded_to_one() {
+    let mut arena = Arena::new();
+    let zero = arena.zero();
+    let q = arena.var(Var::Coord(0));
+    let ratio = arena.div(zero, zero);
+    assert!(!arena.is_const(ratio, 1.0), "0 / 0 must not become 1");
+    let env = Env {
+        time: 0.0,
+        coords: &[0.5],
+        rates: &[],
+        states: &[],
+        params: &[],
+    };
+    assert!(eval_one(&arena, ratio, &env).is_nan());
+    // x / x is still 1 for anything that is not the constant zero.
+    let same = arena.div(q, q);
+    assert!(arena.is_const(same, 1.0));
+}
