@@ -164,11 +164,11 @@ pub(crate) fn initial_step(
     })
 }
 
-/// The first step of an explicit method, its upper bound for later steps, and whether steps
-/// are fixed: the configured step, or Hairer's starting step of the given `order` (one more
-/// evaluation, counted in `n_rhs_evals`). `f0 = F(t0, y0)` is already evaluated; `y_scratch`
-/// and `f_scratch` are work space, and on failure `y_scratch` holds the state the system
-/// refused.
+/// Evaluates `f0 = F(t0, y0)` (the method's first stage), then chooses the first step of an
+/// explicit method: its size, the bound on later steps, and whether steps are fixed — the
+/// configured step, or Hairer's starting step of the given `order` (one more evaluation).
+/// Evaluations are counted in `n_rhs_evals`; `y_scratch` and `f_scratch` are work space, and
+/// on failure `y_scratch` holds the state the system refused.
 #[expect(
     clippy::too_many_arguments,
     reason = "the solvers' work space is passed in pieces"
@@ -176,13 +176,19 @@ pub(crate) fn initial_step(
 pub(crate) fn first_step(
     system: &mut dyn OdeSystem,
     step_size: &StepSize,
-    (t0, y0, f0): (f64, &[f64], &[f64]),
+    (t0, y0, f0): (f64, &[f64], &mut [f64]),
     (atol, rtol): (&[f64], f64),
     order: u32,
     y_scratch: &mut [f64],
     f_scratch: &mut [f64],
     n_rhs_evals: &mut u64,
 ) -> Result<(f64, f64, bool), SolveError> {
+    *n_rhs_evals += 1;
+    system.rhs(t0, y0, f0).map_err(|error| SolveError::Rhs {
+        error,
+        state: y0.to_vec(),
+    })?;
+    let f0: &[f64] = f0;
     match *step_size {
         StepSize::Adaptive { initial, max } => {
             let h = match initial {
@@ -210,4 +216,60 @@ pub(crate) fn first_step(
         }
         StepSize::Fixed(h) => Ok((h, h, true)),
     }
+}
+
+/// Why the last attempt was rejected, when the reason was not the error estimate: the model
+/// refused a stage, or a value came out NaN or infinite. If the step then shrinks to nothing,
+/// this is the error reported.
+#[derive(Clone, Copy)]
+pub(crate) enum BadStep {
+    NonFinite,
+    Rhs(RhsError),
+}
+
+impl BadStep {
+    /// The error for this reason at time `t`: a refused stage reports the stage state
+    /// `y_stage`, a non-finite value the last accepted state `y`.
+    pub(crate) fn into_error(self, t: f64, y: &[f64], y_stage: &[f64]) -> SolveError {
+        match self {
+            BadStep::Rhs(error) => SolveError::Rhs {
+                error,
+                state: y_stage.to_vec(),
+            },
+            BadStep::NonFinite => SolveError::NonFinite {
+                time: t,
+                state: y.to_vec(),
+            },
+        }
+    }
+}
+
+/// The checks before every step attempt of an explicit method: the step budget, and a step
+/// still resolvable at `t` (else the last reason a step failed, or `StepSizeTooSmall`).
+pub(crate) fn check_attempt(
+    (t, h): (f64, f64),
+    n_attempts: u64,
+    max_steps: u64,
+    bad_step: &mut Option<BadStep>,
+    (y, y_stage): (&[f64], &[f64]),
+) -> Result<(), SolveError> {
+    if n_attempts >= max_steps {
+        return Err(SolveError::TooManySteps {
+            time: t,
+            max_steps,
+            state: y.to_vec(),
+        });
+    }
+    // Below this, t + h rounds to within a tenth of h of t: the step is not resolvable.
+    if 0.1 * h <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
+        return Err(match bad_step.take() {
+            Some(bad) => bad.into_error(t, y, y_stage),
+            None => SolveError::StepSizeTooSmall {
+                time: t,
+                step: h,
+                state: y.to_vec(),
+            },
+        });
+    }
+    Ok(())
 }

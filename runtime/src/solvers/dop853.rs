@@ -16,7 +16,7 @@
 //! [`Dop853`] and are sized once per integration; steps do not allocate.
 
 use super::config::GridCursor;
-use super::control::first_step;
+use super::control::{BadStep, check_attempt, first_step};
 use super::dop853_tableau::{A, B, B3, C, D, E5, N_DENSE_ROWS, N_EXTENDED_STAGES, N_STAGES};
 use super::{Config, Failure, Solver, Stats, checked_start};
 use crate::error::{RhsError, SolveError};
@@ -177,14 +177,6 @@ impl Workspace {
     }
 }
 
-/// Why the last attempt was rejected, when the reason was not the error estimate. If the
-/// step then shrinks to nothing, this is the error reported.
-#[derive(Clone, Copy)]
-enum BadStep {
-    NonFinite,
-    Rhs(RhsError),
-}
-
 /// Hairer's step-size controller for DOP853 (an I-controller, `beta = 0`).
 struct StepController {
     /// Set after a rejection: the next accepted step may not grow.
@@ -264,13 +256,6 @@ fn integrate_into(
         return Ok(());
     }
 
-    stats.n_rhs_evals += 1;
-    if let Err(error) = system.rhs(t0, &ws.y, &mut ws.stages[0]) {
-        return Err(SolveError::Rhs {
-            error,
-            state: ws.y.clone(),
-        });
-    }
     let (mut h, h_max, is_fixed) = {
         let [f0, f_trial, ..] = &mut ws.stages;
         first_step(
@@ -291,31 +276,13 @@ fn integrate_into(
     };
     let mut bad_step: Option<BadStep> = None;
     loop {
-        if stats.n_step_attempts() >= config.max_steps {
-            return Err(SolveError::TooManySteps {
-                time: t,
-                max_steps: config.max_steps,
-                state: ws.y.clone(),
-            });
-        }
-        // Below this, t + h rounds to within a tenth of h of t: the step is not resolvable.
-        if 0.1 * h <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
-            return Err(match bad_step {
-                Some(BadStep::Rhs(error)) => SolveError::Rhs {
-                    error,
-                    state: ws.y_stage.clone(),
-                },
-                Some(BadStep::NonFinite) => SolveError::NonFinite {
-                    time: t,
-                    state: ws.y.clone(),
-                },
-                None => SolveError::StepSizeTooSmall {
-                    time: t,
-                    step: h,
-                    state: ws.y.clone(),
-                },
-            });
-        }
+        check_attempt(
+            (t, h),
+            stats.n_step_attempts(),
+            config.max_steps,
+            &mut bad_step,
+            (&ws.y, &ws.y_stage),
+        )?;
         // Stretch a step that would stop just short of t_end, so no sliver step follows.
         let is_last = t + 1.01 * h >= t_end;
         if is_last {
@@ -346,7 +313,7 @@ fn integrate_into(
             Ok(error_norm) => error_norm,
             Err(bad) => {
                 if is_fixed {
-                    return Err(bad_step_error(bad, t, ws));
+                    return Err(bad.into_error(t, &ws.y, &ws.y_stage));
                 }
                 bad_step = Some(bad);
                 stats.n_rejected_steps += 1;
@@ -365,7 +332,7 @@ fn integrate_into(
         // dense output.
         if let Err(bad) = evaluate_new_point(ws, system, t_new, stats) {
             if is_fixed {
-                return Err(bad_step_error(bad, t, ws));
+                return Err(bad.into_error(t, &ws.y, &ws.y_stage));
             }
             bad_step = Some(bad);
             stats.n_rejected_steps += 1;
@@ -396,7 +363,7 @@ fn integrate_into(
         }
         if let Some(bad) = dense_failure {
             if is_fixed {
-                return Err(bad_step_error(bad, t, ws));
+                return Err(bad.into_error(t, &ws.y, &ws.y_stage));
             }
             bad_step = Some(bad);
             stats.n_rejected_steps += 1;
@@ -417,19 +384,6 @@ fn integrate_into(
         } else {
             controller.accept(h, error_norm, h_max)
         };
-    }
-}
-
-fn bad_step_error(bad: BadStep, t: f64, ws: &Workspace) -> SolveError {
-    match bad {
-        BadStep::Rhs(error) => SolveError::Rhs {
-            error,
-            state: ws.y_stage.clone(),
-        },
-        BadStep::NonFinite => SolveError::NonFinite {
-            time: t,
-            state: ws.y.clone(),
-        },
     }
 }
 

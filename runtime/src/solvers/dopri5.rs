@@ -11,7 +11,7 @@
 //! per integration; steps do not allocate.
 
 use super::config::GridCursor;
-use super::control::{PiController, first_step, scaled_rms_norm};
+use super::control::{BadStep, PiController, check_attempt, first_step, scaled_rms_norm};
 use super::{Config, Failure, Solver, Stats, checked_start};
 use crate::error::{RhsError, SolveError};
 use crate::output::Observer;
@@ -144,14 +144,6 @@ impl Workspace {
     }
 }
 
-/// Why the last attempt was rejected, when the reason was not the error estimate. If the
-/// step then shrinks to nothing, this is the error reported.
-#[derive(Clone, Copy)]
-enum BadStep {
-    NonFinite,
-    Rhs(RhsError),
-}
-
 fn integrate_into(
     ws: &mut Workspace,
     system: &mut dyn OdeSystem,
@@ -176,13 +168,6 @@ fn integrate_into(
         return Ok(());
     }
 
-    stats.n_rhs_evals += 1;
-    if let Err(error) = system.rhs(t0, &ws.y, &mut ws.stages[0]) {
-        return Err(SolveError::Rhs {
-            error,
-            state: ws.y.clone(),
-        });
-    }
     let (mut h, h_max, is_fixed) = {
         let [f0, f_trial, ..] = &mut ws.stages;
         first_step(
@@ -201,31 +186,13 @@ fn integrate_into(
     let mut controller = PiController::new(ERROR_ORDER);
     let mut bad_step: Option<BadStep> = None;
     loop {
-        if stats.n_step_attempts() >= config.max_steps {
-            return Err(SolveError::TooManySteps {
-                time: t,
-                max_steps: config.max_steps,
-                state: ws.y.clone(),
-            });
-        }
-        // Below this, t + h rounds to within a tenth of h of t: the step is not resolvable.
-        if 0.1 * h <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
-            return Err(match bad_step {
-                Some(BadStep::Rhs(error)) => SolveError::Rhs {
-                    error,
-                    state: ws.y_stage.clone(),
-                },
-                Some(BadStep::NonFinite) => SolveError::NonFinite {
-                    time: t,
-                    state: ws.y.clone(),
-                },
-                None => SolveError::StepSizeTooSmall {
-                    time: t,
-                    step: h,
-                    state: ws.y.clone(),
-                },
-            });
-        }
+        check_attempt(
+            (t, h),
+            stats.n_step_attempts(),
+            config.max_steps,
+            &mut bad_step,
+            (&ws.y, &ws.y_stage),
+        )?;
         // Stretch a step that would stop just short of t_end, so no sliver step follows.
         let is_last = t + 1.01 * h >= t_end;
         if is_last {
