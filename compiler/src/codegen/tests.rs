@@ -15,31 +15,9 @@ use crate::symbolic::expr::{
     Arena, CmpOp, ExprId, Func1, Func2, Node, TableData, TableMethod, Var, eval_powi,
 };
 
-const FUNC1S: [Func1; 14] = [
-    Func1::Sin,
-    Func1::Cos,
-    Func1::Tan,
-    Func1::Asin,
-    Func1::Acos,
-    Func1::Atan,
-    Func1::Sinh,
-    Func1::Cosh,
-    Func1::Tanh,
-    Func1::Exp,
-    Func1::Log,
-    Func1::Sqrt,
-    Func1::Abs,
-    Func1::Sign,
-];
-const FUNC2S: [Func2; 4] = [Func2::Atan2, Func2::Min, Func2::Max, Func2::Pow];
-const CMPS: [CmpOp; 6] = [
-    CmpOp::Lt,
-    CmpOp::Le,
-    CmpOp::Gt,
-    CmpOp::Ge,
-    CmpOp::Eq,
-    CmpOp::Ne,
-];
+const FUNC1S: [Func1; 14] = Func1::ALL;
+const FUNC2S: [Func2; 4] = Func2::ALL;
+const CMPS: [CmpOp; 6] = CmpOp::ALL;
 const POWI_EXPONENTS: [i32; 16] = [
     -64,
     -7,

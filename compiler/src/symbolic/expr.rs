@@ -54,6 +54,26 @@ pub enum Func1 {
     Sign,
 }
 
+impl Func1 {
+    /// Every function, for tests and tools that must cover them all.
+    pub const ALL: [Func1; 14] = [
+        Func1::Sin,
+        Func1::Cos,
+        Func1::Tan,
+        Func1::Asin,
+        Func1::Acos,
+        Func1::Atan,
+        Func1::Sinh,
+        Func1::Cosh,
+        Func1::Tanh,
+        Func1::Exp,
+        Func1::Log,
+        Func1::Sqrt,
+        Func1::Abs,
+        Func1::Sign,
+    ];
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Func2 {
     Atan2,
@@ -65,6 +85,11 @@ pub enum Func2 {
     Pow,
 }
 
+impl Func2 {
+    /// Every function, for tests and tools that must cover them all.
+    pub const ALL: [Func2; 4] = [Func2::Atan2, Func2::Min, Func2::Max, Func2::Pow];
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum CmpOp {
     Lt,
@@ -73,6 +98,18 @@ pub enum CmpOp {
     Ge,
     Eq,
     Ne,
+}
+
+impl CmpOp {
+    /// Every comparison, for tests and tools that must cover them all.
+    pub const ALL: [CmpOp; 6] = [
+        CmpOp::Lt,
+        CmpOp::Le,
+        CmpOp::Gt,
+        CmpOp::Ge,
+        CmpOp::Eq,
+        CmpOp::Ne,
+    ];
 }
 
 /// Index of an interpolation table in [`Arena::tables`].

@@ -162,31 +162,9 @@ fn random_node(arena: &mut Arena, pool: &[ExprId], step: Step, tables: [TableId;
     };
     let (a, b, c) = (pick(ia), pick(ib), pick(ic));
     let k = f64::from(small % 5);
-    const FUNC1: [Func1; 14] = [
-        Func1::Sin,
-        Func1::Cos,
-        Func1::Tan,
-        Func1::Asin,
-        Func1::Acos,
-        Func1::Atan,
-        Func1::Sinh,
-        Func1::Cosh,
-        Func1::Tanh,
-        Func1::Exp,
-        Func1::Log,
-        Func1::Sqrt,
-        Func1::Abs,
-        Func1::Sign,
-    ];
-    const FUNC2: [Func2; 4] = [Func2::Atan2, Func2::Min, Func2::Max, Func2::Pow];
-    const CMP: [CmpOp; 6] = [
-        CmpOp::Lt,
-        CmpOp::Le,
-        CmpOp::Gt,
-        CmpOp::Ge,
-        CmpOp::Eq,
-        CmpOp::Ne,
-    ];
+    const FUNC1: [Func1; 14] = Func1::ALL;
+    const FUNC2: [Func2; 4] = Func2::ALL;
+    const CMP: [CmpOp; 6] = CmpOp::ALL;
     match op % 24 {
         0..=2 => arena.add(a, b),
         3 => arena.sub(a, b),
