@@ -50,17 +50,25 @@ impl<'a> Lowerer<'a> {
             return None;
         };
         if typed.dim != dim {
-            self.error(
-                Diagnostic::error("unit-mismatch", format!("{what} has the wrong dimension"))
-                    .primary(
-                        expr.span,
-                        format!("this has dimension {}", typed.dim.describe()),
-                    )
-                    .note(format!("expected {}", dim.describe())),
-            );
+            self.wrong_dimension(expr.span, typed.dim, dim, what);
             return None;
         }
         Some(id)
+    }
+
+    /// Report a value of dimension `found` where `what` needs `expected`.
+    pub(super) fn wrong_dimension(
+        &mut self,
+        span: Span,
+        found: Dimension,
+        expected: Dimension,
+        what: &str,
+    ) {
+        self.error(
+            Diagnostic::error("unit-mismatch", format!("{what} has the wrong dimension"))
+                .primary(span, format!("this has dimension {}", found.describe()))
+                .note(format!("expected {}", expected.describe())),
+        );
     }
 
     /// Lower an expression that must be a 3-vector of the given dimension.
@@ -80,14 +88,7 @@ impl<'a> Lowerer<'a> {
             return None;
         };
         if typed.dim != dim && !self.all_zero(&v) {
-            self.error(
-                Diagnostic::error("unit-mismatch", format!("{what} has the wrong dimension"))
-                    .primary(
-                        expr.span,
-                        format!("this has dimension {}", typed.dim.describe()),
-                    )
-                    .note(format!("expected {}", dim.describe())),
-            );
+            self.wrong_dimension(expr.span, typed.dim, dim, what);
             return None;
         }
         Some(v)

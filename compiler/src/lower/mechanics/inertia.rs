@@ -170,14 +170,7 @@ impl<'a> Lowerer<'a> {
             return None;
         };
         if t.dim != dim && !m.iter().flatten().all(|&c| self.arena.is_const(c, 0.0)) {
-            self.error(
-                Diagnostic::error("unit-mismatch", "an inertia tensor has the wrong dimension")
-                    .primary(
-                        p.value.span,
-                        format!("this has dimension {}", t.dim.describe()),
-                    )
-                    .note(format!("expected {}", dim.describe())),
-            );
+            self.wrong_dimension(p.value.span, t.dim, dim, "an inertia tensor");
             return None;
         }
         let mut values = [[0.0; 3]; 3];
