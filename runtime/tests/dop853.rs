@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::adaptive_config;
+use common::{adaptive_config, nan_force_run};
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::output::{Recorder, Solution};
 use emtm_runtime::simulate::simulate_model;
@@ -14,7 +14,7 @@ use emtm_runtime::solvers::{
 };
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{
-    Arenstorf, DegeneratingMass, ExponentialDecay, HarmonicOscillator, NanForceAfter,
+    Arenstorf, DegeneratingMass, ExponentialDecay, HarmonicOscillator,
 };
 
 fn solve(system: &mut dyn OdeSystem, t0: f64, y0: &[f64], t_end: f64, config: &Config) -> Solution {
@@ -531,37 +531,8 @@ fn t_end_is_landed_bitwise_and_the_grid_is_honoured() {
 
 #[test]
 fn nan_force_fails_near_its_onset_with_the_trajectory_before_it() {
-    let t_nan = 1.5;
-    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-    let solution = simulate_model(
-        &mut Dop853::new(),
-        &NanForceAfter,
-        &[t_nan],
-        0.0,
-        3.0,
-        &config,
-    );
-    let Some(SolveError::Rhs {
-        error: RhsError::NonFinite { time, index, value },
-        ..
-    }) = solution.failure
-    else {
-        panic!("expected NonFinite, got {:?}", solution.failure);
-    };
-    assert!(
-        (time - t_nan).abs() <= 1e-9 && time >= t_nan,
-        "failure at t = {time}"
-    );
-    assert_eq!(index, 1, "the derivative of der(q) is the NaN force");
-    assert!(value.is_nan());
-    let expected_times: Vec<f64> = (0..15).map(|k| 0.1 * f64::from(k)).collect();
-    assert_eq!(solution.times, expected_times);
-    for idx in 0..solution.n_samples() {
-        let q = solution.y(idx).expect("sample exists")[0];
-        // Measured ≤ 1.6e-8 (1.6 · rtol, the dense output included).
-        let error = (q - solution.times[idx].cos()).abs();
-        assert!(error <= 1e-7, "q({}) = {q}", solution.times[idx]);
-    }
+    // Measured q error ≤ 1.6e-8 (1.6 · rtol, the dense output included).
+    let _ = nan_force_run(&mut Dop853::new());
 }
 
 #[test]

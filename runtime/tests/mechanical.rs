@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::adaptive_config;
+use common::{adaptive_config, nan_force_run};
 use emtm_runtime::error::{InputError, RhsError, SolveError};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Recorder;
@@ -176,40 +176,7 @@ fn singular_mass_matrix_at_the_start_fails_immediately() {
 
 #[test]
 fn nan_force_fails_near_its_onset_with_the_trajectory_before_it() {
-    let t_nan = 1.5;
-    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &NanForceAfter,
-        &[t_nan],
-        0.0,
-        3.0,
-        &config,
-    );
-    let Some(SolveError::Rhs {
-        error: RhsError::NonFinite { time, index, value },
-        ..
-    }) = solution.failure
-    else {
-        panic!("expected NonFinite, got {:?}", solution.failure);
-    };
-    assert!(
-        (time - t_nan).abs() <= 1e-9 && time >= t_nan,
-        "failure at t = {time}"
-    );
-    assert_eq!(index, 1, "the derivative of der(q) is the NaN force");
-    assert!(value.is_nan());
-
-    let expected_times: Vec<f64> = (0..15).map(|k| 0.1 * f64::from(k)).collect();
-    assert_eq!(solution.times, expected_times);
-    for idx in 0..solution.n_samples() {
-        let q = solution.y(idx).expect("sample exists")[0];
-        assert!(
-            (q - solution.times[idx].cos()).abs() <= 1e-7,
-            "q({}) = {q}",
-            solution.times[idx]
-        );
-    }
+    let solution = nan_force_run(&mut Dopri5::new());
     let message = solution
         .failure
         .as_ref()

@@ -1,6 +1,12 @@
 //! Helpers shared by the runtime's integration tests.
 
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, OutputGrid, StepSize};
+#![allow(dead_code, reason = "each test file uses a different subset")]
+
+use emtm_runtime::error::{RhsError, SolveError};
+use emtm_runtime::output::Solution;
+use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, OutputGrid, Solver, StepSize};
+use emtm_runtime::test_models::NanForceAfter;
 
 /// Adaptive steps from Hairer's starting step, no step limit, generous step budget.
 pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
@@ -14,4 +20,35 @@ pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
         max_steps: 1_000_000,
         output,
     }
+}
+
+/// Runs [`NanForceAfter`] (q'' = -q until its force turns NaN at t = 1.5) with `solver` and
+/// checks what every solver must do: fail with `NonFinite` for der(q) within 1e-9 of 1.5, and
+/// keep every output time before it, each on the exact solution q = cos t to 1e-7. Returns the
+/// solution for solver-specific checks.
+pub fn nan_force_run(solver: &mut dyn Solver) -> Solution {
+    let t_nan = 1.5;
+    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
+    let solution = simulate_model(solver, &NanForceAfter, &[t_nan], 0.0, 3.0, &config);
+    let Some(SolveError::Rhs {
+        error: RhsError::NonFinite { time, index, value },
+        ..
+    }) = solution.failure
+    else {
+        panic!("expected NonFinite, got {:?}", solution.failure);
+    };
+    assert!(
+        (time - t_nan).abs() <= 1e-9 && time >= t_nan,
+        "failure at t = {time}"
+    );
+    assert_eq!(index, 1, "the derivative of der(q) is the NaN force");
+    assert!(value.is_nan());
+    let expected_times: Vec<f64> = (0..15).map(|k| 0.1 * f64::from(k)).collect();
+    assert_eq!(solution.times, expected_times);
+    for idx in 0..solution.n_samples() {
+        let q = solution.y(idx).expect("sample exists")[0];
+        let error = (q - solution.times[idx].cos()).abs();
+        assert!(error <= 1e-7, "q({}) = {q}", solution.times[idx]);
+    }
+    solution
 }
