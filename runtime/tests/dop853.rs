@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{adaptive_config, nan_force_run};
+use common::{adaptive_config, nan_force_run, singular_mass_run};
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::output::{Recorder, Solution};
 use emtm_runtime::simulate::simulate_model;
@@ -13,9 +13,7 @@ use emtm_runtime::solvers::{
     AbsoluteTolerance, Config, Dop853, Dopri5, OutputGrid, Solver, Stats, StepSize,
 };
 use emtm_runtime::system::OdeSystem;
-use emtm_runtime::test_models::{
-    Arenstorf, DegeneratingMass, ExponentialDecay, HarmonicOscillator,
-};
+use emtm_runtime::test_models::{Arenstorf, ExponentialDecay, HarmonicOscillator};
 
 fn solve(system: &mut dyn OdeSystem, t0: f64, y0: &[f64], t_end: f64, config: &Config) -> Solution {
     let mut recorder = Recorder::new(y0.len());
@@ -537,34 +535,7 @@ fn nan_force_fails_near_its_onset_with_the_trajectory_before_it() {
 
 #[test]
 fn degenerating_mass_matrix_fails_at_the_singular_time() {
-    let t_singular = 1.5;
-    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-    let solution = simulate_model(
-        &mut Dop853::new(),
-        &DegeneratingMass,
-        &[t_singular],
-        0.0,
-        3.0,
-        &config,
-    );
-    let Some(SolveError::Rhs { error, state }) = &solution.failure else {
-        panic!(
-            "expected a right-hand-side failure, got {:?}",
-            solution.failure
-        );
-    };
-    let RhsError::SingularMass {
-        time, pivot_index, ..
-    } = *error
-    else {
-        panic!("expected SingularMass, got {error:?}");
-    };
-    assert!((time - t_singular).abs() <= 1e-9, "failure at t = {time}");
-    assert_eq!(pivot_index, 1);
-    // Force-free: q1 moves at unit speed, so the reported state sits at q1 ≈ t_s.
-    assert!((state[0] - t_singular).abs() <= 1e-6, "state {state:?}");
-    assert_eq!(solution.n_samples(), 15);
-    assert!(solution.times.iter().all(|t| *t < t_singular));
+    let _ = singular_mass_run(&mut Dop853::new());
 }
 
 /// `y' = -y`, but the model fails for `t` in `[0.77, 0.78]`: only the dense-output node

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{adaptive_config, nan_force_run};
+use common::{adaptive_config, nan_force_run, singular_mass_run};
 use emtm_runtime::error::{InputError, RhsError, SolveError};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Recorder;
@@ -99,40 +99,7 @@ fn system_counts_the_same_evaluations_as_the_solver() {
 
 #[test]
 fn degenerating_mass_matrix_fails_at_the_singular_time() {
-    let t_singular = 1.5;
-    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &DegeneratingMass,
-        &[t_singular],
-        0.0,
-        3.0,
-        &config,
-    );
-    let Some(SolveError::Rhs { error, state }) = &solution.failure else {
-        panic!(
-            "expected a right-hand-side failure, got {:?}",
-            solution.failure
-        );
-    };
-    let RhsError::SingularMass {
-        time,
-        pivot_index,
-        pivot,
-        threshold,
-    } = *error
-    else {
-        panic!("expected SingularMass, got {error:?}");
-    };
-    // The solver retries shorter steps until the failing stage is within rounding of t_s.
-    assert!((time - t_singular).abs() <= 1e-9, "failure at t = {time}");
-    assert_eq!(pivot_index, 1);
-    assert!(pivot <= threshold);
-    // Force-free: q1 moves at unit speed, so the reported state sits at q1 ≈ t_s.
-    assert!((state[0] - t_singular).abs() <= 1e-6, "state {state:?}");
-    // All grid points before t_s were recorded: 0.0, 0.1, …, 1.4.
-    assert_eq!(solution.n_samples(), 15);
-    assert!(solution.times.iter().all(|t| *t < t_singular));
+    let solution = singular_mass_run(&mut Dopri5::new());
 
     let message = solution
         .failure

@@ -6,7 +6,7 @@ use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{AbsoluteTolerance, Config, OutputGrid, Solver, StepSize};
-use emtm_runtime::test_models::NanForceAfter;
+use emtm_runtime::test_models::{DegeneratingMass, NanForceAfter};
 
 /// Adaptive steps from Hairer's starting step, no step limit, generous step budget.
 pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
@@ -50,5 +50,39 @@ pub fn nan_force_run(solver: &mut dyn Solver) -> Solution {
         let error = (q - solution.times[idx].cos()).abs();
         assert!(error <= 1e-7, "q({}) = {q}", solution.times[idx]);
     }
+    solution
+}
+
+/// Runs [`DegeneratingMass`] (free motion until its mass matrix turns singular at t = 1.5)
+/// with `solver` and checks what every solver must do: fail with `SingularMass` for
+/// coordinate 1 within 1e-9 of 1.5, report the state there (q1 ≈ 1.5 at unit speed), and keep
+/// the 15 output times before it. Returns the solution for solver-specific checks.
+pub fn singular_mass_run(solver: &mut dyn Solver) -> Solution {
+    let t_singular = 1.5;
+    let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
+    let solution = simulate_model(solver, &DegeneratingMass, &[t_singular], 0.0, 3.0, &config);
+    let Some(SolveError::Rhs { error, state }) = &solution.failure else {
+        panic!(
+            "expected a right-hand-side failure, got {:?}",
+            solution.failure
+        );
+    };
+    let RhsError::SingularMass {
+        time,
+        pivot_index,
+        pivot,
+        threshold,
+    } = *error
+    else {
+        panic!("expected SingularMass, got {error:?}");
+    };
+    // The solver retries shorter steps until the failing stage is within rounding of t_s.
+    assert!((time - t_singular).abs() <= 1e-9, "failure at t = {time}");
+    assert_eq!(pivot_index, 1);
+    assert!(pivot <= threshold);
+    assert!((state[0] - t_singular).abs() <= 1e-6, "state {state:?}");
+    // All grid points before t_s were recorded: 0.0, 0.1, …, 1.4.
+    assert_eq!(solution.n_samples(), 15);
+    assert!(solution.times.iter().all(|t| *t < t_singular));
     solution
 }
