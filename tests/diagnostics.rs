@@ -10,11 +10,9 @@
 //! `EMTM_UPDATE_GOLDEN=1 cargo test --release --test diagnostics` rewrites the `.diag` files;
 //! review the diff before committing it.
 
-use std::path::{Path, PathBuf};
+mod common;
 
-use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::pipeline::{self, CompileOptions, Timings};
-use emtm_compiler::resolve::NoFiles;
+use std::path::{Path, PathBuf};
 
 /// What a golden source declares about itself in its header comments.
 struct Header {
@@ -48,29 +46,12 @@ struct Outcome {
 }
 
 fn compile_golden(file_name: &str, source: &str, model: Option<String>) -> Outcome {
-    let mut sources = SourceMap::default();
-    let root = sources.add(file_name, source);
-    let options = CompileOptions {
-        model,
-        overrides: Vec::new(),
-        simplify: true,
-        form: None,
-    };
-    let mut diags = Diagnostics::default();
-    let mut timings = Timings::default();
     // Only the diagnostics matter here; a golden that happens to compile is caught below
     // because it reports nothing.
-    let _system = pipeline::compile(
-        &mut sources,
-        root,
-        &NoFiles,
-        &options,
-        &mut diags,
-        &mut timings,
-    );
+    let compilation = common::compile_source(file_name, source, model, None);
     Outcome {
-        rendered: emtm_compiler::diag::render::render(&diags.items, &sources, false),
-        codes: diags.items.iter().map(|d| d.code).collect(),
+        rendered: compilation.rendered(),
+        codes: compilation.diags.items.iter().map(|d| d.code).collect(),
     }
 }
 

@@ -11,14 +11,13 @@
 //! memory cannot be caught by `catch_unwind`; `EMTM_FUZZ_TRACE=1` prints every case before it
 //! runs, so the last one printed is the culprit.
 
+mod common;
+
 use std::panic::{self, AssertUnwindSafe};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use emtm_compiler::compiled::{Backend, CompiledModel};
-use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::pipeline::{self, CompileOptions, Timings};
-use emtm_compiler::resolve::NoFiles;
 use emtm_runtime::model::Model;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -255,26 +254,10 @@ fn run_whole_pipeline(source: &str, reached: &Reached) -> Result<(), String> {
 
     let mut system = None;
     step("pipeline::compile", &mut || {
-        let mut sources = SourceMap::default();
-        let root = sources.add("fuzz.emtm", source);
-        let options = CompileOptions {
-            model: None,
-            overrides: Vec::new(),
-            simplify: true,
-            form: None,
-        };
-        let mut diags = Diagnostics::default();
-        let mut timings = Timings::default();
-        system = pipeline::compile(
-            &mut sources,
-            root,
-            &NoFiles,
-            &options,
-            &mut diags,
-            &mut timings,
-        );
+        let compilation = common::compile_source("fuzz.emtm", source, None, None);
         // Rendering is part of what a user sees; it must not panic on any span either.
-        let _text = emtm_compiler::diag::render::render(&diags.items, &sources, false);
+        let _text = compilation.rendered();
+        system = compilation.system;
     })?;
     let Some(system) = system else {
         return Ok(());

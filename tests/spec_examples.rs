@@ -14,12 +14,11 @@
 //! (its own test, `spec_examples_parse`, checks that); here its blocks must parse and should
 //! compile, and the ones that parse but do not compile are listed rather than failed.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::pipeline::{self, CompileOptions, Timings};
-use emtm_compiler::resolve::NoFiles;
 
 /// Chapters in which every `emtm` block must be a complete, compiling file.
 const STRICT_CHAPTERS: &[&str] = &["language.md", "cli.md", "README.md"];
@@ -106,26 +105,9 @@ fn parses_cleanly(text: &str) -> bool {
 /// Compile one block as the root file `name`; the rendered diagnostics and whether a system
 /// came out.
 fn compile(name: &str, text: &str) -> (Diagnostics, String, bool) {
-    let mut sources = SourceMap::default();
-    let root = sources.add(name, text);
-    let options = CompileOptions {
-        model: None,
-        overrides: Vec::new(),
-        simplify: true,
-        form: None,
-    };
-    let mut diags = Diagnostics::default();
-    let mut timings = Timings::default();
-    let system = pipeline::compile(
-        &mut sources,
-        root,
-        &NoFiles,
-        &options,
-        &mut diags,
-        &mut timings,
-    );
-    let rendered = render(&diags.items, &sources, false);
-    (diags, rendered, system.is_some())
+    let compilation = common::compile_source(name, text, None, None);
+    let rendered = compilation.rendered();
+    (compilation.diags, rendered, compilation.system.is_some())
 }
 
 fn spec_dir() -> PathBuf {

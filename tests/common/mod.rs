@@ -21,33 +21,56 @@ pub fn system(source: &str) -> System {
     system_with_form(source, None)
 }
 
-/// [`system`] with the form of the Lagrange velocity terms fixed (`None`: the compiler picks).
-pub fn system_with_form(source: &str, form: Option<Form>) -> System {
+/// What compiling an in-memory file gives: the system if it compiled, every diagnostic, and
+/// the sources the diagnostics point into (for rendering).
+pub struct Compilation {
+    pub system: Option<System>,
+    pub diags: Diagnostics,
+    pub sources: SourceMap,
+}
+
+impl Compilation {
+    pub fn rendered(&self) -> String {
+        emtm_compiler::diag::render::render(&self.diags.items, &self.sources, false)
+    }
+}
+
+/// Compile `source` as the root file `file_name` (imports: the standard library only).
+pub fn compile_source(
+    file_name: &str,
+    source: &str,
+    model: Option<String>,
+    form: Option<Form>,
+) -> Compilation {
     let mut sources = SourceMap::default();
-    let root = sources.add("test.emtm", source);
+    let root = sources.add(file_name, source);
     let options = CompileOptions {
-        model: None,
+        model,
         overrides: Vec::new(),
         simplify: true,
         form,
     };
     let mut diags = Diagnostics::default();
-    let mut timings = Timings::default();
     let system = pipeline::compile(
         &mut sources,
         root,
         &NoFiles,
         &options,
         &mut diags,
-        &mut timings,
+        &mut Timings::default(),
     );
-    match system {
-        Some(s) => s,
-        None => panic!(
-            "{}",
-            emtm_compiler::diag::render::render(&diags.items, &sources, false)
-        ),
+    Compilation {
+        system,
+        diags,
+        sources,
     }
+}
+
+/// [`system`] with the form of the Lagrange velocity terms fixed (`None`: the compiler picks).
+pub fn system_with_form(source: &str, form: Option<Form>) -> System {
+    let compilation = compile_source("test.emtm", source, None, form);
+    let rendered = compilation.rendered();
+    compilation.system.unwrap_or_else(|| panic!("{rendered}"))
 }
 
 pub fn model(system: &System, backend: Backend) -> CompiledModel {
