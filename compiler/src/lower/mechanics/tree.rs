@@ -215,13 +215,13 @@ impl<'a> Lowerer<'a> {
             _ => None,
         };
         if let Some(orientation) = joint.orientation {
-            return self.oriented_child_pose(
+            return self.general_child_pose(
                 parent,
                 joint,
                 coord,
                 origin,
                 local_rotation,
-                orientation,
+                Some(&orientation),
             );
         }
         match (joint.kind, coord, constant_axis) {
@@ -268,21 +268,9 @@ impl<'a> Lowerer<'a> {
                     tail: Some(run),
                 }
             }
-            (ast::JointKind::Revolute, Some(k), None) => {
-                let rotation = self.matmul(&parent.rotation, &local_rotation);
-                let rt = transpose(&local_rotation);
-                let mut omega_jacobian: Vec<Vec3> = parent
-                    .omega_jacobian
-                    .iter()
-                    .map(|col| self.mat_vec(&rt, col))
-                    .collect();
-                omega_jacobian[k as usize] = joint.axis;
-                BodyPose {
-                    rotation,
-                    origin,
-                    omega_jacobian,
-                    tail: None,
-                }
+            // A parameter-dependent axis: no run, the general frame update.
+            (ast::JointKind::Revolute, Some(_), None) => {
+                self.general_child_pose(parent, joint, coord, origin, local_rotation, None)
             }
             // Prismatic and fixed joints translate only: the orientation (and a run of
             // revolute joints) carries through.
@@ -295,19 +283,22 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    /// A child frame turned by a fixed `orientation` R0 after the joint motion:
-    /// `R_child = R_parent · R_joint(q) · R0`, so `ω_child = (R_joint R0)ᵀ ω_parent + R0ᵀ a q̇`
-    /// for a revolute joint about `a`. The frame no longer continues a run about one axis.
-    fn oriented_child_pose(
+    /// The general frame update, for a joint that does not continue a run about one axis: the
+    /// joint motion, then the fixed `orientation` R0 if any, `R_child = R_parent · R_joint(q) ·
+    /// R0`, so `ω_child = (R_joint R0)ᵀ ω_parent + R0ᵀ a q̇` for a revolute joint about `a`.
+    fn general_child_pose(
         &mut self,
         parent: &BodyPose,
         joint: &JointInfo,
         coord: Option<u32>,
         origin: Vec3,
         joint_rotation: Mat3,
-        orientation: Mat3,
+        orientation: Option<&Mat3>,
     ) -> BodyPose {
-        let local_rotation = self.matmul(&joint_rotation, &orientation);
+        let local_rotation = match orientation {
+            Some(r0) => self.matmul(&joint_rotation, r0),
+            None => joint_rotation,
+        };
         let rotation = self.matmul(&parent.rotation, &local_rotation);
         let rt = transpose(&local_rotation);
         let mut omega_jacobian: Vec<Vec3> = parent
@@ -316,8 +307,10 @@ impl<'a> Lowerer<'a> {
             .map(|col| self.mat_vec(&rt, col))
             .collect();
         if let (ast::JointKind::Revolute, Some(k)) = (joint.kind, coord) {
-            let r0t = transpose(&orientation);
-            omega_jacobian[k as usize] = self.mat_vec(&r0t, &joint.axis);
+            omega_jacobian[k as usize] = match orientation {
+                Some(r0) => self.mat_vec(&transpose(r0), &joint.axis),
+                None => joint.axis,
+            };
         }
         BodyPose {
             rotation,
