@@ -234,3 +234,38 @@ fn the_automatic_form_is_the_smaller_one() {
         .simplified;
     assert_eq!(auto, momentum);
 }
+
+/// A joint axis given through a parameter takes the general frame update (no axis run, the
+/// axis normalised symbolically); it must give the same equations as the constant axis.
+#[test]
+fn a_parameter_dependent_axis_gives_the_same_equations_as_a_constant_one() {
+    let path = format!(
+        "{}/tests/reference/{}",
+        env!("CARGO_MANIFEST_DIR"),
+        SLIDER_ARM.file
+    );
+    let constant = std::fs::read_to_string(&path).expect("reference model");
+    let with_param = constant
+        .replace(
+            "model SliderArm {",
+            "model SliderArm {\n    param axis_scale = 3;",
+        )
+        .replace(
+            "joint q3: revolute(b2 -> b3) { axis = [0, 1, 0];",
+            "joint q3: revolute(b2 -> b3) { axis = [0, axis_scale, 0];",
+        );
+    assert_ne!(constant, with_param, "the axis was not replaced");
+    let a = model(&system_with_form(&constant, None), Backend::Jit);
+    let b = model(&system_with_form(&with_param, None), Backend::Jit);
+    let (pa, pb) = (a.default_params(), b.default_params());
+    let n_dyn = a.dims().n_dynamics();
+    let (mut out_a, mut out_b) = (vec![0.0; n_dyn], vec![0.0; n_dyn]);
+    a.eval_dynamics(0.0, SLIDER_ARM.y, &pa, &mut out_a);
+    b.eval_dynamics(0.0, SLIDER_ARM.y, &pb, &mut out_b);
+    close(
+        &out_b,
+        &out_a,
+        "[M, f]",
+        "slider_arm.emtm with axis [0, axis_scale, 0]",
+    );
+}
