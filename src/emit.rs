@@ -9,6 +9,8 @@ use emtm_compiler::symbolic::expr::{ExprId, Var};
 use emtm_compiler::symbolic::lagrange::Form;
 use emtm_compiler::symbolic::print::{to_latex, to_text, to_text_with_shared};
 use emtm_compiler::units;
+use emtm_runtime::linalg::spectrum::spectrum;
+use emtm_runtime::linalg::{cholesky_in_place, cholesky_solve_in_place};
 use emtm_runtime::model::Model;
 use serde_json::{Value, json};
 
@@ -247,6 +249,25 @@ pub fn eval_json(
         .collect();
     let f: Vec<Value> = dyn_out[n * n..n * n + n].iter().map(|&v| num(v)).collect();
     let g: Vec<Value> = dyn_out[n * n + n..].iter().map(|&v| num(v)).collect();
+    // The accelerations and M's spectrum, so a derivation can be cross-checked (and a
+    // near-singular M diagnosed) at any state.
+    let mass = &dyn_out[..n * n];
+    let mut factor = mass.to_vec();
+    let qdd: Value = match cholesky_in_place(&mut factor, n) {
+        Ok(()) => {
+            let mut rhs = dyn_out[n * n..n * n + n].to_vec();
+            cholesky_solve_in_place(&factor, n, &mut rhs);
+            Value::Array(rhs.iter().map(|&v| num(v)).collect())
+        }
+        Err(_) => Value::Null,
+    };
+    let analysis = spectrum(mass, n);
+    let eigenvalues: Value = analysis.as_ref().map_or(Value::Null, |a| {
+        Value::Array(a.eigenvalues.iter().map(|&v| num(v)).collect())
+    });
+    let condition = analysis
+        .as_ref()
+        .map_or(Value::Null, |a| num(a.condition_number()));
     let mut outs = serde_json::Map::new();
     for (o, v) in system.outputs.iter().zip(&outputs) {
         outs.insert(o.name.clone(), num(*v));
@@ -257,6 +278,9 @@ pub fn eval_json(
         "M": m,
         "f": f,
         "g": g,
+        "qdd": qdd,
+        "M_eigenvalues": eigenvalues,
+        "M_condition": condition,
         "T": num(kinetic),
         "V": num(potential),
         "outputs_si": outs,

@@ -167,6 +167,11 @@ fn eval_prints_the_mass_matrix_as_json() {
     assert_eq!(doc["M"][0][0].as_f64(), Some(1.0));
     let f = doc["f"][0].as_f64().expect("f");
     assert!((f + 9.81 * 0.5_f64.sin()).abs() < 1e-12, "f = {f}");
+    // q̈ = f / M, and M's single eigenvalue is M itself.
+    let qdd = doc["qdd"][0].as_f64().expect("qdd");
+    assert!((qdd + 9.81 * 0.5_f64.sin()).abs() < 1e-12, "qdd = {qdd}");
+    assert_eq!(doc["M_eigenvalues"][0].as_f64(), Some(1.0));
+    assert_eq!(doc["M_condition"].as_f64(), Some(1.0));
 }
 
 #[test]

@@ -232,6 +232,13 @@ fn seed_sources() -> Vec<(String, String)> {
     out
 }
 
+/// Whether the rendered golden beside the source `name` holds warnings and no error.
+fn golden_shows_only_warnings(name: &str) -> bool {
+    let golden = Path::new(name).with_extension("diag");
+    std::fs::read_to_string(golden)
+        .is_ok_and(|text| text.contains("warning[") && !text.contains("error["))
+}
+
 /// How far the cases got, so that the test can tell whether the back end was exercised at all.
 #[derive(Default)]
 struct Reached {
@@ -363,12 +370,13 @@ fn unmutated_seeds_never_panic_the_compiler() {
             panic!("{name}: {why}");
         }
     }
-    // The four examples compile and evaluate; every golden source is rejected.
-    let n_examples = seed_sources()
+    // The examples compile and evaluate, and so do the golden sources that show a warning;
+    // every other golden source is rejected.
+    let n_accepted = seed_sources()
         .iter()
-        .filter(|(name, _)| name.contains("examples"))
+        .filter(|(name, _)| name.contains("examples") || golden_shows_only_warnings(name))
         .count();
-    assert_eq!(reached.evaluated.load(Ordering::Relaxed), n_examples);
+    assert_eq!(reached.evaluated.load(Ordering::Relaxed), n_accepted);
 }
 
 #[test]

@@ -3,6 +3,8 @@
 //!
 //! Each stage's time is recorded, because compile speed is a feature (`emtm compile` prints it).
 
+mod mass_check;
+
 use std::time::Instant;
 
 use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
@@ -156,7 +158,7 @@ pub fn compile(
         return None;
     }
     let system = derive(lowered, options, timings);
-    check_mass_matrix(&system, diags);
+    mass_check::check_mass_matrix(&system, diags);
     if diags.has_errors() {
         None
     } else {
@@ -305,35 +307,5 @@ fn derive_form(
             derived,
             simplified,
         },
-    }
-}
-
-/// A mass matrix that is singular at the initial state means a coordinate moves nothing with
-/// mass (a revolute joint about a point mass's own line, a body with no mass downstream):
-/// report it before the run, naming the coordinate.
-fn check_mass_matrix(system: &System, diags: &mut Diagnostics) {
-    let n = system.n_coords();
-    if n == 0 {
-        return;
-    }
-    let p = system.param_values();
-    let y0 = system.initial_state(&p);
-    let env = Env {
-        time: 0.0,
-        coords: &y0[..n],
-        rates: &y0[n..2 * n],
-        states: &y0[2 * n..],
-        params: &p,
-    };
-    let mut m = eval(&system.arena, &system.mass_matrix, &env);
-    // The same factorization, and so the same verdict, as every evaluation during the run.
-    if let Err(failure) = emtm_runtime::linalg::cholesky_in_place(&mut m, n) {
-        let c = &system.coords[failure.pivot_index];
-        diags.push(
-            Diagnostic::error("singular-mass-matrix", format!("the mass matrix is singular at the initial state: coordinate `{}` moves no inertia", c.name))
-                .primary(c.span, "this coordinate")
-                .note("every moving joint must carry mass or rotational inertia, directly or through the bodies after it")
-                .help("give the bodies after this joint a mass and an inertia tensor"),
-        );
     }
 }

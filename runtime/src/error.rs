@@ -6,6 +6,8 @@
 
 use std::fmt;
 
+use crate::linalg::spectrum::WeakestComponents;
+
 /// A failure while evaluating the right-hand side `F(t, y)` of an [`crate::system::OdeSystem`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum RhsError {
@@ -18,6 +20,11 @@ pub enum RhsError {
         pivot: f64,
         /// The smallest pivot that would have been accepted for this row.
         threshold: f64,
+        /// The coordinates along which `M` has (almost) no inertia: the eigenvector of its
+        /// smallest eigenvalue (empty when `M` holds NaN).
+        weakest: WeakestComponents,
+        /// `λ_max / λ_min` of `M` (infinite when `λ_min <= 0`, NaN when unknown).
+        condition_number: f64,
     },
     /// A derivative came out NaN or infinite.
     NonFinite {
@@ -43,12 +50,24 @@ impl RhsError {
                 pivot_index,
                 pivot,
                 threshold,
-            } => format!(
-                "mass matrix is not positive definite at t = {}: pivot of coordinate {} \
-                 is {pivot:e} (needs > {threshold:e})",
-                Number(*time),
-                component_name(y_names, *pivot_index)
-            ),
+                weakest,
+                condition_number,
+            } => {
+                let mut message = format!(
+                    "mass matrix is not positive definite at t = {}: pivot of coordinate {} \
+                     is {pivot:e} (needs > {threshold:e})",
+                    Number(*time),
+                    component_name(y_names, *pivot_index)
+                );
+                if !weakest.is_empty() {
+                    message.push_str(&format!(
+                        "; the direction {} carries (almost) no inertia (condition number {})",
+                        weakest.describe(|index| component_name(y_names, index)),
+                        Number(*condition_number)
+                    ));
+                }
+                message
+            }
             RhsError::NonFinite { time, index, value } => format!(
                 "derivative of {} is {value} at t = {}",
                 component_name(y_names, *index),

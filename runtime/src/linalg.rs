@@ -5,6 +5,7 @@
 //! it works on the caller's row-major buffer, never allocates, and reports *which* pivot failed
 //! so the error can name the coordinate.
 
+pub mod spectrum;
 #[cfg(test)]
 mod tests;
 

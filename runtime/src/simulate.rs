@@ -23,10 +23,10 @@ pub fn simulate_model(
     let mut system = match MechanicalSystem::new(model, params) {
         Ok(system) => system,
         Err(error) => {
-            return recorder.finish(Err(Failure {
+            return recorder.finish(Err(Box::new(Failure {
                 error: error.into(),
                 stats: Stats::default(),
-            }));
+            })));
         }
     };
     let y0 = system.initial_state();

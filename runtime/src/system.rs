@@ -6,7 +6,8 @@
 //! the trait with a Jacobian without touching the models.
 
 use crate::error::{InputError, RhsError};
-use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
+use crate::linalg::spectrum::{Spectrum, spectrum};
+use crate::linalg::{NotPositiveDefinite, cholesky_in_place, cholesky_solve_in_place};
 use crate::model::{Dims, Model};
 
 /// A first-order ODE system `y' = F(t, y)` of fixed dimension [`OdeSystem::n`].
@@ -104,12 +105,9 @@ impl OdeSystem for MechanicalSystem<'_> {
         check_finite(t, forces, n_coords)?;
         check_finite(t, rates, 2 * n_coords)?;
 
-        cholesky_in_place(mass, n_coords).map_err(|failure| RhsError::SingularMass {
-            time: t,
-            pivot_index: failure.pivot_index,
-            pivot: failure.pivot,
-            threshold: failure.threshold,
-        })?;
+        if let Err(failure) = cholesky_in_place(mass, n_coords) {
+            return Err(self.singular_mass_error(t, y, failure));
+        }
         cholesky_solve_in_place(mass, n_coords, forces);
         // A positive-definite but nearly singular M can still overflow q̈.
         check_finite(t, forces, n_coords)?;
@@ -118,6 +116,32 @@ impl OdeSystem for MechanicalSystem<'_> {
         dy[n_coords..2 * n_coords].copy_from_slice(forces);
         dy[2 * n_coords..2 * n_coords + n_states].copy_from_slice(rates);
         Ok(())
+    }
+}
+
+impl MechanicalSystem<'_> {
+    /// The error for a failed factorization, with the eigen-analysis of `M` at `(t, y)`.
+    /// `M` was overwritten by the factorization, so it is evaluated again: this is the
+    /// failure path, where clarity is worth an evaluation.
+    #[cold]
+    fn singular_mass_error(&mut self, t: f64, y: &[f64], failure: NotPositiveDefinite) -> RhsError {
+        let n_coords = self.dims.n_coords;
+        self.model
+            .eval_dynamics(t, y, &self.params, &mut self.dynamics);
+        let analysis = spectrum(&self.dynamics[..n_coords * n_coords], n_coords);
+        RhsError::SingularMass {
+            time: t,
+            pivot_index: failure.pivot_index,
+            pivot: failure.pivot,
+            threshold: failure.threshold,
+            weakest: analysis
+                .as_ref()
+                .map(Spectrum::weakest_components)
+                .unwrap_or_default(),
+            condition_number: analysis
+                .as_ref()
+                .map_or(f64::NAN, Spectrum::condition_number),
+        }
     }
 }
 

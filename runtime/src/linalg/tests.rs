@@ -1,6 +1,7 @@
 //! Checks the hand-written Cholesky against nalgebra's LU solve (a different algorithm) and
 //! against matrices whose singularity is known by construction.
 
+use super::spectrum::spectrum;
 use super::{RELATIVE_PIVOT_THRESHOLD, cholesky_in_place, cholesky_solve_in_place};
 
 /// Deterministic values in [-1, 1) from a linear congruential generator, so the test needs no
@@ -145,4 +146,54 @@ fn badly_scaled_but_regular_matrix_is_accepted() {
             solution[idx]
         );
     }
+}
+
+/// faer's eigenvalues against nalgebra's (a different implementation of the symmetric QR
+/// algorithm), and the weakest direction against `M v = λ_min v`.
+#[test]
+fn spectrum_agrees_with_nalgebra_and_its_own_eigen_equation() {
+    for n in [1, 2, 3, 7, 12] {
+        let matrix = spd_matrix(n, 11 + n as u64);
+        let analysis = spectrum(&matrix, n).expect("a finite symmetric matrix");
+        let reference = nalgebra::DMatrix::from_row_slice(n, n, &matrix).symmetric_eigen();
+        let mut expected: Vec<f64> = reference.eigenvalues.iter().copied().collect();
+        expected.sort_by(f64::total_cmp);
+        for (found, expected) in analysis.eigenvalues.iter().zip(&expected) {
+            assert!(
+                (found - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+                "n = {n}: {found} vs {expected}"
+            );
+        }
+        let v = &analysis.weakest_direction;
+        let smallest = analysis.eigenvalues[0];
+        for row_idx in 0..n {
+            let mv: f64 = (0..n).map(|k| matrix[row_idx * n + k] * v[k]).sum();
+            assert!((mv - smallest * v[row_idx]).abs() <= 1e-12 * n as f64);
+        }
+        let norm: f64 = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() <= 1e-13);
+        let largest = expected[n - 1];
+        assert!((analysis.condition_number() - largest / expected[0]).abs() <= 1e-10 * largest);
+    }
+}
+
+/// Two equal masses on one line, one riding the other: `M = m [[2, 1], [1, 1]]` has no null
+/// direction, but `[[1, 1], [1, 1]]` (the same mass reached by two coordinates) is singular
+/// along `(1, −1)/√2`.
+#[test]
+fn spectrum_names_the_combination_without_inertia() {
+    let analysis = spectrum(&[1.0, 1.0, 1.0, 1.0], 2).expect("finite");
+    assert!(analysis.eigenvalues[0].abs() < 1e-15);
+    assert_eq!(analysis.condition_number(), f64::INFINITY);
+    let components = analysis.weakest_components();
+    let names = ["a", "b"];
+    assert_eq!(
+        components.describe(|index| names[index].to_string()),
+        "0.71·a − 0.71·b"
+    );
+    // Components below 5 % of the largest are left out.
+    let analysis = spectrum(&[1.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 1e-20], 3).expect("finite");
+    let components: Vec<(usize, f64)> = analysis.weakest_components().iter().collect();
+    assert_eq!(components, [(2, 1.0)]);
+    assert!(spectrum(&[1.0, f64::NAN, f64::NAN, 1.0], 2).is_none());
 }

@@ -72,10 +72,13 @@ impl<'m> Recorder<'m> {
 
     /// Combine the samples with a solver's result. A failed integration keeps the samples it
     /// produced before failing.
-    pub fn finish(self, result: Result<Stats, Failure>) -> Solution {
+    pub fn finish(self, result: Result<Stats, Box<Failure>>) -> Solution {
         let (stats, failure) = match result {
             Ok(stats) => (stats, None),
-            Err(failure) => (failure.stats, Some(failure.error)),
+            Err(failure) => {
+                let Failure { error, stats } = *failure;
+                (stats, Some(error))
+            }
         };
         let (n_outputs, outputs) = match self.outputs {
             Some(model_outputs) => (model_outputs.n_outputs, model_outputs.values),

@@ -123,7 +123,7 @@ impl Solver for Dop853 {
         t_end: f64,
         config: &Config,
         observer: &mut dyn Observer,
-    ) -> Result<Stats, Failure> {
+    ) -> Result<Stats, Box<Failure>> {
         let mut stats = Stats::default();
         match integrate_into(
             &mut self.workspace,
@@ -135,7 +135,7 @@ impl Solver for Dop853 {
             &mut stats,
         ) {
             Ok(()) => Ok(stats),
-            Err(error) => Err(Failure { error, stats }),
+            Err(error) => Err(Box::new(Failure { error, stats })),
         }
     }
 }

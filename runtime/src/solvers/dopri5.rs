@@ -93,7 +93,7 @@ impl Solver for Dopri5 {
         t_end: f64,
         config: &Config,
         observer: &mut dyn Observer,
-    ) -> Result<Stats, Failure> {
+    ) -> Result<Stats, Box<Failure>> {
         let mut stats = Stats::default();
         match integrate_into(
             &mut self.workspace,
@@ -105,7 +105,7 @@ impl Solver for Dopri5 {
             &mut stats,
         ) {
             Ok(()) => Ok(stats),
-            Err(error) => Err(Failure { error, stats }),
+            Err(error) => Err(Box::new(Failure { error, stats })),
         }
     }
 }

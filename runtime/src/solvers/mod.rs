@@ -40,7 +40,7 @@ pub trait Solver {
         t_end: f64,
         config: &Config,
         observer: &mut dyn Observer,
-    ) -> Result<Stats, Failure>;
+    ) -> Result<Stats, Box<Failure>>;
 }
 
 /// Work counters of one integration. Deterministic for a given problem and config, so tests

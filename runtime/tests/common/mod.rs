@@ -72,6 +72,8 @@ pub fn singular_mass_run(solver: &mut dyn Solver) -> Solution {
         pivot_index,
         pivot,
         threshold,
+        weakest,
+        condition_number,
     } = *error
     else {
         panic!("expected SingularMass, got {error:?}");
@@ -80,6 +82,22 @@ pub fn singular_mass_run(solver: &mut dyn Solver) -> Solution {
     assert!((time - t_singular).abs() <= 1e-9, "failure at t = {time}");
     assert_eq!(pivot_index, 1);
     assert!(pivot <= threshold);
+    // M = [[2, 1], [1, 0.5]] at t_s: its null vector is (−1, 2)/√5, the larger component
+    // first and made positive.
+    let expected = [(1, 2.0 / 5.0_f64.sqrt()), (0, -1.0 / 5.0_f64.sqrt())];
+    assert_eq!(weakest.len(), 2, "weakest direction {weakest:?}");
+    for ((index, value), (expected_index, expected_value)) in weakest.iter().zip(expected) {
+        assert_eq!(index, expected_index);
+        // The components are kept in single precision.
+        assert!(
+            (value - expected_value).abs() < 1e-6,
+            "weakest direction {weakest:?}"
+        );
+    }
+    assert!(
+        condition_number > 1e6,
+        "condition number {condition_number}"
+    );
     assert!((state[0] - t_singular).abs() <= 1e-6, "state {state:?}");
     // All grid points before t_s were recorded: 0.0, 0.1, …, 1.4.
     assert_eq!(solution.n_samples(), 15);
