@@ -97,7 +97,18 @@ impl Observer for LastSample {
 
 /// One 5 s run from the model's initial state; its stats and final state.
 fn run_trajectory(model: &dyn Model, p: &[f64], solver: &mut Dopri5) -> (Stats, [f64; N_Y]) {
+    run_trajectory_with(model, p, solver, true)
+}
+
+/// [`run_trajectory`], optionally factoring M in the runtime even when the model solves it.
+fn run_trajectory_with(
+    model: &dyn Model,
+    p: &[f64],
+    solver: &mut Dopri5,
+    generated_solve: bool,
+) -> (Stats, [f64; N_Y]) {
     let mut system = MechanicalSystem::new(model, p).expect("parameter vector of the crane");
+    system.set_solved_dynamics(generated_solve);
     let y0 = system.initial_state();
     let mut last = LastSample { y: [0.0; N_Y] };
     let stats = solver
@@ -243,6 +254,7 @@ fn print_compile_table(n_compiles: u32) {
     let mut sum = [0.0_f64; 6];
     let mut best_total = f64::INFINITY;
     let mut last_ops = 0;
+    let mut last_solved_ops = 0;
     for _ in 0..n_compiles {
         let start = Instant::now();
         let mut timings = Timings::default();
@@ -262,6 +274,7 @@ fn print_compile_table(n_compiles: u32) {
         }
         best_total = best_total.min(total);
         last_ops = model.dynamics_ops;
+        last_solved_ops = model.solved_ops.unwrap_or(0);
     }
     let names = [
         "parse",
@@ -279,7 +292,9 @@ fn print_compile_table(n_compiles: u32) {
         "  best total     {:>8.3} ms   (target < 20 ms)",
         best_total * 1e3
     );
-    println!("  dynamics tape: {last_ops} instructions");
+    println!(
+        "  dynamics tape: {last_ops} instructions; with the solve of M q̈ = f: {last_solved_ops}"
+    );
     let derive_ms = (sum[2] + sum[3]) * 1e3 / f64::from(n_compiles);
     println!(
         "  derive + simplify {derive_ms:.3} ms vs CasADi derivation ~{PEER_CASADI_DERIVATION_MS} ms \
@@ -304,8 +319,9 @@ fn print_summary(cases: &Cases) {
     let jit_model = eval(&cases.jit, N_CALLS);
     let interpreter = eval(&cases.interpreter, N_CALLS / 10);
     let hand = eval(&HandCrane, N_CALLS);
-    let qdd = |model: &dyn Model| {
+    let qdd = |model: &dyn Model, generated_solve: bool| {
         let mut system = MechanicalSystem::new(model, &cases.user_p).expect("crane parameters");
+        system.set_solved_dynamics(generated_solve);
         let mut dy = [0.0; N_Y];
         nanoseconds_per_call(N_CALLS, || {
             system
@@ -314,8 +330,9 @@ fn print_summary(cases: &Cases) {
             black_box(&dy);
         })
     };
-    let jit_qdd = qdd(&cases.jit);
-    let hand_qdd = qdd(&HandCrane);
+    let jit_qdd = qdd(&cases.jit, true);
+    let jit_qdd_runtime_solve = qdd(&cases.jit, false);
+    let hand_qdd = qdd(&HandCrane, false);
 
     println!("\ncrane dynamics [M, f, g], ns per evaluation (best of 5 batches)");
     println!("  JIT, raw entry point     {jit_raw:>9.1}");
@@ -327,11 +344,15 @@ fn print_summary(cases: &Cases) {
         jit_model / hand,
         interpreter / jit_model
     );
-    println!("\ncrane q̈ (dynamics + Cholesky solve, MechanicalSystem::rhs), ns per evaluation");
-    println!("  JIT                      {jit_qdd:>9.1}");
-    println!("  hand-written Rust        {hand_qdd:>9.1}");
     println!(
-        "  ratios: JIT/hand {:.2}; JIT vs CasADi generated C ~{PEER_CASADI_QDD_NS} ns: {:.2}",
+        "\ncrane q̈ (MechanicalSystem::rhs: dynamics and the solve of M q̈ = f), ns per evaluation"
+    );
+    println!("  JIT, solve generated in  {jit_qdd:>9.1}");
+    println!("  JIT + runtime Cholesky   {jit_qdd_runtime_solve:>9.1}");
+    println!("  hand-written Rust + runtime Cholesky {hand_qdd:>9.1}");
+    println!(
+        "  ratios: generated/runtime solve {:.2}, JIT/hand {:.2}; JIT vs CasADi generated C ~{PEER_CASADI_QDD_NS} ns: {:.2}",
+        jit_qdd / jit_qdd_runtime_solve,
         jit_qdd / hand_qdd,
         jit_qdd / PEER_CASADI_QDD_NS
     );
@@ -341,29 +362,38 @@ fn print_summary(cases: &Cases) {
     );
     let mut solver = Dopri5::new();
     let mut finals = Vec::new();
-    let trajectory_cases: [(&str, &dyn Model); 2] =
-        [("JIT", &cases.jit), ("hand-written", &HandCrane)];
+    let trajectory_cases: [(&str, &dyn Model, bool); 3] = [
+        ("JIT", &cases.jit, true),
+        ("JIT, runtime solve", &cases.jit, false),
+        ("hand-written", &HandCrane, false),
+    ];
     let mut jit_ms = 0.0;
-    for (name, model) in trajectory_cases {
-        let (stats, final_y) = run_trajectory(model, &cases.user_p, &mut solver);
+    for (name, model, generated_solve) in trajectory_cases {
+        let (stats, final_y) =
+            run_trajectory_with(model, &cases.user_p, &mut solver, generated_solve);
         let ms = nanoseconds_per_call(20, || {
-            black_box(run_trajectory(model, &cases.user_p, &mut solver));
+            black_box(run_trajectory_with(
+                model,
+                &cases.user_p,
+                &mut solver,
+                generated_solve,
+            ));
         }) * 1e-6;
         if name == "JIT" {
             jit_ms = ms;
         }
         println!(
-            "  {name:<13} {ms:>8.3} ms   {} accepted + {} rejected steps, {} rhs evaluations",
+            "  {name:<19} {ms:>8.3} ms   {} accepted + {} rejected steps, {} rhs evaluations",
             stats.n_accepted_steps, stats.n_rejected_steps, stats.n_rhs_evals
         );
         finals.push(final_y);
     }
-    let largest_difference = finals[0]
+    let largest_difference = finals[1..]
         .iter()
-        .zip(&finals[1])
+        .flat_map(|other| finals[0].iter().zip(other))
         .map(|(a, b)| (a - b).abs() / b.abs().max(1.0))
         .fold(0.0_f64, f64::max);
-    println!("  final states of the two runs differ by {largest_difference:e} (relative)");
+    println!("  final states of the runs differ by at most {largest_difference:e} (relative)");
     println!(
         "  JIT vs diffsol ~{PEER_DIFFSOL_TRAJECTORY_MS} ms at tol 1e-8: {:.2}",
         jit_ms / PEER_DIFFSOL_TRAJECTORY_MS

@@ -67,6 +67,13 @@ pub fn summary(
     };
     writeln!(out, "  velocity terms: {form} form")?;
     writeln!(out, "  dynamics tape: {} instructions", model.dynamics_ops)?;
+    match model.solved_ops {
+        Some(ops) => writeln!(
+            out,
+            "  solved dynamics tape (M q̈ = f solved in the code): {ops} instructions"
+        )?,
+        None => writeln!(out, "  M q̈ = f solved by the runtime")?,
+    }
     let ms = |s: f64| s * 1e3;
     writeln!(
         out,

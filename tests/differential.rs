@@ -7,6 +7,8 @@ mod common;
 
 use common::{Rng, example, model, system};
 use emtm_compiler::compiled::Backend;
+use emtm_runtime::linalg::spectrum::spectrum;
+use emtm_runtime::linalg::{cholesky_in_place, cholesky_solve_in_place};
 use emtm_runtime::model::Model;
 
 fn same_bits(a: &[f64], b: &[f64]) -> bool {
@@ -32,6 +34,12 @@ fn check_model(file: &str) {
     let mut rng = Rng(0xd1ff_0000 ^ file.len() as u64);
     let (mut a, mut b) = (vec![0.0; dims.n_dynamics()], vec![0.0; dims.n_dynamics()]);
     let (mut oa, mut ob) = (vec![0.0; dims.n_outputs], vec![0.0; dims.n_outputs]);
+    let (mut sa, mut sb) = (vec![0.0; dims.n_solved()], vec![0.0; dims.n_solved()]);
+    assert_eq!(
+        jit.has_solved_dynamics(),
+        dims.n_coords > 0,
+        "{file}: every example is small enough for the generated solve"
+    );
     for _ in 0..2000 {
         let t = rng.uniform(0.0, 20.0);
         let y: Vec<f64> = y0_jit
@@ -50,12 +58,60 @@ fn check_model(file: &str) {
             same_bits(&oa, &ob),
             "{file}: outputs differ at t = {t}, y = {y:?}"
         );
+        if jit.has_solved_dynamics() {
+            jit.eval_solved_dynamics(t, &y, &p, &mut sa);
+            interp.eval_solved_dynamics(t, &y, &p, &mut sb);
+            assert!(
+                same_bits(&sa, &sb),
+                "{file}: solved dynamics differ at t = {t}, y = {y:?}:\n{sa:?}\n{sb:?}"
+            );
+            check_solve_against_cholesky(file, &a, &sa, dims.n_coords, dims.n_states);
+        }
         let (ea, eb) = (jit.energy(t, &y, &p), interp.energy(t, &y, &p));
         assert!(
             same_bits(&[ea.0, ea.1], &[eb.0, eb.1]),
             "{file}: energies differ"
         );
     }
+}
+
+/// The generated `L D Lᵀ` solve (`solved = [q̈, g, d, diag M]`) against the runtime's
+/// Cholesky factorization of the same `[M, f, g]` (`dynamics`): a second algorithm, so they
+/// agree to rounding amplified by the condition number of M. Skipped where M is not clearly
+/// positive definite (the random states can be far from any pose the model is built for).
+fn check_solve_against_cholesky(
+    file: &str,
+    dynamics: &[f64],
+    solved: &[f64],
+    n: usize,
+    n_states: usize,
+) {
+    let mut factor = dynamics[..n * n].to_vec();
+    let Some(analysis) = spectrum(&factor, n) else {
+        return;
+    };
+    let condition = analysis.condition_number();
+    if cholesky_in_place(&mut factor, n).is_err() || condition > 1e8 {
+        return;
+    }
+    let mut qdd = dynamics[n * n..n * n + n].to_vec();
+    cholesky_solve_in_place(&factor, n, &mut qdd);
+    let scale = qdd.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+    for (k, (generated, reference)) in solved[..n].iter().zip(&qdd).enumerate() {
+        let tolerance = 1e-13 * condition.max(1.0) * scale;
+        assert!(
+            (generated - reference).abs() <= tolerance,
+            "{file}: q̈[{k}] = {generated} from the generated solve, {reference} from Cholesky \
+             (condition number {condition:e})"
+        );
+    }
+    // g passes through unchanged; the pivots are positive exactly when Cholesky succeeds.
+    assert!(same_bits(&solved[n..n + n_states], &dynamics[n * n + n..]));
+    assert!(
+        solved[n + n_states..2 * n + n_states]
+            .iter()
+            .all(|&d| d > 0.0)
+    );
 }
 
 #[test]

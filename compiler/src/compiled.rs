@@ -1,9 +1,10 @@
 //! A derived [`System`] turned into executable code: the [`emtm_runtime::model::Model`] the
 //! solvers integrate.
 //!
-//! Three tapes per model: dynamics (`[M, f, g]`, one call per right-hand side evaluation, so the
-//! mass matrix and the forcing share their common subexpressions), outputs, and energy
-//! (`[T, Π]`). Each runs on the JIT, or on the reference interpreter for differential testing.
+//! The tapes of a model: dynamics (`[M, f, g]`, so the mass matrix and the forcing share their
+//! common subexpressions), solved dynamics (the same with `M q̈ = f` solved in the code, the
+//! one the solvers call), outputs, energy (`[T, Π]`), initial state, and the parameter
+//! prelude. Each runs on the JIT, or on the reference interpreter for differential testing.
 
 use std::time::Instant;
 
@@ -15,6 +16,7 @@ use crate::codegen::jit::{self, JitFunction};
 use crate::codegen::tape::{Input, Tape, VarLayout};
 use crate::pipeline::System;
 use crate::symbolic::expr::{ExprId, Var};
+use crate::symbolic::solve::solve_accelerations;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
@@ -54,9 +56,17 @@ impl Code {
     }
 }
 
+/// Up to this many coordinates the solve of `M q̈ = f` is generated into the code (see
+/// [`crate::symbolic::solve`]); the unrolled factorization grows as n³/6 instructions, and
+/// beyond this size the runtime's loop is as fast.
+pub const MAX_SOLVED_COORDS: usize = 24;
+
 /// The tapes of a system, before code generation.
 pub struct Tapes {
     pub dynamics: Tape,
+    /// `[q̈, g, d, diag M]` with the solve generated in (for at most [`MAX_SOLVED_COORDS`]
+    /// coordinates, and at least one).
+    pub solved: Option<Tape>,
     pub outputs: Tape,
     pub energy: Tape,
     pub initial: Tape,
@@ -80,16 +90,27 @@ impl Tapes {
         let n_outputs = system.outputs.len();
         roots.push(system.kinetic);
         roots.push(system.potential);
-        // One hoisting over all evaluation tapes, so they share the prepared slots.
+        let n_before_solved = roots.len();
         let mut arena = system.arena.clone();
+        let has_solved = (1..=MAX_SOLVED_COORDS).contains(&n);
+        if has_solved {
+            let solved = solve_accelerations(&mut arena, &system.mass_matrix, &system.forcing);
+            roots.extend(solved.accelerations);
+            roots.extend(&system.state_rates);
+            roots.extend(solved.pivots);
+            roots.extend(solved.diagonal);
+        }
+        // One hoisting over all evaluation tapes, so they share the prepared slots.
         let hoisted = hoist_parameters(&mut arena, &roots, n_p as u32);
         let n_prepared = n_p + hoisted.prelude.len();
-        let (dynamics_roots, rest) = hoisted.roots.split_at(n_dynamics);
+        let (evaluated_roots, solved_roots) = hoisted.roots.split_at(n_before_solved);
+        let (dynamics_roots, rest) = evaluated_roots.split_at(n_dynamics);
         let (output_roots, energy_roots) = rest.split_at(n_outputs);
         let tape =
             |roots: &[ExprId], n_param: usize| Tape::build(&arena, roots, &layout, n_y, n_param);
         Tapes {
             dynamics: tape(dynamics_roots, n_prepared),
+            solved: has_solved.then(|| tape(solved_roots, n_prepared)),
             outputs: tape(output_roots, n_prepared),
             energy: tape(energy_roots, n_prepared),
             initial: tape(&system.initial, n_prepared),
@@ -109,6 +130,7 @@ pub struct CompiledModel {
     pub param_names: Vec<String>,
     pub param_values: Vec<f64>,
     dynamics: Code,
+    solved: Option<Code>,
     outputs: Code,
     energy: Code,
     initial: Code,
@@ -118,6 +140,8 @@ pub struct CompiledModel {
     pub codegen_seconds: f64,
     /// Instruction count of the dynamics tape.
     pub dynamics_ops: usize,
+    /// Instruction count of the solved-dynamics tape (`None` when M is solved by the runtime).
+    pub solved_ops: Option<usize>,
 }
 
 #[derive(Debug)]
@@ -136,39 +160,44 @@ impl CompiledModel {
         let start = Instant::now();
         let tapes = Tapes::build(system);
         let dynamics_ops = tapes.dynamics.ops.len();
+        let solved_ops = tapes.solved.as_ref().map(|tape| tape.ops.len());
         let n_prepared = tapes.n_prepared;
-        let [dynamics, outputs, energy, initial, prelude] = match backend {
+        let has_solved = tapes.solved.is_some();
+        let mut all_tapes = vec![
+            tapes.dynamics,
+            tapes.outputs,
+            tapes.energy,
+            tapes.initial,
+            tapes.prelude,
+        ];
+        all_tapes.extend(tapes.solved);
+        let mut codes = match backend {
             Backend::Jit => {
-                let functions = jit::compile_many(&[
-                    &tapes.dynamics,
-                    &tapes.outputs,
-                    &tapes.energy,
-                    &tapes.initial,
-                    &tapes.prelude,
-                ])
-                .map_err(|e| BuildError(e.to_string()))?;
-                let mut it = functions.into_iter().map(Code::Jit);
-                let mut next = || {
-                    it.next()
-                        .ok_or_else(|| BuildError("missing function".into()))
-                };
-                [next()?, next()?, next()?, next()?, next()?]
+                let refs: Vec<&Tape> = all_tapes.iter().collect();
+                jit::compile_many(&refs)
+                    .map_err(|e| BuildError(e.to_string()))?
+                    .into_iter()
+                    .map(Code::Jit)
+                    .collect::<Vec<_>>()
             }
-            Backend::Interpreter => {
-                let mk = |t: Tape| {
+            Backend::Interpreter => all_tapes
+                .into_iter()
+                .map(|t| {
                     Interpreter::new(t)
                         .map(Code::Interpreter)
                         .map_err(|e| BuildError(e.to_string()))
-                };
-                [
-                    mk(tapes.dynamics)?,
-                    mk(tapes.outputs)?,
-                    mk(tapes.energy)?,
-                    mk(tapes.initial)?,
-                    mk(tapes.prelude)?,
-                ]
-            }
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        }
+        .into_iter();
+        let mut next = || {
+            codes
+                .next()
+                .ok_or_else(|| BuildError("missing function".into()))
         };
+        let [dynamics, outputs, energy, initial, prelude] =
+            [next()?, next()?, next()?, next()?, next()?];
+        let solved = if has_solved { Some(next()?) } else { None };
         Ok(CompiledModel {
             dims: Dims {
                 n_coords: system.n_coords(),
@@ -182,6 +211,7 @@ impl CompiledModel {
             param_names: system.params.iter().map(|p| p.name.clone()).collect(),
             param_values: system.param_values(),
             dynamics,
+            solved,
             outputs,
             energy,
             initial,
@@ -189,6 +219,7 @@ impl CompiledModel {
             n_prepared,
             codegen_seconds: start.elapsed().as_secs_f64(),
             dynamics_ops,
+            solved_ops,
         })
     }
 
@@ -242,6 +273,16 @@ impl Model for CompiledModel {
 
     fn eval_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
         self.dynamics.call(t, y, p, out);
+    }
+
+    fn has_solved_dynamics(&self) -> bool {
+        self.solved.is_some()
+    }
+
+    fn eval_solved_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        if let Some(solved) = &self.solved {
+            solved.call(t, y, p, out);
+        }
     }
 
     fn eval_outputs(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {

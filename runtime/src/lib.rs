@@ -7,7 +7,8 @@
 //!
 //! - [`model::Model`]: `M(t, y) q̈ = f`, `x' = g`, as the compiler emits it.
 //! - [`system::MechanicalSystem`] turns a model into a first-order [`system::OdeSystem`]
-//!   (Cholesky solve of `M` on every evaluation, [`linalg`]).
+//!   (the model's own solve of `M q̈ = f` when it has one and it checks out, else a Cholesky
+//!   solve, [`linalg`]).
 //! - [`solvers`]: [`solvers::Dopri5`] integrates any `OdeSystem` and hands samples on the
 //!   output grid to an [`output::Observer`].
 //! - [`output::Recorder`] collects them (with the model's outputs) into an

@@ -31,6 +31,12 @@ impl Dims {
     pub fn n_dynamics(&self) -> usize {
         self.n_coords * self.n_coords + self.n_coords + self.n_states
     }
+
+    /// Length of the buffer [`Model::eval_solved_dynamics`] writes: q̈, g, the pivots d, and
+    /// the diagonal of M.
+    pub fn n_solved(&self) -> usize {
+        3 * self.n_coords + self.n_states
+    }
 }
 
 pub trait Model: Send + Sync {
@@ -56,6 +62,22 @@ pub trait Model: Send + Sync {
     /// Write `[M (row-major), f, g]` (length `n_dynamics`) at `(t, y)` for the prepared
     /// parameter vector `p` (see [`Model::prepare_params`]).
     fn eval_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);
+
+    /// Whether the model implements [`Model::eval_solved_dynamics`].
+    fn has_solved_dynamics(&self) -> bool {
+        false
+    }
+
+    /// The fast path of a model that solves `M q̈ = f` itself (a compiled model generates the
+    /// factorization into its code): write `[q̈, g, d, diag M]` (length
+    /// [`Dims::n_solved`]), where `d` are the pivots of `M = L D Lᵀ`. The caller trusts `q̈`
+    /// only if every pivot passes the test of [`crate::linalg::cholesky_in_place`] against its
+    /// diagonal entry and everything is finite; otherwise it evaluates
+    /// [`Model::eval_dynamics`] and factors `M` itself, which also makes the error precise.
+    /// Only called when [`Model::has_solved_dynamics`] is true.
+    fn eval_solved_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        let _ = (t, y, p, out);
+    }
 
     /// Write the outputs (length `n_outputs`) for the prepared parameter vector `p`.
     fn eval_outputs(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);

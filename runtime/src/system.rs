@@ -7,7 +7,9 @@
 
 use crate::error::{InputError, RhsError};
 use crate::linalg::spectrum::{Spectrum, spectrum};
-use crate::linalg::{NotPositiveDefinite, cholesky_in_place, cholesky_solve_in_place};
+use crate::linalg::{
+    NotPositiveDefinite, RELATIVE_PIVOT_THRESHOLD, cholesky_in_place, cholesky_solve_in_place,
+};
 use crate::model::{Dims, Model};
 
 /// A first-order ODE system `y' = F(t, y)` of fixed dimension [`OdeSystem::n`].
@@ -25,8 +27,13 @@ pub trait OdeSystem {
 /// A [`Model`] with fixed parameters, seen as the first-order system
 /// `[q, q̇, x]' = [q̇, M⁻¹ f, g]`.
 ///
-/// `M q̈ = f` is solved by a Cholesky factorisation of `M` on every call, in a buffer allocated
-/// once here. Only the lower triangle of `M` is read (`M` is symmetric by contract).
+/// A model that solves `M q̈ = f` itself ([`Model::has_solved_dynamics`]: compiled models
+/// generate the factorization into their code) is asked for `q̈` directly, and its result is
+/// used when its pivots pass the positive-definiteness test and it is finite. Otherwise, and
+/// for models without that fast path, `M q̈ = f` is solved here by a Cholesky factorisation of
+/// `M`, in a buffer allocated once; that path also produces the errors, so they name the
+/// failing pivot or equation whichever path was tried first. Only the lower triangle of `M`
+/// is read (`M` is symmetric by contract).
 pub struct MechanicalSystem<'m> {
     model: &'m dyn Model,
     /// The prepared parameter vector ([`Model::prepare_params`]).
@@ -34,6 +41,9 @@ pub struct MechanicalSystem<'m> {
     dims: Dims,
     /// `[M (row-major), f, g]` as written by `eval_dynamics`; `M` is factored in place.
     dynamics: Vec<f64>,
+    /// `[q̈, g, d, diag M]` from [`Model::eval_solved_dynamics`], when the model has it and
+    /// it is enabled; empty otherwise.
+    solved: Vec<f64>,
     n_evals: u64,
 }
 
@@ -53,8 +63,23 @@ impl<'m> MechanicalSystem<'m> {
             params: model.prepare_params(params),
             dims,
             dynamics: vec![0.0; dims.n_dynamics()],
+            solved: if model.has_solved_dynamics() {
+                vec![0.0; dims.n_solved()]
+            } else {
+                Vec::new()
+            },
             n_evals: 0,
         })
+    }
+
+    /// Use the model's own solve of `M q̈ = f` when it has one (the default), or always
+    /// factor `M` here — for comparing the two.
+    pub fn set_solved_dynamics(&mut self, enabled: bool) {
+        self.solved = if enabled && self.model.has_solved_dynamics() {
+            vec![0.0; self.dims.n_solved()]
+        } else {
+            Vec::new()
+        };
     }
 
     pub fn model(&self) -> &'m dyn Model {
@@ -95,6 +120,9 @@ impl OdeSystem for MechanicalSystem<'_> {
         debug_assert_eq!(y.len(), self.dims.n_y());
         debug_assert_eq!(dy.len(), self.dims.n_y());
 
+        if !self.solved.is_empty() && self.try_solved(t, y, dy) {
+            return Ok(());
+        }
         self.model
             .eval_dynamics(t, y, &self.params, &mut self.dynamics);
         let (mass, forces_and_rates) = self.dynamics.split_at_mut(n_coords * n_coords);
@@ -120,6 +148,29 @@ impl OdeSystem for MechanicalSystem<'_> {
 }
 
 impl MechanicalSystem<'_> {
+    /// The model's own solve: fills `dy` and returns true when every pivot passes and every
+    /// derivative is finite. Otherwise the caller takes the general path, which repeats the
+    /// work in a form that can say exactly what went wrong.
+    #[inline]
+    fn try_solved(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> bool {
+        let n_coords = self.dims.n_coords;
+        let n_states = self.dims.n_states;
+        self.model
+            .eval_solved_dynamics(t, y, &self.params, &mut self.solved);
+        let (derivatives, checks) = self.solved.split_at(n_coords + n_states);
+        let (pivots, diagonal) = checks.split_at(n_coords);
+        // Same test as `cholesky_in_place`; `>` is false for NaN.
+        let pivots_pass = pivots.iter().zip(diagonal).all(|(&pivot, &diagonal)| {
+            pivot > RELATIVE_PIVOT_THRESHOLD * diagonal.abs() && pivot.is_finite()
+        });
+        if !pivots_pass || !derivatives.iter().all(|value| value.is_finite()) {
+            return false;
+        }
+        dy[..n_coords].copy_from_slice(&y[n_coords..2 * n_coords]);
+        dy[n_coords..].copy_from_slice(derivatives);
+        true
+    }
+
     /// The error for a failed factorization, with the eigen-analysis of `M` at `(t, y)`.
     /// `M` was overwritten by the factorization, so it is evaluated again: this is the
     /// failure path, where clarity is worth an evaluation.

@@ -7,6 +7,7 @@ pub mod expr;
 pub mod lagrange;
 pub mod print;
 pub mod simplify;
+pub mod solve;
 
 #[cfg(test)]
 mod tests;
