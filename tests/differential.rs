@@ -1,4 +1,5 @@
-//! JIT and reference interpreter agree bit for bit on every example model, at random states.
+//! JIT and reference interpreter agree bit for bit on every example and test model, at random
+//! states.
 //!
 //! Both back ends implement the tape semantics with the same math functions, so any difference
 //! is a code generation bug, not rounding.
@@ -19,7 +20,11 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
 }
 
 fn check_model(file: &str) {
-    let sys = system(&example(file));
+    check_source(file, &example(file));
+}
+
+fn check_source(file: &str, source: &str) {
+    let sys = system(source);
     let jit = model(&sys, Backend::Jit);
     let interp = model(&sys, Backend::Interpreter);
     let p = jit.default_params();
@@ -131,4 +136,26 @@ fn every_example_agrees_between_jit_and_interpreter() {
     for f in &files {
         check_model(f);
     }
+}
+
+/// The self-contained test models (run expectations, reference derivations) on both back ends.
+#[test]
+fn every_test_model_agrees_between_jit_and_interpreter() {
+    let mut checked = 0;
+    for dir in ["tests/run", "tests/reference"] {
+        let path = format!("{}/{dir}", env!("CARGO_MANIFEST_DIR"));
+        let mut files: Vec<_> = std::fs::read_dir(&path)
+            .unwrap_or_else(|e| panic!("cannot list {path}: {e}"))
+            .filter_map(|e| e.ok())
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|ext| ext == "emtm"))
+            .collect();
+        files.sort();
+        for file in files {
+            let source = std::fs::read_to_string(&file).expect("readable test model");
+            check_source(&file.display().to_string(), &source);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 10, "found only {checked} test models");
 }
