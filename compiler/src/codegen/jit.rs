@@ -19,14 +19,15 @@
 //!
 //! All cranelift code of the compiler lives in this file.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::sync::Arc;
 
 use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::immediates::Ieee64;
 use cranelift_codegen::ir::{
-    AbiParam, FuncRef, Function, InstBuilder, MemFlagsData, Type, UserFuncName, Value, types,
+    AbiParam, FuncRef, Function, Inst, InstBuilder, MemFlagsData, StackSlot, StackSlotData,
+    StackSlotKind, Type, UserFuncName, Value, types,
 };
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
@@ -347,7 +348,32 @@ fn used_symbols(tapes: &[&Tape]) -> BTreeMap<&'static str, *const u8> {
         };
         symbols.insert(name, address);
     }
+    if tapes.iter().any(|tape| !sincos_arguments(tape).is_empty()) {
+        symbols.insert(
+            libm::SINCOS_SYMBOL,
+            libm::emtm_sincos as libm::SinCosShim as *const u8,
+        );
+    }
     symbols
+}
+
+/// The registers whose sine and cosine the tape both needs: each pair is computed by one
+/// `emtm_sincos` call instead of two.
+fn sincos_arguments(tape: &Tape) -> BTreeSet<u32> {
+    let mut sines = BTreeSet::new();
+    let mut cosines = BTreeSet::new();
+    for op in &tape.ops {
+        match *op {
+            Op::Call1(Func1::Sin, a) => {
+                sines.insert(a.0);
+            }
+            Op::Call1(Func1::Cos, a) => {
+                cosines.insert(a.0);
+            }
+            _ => {}
+        }
+    }
+    sines.intersection(&cosines).copied().collect()
 }
 
 /// Shape of an imported shim.
@@ -356,6 +382,8 @@ enum ShimKind {
     Func1,
     Func2,
     Table,
+    /// `(f64, *mut f64)`, no result.
+    SinCos,
 }
 
 /// Module-level declarations of the shims, made once and shared by all functions.
@@ -391,8 +419,14 @@ impl Imports {
                 signature.params.push(AbiParam::new(pointer_type));
                 signature.params.push(AbiParam::new(types::F64));
             }
+            ShimKind::SinCos => {
+                signature.params.push(AbiParam::new(types::F64));
+                signature.params.push(AbiParam::new(pointer_type));
+            }
         }
-        signature.returns.push(AbiParam::new(types::F64));
+        if !matches!(kind, ShimKind::SinCos) {
+            signature.returns.push(AbiParam::new(types::F64));
+        }
         let func_id = module
             .declare_function(name, Linkage::Import, &signature)
             .map_err(|error| JitError::Codegen(error.to_string()))?;
@@ -414,6 +448,9 @@ struct Translator<'a, 'b> {
     input_flags: MemFlagsData,
     /// Flags of the `out` stores: aligned and in bounds.
     output_flags: MemFlagsData,
+    /// The 16-byte slot `emtm_sincos` writes into, created at its first use; one serves every
+    /// call, since both values are loaded right after it.
+    sincos_slot: Option<StackSlot>,
 }
 
 fn translate(
@@ -446,7 +483,10 @@ fn translate(
         pointer_type,
         input_flags,
         output_flags,
+        sincos_slot: None,
     };
+    let paired = sincos_arguments(tape);
+    let mut sincos_values: BTreeMap<u32, (Value, Value)> = BTreeMap::new();
 
     // Stores are emitted as soon as their value exists rather than at the end, so that outputs
     // do not stay live (and spill across shim calls) until the return.
@@ -471,6 +511,17 @@ fn translate(
             Op::Powi(a, n) => translator.powi(v(a), n),
             Op::Call1(Func1::Sqrt, a) => translator.builder.ins().sqrt(v(a)),
             Op::Call1(Func1::Abs, a) => translator.builder.ins().fabs(v(a)),
+            Op::Call1(func @ (Func1::Sin | Func1::Cos), a) if paired.contains(&a.0) => {
+                let (sine, cosine) = match sincos_values.get(&a.0) {
+                    Some(&pair) => pair,
+                    None => {
+                        let pair = translator.sincos(v(a))?;
+                        sincos_values.insert(a.0, pair);
+                        pair
+                    }
+                };
+                if func == Func1::Sin { sine } else { cosine }
+            }
             Op::Call1(func, a) => {
                 let name = libm::func1_shim(func).0;
                 translator.call(name, ShimKind::Func1, &[v(a)])?
@@ -584,12 +635,45 @@ impl Translator<'_, '_> {
         self.builder.ins().iconst(self.pointer_type, address)
     }
 
+    /// `(sin x, cos x)` from one `emtm_sincos` call.
+    fn sincos(&mut self, x: Value) -> Result<(Value, Value), JitError> {
+        let slot = match self.sincos_slot {
+            Some(slot) => slot,
+            None => {
+                let data = StackSlotData::new(StackSlotKind::ExplicitSlot, 16, 3);
+                let slot = self.builder.create_sized_stack_slot(data);
+                self.sincos_slot = Some(slot);
+                slot
+            }
+        };
+        let address = self.builder.ins().stack_addr(self.pointer_type, slot, 0);
+        self.emit_call(libm::SINCOS_SYMBOL, ShimKind::SinCos, &[x, address])?;
+        // The slot is 8-byte aligned and both offsets lie inside it.
+        let flags = MemFlagsData::trusted();
+        let sine = self.builder.ins().load(types::F64, flags, address, 0);
+        let cosine = self.builder.ins().load(types::F64, flags, address, 8);
+        Ok((sine, cosine))
+    }
+
     fn call(
         &mut self,
         name: &'static str,
         kind: ShimKind,
         args: &[Value],
     ) -> Result<Value, JitError> {
+        let call = self.emit_call(name, kind, args)?;
+        match *self.builder.inst_results(call) {
+            [result] => Ok(result),
+            _ => unreachable!("invariant: every value-returning shim returns one f64"),
+        }
+    }
+
+    fn emit_call(
+        &mut self,
+        name: &'static str,
+        kind: ShimKind,
+        args: &[Value],
+    ) -> Result<Inst, JitError> {
         let func_ref = match self.func_refs.get(name) {
             Some(&func_ref) => func_ref,
             None => {
@@ -601,11 +685,7 @@ impl Translator<'_, '_> {
                 func_ref
             }
         };
-        let call = self.builder.ins().call(func_ref, args);
-        match *self.builder.inst_results(call) {
-            [result] => Ok(result),
-            _ => unreachable!("invariant: every shim returns one f64"),
-        }
+        Ok(self.builder.ins().call(func_ref, args))
     }
 }
 

@@ -10,7 +10,9 @@
 //!
 //! Every shim forwards to the single definition of the function's value in
 //! [`crate::symbolic::expr`] (`eval_func1`, `eval_func2`, `TableData::eval`/`slope`), which
-//! constant folding uses as well. The table shims exist for the JIT only: table look-ups are
+//! constant folding uses as well. The one exception is [`emtm_sincos`], the JIT's fused sine
+//! and cosine, which calls the same `libm` crate's `sincos`; a test checks it against
+//! [`emtm_sin`] and [`emtm_cos`] bit for bit over every binade. The table shims exist for the JIT only: table look-ups are
 //! plain IEEE arithmetic, which Rust never contracts or reorders, so the interpreter can call
 //! `TableData` directly and still match.
 
@@ -67,6 +69,31 @@ func2_shims! {
     emtm_min => Min,
     emtm_max => Max,
     emtm_pow => Pow,
+}
+
+/// Symbol of [`emtm_sincos`].
+pub const SINCOS_SYMBOL: &str = "emtm_sincos";
+
+/// The shape of [`emtm_sincos`].
+pub type SinCosShim = unsafe extern "C" fn(f64, *mut f64);
+
+/// `sin x` into `out[0]` and `cos x` into `out[1]`, with one argument reduction: the JIT calls
+/// this where a tape needs both (every revolute joint's rotation does). `libm::sincos` runs the
+/// same reduction and kernels as `libm::sin` and `libm::cos`, so the values are those of
+/// [`emtm_sin`] and [`emtm_cos`] bit for bit (a test checks it), and the interpreter, which
+/// calls those two, still agrees.
+///
+/// # Safety
+///
+/// `out` must point at two writable `f64`s.
+#[inline(never)]
+pub unsafe extern "C" fn emtm_sincos(x: f64, out: *mut f64) {
+    let (sine, cosine) = libm::sincos(x);
+    // SAFETY: by the contract above.
+    unsafe {
+        out.write(sine);
+        out.add(1).write(cosine);
+    }
 }
 
 /// `TableData::eval` of the table behind `table`.

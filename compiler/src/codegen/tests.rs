@@ -466,6 +466,7 @@ fn hand_tape() -> Tape {
     }
 }
 
+/// The tape's values computed directly, with the same math library (`libm`) the tapes use.
 fn hand_reference(t: f64, y0: f64, y1: f64, p0: f64) -> [f64; 9] {
     let sqrt_abs_y1 = y1.abs().sqrt();
     let sign = if y0 > 0.0 {
@@ -478,12 +479,16 @@ fn hand_reference(t: f64, y0: f64, y1: f64, p0: f64) -> [f64; 9] {
         0.0
     };
     [
-        y0 * y1 + p0.sin() - t / 2.0,
+        y0 * y1 + libm::sin(p0) - t / 2.0,
         1.0 / (y0 * (y0 * y0)),
         sqrt_abs_y1,
-        if y0 < y1 { y0.exp() } else { y1.ln() },
-        y0.atan2(y1),
-        sqrt_abs_y1.powf(p0),
+        if y0 < y1 {
+            libm::exp(y0)
+        } else {
+            libm::log(y1)
+        },
+        libm::atan2(y0, y1),
+        libm::pow(sqrt_abs_y1, p0),
         if y0.is_nan() { f64::NAN } else { (-t).max(y0) },
         if y0.is_nan() { 1.0 } else { 0.0 },
         sign,
@@ -769,4 +774,97 @@ fn compiled_tapes_run_on_many_threads() {
             });
         }
     });
+}
+
+/// The JIT computes a sine and cosine of one argument with one `emtm_sincos` call; the
+/// interpreter calls `emtm_sin` and `emtm_cos`. They agree only because `libm::sincos` shares
+/// their argument reduction and kernels: checked here over every class of input.
+#[test]
+fn sincos_matches_sin_and_cos_bit_for_bit() {
+    use crate::codegen::libm::{emtm_cos, emtm_sin, emtm_sincos};
+    let sincos = |x: f64| {
+        let mut out = [0.0; 2];
+        // SAFETY: `out` holds two f64.
+        unsafe { emtm_sincos(x, out.as_mut_ptr()) };
+        out
+    };
+    let mut inputs = vec![
+        0.0,
+        -0.0,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::MIN_POSITIVE,
+        5e-324,
+        f64::MAX,
+        -f64::MAX,
+        std::f64::consts::FRAC_PI_4,
+        std::f64::consts::PI,
+        1e22,
+        2.0_f64.powi(120),
+    ];
+    // Every binade, both signs, several mantissas; then a dense sweep of the range joint
+    // angles live in, across the multiples of π/4 where the reduction switches kernels.
+    let mut state = 0x5eed_u64;
+    for exponent in -1074..1024 {
+        for _ in 0..4 {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let mantissa = 1.0 + (state >> 12) as f64 / (1_u64 << 52) as f64;
+            let x = mantissa * 2.0_f64.powi(exponent);
+            inputs.extend([x, -x]);
+        }
+    }
+    inputs.extend((0..200_000).map(|k| -20.0 + 40.0 * f64::from(k) / 200_000.0));
+    for x in inputs {
+        let [sine, cosine] = sincos(x);
+        assert!(
+            same_bits(sine, emtm_sin(x)) && same_bits(cosine, emtm_cos(x)),
+            "sincos({x:e}) = ({sine:e}, {cosine:e}), sin, cos = ({:e}, {:e})",
+            emtm_sin(x),
+            emtm_cos(x)
+        );
+    }
+}
+
+/// A tape needing both `sin` and `cos` of some arguments (and only one of another) gives the
+/// same bits on the JIT, which pairs them, as on the interpreter, which does not.
+#[test]
+fn paired_sine_and_cosine_agree_between_back_ends() {
+    let ops = vec![
+        Op::Input(Input::State(0)),
+        Op::Input(Input::State(1)),
+        Op::Call1(Func1::Cos, Reg(0)),
+        Op::Call1(Func1::Sin, Reg(1)),
+        Op::Call1(Func1::Sin, Reg(0)),
+        Op::Add(Reg(0), Reg(1)),
+        Op::Call1(Func1::Sin, Reg(5)),
+        Op::Call1(Func1::Cos, Reg(5)),
+        Op::Mul(Reg(2), Reg(4)),
+    ];
+    let tape = Tape {
+        outputs: (2..ops.len() as u32).map(Reg).collect(),
+        ops,
+        tables: Vec::new(),
+        n_state: 2,
+        n_param: 0,
+    };
+    let jit = verified_jit(&tape);
+    let values = [
+        0.0,
+        -0.0,
+        0.7,
+        -2.5,
+        1e300,
+        5e-324,
+        f64::NAN,
+        f64::INFINITY,
+        std::f64::consts::PI,
+    ];
+    for &a in &values {
+        for &b in &values {
+            assert_backends_agree(&tape, &jit, 0.0, &[a, b], &[], "paired sin/cos");
+        }
+    }
 }

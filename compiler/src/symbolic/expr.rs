@@ -648,19 +648,24 @@ fn ordered(a: ExprId, b: ExprId) -> (ExprId, ExprId) {
 
 /// The one definition of each function's value, shared by folding, the interpreter and (through
 /// the symbols it registers) the JIT, so that all three agree bit for bit.
+///
+/// The transcendental functions come from the `libm` crate (a pure-Rust port of musl's), not
+/// from the platform's C library, so a model computes the same bits on every machine, and so
+/// that `libm::sincos`, which the JIT calls when a tape needs both `sin x` and `cos x`, is
+/// guaranteed to match `sin` and `cos` (same argument reduction, same kernels).
 pub fn eval_func1(f: Func1, x: f64) -> f64 {
     match f {
-        Func1::Sin => x.sin(),
-        Func1::Cos => x.cos(),
-        Func1::Tan => x.tan(),
-        Func1::Asin => x.asin(),
-        Func1::Acos => x.acos(),
-        Func1::Atan => x.atan(),
-        Func1::Sinh => x.sinh(),
-        Func1::Cosh => x.cosh(),
-        Func1::Tanh => x.tanh(),
-        Func1::Exp => x.exp(),
-        Func1::Log => x.ln(),
+        Func1::Sin => libm::sin(x),
+        Func1::Cos => libm::cos(x),
+        Func1::Tan => libm::tan(x),
+        Func1::Asin => libm::asin(x),
+        Func1::Acos => libm::acos(x),
+        Func1::Atan => libm::atan(x),
+        Func1::Sinh => libm::sinh(x),
+        Func1::Cosh => libm::cosh(x),
+        Func1::Tanh => libm::tanh(x),
+        Func1::Exp => libm::exp(x),
+        Func1::Log => libm::log(x),
         Func1::Sqrt => x.sqrt(),
         Func1::Abs => x.abs(),
         Func1::Sign => {
@@ -679,7 +684,7 @@ pub fn eval_func1(f: Func1, x: f64) -> f64 {
 
 pub fn eval_func2(f: Func2, x: f64, y: f64) -> f64 {
     match f {
-        Func2::Atan2 => x.atan2(y),
+        Func2::Atan2 => libm::atan2(x, y),
         Func2::Min => {
             if x.is_nan() || y.is_nan() {
                 f64::NAN
@@ -694,7 +699,7 @@ pub fn eval_func2(f: Func2, x: f64, y: f64) -> f64 {
                 x.max(y)
             }
         }
-        Func2::Pow => x.powf(y),
+        Func2::Pow => libm::pow(x, y),
     }
 }
 
