@@ -7,7 +7,7 @@
 mod common;
 
 use common::{Rng, example, model, system};
-use emtm_compiler::compiled::Backend;
+use emtm_compiler::compiled::{Backend, MAX_SOLVED_COORDS};
 use emtm_runtime::linalg::spectrum::spectrum;
 use emtm_runtime::linalg::{cholesky_in_place, cholesky_solve_in_place};
 use emtm_runtime::model::Model;
@@ -42,8 +42,8 @@ fn check_source(file: &str, source: &str) {
     let (mut sa, mut sb) = (vec![0.0; dims.n_solved()], vec![0.0; dims.n_solved()]);
     assert_eq!(
         jit.has_solved_dynamics(),
-        dims.n_coords > 0,
-        "{file}: every example is small enough for the generated solve"
+        (1..=MAX_SOLVED_COORDS).contains(&dims.n_coords),
+        "{file}: the solve is generated exactly for 1 to {MAX_SOLVED_COORDS} coordinates"
     );
     for _ in 0..2000 {
         let t = rng.uniform(0.0, 20.0);

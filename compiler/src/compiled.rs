@@ -57,9 +57,12 @@ impl Code {
 }
 
 /// Up to this many coordinates the solve of `M q̈ = f` is generated into the code (see
-/// [`crate::symbolic::solve`]); the unrolled factorization grows as n³/6 instructions, and
-/// beyond this size the runtime's loop is as fast.
-pub const MAX_SOLVED_COORDS: usize = 24;
+/// [`crate::symbolic::solve`]). Measured: on the 3-coordinate crane it cuts q̈ from 94 to
+/// 62 ns; on planar 6- and 12-link chains the evaluation of `M` and `f` dominates and run times
+/// do not differ measurably; on a 24-link chain the generated solve runs a few per cent slower
+/// than the runtime's Cholesky loop and nearly doubles code generation time. Larger models use
+/// that loop.
+pub const MAX_SOLVED_COORDS: usize = 8;
 
 /// The tapes of a system, before code generation.
 pub struct Tapes {
