@@ -205,3 +205,77 @@ fn arenstorf_orbit_returns_to_its_start_after_one_period() {
         );
     }
 }
+
+/// Every example's compiled M, at random states: symmetric bit for bit (M_ij and M_ji are one
+/// expression), positive definite (Cholesky succeeds, every eigenvalue positive), and the
+/// quadratic form of the kinetic energy (T = ½ q̇ᵀ M q̇, T computed independently from the
+/// body velocities).
+mod mass_matrix_properties {
+    use std::sync::OnceLock;
+
+    use emtm_compiler::compiled::{Backend, CompiledModel};
+    use emtm_runtime::linalg::spectrum::spectrum;
+    use emtm_runtime::model::Model;
+    use proptest::prelude::*;
+
+    use super::common::{example, model, system};
+
+    const MECHANICAL_EXAMPLES: [&str; 3] = ["pendulum.emtm", "double_pendulum.emtm", "crane.emtm"];
+
+    fn models() -> &'static [(CompiledModel, Vec<f64>)] {
+        static MODELS: OnceLock<Vec<(CompiledModel, Vec<f64>)>> = OnceLock::new();
+        MODELS.get_or_init(|| {
+            MECHANICAL_EXAMPLES
+                .iter()
+                .map(|file| {
+                    let compiled = model(&system(&example(file)), Backend::Jit);
+                    let p = compiled.default_params();
+                    (compiled, p)
+                })
+                .collect()
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(
+            std::env::var("EMTM_PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(300)
+        ))]
+
+        #[test]
+        fn symmetric_positive_definite_and_consistent_with_t(
+            which in 0..MECHANICAL_EXAMPLES.len(),
+            values in proptest::collection::vec(-4.0_f64..4.0, 16),
+            pressures in proptest::collection::vec(-2e7_f64..2e7, 2),
+        ) {
+            let (m, p) = &models()[which];
+            let dims = m.dims();
+            let n = dims.n_coords;
+            let mut y: Vec<f64> = values[..2 * n].to_vec();
+            y.extend(&pressures[..dims.n_states]);
+            let mut out = vec![0.0; dims.n_dynamics()];
+            m.eval_dynamics(0.0, &y, p, &mut out);
+            let mass = &out[..n * n];
+            for i in 0..n {
+                for j in 0..i {
+                    prop_assert_eq!(mass[i * n + j].to_bits(), mass[j * n + i].to_bits());
+                }
+            }
+            let analysis = spectrum(mass, n).expect("finite M");
+            prop_assert!(
+                analysis.eigenvalues[0] > 0.0,
+                "{}: eigenvalues {:?} at {:?}", MECHANICAL_EXAMPLES[which], analysis.eigenvalues, y
+            );
+            prop_assert!(nalgebra::DMatrix::from_row_slice(n, n, mass).cholesky().is_some());
+            let qd = &y[n..2 * n];
+            let quadratic: f64 = (0..n)
+                .flat_map(|i| (0..n).map(move |j| (i, j)))
+                .map(|(i, j)| qd[i] * mass[i * n + j] * qd[j])
+                .sum();
+            let (kinetic, _) = m.energy(0.0, &y, p);
+            prop_assert!(
+                (0.5 * quadratic - kinetic).abs() <= 1e-10 * kinetic.abs().max(1.0),
+                "T = {} vs ½q̇ᵀMq̇ = {}", kinetic, 0.5 * quadratic
+            );
+        }
+    }
+}

@@ -109,6 +109,19 @@ impl<'a> Lowerer<'a> {
                 let id = self.arena.func2(f, x, y);
                 Some(Typed::scalar(id, dim))
             }
+            "pos" | "vel" | "length" | "rate" if !self.frame_geometry.is_empty() => {
+                let what = self.frame_geometry.last().cloned().unwrap_or_default();
+                self.cycle_error(
+                    Diagnostic::error(
+                        "cyclic-definition",
+                        format!("`{name}()` cannot be used in {what}"),
+                    )
+                    .primary(span, "this depends on the mechanism's motion")
+                    .note("a frame's geometry (markers, centres of mass, joint origins, axes and orientations) is written in the frame's own axes with numbers and parameters; a position or length from the mechanism would depend on the geometry it is part of")
+                    .help("write the point's coordinates in the body's frame, or use a parameter"),
+                );
+                None
+            }
             "pos" | "vel" => {
                 let [p] = self.args::<1>(func, args, span)?;
                 let point = self.point_arg(scope, p, name)?;
@@ -430,7 +443,18 @@ impl<'a> Lowerer<'a> {
     pub(super) fn table(&mut self, id: DeclId) -> Option<TableInfo> {
         match self.table_slots.get(&id) {
             Some(Slot::Done(t)) => return *t,
-            Some(Slot::InProgress) => return None,
+            Some(Slot::InProgress) => {
+                let name = self.qualified_name(id);
+                let span = self.decl_span(id);
+                self.cycle_error(
+                    Diagnostic::error(
+                        "cyclic-definition",
+                        format!("table `{name}` depends on itself"),
+                    )
+                    .primary(span, "its data points call this table"),
+                );
+                return None;
+            }
             None => {}
         }
         self.table_slots.insert(id, Slot::InProgress);

@@ -219,11 +219,15 @@ impl<'a> Lowerer<'a> {
             }
             None => (1.0, Dimension::DIMENSIONLESS),
         };
-        // Components share one dimension; a literal zero fits any (`[0, 0, l]`).
+        // Components share one dimension; a bare `0` (no unit) fits any (`[0, 0, l]`). A zero
+        // with a unit (`0 s`) or one computed from other values keeps its dimension.
         let mut dim = None;
         for (t, e) in lowered.iter().zip(elements) {
-            let is_zero = t.as_scalar().is_some_and(|id| self.arena.is_const(id, 0.0));
-            if is_zero {
+            let is_bare_zero = matches!(
+                e.kind,
+                ast::ExprKind::Number { value, unit: None } if value == 0.0
+            );
+            if is_bare_zero {
                 continue;
             }
             match dim {
@@ -787,7 +791,7 @@ impl<'a> Lowerer<'a> {
         match self.alias_slots.get(&key) {
             Some(Slot::Done(v)) => return v.map(Target::Value),
             Some(Slot::InProgress) => {
-                self.error(
+                self.cycle_error(
                     Diagnostic::error("cyclic-definition", "this argument depends on itself")
                         .primary(expr.span, "cycle through this argument"),
                 );
@@ -957,7 +961,11 @@ pub(crate) fn item_kind_name(item: &ast::Item) -> &'static str {
         ast::Item::Gravity(_) => "gravity",
         ast::Item::World(_) => "the world block",
         ast::Item::Body(_) => "a body",
-        ast::Item::Joint(_) => "a fixed joint",
+        ast::Item::Joint(j) => match j.kind {
+            ast::JointKind::Fixed => "a fixed joint",
+            ast::JointKind::Revolute => "a revolute joint's coordinate",
+            ast::JointKind::Prismatic => "a prismatic joint's coordinate",
+        },
         ast::Item::PointMass(_) => "a point mass",
         ast::Item::Spring(_) => "a spring",
         ast::Item::Actuator(_) => "an actuator",

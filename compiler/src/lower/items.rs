@@ -24,6 +24,7 @@ impl<'a> Lowerer<'a> {
             }
         }
         self.collect_world_markers();
+        self.check_body_markers();
         let kinematics = self.kinematics();
         for &id in &decls {
             match self.flat.decl(id).item {
@@ -72,7 +73,7 @@ impl<'a> Lowerer<'a> {
             Some(Slot::InProgress) => {
                 let name = self.qualified_name(id);
                 let span = self.decl_span(id);
-                self.error(
+                self.cycle_error(
                     Diagnostic::error(
                         "cyclic-definition",
                         format!("parameter `{name}` depends on itself"),
@@ -271,7 +272,7 @@ impl<'a> Lowerer<'a> {
             Some(Slot::InProgress) => {
                 let name = self.qualified_name(id);
                 let span = self.decl_span(id);
-                self.error(
+                self.cycle_error(
                     Diagnostic::error("cyclic-definition", format!("`{name}` depends on itself"))
                         .primary(span, "its value refers back to it"),
                 );
@@ -311,7 +312,7 @@ impl<'a> Lowerer<'a> {
         if let Some((dim, span)) = declared
             && dim != value.dim
         {
-            self.error(
+            self.cycle_error(
                 Diagnostic::error(
                     "unit-mismatch",
                     format!("`{name}` does not have its declared unit"),
@@ -333,12 +334,33 @@ impl<'a> Lowerer<'a> {
         let ast::Item::State(s) = decl.item else {
             return None;
         };
+        match self.state_dims.get(&id) {
+            Some(Slot::Done(dim)) => return *dim,
+            Some(Slot::InProgress) => {
+                self.cycle_error(
+                    Diagnostic::error(
+                        "cyclic-definition",
+                        format!(
+                            "the unit of state `{}` comes from its initial value, which depends on the state itself",
+                            self.qualified_name(id)
+                        ),
+                    )
+                    .primary(s.name.span, "no unit declared here")
+                    .help(format!("declare the unit: `state {}: <unit> = ...;`", s.name.name)),
+                );
+                return None;
+            }
+            None => {}
+        }
+        self.state_dims.insert(id, Slot::InProgress);
         let mut probe = crate::diag::Diagnostics::default();
         std::mem::swap(&mut probe, &mut self.diags);
         let t = self.expr(decl.scope, &s.initial);
         std::mem::swap(&mut probe, &mut self.diags);
         // Errors in the initial value are reported once, where the state is lowered.
-        t.map(|t| t.dim)
+        let dim = t.map(|t| t.dim);
+        self.state_dims.insert(id, Slot::Done(dim));
+        dim
     }
 
     fn states(&mut self, decls: &[DeclId]) -> Option<Vec<ir::StateVar>> {

@@ -46,6 +46,29 @@ pub fn lower_model<'a>(
     let lowered = lowerer.run();
     lowerer.check_overrides_used();
     diags.extend(std::mem::take(&mut lowerer.diags));
+    for cycle in std::mem::take(&mut lowerer.cycles) {
+        // A cycle found twice (through a probe and again for real) is reported once.
+        if !diags
+            .items
+            .iter()
+            .any(|d| d.code == cycle.code && d.labels == cycle.labels)
+        {
+            diags.push(cycle);
+        }
+    }
+    if lowered.is_none() && !diags.has_errors() {
+        diags.push(
+            Diagnostic::error(
+                "internal-error",
+                format!(
+                    "model `{}` could not be lowered, and no reason was recorded",
+                    model.name.name
+                ),
+            )
+            .primary(model.name.span, "in this model")
+            .note("this is a bug in emtm: please report it with the model file"),
+        );
+    }
     if diags.has_errors() { None } else { lowered }
 }
 
@@ -85,7 +108,15 @@ pub(crate) struct Lowerer<'a> {
     /// as wrong, so that its uses stay silent.
     world_markers: HashMap<(ScopeId, String), (Option<ir::Vec3>, Span)>,
     /// Body-frame positions of body markers, checked once: `(body, marker index)`.
-    marker_positions: HashMap<(DeclId, usize), Option<ir::Vec3>>,
+    marker_positions: HashMap<(DeclId, usize), Slot<ir::Vec3>>,
+    /// Dimensions of states declared without a unit, inferred from their initial values.
+    state_dims: HashMap<DeclId, Slot<Dimension>>,
+    /// What frame geometry is being lowered (innermost last): inside it, `pos()`, `vel()`,
+    /// `length()` and `rate()` are errors, since they would depend on that geometry.
+    frame_geometry: Vec<String>,
+    /// Cycle errors: kept apart from `diags` so that no probe (a lowering whose diagnostics
+    /// are discarded) can swallow them.
+    cycles: Vec<Diagnostic>,
 }
 
 impl<'a> Lowerer<'a> {
@@ -115,6 +146,9 @@ impl<'a> Lowerer<'a> {
             table_slots: HashMap::new(),
             world_markers: HashMap::new(),
             marker_positions: HashMap::new(),
+            state_dims: HashMap::new(),
+            frame_geometry: Vec::new(),
+            cycles: Vec::new(),
         };
         lowerer.number_declarations();
         lowerer
@@ -157,6 +191,21 @@ impl<'a> Lowerer<'a> {
 
     fn error(&mut self, diagnostic: Diagnostic) {
         self.diags.push(diagnostic);
+    }
+
+    /// Report a definition that depends on itself; survives probes, reported once.
+    fn cycle_error(&mut self, diagnostic: Diagnostic) {
+        if !self.cycles.iter().any(|d| d.labels == diagnostic.labels) {
+            self.cycles.push(diagnostic);
+        }
+    }
+
+    /// Run `lower` as part of a frame's geometry (`what`, e.g. "marker `tip`").
+    fn in_frame_geometry<T>(&mut self, what: &str, lower: impl FnOnce(&mut Self) -> T) -> T {
+        self.frame_geometry.push(what.to_string());
+        let result = lower(self);
+        self.frame_geometry.pop();
+        result
     }
 
     fn qualified_name(&self, id: DeclId) -> String {

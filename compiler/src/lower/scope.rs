@@ -117,6 +117,26 @@ impl<'a> Flat<'a> {
             // A declaration whose name is taken is reported and then left out, so that it does
             // not produce follow-up errors of its own.
             let defined = match declared_name(item) {
+                // A call `abs(x)` always means the built-in function, so a table of that name
+                // could never be used.
+                Some(name)
+                    if matches!(item, ast::Item::Table(_))
+                        && crate::lower::builtins::BUILTIN_NAMES.contains(&name.name.as_str()) =>
+                {
+                    diags.push(
+                        Diagnostic::error(
+                            "reserved-name",
+                            format!("a table cannot be named `{}`", name.name),
+                        )
+                        .primary(name.span, "this is a built-in function's name")
+                        .note(format!(
+                            "`{}(...)` always calls the built-in function",
+                            name.name
+                        ))
+                        .help("rename the table"),
+                    );
+                    false
+                }
                 Some(name) => self.define(scope, name, Entity::Decl(id), diags),
                 None => true,
             };

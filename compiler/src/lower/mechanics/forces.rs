@@ -23,7 +23,7 @@ impl<'a> Lowerer<'a> {
             Some(Slot::Done(g)) => return g.clone(),
             Some(Slot::InProgress) => {
                 let span = self.decl_span(id);
-                self.error(
+                self.cycle_error(
                     Diagnostic::error(
                         "cyclic-definition",
                         "an element's end points depend on its own length",

@@ -14,10 +14,10 @@ mod tree;
 
 use crate::ast;
 use crate::diag::Diagnostic;
-use crate::lower::Lowerer;
 use crate::lower::expr::PointRef;
 use crate::lower::ir::{Mat3, Vec3};
 use crate::lower::scope::{DeclId, ScopeId};
+use crate::lower::{Lowerer, Slot};
 use crate::symbolic::diff::{DiffCache, diff};
 use crate::symbolic::expr::{ExprId, Var};
 
@@ -84,6 +84,16 @@ impl<'a> Lowerer<'a> {
                 continue;
             };
             for m in &block.markers {
+                if m.name.name == "origin" {
+                    self.error(
+                        Diagnostic::error(
+                            "reserved-name",
+                            "a world marker cannot be named `origin`",
+                        )
+                        .primary(m.name.span, "`world.origin` is the world frame's origin"),
+                    );
+                    continue;
+                }
                 let p = self.geometry_of(
                     decl.scope,
                     &m.position,
@@ -107,6 +117,44 @@ impl<'a> Lowerer<'a> {
         }
     }
 
+    /// Check every body marker once, used or not: its position, that its name is unique on
+    /// its body, and that it does not shadow the implicit `origin` and `com`.
+    pub(crate) fn check_body_markers(&mut self) {
+        for body in self.body_decls.clone() {
+            let Some(b) = self.body_item(body) else {
+                continue;
+            };
+            for (index, m) in b.markers.iter().enumerate() {
+                if matches!(m.name.name.as_str(), "origin" | "com") {
+                    self.error(
+                        Diagnostic::error(
+                            "reserved-name",
+                            format!("a marker cannot be named `{}`", m.name.name),
+                        )
+                        .primary(m.name.span, "every body already has this point")
+                        .note("`origin` is the body frame's origin and `com` its centre of mass"),
+                    );
+                } else if let Some(first) = b.markers[..index]
+                    .iter()
+                    .find(|f| f.name.name == m.name.name)
+                {
+                    self.error(
+                        Diagnostic::error(
+                            "duplicate-definition",
+                            format!(
+                                "marker `{}` of `{}` is defined twice",
+                                m.name.name, b.name.name
+                            ),
+                        )
+                        .primary(m.name.span, "defined again here")
+                        .secondary(first.name.span, "first defined here"),
+                    );
+                }
+                self.marker_position(body, index);
+            }
+        }
+    }
+
     /// A world marker: `None` if there is no such marker, `Some(None)` if it exists but its
     /// position was already reported as wrong.
     pub(crate) fn world_marker(&self, scope: ScopeId, name: &str) -> Option<Option<Vec3>> {
@@ -117,14 +165,27 @@ impl<'a> Lowerer<'a> {
 
     /// The body-frame position of marker `index` of `body`, checked (and reported) once.
     pub(crate) fn marker_position(&mut self, body: DeclId, index: usize) -> Option<Vec3> {
-        if let Some(p) = self.marker_positions.get(&(body, index)) {
-            return *p;
-        }
         let b = self.body_item(body)?;
         let m = &b.markers[index];
+        match self.marker_positions.get(&(body, index)) {
+            Some(Slot::Done(p)) => return *p,
+            Some(Slot::InProgress) => {
+                self.cycle_error(
+                    Diagnostic::error(
+                        "cyclic-definition",
+                        format!("marker `{}` depends on itself", m.name.name),
+                    )
+                    .primary(m.name.span, "its position refers back to it"),
+                );
+                return None;
+            }
+            None => {}
+        }
+        self.marker_positions
+            .insert((body, index), Slot::InProgress);
         let scope = self.flat.decl(body).scope;
         let p = self.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name));
-        self.marker_positions.insert((body, index), p);
+        self.marker_positions.insert((body, index), Slot::Done(p));
         p
     }
 
@@ -167,7 +228,9 @@ impl<'a> Lowerer<'a> {
         expr: &ast::Expr,
         what: &str,
     ) -> Option<Vec3> {
-        let v = self.vector_of(scope, expr, Dimension::LENGTH, what)?;
+        let v = self.in_frame_geometry(what, |this| {
+            this.vector_of(scope, expr, Dimension::LENGTH, what)
+        })?;
         if let Some(dependency) = v.iter().find_map(|&c| self.first_non_param(c)) {
             self.error(
                 Diagnostic::error("moving-geometry", format!("{what} depends on {dependency}"))

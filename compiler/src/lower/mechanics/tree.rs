@@ -20,7 +20,7 @@ impl<'a> Lowerer<'a> {
         match &self.mechanics {
             Some(Slot::Done(k)) => return k.clone(),
             Some(Slot::InProgress) => {
-                self.error(Diagnostic::error(
+                self.cycle_error(Diagnostic::error(
                     "cyclic-definition",
                     "the mechanism's geometry depends on a position it defines (a `pos()` or `length()` inside a body, marker or joint origin)",
                 ));
@@ -456,7 +456,9 @@ impl<'a> Lowerer<'a> {
                 _ => self.joint_axis(decl.scope, j),
             };
             let orientation = match Self::prop(&j.props, "orientation") {
-                Some(p) => self.joint_orientation(decl.scope, p, &j.name.name),
+                Some(p) => self.in_frame_geometry("a joint orientation", |this| {
+                    this.joint_orientation(decl.scope, p, &j.name.name)
+                }),
                 None => Some(None),
             };
             match (parent, origin, axis, orientation) {
@@ -573,7 +575,9 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         };
-        let axis = self.vector_of(scope, &p.value, Dimension::DIMENSIONLESS, "a joint axis")?;
+        let axis = self.in_frame_geometry("a joint axis", |this| {
+            this.vector_of(scope, &p.value, Dimension::DIMENSIONLESS, "a joint axis")
+        })?;
         let values: Option<Vec<f64>> = axis.iter().map(|&c| self.constant_value(c)).collect();
         let Some(values) = values else {
             self.error(
