@@ -86,7 +86,9 @@ pub struct CompileArgs {
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BackendArg {
+    /// Machine code generated with cranelift (the default).
     Jit,
+    /// The reference interpreter of the same tapes (slower; for comparing the two).
     Interpreter,
 }
 
@@ -98,6 +100,7 @@ pub struct EvalArgs {
     /// state.
     #[arg(long)]
     pub at: Option<String>,
+    /// Evaluate with the JIT-compiled code or the reference interpreter.
     #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
     pub backend: BackendArg,
 }
@@ -112,24 +115,27 @@ pub enum SolverArg {
 pub struct RunArgs {
     #[command(flatten)]
     pub model: ModelArgs,
+    // The numbers are kept as typed (and may start with `-`), so that messages quote them and
+    // negative values reach emtm's own checks instead of being taken for options.
     /// End time, e.g. `10s` (default: the model's simulation block, else 10 s).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub t_end: Option<String>,
     /// Output interval, e.g. `10ms` (default: the model's, else t_end / 1000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub dt_out: Option<String>,
-    /// Relative tolerance (default: the model's, else 1e-6).
-    #[arg(long)]
-    pub rtol: Option<f64>,
-    /// Absolute tolerance (default: the model's, else rtol / 1000).
-    #[arg(long)]
-    pub atol: Option<f64>,
+    /// Relative tolerance, at least 1e-14 and less than 1 (default: the model's, else 1e-6).
+    #[arg(long, allow_hyphen_values = true, value_name = "NUMBER")]
+    pub rtol: Option<String>,
+    /// Absolute tolerance, positive (default: the model's, else rtol / 1000).
+    #[arg(long, allow_hyphen_values = true, value_name = "NUMBER")]
+    pub atol: Option<String>,
     /// Write the trajectory here (`-` for standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Add kinetic and potential energy columns.
     #[arg(long)]
     pub energy: bool,
+    /// Run the JIT-compiled code or the reference interpreter.
     #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
     pub backend: BackendArg,
     /// The integrator: Dormand–Prince 5(4), or 8(5,3) for tight tolerances.

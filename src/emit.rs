@@ -34,9 +34,13 @@ pub fn summary(
     writeln!(out, "model {}", system.name)?;
     let coords: Vec<&str> = system.coords.iter().map(|c| c.name.as_str()).collect();
     let states: Vec<&str> = system.states.iter().map(|s| s.name.as_str()).collect();
-    writeln!(out, "  coordinates ({n}): {}", coords.join(", "))?;
-    writeln!(out, "  states ({}): {}", states.len(), states.join(", "))?;
-    writeln!(out, "  parameters ({}):", system.params.len())?;
+    writeln!(out, "  {}", name_list("coordinates", &coords))?;
+    writeln!(out, "  {}", name_list("states", &states))?;
+    if system.params.is_empty() {
+        writeln!(out, "  parameters: none")?;
+    } else {
+        writeln!(out, "  parameters ({}):", system.params.len())?;
+    }
     for p in &system.params {
         match &p.unit_text {
             Some(u) => {
@@ -54,7 +58,11 @@ pub fn summary(
             None => writeln!(out, "    {} = {}", p.name, p.value)?,
         }
     }
-    writeln!(out, "  outputs ({})", system.outputs.len())?;
+    if system.outputs.is_empty() {
+        writeln!(out, "  outputs: none")?;
+    } else {
+        writeln!(out, "  outputs ({})", system.outputs.len())?;
+    }
     writeln!(out, "  M: {n}x{n}, f: {n}, g: {}", system.states.len())?;
     writeln!(
         out,
@@ -72,6 +80,8 @@ pub fn summary(
             out,
             "  solved dynamics tape (M q̈ = f solved in the code): {ops} instructions"
         )?,
+        // Without coordinates there is no M q̈ = f to solve.
+        None if n == 0 => {}
         None => writeln!(out, "  M q̈ = f solved by the runtime")?,
     }
     let ms = |s: f64| s * 1e3;
@@ -90,6 +100,15 @@ pub fn summary(
             + model.codegen_seconds)
     )?;
     Ok(())
+}
+
+/// `coordinates (2): a, b`, or `coordinates: none`.
+fn name_list(what: &str, names: &[&str]) -> String {
+    if names.is_empty() {
+        format!("{what}: none")
+    } else {
+        format!("{what} ({}): {}", names.len(), names.join(", "))
+    }
 }
 
 fn equation_roots(system: &System) -> Vec<(String, ExprId)> {
@@ -179,54 +198,104 @@ pub fn json(out: &mut dyn Write, system: &System) -> Result<()> {
 }
 
 /// `q=[..], qd=[..], x=[..], t=..` into y (parts not given keep their values); returns t.
+///
+/// Parts are separated by commas, each given at most once; list entries are finite numbers
+/// separated by single commas (`[]` is the empty list). A part's value may also be a single
+/// number without brackets.
 pub fn parse_state(text: &str, y: &mut [f64], n_coords: usize, n_states: usize) -> Result<f64> {
     let mut t = 0.0;
-    let mut rest = text.trim();
-    while !rest.is_empty() {
-        let Some((key, after)) = rest.split_once('=') else {
-            bail!("`--at`: expected `name=value` in `{rest}`")
-        };
-        let key = key.trim().trim_start_matches(',').trim();
-        let after = after.trim_start();
-        let (value_text, tail) = if let Some(inner) = after.strip_prefix('[') {
-            let Some(end) = inner.find(']') else {
-                bail!("`--at`: missing `]` after `{key}=`")
-            };
-            (&inner[..end], &inner[end + 1..])
-        } else {
-            let end = after.find(',').unwrap_or(after.len());
-            (&after[..end], &after[end..])
-        };
-        let values: Vec<f64> = value_text
-            .split(',')
-            .map(str::trim)
-            .filter(|s| !s.is_empty())
-            .map(|s| {
-                s.parse::<f64>()
-                    .map_err(|e| anyhow::anyhow!("`--at`: `{s}` is not a number ({e})"))
-            })
-            .collect::<Result<_>>()?;
+    let mut seen: Vec<&str> = Vec::new();
+    let mut rest = text.trim_start();
+    if rest.is_empty() {
+        bail!("`--at`: no state given; expected e.g. `q=[0.1], qd=[0], t=0`");
+    }
+    loop {
+        let key_len = rest
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(rest.len());
+        let key = &rest[..key_len];
+        if key.is_empty() {
+            bail!("`--at`: expected a part (q, qd, x or t) at `{rest}`");
+        }
         let (offset, len) = match key {
             "q" => (0, n_coords),
             "qd" => (n_coords, n_coords),
             "x" => (2 * n_coords, n_states),
-            "t" => {
-                if values.len() != 1 {
-                    bail!("`--at`: `t` takes one number");
-                }
-                t = values[0];
-                rest = tail.trim_start().trim_start_matches(',').trim_start();
-                continue;
-            }
+            "t" => (0, 1),
             other => bail!("`--at`: unknown part `{other}` (expected q, qd, x or t)"),
         };
-        if values.len() != len {
-            bail!("`--at`: `{key}` needs {len} values, got {}", values.len());
+        if seen.contains(&key) {
+            bail!("`--at`: `{key}` is given twice");
         }
-        y[offset..offset + len].copy_from_slice(&values);
-        rest = tail.trim_start().trim_start_matches(',').trim_start();
+        seen.push(key);
+        rest = rest[key_len..].trim_start();
+        let Some(after) = rest.strip_prefix('=') else {
+            bail!("`--at`: expected `=` after `{key}`");
+        };
+        rest = after.trim_start();
+        let values: Vec<f64> = if let Some(inner) = rest.strip_prefix('[') {
+            if key == "t" {
+                bail!("`--at`: `t` takes one number, not a list");
+            }
+            let Some(end) = inner.find(']') else {
+                bail!("`--at`: missing `]` after `{key}=[`");
+            };
+            let list = &inner[..end];
+            rest = &inner[end + 1..];
+            if list.trim().is_empty() {
+                Vec::new()
+            } else {
+                list.split(',')
+                    .map(|entry| {
+                        if entry.trim().is_empty() {
+                            bail!("`--at`: empty entry in `{key}=[{list}]`");
+                        }
+                        at_number(entry.trim(), key)
+                    })
+                    .collect::<Result<_>>()?
+            }
+        } else {
+            let end = rest
+                .find(|c: char| c == ',' || c.is_whitespace())
+                .unwrap_or(rest.len());
+            if end == 0 {
+                bail!("`--at`: expected a value after `{key}=`");
+            }
+            let value = at_number(&rest[..end], key)?;
+            rest = &rest[end..];
+            vec![value]
+        };
+        if key == "t" {
+            t = values[0];
+        } else {
+            if values.len() != len {
+                bail!("`--at`: `{key}` needs {len} values, got {}", values.len());
+            }
+            y[offset..offset + len].copy_from_slice(&values);
+        }
+        rest = rest.trim_start();
+        if rest.is_empty() {
+            return Ok(t);
+        }
+        let Some(after) = rest.strip_prefix(',') else {
+            bail!("`--at`: expected `,` after the `{key}` part, found `{rest}`");
+        };
+        rest = after.trim_start();
+        if rest.is_empty() {
+            bail!("`--at`: nothing after the last `,`");
+        }
     }
-    Ok(t)
+}
+
+/// One number of `--at`: finite.
+fn at_number(text: &str, key: &str) -> Result<f64> {
+    let value: f64 = text
+        .parse()
+        .map_err(|_| anyhow::anyhow!("`--at`: `{text}` in `{key}` is not a number"))?;
+    if !value.is_finite() {
+        bail!("`--at`: `{text}` in `{key}` is not a finite number");
+    }
+    Ok(value)
 }
 
 pub fn eval_json(

@@ -1,13 +1,15 @@
 //! The `emtm` command: check, compile, evaluate and simulate `.emtm` models.
 //!
 //! This binary is glue: it reads files, parses arguments, calls the compiler and the runtime,
-//! and writes results. Exit codes: 0 success, 1 diagnostics with errors or a failed run,
-//! 2 bad command-line usage.
+//! and writes results. Exit codes: 0 success, 1 diagnostics with errors, a failed run or a
+//! failure to write a result, 2 bad command-line usage.
 
 mod cli;
 mod emit;
 mod load;
+mod number;
 mod run;
+mod stream;
 
 use std::process::ExitCode;
 
@@ -27,7 +29,11 @@ fn main() -> ExitCode {
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            if is_output_error(&e) {
+                ExitCode::from(1)
+            } else {
+                ExitCode::from(2)
+            }
         }
     }
 }
@@ -37,4 +43,8 @@ fn is_broken_pipe(error: &anyhow::Error) -> bool {
         .chain()
         .filter_map(|cause| cause.downcast_ref::<std::io::Error>())
         .any(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
+fn is_output_error(error: &anyhow::Error) -> bool {
+    error.chain().any(|cause| cause.is::<run::OutputError>())
 }

@@ -8,12 +8,14 @@ use anyhow::{Context, Result, bail};
 use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
+use emtm_compiler::lower::ir::Simulation;
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_runtime::model::Model;
-use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dop853, Dopri5, OutputGrid, Solver, StepSize,
+    AbsoluteTolerance, Config, Dop853, Dopri5, Failure, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid,
+    Solver, Stats, StepSize,
 };
+use emtm_runtime::system::MechanicalSystem;
 
 use emtm_compiler::symbolic::lagrange::Form;
 
@@ -21,12 +23,7 @@ use crate::cli::{
     BackendArg, Color, CompileArgs, DerivationArg, Emit, EvalArgs, ModelArgs, RunArgs, SolverArg,
 };
 use crate::load;
-
-/// Smallest relative tolerance `emtm run` accepts (about 100 ε).
-const MIN_RTOL: f64 = 1e-14;
-
-/// Largest trajectory `emtm run` records (rows × columns stay well below memory limits).
-const MAX_OUTPUT_ROWS: f64 = 20_000_000.0;
+use crate::number::{Number, count};
 
 struct Compiled {
     system: System,
@@ -76,11 +73,11 @@ pub fn check(args: &ModelArgs) -> Result<ExitCode> {
     match compiled {
         Some(c) if !diags.has_errors() => {
             eprintln!(
-                "ok: model `{}` ({} coordinates, {} states, {} parameters)",
+                "ok: model `{}` ({}, {}, {})",
                 c.system.name,
-                c.system.n_coords(),
-                c.system.states.len(),
-                c.system.params.len()
+                count(c.system.n_coords() as u64, "coordinate", "coordinates"),
+                count(c.system.states.len() as u64, "state", "states"),
+                count(c.system.params.len() as u64, "parameter", "parameters")
             );
             Ok(ExitCode::SUCCESS)
         }
@@ -107,16 +104,18 @@ pub fn compile(args: &CompileArgs) -> Result<ExitCode> {
     let Some(c) = compiled else {
         return Ok(ExitCode::from(1));
     };
-    let stdout = &mut std::io::stdout().lock();
+    // Formatted in memory, so that only writing it out is an output error.
+    let mut text = Vec::new();
     match args.emit {
         Emit::Summary => {
             let model = CompiledModel::build(&c.system, Backend::Jit)?;
-            crate::emit::summary(stdout, &c.system, &c.timings, &model)?;
+            crate::emit::summary(&mut text, &c.system, &c.timings, &model)?;
         }
-        Emit::Equations => crate::emit::equations(stdout, &c.system)?,
-        Emit::Latex => crate::emit::latex(stdout, &c.system)?,
-        Emit::Json => crate::emit::json(stdout, &c.system)?,
+        Emit::Equations => crate::emit::equations(&mut text, &c.system)?,
+        Emit::Latex => crate::emit::latex(&mut text, &c.system)?,
+        Emit::Json => crate::emit::json(&mut text, &c.system)?,
     }
+    write_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -134,9 +133,114 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     if let Some(at) = &args.at {
         t = crate::emit::parse_state(at, &mut y, dims.n_coords, dims.n_states)?;
     }
-    let stdout = &mut std::io::stdout().lock();
-    crate::emit::eval_json(stdout, &c.system, &model, t, &y, &p)?;
+    let mut text = Vec::new();
+    crate::emit::eval_json(&mut text, &c.system, &model, t, &y, &p)?;
+    write_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// A failure to write a result (a full disk, a closed terminal): exit 1, not a usage error.
+#[derive(Debug)]
+pub struct OutputError {
+    target: String,
+    source: anyhow::Error,
+}
+
+impl OutputError {
+    pub fn wrap(target: impl Into<String>, source: impl Into<anyhow::Error>) -> anyhow::Error {
+        anyhow::Error::new(OutputError {
+            target: target.into(),
+            source: source.into(),
+        })
+    }
+}
+
+impl std::fmt::Display for OutputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "cannot write {}", self.target)
+    }
+}
+
+impl std::error::Error for OutputError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&*self.source)
+    }
+}
+
+fn write_stdout(bytes: &[u8]) -> Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    stdout
+        .write_all(bytes)
+        .and_then(|()| stdout.flush())
+        .map_err(|e| OutputError::wrap("standard output", e))
+}
+
+/// Where `-o` sends the trajectory.
+enum Destination {
+    None,
+    Stdout,
+    File(std::path::PathBuf, std::fs::File),
+}
+
+impl Destination {
+    fn name(&self) -> String {
+        match self {
+            Destination::None => String::new(),
+            Destination::Stdout => "standard output".into(),
+            Destination::File(path, _) => path.display().to_string(),
+        }
+    }
+}
+
+/// The relative and absolute tolerance: the command line's, else the model's, else defaults.
+fn tolerances(args: &RunArgs, sim: &Simulation) -> Result<(f64, f64)> {
+    let rtol = match &args.rtol {
+        Some(text) => {
+            let rtol = load::number(text, "--rtol")?;
+            check_rtol(rtol).map_err(|e| anyhow::anyhow!("`--rtol {text}`: {e}"))?;
+            rtol
+        }
+        None => {
+            let rtol = sim.rtol.unwrap_or(1e-6);
+            check_rtol(rtol)
+                .map_err(|e| anyhow::anyhow!("the model's `rtol = {}`: {e}", Number(rtol)))?;
+            rtol
+        }
+    };
+    let atol = match &args.atol {
+        Some(text) => {
+            let atol = load::number(text, "--atol")?;
+            check_atol(atol).map_err(|e| anyhow::anyhow!("`--atol {text}`: {e}"))?;
+            atol
+        }
+        None => {
+            let atol = sim.atol.unwrap_or(rtol * 1e-3);
+            check_atol(atol)
+                .map_err(|e| anyhow::anyhow!("the model's `atol = {}`: {e}", Number(atol)))?;
+            atol
+        }
+    };
+    Ok((rtol, atol))
+}
+
+fn check_rtol(rtol: f64) -> Result<(), String> {
+    // Below about 100 ε no step can meet the relative tolerance in f64 arithmetic.
+    if (MIN_RTOL..1.0).contains(&rtol) {
+        Ok(())
+    } else {
+        Err(format!(
+            "must be at least {} and less than 1",
+            Number(MIN_RTOL)
+        ))
+    }
+}
+
+fn check_atol(atol: f64) -> Result<(), String> {
+    if atol.is_finite() && atol > 0.0 {
+        Ok(())
+    } else {
+        Err("must be a finite positive number".into())
+    }
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
@@ -153,31 +257,29 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         Some(t) => load::time(t, "--dt-out")?,
         None => sim.dt_out.unwrap_or(t_end / 1000.0),
     };
-    // Every row is kept in memory until the run ends, so an absurd grid is refused up front.
+    // Rows are streamed to the output, but an absurd grid would still fill the disk (and the
+    // solver's grid), so it is refused up front.
     let n_rows = (t_end / dt_out).ceil() + 1.0;
     if n_rows > MAX_OUTPUT_ROWS {
         bail!(
-            "--dt-out {dt_out} s over {t_end} s would write {n_rows:.0} rows (at most {MAX_OUTPUT_ROWS:.0}); choose a larger --dt-out"
+            "--dt-out {} s over {} s would write {n_rows:.0} rows (at most {MAX_OUTPUT_ROWS:.0}); choose a larger --dt-out",
+            Number(dt_out),
+            Number(t_end)
         );
     }
-    let rtol = args.rtol.or(sim.rtol).unwrap_or(1e-6);
-    let atol = args.atol.or(sim.atol).unwrap_or(rtol * 1e-3);
-    // Below about 100 ε no step can meet the relative tolerance in f64 arithmetic.
-    if !(rtol.is_finite() && (MIN_RTOL..1.0).contains(&rtol)) {
-        bail!("--rtol {rtol:e}: must be between {MIN_RTOL:e} and 1");
-    }
-    if !(atol.is_finite() && atol > 0.0) {
-        bail!("--atol {atol:e}: must be a positive number");
-    }
+    let (rtol, atol) = tolerances(args, sim)?;
     // The file is opened before the run, so that a bad path fails in a millisecond, not after
     // the whole integration.
-    let mut file = match &args.output {
-        Some(path) if path.as_os_str() != "-" => Some(std::io::BufWriter::new(
+    let destination = match &args.output {
+        None => Destination::None,
+        Some(path) if path.as_os_str() == "-" => Destination::Stdout,
+        Some(path) => Destination::File(
+            path.clone(),
             std::fs::File::create(path)
                 .with_context(|| format!("cannot create {}", path.display()))?,
-        )),
-        _ => None,
+        ),
     };
+    let target = destination.name();
     let model = CompiledModel::build(&c.system, backend(args.backend))?;
     let config = Config {
         rtol,
@@ -191,21 +293,6 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     };
     let p = model.param_values.clone();
     let prepared = model.default_params();
-    let start = Instant::now();
-    let mut solver: Box<dyn Solver> = match args.solver {
-        SolverArg::Dopri5 => Box::new(Dopri5::new()),
-        SolverArg::Dop853 => Box::new(Dop853::new()),
-    };
-    let mut solution = simulate_model(solver.as_mut(), &model, &p, 0.0, t_end, &config);
-    let wall = start.elapsed().as_secs_f64();
-
-    // Outputs are reported in their declared units.
-    let n_out = solution.n_outputs;
-    if n_out > 0 {
-        for (i, v) in solution.outputs.iter_mut().enumerate() {
-            *v /= model.output_scales[i % n_out];
-        }
-    }
     let y_names = model.y_names();
     let mut output_names: Vec<String> = c
         .system
@@ -219,57 +306,75 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     if args.energy {
         output_names.push("kinetic_energy [J]".into());
         output_names.push("potential_energy [J]".into());
-        let mut outputs = Vec::with_capacity(solution.n_samples() * (n_out + 2));
-        for k in 0..solution.n_samples() {
-            let y = solution.y(k).context("sample")?;
-            let (kinetic, potential) = model.energy(solution.times[k], y, &prepared);
-            outputs.extend_from_slice(solution.outputs_at(k).context("sample")?);
-            outputs.push(kinetic);
-            outputs.push(potential);
-        }
-        solution.outputs = outputs;
-        solution.n_outputs = n_out + 2;
     }
-    match &args.output {
-        Some(path) if path.as_os_str() == "-" => {
-            let stdout = &mut std::io::stdout().lock();
-            emtm_runtime::output::csv::write_solution(stdout, &y_names, &output_names, &solution)?;
+    let writer: Option<Box<dyn Write>> = match destination {
+        Destination::None => None,
+        Destination::Stdout => Some(Box::new(std::io::stdout().lock())),
+        Destination::File(_, file) => Some(Box::new(file)),
+    };
+    let columns = crate::stream::Columns {
+        model: &model,
+        params: &prepared,
+        energy: args.energy,
+    };
+    let mut stream = crate::stream::CsvStream::new(columns, writer, &y_names, &output_names)
+        .map_err(|e| OutputError::wrap(&target, e))?;
+
+    let mut solver: Box<dyn Solver> = match args.solver {
+        SolverArg::Dopri5 => Box::new(Dopri5::new()),
+        SolverArg::Dop853 => Box::new(Dop853::new()),
+    };
+    let start = Instant::now();
+    // What `simulate_model` does, with the rows streamed instead of recorded.
+    let result = match MechanicalSystem::new(&model, &p) {
+        Ok(mut system) => {
+            let y0 = system.initial_state();
+            solver.integrate(&mut system, 0.0, &y0, t_end, &config, &mut stream)
         }
-        Some(path) => {
-            let w = file.as_mut().context("output file opened above")?;
-            emtm_runtime::output::csv::write_solution(w, &y_names, &output_names, &solution)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            w.flush()
-                .with_context(|| format!("cannot write {}", path.display()))?;
-        }
-        None => {}
-    }
-    let s = solution.stats;
-    let written = match &args.output {
-        Some(p) if p.as_os_str() != "-" => {
-            format!(", {} rows -> {}", solution.n_samples(), p.display())
+        Err(error) => Err(Box::new(Failure {
+            error: error.into(),
+            stats: Stats::default(),
+        })),
+    };
+    let wall = start.elapsed().as_secs_f64();
+    let (stats, failure) = match result {
+        Ok(stats) => (stats, None),
+        Err(failure) => (failure.stats, Some(failure.error)),
+    };
+    let n_rows = stream.n_rows();
+    let t_reached = stream.last_time().unwrap_or(0.0);
+    let written = stream.finish().map_err(|e| OutputError::wrap(&target, e));
+
+    let file_note = match &args.output {
+        Some(path) if path.as_os_str() != "-" && written.is_ok() => {
+            format!(", {} -> {}", count(n_rows, "row", "rows"), path.display())
         }
         _ => String::new(),
     };
     eprintln!(
-        "{}: t = 0 .. {} s, {}, {} steps ({} rejected), {} evaluations, {:.3} ms{written}",
+        "{}: t = 0 .. {} s, {}, {} ({} rejected), {}, {:.3} ms{file_note}",
         c.system.name,
-        solution.times.last().copied().unwrap_or(0.0),
+        Number(t_reached),
         solver.name(),
-        s.n_accepted_steps,
-        s.n_rejected_steps,
-        s.n_rhs_evals,
+        count(stats.n_accepted_steps, "step", "steps"),
+        stats.n_rejected_steps,
+        count(stats.n_rhs_evals, "evaluation", "evaluations"),
         wall * 1e3
     );
-    if let Some(failure) = &solution.failure {
+    if let Some(failure) = &failure {
         eprintln!("error[run-failed]: {}", failure.describe(&y_names));
-        if solution.n_samples() > 0 {
+        if n_rows > 0 && args.output.is_some() && written.is_ok() {
             eprintln!(
-                "note: the {} samples computed before the failure were written",
-                solution.n_samples()
+                "note: the {} computed before the failure {} written",
+                count(n_rows, "sample", "samples"),
+                if n_rows == 1 { "was" } else { "were" }
             );
         }
-        return Ok(ExitCode::from(1));
     }
-    Ok(ExitCode::SUCCESS)
+    written?;
+    Ok(if failure.is_some() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }

@@ -322,3 +322,429 @@ fn an_unknown_parameter_override_is_reported_with_a_suggestion() {
     assert!(stderr.contains("error[unknown-parameter]"), "{stderr}");
     assert!(stderr.contains("did you mean `m_cargo`?"), "{stderr}");
 }
+
+fn stderr_of(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// `args` exits with `code` and its standard error contains `message`.
+fn assert_fails(args: &[&str], code: i32, message: &str) {
+    let out = emtm(args);
+    let stderr = stderr_of(&out);
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
+    assert!(
+        stderr.contains(message),
+        "{args:?}: expected `{message}` in: {stderr}"
+    );
+}
+
+#[test]
+fn malformed_overrides_are_usage_errors_that_blame_the_override() {
+    for (setting, message) in [
+        (
+            "=5kg",
+            "`--set =5kg`: the parameter name before `=` is missing",
+        ),
+        (
+            "m_cargo=",
+            "`--set m_cargo=`: the value after `=` is missing",
+        ),
+        (
+            "m_cargo=1e400kg",
+            "`--set m_cargo=1e400kg`: the value is not a finite number",
+        ),
+        (
+            "m_cargo=nan kg",
+            "`--set m_cargo=nan kg`: the value is not a finite number",
+        ),
+        (
+            "m_cargo=inf kg",
+            "`--set m_cargo=inf kg`: the value is not a finite number",
+        ),
+        // Finite as written, infinite in SI.
+        (
+            "m_cargo=1e308 Mg",
+            "`--set m_cargo=1e308 Mg`: the value is not a finite number",
+        ),
+    ] {
+        let args = [
+            "check",
+            "examples/crane.emtm",
+            "--set",
+            setting,
+            "--color",
+            "never",
+        ];
+        assert_fails(&args, 2, message);
+        let stderr = stderr_of(&emtm(&args));
+        assert!(!stderr.contains("error["), "{setting}: {stderr}");
+    }
+}
+
+#[test]
+fn malformed_states_for_eval_are_usage_errors() {
+    for (at, message) in [
+        ("q=[1,2], q=[3,4]", "`q` is given twice"),
+        ("t=1, t=2", "`t` is given twice"),
+        ("qd=[1,,2]", "empty entry in `qd=[1,,2]`"),
+        ("q=[,1,2]", "empty entry in `q=[,1,2]`"),
+        ("q=[1,2,]", "empty entry in `q=[1,2,]`"),
+        ("q=[0.1, 0.2] qd=[1, 2]", "expected `,` after the `q` part"),
+        ("q=[inf, 0]", "`inf` in `q` is not a finite number"),
+        ("q=[nan, 0]", "`nan` in `q` is not a finite number"),
+        ("t=1e400", "`1e400` in `t` is not a finite number"),
+        ("z=[1]", "unknown part `z`"),
+        ("q=[1, 2] junk", "found `junk`"),
+        ("q=[1, 2], t=0 junk", "found `junk`"),
+        ("q=[1, 2],", "nothing after the last `,`"),
+        ("q=[1 2]", "`1 2` in `q` is not a number"),
+    ] {
+        assert_fails(
+            &["eval", "examples/double_pendulum.emtm", "--at", at],
+            2,
+            message,
+        );
+    }
+    // Spaces anywhere, and the empty list for a model without first-order states.
+    let out = emtm(&[
+        "eval",
+        "examples/double_pendulum.emtm",
+        "--at",
+        " q = [ 0.1 , 0.2 ] , qd=[1,2],x=[], t = 1 ",
+    ]);
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(doc["t"].as_f64(), Some(1.0));
+}
+
+/// A copy of `tests/cli/imports.emtm` and its part in a scratch folder, each file's bytes
+/// prefixed by `main_prefix` and `part_prefix`; returns the main file.
+fn import_pair(folder: &str, main_prefix: &[u8], part_prefix: &[u8]) -> PathBuf {
+    let dir = scratch(folder);
+    std::fs::create_dir_all(dir.join("parts")).expect("dir");
+    for (path, prefix) in [
+        ("imports.emtm", main_prefix),
+        ("parts/arm.emtm", part_prefix),
+    ] {
+        let mut bytes = prefix.to_vec();
+        bytes.extend(std::fs::read(root().join("tests/cli").join(path)).expect("fixture"));
+        std::fs::write(dir.join(path), bytes).expect("write");
+    }
+    dir.join("imports.emtm")
+}
+
+#[test]
+fn a_byte_order_mark_is_ignored_in_the_root_file_and_in_imports() {
+    let main = import_pair("bom", b"\xEF\xBB\xBF", b"\xEF\xBB\xBF");
+    let out = emtm(&["check", main.to_str().expect("path"), "--color", "never"]);
+    assert!(out.status.success(), "{}", stderr_of(&out));
+}
+
+#[test]
+fn a_file_that_is_not_utf8_is_located() {
+    // "// caf\xE9\n" before the model: the bad byte is the 7th of line 1.
+    let main = import_pair("latin1-main", b"// caf\xE9\n", b"");
+    let path = main.to_str().expect("path");
+    assert_fails(
+        &["check", path, "--color", "never"],
+        2,
+        &format!("{path}: not valid UTF-8 at byte 6 (line 1, column 7)"),
+    );
+    let main = import_pair("latin1-part", b"", b"\n// caf\xE9\n");
+    let part = main.with_file_name("parts").join("arm.emtm");
+    assert_fails(
+        &["check", main.to_str().expect("path"), "--color", "never"],
+        1,
+        &format!(
+            "{}: not valid UTF-8 at byte 7 (line 2, column 7)",
+            part.display()
+        ),
+    );
+}
+
+#[test]
+fn run_setting_messages_quote_what_was_typed() {
+    let p = "examples/pendulum.emtm";
+    assert_fails(
+        &["run", p, "--rtol", "0"],
+        2,
+        "`--rtol 0`: must be at least 1e-14 and less than 1",
+    );
+    assert_fails(
+        &["run", p, "--rtol", "1"],
+        2,
+        "`--rtol 1`: must be at least 1e-14 and less than 1",
+    );
+    assert_fails(
+        &["run", p, "--rtol", "abc"],
+        2,
+        "`--rtol abc`: not a number",
+    );
+    assert_fails(
+        &["run", p, "--atol", "-1"],
+        2,
+        "`--atol -1`: must be a finite positive number",
+    );
+    assert_fails(
+        &["run", p, "--atol=-1"],
+        2,
+        "`--atol -1`: must be a finite positive number",
+    );
+    assert_fails(
+        &["run", p, "--t-end", "1e400"],
+        2,
+        "`--t-end 1e400`: must be a finite positive time",
+    );
+    assert_fails(
+        &["run", p, "--t-end", "-1s"],
+        2,
+        "`--t-end -1s`: must be a positive time",
+    );
+    assert_fails(
+        &["run", p, "--dt-out", "-5ms"],
+        2,
+        "`--dt-out -5ms`: must be a positive time",
+    );
+    // Just below 1 is accepted, as the message says.
+    let out = emtm(&["run", p, "--rtol", "0.5", "--t-end", "0.1"]);
+    assert!(out.status.success(), "{}", stderr_of(&out));
+}
+
+#[test]
+fn the_run_summary_is_compact_and_counts_in_english() {
+    let out = emtm(&["run", "examples/pendulum.emtm", "--t-end", "1e-300"]);
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let stderr = stderr_of(&out);
+    assert!(
+        stderr.starts_with("Pendulum: t = 0 .. 1e-300 s, dopri5, 1 step (0 rejected), "),
+        "{stderr}"
+    );
+    let out = emtm(&["check", "examples/pendulum.emtm"]);
+    assert!(
+        stderr_of(&out).contains("(1 coordinate, 0 states, 3 parameters)"),
+        "{}",
+        stderr_of(&out)
+    );
+}
+
+#[test]
+fn the_summary_of_a_model_without_coordinates_says_none() {
+    let out = emtm(&["compile", "examples/arenstorf.emtm"]);
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    assert!(text.contains("\n  coordinates: none\n"), "{text}");
+    assert!(text.contains("\n  outputs: none\n"), "{text}");
+    assert!(!text.contains("M q̈ = f"), "{text}");
+    let text =
+        String::from_utf8(emtm(&["compile", "examples/pendulum.emtm"]).stdout).expect("utf-8");
+    assert!(text.contains("\n  coordinates (1): theta\n"), "{text}");
+    assert!(text.contains("\n  states: none\n"), "{text}");
+}
+
+#[test]
+fn every_option_has_help() {
+    for command in ["run", "eval"] {
+        let out = emtm(&[command, "--help"]);
+        let text = String::from_utf8(out.stdout).expect("utf-8");
+        let backend = text.find("--backend <BACKEND>").expect("--backend listed");
+        let next = text[backend..].lines().nth(1).expect("a line after it");
+        assert!(next.contains("interpreter"), "{command}: {next:?}");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_failed_write_is_an_error_of_the_run_not_of_its_usage() {
+    if !std::path::Path::new("/dev/full").exists() {
+        return;
+    }
+    assert_fails(
+        &["run", "examples/pendulum.emtm", "-o", "/dev/full"],
+        1,
+        "error: cannot write /dev/full: ",
+    );
+    let full = std::fs::File::create("/dev/full").expect("/dev/full");
+    for args in [
+        &["run", "examples/pendulum.emtm", "-o", "-"][..],
+        &["compile", "examples/pendulum.emtm"],
+        &["eval", "examples/pendulum.emtm"],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_emtm"))
+            .args(args)
+            .current_dir(root())
+            .stdout(full.try_clone().expect("clone"))
+            .output()
+            .expect("run emtm");
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert!(
+            stderr_of(&out).contains("error: cannot write standard output: "),
+            "{args:?}: {}",
+            stderr_of(&out)
+        );
+    }
+}
+
+/// Kills the child when dropped, so a failing test leaves no long run behind.
+struct KillOnDrop(std::process::Child);
+
+impl Drop for KillOnDrop {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn an_interrupted_run_keeps_the_rows_computed_so_far() {
+    let csv = scratch("interrupted.csv");
+    // About a minute of integration: far longer than this test waits.
+    let child = Command::new(env!("CARGO_BIN_EXE_emtm"))
+        .args([
+            "run",
+            "examples/pendulum.emtm",
+            "--t-end",
+            "1e6s",
+            "--dt-out",
+            "1s",
+            "--rtol",
+            "1e-10",
+            "-o",
+            csv.to_str().expect("path"),
+        ])
+        .current_dir(root())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("start emtm");
+    let mut child = KillOnDrop(child);
+    let start = std::time::Instant::now();
+    loop {
+        let text = std::fs::read(&csv).unwrap_or_default();
+        if text.iter().filter(|&&b| b == b'\n').count() >= 3 {
+            break;
+        }
+        assert!(
+            start.elapsed().as_secs() < 10,
+            "no rows after 10 s: {} bytes",
+            text.len()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.0.kill().expect("kill");
+    child.0.wait().expect("wait");
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    // Only whole rows reach the file.
+    assert!(
+        text.ends_with('\n'),
+        "a partial row: {:?}",
+        text.lines().last()
+    );
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time,theta,der(theta),x [m],z [m]"));
+    for (k, line) in lines.enumerate() {
+        let cols: Vec<f64> = line
+            .split(',')
+            .map(|c| c.parse().unwrap_or_else(|_| panic!("row {k}: {line}")))
+            .collect();
+        assert_eq!(cols.len(), 5, "row {k}: {line}");
+        assert_eq!(cols[0], k as f64, "row {k}: {line}");
+    }
+}
+
+/// What `emtm run FILE --t-end T --energy -o -` writes, computed in this process with the
+/// runtime's recorder and CSV writer.
+fn recorded_csv(file: &str, t_end: f64) -> Vec<u8> {
+    use emtm_compiler::compiled::{Backend, CompiledModel};
+    use emtm_compiler::diag::{Diagnostics, SourceMap};
+    use emtm_compiler::pipeline::{self, CompileOptions, Timings};
+    use emtm_compiler::resolve::NoFiles;
+    use emtm_runtime::model::Model;
+    use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, StepSize};
+
+    let text = std::fs::read_to_string(root().join(file)).expect("model");
+    let mut sources = SourceMap::default();
+    let id = sources.add(file, text);
+    let options = CompileOptions {
+        model: None,
+        overrides: Vec::new(),
+        simplify: true,
+        form: None,
+    };
+    let system = pipeline::compile(
+        &mut sources,
+        id,
+        &NoFiles,
+        &options,
+        &mut Diagnostics::default(),
+        &mut Timings::default(),
+    )
+    .expect("compiles");
+    let model = CompiledModel::build(&system, Backend::Jit).expect("codegen");
+    let rtol = system.simulation.rtol.unwrap_or(1e-6);
+    let config = Config {
+        rtol,
+        atol: AbsoluteTolerance::Scalar(system.simulation.atol.unwrap_or(rtol * 1e-3)),
+        step_size: StepSize::Adaptive {
+            initial: None,
+            max: f64::INFINITY,
+        },
+        max_steps: 50_000_000,
+        output: OutputGrid::Interval(system.simulation.dt_out.unwrap_or(t_end / 1000.0)),
+    };
+    let mut solution = emtm_runtime::simulate::simulate_model(
+        &mut Dopri5::new(),
+        &model,
+        &model.param_values,
+        0.0,
+        t_end,
+        &config,
+    );
+    let prepared = model.default_params();
+    let n_out = solution.n_outputs;
+    let mut outputs = Vec::new();
+    for k in 0..solution.n_samples() {
+        let y = solution.y(k).expect("sample");
+        for (v, scale) in solution
+            .outputs_at(k)
+            .expect("sample")
+            .iter()
+            .zip(&model.output_scales)
+        {
+            outputs.push(v / scale);
+        }
+        let (kinetic, potential) = model.energy(solution.times[k], y, &prepared);
+        outputs.extend([kinetic, potential]);
+    }
+    solution.outputs = outputs;
+    solution.n_outputs = n_out + 2;
+    let mut names: Vec<String> = system
+        .outputs
+        .iter()
+        .map(|o| match &o.unit_text {
+            Some(u) => format!("{} [{u}]", o.name),
+            None => o.name.clone(),
+        })
+        .collect();
+    names.extend(["kinetic_energy [J]".into(), "potential_energy [J]".into()]);
+    let mut csv = Vec::new();
+    emtm_runtime::output::csv::write_solution(&mut csv, &model.y_names(), &names, &solution)
+        .expect("csv");
+    csv
+}
+
+#[test]
+fn the_streamed_csv_is_the_recorded_csv() {
+    // A complete run with outputs in declared units, and one that fails part way.
+    for (file, t_end, code) in [
+        ("examples/crane.emtm", "1", 0),
+        ("tests/cli/blowup.emtm", "2", 1),
+    ] {
+        let out = emtm(&["run", file, "--t-end", t_end, "--energy", "-o", "-"]);
+        assert_eq!(out.status.code(), Some(code), "{file}: {}", stderr_of(&out));
+        let expected = recorded_csv(file, t_end.parse().expect("t_end"));
+        assert!(expected.len() > 100, "{file}");
+        assert!(
+            out.stdout == expected,
+            "{file}: the streamed CSV differs from the runtime's writer"
+        );
+    }
+}

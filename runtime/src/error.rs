@@ -238,7 +238,7 @@ fn component_name(y_names: &[String], component_idx: usize) -> String {
 
 /// A number for messages: plain decimals for everyday magnitudes, scientific notation for the
 /// very small and very large, always the shortest form that reads back to the same value.
-struct Number(f64);
+pub struct Number(pub f64);
 
 impl fmt::Display for Number {
     fn fmt(&self, formatter: &mut fmt::Formatter<'_>) -> fmt::Result {

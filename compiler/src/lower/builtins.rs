@@ -506,6 +506,38 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         }
+        for (column, values, prop) in [("x", &xs, xp), ("y", &ys, yp)] {
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                self.error(
+                    Diagnostic::error(
+                        "non-finite-value",
+                        format!(
+                            "point {} of the `{column}` column of table `{}` is {}",
+                            i + 1,
+                            t.name.name,
+                            values[i]
+                        ),
+                    )
+                    .primary(prop.value.span, "every point must be a finite number"),
+                );
+                return None;
+            }
+        }
+        // Interpolation divides by the spacing of neighbouring points, which must be finite.
+        if let Some(i) = (1..xs.len()).find(|&i| !(xs[i] - xs[i - 1]).is_finite()) {
+            self.error(
+                Diagnostic::error(
+                    "invalid-table",
+                    format!(
+                        "points {i} and {} of the `x` column of table `{}` are too far apart",
+                        i + 1,
+                        t.name.name
+                    ),
+                )
+                .primary(xp.value.span, "their difference is not a finite number"),
+            );
+            return None;
+        }
         if let Some(i) = (1..xs.len())
             .find(|&i| xs[i].partial_cmp(&xs[i - 1]) != Some(std::cmp::Ordering::Greater))
         {

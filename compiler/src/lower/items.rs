@@ -12,6 +12,7 @@ use crate::symbolic::expr::{ExprId, Node, Var};
 use std::ops::Div as _;
 
 use crate::units::Dimension;
+use emtm_runtime::solvers::{MAX_OUTPUT_ROWS, MIN_RTOL};
 
 impl<'a> Lowerer<'a> {
     /// Lower everything and assemble the model.
@@ -504,6 +505,18 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         }
+        // Evaluated with the parameter values the model is compiled with, which a run starts
+        // from unless `--set` overrides them.
+        if let Some(value) = self.constant_value(id).filter(|v| !v.is_finite()) {
+            self.error(
+                Diagnostic::error(
+                    "non-finite-value",
+                    format!("the initial value of `{name}` evaluates to {value}"),
+                )
+                .primary(expr.span, "this is not a finite number"),
+            );
+            return None;
+        }
         Some(id)
     }
 
@@ -575,6 +588,7 @@ impl<'a> Lowerer<'a> {
                 );
                 continue;
             }
+            let mut dt_out_span = None;
             for prop in &block.props {
                 let dim = match prop.name.name.as_str() {
                     "t_end" | "dt_out" => Dimension::TIME,
@@ -594,9 +608,25 @@ impl<'a> Lowerer<'a> {
                     continue;
                 };
                 match self.constant_value(e) {
+                    Some(v)
+                        if prop.name.name == "rtol"
+                            && v.is_finite()
+                            && !(MIN_RTOL..1.0).contains(&v) =>
+                    {
+                        self.error(
+                            Diagnostic::error(
+                                "invalid-setting",
+                                format!("`rtol` must be at least {MIN_RTOL:e} and less than 1"),
+                            )
+                            .primary(prop.value.span, format!("this is {v}")),
+                        );
+                    }
                     Some(v) if v.is_finite() && v > 0.0 => match prop.name.name.as_str() {
                         "t_end" => sim.t_end = Some(v),
-                        "dt_out" => sim.dt_out = Some(v),
+                        "dt_out" => {
+                            sim.dt_out = Some(v);
+                            dt_out_span = Some(prop.value.span);
+                        }
                         "rtol" => sim.rtol = Some(v),
                         _ => sim.atol = Some(v),
                     },
@@ -610,6 +640,21 @@ impl<'a> Lowerer<'a> {
                             "not a positive number known before the run",
                         ),
                     ),
+                }
+            }
+            if let (Some(t_end), Some(dt_out), Some(span)) = (sim.t_end, sim.dt_out, dt_out_span) {
+                let n_rows = (t_end / dt_out).floor() + 1.0;
+                if n_rows > MAX_OUTPUT_ROWS {
+                    self.error(
+                        Diagnostic::error(
+                            "invalid-setting",
+                            format!(
+                                "`dt_out` would write {n_rows:.0} rows over `t_end` (at most {MAX_OUTPUT_ROWS:.0})"
+                            ),
+                        )
+                        .primary(span, "choose a larger output interval"),
+                    );
+                    sim.dt_out = None;
                 }
             }
         }

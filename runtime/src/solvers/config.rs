@@ -5,6 +5,14 @@
 
 use crate::error::InputError;
 
+/// The smallest relative tolerance a run accepts (about 100 ε): below it the error control
+/// chases rounding.
+pub const MIN_RTOL: f64 = 1e-14;
+
+/// The most output rows one run writes: beyond it a `dt_out` is almost surely a mistake (and
+/// the file would be gigabytes).
+pub const MAX_OUTPUT_ROWS: f64 = 20_000_000.0;
+
 /// Options shared by all solvers.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {

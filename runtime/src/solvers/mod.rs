@@ -15,7 +15,7 @@ mod dop853;
 mod dop853_tableau;
 mod dopri5;
 
-pub use config::{AbsoluteTolerance, Config, OutputGrid, StepSize};
+pub use config::{AbsoluteTolerance, Config, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid, StepSize};
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 

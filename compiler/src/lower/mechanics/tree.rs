@@ -656,7 +656,7 @@ impl<'a> Lowerer<'a> {
                         rate_dim,
                         &format!("the initial rate of `{name}`"),
                     )
-                    .and_then(|e| self.initial_id(e, &p.value, &name)),
+                    .and_then(|e| self.initial_id(e, &p.value, &format!("der({name})"))),
                 None => Some(self.arena.zero()),
             };
             match (initial, initial_rate) {

@@ -1,0 +1,136 @@
+//! Writing the trajectory while it is computed: an [`Observer`] that evaluates the model's
+//! outputs at each sample and writes the CSV row at once, so an interrupted or failed run keeps
+//! every row computed so far.
+//!
+//! The format is `emtm_runtime::output::csv`'s (its `write_header` and `write_row`), so the
+//! file is byte for byte what `write_solution` writes for the recorded solution.
+
+use std::io::{self, BufWriter, Write};
+use std::time::{Duration, Instant};
+
+use emtm_compiler::compiled::CompiledModel;
+use emtm_runtime::model::Model;
+use emtm_runtime::output::Observer;
+use emtm_runtime::output::csv::{write_header, write_row};
+
+/// Rows reach the destination at least this often while a run lasts.
+const FLUSH_INTERVAL: Duration = Duration::from_millis(500);
+
+/// Large enough for any row, so the buffer only ever hands whole rows to the destination.
+const BUFFER_BYTES: usize = 1 << 16;
+
+/// The columns besides `time` and `y`.
+pub struct Columns<'m> {
+    pub model: &'m CompiledModel,
+    /// The prepared parameter vector.
+    pub params: &'m [f64],
+    /// Append kinetic and potential energy.
+    pub energy: bool,
+}
+
+/// Counts the samples and, with a destination, writes each as a CSV row.
+pub struct CsvStream<'m, 'w> {
+    columns: Columns<'m>,
+    out: Option<BufWriter<Box<dyn Write + 'w>>>,
+    /// The model's outputs (and energies) at the current sample.
+    values: Vec<f64>,
+    /// The current row, formatted before it enters the buffer.
+    row: Vec<u8>,
+    n_rows: u64,
+    last_time: Option<f64>,
+    last_flush: Instant,
+    /// The first write error; nothing is written after it.
+    error: Option<io::Error>,
+}
+
+impl<'m, 'w> CsvStream<'m, 'w> {
+    /// A stream to `out` (`None`: count only), after writing the header.
+    pub fn new(
+        columns: Columns<'m>,
+        out: Option<Box<dyn Write + 'w>>,
+        y_names: &[String],
+        output_names: &[String],
+    ) -> io::Result<Self> {
+        let mut out = out.map(|w| BufWriter::with_capacity(BUFFER_BYTES, w));
+        if let Some(w) = &mut out {
+            write_header(w, y_names, output_names)?;
+            w.flush()?;
+        }
+        Ok(CsvStream {
+            columns,
+            out,
+            values: Vec::new(),
+            row: Vec::new(),
+            n_rows: 0,
+            last_time: None,
+            last_flush: Instant::now(),
+            error: None,
+        })
+    }
+
+    /// Samples seen (written, unless a write failed).
+    pub fn n_rows(&self) -> u64 {
+        self.n_rows
+    }
+
+    /// The time of the last sample.
+    pub fn last_time(&self) -> Option<f64> {
+        self.last_time
+    }
+
+    /// Flush what is buffered; the first write error of the whole stream, if any.
+    pub fn finish(mut self) -> io::Result<()> {
+        if let Some(error) = self.error.take() {
+            return Err(error);
+        }
+        match &mut self.out {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
+    }
+
+    fn write(&mut self, t: f64, y: &[f64]) -> io::Result<()> {
+        let Some(out) = &mut self.out else {
+            return Ok(());
+        };
+        let Columns {
+            model,
+            params,
+            energy,
+        } = self.columns;
+        self.values.clear();
+        self.values.resize(model.dims().n_outputs, 0.0);
+        model.eval_outputs(t, y, params, &mut self.values);
+        // Outputs are reported in their declared units.
+        for (value, scale) in self.values.iter_mut().zip(&model.output_scales) {
+            *value /= scale;
+        }
+        if energy {
+            let (kinetic, potential) = model.energy(t, y, params);
+            self.values.push(kinetic);
+            self.values.push(potential);
+        }
+        self.row.clear();
+        write_row(&mut self.row, t, y, &self.values)?;
+        // One `write_all` per whole row: the buffer passes on only complete rows.
+        out.write_all(&self.row)?;
+        if self.last_flush.elapsed() >= FLUSH_INTERVAL {
+            out.flush()?;
+            self.last_flush = Instant::now();
+        }
+        Ok(())
+    }
+}
+
+impl Observer for CsvStream<'_, '_> {
+    fn record(&mut self, t: f64, y: &[f64]) {
+        self.n_rows += 1;
+        self.last_time = Some(t);
+        if self.error.is_some() {
+            return;
+        }
+        if let Err(error) = self.write(t, y) {
+            self.error = Some(error);
+        }
+    }
+}
