@@ -27,9 +27,27 @@ pub fn read_root(path: &Path) -> Result<(SourceMap, FileId)> {
     Ok((sources, id))
 }
 
+/// Larger files are refused: no model is this big, and reading a device such as `/dev/zero`
+/// would otherwise not end before memory does.
+pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+
 /// The text of a model file, without a leading UTF-8 byte-order mark.
 fn read_text(path: &Path) -> Result<String, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    use std::io::Read as _;
+    let cannot = |e: std::io::Error| format!("cannot read {}: {e}", path.display());
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(cannot)?
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(format!(
+            "{} is larger than {} MiB: not a model file",
+            path.display(),
+            MAX_FILE_BYTES / (1024 * 1024)
+        ));
+    }
     decode(&path.display().to_string(), bytes)
 }
 

@@ -244,7 +244,7 @@ fn check_atol(atol: f64) -> Result<(), String> {
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
-    let (compiled, _, _) = compile_model(&args.model)?;
+    let (compiled, sources, _) = compile_model(&args.model)?;
     let Some(c) = compiled else {
         return Ok(ExitCode::from(1));
     };
@@ -270,6 +270,17 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let (rtol, atol) = tolerances(args, sim)?;
     // The file is opened before the run, so that a bad path fails in a millisecond, not after
     // the whole integration.
+    if let Some(path) = &args.output
+        && let Some(source) = sources
+            .files()
+            .find(|(_, file)| same_file(path, &file.name))
+    {
+        bail!(
+            "`-o {}` would overwrite the model file {}",
+            path.display(),
+            source.1.name
+        );
+    }
     let destination = match &args.output {
         None => Destination::None,
         Some(path) if path.as_os_str() == "-" => Destination::Stdout,
@@ -377,4 +388,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// Whether `output` names the existing file `source` (through any spelling or link).
+fn same_file(output: &std::path::Path, source: &str) -> bool {
+    match (std::fs::canonicalize(output), std::fs::canonicalize(source)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }

@@ -748,3 +748,33 @@ fn the_streamed_csv_is_the_recorded_csv() {
         );
     }
 }
+
+#[test]
+fn the_output_may_not_overwrite_the_model_file() {
+    let model = scratch("overwrite-me.emtm");
+    let original = std::fs::read_to_string(root().join("examples/pendulum.emtm")).expect("example");
+    std::fs::write(&model, &original).expect("copy");
+    let path = model.to_str().expect("path");
+    let out = emtm(&["run", path, "-o", path]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("would overwrite the model file"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(&model).expect("still there"),
+        original
+    );
+}
+
+#[test]
+fn a_device_that_never_ends_is_refused_not_read_into_memory() {
+    let out = emtm(&["check", "/dev/zero"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("is larger than 64 MiB"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

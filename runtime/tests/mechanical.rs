@@ -176,3 +176,36 @@ fn wrong_parameter_count_is_an_input_failure() {
     );
     assert_eq!(solution.n_samples(), 0);
 }
+
+/// An output interval longer than the run still records its start and its end, on both
+/// solvers; so does a run shorter than the snapping tolerance of an ordinary interval.
+#[test]
+fn an_interval_longer_than_the_run_records_start_and_end() {
+    let params = [2.0, 8.0, 1.0, 0.0];
+    for (t_end, interval) in [(1.0, 1e10), (1e-11, 1.0), (1.0, 1.0), (1.0, 0.6)] {
+        let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(interval));
+        let solvers: [Box<dyn Solver>; 2] = [
+            Box::new(Dopri5::new()),
+            Box::new(emtm_runtime::solvers::Dop853::new()),
+        ];
+        for mut solver in solvers {
+            let solution = simulate_model(
+                solver.as_mut(),
+                &HarmonicOscillator,
+                &params,
+                0.0,
+                t_end,
+                &config,
+            );
+            let expected: &[f64] = if interval == 0.6 {
+                &[0.0, 0.6, 1.0]
+            } else {
+                &[0.0, t_end]
+            };
+            assert_eq!(
+                solution.times, expected,
+                "t_end {t_end}, interval {interval}"
+            );
+        }
+    }
+}

@@ -153,6 +153,31 @@ impl Diagnostics {
     }
 }
 
+/// The diagnostics in the order a reader wants them: by file and line of their primary label
+/// (those without a location first), and within one line in the order the stages found them,
+/// which puts a cause before the errors that follow from it; exact duplicates (the same
+/// problem reached twice, e.g. through two instances of one component) are shown once.
+/// `line_of` gives the line of a span's start.
+pub fn in_source_order<'d>(
+    items: &'d [Diagnostic],
+    line_of: impl Fn(Span) -> usize,
+) -> Vec<&'d Diagnostic> {
+    let location = |d: &Diagnostic| {
+        d.labels
+            .iter()
+            .find(|label| label.primary)
+            .or_else(|| d.labels.first())
+            .map(|label| (label.span.file, line_of(label.span)))
+    };
+    let mut keyed: Vec<(Option<(FileId, usize)>, &Diagnostic)> =
+        items.iter().map(|d| (location(d), d)).collect();
+    // Stable, so diagnostics on one line keep their discovery order.
+    keyed.sort_by_key(|(key, _)| *key);
+    let mut order: Vec<&Diagnostic> = keyed.into_iter().map(|(_, d)| d).collect();
+    order.dedup_by(|later, earlier| later == earlier);
+    order
+}
+
 /// The source files of one compilation: the root file, its imports and the stdlib.
 #[derive(Clone, Debug, Default)]
 pub struct SourceMap {

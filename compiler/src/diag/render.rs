@@ -67,7 +67,12 @@ fn emit_all(
     files: &CodespanFiles<'_>,
     diagnostics: &[Diagnostic],
 ) {
-    for diagnostic in diagnostics {
+    let line_of = |span: Span| {
+        files.line_starts(span.file).map_or(0, |starts| {
+            starts.partition_point(|&start| start <= span.start as usize)
+        })
+    };
+    for diagnostic in super::in_source_order(diagnostics, line_of) {
         let converted = to_codespan(diagnostic, files.sources);
         if term::emit(writer, config, files, &converted).is_err() {
             // Spans are clamped before emitting, so this only happens if writing to memory

@@ -182,7 +182,11 @@ impl<'g> GridCursor<'g> {
                     return None;
                 }
                 let regular = self.t0 + self.next_idx as f64 * dt;
-                if regular < self.t_end - 1e-9 * dt {
+                // A last grid time within rounding of t_end becomes t_end; "rounding" is
+                // relative to the smaller of the interval and the span, so that an interval
+                // longer than the whole run still gives its first time, t0.
+                let snap = 1e-9 * dt.min(self.t_end - self.t0);
+                if self.next_idx == 0 || regular < self.t_end - snap {
                     regular
                 } else {
                     self.t_end

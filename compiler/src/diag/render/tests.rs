@@ -182,3 +182,37 @@ fn strip_ansi(text: &str) -> String {
     }
     plain
 }
+
+/// Diagnostics come out by file and line, those without a location first; on one line in the
+/// order they were found; an exact duplicate once.
+#[test]
+fn diagnostics_render_in_source_order_without_duplicates() {
+    let mut sources = SourceMap::default();
+    let file = sources.add("m.emtm", "a\nb c\nd\n");
+    let at = |start: usize, message: &str| {
+        Diagnostic::error("test", message).primary(Span::new(file, start, start + 1), "here")
+    };
+    let found = [
+        at(6, "line 3"),
+        at(4, "line 2, found first"),
+        at(2, "line 2, found second"),
+        Diagnostic::error("test", "no location"),
+        at(0, "line 1"),
+        at(6, "line 3"),
+    ];
+    let text = render(&found, &sources, false);
+    let order: Vec<&str> = text
+        .lines()
+        .filter_map(|line| line.strip_prefix("error[test]: "))
+        .collect();
+    assert_eq!(
+        order,
+        [
+            "no location",
+            "line 1",
+            "line 2, found first",
+            "line 2, found second",
+            "line 3"
+        ]
+    );
+}
