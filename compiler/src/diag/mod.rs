@@ -158,10 +158,7 @@ impl Diagnostics {
 /// which puts a cause before the errors that follow from it; exact duplicates (the same
 /// problem reached twice, e.g. through two instances of one component) are shown once.
 /// `line_of` gives the line of a span's start.
-pub fn in_source_order<'d>(
-    items: &'d [Diagnostic],
-    line_of: impl Fn(Span) -> usize,
-) -> Vec<&'d Diagnostic> {
+pub fn in_source_order(items: &[Diagnostic], line_of: impl Fn(Span) -> usize) -> Vec<&Diagnostic> {
     let location = |d: &Diagnostic| {
         d.labels
             .iter()
