@@ -34,9 +34,17 @@ pub fn suggest_unit(name: &str) -> Option<UnitSuggestion> {
     }
     did_you_mean(name, suggestion_candidates()).map(|candidate| UnitSuggestion {
         replacement: candidate.to_owned(),
-        note: None,
+        // A case slip is the likeliest typo, but in a prefix it is also the costliest: `mWh`
+        // and `MWh` differ by 10⁹.
+        note: candidate
+            .to_lowercase()
+            .eq(&name.to_lowercase())
+            .then_some(CASE_NOTE),
     })
 }
+
+const CASE_NOTE: &str = "unit names are case-sensitive, and the case of a prefix changes its size by orders of \
+     magnitude (`m` milli, `M` mega; `p` pico, `P` peta): check that this is the unit you mean";
 
 const TEMPERATURE_NOTE: &str = "temperatures are absolute, in kelvin: offset units such as °C are not supported \
      (0 °C = 273.15 K)";
