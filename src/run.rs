@@ -354,6 +354,20 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     };
     let n_rows = stream.n_rows();
     let t_reached = stream.last_time().unwrap_or(0.0);
+    // A NaN output is written like any value; say so (after the summary), since nothing else
+    // would.
+    let warnings: Vec<String> = stream
+        .non_finite_outputs()
+        .map(|bad| {
+            format!(
+                "warning: output `{}` was not a finite number in {} of {} (first at t = {} s)",
+                output_names.get(bad.column).map_or("?", String::as_str),
+                bad.n_rows,
+                count(n_rows, "row", "rows"),
+                Number(bad.first_time)
+            )
+        })
+        .collect();
     let written = stream.finish().map_err(|e| OutputError::wrap(&target, e));
 
     let file_note = match &args.output {
@@ -372,6 +386,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         count(stats.n_rhs_evals, "evaluation", "evaluations"),
         wall * 1e3
     );
+    for warning in &warnings {
+        eprintln!("{warning}");
+    }
     if let Some(failure) = &failure {
         eprintln!("error[run-failed]: {}", failure.describe(&y_names));
         if n_rows > 0 && args.output.is_some() && written.is_ok() {

@@ -41,6 +41,15 @@ pub struct CsvStream<'m, 'w> {
     last_flush: Instant,
     /// The first write error; nothing is written after it.
     error: Option<io::Error>,
+    /// Per output column: how many rows held NaN or an infinity, and the first such time.
+    non_finite: Vec<(u64, f64)>,
+}
+
+/// An output column that was not always a finite number.
+pub struct NonFiniteOutput {
+    pub column: usize,
+    pub n_rows: u64,
+    pub first_time: f64,
 }
 
 impl<'m, 'w> CsvStream<'m, 'w> {
@@ -65,6 +74,7 @@ impl<'m, 'w> CsvStream<'m, 'w> {
             last_time: None,
             last_flush: Instant::now(),
             error: None,
+            non_finite: Vec::new(),
         })
     }
 
@@ -76,6 +86,19 @@ impl<'m, 'w> CsvStream<'m, 'w> {
     /// The time of the last sample.
     pub fn last_time(&self) -> Option<f64> {
         self.last_time
+    }
+
+    /// The output columns that were NaN or infinite in some row, in column order.
+    pub fn non_finite_outputs(&self) -> impl Iterator<Item = NonFiniteOutput> + '_ {
+        self.non_finite
+            .iter()
+            .enumerate()
+            .filter(|(_, (n_rows, _))| *n_rows > 0)
+            .map(|(column, &(n_rows, first_time))| NonFiniteOutput {
+                column,
+                n_rows,
+                first_time,
+            })
     }
 
     /// Flush what is buffered; the first write error of the whole stream, if any.
@@ -109,6 +132,15 @@ impl<'m, 'w> CsvStream<'m, 'w> {
             let (kinetic, potential) = model.energy(t, y, params);
             self.values.push(kinetic);
             self.values.push(potential);
+        }
+        self.non_finite.resize(self.values.len(), (0, f64::NAN));
+        for (value, (n_rows, first_time)) in self.values.iter().zip(&mut self.non_finite) {
+            if !value.is_finite() {
+                if *n_rows == 0 {
+                    *first_time = t;
+                }
+                *n_rows += 1;
+            }
         }
         self.row.clear();
         write_row(&mut self.row, t, y, &self.values)?;

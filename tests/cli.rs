@@ -778,3 +778,30 @@ fn a_device_that_never_ends_is_refused_not_read_into_memory() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn an_output_that_turns_nan_is_written_and_warned_about() {
+    let model = scratch("nan-output.emtm");
+    std::fs::write(
+        &model,
+        "model M { state x = 1; der(x) = -1 / 1 s; output r = sqrt(x); \
+         simulation { t_end = 2 s; dt_out = 0.5 s; } }\n",
+    )
+    .expect("model");
+    let out = emtm(&["run", model.to_str().expect("path"), "-o", "-"]);
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // x = 1 - t is negative from t = 1.5 on the grid: rows 1.5 and 2.
+    assert!(
+        stderr.contains(
+            "warning: output `r` was not a finite number in 2 of 5 rows (first at t = 1.5 s)"
+        ),
+        "{stderr}"
+    );
+    let csv = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        csv.lines().filter(|line| line.ends_with("NaN")).count(),
+        2,
+        "{csv}"
+    );
+}
