@@ -147,3 +147,41 @@ fn header_names_the_code_and_the_model() {
     assert_eq!(header.expected_code.as_deref(), Some("unit-mismatch"));
     assert_eq!(header.model.as_deref(), Some("B"));
 }
+
+/// The codes documented in `spec/diagnostics.md` are exactly the codes with a golden file
+/// (file names start with their code), apart from the two the page names as exceptions.
+#[test]
+fn every_documented_code_has_a_golden_file_and_every_golden_is_documented() {
+    const WITHOUT_GOLDEN: [&str; 2] = ["unknown-parameter", "internal-error"];
+    let spec = std::fs::read_to_string(format!(
+        "{}/spec/diagnostics.md",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .expect("spec/diagnostics.md");
+    let documented: std::collections::BTreeSet<String> = spec
+        .lines()
+        .filter_map(|line| line.strip_prefix("| `"))
+        .filter_map(|rest| rest.split('`').next())
+        .map(str::to_owned)
+        .collect();
+    assert!(documented.len() >= 40, "found only {documented:?}");
+    let goldens: Vec<String> = golden_sources()
+        .iter()
+        .filter_map(|path| path.file_stem()?.to_str().map(str::to_owned))
+        .collect();
+    for code in &documented {
+        let has_golden = goldens
+            .iter()
+            .any(|name| name == code || name.starts_with(&format!("{code}-")));
+        assert!(
+            has_golden || WITHOUT_GOLDEN.contains(&code.as_str()),
+            "`{code}` is documented but has no golden file"
+        );
+    }
+    for name in &goldens {
+        let is_documented = documented
+            .iter()
+            .any(|code| name == code || name.starts_with(&format!("{code}-")));
+        assert!(is_documented, "golden `{name}` names no documented code");
+    }
+}

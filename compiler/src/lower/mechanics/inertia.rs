@@ -1,6 +1,7 @@
 //! The mass-carrying elements: bodies (mass, centre of mass, inertia tensor with its physical
 //! checks) and point masses, as the Lagrange derivation consumes them.
 
+use emtm_runtime::error::Number;
 use std::ops::Mul as _;
 
 use crate::ast;
@@ -222,17 +223,26 @@ fn check_inertia(m: &[[f64; 3]; 3]) -> Result<(), String> {
     let eig = mat.symmetric_eigenvalues();
     let mut e = [eig[0], eig[1], eig[2]];
     e.sort_by(f64::total_cmp);
+    let moment = |value: f64| Number(four_digits(value));
     if e[0] < -tol {
         return Err(format!(
-            "is not positive definite (principal moment {:.4e} kg*m^2)",
-            e[0]
+            "is not positive definite (principal moment {} kg*m^2)",
+            moment(e[0])
         ));
     }
     if e[0] + e[1] < e[2] - tol {
         return Err(format!(
-            "violates the triangle inequality (principal moments {:.4e}, {:.4e}, {:.4e} kg*m^2)",
-            e[0], e[1], e[2]
+            "violates the triangle inequality (principal moments {}, {}, {} kg*m^2)",
+            moment(e[0]),
+            moment(e[1]),
+            moment(e[2])
         ));
     }
     Ok(())
+}
+
+/// `value` rounded to four significant digits, so that eigenvalue noise (`4.999999999999998`)
+/// does not reach a message.
+fn four_digits(value: f64) -> f64 {
+    format!("{value:.3e}").parse().unwrap_or(value)
 }
