@@ -5,6 +5,9 @@
 //! the optimal-string-alignment variant of Damerau–Levenshtein: a swapped pair of neighbouring
 //! characters (`lenght`, `dampign`) counts as one edit, which matches how people mistype.
 
+/// Names longer than this get no suggestion.
+pub const MAX_SUGGESTED_NAME_CHARS: usize = 64;
+
 /// The candidate closest to `name`, if one is close enough to be a plausible typo.
 ///
 /// A candidate that differs only in letter case wins outright (`KN` → `kN`, `PA` → `Pa`),
@@ -19,6 +22,11 @@ pub fn did_you_mean<'a>(
     candidates: impl IntoIterator<Item = &'a str>,
 ) -> Option<&'a str> {
     let n_name_chars = name.chars().count();
+    // Typos happen in names people type; a longer one is generated text, and the distance
+    // costs the product of the lengths.
+    if n_name_chars > MAX_SUGGESTED_NAME_CHARS {
+        return None;
+    }
     let max_distance = (n_name_chars / 3).max(1);
     let mut best: Option<(&'a str, usize)> = None;
     let mut scratch = EditDistanceScratch::default();

@@ -551,15 +551,50 @@ impl Arena {
 
     /// All nodes reachable from `roots`, in increasing id order (a topological order).
     pub fn reachable(&self, roots: &[ExprId]) -> Vec<ExprId> {
-        let mut seen = vec![false; self.nodes.len()];
+        // Small expressions in a large arena are the common case while lowering (one per
+        // parameter or let), so the walk starts with a hash set, which costs what it visits;
+        // past a few thousand nodes a bitmap over the arena is cheaper.
+        const SPARSE_LIMIT: usize = 4096;
+        let mut seen = std::collections::HashSet::new();
         let mut stack: Vec<ExprId> = roots.to_vec();
         while let Some(id) = stack.pop() {
-            if std::mem::replace(&mut seen[id.index()], true) {
+            if !seen.insert(id.0) {
+                continue;
+            }
+            if seen.len() > SPARSE_LIMIT {
+                stack.push(id);
+                return self.reachable_dense(seen, stack);
+            }
+            stack.extend(self.children(id).iter());
+        }
+        let mut order: Vec<ExprId> = seen.into_iter().map(ExprId).collect();
+        order.sort_unstable();
+        order
+    }
+
+    /// [`Arena::reachable`] continued with a bitmap, from the nodes `seen` so far (whose
+    /// children are all on `stack` or seen) and the pending `stack`.
+    fn reachable_dense(
+        &self,
+        seen: std::collections::HashSet<u32>,
+        mut stack: Vec<ExprId>,
+    ) -> Vec<ExprId> {
+        let mut dense = vec![false; self.nodes.len()];
+        for &index in &seen {
+            dense[index as usize] = true;
+        }
+        // The node that overflowed the set was marked but its children not yet pushed.
+        if let Some(&id) = stack.last() {
+            stack.extend(self.children(id).iter());
+        }
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut dense[id.index()], true) {
                 continue;
             }
             stack.extend(self.children(id).iter());
         }
-        seen.iter()
+        dense
+            .iter()
             .enumerate()
             .filter(|(_, s)| **s)
             .map(|(i, _)| ExprId(i as u32))

@@ -32,3 +32,13 @@ fn did_you_mean_prefers_case_slips_then_nearest() {
     // Non-ASCII case folding counts as a case slip too.
     assert_eq!(did_you_mean("ΜM", ["μm"]), Some("μm"));
 }
+
+#[test]
+fn very_long_names_get_no_suggestion() {
+    let known = "a".repeat(64);
+    let typo = format!("{}b", "a".repeat(63));
+    assert_eq!(did_you_mean(&typo, [known.as_str()]), Some(known.as_str()));
+    let long_known = "a".repeat(10_000);
+    let long_typo = format!("{}b", "a".repeat(9_999));
+    assert_eq!(did_you_mean(&long_typo, [long_known.as_str()]), None);
+}
