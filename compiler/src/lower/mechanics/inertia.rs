@@ -15,7 +15,9 @@ use crate::units::Dimension;
 
 impl<'a> Lowerer<'a> {
     pub(crate) fn inertials(&mut self, decls: &[DeclId]) -> Option<Vec<ir::Inertial>> {
-        let kin = self.kinematics()?;
+        // Masses and inertias are checked even when the joint tree is broken, so that one
+        // error does not hide the others.
+        let kin = self.kinematics();
         let mut out = Vec::new();
         let mut ok = true;
         for &id in decls {
@@ -23,15 +25,17 @@ impl<'a> Lowerer<'a> {
             match decl.item {
                 ast::Item::Body(b) => {
                     self.check_props(&b.props, &["mass", "com", "inertia"], "a body");
-                    let pose = &kin.bodies[self.body_index[&id].0 as usize];
                     let name = self.qualified_name(id);
                     let mass = self.positive_mass(decl.scope, &b.props, &name, b.name.span);
                     let com = self.body_com(id);
                     let inertia = self.inertia(decl.scope, b, &name);
-                    let (Some(mass), Some(com), Some(inertia)) = (mass, com, inertia) else {
+                    let (Some(kin), Some(mass), Some(com), Some(inertia)) =
+                        (&kin, mass, com, inertia)
+                    else {
                         ok = false;
                         continue;
                     };
+                    let pose = &kin.bodies[self.body_index[&id].0 as usize];
                     let moved = self.mat_vec(&pose.rotation, &com);
                     let com_world = [0, 1, 2].map(|i| self.arena.add(pose.origin[i], moved[i]));
                     out.push(ir::Inertial {
@@ -48,7 +52,7 @@ impl<'a> Lowerer<'a> {
                     let name = self.qualified_name(id);
                     let mass = self.positive_mass(decl.scope, &pm.props, &name, pm.name.span);
                     let at = self.point_mass_position(id, pm);
-                    let (Some(mass), Some(point)) = (mass, at) else {
+                    let (true, Some(mass), Some(point)) = (kin.is_some(), mass, at) else {
                         ok = false;
                         continue;
                     };
