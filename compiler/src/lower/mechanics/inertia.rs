@@ -13,6 +13,11 @@ use crate::lower::scope::{DeclId, ScopeId};
 use crate::symbolic::expr::ExprId;
 use crate::units::Dimension;
 
+/// The smallest mass accepted: a mass of a microgram's billionth is no machine part, and far
+/// smaller ones (subnormal numbers, below 2.2e-308) give mass matrices whose products with
+/// lengths and speeds underflow.
+const MIN_MASS: f64 = 1e-15;
+
 impl<'a> Lowerer<'a> {
     pub(crate) fn inertials(&mut self, decls: &[DeclId]) -> Option<Vec<ir::Inertial>> {
         // Masses and inertias are checked even when the joint tree is broken, so that one
@@ -137,14 +142,32 @@ impl<'a> Lowerer<'a> {
         };
         let mass = self.scalar_of(scope, &p.value, Dimension::MASS, "a mass")?;
         match self.constant_value(mass) {
-            Some(v) if v > 0.0 && v.is_finite() => Some(mass),
-            Some(v) => {
+            Some(v) if v >= MIN_MASS && v.is_finite() => Some(mass),
+            Some(v) if v > 0.0 && v.is_finite() => {
                 self.error(
                     Diagnostic::error(
                         "non-positive-mass",
-                        format!("the mass of `{name}` is {v} kg"),
+                        format!("the mass of `{name}` is {} kg, too small to compute with", Number(v)),
+                    )
+                    .primary(p.value.span, format!("masses must be at least {} kg", Number(MIN_MASS)))
+                    .note("products of such a mass with lengths and speeds underflow double precision"),
+                );
+                None
+            }
+            Some(v) if v.is_finite() => {
+                self.error(
+                    Diagnostic::error(
+                        "non-positive-mass",
+                        format!("the mass of `{name}` is {} kg", Number(v)),
                     )
                     .primary(p.value.span, "masses must be positive"),
+                );
+                None
+            }
+            Some(v) => {
+                self.error(
+                    Diagnostic::error("non-finite-value", format!("the mass of `{name}` is {v}"))
+                        .primary(p.value.span, "this is not a finite number"),
                 );
                 None
             }
