@@ -7,7 +7,9 @@ use emtm_compiler::compiled::CompiledModel;
 use emtm_compiler::pipeline::{System, Timings};
 use emtm_compiler::symbolic::expr::{ExprId, Var};
 use emtm_compiler::symbolic::lagrange::Form;
-use emtm_compiler::symbolic::print::{to_latex, to_text, to_text_with_shared};
+use emtm_compiler::symbolic::print::{
+    latex_name, text_listing, to_latex_with_shared, to_text, to_text_with_shared,
+};
 use emtm_compiler::units;
 use emtm_runtime::linalg::spectrum::spectrum;
 use emtm_runtime::linalg::{cholesky_in_place, cholesky_solve_in_place};
@@ -158,37 +160,101 @@ pub fn equations(out: &mut dyn Write, system: &System) -> Result<()> {
 }
 
 pub fn latex(out: &mut dyn Write, system: &System) -> Result<()> {
-    let names = namer(system);
-    writeln!(out, "% model {}: M(q) \\ddot q = f", system.name)?;
-    writeln!(out, "\\begin{{align}}")?;
-    let roots = equation_roots(system);
-    for (k, (name, id)) in roots.iter().enumerate() {
-        let sep = if k + 1 == roots.len() { "" } else { " \\\\" };
-        writeln!(
-            out,
-            "  \\text{{{name}}} &= {}{sep}",
-            to_latex(&system.arena, *id, &names)
-        )?;
+    let coord = |k: u32| latex_name(&system.coords[k as usize].name);
+    let names = |var: Var| match var {
+        Var::Time => "t".to_string(),
+        Var::Coord(k) => coord(k),
+        Var::Rate(k) => format!("\\dot{{{}}}", coord(k)),
+        Var::State(k) => latex_name(&system.states[k as usize].name),
+        Var::Param(j) => latex_name(&system.params[j as usize].name),
+    };
+    writeln!(
+        out,
+        "% model {}: M(q) \\ddot{{q}} = f(q, \\dot{{q}}, x, t), \\dot{{x}} = g(q, \\dot{{q}}, x, t), SI units",
+        system.name
+    )?;
+    let n = system.n_coords();
+    let mut roots = Vec::new();
+    for i in 0..n {
+        for j in i..n {
+            roots.push((
+                format!("M_{{{},{}}}", i + 1, j + 1),
+                system.mass_matrix[i * n + j],
+            ));
+        }
     }
+    for (i, c) in system.coords.iter().enumerate() {
+        roots.push((
+            format!("f_{{{}}} \\, ({})", i + 1, latex_name(&c.name)),
+            system.forcing[i],
+        ));
+    }
+    for (s, &g) in system.states.iter().zip(&system.state_rates) {
+        roots.push((format!("\\dot{{{}}}", latex_name(&s.name)), g));
+    }
+    if roots.is_empty() {
+        writeln!(out, "% no equations")?;
+        return Ok(());
+    }
+    writeln!(out, "\\begin{{align}}")?;
+    write!(
+        out,
+        "{}",
+        to_latex_with_shared(&system.arena, &roots, &names)
+    )?;
     writeln!(out, "\\end{{align}}")?;
     Ok(())
 }
 
 pub fn json(out: &mut dyn Write, system: &System) -> Result<()> {
     let names = namer(system);
-    let text = |id: ExprId| to_text(&system.arena, id, &names);
     let n = system.n_coords();
+    // Every expression printed in one listing, the shared subexpressions named `s1`, `s2`, ...
+    // (`s_1`, ... if a name of the model already looks like that).
+    let mut roots: Vec<ExprId> = system.outputs.iter().map(|o| o.value).collect();
+    roots.extend(&system.mass_matrix);
+    roots.extend(&system.forcing);
+    roots.extend(&system.state_rates);
+    roots.extend([system.kinetic, system.potential]);
+    let model_names: Vec<String> = (0..system.coords.len() as u32)
+        .flat_map(|k| [Var::Coord(k), Var::Rate(k)])
+        .chain((0..system.states.len() as u32).map(Var::State))
+        .chain((0..system.params.len() as u32).map(Var::Param))
+        .chain([Var::Time])
+        .map(&names)
+        .collect();
+    let mut prefix = String::from("s");
+    while model_names.iter().any(|name| {
+        name.strip_prefix(prefix.as_str())
+            .is_some_and(|rest| !rest.is_empty() && rest.bytes().all(|b| b.is_ascii_digit()))
+    }) {
+        prefix.push('_');
+    }
+    let listing = text_listing(&system.arena, &roots, &names, &prefix);
+    let mut texts = listing.roots.into_iter();
+    let mut next = || texts.next().unwrap_or_default();
+    let outputs: Vec<Value> = system
+        .outputs
+        .iter()
+        .map(|o| json!({"name": o.name, "unit": o.unit_text, "value": next()}))
+        .collect();
+    let mass_matrix: Vec<Vec<String>> = (0..n).map(|_| (0..n).map(|_| next()).collect()).collect();
+    let forcing: Vec<String> = system.forcing.iter().map(|_| next()).collect();
+    let state_rates: Vec<String> = system.state_rates.iter().map(|_| next()).collect();
+    let kinetic = next();
+    let potential = next();
     let doc = json!({
         "model": system.name,
         "parameters": system.params.iter().map(|p| json!({"name": p.name, "value_si": p.value, "unit": p.unit_text})).collect::<Vec<_>>(),
         "coordinates": system.coords.iter().map(|c| json!({"name": c.name, "dimension": c.dim.describe()})).collect::<Vec<_>>(),
         "states": system.states.iter().map(|s| json!({"name": s.name, "dimension": s.dim.describe()})).collect::<Vec<_>>(),
-        "outputs": system.outputs.iter().map(|o| json!({"name": o.name, "unit": o.unit_text, "value": text(o.value)})).collect::<Vec<_>>(),
-        "mass_matrix": (0..n).map(|i| (0..n).map(|j| text(system.mass_matrix[i * n + j])).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        "forcing": system.forcing.iter().map(|&f| text(f)).collect::<Vec<_>>(),
-        "state_rates": system.state_rates.iter().map(|&g| text(g)).collect::<Vec<_>>(),
-        "kinetic_energy": text(system.kinetic),
-        "potential_energy": text(system.potential),
+        "shared": listing.shared.into_iter().map(|(name, value)| json!({"name": name, "value": value})).collect::<Vec<_>>(),
+        "outputs": outputs,
+        "mass_matrix": mass_matrix,
+        "forcing": forcing,
+        "state_rates": state_rates,
+        "kinetic_energy": kinetic,
+        "potential_energy": potential,
         "nodes": {"derived": system.nodes.derived, "simplified": system.nodes.simplified},
         "velocity_terms": match system.form { Form::Christoffel => "christoffel", Form::Momentum => "momentum" },
     });
