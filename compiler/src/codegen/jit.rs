@@ -17,22 +17,37 @@
 //! input live (and spilled across shim calls) from the top of the function. Outputs are stored
 //! as soon as they are computed, for the same reason.
 //!
+//! On x86-64 with AVX every entry point is a three-instruction trampoline, `vzeroupper` and a
+//! jump to the function (see [`UPPER_STATE_TRAMPOLINE`]). Cranelift writes its spills, reloads
+//! and register moves of floats with legacy-SSE instructions (`movdqu`, `movaps`) between VEX
+//! arithmetic (`vaddsd`, `vmulsd`), and legacy-SSE code run while the upper halves of the
+//! YMM/ZMM registers are dirty pays the SSE/AVX transition penalty on every such instruction.
+//! Whether they are dirty depends on the caller, not on the tape: the AVX-512 kernels of the
+//! mass-matrix check leave them dirty on models of 33 coordinates or more, and a planar chain of
+//! 33 links then ran 300 times slower than one of 32 (6.5 ms per evaluation instead of 22 µs,
+//! 45 times slower than the interpreter); any model compiled after dirty code slowed down alike.
+//! Clearing the state on entry costs a few cycles and makes the code's speed its own.
+//!
 //! All cranelift code of the compiler lives in this file.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::sync::Arc;
 
+use cranelift_codegen::binemit::Reloc;
 use cranelift_codegen::ir::condcodes::FloatCC;
 use cranelift_codegen::ir::immediates::Ieee64;
 use cranelift_codegen::ir::{
-    AbiParam, FuncRef, Function, Inst, InstBuilder, MemFlagsData, StackSlot, StackSlotData,
-    StackSlotKind, Type, UserFuncName, Value, types,
+    AbiParam, FuncRef, Function, Inst, InstBuilder, MemFlagsData, Signature, StackSlot,
+    StackSlotData, StackSlotKind, Type, UserFuncName, Value, types,
 };
+use cranelift_codegen::isa::TargetIsa;
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
-use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
+use cranelift_module::{
+    FuncId, Linkage, Module, ModuleReloc, ModuleRelocTarget, default_libcall_names,
+};
 
 use crate::codegen::interp::{TapeError, verify};
 use crate::codegen::libm;
@@ -187,7 +202,7 @@ pub fn compile_many_with(
     for (tape_idx, tape) in tapes.iter().enumerate() {
         verify(tape).map_err(|error| JitError::InvalidTape { tape_idx, error })?;
     }
-    let module = new_module(tapes, config)?;
+    let (module, clear_upper_state) = new_module(tapes, config)?;
     // The tables move to the heap before any code embeds their addresses; a boxed slice's
     // elements never move again, and `CodeMemory` keeps them alive as long as the code.
     let tables: Vec<Box<[TableData]>> = tapes
@@ -233,7 +248,12 @@ pub fn compile_many_with(
             .define_function(func_id, &mut context)
             .map_err(|error| JitError::Codegen(error.to_string()))?;
         module.clear_context(&mut context);
-        func_ids.push(func_id);
+        let entry_id = if clear_upper_state {
+            define_upper_state_trampoline(module, &entry_signature, func_id)?
+        } else {
+            func_id
+        };
+        func_ids.push(entry_id);
     }
     module
         .finalize_definitions()
@@ -290,7 +310,8 @@ unsafe impl Send for CodeMemory {}
 // SAFETY: see `Send`; no `&self` method of `CodeMemory` exists.
 unsafe impl Sync for CodeMemory {}
 
-fn new_module(tapes: &[&Tape], config: &JitConfig) -> Result<JITModule, JitError> {
+/// A module for `tapes`, and whether its entry points need [`UPPER_STATE_TRAMPOLINE`].
+fn new_module(tapes: &[&Tape], config: &JitConfig) -> Result<(JITModule, bool), JitError> {
     let mut flags = settings::builder();
     let verifier = if config.verify_ir { "true" } else { "false" };
     let largest_tape = tapes.iter().map(|tape| tape.ops.len()).max().unwrap_or(0);
@@ -315,13 +336,58 @@ fn new_module(tapes: &[&Tape], config: &JitConfig) -> Result<JITModule, JitError
         .map_err(|message| JitError::UnsupportedHost(message.to_string()))?
         .finish(settings::Flags::new(flags))
         .map_err(|error| JitError::UnsupportedHost(error.to_string()))?;
+    let clear_upper_state = emits_vex(&*isa);
     let mut builder = JITBuilder::with_isa(isa, default_libcall_names());
     // Register exactly the shims the tapes use, derived from the same match the interpreter
     // uses, so a new function cannot be forgotten here.
     for (name, address) in used_symbols(tapes) {
         builder.symbol(name, address);
     }
-    Ok(JITModule::new(builder))
+    Ok((JITModule::new(builder), clear_upper_state))
+}
+
+/// Whether cranelift generates VEX-encoded code for `isa`, which it mixes with legacy SSE.
+fn emits_vex(isa: &dyn TargetIsa) -> bool {
+    isa.name() == "x64"
+        && isa
+            .isa_flags()
+            .iter()
+            .any(|flag| flag.name == "has_avx" && flag.as_bool() == Some(true))
+}
+
+/// `vzeroupper; movabs r11, <function>; jmp r11`: the entry point of every function on x86-64
+/// with AVX. `vzeroupper` clears the upper halves of the vector registers and keeps their low
+/// 128 bits, so the `f64` argument in `xmm0` passes through; `r11` is a scratch register that
+/// carries no argument in either x86-64 calling convention. The absolute jump works wherever
+/// the function's memory lies.
+const UPPER_STATE_TRAMPOLINE: [u8; 16] = [
+    0xc5, 0xf8, 0x77, // vzeroupper
+    0x49, 0xbb, 0, 0, 0, 0, 0, 0, 0, 0, // movabs r11, imm64 (relocated)
+    0x41, 0xff, 0xe3, // jmp r11
+];
+
+/// Offset of the 64-bit immediate in [`UPPER_STATE_TRAMPOLINE`].
+const UPPER_STATE_TRAMPOLINE_TARGET: u32 = 5;
+
+/// Define an [`UPPER_STATE_TRAMPOLINE`] into `target` and return its id.
+fn define_upper_state_trampoline(
+    module: &mut JITModule,
+    signature: &Signature,
+    target: FuncId,
+) -> Result<FuncId, JitError> {
+    let trampoline = module
+        .declare_anonymous_function(signature)
+        .map_err(|error| JitError::Codegen(error.to_string()))?;
+    let reloc = ModuleReloc {
+        offset: UPPER_STATE_TRAMPOLINE_TARGET,
+        kind: Reloc::Abs8,
+        name: ModuleRelocTarget::user(0, target.as_u32()),
+        addend: 0,
+    };
+    module
+        .define_function_bytes(trampoline, 16, &UPPER_STATE_TRAMPOLINE, &[reloc])
+        .map_err(|error| JitError::Codegen(error.to_string()))?;
+    Ok(trampoline)
 }
 
 fn used_symbols(tapes: &[&Tape]) -> BTreeMap<&'static str, *const u8> {
@@ -698,5 +764,80 @@ fn float_cc(cmp: CmpOp) -> FloatCC {
         CmpOp::Eq => FloatCC::Equal,
         // Unordered counts as "not equal", as in IEEE and Rust.
         CmpOp::Ne => FloatCC::NotEqual,
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::codegen::tape::Reg;
+    use crate::symbolic::expr::eval_func1;
+
+    /// Whether the upper halves of YMM0–15 may be dirty (bit 2 of XINUSE), if this processor
+    /// reports it (`xgetbv` with ECX = 1).
+    fn upper_state_in_use() -> Option<bool> {
+        if !std::is_x86_feature_detected!("xsave")
+            || std::arch::x86_64::__cpuid_count(0xd, 1).eax & 4 == 0
+        {
+            return None;
+        }
+        let (low, _high): (u32, u32);
+        // SAFETY: CPUID says XGETBV with ECX = 1 exists; it only reads a register.
+        unsafe {
+            std::arch::asm!(
+                "xgetbv",
+                in("ecx") 1u32,
+                out("eax") low,
+                out("edx") _high,
+                options(nomem, nostack, preserves_flags),
+            );
+        }
+        Some(low & 4 != 0)
+    }
+
+    #[test]
+    fn entry_clears_the_upper_vector_state() {
+        if !std::is_x86_feature_detected!("avx") {
+            return;
+        }
+        // x y + sin(x y), with a shim call.
+        let tape = Tape {
+            ops: vec![
+                Op::Input(Input::State(0)),
+                Op::Input(Input::State(1)),
+                Op::Mul(Reg(0), Reg(1)),
+                Op::Call1(Func1::Sin, Reg(2)),
+                Op::Add(Reg(2), Reg(3)),
+            ],
+            outputs: vec![Reg(4)],
+            tables: Vec::new(),
+            n_state: 2,
+            n_param: 0,
+        };
+        let function = compile(&tape).expect("tape compiles");
+        let mut out = [0.0];
+        // What a caller's AVX code without `vzeroupper` leaves behind.
+        // SAFETY: AVX is available; the instruction only writes the clobbered ymm0.
+        unsafe {
+            std::arch::asm!(
+                "vpcmpeqd ymm0, ymm0, ymm0",
+                out("ymm0") _,
+                options(nomem, nostack, preserves_flags),
+            );
+        }
+        if upper_state_in_use() != Some(true) {
+            // This processor does not show the state; nothing to check.
+            return;
+        }
+        function.call(0.0, &[0.5, 2.0], &[], &mut out);
+        assert_eq!(
+            upper_state_in_use(),
+            Some(false),
+            "the entry clears the state"
+        );
+        assert_eq!(
+            out[0].to_bits(),
+            (1.0 + eval_func1(Func1::Sin, 1.0)).to_bits()
+        );
     }
 }
