@@ -116,6 +116,27 @@ pub fn compile(
     let start = Instant::now();
     let components = files.components(sources, diags);
     let models = files.models();
+    // Two models of one name would make `--model NAME` pick one silently.
+    let mut is_duplicate = false;
+    for (index, model) in models.iter().enumerate() {
+        if let Some(first) = models[..index]
+            .iter()
+            .find(|other| other.name.name == model.name.name)
+        {
+            diags.push(
+                Diagnostic::error(
+                    "duplicate-definition",
+                    format!("model `{}` is defined twice", model.name.name),
+                )
+                .primary(model.name.span, "defined again here")
+                .secondary(first.name.span, "first defined here"),
+            );
+            is_duplicate = true;
+        }
+    }
+    if is_duplicate {
+        return None;
+    }
     let model = match (&options.model, models.as_slice()) {
         (_, []) => {
             if !diags.has_errors() {
