@@ -552,9 +552,12 @@ impl Arena {
     /// All nodes reachable from `roots`, in increasing id order (a topological order).
     pub fn reachable(&self, roots: &[ExprId]) -> Vec<ExprId> {
         // Small expressions in a large arena are the common case while lowering (one per
-        // parameter or let), so the walk starts with a hash set, which costs what it visits;
-        // past a few thousand nodes a bitmap over the arena is cheaper.
+        // parameter or let), so there the walk starts with a hash set, which costs what it
+        // visits; in a small arena, or past a few thousand nodes, a bitmap is cheaper.
         const SPARSE_LIMIT: usize = 4096;
+        if self.nodes.len() <= 4 * SPARSE_LIMIT {
+            return self.reachable_dense(std::collections::HashSet::new(), roots.to_vec());
+        }
         let mut seen = std::collections::HashSet::new();
         let mut stack: Vec<ExprId> = roots.to_vec();
         while let Some(id) = stack.pop() {
@@ -584,7 +587,9 @@ impl Arena {
             dense[index as usize] = true;
         }
         // The node that overflowed the set was marked but its children not yet pushed.
-        if let Some(&id) = stack.last() {
+        if !seen.is_empty()
+            && let Some(&id) = stack.last()
+        {
             stack.extend(self.children(id).iter());
         }
         while let Some(id) = stack.pop() {
