@@ -1,5 +1,7 @@
 //! The `emtm` binary end to end: exit codes, written files, golden emitted equations.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -36,15 +38,10 @@ fn golden_equations(example: &str, golden: &str) {
         String::from_utf8_lossy(&out.stderr)
     );
     let text = String::from_utf8(out.stdout).expect("utf-8");
-    let path = root().join("tests/equations").join(golden);
-    if std::env::var_os("EMTM_UPDATE_GOLDEN").is_some() {
-        std::fs::write(&path, &text).expect("write golden");
-        return;
-    }
-    let expected = std::fs::read_to_string(&path).unwrap_or_default();
-    assert_eq!(
-        text, expected,
-        "emitted equations changed; rerun with EMTM_UPDATE_GOLDEN=1 if intended"
+    common::check_golden(
+        &root().join("tests/equations").join(golden),
+        &text,
+        "emitted equations",
     );
 }
 

@@ -116,3 +116,17 @@ impl Rng {
         lo + (hi - lo) * self.next_f64()
     }
 }
+
+/// Compare `text` with the golden file at `path`, or rewrite the file when the environment sets
+/// `EMTM_UPDATE_GOLDEN`. `what` names the text in the failure message.
+pub fn check_golden(path: &std::path::Path, text: &str, what: &str) {
+    if std::env::var_os("EMTM_UPDATE_GOLDEN").is_some() {
+        std::fs::write(path, text).expect("write golden");
+        return;
+    }
+    let expected = std::fs::read_to_string(path).unwrap_or_default();
+    assert_eq!(
+        text, expected,
+        "{what} changed; rerun with EMTM_UPDATE_GOLDEN=1 if intended"
+    );
+}

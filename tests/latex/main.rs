@@ -3,6 +3,9 @@
 //! the expression DAG, LaTeX that is structurally valid for every example, and — where
 //! `pdflatex` is installed — LaTeX that compiles.
 
+#[path = "../common/mod.rs"]
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -37,15 +40,10 @@ fn example(name: &str) -> PathBuf {
 
 fn golden_latex(model: &str, golden: &str) {
     let text = emit(&example(model), "latex");
-    let path = root().join("tests/latex").join(golden);
-    if std::env::var_os("EMTM_UPDATE_GOLDEN").is_some() {
-        std::fs::write(&path, &text).expect("write golden");
-        return;
-    }
-    let expected = std::fs::read_to_string(&path).unwrap_or_default();
-    assert_eq!(
-        text, expected,
-        "emitted LaTeX changed; rerun with EMTM_UPDATE_GOLDEN=1 if intended"
+    common::check_golden(
+        &root().join("tests/latex").join(golden),
+        &text,
+        "emitted LaTeX",
     );
 }
 
