@@ -134,6 +134,16 @@ pub(super) fn from_pest(file: FileId, source: &str, error: &Error<Rule>) -> Diag
             format!("this `{open_char}` is never closed"),
         );
     }
+    // A missing `;` is found only at the next line's first token; point at where it belongs.
+    if expected.contains(&"`;`")
+        && let Some(end) = end_of_previous_line_token(source, offset)
+    {
+        let start = source[..end]
+            .char_indices()
+            .next_back()
+            .map_or(end, |(index, _)| index);
+        diagnostic = diagnostic.secondary(Span::new(file, start, end), "expected `;` after this");
+    }
     let expects_operator = expected.contains(&OPERATOR);
     let word = rest.get(..found.len).unwrap_or_default();
     if found_keyword {
@@ -382,6 +392,24 @@ impl Found {
 
 /// The unit just before `offset`, when the text there reads like `2 kg ` or `[..] m/s ` and
 /// the error follows it: then the user most likely wrote a space inside a unit.
+/// The end of the last token before `offset` when it lies on an earlier line than `offset`
+/// (past spaces, blank lines and a `//` comment ending that line), else `None`.
+fn end_of_previous_line_token(source: &str, offset: usize) -> Option<usize> {
+    let before = source.get(..offset)?;
+    let trimmed = before.trim_end();
+    if !before[trimmed.len()..].contains('\n') {
+        return None;
+    }
+    let line_start = trimmed.rfind('\n').map_or(0, |index| index + 1);
+    let line = &trimmed[line_start..];
+    // A line comment is not code; a `//` inside a string is rare enough to ignore here.
+    let code = match line.find("//") {
+        Some(comment) => line[..comment].trim_end(),
+        None => line,
+    };
+    (!code.is_empty()).then(|| line_start + code.len())
+}
+
 fn unit_before(source: &str, offset: usize) -> Option<&str> {
     let before = source.get(..offset)?;
     let trimmed = before.trim_end_matches([' ', '\t']);

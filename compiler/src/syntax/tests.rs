@@ -675,3 +675,21 @@ fn spec_examples_parse() {
         "{n_ok} ok and {n_err} error blocks"
     );
 }
+
+/// A missing `;` is reported at the next line's first token, with a second label at the end
+/// of the line where it belongs — past a trailing comment and blank lines.
+#[test]
+fn a_missing_semicolon_is_pointed_at_where_it_belongs() {
+    let source = "model M {\n    param m: kg = 1 kg  // the mass\n\n    param l: m = 1 m;\n}\n";
+    let (_, diagnostics) = parse(FileId(0), source);
+    let diagnostic = diagnostics.first().expect("a syntax error");
+    let secondary = diagnostic
+        .labels
+        .iter()
+        .find(|label| !label.primary)
+        .expect("a label where the `;` belongs");
+    let at = secondary.span.start as usize..secondary.span.end as usize;
+    assert_eq!(&source[at.clone()], "g");
+    assert_eq!(at.end, source.find("kg  //").expect("kg") + 2);
+    assert_eq!(secondary.message, "expected `;` after this");
+}
