@@ -123,14 +123,11 @@ pub fn compile(
             .iter()
             .find(|other| other.name.name == model.name.name)
         {
-            diags.push(
-                Diagnostic::error(
-                    "duplicate-definition",
-                    format!("model `{}` is defined twice", model.name.name),
-                )
-                .primary(model.name.span, "defined again here")
-                .secondary(first.name.span, "first defined here"),
-            );
+            diags.push(Diagnostic::duplicate(
+                &format!("model `{}`", model.name.name),
+                model.name.span,
+                first.name.span,
+            ));
             is_duplicate = true;
         }
     }

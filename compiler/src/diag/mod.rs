@@ -92,6 +92,13 @@ impl Diagnostic {
     }
 
     #[must_use]
+    /// `duplicate-definition`: `what` (e.g. "model `A`") is defined at `again` after `first`.
+    pub fn duplicate(what: &str, again: Span, first: Span) -> Diagnostic {
+        Diagnostic::error("duplicate-definition", format!("{what} is defined twice"))
+            .primary(again, "defined again here")
+            .secondary(first, "first defined here")
+    }
+
     pub fn primary(mut self, span: Span, message: impl Into<String>) -> Diagnostic {
         self.labels.push(Label {
             span,

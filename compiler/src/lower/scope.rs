@@ -304,14 +304,11 @@ impl<'a> Flat<'a> {
         let qualified = self.qualified(scope, &name.name);
         let names = &mut self.scopes[scope.0 as usize].names;
         if let Some((_, first)) = names.get(&name.name) {
-            diags.push(
-                Diagnostic::error(
-                    "duplicate-definition",
-                    format!("`{qualified}` is defined twice"),
-                )
-                .primary(name.span, "defined again here")
-                .secondary(*first, "first defined here"),
-            );
+            diags.push(Diagnostic::duplicate(
+                &format!("`{qualified}`"),
+                name.span,
+                *first,
+            ));
             return false;
         }
         names.insert(name.name.clone(), (entity, name.span));

@@ -120,14 +120,11 @@ impl Files {
                     continue;
                 };
                 if let Some(first) = table.get(&c.name.name) {
-                    diags.push(
-                        Diagnostic::error(
-                            "duplicate-definition",
-                            format!("component `{}` is defined twice", c.name.name),
-                        )
-                        .primary(c.name.span, "defined again here")
-                        .secondary(first.name.span, "first defined here"),
-                    );
+                    diags.push(Diagnostic::duplicate(
+                        &format!("component `{}`", c.name.name),
+                        c.name.span,
+                        first.name.span,
+                    ));
                     continue;
                 }
                 table.insert(c.name.name.clone(), c);

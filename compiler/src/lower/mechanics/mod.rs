@@ -102,14 +102,11 @@ impl<'a> Lowerer<'a> {
                 let key = (decl.scope, m.name.name.clone());
                 if let Some((_, first)) = self.world_markers.get(&key) {
                     let first = *first;
-                    self.error(
-                        Diagnostic::error(
-                            "duplicate-definition",
-                            format!("world marker `{}` is defined twice", m.name.name),
-                        )
-                        .primary(m.name.span, "defined again here")
-                        .secondary(first, "first defined here"),
-                    );
+                    self.error(Diagnostic::duplicate(
+                        &format!("world marker `{}`", m.name.name),
+                        m.name.span,
+                        first,
+                    ));
                     continue;
                 }
                 self.world_markers.insert(key, (p, m.name.span));
@@ -138,17 +135,11 @@ impl<'a> Lowerer<'a> {
                     .iter()
                     .find(|f| f.name.name == m.name.name)
                 {
-                    self.error(
-                        Diagnostic::error(
-                            "duplicate-definition",
-                            format!(
-                                "marker `{}` of `{}` is defined twice",
-                                m.name.name, b.name.name
-                            ),
-                        )
-                        .primary(m.name.span, "defined again here")
-                        .secondary(first.name.span, "first defined here"),
-                    );
+                    self.error(Diagnostic::duplicate(
+                        &format!("marker `{}` of `{}`", m.name.name, b.name.name),
+                        m.name.span,
+                        first.name.span,
+                    ));
                 }
                 self.marker_position(body, index);
             }
