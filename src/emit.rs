@@ -22,7 +22,7 @@ fn namer(system: &System) -> impl Fn(Var) -> String + '_ {
         Var::Coord(k) => system.coords[k as usize].name.clone(),
         Var::Rate(k) => format!("der({})", system.coords[k as usize].name),
         Var::State(k) => system.states[k as usize].name.clone(),
-        Var::Param(j) => system.params[j as usize].name.clone(),
+        Var::Param(j) => system.input_name(j).to_string(),
     }
 }
 
@@ -38,6 +38,12 @@ pub fn summary(
     let states: Vec<&str> = system.states.iter().map(|s| s.name.as_str()).collect();
     writeln!(out, "  {}", name_list("coordinates", &coords))?;
     writeln!(out, "  {}", name_list("states", &states))?;
+    let discretes: Vec<&str> = system.discretes.iter().map(|d| d.name.as_str()).collect();
+    let events: Vec<&str> = system.events.iter().map(|e| e.name.as_str()).collect();
+    if !discretes.is_empty() || !events.is_empty() {
+        writeln!(out, "  {}", name_list("discrete variables", &discretes))?;
+        writeln!(out, "  {}", name_list("events", &events))?;
+    }
     if system.params.is_empty() {
         writeln!(out, "  parameters: none")?;
     } else {
@@ -156,6 +162,97 @@ pub fn equations(out: &mut dyn Write, system: &System) -> Result<()> {
         "V = {}",
         to_text(&system.arena, system.potential, &names)
     )?;
+    time_diagram(out, system, &names)
+}
+
+/// The discrete variables and events, with every expression in SI as the code evaluates it.
+fn time_diagram(out: &mut dyn Write, system: &System, names: &dyn Fn(Var) -> String) -> Result<()> {
+    use emtm_compiler::lower::ir::{Action, StateRef, Trigger};
+    use emtm_runtime::model::hybrid::{Direction, DiscreteKind};
+    if system.discretes.is_empty() && system.events.is_empty() {
+        return Ok(());
+    }
+    let text = |id: ExprId| to_text(&system.arena, id, names);
+    for discrete in &system.discretes {
+        let kind = match &discrete.kind {
+            DiscreteKind::Enum {
+                type_name,
+                variants,
+            } => {
+                format!("{type_name} {{ {} }}", variants.join(", "))
+            }
+            DiscreteKind::Int => "int".to_string(),
+            DiscreteKind::Bool => "bool".to_string(),
+        };
+        let var = emtm_runtime::model::hybrid::DiscreteVar {
+            name: discrete.name.clone(),
+            kind: discrete.kind.clone(),
+            initial: discrete.initial,
+        };
+        writeln!(
+            out,
+            "discrete {}: {kind} = {}",
+            discrete.name,
+            var.format_value(discrete.initial)
+        )?;
+    }
+    for event in &system.events {
+        let trigger = match &event.trigger {
+            Trigger::At(time) => format!("at t = {}", text(*time)),
+            Trigger::After { event, delay } => {
+                format!("after `{}` + {}", system.events[*event].name, text(*delay))
+            }
+            Trigger::When {
+                root,
+                direction,
+                hysteresis,
+                guard,
+            } => {
+                let direction = match direction {
+                    Direction::Rising => "rises through 0",
+                    Direction::Falling => "falls through 0",
+                    Direction::Both => "crosses 0",
+                };
+                let mut trigger = format!("when {} {direction}", text(*root));
+                if let Some(band) = hysteresis {
+                    trigger += &format!(", hysteresis {}", text(*band));
+                }
+                if let Some(guard) = guard {
+                    trigger += &format!(", if {}", text(*guard));
+                }
+                trigger
+            }
+        };
+        writeln!(out, "event {}: {trigger}", event.name)?;
+        for action in &event.actions {
+            let line = match action {
+                Action::Assign { var, value } => {
+                    let discrete = &system.discretes[*var];
+                    // A constant variant reads better by name than by index.
+                    let value = match (&discrete.kind, system.arena.as_const(*value)) {
+                        (DiscreteKind::Enum { variants, .. }, Some(index))
+                            if index >= 0.0 && (index as usize) < variants.len() =>
+                        {
+                            variants[index as usize].clone()
+                        }
+                        _ => text(*value),
+                    };
+                    format!("{} = {value}", discrete.name)
+                }
+                Action::Reinit { target, value } => {
+                    let name = match *target {
+                        StateRef::Coord(k) => system.coords[k as usize].name.clone(),
+                        StateRef::Rate(k) => format!("der({})", system.coords[k as usize].name),
+                        StateRef::State(k) => system.states[k as usize].name.clone(),
+                    };
+                    format!("reinit({name}, {})", text(*value))
+                }
+                Action::Stop { reason } => format!("stop {reason:?}"),
+                Action::Log { text } => format!("log {text:?}"),
+            };
+            writeln!(out, "  {line}")?;
+        }
+    }
     Ok(())
 }
 
@@ -166,7 +263,7 @@ pub fn latex(out: &mut dyn Write, system: &System) -> Result<()> {
         Var::Coord(k) => coord(k),
         Var::Rate(k) => format!("\\dot{{{}}}", coord(k)),
         Var::State(k) => latex_name(&system.states[k as usize].name),
-        Var::Param(j) => latex_name(&system.params[j as usize].name),
+        Var::Param(j) => latex_name(system.input_name(j)),
     };
     writeln!(
         out,

@@ -72,13 +72,19 @@ pub fn check(args: &ModelArgs) -> Result<ExitCode> {
     let (compiled, _, diags) = compile_model(args)?;
     match compiled {
         Some(c) if !diags.has_errors() => {
-            eprintln!(
-                "ok: model `{}` ({}, {}, {})",
-                c.system.name,
+            let mut parts = vec![
                 count(c.system.n_coords() as u64, "coordinate", "coordinates"),
                 count(c.system.states.len() as u64, "state", "states"),
-                count(c.system.params.len() as u64, "parameter", "parameters")
-            );
+                count(c.system.params.len() as u64, "parameter", "parameters"),
+            ];
+            if !c.system.discretes.is_empty() {
+                let n = c.system.discretes.len() as u64;
+                parts.push(count(n, "discrete variable", "discrete variables"));
+            }
+            if !c.system.events.is_empty() {
+                parts.push(count(c.system.events.len() as u64, "event", "events"));
+            }
+            eprintln!("ok: model `{}` ({})", c.system.name, parts.join(", "));
             Ok(ExitCode::SUCCESS)
         }
         _ => {

@@ -36,6 +36,15 @@ pub enum TopItem {
     Use(Use),
     Component(Component),
     Model(Model),
+    Enum(EnumDecl),
+}
+
+/// `enum Valve { lock, extend, retract }` — the values of a discrete variable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnumDecl {
+    pub name: Ident,
+    pub variants: Vec<Ident>,
+    pub span: Span,
 }
 
 /// `use std.hydraulics;` or `use "parts/boom.emtm";`
@@ -110,6 +119,97 @@ pub enum Item {
     Output(Output),
     Instance(Instance),
     Simulation(Simulation),
+    Discrete(Discrete),
+    Timeline(Timeline),
+}
+
+/// `discrete valve: Valve = lock;` — a value that only events change. The type is an enum's
+/// name, `int` or `bool`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Discrete {
+    pub name: Ident,
+    pub ty: Ident,
+    pub initial: Expr,
+    pub span: Span,
+}
+
+/// `timeline { event ... }` — the time diagram.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Timeline {
+    pub events: Vec<Event>,
+    pub span: Span,
+}
+
+/// `event boom_up when length(lift_cyl) >= 1.3 m { valve = lock; }`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event {
+    pub name: Ident,
+    pub trigger: Trigger,
+    pub actions: Vec<Action>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Trigger {
+    /// `at 2 s`
+    At { time: Expr, span: Span },
+    /// `after boom_up + 1.5 s` (no delay: `after boom_up`)
+    After {
+        event: Ident,
+        delay: Option<Expr>,
+        span: Span,
+    },
+    /// `when h < 0 m`, `when x crosses 1 m and valve == extend hysteresis 1 mm`. A crossing
+    /// condition is a `Binary` with [`BinOp::Crosses`] at the top, and its further conditions
+    /// are joined with `and` on its right.
+    When {
+        condition: Expr,
+        hysteresis: Option<Expr>,
+        span: Span,
+    },
+}
+
+impl Trigger {
+    pub fn span(&self) -> Span {
+        match self {
+            Trigger::At { span, .. } | Trigger::After { span, .. } | Trigger::When { span, .. } => {
+                *span
+            }
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    /// `valve = extend;`
+    Assign {
+        target: Path,
+        value: Expr,
+        span: Span,
+    },
+    /// `reinit(v, -e * v);` or `reinit(der(z), 0 m/s);`
+    Reinit {
+        target: Path,
+        /// The target is written `der(joint)`: the joint's rate.
+        rate: bool,
+        value: Expr,
+        span: Span,
+    },
+    /// `stop "cycle complete";`
+    Stop { reason: Option<String>, span: Span },
+    /// `log "boom up";`
+    Log { text: String, span: Span },
+}
+
+impl Action {
+    pub fn span(&self) -> Span {
+        match self {
+            Action::Assign { span, .. }
+            | Action::Reinit { span, .. }
+            | Action::Stop { span, .. }
+            | Action::Log { span, .. } => *span,
+        }
+    }
 }
 
 /// `param m_cargo: kg = 450 kg;` (the unit is optional: dimensionless then, or inferred from
@@ -333,6 +433,8 @@ pub enum BinOp {
     Ne,
     And,
     Or,
+    /// `a crosses b`: only at the top of a `when` condition.
+    Crosses,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -382,4 +484,46 @@ pub enum ExprKind {
         base: Box<Expr>,
         field: Ident,
     },
+    /// `true`, `false`
+    Bool(bool),
+    /// `match valve { lock => a, extend | retract => b, _ => c }`
+    Match {
+        scrutinee: Box<Expr>,
+        arms: Vec<MatchArm>,
+    },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct MatchArm {
+    pub patterns: Vec<Pattern>,
+    pub value: Expr,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pattern {
+    /// An enum variant.
+    Name(Ident),
+    /// An integer.
+    Int {
+        value: i64,
+        span: Span,
+    },
+    Bool {
+        value: bool,
+        span: Span,
+    },
+    /// `_`: every value not matched by an earlier arm.
+    Wildcard(Span),
+}
+
+impl Pattern {
+    pub fn span(&self) -> Span {
+        match self {
+            Pattern::Name(ident) => ident.span,
+            Pattern::Int { span, .. } | Pattern::Bool { span, .. } | Pattern::Wildcard(span) => {
+                *span
+            }
+        }
+    }
 }

@@ -8,12 +8,14 @@
 
 use std::time::Instant;
 
+use emtm_runtime::model::hybrid::{self, DiscreteVar, EventSpec};
 use emtm_runtime::model::{Dims, Model};
 
 use crate::codegen::hoist::hoist_parameters;
 use crate::codegen::interp::Interpreter;
 use crate::codegen::jit::{self, JitFunction};
 use crate::codegen::tape::{Input, Tape, VarLayout};
+use crate::lower::ir;
 use crate::pipeline::System;
 use crate::symbolic::expr::{ExprId, Var};
 use crate::symbolic::solve::solve_accelerations;
@@ -73,18 +75,115 @@ pub struct Tapes {
     pub outputs: Tape,
     pub energy: Tape,
     pub initial: Tape,
-    /// Computes the hoisted parameter-only values from the user's parameters.
+    /// Computes the hoisted values from the user's parameters and the discrete values.
     pub prelude: Tape,
-    /// Length of the prepared parameter vector: user parameters, then the prelude's values.
+    /// The events' zero-crossing functions.
+    pub roots: Tape,
+    /// Every value an event refers to, by slot.
+    pub event_values: Tape,
+    /// Length of the prepared parameter vector: user parameters, discrete values, then the
+    /// prelude's values.
     pub n_prepared: usize,
 }
 
+/// The events of a system in the runtime's form, with the expressions of their slots and
+/// roots.
+pub struct EventTables {
+    pub specs: Vec<EventSpec>,
+    pub roots: Vec<ExprId>,
+    pub values: Vec<ExprId>,
+}
+
+impl EventTables {
+    pub fn build(system: &System) -> EventTables {
+        let n = system.n_coords() as u32;
+        let mut roots = Vec::new();
+        let mut values = Vec::new();
+        let slot = |values: &mut Vec<ExprId>, expr: ExprId| {
+            values.push(expr);
+            values.len() - 1
+        };
+        let mut specs = Vec::new();
+        for event in &system.events {
+            let trigger = match &event.trigger {
+                ir::Trigger::At(time) => hybrid::Trigger::At {
+                    time: slot(&mut values, *time),
+                },
+                ir::Trigger::After { event, delay } => hybrid::Trigger::After {
+                    event: *event,
+                    delay: slot(&mut values, *delay),
+                },
+                ir::Trigger::When {
+                    root,
+                    direction,
+                    hysteresis,
+                    guard,
+                } => {
+                    roots.push(*root);
+                    hybrid::Trigger::When {
+                        root: roots.len() - 1,
+                        direction: *direction,
+                        hysteresis: hysteresis.map(|h| slot(&mut values, h)),
+                        guard: guard.map(|g| slot(&mut values, g)),
+                    }
+                }
+            };
+            let actions = event
+                .actions
+                .iter()
+                .map(|action| match action {
+                    ir::Action::Assign { var, value } => hybrid::Action::Assign {
+                        var: *var,
+                        value: slot(&mut values, *value),
+                    },
+                    ir::Action::Reinit { target, value } => hybrid::Action::Reinit {
+                        y_index: match *target {
+                            ir::StateRef::Coord(k) => k,
+                            ir::StateRef::Rate(k) => n + k,
+                            ir::StateRef::State(k) => 2 * n + k,
+                        } as usize,
+                        value: slot(&mut values, *value),
+                    },
+                    ir::Action::Stop { reason } => hybrid::Action::Stop {
+                        reason: reason.clone(),
+                    },
+                    ir::Action::Log { text } => hybrid::Action::Log { text: text.clone() },
+                })
+                .collect();
+            let shown = event
+                .shown
+                .iter()
+                .map(|shown| hybrid::Shown {
+                    label: shown.label.clone(),
+                    slot: slot(&mut values, shown.value),
+                    scale: shown.scale,
+                    unit: shown.unit.clone(),
+                })
+                .collect();
+            specs.push(EventSpec {
+                name: event.name.clone(),
+                trigger,
+                actions,
+                trigger_text: event.trigger_text.clone(),
+                shown,
+            });
+        }
+        EventTables {
+            specs,
+            roots,
+            values,
+        }
+    }
+}
+
 impl Tapes {
-    pub fn build(system: &System) -> Tapes {
+    pub fn build(system: &System, events: &EventTables) -> Tapes {
         let n = system.n_coords();
         let layout = SolverLayout { n_coords: n };
         let n_y = 2 * n + system.states.len();
-        let n_p = system.params.len();
+        // Discrete values are inputs like the parameters, so what depends only on both is
+        // hoisted into the prelude, which runs again after each mode change.
+        let n_p = system.params.len() + system.discretes.len();
         let mut roots: Vec<ExprId> = system.mass_matrix.clone();
         roots.extend(&system.forcing);
         roots.extend(&system.state_rates);
@@ -93,6 +192,9 @@ impl Tapes {
         let n_outputs = system.outputs.len();
         roots.push(system.kinetic);
         roots.push(system.potential);
+        let n_before_events = roots.len();
+        roots.extend(&events.roots);
+        roots.extend(&events.values);
         let n_before_solved = roots.len();
         let mut arena = system.arena.clone();
         let has_solved = (1..=MAX_SOLVED_COORDS).contains(&n);
@@ -108,7 +210,9 @@ impl Tapes {
         let n_prepared = n_p + hoisted.prelude.len();
         let (evaluated_roots, solved_roots) = hoisted.roots.split_at(n_before_solved);
         let (dynamics_roots, rest) = evaluated_roots.split_at(n_dynamics);
-        let (output_roots, energy_roots) = rest.split_at(n_outputs);
+        let (output_roots, rest) = rest.split_at(n_outputs);
+        let (energy_roots, rest) = rest.split_at(n_before_events - n_dynamics - n_outputs);
+        let (event_roots, event_values) = rest.split_at(events.roots.len());
         let tape =
             |roots: &[ExprId], n_param: usize| Tape::build(&arena, roots, &layout, n_y, n_param);
         Tapes {
@@ -118,6 +222,8 @@ impl Tapes {
             energy: tape(energy_roots, n_prepared),
             initial: tape(&system.initial, n_prepared),
             prelude: tape(&hoisted.prelude, n_p),
+            roots: tape(event_roots, n_prepared),
+            event_values: tape(event_values, n_prepared),
             n_prepared,
         }
     }
@@ -138,6 +244,12 @@ pub struct CompiledModel {
     energy: Code,
     initial: Code,
     prelude: Code,
+    roots: Code,
+    event_values: Code,
+    discrete_vars: Vec<DiscreteVar>,
+    events: Vec<EventSpec>,
+    n_roots: usize,
+    n_event_values: usize,
     n_prepared: usize,
     /// Seconds spent generating code.
     pub codegen_seconds: f64,
@@ -161,7 +273,8 @@ impl std::error::Error for BuildError {}
 impl CompiledModel {
     pub fn build(system: &System, backend: Backend) -> Result<CompiledModel, BuildError> {
         let start = Instant::now();
-        let tapes = Tapes::build(system);
+        let event_tables = EventTables::build(system);
+        let tapes = Tapes::build(system, &event_tables);
         let dynamics_ops = tapes.dynamics.ops.len();
         let solved_ops = tapes.solved.as_ref().map(|tape| tape.ops.len());
         let n_prepared = tapes.n_prepared;
@@ -172,6 +285,8 @@ impl CompiledModel {
             tapes.energy,
             tapes.initial,
             tapes.prelude,
+            tapes.roots,
+            tapes.event_values,
         ];
         all_tapes.extend(tapes.solved);
         let mut codes = match backend {
@@ -198,8 +313,23 @@ impl CompiledModel {
                 .next()
                 .ok_or_else(|| BuildError("missing function".into()))
         };
-        let [dynamics, outputs, energy, initial, prelude] =
-            [next()?, next()?, next()?, next()?, next()?];
+        let [
+            dynamics,
+            outputs,
+            energy,
+            initial,
+            prelude,
+            roots,
+            event_values,
+        ] = [
+            next()?,
+            next()?,
+            next()?,
+            next()?,
+            next()?,
+            next()?,
+            next()?,
+        ];
         let solved = if has_solved { Some(next()?) } else { None };
         Ok(CompiledModel {
             dims: Dims {
@@ -219,6 +349,20 @@ impl CompiledModel {
             energy,
             initial,
             prelude,
+            roots,
+            event_values,
+            discrete_vars: system
+                .discretes
+                .iter()
+                .map(|d| DiscreteVar {
+                    name: d.name.clone(),
+                    kind: d.kind.clone(),
+                    initial: d.initial,
+                })
+                .collect(),
+            n_roots: event_tables.roots.len(),
+            n_event_values: event_tables.values.len(),
+            events: event_tables.specs,
             n_prepared,
             codegen_seconds: start.elapsed().as_secs_f64(),
             dynamics_ops,
@@ -226,9 +370,16 @@ impl CompiledModel {
         })
     }
 
-    /// The prepared parameter vector for the default parameter values.
+    /// The prepared parameter vector for the default parameter values and the initial modes.
     pub fn default_params(&self) -> Vec<f64> {
-        self.prepare_params(&self.param_values)
+        self.prepare_params(&self.inputs(&self.param_values))
+    }
+
+    /// The input of [`Model::prepare_params`] for user parameters `p` at the initial modes.
+    pub fn inputs(&self, p: &[f64]) -> Vec<f64> {
+        let mut inputs = p.to_vec();
+        inputs.extend(self.discrete_vars.iter().map(|d| d.initial));
+        inputs
     }
 
     /// Kinetic and potential energy at `(t, y)` for the prepared parameter vector `p`.
@@ -260,12 +411,25 @@ impl Model for CompiledModel {
         self.output_names.clone()
     }
 
+    /// `p` is the parameters followed by the discrete values; the parameters alone stand for
+    /// the initial modes. The generated code reads every input, so any other length gets NaN
+    /// inputs rather than a read past the end.
     fn prepare_params(&self, p: &[f64]) -> Vec<f64> {
-        let mut prepared = vec![0.0; self.n_prepared];
-        prepared[..p.len()].copy_from_slice(p);
+        let n_inputs = self.dims.n_params + self.discrete_vars.len();
+        let mut prepared = vec![f64::NAN; self.n_prepared];
+        let given = p.len().min(n_inputs);
+        prepared[..given].copy_from_slice(&p[..given]);
+        if p.len() == self.dims.n_params {
+            for (slot, var) in prepared[p.len()..n_inputs]
+                .iter_mut()
+                .zip(&self.discrete_vars)
+            {
+                *slot = var.initial;
+            }
+        }
         let zeros = vec![0.0; self.dims.n_y()];
-        let (user, derived) = prepared.split_at_mut(p.len());
-        self.prelude.call(0.0, &zeros, user, derived);
+        let (inputs, derived) = prepared.split_at_mut(n_inputs);
+        self.prelude.call(0.0, &zeros, inputs, derived);
         prepared
     }
 
@@ -290,5 +454,29 @@ impl Model for CompiledModel {
 
     fn eval_outputs(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
         self.outputs.call(t, y, p, out);
+    }
+
+    fn discrete_vars(&self) -> &[DiscreteVar] {
+        &self.discrete_vars
+    }
+
+    fn events(&self) -> &[EventSpec] {
+        &self.events
+    }
+
+    fn n_roots(&self) -> usize {
+        self.n_roots
+    }
+
+    fn eval_roots(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        self.roots.call(t, y, p, out);
+    }
+
+    fn n_event_values(&self) -> usize {
+        self.n_event_values
+    }
+
+    fn eval_event_values(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        self.event_values.call(t, y, p, out);
     }
 }

@@ -54,6 +54,10 @@ pub struct System {
     pub coords: Vec<ir::Coord>,
     pub states: Vec<ir::StateVar>,
     pub outputs: Vec<ir::Output>,
+    /// Discrete variables: inputs after the parameters.
+    pub discretes: Vec<ir::Discrete>,
+    /// The time diagram.
+    pub events: Vec<ir::Event>,
     /// n × n row-major, symmetric.
     pub mass_matrix: Vec<ExprId>,
     pub forcing: Vec<ExprId>,
@@ -77,6 +81,26 @@ impl System {
 
     pub fn param_values(&self) -> Vec<f64> {
         self.params.iter().map(|p| p.value).collect()
+    }
+
+    /// The inputs of the generated code at the start of a run: the default parameter values
+    /// followed by the initial discrete values.
+    pub fn input_values(&self) -> Vec<f64> {
+        let mut values = self.param_values();
+        values.extend(self.discretes.iter().map(|d| d.initial));
+        values
+    }
+
+    /// The name of input `j` (`Var::Param(j)`): a parameter or a discrete variable.
+    pub fn input_name(&self, j: u32) -> &str {
+        let j = j as usize;
+        match self.params.get(j) {
+            Some(param) => &param.name,
+            None => self
+                .discretes
+                .get(j - self.params.len())
+                .map_or("?", |d| d.name.as_str()),
+        }
     }
 
     /// Names of the entries of y.
@@ -115,6 +139,7 @@ pub fn compile(
 
     let start = Instant::now();
     let components = files.components(sources, diags);
+    let enums = files.enums(diags);
     let models = files.models();
     // Two models of one name would make `--model NAME` pick one silently.
     let mut is_duplicate = false;
@@ -169,7 +194,12 @@ pub fn compile(
             }
         },
     };
-    let lowered = crate::lower::lower_model(model, &components, &options.overrides, diags);
+    let context = crate::lower::Context {
+        components: &components,
+        enums: &enums,
+        sources,
+    };
+    let lowered = crate::lower::lower_model(model, &context, &options.overrides, diags);
     timings.lower = start.elapsed().as_secs_f64();
     let lowered = lowered?;
     if diags.has_errors() {
@@ -224,6 +254,12 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     }
     let (best, arena) = best.expect("invariant: at least one form is derived");
     lowered.arena = arena;
+    if options.simplify {
+        // Root functions run at every step: they get the same simplification as the dynamics.
+        let start = Instant::now();
+        simplify_events(&mut lowered.arena, &mut lowered.events);
+        timings.simplify += start.elapsed().as_secs_f64();
+    }
 
     let mut initial: Vec<ExprId> = lowered.coords.iter().map(|c| c.initial).collect();
     initial.extend(lowered.coords.iter().map(|c| c.initial_rate));
@@ -235,6 +271,8 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         coords: lowered.coords,
         states: lowered.states,
         outputs: lowered.outputs,
+        discretes: lowered.discretes,
+        events: lowered.events,
         mass_matrix: best.mass_matrix,
         forcing: best.forcing,
         state_rates: best.state_rates,
@@ -244,6 +282,53 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         simulation: lowered.simulation,
         nodes: best.nodes,
         form: best.form,
+    }
+}
+
+/// Every expression of the time diagram, simplified together (they share subexpressions).
+fn simplify_events(arena: &mut Arena, events: &mut [ir::Event]) {
+    fn slots(event: &mut ir::Event) -> Vec<&mut ExprId> {
+        let mut slots: Vec<&mut ExprId> = Vec::new();
+        match &mut event.trigger {
+            ir::Trigger::At(time) => slots.push(time),
+            ir::Trigger::After { delay, .. } => slots.push(delay),
+            ir::Trigger::When {
+                root,
+                hysteresis,
+                guard,
+                ..
+            } => {
+                slots.push(root);
+                slots.extend(hysteresis.as_mut());
+                slots.extend(guard.as_mut());
+            }
+        }
+        for action in &mut event.actions {
+            match action {
+                ir::Action::Assign { value, .. } | ir::Action::Reinit { value, .. } => {
+                    slots.push(value);
+                }
+                ir::Action::Stop { .. } | ir::Action::Log { .. } => {}
+            }
+        }
+        slots.extend(event.shown.iter_mut().map(|shown| &mut shown.value));
+        slots
+    }
+    let roots: Vec<ExprId> = events
+        .iter_mut()
+        .flat_map(|event| slots(event).into_iter().map(|id| *id))
+        .collect();
+    if roots.is_empty() {
+        return;
+    }
+    let simplified = simplify_smallest(arena, &roots);
+    let mut next = simplified.into_iter();
+    for event in events.iter_mut() {
+        for slot in slots(event) {
+            if let Some(id) = next.next() {
+                *slot = id;
+            }
+        }
     }
 }
 

@@ -11,6 +11,13 @@
 //!
 //! The runtime never depends on the compiler; hand-written models (tests, benchmarks) implement
 //! the same trait. Evaluation must not allocate: the solvers call it in their inner loop.
+//!
+//! A model may also have discrete variables and events ([`hybrid`]); every method has a
+//! default for models without them.
+
+pub mod hybrid;
+
+use hybrid::{DiscreteVar, EventSpec};
 
 /// Sizes of a model's vectors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,9 +56,11 @@ pub trait Model: Send + Sync {
     /// Names of the outputs, in [`Model::eval_outputs`] order.
     fn output_names(&self) -> Vec<String>;
 
-    /// The parameter vector the other methods receive, for the user's parameters `p`
-    /// (length `n_params`): `p` followed by whatever the model computes from the parameters
-    /// alone. It is called once per parameter set, so that work leaves the inner loop.
+    /// The parameter vector the other methods receive, for the user's parameters followed by
+    /// the current discrete values (length `n_params + discrete_vars().len()`): that input
+    /// followed by whatever the model computes from it alone. It is called once per parameter
+    /// set and again whenever an event changes a discrete value, so that work leaves the inner
+    /// loop.
     fn prepare_params(&self, p: &[f64]) -> Vec<f64> {
         p.to_vec()
     }
@@ -81,4 +90,37 @@ pub trait Model: Send + Sync {
 
     /// Write the outputs (length `n_outputs`) for the prepared parameter vector `p`.
     fn eval_outputs(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);
+
+    /// The discrete variables, in the order their values follow the parameters in the input
+    /// of [`Model::prepare_params`].
+    fn discrete_vars(&self) -> &[DiscreteVar] {
+        &[]
+    }
+
+    /// The events of the time diagram, in declaration order (the order in which events that
+    /// fire at the same instant are processed).
+    fn events(&self) -> &[EventSpec] {
+        &[]
+    }
+
+    /// Number of zero-crossing functions [`Model::eval_roots`] writes.
+    fn n_roots(&self) -> usize {
+        0
+    }
+
+    /// Write the zero-crossing functions (length [`Model::n_roots`]).
+    fn eval_roots(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        let _ = (t, y, p, out);
+    }
+
+    /// Length of the vector [`Model::eval_event_values`] writes.
+    fn n_event_values(&self) -> usize {
+        0
+    }
+
+    /// Write every slot the events refer to ([`hybrid::Trigger`], [`hybrid::Action`]) at
+    /// `(t, y)`.
+    fn eval_event_values(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        let _ = (t, y, p, out);
+    }
 }

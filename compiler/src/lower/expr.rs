@@ -158,12 +158,20 @@ impl<'a> Lowerer<'a> {
                     value,
                     dim: a.dim,
                     boolean: a.boolean && b.boolean,
+                    enumeration: a.enumeration,
                 })
             }
             ExprKind::Call { func, args } => self.call(scope, func, args, expr.span),
             ExprKind::Field { base, field } => {
                 let typed = self.expr(scope, base)?;
                 self.field(typed, field)
+            }
+            ExprKind::Bool(value) => {
+                let id = self.arena.constant(if *value { 1.0 } else { 0.0 });
+                Some(Typed::boolean(id))
+            }
+            ExprKind::Match { scrutinee, arms } => {
+                self.match_expr(scope, scrutinee, arms, expr.span)
             }
         }
     }
@@ -285,9 +293,37 @@ impl<'a> Lowerer<'a> {
         rhs: &ast::Expr,
         span: Span,
     ) -> Option<Typed> {
+        if op == BinOp::Crosses {
+            self.error(
+                Diagnostic::error(
+                    "syntax-error",
+                    "`crosses` can only start a `when` condition",
+                )
+                .primary(span, "not at the top of an event trigger")
+                .help("write `event name when x crosses 1 m { ... }`"),
+            );
+            return None;
+        }
+        if matches!(op, BinOp::Eq | BinOp::Ne) {
+            // Enum and truth values are compared here; quantities fall through.
+            if let Some(typed) = self.equality(scope, op, lhs, rhs)? {
+                return Some(typed);
+            }
+        }
         let a = self.expr(scope, lhs);
         let b = self.expr(scope, rhs);
         let (a, b) = (a?, b?);
+        for (t, t_span) in [(&a, lhs.span), (&b, rhs.span)] {
+            if let Some(e) = t.enumeration {
+                let name = self.enums[e as usize].name.name.clone();
+                self.error(
+                    Diagnostic::error("type-mismatch", "an enum value is not a number")
+                        .primary(t_span, format!("this is a `{name}` value"))
+                        .help("compare it with `==` or `!=`, or select on it with `match`"),
+                );
+                return None;
+            }
+        }
         match op {
             BinOp::Add | BinOp::Sub => {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
@@ -313,6 +349,7 @@ impl<'a> Lowerer<'a> {
                     value,
                     dim: a.dim,
                     boolean: false,
+                    enumeration: None,
                 })
             }
             BinOp::Mul => {
@@ -325,6 +362,7 @@ impl<'a> Lowerer<'a> {
                                 value: other,
                                 dim,
                                 boolean: false,
+                                enumeration: None,
                             },
                             |arena, x| arena.mul(s, x),
                         )
@@ -348,6 +386,7 @@ impl<'a> Lowerer<'a> {
                     value,
                     dim,
                     boolean: false,
+                    enumeration: None,
                 })
             }
             BinOp::Div => {
@@ -364,6 +403,7 @@ impl<'a> Lowerer<'a> {
                 Some(Typed { dim, ..t })
             }
             BinOp::Pow => self.power(&a, lhs.span, &b, rhs.span),
+            BinOp::Crosses => None,
             BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge | BinOp::Eq | BinOp::Ne => {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
                 let (Some(x), Some(y)) = (a.as_scalar(), b.as_scalar()) else {
@@ -484,7 +524,7 @@ impl<'a> Lowerer<'a> {
     }
 
     /// Both operands must have the same shape and dimension.
-    fn same_kind(
+    pub(super) fn same_kind(
         &mut self,
         a: &Typed,
         a_span: Span,
@@ -493,7 +533,7 @@ impl<'a> Lowerer<'a> {
         what: &str,
     ) -> Option<()> {
         let same_shape = std::mem::discriminant(&a.value) == std::mem::discriminant(&b.value);
-        if !same_shape || a.boolean != b.boolean {
+        if !same_shape || a.boolean != b.boolean || a.enumeration != b.enumeration {
             self.error(
                 Diagnostic::error("type-mismatch", format!("{what} have different shapes"))
                     .primary(b_span, format!("this is {}", b.shape_name()))
@@ -526,7 +566,7 @@ impl<'a> Lowerer<'a> {
         Typed { value, ..t }
     }
 
-    fn zip_value(
+    pub(super) fn zip_value(
         &mut self,
         a: Value,
         b: Value,
@@ -630,6 +670,18 @@ impl<'a> Lowerer<'a> {
             index += 1;
         }
         let first = &segments[index];
+        // `Valve.extend`: an enum's name is never shadowed by a missing declaration.
+        if segments.len() == index + 2
+            && !self
+                .flat
+                .scope(current_scope)
+                .names
+                .contains_key(&first.name)
+            && let Some(e) = self.enum_by_name(&first.name)
+        {
+            let variant = self.qualified_variant(e, &segments[index + 1])?;
+            return Some(Target::Value(variant));
+        }
         let mut target = self.lookup(current_scope, first)?;
         for seg in &segments[index + 1..] {
             target = match target {
@@ -708,6 +760,21 @@ impl<'a> Lowerer<'a> {
                     let id = self.arena.constant(std::f64::consts::PI);
                     return Some(Target::Value(Typed::scalar(id, Dimension::DIMENSIONLESS)));
                 }
+                if let Some(variant) = self.contextual_variant(&name.name) {
+                    return Some(Target::Value(variant));
+                }
+                if let Some(e) = self.expected_enum
+                    && self.variant_elsewhere_note(&name.name).is_none()
+                    && !self.flat.scope(scope).names.contains_key(&name.name)
+                {
+                    // A misspelt variant where a variant is expected.
+                    let decl = self.enums[e as usize];
+                    let names = decl.variants.iter().map(|v| v.name.as_str());
+                    if crate::diag::suggest::did_you_mean(&name.name, names).is_some() {
+                        self.unknown_variant(e, name);
+                        return None;
+                    }
+                }
                 self.unknown_name(scope, name);
                 None
             }
@@ -720,7 +787,9 @@ impl<'a> Lowerer<'a> {
         candidates.sort_unstable();
         let mut d = Diagnostic::error("unknown-name", format!("unknown name `{}`", name.name))
             .primary(name.span, "not defined in this model");
-        if let Some(s) =
+        if let Some(note) = self.variant_elsewhere_note(&name.name) {
+            d = d.note(note);
+        } else if let Some(s) =
             crate::diag::suggest::did_you_mean(&name.name, candidates.iter().map(String::as_str))
         {
             d = d.help(format!("did you mean `{s}`?"));
@@ -869,6 +938,7 @@ impl<'a> Lowerer<'a> {
                 let v = self.coord_var(k);
                 Some(Typed::scalar(v, dim))
             }
+            ast::Item::Discrete(discrete) => self.discrete_value(id, discrete),
             other => {
                 let what = item_kind_name(other);
                 let name = self.qualified_name(id);
@@ -974,6 +1044,8 @@ pub(crate) fn item_kind_name(item: &ast::Item) -> &'static str {
         ast::Item::Output(_) => "an output",
         ast::Item::Instance(_) => "a component instance",
         ast::Item::Simulation(_) => "the simulation block",
+        ast::Item::Discrete(_) => "a discrete variable",
+        ast::Item::Timeline(_) => "the timeline",
     }
 }
 

@@ -85,6 +85,72 @@ pub struct Simulation {
     pub atol: Option<f64>,
 }
 
+/// A discrete variable: an input of the generated code after the parameters, changed only by
+/// events (`Var::Param(n_params + index)`).
+#[derive(Clone, Debug)]
+pub struct Discrete {
+    pub name: String,
+    pub kind: emtm_runtime::model::hybrid::DiscreteKind,
+    pub initial: f64,
+    pub span: Span,
+}
+
+/// Where a `reinit` writes: a joint coordinate, its rate, or a first-order state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StateRef {
+    Coord(u32),
+    Rate(u32),
+    State(u32),
+}
+
+#[derive(Clone, Debug)]
+pub enum Trigger {
+    /// A parameter-only time.
+    At(ExprId),
+    /// `delay` after each firing of event `event` (an index into [`Lowered::events`]).
+    After { event: usize, delay: ExprId },
+    /// A zero crossing of `root` (`lhs - rhs` of the comparison, SI).
+    When {
+        root: ExprId,
+        direction: emtm_runtime::model::hybrid::Direction,
+        hysteresis: Option<ExprId>,
+        /// The discrete conjuncts of the condition, as one truth value.
+        guard: Option<ExprId>,
+    },
+}
+
+#[derive(Clone, Debug)]
+pub enum Action {
+    Assign { var: usize, value: ExprId },
+    Reinit { target: StateRef, value: ExprId },
+    Stop { reason: String },
+    Log { text: String },
+}
+
+/// A value printed in the event log when a state event fires.
+#[derive(Clone, Debug)]
+pub struct Shown {
+    /// The expression as written (filled in from `label_span` after lowering).
+    pub label: String,
+    pub label_span: Span,
+    pub value: ExprId,
+    pub scale: f64,
+    pub unit: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Event {
+    /// Qualified name (`lift.end_stop` for an event of instance `lift`).
+    pub name: String,
+    pub trigger: Trigger,
+    pub actions: Vec<Action>,
+    /// The trigger as written (filled in from `trigger_span` after lowering).
+    pub trigger_text: String,
+    pub trigger_span: Span,
+    pub shown: Vec<Shown>,
+    pub span: Span,
+}
+
 /// A model after lowering, before the derivation.
 #[derive(Clone, Debug)]
 pub struct Lowered {
@@ -101,5 +167,7 @@ pub struct Lowered {
     /// Potential energy of the conservative elements other than gravity (linear springs).
     pub elastic_potential: ExprId,
     pub outputs: Vec<Output>,
+    pub discretes: Vec<Discrete>,
+    pub events: Vec<Event>,
     pub simulation: Simulation,
 }

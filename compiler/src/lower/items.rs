@@ -24,6 +24,8 @@ impl<'a> Lowerer<'a> {
                 self.param(id);
             }
         }
+        // Then the initial modes, with which compile-time checks evaluate expressions.
+        let discretes = self.discretes(&decls);
         self.collect_world_markers();
         self.check_body_markers();
         let kinematics = self.kinematics();
@@ -45,6 +47,7 @@ impl<'a> Lowerer<'a> {
         let inertials = self.inertials(&decls);
         let gravity = self.gravity(&decls);
         let outputs = self.outputs(&decls);
+        let events = self.events(&decls);
         let simulation = self.simulation(&decls);
         let params: Vec<ir::Param> = self.params.iter().flatten().cloned().collect();
         if params.len() != self.params.len() || self.diags.has_errors() {
@@ -62,6 +65,8 @@ impl<'a> Lowerer<'a> {
             generalized_forces: generalized_forces?,
             elastic_potential: elastic_potential?,
             outputs: outputs?,
+            discretes: discretes?,
+            events: events?,
             simulation,
         })
     }

@@ -7,11 +7,13 @@
 //! Every problem becomes a diagnostic and lowering carries on with the rest of the model.
 
 mod builtins;
+mod discrete;
 mod expr;
 pub mod ir;
 mod items;
 mod mechanics;
 pub mod scope;
+mod timeline;
 mod value;
 
 use std::collections::HashMap;
@@ -25,6 +27,14 @@ use value::Typed;
 
 pub use scope::ComponentTable;
 
+/// What a model is lowered against: the components and enumerations of every loaded file, and
+/// the sources (event triggers are quoted in event logs as written).
+pub struct Context<'c, 'a> {
+    pub components: &'c ComponentTable<'a>,
+    pub enums: &'c [&'a ast::EnumDecl],
+    pub sources: &'c crate::diag::SourceMap,
+}
+
 /// A parameter value given from outside the model (`--set m_cargo=450kg`), already in SI.
 #[derive(Clone, Debug)]
 pub struct Override {
@@ -37,13 +47,16 @@ pub struct Override {
 /// diagnostics say why.
 pub fn lower_model<'a>(
     model: &'a ast::Model,
-    components: &ComponentTable<'a>,
+    context: &Context<'_, 'a>,
     overrides: &[Override],
     diags: &mut Diagnostics,
 ) -> Option<ir::Lowered> {
-    let flat = Flat::build(model, components, diags);
-    let mut lowerer = Lowerer::new(flat, model.name.name.clone(), overrides);
-    let lowered = lowerer.run();
+    let flat = Flat::build(model, context.components, diags);
+    let mut lowerer = Lowerer::new(flat, model.name.name.clone(), overrides, context);
+    let lowered = lowerer.run().map(|mut lowered| {
+        quote_event_texts(&mut lowered, context.sources);
+        lowered
+    });
     lowerer.check_overrides_used();
     diags.extend(std::mem::take(&mut lowerer.diags));
     for cycle in std::mem::take(&mut lowerer.cycles) {
@@ -72,6 +85,24 @@ pub fn lower_model<'a>(
     if diags.has_errors() { None } else { lowered }
 }
 
+/// Event triggers and the values an event log shows are quoted as the user wrote them.
+fn quote_event_texts(lowered: &mut ir::Lowered, sources: &crate::diag::SourceMap) {
+    let text = |span: Span| -> String {
+        let file = sources.get(span.file);
+        let raw = file
+            .text
+            .get(span.start as usize..span.end as usize)
+            .unwrap_or("");
+        raw.split_whitespace().collect::<Vec<_>>().join(" ")
+    };
+    for event in &mut lowered.events {
+        event.trigger_text = text(event.trigger_span);
+        for shown in &mut event.shown {
+            shown.label = text(shown.label_span);
+        }
+    }
+}
+
 /// Progress of an on-demand declaration, for cycle detection.
 #[derive(Clone, Copy, Debug)]
 enum Slot<T> {
@@ -81,6 +112,14 @@ enum Slot<T> {
 
 pub(crate) struct Lowerer<'a> {
     flat: Flat<'a>,
+    /// Enumerations, indexed by `Typed::enumeration`.
+    enums: Vec<&'a ast::EnumDecl>,
+    /// Discrete variable index of each `discrete` declaration, in declaration order.
+    discrete_index: HashMap<DeclId, u32>,
+    discretes: Vec<Option<ir::Discrete>>,
+    /// While lowering the other side of a comparison with an enum value (or an assignment to
+    /// one, or a match arm), bare names that are not in scope may be that enum's variants.
+    expected_enum: Option<u32>,
     name: String,
     arena: Arena,
     diags: Diagnostics,
@@ -120,9 +159,18 @@ pub(crate) struct Lowerer<'a> {
 }
 
 impl<'a> Lowerer<'a> {
-    fn new(flat: Flat<'a>, name: String, overrides: &[Override]) -> Lowerer<'a> {
+    fn new(
+        flat: Flat<'a>,
+        name: String,
+        overrides: &[Override],
+        context: &Context<'_, 'a>,
+    ) -> Lowerer<'a> {
         let mut lowerer = Lowerer {
             flat,
+            enums: context.enums.to_vec(),
+            discrete_index: HashMap::new(),
+            discretes: Vec::new(),
+            expected_enum: None,
             name,
             arena: Arena::new(),
             diags: Diagnostics::default(),
@@ -184,9 +232,18 @@ impl<'a> Lowerer<'a> {
                         .insert(id, ir::BodyIdx(self.body_decls.len() as u32));
                     self.body_decls.push(id);
                 }
+                ast::Item::Discrete(_) => {
+                    let n = self.discretes.len() as u32;
+                    self.discrete_index.insert(id, n);
+                    self.discretes.push(None);
+                }
                 _ => {}
             }
         }
+        // Discrete values follow the parameters in the generated code's input; their slots in
+        // `param_values` hold the initial values once those are lowered.
+        self.param_values
+            .extend(std::iter::repeat_n(f64::NAN, self.discretes.len()));
     }
 
     fn error(&mut self, diagnostic: Diagnostic) {

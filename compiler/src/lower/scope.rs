@@ -348,7 +348,9 @@ pub fn declared_name(item: &ast::Item) -> Option<&ast::Ident> {
         ast::Item::Table(t) => Some(&t.name),
         ast::Item::Output(o) => Some(&o.name),
         ast::Item::Instance(i) => Some(&i.name),
+        ast::Item::Discrete(d) => Some(&d.name),
         ast::Item::Der(_)
+        | ast::Item::Timeline(_)
         | ast::Item::Gravity(_)
         | ast::Item::World(_)
         | ast::Item::Simulation(_) => None,

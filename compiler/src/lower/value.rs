@@ -18,6 +18,8 @@ pub struct Typed {
     pub dim: Dimension,
     /// A truth value (from a comparison or logic): only these may be `if` conditions.
     pub boolean: bool,
+    /// A value of an enumeration (by index into the model's enum list): the variant's index.
+    pub enumeration: Option<u32>,
 }
 
 impl Typed {
@@ -26,6 +28,7 @@ impl Typed {
             value: Value::Scalar(id),
             dim,
             boolean: false,
+            enumeration: None,
         }
     }
 
@@ -34,6 +37,7 @@ impl Typed {
             value: Value::Scalar(id),
             dim: Dimension::DIMENSIONLESS,
             boolean: true,
+            enumeration: None,
         }
     }
 
@@ -42,6 +46,7 @@ impl Typed {
             value: Value::Vector(v),
             dim,
             boolean: false,
+            enumeration: None,
         }
     }
 
@@ -50,12 +55,26 @@ impl Typed {
             value: Value::Matrix(m),
             dim,
             boolean: false,
+            enumeration: None,
+        }
+    }
+
+    /// A variant (index `variant`) of enumeration `enumeration`.
+    pub fn variant(id: ExprId, enumeration: u32) -> Typed {
+        Typed {
+            value: Value::Scalar(id),
+            dim: crate::units::Dimension::DIMENSIONLESS,
+            boolean: false,
+            enumeration: Some(enumeration),
         }
     }
 
     pub fn shape_name(&self) -> &'static str {
         if self.boolean {
             return "a truth value";
+        }
+        if self.enumeration.is_some() {
+            return "an enum value";
         }
         match self.value {
             Value::Scalar(_) => "a scalar",

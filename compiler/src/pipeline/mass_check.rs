@@ -21,7 +21,7 @@ pub fn check_mass_matrix(system: &System, diags: &mut Diagnostics) {
     if n == 0 {
         return;
     }
-    let p = system.param_values();
+    let p = system.input_values();
     let y0 = system.initial_state(&p);
     let env = Env {
         time: 0.0,

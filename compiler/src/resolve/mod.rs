@@ -133,6 +133,55 @@ impl Files {
         table
     }
 
+    /// Enumerations of every loaded file by name, in load order; a name defined twice, or a
+    /// variant listed twice, is an error.
+    pub fn enums(&self, diags: &mut Diagnostics) -> Vec<&ast::EnumDecl> {
+        let mut enums: Vec<&ast::EnumDecl> = Vec::new();
+        for (_, file) in &self.parsed {
+            for item in &file.items {
+                let ast::TopItem::Enum(decl) = item else {
+                    continue;
+                };
+                if let Some(first) = enums.iter().find(|e| e.name.name == decl.name.name) {
+                    diags.push(Diagnostic::duplicate(
+                        &format!("enum `{}`", decl.name.name),
+                        decl.name.span,
+                        first.name.span,
+                    ));
+                    continue;
+                }
+                for (index, variant) in decl.variants.iter().enumerate() {
+                    if let Some(first) = decl.variants[..index]
+                        .iter()
+                        .find(|other| other.name == variant.name)
+                    {
+                        diags.push(Diagnostic::duplicate(
+                            &format!("variant `{}`", variant.name),
+                            variant.span,
+                            first.span,
+                        ));
+                    }
+                }
+                if decl.variants.is_empty() {
+                    diags.push(
+                        Diagnostic::error(
+                            "empty-enum",
+                            format!("enum `{}` has no variants", decl.name.name),
+                        )
+                        .primary(
+                            decl.span,
+                            "a discrete variable of this type could hold nothing",
+                        )
+                        .help("list its values: `enum Valve { lock, extend, retract }`"),
+                    );
+                    continue;
+                }
+                enums.push(decl);
+            }
+        }
+        enums
+    }
+
     /// The models of the root file.
     pub fn models(&self) -> Vec<&ast::Model> {
         self.root()

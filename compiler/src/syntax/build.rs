@@ -96,6 +96,8 @@ fn is_atomic(rule: Rule) -> bool {
             | Rule::unit_one
             | Rule::number
             | Rule::ident
+            | Rule::signed_int
+            | Rule::wildcard
     )
 }
 
@@ -113,6 +115,8 @@ fn is_punctuation(rule: Rule) -> bool {
             | Rule::rbrace
             | Rule::lbracket
             | Rule::rbracket
+            | Rule::fat_arrow
+            | Rule::plus
             | Rule::EOI
     )
 }
@@ -167,7 +171,7 @@ impl Builder {
         items
     }
 
-    // leading_item = { SOI ~ (use_item | component | model) }
+    // leading_item = { SOI ~ (use_item | component | model | enum_item) }
     pub(super) fn leading_item(&mut self, pair: Pair<'_, Rule>) -> Option<ast::TopItem> {
         let mut children = Children::of(pair);
         self.top_item(children.take("a top-level item"))
@@ -222,6 +226,19 @@ impl Builder {
                 let name = self.ident(&children.take("the model name"));
                 let items = self.items(&mut children);
                 Some(ast::TopItem::Model(ast::Model { name, items, span }))
+            }
+            // enum_item = { kw_enum ~ ident ~ lbrace ~ enum_variants? ~ rbrace }
+            Rule::enum_item => {
+                let span = self.span(&pair);
+                let mut children = Children::of(pair);
+                children.skip(Rule::kw_enum);
+                let name = self.ident(&children.take("the enum name"));
+                let variants = children.pairs().map(|v| self.ident(&v)).collect();
+                Some(ast::TopItem::Enum(ast::EnumDecl {
+                    name,
+                    variants,
+                    span,
+                }))
             }
             rule => panic!("invariant: {rule:?} is not a top-level item"),
         }
@@ -487,9 +504,139 @@ impl Builder {
                 let props = self.properties(&mut children)?;
                 ast::Item::Simulation(ast::Simulation { props, span })
             }
+            // discrete_item = { kw_discrete ~ ident ~ colon ~ ident ~ assign ~ expr ~ semi }
+            Rule::discrete_item => {
+                children.skip(Rule::kw_discrete);
+                let name = self.ident(&children.take("the variable name"));
+                let ty = self.ident(&children.take("the variable type"));
+                let initial = self.expr(children.take("the initial value"))?;
+                ast::Item::Discrete(ast::Discrete {
+                    name,
+                    ty,
+                    initial,
+                    span,
+                })
+            }
+            // timeline_item = { kw_timeline ~ lbrace ~ event* ~ rbrace }
+            Rule::timeline_item => {
+                children.skip(Rule::kw_timeline);
+                let mut events = Vec::new();
+                for event_pair in children.pairs() {
+                    events.push(self.event(event_pair)?);
+                }
+                ast::Item::Timeline(ast::Timeline { events, span })
+            }
             rule => panic!("invariant: {rule:?} is not an item"),
         };
         Some(item)
+    }
+
+    // event = { kw_event ~ ident ~ trigger ~ lbrace ~ action* ~ rbrace }
+    fn event(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Event> {
+        let span = self.span(&pair);
+        let mut children = Children::of(pair);
+        children.skip(Rule::kw_event);
+        let name = self.ident(&children.take("the event name"));
+        let trigger = self.trigger(children.take("the trigger"))?;
+        let mut actions = Vec::new();
+        for action_pair in children.pairs() {
+            actions.push(self.action(action_pair)?);
+        }
+        Some(ast::Event {
+            name,
+            trigger,
+            actions,
+            span,
+        })
+    }
+
+    fn trigger(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Trigger> {
+        let span = self.span(&pair);
+        let rule = pair.as_rule();
+        let mut children = Children::of(pair);
+        let trigger = match rule {
+            // at_trigger = { kw_at ~ expr }
+            Rule::at_trigger => {
+                children.skip(Rule::kw_at);
+                let time = self.expr(children.take("the event time"))?;
+                ast::Trigger::At { time, span }
+            }
+            // after_trigger = { kw_after ~ ident ~ (plus ~ expr)? }
+            Rule::after_trigger => {
+                children.skip(Rule::kw_after);
+                let event = self.ident(&children.take("the earlier event"));
+                let delay = match children.next() {
+                    Some(delay_pair) => Some(self.expr(delay_pair)?),
+                    None => None,
+                };
+                ast::Trigger::After { event, delay, span }
+            }
+            // when_trigger = { kw_when ~ (crossing | expr) ~ (kw_hysteresis ~ expr)? }
+            Rule::when_trigger => {
+                children.skip(Rule::kw_when);
+                // A `crossing` is built by the expression builder like any other level.
+                let condition = self.expr(children.take("the condition"))?;
+                let hysteresis = if children.next_if(Rule::kw_hysteresis).is_some() {
+                    Some(self.expr(children.take("the hysteresis band"))?)
+                } else {
+                    None
+                };
+                ast::Trigger::When {
+                    condition,
+                    hysteresis,
+                    span,
+                }
+            }
+            rule => panic!("invariant: {rule:?} is not a trigger"),
+        };
+        Some(trigger)
+    }
+
+    fn action(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Action> {
+        let span = self.span(&pair);
+        let rule = pair.as_rule();
+        let mut children = Children::of(pair);
+        let action = match rule {
+            // reinit_action = { kw_reinit ~ lparen ~ reinit_target ~ comma ~ expr ~ rparen ~ semi }
+            // reinit_target = { kw_der ~ lparen ~ path ~ rparen | path }
+            Rule::reinit_action => {
+                children.skip(Rule::kw_reinit);
+                let mut target_children = Children::of(children.take("the reinitialized state"));
+                let rate = target_children.next_if(Rule::kw_der).is_some();
+                let target = self.path(target_children.take("the state name"));
+                let value = self.expr(children.take("the new value"))?;
+                ast::Action::Reinit {
+                    target,
+                    rate,
+                    value,
+                    span,
+                }
+            }
+            // stop_action = { kw_stop ~ string? ~ semi }
+            Rule::stop_action => {
+                children.skip(Rule::kw_stop);
+                let reason = children.next().map(|text| string_text(text));
+                ast::Action::Stop { reason, span }
+            }
+            // log_action = { kw_log ~ string ~ semi }
+            Rule::log_action => {
+                children.skip(Rule::kw_log);
+                let text = string_text(children.take("the log text"));
+                ast::Action::Log { text, span }
+            }
+            // assign_action = { path ~ assign ~ expr ~ semi }
+            Rule::assign_action => {
+                let target = self.path(children.take("the assigned variable"));
+                let value = self.expr(children.take("the assigned value"))?;
+                ast::Action::Assign {
+                    target,
+                    value,
+                    span,
+                }
+            }
+            rule => panic!("invariant: {rule:?} is not an action"),
+        };
+        Some(action)
     }
 
     /// `kw name (: unit)? = expr ;`, shared by param, let, state and output.
@@ -560,4 +707,11 @@ impl Builder {
             .collect();
         ast::Path { segments, span }
     }
+}
+
+/// The text between the quotes of a `string` pair.
+fn string_text(pair: Pair<'_, Rule>) -> String {
+    pair.into_inner()
+        .next()
+        .map_or(String::new(), |text| text.as_str().to_owned())
 }

@@ -311,6 +311,40 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         Rule::kw_then => (Token, "`then`"),
         Rule::kw_else => (Token, "`else`"),
         Rule::kw_time => (Token, "`time`"),
+        Rule::kw_enum => (Token, "`enum`"),
+        Rule::kw_discrete => (Token, "`discrete`"),
+        Rule::kw_timeline => (Token, "`timeline`"),
+        Rule::kw_match => (Token, "`match`"),
+        Rule::kw_true => (Token, "`true`"),
+        Rule::kw_false => (Token, "`false`"),
+        Rule::kw_event => (Token, "`event`"),
+        Rule::kw_at => (Token, "`at`"),
+        Rule::kw_after => (Token, "`after`"),
+        Rule::kw_when => (Token, "`when`"),
+        Rule::kw_crosses => (Token, "`crosses`"),
+        Rule::kw_hysteresis => (Token, "`hysteresis`"),
+        Rule::kw_reinit => (Token, "`reinit`"),
+        Rule::kw_stop => (Token, "`stop`"),
+        Rule::kw_log => (Token, "`log`"),
+        Rule::fat_arrow => (Token, "`=>`"),
+        Rule::plus => (Token, "`+`"),
+        Rule::wildcard => (Token, "`_`"),
+        Rule::bool_lit => (Category, "`true` or `false`"),
+        Rule::match_expr => (Category, "an expression"),
+        Rule::match_arm => (Category, "a match arm"),
+        Rule::pattern | Rule::signed_int => (Category, "a pattern"),
+        Rule::enum_item => (Category, "an item"),
+        Rule::discrete_item | Rule::timeline_item => (Category, "an item"),
+        Rule::event => (Token, "`event`"),
+        Rule::at_trigger | Rule::after_trigger | Rule::when_trigger => {
+            (Category, "a trigger (`at`, `after` or `when`)")
+        }
+        Rule::crossing => (Category, "a condition"),
+        Rule::reinit_action
+        | Rule::reinit_target
+        | Rule::stop_action
+        | Rule::log_action
+        | Rule::assign_action => (Category, "an action"),
         // Silent rules and the keyword set: pest never reports these.
         Rule::keyword
         | Rule::WHITESPACE
@@ -328,6 +362,9 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         | Rule::arguments
         | Rule::call_args
         | Rule::path_head
+        | Rule::enum_variants
+        | Rule::trigger
+        | Rule::action
         // A field may follow any call, which would clutter every message after one.
         | Rule::field => return None,
     };

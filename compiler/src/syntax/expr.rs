@@ -194,6 +194,41 @@ impl Builder {
             }
             // time = { kw_time }
             Rule::time => self.node(ExprKind::Time, span, 1),
+            // bool_lit = { kw_true | kw_false }
+            Rule::bool_lit => {
+                let value = children.take("true or false").as_rule() == Rule::kw_true;
+                self.node(ExprKind::Bool(value), span, 1)
+            }
+            // match_expr = { kw_match ~ expr ~ lbrace ~ match_arm ~ (comma ~ match_arm)* ~
+            //                comma? ~ rbrace }
+            Rule::match_expr => {
+                children.skip(Rule::kw_match);
+                let scrutinee = self.nested(children.take("the matched value"))?;
+                let mut height = scrutinee.height + 1;
+                let mut arms = Vec::new();
+                for arm_pair in children.pairs() {
+                    let (arm, arm_height) = self.match_arm(arm_pair)?;
+                    height = height.max(arm_height + 1);
+                    arms.push(arm);
+                }
+                let kind = ExprKind::Match {
+                    scrutinee: Box::new(scrutinee.expr),
+                    arms,
+                };
+                self.node(kind, span, height)
+            }
+            // crossing = { add_expr ~ kw_crosses ~ add_expr ~ (op_and ~ not_expr)* }
+            Rule::crossing => {
+                let lhs = self.nested(children.take("the crossing value"))?;
+                children.skip(Rule::kw_crosses);
+                let rhs = self.nested(children.take("the crossed level"))?;
+                let mut acc = self.binary(BinOp::Crosses, lhs, rhs)?;
+                while children.next_if(Rule::op_and).is_some() {
+                    let guard = self.nested(children.take("a further condition"))?;
+                    acc = self.binary(BinOp::And, acc, guard)?;
+                }
+                Some(acc)
+            }
             Rule::path => {
                 // The pair was consumed into `children`; rebuild the path from them.
                 let segments = children
@@ -203,6 +238,51 @@ impl Builder {
                 self.node(ExprKind::Path(ast::Path { segments, span }), span, 1)
             }
             rule => panic!("invariant: {rule:?} is not an expression rule"),
+        }
+    }
+
+    // match_arm = { pattern ~ ("|" ~ pattern)* ~ fat_arrow ~ expr }
+    fn match_arm(&mut self, pair: Pair<'_, Rule>) -> Option<(ast::MatchArm, u32)> {
+        let span = self.span(&pair);
+        let mut children = Children::of(pair);
+        let mut patterns = Vec::new();
+        while let Some(pattern_pair) = children.next_if(Rule::pattern) {
+            patterns.push(self.pattern(pattern_pair));
+        }
+        let value = self.nested(children.take("the arm's value"))?;
+        let arm = ast::MatchArm {
+            patterns,
+            value: value.expr,
+            span,
+        };
+        Some((arm, value.height))
+    }
+
+    // pattern = { wildcard | bool_lit | signed_int | ident }
+    fn pattern(&mut self, pair: Pair<'_, Rule>) -> ast::Pattern {
+        let mut children = Children::of(pair);
+        let inner = children.take("a pattern");
+        let span = self.span(&inner);
+        match inner.as_rule() {
+            Rule::wildcard => ast::Pattern::Wildcard(span),
+            Rule::bool_lit => {
+                let value = inner.as_str() == "true";
+                ast::Pattern::Bool { value, span }
+            }
+            Rule::signed_int => match inner.as_str().parse::<i64>() {
+                Ok(value) => ast::Pattern::Int { value, span },
+                Err(_) => {
+                    self.diagnostics.push(
+                        Diagnostic::error(
+                            "invalid-number",
+                            format!("`{}` is too large for an integer", inner.as_str()),
+                        )
+                        .primary(span, "does not fit in 64 bits"),
+                    );
+                    ast::Pattern::Wildcard(span)
+                }
+            },
+            _ => ast::Pattern::Name(self.ident(&inner)),
         }
     }
 

@@ -159,6 +159,118 @@ impl Printer {
                 self.indent -= 1;
                 self.close_block(model.span);
             }
+            ast::TopItem::Enum(decl) => {
+                self.open("enum ");
+                self.ident(&decl.name);
+                for variant in &decl.variants {
+                    self.text(" ");
+                    self.ident(variant);
+                }
+                self.close(decl.span);
+            }
+        }
+    }
+
+    fn event(&mut self, event: &ast::Event) {
+        self.open("event ");
+        self.ident(&event.name);
+        self.text(" ");
+        match &event.trigger {
+            ast::Trigger::At { time, span } => {
+                self.text("(at ");
+                self.expr(time);
+                self.text(")");
+                self.span(*span);
+            }
+            ast::Trigger::After { event, delay, span } => {
+                self.text("(after ");
+                self.ident(event);
+                if let Some(delay) = delay {
+                    self.text(" ");
+                    self.expr(delay);
+                }
+                self.text(")");
+                self.span(*span);
+            }
+            ast::Trigger::When {
+                condition,
+                hysteresis,
+                span,
+            } => {
+                self.text("(when ");
+                self.expr(condition);
+                if let Some(hysteresis) = hysteresis {
+                    self.text(" hysteresis ");
+                    self.expr(hysteresis);
+                }
+                self.text(")");
+                self.span(*span);
+            }
+        }
+        self.text("\n");
+        self.indent += 1;
+        for action in &event.actions {
+            self.action(action);
+        }
+        self.indent -= 1;
+        self.close_block(event.span);
+    }
+
+    fn action(&mut self, action: &ast::Action) {
+        match action {
+            ast::Action::Assign {
+                target,
+                value,
+                span,
+            } => {
+                self.open("assign ");
+                self.path(target);
+                self.text(" ");
+                self.expr(value);
+                self.close(*span);
+            }
+            ast::Action::Reinit {
+                target,
+                rate,
+                value,
+                span,
+            } => {
+                self.open(if *rate { "reinit-rate " } else { "reinit " });
+                self.path(target);
+                self.text(" ");
+                self.expr(value);
+                self.close(*span);
+            }
+            ast::Action::Stop { reason, span } => {
+                self.open("stop");
+                if let Some(reason) = reason {
+                    let _ = write!(self.out, " {reason:?}");
+                }
+                self.close(*span);
+            }
+            ast::Action::Log { text, span } => {
+                self.open("log");
+                let _ = write!(self.out, " {text:?}");
+                self.close(*span);
+            }
+        }
+    }
+
+    fn pattern(&mut self, pattern: &ast::Pattern) {
+        match pattern {
+            ast::Pattern::Name(ident) => self.ident(ident),
+            ast::Pattern::Int { value, span } => {
+                let _ = write!(self.out, "{value}");
+                self.span(*span);
+            }
+            ast::Pattern::Bool { value, span } => {
+                let _ = write!(self.out, "{value}");
+                self.span(*span);
+            }
+            ast::Pattern::Wildcard(span) => {
+                self.text("_");
+                self.span(*span);
+            }
         }
     }
 
@@ -321,6 +433,24 @@ impl Printer {
                 self.open("simulation");
                 self.block_properties(&simulation.props, simulation.span);
             }
+            ast::Item::Discrete(discrete) => {
+                self.open("discrete ");
+                self.ident(&discrete.name);
+                self.text(" ");
+                self.ident(&discrete.ty);
+                self.text(" ");
+                self.expr(&discrete.initial);
+                self.close(discrete.span);
+            }
+            ast::Item::Timeline(timeline) => {
+                self.open("timeline\n");
+                self.indent += 1;
+                for event in &timeline.events {
+                    self.event(event);
+                }
+                self.indent -= 1;
+                self.close_block(timeline.span);
+            }
         }
     }
 
@@ -454,6 +584,25 @@ impl Printer {
                 self.ident(field);
                 self.text(")");
             }
+            ExprKind::Bool(value) => {
+                let _ = write!(self.out, "{value}");
+            }
+            ExprKind::Match { scrutinee, arms } => {
+                self.text("(match ");
+                self.expr(scrutinee);
+                for arm in arms {
+                    self.text(" (arm");
+                    for pattern in &arm.patterns {
+                        self.text(" ");
+                        self.pattern(pattern);
+                    }
+                    self.text(" => ");
+                    self.expr(&arm.value);
+                    self.text(")");
+                    self.span(arm.span);
+                }
+                self.text(")");
+            }
         }
         self.span(expr.span);
     }
@@ -474,5 +623,6 @@ fn binary_op_text(op: BinOp) -> &'static str {
         BinOp::Ne => "!=",
         BinOp::And => "and",
         BinOp::Or => "or",
+        BinOp::Crosses => "crosses",
     }
 }

@@ -381,7 +381,11 @@ fn accepted_nesting_fits_in_a_small_stack() {
 fn each_expr<'a>(expr: &'a ast::Expr, out: &mut Vec<&'a ast::Expr>) {
     out.push(expr);
     match &expr.kind {
-        ExprKind::Number { .. } | ExprKind::Path(_) | ExprKind::Time => {}
+        ExprKind::Number { .. } | ExprKind::Path(_) | ExprKind::Time | ExprKind::Bool(_) => {}
+        ExprKind::Match { scrutinee, arms } => {
+            each_expr(scrutinee, out);
+            arms.iter().for_each(|arm| each_expr(&arm.value, out));
+        }
         ExprKind::Vector { elements, .. } => elements.iter().for_each(|e| each_expr(e, out)),
         ExprKind::Call { args, .. } => args.iter().for_each(|e| each_expr(e, out)),
         ExprKind::Unary { operand, .. } => each_expr(operand, out),
@@ -429,6 +433,66 @@ fn item_exprs(item: &ast::Item) -> Vec<&ast::Expr> {
         ast::Item::Output(output) => vec![&output.value],
         ast::Item::Instance(instance) => instance.args.iter().map(|a| &a.value).collect(),
         ast::Item::Simulation(simulation) => props(&simulation.props),
+        ast::Item::Discrete(discrete) => vec![&discrete.initial],
+        ast::Item::Timeline(timeline) => {
+            let mut exprs = Vec::new();
+            for event in &timeline.events {
+                match &event.trigger {
+                    ast::Trigger::At { time, .. } => exprs.push(time),
+                    ast::Trigger::After { delay, .. } => exprs.extend(delay.iter()),
+                    // A `crosses` condition is not an expression of its own: its operands are.
+                    ast::Trigger::When {
+                        condition,
+                        hysteresis,
+                        ..
+                    } => {
+                        let mut conjuncts = vec![condition];
+                        while let Some(conjunct) = conjuncts.pop() {
+                            match &conjunct.kind {
+                                ExprKind::Binary {
+                                    op: ast::BinOp::Crosses,
+                                    lhs,
+                                    rhs,
+                                } => exprs.extend([&**lhs, &**rhs]),
+                                ExprKind::Binary {
+                                    op: ast::BinOp::And,
+                                    lhs,
+                                    rhs,
+                                } if contains_crossing(conjunct) => {
+                                    conjuncts.extend([&**lhs, &**rhs]);
+                                }
+                                _ => exprs.push(conjunct),
+                            }
+                        }
+                        exprs.extend(hysteresis.iter());
+                    }
+                }
+                for action in &event.actions {
+                    match action {
+                        ast::Action::Assign { value, .. } | ast::Action::Reinit { value, .. } => {
+                            exprs.push(value);
+                        }
+                        ast::Action::Stop { .. } | ast::Action::Log { .. } => {}
+                    }
+                }
+            }
+            exprs
+        }
+    }
+}
+
+fn contains_crossing(expr: &ast::Expr) -> bool {
+    match &expr.kind {
+        ExprKind::Binary {
+            op: ast::BinOp::Crosses,
+            ..
+        } => true,
+        ExprKind::Binary {
+            op: ast::BinOp::And,
+            lhs,
+            ..
+        } => contains_crossing(lhs),
+        _ => false,
     }
 }
 
@@ -452,7 +516,7 @@ fn expression_spans_reparse_to_the_same_tree() {
             match top {
                 ast::TopItem::Model(model) => items.extend(model.items.iter()),
                 ast::TopItem::Component(component) => items.extend(component.items.iter()),
-                ast::TopItem::Use(_) => {}
+                ast::TopItem::Use(_) | ast::TopItem::Enum(_) => {}
             }
         }
         for item in items {
