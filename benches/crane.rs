@@ -19,9 +19,9 @@ use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
 use emtm_runtime::model::Model;
-use emtm_runtime::output::Observer;
+use emtm_runtime::output::{Observer, Sample};
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, OutputGrid, Solver, Stats, StepSize,
+    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Solver, Stats, StepSize,
 };
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use hand_crane::{HandCrane, N_DYNAMICS, N_Y};
@@ -81,6 +81,7 @@ fn trajectory_config() -> Config {
         },
         max_steps: 1_000_000,
         output: OutputGrid::Interval(DT_OUT),
+        events: EventLimits::default(),
     }
 }
 
@@ -90,8 +91,8 @@ struct LastSample {
 }
 
 impl Observer for LastSample {
-    fn record(&mut self, _t: f64, y: &[f64]) {
-        self.y.copy_from_slice(y);
+    fn record(&mut self, sample: &Sample<'_>) {
+        self.y.copy_from_slice(sample.y);
     }
 }
 
@@ -120,7 +121,8 @@ fn run_trajectory_with(
             &trajectory_config(),
             &mut last,
         )
-        .unwrap_or_else(|failure| panic!("the crane run failed: {}", failure.error));
+        .unwrap_or_else(|failure| panic!("the crane run failed: {}", failure.error))
+        .stats;
     (stats, last.y)
 }
 
@@ -474,6 +476,7 @@ fn print_passive_summary() {
                 &mut LastAny(&mut last),
             )
             .unwrap_or_else(|failure| panic!("the passive crane run failed: {}", failure.error))
+            .stats
     };
     let stats = run(&base);
     let ms = nanoseconds_per_call(20, || {
@@ -508,9 +511,9 @@ passive crane (springs for cylinders, no hydraulics), {T_END} s, Dopri5, rtol {R
 struct LastAny<'a>(&'a mut [f64]);
 
 impl Observer for LastAny<'_> {
-    fn record(&mut self, _t: f64, y: &[f64]) {
-        let n = self.0.len().min(y.len());
-        self.0[..n].copy_from_slice(&y[..n]);
+    fn record(&mut self, sample: &Sample<'_>) {
+        let n = self.0.len().min(sample.y.len());
+        self.0[..n].copy_from_slice(&sample.y[..n]);
     }
 }
 

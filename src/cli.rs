@@ -25,6 +25,20 @@ pub enum Command {
     Eval(EvalArgs),
     /// Simulate and write the trajectory as CSV.
     Run(RunArgs),
+    /// Format `.emtm` files in the canonical style (in place, or check with `--check`).
+    Fmt(FmtArgs),
+    /// Run the language server on standard input and output (for editors).
+    Lsp,
+}
+
+#[derive(Args, Debug)]
+pub struct FmtArgs {
+    /// Files or directories (their `.emtm` files) to format; `-` formats standard input to
+    /// standard output.
+    pub files: Vec<PathBuf>,
+    /// Change nothing: list the files that would change and exit 1 if there are any.
+    #[arg(long)]
+    pub check: bool,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -135,6 +149,9 @@ pub struct RunArgs {
     /// Add kinetic and potential energy columns.
     #[arg(long)]
     pub energy: bool,
+    /// Write the event log here as CSV, one row per event firing (`-` for standard output).
+    #[arg(long, value_name = "FILE")]
+    pub events: Option<PathBuf>,
     /// Run the JIT-compiled code or the reference interpreter.
     #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
     pub backend: BackendArg,

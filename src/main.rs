@@ -6,7 +6,10 @@
 
 mod cli;
 mod emit;
+mod event_log;
+mod fmt;
 mod load;
+mod lsp;
 mod number;
 mod run;
 mod stream;
@@ -22,6 +25,8 @@ fn main() -> ExitCode {
         cli::Command::Compile(a) => run::compile(&a),
         cli::Command::Eval(a) => run::eval(&a),
         cli::Command::Run(a) => run::run(&a),
+        cli::Command::Fmt(a) => fmt::fmt(&a),
+        cli::Command::Lsp => lsp::run(),
     };
     match result {
         Ok(code) => code,

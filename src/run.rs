@@ -12,8 +12,8 @@ use emtm_compiler::lower::ir::Simulation;
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_runtime::model::Model;
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dop853, Dopri5, Failure, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid,
-    Solver, Stats, StepSize,
+    AbsoluteTolerance, Config, Dop853, Dopri5, EventLimits, Failure, MAX_OUTPUT_ROWS, MIN_RTOL,
+    OutputGrid, Solver, StepSize,
 };
 use emtm_runtime::system::MechanicalSystem;
 
@@ -307,9 +307,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         },
         max_steps: 50_000_000,
         output: OutputGrid::Interval(dt_out),
+        events: EventLimits::default(),
     };
     let p = model.param_values.clone();
-    let prepared = model.default_params();
     let y_names = model.y_names();
     let mut output_names: Vec<String> = c
         .system
@@ -331,11 +331,43 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     };
     let columns = crate::stream::Columns {
         model: &model,
-        params: &prepared,
         energy: args.energy,
     };
+    output_names.extend(columns.time_diagram_names());
     let mut stream = crate::stream::CsvStream::new(columns, writer, &y_names, &output_names)
         .map_err(|e| OutputError::wrap(&target, e))?;
+    let events_target = match &args.events {
+        Some(path) if path.as_os_str() == "-" => "standard output".to_string(),
+        Some(path) => path.display().to_string(),
+        None => String::new(),
+    };
+    if let Some(path) = &args.events {
+        if path.as_os_str() == "-" && args.output.as_ref().is_some_and(|o| o.as_os_str() == "-") {
+            bail!("`--events -` and `-o -` cannot both write to standard output");
+        }
+        if sources.files().any(|(_, file)| same_file(path, &file.name))
+            || args
+                .output
+                .as_ref()
+                .is_some_and(|o| same_file(path, &o.display().to_string()))
+        {
+            bail!(
+                "`--events {}` would overwrite an input or the trajectory",
+                path.display()
+            );
+        }
+        let out: Box<dyn Write> = if path.as_os_str() == "-" {
+            Box::new(std::io::stdout())
+        } else {
+            Box::new(
+                std::fs::File::create(path)
+                    .with_context(|| format!("cannot create {}", path.display()))?,
+            )
+        };
+        let log = crate::event_log::EventLog::new(out, &model)
+            .map_err(|e| OutputError::wrap(&events_target, e))?;
+        stream = stream.with_event_log(log);
+    }
 
     let mut solver: Box<dyn Solver> = match args.solver {
         SolverArg::Dopri5 => Box::new(Dopri5::new()),
@@ -348,15 +380,15 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             let y0 = system.initial_state();
             solver.integrate(&mut system, 0.0, &y0, t_end, &config, &mut stream)
         }
-        Err(error) => Err(Box::new(Failure {
-            error: error.into(),
-            stats: Stats::default(),
-        })),
+        Err(error) => Err(Box::new(Failure::before_start(error.into()))),
     };
     let wall = start.elapsed().as_secs_f64();
-    let (stats, failure) = match result {
-        Ok(stats) => (stats, None),
-        Err(failure) => (failure.stats, Some(failure.error)),
+    let (stats, events, failure) = match result {
+        Ok(outcome) => (outcome.stats, outcome.events, None),
+        Err(failure) => {
+            let failure = *failure;
+            (failure.stats, failure.events, Some(failure.error))
+        }
     };
     let n_rows = stream.n_rows();
     let t_reached = stream.last_time().unwrap_or(0.0);
@@ -374,7 +406,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             )
         })
         .collect();
-    let written = stream.finish().map_err(|e| OutputError::wrap(&target, e));
+    let (written, events_written) = stream.finish();
+    let written = written.map_err(|e| OutputError::wrap(&target, e));
+    let events_written = events_written.map_err(|e| OutputError::wrap(&events_target, e));
 
     let file_note = match &args.output {
         Some(path) if path.as_os_str() != "-" && written.is_ok() => {
@@ -392,6 +426,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         count(stats.n_rhs_evals, "evaluation", "evaluations"),
         wall * 1e3
     );
+    for line in crate::event_log::summary_lines(&events) {
+        eprintln!("{line}");
+    }
     for warning in &warnings {
         eprintln!("{warning}");
     }
@@ -406,6 +443,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
     }
     written?;
+    events_written?;
     Ok(if failure.is_some() {
         ExitCode::from(1)
     } else {

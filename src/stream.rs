@@ -2,16 +2,23 @@
 //! outputs at each sample and writes the CSV row at once, so an interrupted or failed run keeps
 //! every row computed so far.
 //!
-//! The format is `emtm_runtime::output::csv`'s (its `write_header` and `write_row`), so the
-//! file is byte for byte what `write_solution` writes for the recorded solution.
+//! The format is `emtm_runtime::output::csv`'s (its `write_header` and `write_row`), so for a
+//! model without discrete variables or events the file is byte for byte what `write_solution`
+//! writes for the recorded solution. A model with a time diagram gets two more kinds of
+//! columns after the outputs: `segment` (the number of event instants passed; each instant
+//! has two rows of the same time, before and after) and one per discrete variable (an enum's
+//! variant index, an integer, or 0/1; the header spells out an enum's coding).
 
 use std::io::{self, BufWriter, Write};
 use std::time::{Duration, Instant};
 
 use emtm_compiler::compiled::CompiledModel;
+use emtm_runtime::events::EventRecord;
 use emtm_runtime::model::Model;
-use emtm_runtime::output::Observer;
 use emtm_runtime::output::csv::{write_header, write_row};
+use emtm_runtime::output::{Observer, Sample};
+
+use crate::event_log::EventLog;
 
 /// Rows reach the destination at least this often while a run lasts.
 const FLUSH_INTERVAL: Duration = Duration::from_millis(500);
@@ -19,13 +26,42 @@ const FLUSH_INTERVAL: Duration = Duration::from_millis(500);
 /// Large enough for any row, so the buffer only ever hands whole rows to the destination.
 const BUFFER_BYTES: usize = 1 << 16;
 
-/// The columns besides `time` and `y`.
+/// The columns besides `time` and `y`, computed with each sample's prepared parameters
+/// (they change with the model's modes).
 pub struct Columns<'m> {
     pub model: &'m CompiledModel,
-    /// The prepared parameter vector.
-    pub params: &'m [f64],
     /// Append kinetic and potential energy.
     pub energy: bool,
+}
+
+impl Columns<'_> {
+    /// Whether rows carry the segment and discrete columns.
+    pub fn has_time_diagram(&self) -> bool {
+        !self.model.discrete_vars().is_empty() || !self.model.events().is_empty()
+    }
+
+    /// Names of the columns after the outputs (and energies): `segment`, then the discrete
+    /// variables.
+    pub fn time_diagram_names(&self) -> Vec<String> {
+        if !self.has_time_diagram() {
+            return Vec::new();
+        }
+        let mut names = vec!["segment".to_string()];
+        for var in self.model.discrete_vars() {
+            names.push(match &var.kind {
+                emtm_runtime::model::hybrid::DiscreteKind::Enum { variants, .. } => {
+                    let coding: Vec<String> = variants
+                        .iter()
+                        .enumerate()
+                        .map(|(index, name)| format!("{name}={index}"))
+                        .collect();
+                    format!("{} [{}]", var.name, coding.join(" "))
+                }
+                _ => var.name.clone(),
+            });
+        }
+        names
+    }
 }
 
 /// Counts the samples and, with a destination, writes each as a CSV row.
@@ -43,6 +79,9 @@ pub struct CsvStream<'m, 'w> {
     error: Option<io::Error>,
     /// Per output column: how many rows held NaN or an infinity, and the first such time.
     non_finite: Vec<(u64, f64)>,
+    /// `--events FILE`, written as events fire.
+    events: Option<EventLog<'w>>,
+    events_error: Option<io::Error>,
 }
 
 /// An output column that was not always a finite number.
@@ -75,7 +114,15 @@ impl<'m, 'w> CsvStream<'m, 'w> {
             last_flush: Instant::now(),
             error: None,
             non_finite: Vec::new(),
+            events: None,
+            events_error: None,
         })
+    }
+
+    /// Also write every event firing to `log`.
+    pub fn with_event_log(mut self, log: EventLog<'w>) -> Self {
+        self.events = Some(log);
+        self
     }
 
     /// Samples seen (written, unless a write failed).
@@ -101,26 +148,30 @@ impl<'m, 'w> CsvStream<'m, 'w> {
             })
     }
 
-    /// Flush what is buffered; the first write error of the whole stream, if any.
-    pub fn finish(mut self) -> io::Result<()> {
+    /// Flush what is buffered; the first write error of the trajectory, if any, and the
+    /// first of the event log.
+    pub fn finish(mut self) -> (io::Result<()>, io::Result<()>) {
+        let events = match (self.events_error.take(), self.events.take()) {
+            (Some(error), _) => Err(error),
+            (None, Some(log)) => log.finish(),
+            (None, None) => Ok(()),
+        };
         if let Some(error) = self.error.take() {
-            return Err(error);
+            return (Err(error), events);
         }
-        match &mut self.out {
+        let rows = match &mut self.out {
             Some(w) => w.flush(),
             None => Ok(()),
-        }
+        };
+        (rows, events)
     }
 
-    fn write(&mut self, t: f64, y: &[f64]) -> io::Result<()> {
+    fn write(&mut self, sample: &Sample<'_>) -> io::Result<()> {
         let Some(out) = &mut self.out else {
             return Ok(());
         };
-        let Columns {
-            model,
-            params,
-            energy,
-        } = self.columns;
+        let Columns { model, energy } = self.columns;
+        let (t, y, params) = (sample.t, sample.y, sample.params);
         self.values.clear();
         self.values.resize(model.dims().n_outputs, 0.0);
         model.eval_outputs(t, y, params, &mut self.values);
@@ -133,7 +184,12 @@ impl<'m, 'w> CsvStream<'m, 'w> {
             self.values.push(kinetic);
             self.values.push(potential);
         }
-        self.non_finite.resize(self.values.len(), (0, f64::NAN));
+        let n_checked = self.values.len();
+        if self.columns.has_time_diagram() {
+            self.values.push(sample.segment as f64);
+            self.values.extend_from_slice(sample.discrete);
+        }
+        self.non_finite.resize(n_checked, (0, f64::NAN));
         for (value, (n_rows, first_time)) in self.values.iter().zip(&mut self.non_finite) {
             if !value.is_finite() {
                 if *n_rows == 0 {
@@ -155,13 +211,24 @@ impl<'m, 'w> CsvStream<'m, 'w> {
 }
 
 impl Observer for CsvStream<'_, '_> {
-    fn record(&mut self, t: f64, y: &[f64]) {
+    fn event(&mut self, record: &EventRecord) {
+        if self.events_error.is_some() {
+            return;
+        }
+        if let Some(log) = &mut self.events
+            && let Err(error) = log.write(record)
+        {
+            self.events_error = Some(error);
+        }
+    }
+
+    fn record(&mut self, sample: &Sample<'_>) {
         self.n_rows += 1;
-        self.last_time = Some(t);
+        self.last_time = Some(sample.t);
         if self.error.is_some() {
             return;
         }
-        if let Err(error) = self.write(t, y) {
+        if let Err(error) = self.write(sample) {
             self.error = Some(error);
         }
     }

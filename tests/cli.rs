@@ -655,7 +655,9 @@ fn recorded_csv(file: &str, t_end: f64) -> Vec<u8> {
     use emtm_compiler::pipeline::{self, CompileOptions, Timings};
     use emtm_compiler::resolve::NoFiles;
     use emtm_runtime::model::Model;
-    use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, StepSize};
+    use emtm_runtime::solvers::{
+        AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize,
+    };
 
     let text = std::fs::read_to_string(root().join(file)).expect("model");
     let mut sources = SourceMap::default();
@@ -686,6 +688,7 @@ fn recorded_csv(file: &str, t_end: f64) -> Vec<u8> {
         },
         max_steps: 50_000_000,
         output: OutputGrid::Interval(system.simulation.dt_out.unwrap_or(t_end / 1000.0)),
+        events: EventLimits::default(),
     };
     let mut solution = emtm_runtime::simulate::simulate_model(
         &mut Dopri5::new(),

@@ -12,6 +12,8 @@ pub mod ast;
 pub mod codegen;
 pub mod compiled;
 pub mod diag;
+pub mod format;
+pub mod ide;
 pub mod lower;
 pub mod pipeline;
 pub mod resolve;

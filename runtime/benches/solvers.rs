@@ -3,7 +3,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use emtm_runtime::output::Recorder;
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, Solver, StepSize};
+use emtm_runtime::solvers::{
+    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Solver, StepSize,
+};
 use emtm_runtime::test_models::Arenstorf;
 
 fn arenstorf_config(tolerance: f64) -> Config {
@@ -16,6 +18,7 @@ fn arenstorf_config(tolerance: f64) -> Config {
         },
         max_steps: 1_000_000,
         output: OutputGrid::Interval(0.1),
+        events: EventLimits::default(),
     }
 }
 

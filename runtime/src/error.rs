@@ -102,6 +102,13 @@ pub enum InputError {
     StepSize { what: &'static str, value: f64 },
     /// The output grid is empty, unsorted, or leaves `[t0, t_end]`.
     OutputGrid { reason: &'static str },
+    /// An [`crate::solvers::EventLimits`] field is out of range.
+    EventLimit { what: &'static str, value: f64 },
+    /// An event's tables do not fit the model (a slot, root, variable or state index out of
+    /// range): a defect of the model, reported instead of a panic.
+    Event { event: String, problem: String },
+    /// The initial value of a discrete variable is not one it can hold.
+    DiscreteValue { variable: String, value: f64 },
 }
 
 impl fmt::Display for InputError {
@@ -126,6 +133,20 @@ impl fmt::Display for InputError {
                 )
             }
             InputError::OutputGrid { reason } => write!(formatter, "invalid output grid: {reason}"),
+            InputError::EventLimit { what, value } => {
+                write!(formatter, "invalid event limit {what} = {value}")
+            }
+            InputError::Event { event, problem } => {
+                write!(
+                    formatter,
+                    "event `{event}` does not fit the model: {problem}"
+                )
+            }
+            InputError::DiscreteValue { variable, value } => write!(
+                formatter,
+                "discrete variable `{variable}` cannot start at {}",
+                Number(*value)
+            ),
         }
     }
 }
@@ -153,6 +174,103 @@ pub enum SolveError {
     Rhs { error: RhsError, state: Vec<f64> },
     /// The problem was rejected before integrating.
     Input(InputError),
+    /// A value an event needs is unusable: an `at` time that is not finite, a delay that is
+    /// negative or not finite, a hysteresis that is negative or not finite, a NaN guard, or a
+    /// NaN root function (whose comparisons would silently never fire).
+    EventValue {
+        /// The event the value belongs to.
+        event: String,
+        what: EventValueKind,
+        value: f64,
+        time: f64,
+        state: Vec<f64>,
+    },
+    /// An `assign` of a value the discrete variable cannot hold (not an integer, not a
+    /// variant, not 0 or 1).
+    InvalidAssign {
+        event: String,
+        variable: String,
+        value: f64,
+        time: f64,
+        state: Vec<f64>,
+    },
+    /// A `reinit` to NaN or an infinity.
+    NonFiniteReinit {
+        event: String,
+        /// The component of `y` being reinitialized.
+        y_index: usize,
+        value: f64,
+        time: f64,
+        /// The state before the reinit.
+        state: Vec<f64>,
+    },
+    /// Events kept triggering each other at one instant for more than
+    /// [`crate::solvers::EventLimits::max_rounds`] rounds.
+    EventIteration {
+        time: f64,
+        rounds: u32,
+        /// The events that fired in the last rounds, in declaration order.
+        events: Vec<String>,
+        state: Vec<f64>,
+    },
+    /// One event fired at `count` distinct instants within `span < window` seconds: a
+    /// sliding mode or a Zeno run.
+    Chattering {
+        event: String,
+        time: f64,
+        count: u64,
+        /// The limit ([`crate::solvers::EventLimits::chatter_window`], in seconds).
+        window: f64,
+        /// The time the `count` firings took.
+        span: f64,
+        state: Vec<f64>,
+    },
+    /// More than `limit` event firings in one run.
+    TooManyEvents {
+        limit: u64,
+        /// The event that fired most often, and how often.
+        event: String,
+        count: u64,
+        time: f64,
+        state: Vec<f64>,
+    },
+}
+
+/// Which value of an event was unusable ([`SolveError::EventValue`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventValueKind {
+    /// The time of an `at` event.
+    AtTime,
+    /// The delay of an `after` event.
+    Delay,
+    /// The hysteresis band of a `when` event.
+    Hysteresis,
+    /// The guard of a `when` event.
+    Guard,
+    /// The zero-crossing function of a `when` event.
+    Root,
+}
+
+impl EventValueKind {
+    /// What the value is, for messages.
+    pub fn describe(self) -> &'static str {
+        match self {
+            EventValueKind::AtTime => "its time",
+            EventValueKind::Delay => "its delay",
+            EventValueKind::Hysteresis => "its hysteresis",
+            EventValueKind::Guard => "its guard",
+            EventValueKind::Root => "its zero-crossing function",
+        }
+    }
+
+    /// What a valid value is.
+    fn requirement(self) -> &'static str {
+        match self {
+            EventValueKind::AtTime => "must be finite",
+            EventValueKind::Delay | EventValueKind::Hysteresis => "must be finite and >= 0",
+            EventValueKind::Guard | EventValueKind::Root => "must not be NaN",
+        }
+    }
 }
 
 impl SolveError {
@@ -164,6 +282,12 @@ impl SolveError {
             | SolveError::NonFinite { time, .. } => *time,
             SolveError::Rhs { error, .. } => error.time(),
             SolveError::Input(_) => f64::NAN,
+            SolveError::EventValue { time, .. }
+            | SolveError::InvalidAssign { time, .. }
+            | SolveError::NonFiniteReinit { time, .. }
+            | SolveError::EventIteration { time, .. }
+            | SolveError::Chattering { time, .. }
+            | SolveError::TooManyEvents { time, .. } => *time,
         }
     }
 
@@ -173,7 +297,13 @@ impl SolveError {
             SolveError::StepSizeTooSmall { state, .. }
             | SolveError::TooManySteps { state, .. }
             | SolveError::NonFinite { state, .. }
-            | SolveError::Rhs { state, .. } => Some(state),
+            | SolveError::Rhs { state, .. }
+            | SolveError::EventValue { state, .. }
+            | SolveError::InvalidAssign { state, .. }
+            | SolveError::NonFiniteReinit { state, .. }
+            | SolveError::EventIteration { state, .. }
+            | SolveError::Chattering { state, .. }
+            | SolveError::TooManyEvents { state, .. } => Some(state),
             SolveError::Input(_) => None,
         }
     }
@@ -193,6 +323,77 @@ impl SolveError {
             }
             SolveError::Rhs { error, .. } => error.describe(y_names),
             SolveError::Input(error) => error.to_string(),
+            SolveError::EventValue {
+                event,
+                what,
+                value,
+                time,
+                ..
+            } => format!(
+                "event `{event}`: {} is {} at t = {} ({})",
+                what.describe(),
+                Number(*value),
+                Number(*time),
+                what.requirement()
+            ),
+            SolveError::InvalidAssign {
+                event,
+                variable,
+                value,
+                time,
+                ..
+            } => format!(
+                "event `{event}` at t = {} assigns {} to `{variable}`, which cannot hold it",
+                Number(*time),
+                Number(*value)
+            ),
+            SolveError::NonFiniteReinit {
+                event,
+                y_index,
+                value,
+                time,
+                ..
+            } => format!(
+                "event `{event}` at t = {} reinitializes {} to {value}",
+                Number(*time),
+                component_name(y_names, *y_index)
+            ),
+            SolveError::EventIteration {
+                time,
+                rounds,
+                events,
+                ..
+            } => format!(
+                "events keep triggering each other at t = {}: still firing after {rounds} \
+                 rounds ({})",
+                Number(*time),
+                quoted_list(events)
+            ),
+            SolveError::Chattering {
+                event,
+                time,
+                count,
+                window,
+                span,
+                ..
+            } => format!(
+                "event `{event}` is chattering at t = {}: it fired {count} times within {} s \
+                 (limit: {count} firings in {} s)",
+                Number(*time),
+                Number(*span),
+                Number(*window)
+            ),
+            SolveError::TooManyEvents {
+                limit,
+                event,
+                count,
+                time,
+                ..
+            } => format!(
+                "more than {limit} event firings by t = {}; `{event}` fired most often \
+                 ({count} times)",
+                Number(*time)
+            ),
         };
         match self.state() {
             Some(state) => format!("{headline}; state: {}", format_state(state, y_names)),
@@ -213,6 +414,12 @@ impl From<InputError> for SolveError {
     fn from(error: InputError) -> Self {
         SolveError::Input(error)
     }
+}
+
+/// `` `a`, `b` `` for messages.
+fn quoted_list(names: &[String]) -> String {
+    let quoted: Vec<String> = names.iter().map(|name| format!("`{name}`")).collect();
+    quoted.join(", ")
 }
 
 /// `name = value, ...` for every component of `state`.

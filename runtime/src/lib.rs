@@ -9,8 +9,11 @@
 //! - [`system::MechanicalSystem`] turns a model into a first-order [`system::OdeSystem`]
 //!   (the model's own solve of `M q̈ = f` when it has one and it checks out, else a Cholesky
 //!   solve, [`linalg`]).
-//! - [`solvers`]: [`solvers::Dopri5`] integrates any `OdeSystem` and hands samples on the
-//!   output grid to an [`output::Observer`].
+//! - [`solvers`]: steppers ([`solvers::Dopri5`], [`solvers::Dop853`]) under one driver that
+//!   integrates any `OdeSystem` and hands samples on the output grid to an
+//!   [`output::Observer`].
+//! - [`events`]: the model's time diagram — time, after and state events, their detection,
+//!   location and firing, with the semantics spelled out.
 //! - [`output::Recorder`] collects them (with the model's outputs) into an
 //!   [`output::Solution`]; [`output::csv`] writes it.
 //! - [`simulate::simulate_model`] runs that whole chain for one model and parameter vector.
@@ -20,7 +23,9 @@
 //!
 //! ```
 //! use emtm_runtime::simulate::simulate_model;
-//! use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, StepSize};
+//! use emtm_runtime::solvers::{
+//!     AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize,
+//! };
 //! use emtm_runtime::test_models::HarmonicOscillator;
 //!
 //! // mass 2, stiffness 8 (so ω = 2), q0 = 1, v0 = 0
@@ -31,6 +36,7 @@
 //!     step_size: StepSize::Adaptive { initial: None, max: f64::INFINITY },
 //!     max_steps: 100_000,
 //!     output: OutputGrid::Interval(0.5),
+//!     events: EventLimits::default(),
 //! };
 //! let solution = simulate_model(&mut Dopri5::new(), &HarmonicOscillator, &params, 0.0, 3.0, &config);
 //! assert!(solution.is_complete());
@@ -39,6 +45,7 @@
 //! ```
 
 pub mod error;
+pub mod events;
 pub mod linalg;
 pub mod model;
 pub mod output;

@@ -6,11 +6,12 @@
 
 use crate::model::Model;
 use crate::output::{Recorder, Solution};
-use crate::solvers::{Config, Failure, Solver, Stats};
+use crate::solvers::{Config, Failure, Solver};
 use crate::system::MechanicalSystem;
 
 /// Integrate `model` with parameters `params` from its initial state at `t0` to `t_end`,
-/// recording `y` and the model's outputs on `config.output`.
+/// recording `y`, the discrete values and the model's outputs on `config.output` and at every
+/// event instant, and the event log.
 pub fn simulate_model(
     solver: &mut dyn Solver,
     model: &dyn Model,
@@ -19,14 +20,11 @@ pub fn simulate_model(
     t_end: f64,
     config: &Config,
 ) -> Solution {
-    let mut recorder = Recorder::with_model_outputs(model, params);
+    let mut recorder = Recorder::with_model_outputs(model);
     let mut system = match MechanicalSystem::new(model, params) {
         Ok(system) => system,
         Err(error) => {
-            return recorder.finish(Err(Box::new(Failure {
-                error: error.into(),
-                stats: Stats::default(),
-            })));
+            return recorder.finish(Err(Box::new(Failure::before_start(error.into()))));
         }
     };
     let y0 = system.initial_state();

@@ -3,13 +3,16 @@
 //!
 //! Solvers only see [`OdeSystem`], so hand-written test problems (Arenstorf, decay) and
 //! compiled mechanical models share one code path, and a stiff solver added later can extend
-//! the trait with a Jacobian without touching the models.
+//! the trait with a Jacobian without touching the models. The discrete side of a system (its
+//! modes and events, [`crate::events`]) is part of the same trait, with defaults for systems
+//! that have none.
 
 use crate::error::{InputError, RhsError};
 use crate::linalg::spectrum::{Spectrum, spectrum};
 use crate::linalg::{
     NotPositiveDefinite, RELATIVE_PIVOT_THRESHOLD, cholesky_in_place, cholesky_solve_in_place,
 };
+use crate::model::hybrid::{DiscreteVar, EventSpec};
 use crate::model::{Dims, Model};
 
 /// A first-order ODE system `y' = F(t, y)` of fixed dimension [`OdeSystem::n`].
@@ -22,6 +25,54 @@ pub trait OdeSystem {
 
     /// Write `F(t, y)` into `dy`. Both slices have length [`OdeSystem::n`].
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError>;
+
+    /// The parameter vector the system is evaluated with right now (for a model: the prepared
+    /// parameters, which depend on the discrete values); observers compute outputs with it.
+    /// Empty for systems without parameters.
+    fn params(&self) -> &[f64] {
+        &[]
+    }
+
+    /// The discrete variables (modes).
+    fn discrete_vars(&self) -> &[DiscreteVar] {
+        &[]
+    }
+
+    /// The current discrete values, one per [`OdeSystem::discrete_vars`] entry.
+    fn discrete_values(&self) -> &[f64] {
+        &[]
+    }
+
+    /// Set the discrete values (one per variable, each accepted by its variable), which
+    /// changes the right-hand side from now on. Called by the event driver only.
+    fn set_discrete_values(&mut self, values: &[f64]) {
+        let _ = values;
+    }
+
+    /// The events of the system's time diagram, in declaration order.
+    fn events(&self) -> &[EventSpec] {
+        &[]
+    }
+
+    /// Number of zero-crossing functions.
+    fn n_roots(&self) -> usize {
+        0
+    }
+
+    /// Write the zero-crossing functions at `(t, y)` (length [`OdeSystem::n_roots`]).
+    fn eval_roots(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
+        let _ = (t, y, out);
+    }
+
+    /// Length of the vector of event values.
+    fn n_event_values(&self) -> usize {
+        0
+    }
+
+    /// Write the event values at `(t, y)` (length [`OdeSystem::n_event_values`]).
+    fn eval_event_values(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
+        let _ = (t, y, out);
+    }
 }
 
 /// A [`Model`] with fixed parameters, seen as the first-order system
@@ -34,9 +85,15 @@ pub trait OdeSystem {
 /// `M`, in a buffer allocated once; that path also produces the errors, so they name the
 /// failing pivot or equation whichever path was tried first. Only the lower triangle of `M`
 /// is read (`M` is symmetric by contract).
+///
+/// The system holds the model's discrete state: `raw` is the user's parameters followed by the
+/// current discrete values, and the model is evaluated with `raw` prepared
+/// ([`Model::prepare_params`]), again after every change of a discrete value.
 pub struct MechanicalSystem<'m> {
     model: &'m dyn Model,
-    /// The prepared parameter vector ([`Model::prepare_params`]).
+    /// The user's parameters followed by the discrete values.
+    raw: Vec<f64>,
+    /// `raw` prepared ([`Model::prepare_params`]).
     params: Vec<f64>,
     dims: Dims,
     /// `[M (row-major), f, g]` as written by `eval_dynamics`; `M` is factored in place.
@@ -48,8 +105,10 @@ pub struct MechanicalSystem<'m> {
 }
 
 impl<'m> MechanicalSystem<'m> {
-    /// Fails if `params` does not have the model's `n_params` entries.
-    pub fn new(model: &'m dyn Model, params: &'m [f64]) -> Result<Self, InputError> {
+    /// The model with the user's parameters `params`, its discrete variables at their
+    /// initial values. Fails if `params` does not have the model's `n_params` entries or an
+    /// initial discrete value is not one its variable can hold.
+    pub fn new(model: &'m dyn Model, params: &[f64]) -> Result<Self, InputError> {
         let dims = model.dims();
         if params.len() != dims.n_params {
             return Err(InputError::Length {
@@ -58,9 +117,20 @@ impl<'m> MechanicalSystem<'m> {
                 found: params.len(),
             });
         }
+        let mut raw = params.to_vec();
+        for var in model.discrete_vars() {
+            if !var.accepts(var.initial) {
+                return Err(InputError::DiscreteValue {
+                    variable: var.name.clone(),
+                    value: var.initial,
+                });
+            }
+            raw.push(var.initial);
+        }
         Ok(MechanicalSystem {
             model,
-            params: model.prepare_params(params),
+            params: model.prepare_params(&raw),
+            raw,
             dims,
             dynamics: vec![0.0; dims.n_dynamics()],
             solved: if model.has_solved_dynamics() {
@@ -86,9 +156,26 @@ impl<'m> MechanicalSystem<'m> {
         self.model
     }
 
-    /// The prepared parameter vector the model is evaluated with.
+    /// The prepared parameter vector the model is evaluated with (for the current discrete
+    /// values).
     pub fn params(&self) -> &[f64] {
         &self.params
+    }
+
+    /// The current discrete values, in [`Model::discrete_vars`] order.
+    pub fn discrete_values(&self) -> &[f64] {
+        &self.raw[self.dims.n_params..]
+    }
+
+    /// Set the discrete values and prepare the parameters for them
+    /// ([`Model::prepare_params`], one allocation per change). Values beyond the model's
+    /// variables are ignored; missing ones keep their value. The caller checks them
+    /// ([`crate::model::hybrid::DiscreteVar::accepts`]).
+    pub fn set_discrete_values(&mut self, values: &[f64]) {
+        for (slot, value) in self.raw[self.dims.n_params..].iter_mut().zip(values) {
+            *slot = *value;
+        }
+        self.params = self.model.prepare_params(&self.raw);
     }
 
     pub fn dims(&self) -> Dims {
@@ -144,6 +231,42 @@ impl OdeSystem for MechanicalSystem<'_> {
         dy[n_coords..2 * n_coords].copy_from_slice(forces);
         dy[2 * n_coords..2 * n_coords + n_states].copy_from_slice(rates);
         Ok(())
+    }
+
+    fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    fn discrete_vars(&self) -> &[DiscreteVar] {
+        self.model.discrete_vars()
+    }
+
+    fn discrete_values(&self) -> &[f64] {
+        MechanicalSystem::discrete_values(self)
+    }
+
+    fn set_discrete_values(&mut self, values: &[f64]) {
+        MechanicalSystem::set_discrete_values(self, values);
+    }
+
+    fn events(&self) -> &[EventSpec] {
+        self.model.events()
+    }
+
+    fn n_roots(&self) -> usize {
+        self.model.n_roots()
+    }
+
+    fn eval_roots(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
+        self.model.eval_roots(t, y, &self.params, out);
+    }
+
+    fn n_event_values(&self) -> usize {
+        self.model.n_event_values()
+    }
+
+    fn eval_event_values(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
+        self.model.eval_event_values(t, y, &self.params, out);
     }
 }
 

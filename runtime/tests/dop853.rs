@@ -10,7 +10,7 @@ use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::output::{Recorder, Solution};
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dop853, Dopri5, OutputGrid, Solver, Stats, StepSize,
+    AbsoluteTolerance, Config, Dop853, Dopri5, EventLimits, OutputGrid, Solver, Stats, StepSize,
 };
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{Arenstorf, ExponentialDecay, HarmonicOscillator};
@@ -28,6 +28,7 @@ fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
         step_size: StepSize::Fixed(step),
         max_steps: 1_000_000,
         output,
+        events: EventLimits::default(),
     }
 }
 
@@ -416,6 +417,7 @@ fn arenstorf_at_tolerance_1e_7_snapshot() {
             // f0 and the starting step, 12 per accepted and 11 per rejected attempt.
             n_rhs_evals: 2 + 12 * 83 + 11 * 33,
             n_output_points: 84,
+            ..Stats::default()
         }
     );
     // Measured 6.7e-4, half of DOPRI5's 1.4e-3 at this tolerance.
@@ -439,6 +441,7 @@ fn exponential_decay_at_rtol_1e_8_snapshot() {
             n_rejected_steps: 0,
             n_rhs_evals: 2 + 12 * 20,
             n_output_points: 21,
+            ..Stats::default()
         }
     );
     // A grid inside the steps adds the three dense-output stages per step that holds a grid

@@ -7,7 +7,9 @@ mod common;
 use common::adaptive_config;
 use emtm_runtime::error::{InputError, RhsError, SolveError};
 use emtm_runtime::output::{Recorder, Solution};
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, Solver, StepSize};
+use emtm_runtime::solvers::{
+    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Solver, StepSize,
+};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::ExponentialDecay;
 
@@ -25,6 +27,7 @@ pub fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
         step_size: StepSize::Fixed(step),
         max_steps: 1_000_000,
         output,
+        events: EventLimits::default(),
     }
 }
 

@@ -93,7 +93,8 @@ fn system_counts_the_same_evaluations_as_the_solver() {
     let config = adaptive_config(1e-6, 1e-9, OutputGrid::Steps);
     let stats = Dopri5::new()
         .integrate(&mut system, 0.0, &y0, 1.0, &config, &mut recorder)
-        .expect("smooth problem");
+        .expect("smooth problem")
+        .stats;
     assert_eq!(system.n_evals(), stats.n_rhs_evals);
 }
 

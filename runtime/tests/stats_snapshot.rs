@@ -21,7 +21,8 @@ fn exponential_decay_at_rtol_1e_6() {
             &config,
             &mut recorder,
         )
-        .expect("smooth problem");
+        .expect("smooth problem")
+        .stats;
     assert_eq!(
         stats,
         Stats {
@@ -30,6 +31,7 @@ fn exponential_decay_at_rtol_1e_6() {
             // 2 for the starting step (f0 is reused as k1), 6 per attempt (FSAL).
             n_rhs_evals: 2 + 6 * 48,
             n_output_points: 21,
+            ..Stats::default()
         }
     );
 }
@@ -58,6 +60,7 @@ fn arenstorf_at_tolerance_1e_7_matches_hairers_dopri5() {
             n_rejected_steps: 24,
             n_rhs_evals: 1442,
             n_output_points: 217,
+            ..Stats::default()
         }
     );
     let y_end = solution.last_y().expect("t_end is recorded");

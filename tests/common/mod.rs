@@ -9,7 +9,7 @@ use emtm_compiler::resolve::NoFiles;
 use emtm_compiler::symbolic::lagrange::Form;
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, OutputGrid, StepSize};
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize};
 
 pub fn example(name: &str) -> String {
     let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -87,6 +87,7 @@ pub fn config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
         },
         max_steps: 10_000_000,
         output,
+        events: EventLimits::default(),
     }
 }
 

@@ -7,27 +7,54 @@
 pub mod csv;
 
 use crate::error::SolveError;
+use crate::events::{EventRecord, EventSummary};
 use crate::model::Model;
-use crate::solvers::{Failure, Stats};
+use crate::solvers::{Failure, Outcome, RunResult, Stats};
 
-/// Receives the solution at each output-grid time, in increasing time order.
-pub trait Observer {
-    fn record(&mut self, t: f64, y: &[f64]);
+/// One sample of the solution.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<'a> {
+    /// The time.
+    pub t: f64,
+    /// The state at `t`.
+    pub y: &'a [f64],
+    /// The parameter vector the system is evaluated with at this sample (for a model: the
+    /// prepared parameters for the current discrete values); outputs are computed with it.
+    pub params: &'a [f64],
+    /// The discrete values (empty without discrete variables).
+    pub discrete: &'a [f64],
+    /// The segment of the time diagram: 0 until the first event instant, then one more at
+    /// every instant (whose two rows, before and after, have the same `t`).
+    pub segment: u64,
 }
 
-/// An [`Observer`] that stores every sample and, if given a model, its outputs
-/// ([`Model::eval_outputs`]) at the same time.
+/// Receives the solution at each output-grid time and at both sides of every event instant,
+/// in time order, and the record of every event firing.
+pub trait Observer {
+    /// One sample (a grid time, or a side of an event instant).
+    fn record(&mut self, sample: &Sample<'_>);
+
+    /// One event fired (called between the instant's "before" and "after" rows).
+    fn event(&mut self, record: &EventRecord) {
+        let _ = record;
+    }
+}
+
+/// An [`Observer`] that stores every sample and event record and, if given a model, its
+/// outputs ([`Model::eval_outputs`]) at each sample.
 pub struct Recorder<'m> {
     n_y: usize,
     times: Vec<f64>,
     values: Vec<f64>,
+    segments: Vec<u64>,
+    n_discrete: usize,
+    discrete: Vec<f64>,
+    events: Vec<EventRecord>,
     outputs: Option<ModelOutputs<'m>>,
 }
 
 struct ModelOutputs<'m> {
     model: &'m dyn Model,
-    /// The prepared parameter vector ([`Model::prepare_params`]).
-    params: Vec<f64>,
     n_outputs: usize,
     values: Vec<f64>,
 }
@@ -39,29 +66,26 @@ impl<'m> Recorder<'m> {
             n_y,
             times: Vec::new(),
             values: Vec::new(),
+            segments: Vec::new(),
+            n_discrete: 0,
+            discrete: Vec::new(),
+            events: Vec::new(),
             outputs: None,
         }
     }
 
-    /// Stores `y` and the model's outputs for parameters `params`.
-    pub fn with_model_outputs(model: &'m dyn Model, params: &'m [f64]) -> Self {
+    /// Stores `y`, the discrete values and the model's outputs, computed with each sample's
+    /// parameters ([`Sample::params`]).
+    pub fn with_model_outputs(model: &'m dyn Model) -> Self {
         let dims = model.dims();
         Recorder {
-            n_y: dims.n_y(),
-            times: Vec::new(),
-            values: Vec::new(),
+            n_discrete: model.discrete_vars().len(),
             outputs: Some(ModelOutputs {
                 model,
-                // A parameter vector of the wrong length is reported by the system that
-                // integrates; the recorder just must not prepare it.
-                params: if params.len() == dims.n_params {
-                    model.prepare_params(params)
-                } else {
-                    params.to_vec()
-                },
                 n_outputs: dims.n_outputs,
                 values: Vec::new(),
             }),
+            ..Recorder::new(dims.n_y())
         }
     }
 
@@ -72,12 +96,16 @@ impl<'m> Recorder<'m> {
 
     /// Combine the samples with a solver's result. A failed integration keeps the samples it
     /// produced before failing.
-    pub fn finish(self, result: Result<Stats, Box<Failure>>) -> Solution {
-        let (stats, failure) = match result {
-            Ok(stats) => (stats, None),
+    pub fn finish(self, result: RunResult) -> Solution {
+        let (stats, event_summary, failure) = match result {
+            Ok(Outcome { stats, events }) => (stats, events, None),
             Err(failure) => {
-                let Failure { error, stats } = *failure;
-                (stats, Some(error))
+                let Failure {
+                    error,
+                    stats,
+                    events,
+                } = *failure;
+                (stats, events, Some(error))
             }
         };
         let (n_outputs, outputs) = match self.outputs {
@@ -90,6 +118,11 @@ impl<'m> Recorder<'m> {
             n_y: self.n_y,
             outputs,
             n_outputs,
+            segments: self.segments,
+            discrete: self.discrete,
+            n_discrete: self.n_discrete,
+            events: self.events,
+            event_summary,
             stats,
             failure,
         }
@@ -97,22 +130,37 @@ impl<'m> Recorder<'m> {
 }
 
 impl Observer for Recorder<'_> {
-    fn record(&mut self, t: f64, y: &[f64]) {
-        debug_assert_eq!(y.len(), self.n_y);
-        self.times.push(t);
-        self.values.extend_from_slice(y);
+    fn record(&mut self, sample: &Sample<'_>) {
+        debug_assert_eq!(sample.y.len(), self.n_y);
+        self.times.push(sample.t);
+        self.values.extend_from_slice(sample.y);
+        self.segments.push(sample.segment);
+        // A fixed width per sample, whatever the system reports.
+        let start = self.discrete.len();
+        self.discrete.resize(start + self.n_discrete, 0.0);
+        for (slot, value) in self.discrete[start..].iter_mut().zip(sample.discrete) {
+            *slot = *value;
+        }
         if let Some(outputs) = &mut self.outputs {
             let start = outputs.values.len();
             outputs.values.resize(start + outputs.n_outputs, 0.0);
-            outputs
-                .model
-                .eval_outputs(t, y, &outputs.params, &mut outputs.values[start..]);
+            outputs.model.eval_outputs(
+                sample.t,
+                sample.y,
+                sample.params,
+                &mut outputs.values[start..],
+            );
         }
+    }
+
+    fn event(&mut self, record: &EventRecord) {
+        self.events.push(record.clone());
     }
 }
 
-/// A trajectory on the output grid: for sample `i`, `times[i]`, `y(i)` and `outputs_at(i)`.
-/// If `failure` is set, the samples end where the integration stopped.
+/// A trajectory on the output grid (and at both sides of every event instant): for sample
+/// `i`, `times[i]`, `y(i)`, `outputs_at(i)`, `segments[i]` and `discrete_at(i)`. If `failure`
+/// is set, the samples end where the integration stopped.
 #[must_use]
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solution {
@@ -123,6 +171,15 @@ pub struct Solution {
     /// Row-major, `n_outputs` values per sample (empty without a model).
     pub outputs: Vec<f64>,
     pub n_outputs: usize,
+    /// The segment of each sample ([`Sample::segment`]).
+    pub segments: Vec<u64>,
+    /// Row-major, `n_discrete` discrete values per sample.
+    pub discrete: Vec<f64>,
+    pub n_discrete: usize,
+    /// Every event firing, in order.
+    pub events: Vec<EventRecord>,
+    /// Counts per event and the stop, if an event ended the run.
+    pub event_summary: EventSummary,
     pub stats: Stats,
     pub failure: Option<SolveError>,
 }
@@ -151,12 +208,21 @@ impl Solution {
             .get(sample_idx * self.n_outputs..(sample_idx + 1) * self.n_outputs)
     }
 
+    /// The discrete values at sample `sample_idx`, if there is such a sample.
+    pub fn discrete_at(&self, sample_idx: usize) -> Option<&[f64]> {
+        if sample_idx >= self.n_samples() {
+            return None;
+        }
+        self.discrete
+            .get(sample_idx * self.n_discrete..(sample_idx + 1) * self.n_discrete)
+    }
+
     /// The last sample's state, if any.
     pub fn last_y(&self) -> Option<&[f64]> {
         self.y(self.n_samples().checked_sub(1)?)
     }
 
-    /// True if the integration reached `t_end`.
+    /// True if the integration reached `t_end` or was stopped by an event.
     pub fn is_complete(&self) -> bool {
         self.failure.is_none()
     }

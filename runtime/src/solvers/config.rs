@@ -25,6 +25,94 @@ pub struct Config {
     pub max_steps: u64,
     /// Where the observer is called.
     pub output: OutputGrid,
+    /// Limits on event handling (iteration at one instant, chattering, total firings).
+    pub events: EventLimits,
+}
+
+/// Limits that turn runaway event handling into an error instead of a hang. They do not
+/// depend on the model's units, so unlike the rest of [`Config`] they have a default.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventLimits {
+    /// The most rounds of event iteration at one instant (a round fires every event due at
+    /// that instant). Needing more is [`crate::error::SolveError::EventIteration`].
+    pub max_rounds: u32,
+    /// Chattering: an event that fires at this many distinct instants within
+    /// [`EventLimits::chatter_window`] is [`crate::error::SolveError::Chattering`].
+    pub chatter_count: u32,
+    /// The window of the chattering test.
+    pub chatter_window: ChatterWindow,
+    /// The most event firings in one run, all events together. Exceeding it is
+    /// [`crate::error::SolveError::TooManyEvents`].
+    pub max_firings: u64,
+}
+
+impl Default for EventLimits {
+    /// 100 rounds, 50 firings within a millionth of the run's span, a million firings.
+    fn default() -> Self {
+        EventLimits {
+            max_rounds: 100,
+            chatter_count: 50,
+            chatter_window: ChatterWindow::FractionOfSpan(1e-6),
+            max_firings: 1_000_000,
+        }
+    }
+}
+
+/// The time window of the chattering test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ChatterWindow {
+    /// This fraction of `t_end - t0`.
+    FractionOfSpan(f64),
+    /// This many seconds.
+    Seconds(f64),
+}
+
+impl EventLimits {
+    /// The checked limits, with the window in seconds for the run `[t0, t_end]`.
+    pub(crate) fn resolve(&self, t0: f64, t_end: f64) -> Result<ResolvedEventLimits, InputError> {
+        if self.max_rounds == 0 {
+            return Err(InputError::EventLimit {
+                what: "max_rounds",
+                value: 0.0,
+            });
+        }
+        if self.chatter_count < 2 {
+            return Err(InputError::EventLimit {
+                what: "chatter_count",
+                value: f64::from(self.chatter_count),
+            });
+        }
+        if self.max_firings == 0 {
+            return Err(InputError::EventLimit {
+                what: "max_firings",
+                value: 0.0,
+            });
+        }
+        let (what, value, window) = match self.chatter_window {
+            ChatterWindow::FractionOfSpan(fraction) => {
+                ("chatter_window fraction", fraction, fraction * (t_end - t0))
+            }
+            ChatterWindow::Seconds(seconds) => ("chatter_window", seconds, seconds),
+        };
+        if !(value >= 0.0 && value.is_finite()) {
+            return Err(InputError::EventLimit { what, value });
+        }
+        Ok(ResolvedEventLimits {
+            max_rounds: self.max_rounds,
+            chatter_count: self.chatter_count as usize,
+            chatter_window: window,
+            max_firings: self.max_firings,
+        })
+    }
+}
+
+/// [`EventLimits`] checked, with the chattering window in seconds.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ResolvedEventLimits {
+    pub(crate) max_rounds: u32,
+    pub(crate) chatter_count: usize,
+    pub(crate) chatter_window: f64,
+    pub(crate) max_firings: u64,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -127,15 +215,17 @@ impl Config {
     }
 }
 
-/// Walks the output grid in order; after each accepted step the solver takes every grid time
-/// up to the step's end.
+/// Walks the output grid in order. The driver looks at the next grid time ([`GridCursor::peek`])
+/// and consumes it ([`GridCursor::advance`]) once it has been delivered (or, at an event
+/// instant, replaced by the event's two rows), so a step that is withdrawn after the look
+/// loses nothing.
 pub(crate) struct GridCursor<'g> {
     grid: &'g OutputGrid,
     t0: f64,
     t_end: f64,
     /// Index of the next grid time: `k` in `t0 + k dt`, or the position in `Times`.
     next_idx: usize,
-    /// The last time handed out (`Interval` uses it to stop after `t_end`, `Steps` to hand out
+    /// The last time consumed (`Interval` uses it to stop after `t_end`, `Steps` to hand out
     /// each step end once).
     last_taken: f64,
 }
@@ -173,9 +263,10 @@ impl<'g> GridCursor<'g> {
         })
     }
 
-    /// The next grid time if it is `<= t_step_end`, which is then consumed. Call with `t0`
-    /// before the first step and with the end of every accepted step, until `None`.
-    pub(crate) fn take_next(&mut self, t_step_end: f64) -> Option<f64> {
+    /// The next grid time if it is `<= t_step_end`, without consuming it. Call with `t0`
+    /// before the first step and with the end of every accepted step (for
+    /// [`OutputGrid::Steps`] the step end is the grid time).
+    pub(crate) fn peek(&self, t_step_end: f64) -> Option<f64> {
         let time = match self.grid {
             OutputGrid::Interval(dt) => {
                 if self.last_taken == self.t_end {
@@ -200,11 +291,12 @@ impl<'g> GridCursor<'g> {
                 t_step_end
             }
         };
-        if time > t_step_end {
-            return None;
-        }
+        (time <= t_step_end).then_some(time)
+    }
+
+    /// Consume `time`, the value [`GridCursor::peek`] just returned.
+    pub(crate) fn advance(&mut self, time: f64) {
         self.next_idx += 1;
         self.last_taken = time;
-        Some(time)
     }
 }

@@ -6,7 +6,8 @@
 //! DOPRI5 code (Gustafsson's stabilisation, §IV.2), so step counts are comparable with that
 //! well-studied code.
 
-use super::config::StepSize;
+use super::Stats;
+use super::config::{Config, StepSize};
 use crate::error::{RhsError, SolveError};
 use crate::system::OdeSystem;
 
@@ -164,58 +165,118 @@ pub(crate) fn initial_step(
     })
 }
 
+/// The step-size options of a run, checked, and what its first start decided from them.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct StepSettings {
+    /// Absolute tolerance per component.
+    pub(crate) atol: Vec<f64>,
+    pub(crate) rtol: f64,
+    /// The configured first step (`None`: the starting-step heuristic).
+    initial: Option<f64>,
+    /// The configured fixed step, if steps are fixed.
+    fixed: Option<f64>,
+    /// Upper bound on any step (the step itself when steps are fixed).
+    pub(crate) h_max: f64,
+    pub(crate) is_fixed: bool,
+    pub(crate) max_steps: u64,
+    /// The first step of the run has been chosen; later starts are restarts.
+    pub(crate) is_started: bool,
+}
+
+impl StepSettings {
+    /// The tolerances and step-size options of `config` for `n` components, checked in that
+    /// order.
+    pub(crate) fn new(config: &Config, n: usize) -> Result<Self, SolveError> {
+        let atol = config.atol_per_component(n)?;
+        config.check_step_size()?;
+        let (initial, fixed, h_max) = match config.step_size {
+            StepSize::Adaptive { initial, max } => (initial, None, max),
+            StepSize::Fixed(h) => (None, Some(h), h),
+        };
+        Ok(StepSettings {
+            atol,
+            rtol: config.rtol,
+            initial,
+            fixed,
+            h_max,
+            is_fixed: fixed.is_some(),
+            max_steps: config.max_steps,
+            is_started: false,
+        })
+    }
+
+    /// The proposal for the step after an accepted step: the fixed step, or the controller's
+    /// `proposal`. A step shortened to land on a limit (`lands`) does not shrink the
+    /// proposal below the step that was planned (`h_planned`): the shortening was the
+    /// caller's, not the error estimate's.
+    pub(crate) fn next_step(&self, h_planned: f64, lands: bool, proposal: f64) -> f64 {
+        match self.fixed {
+            Some(h) => h,
+            None if lands => proposal.max(h_planned),
+            None => proposal,
+        }
+    }
+}
+
 /// Evaluates `f0 = F(t0, y0)` (the method's first stage), then chooses the first step of an
-/// explicit method: its size, the bound on later steps, and whether steps are fixed — the
-/// configured step, or Hairer's starting step of the given `order` (one more evaluation).
-/// Evaluations are counted in `n_rhs_evals`; `y_scratch` and `f_scratch` are work space, and
-/// on failure `y_scratch` holds the state the system refused.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the solvers' work space is passed in pieces"
-)]
+/// explicit method: the configured step, or Hairer's starting step of the given `order` (one
+/// more evaluation). Marks `settings` as started. Evaluations are counted in `n_rhs_evals`;
+/// `y_scratch` and `f_scratch` are work space, and on failure `y_scratch` holds the state
+/// the system refused.
 pub(crate) fn first_step(
     system: &mut dyn OdeSystem,
-    step_size: &StepSize,
+    settings: &mut StepSettings,
     (t0, y0, f0): (f64, &[f64], &mut [f64]),
-    (atol, rtol): (&[f64], f64),
     order: u32,
     y_scratch: &mut [f64],
     f_scratch: &mut [f64],
     n_rhs_evals: &mut u64,
-) -> Result<(f64, f64, bool), SolveError> {
+) -> Result<f64, SolveError> {
     *n_rhs_evals += 1;
     system.rhs(t0, y0, f0).map_err(|error| SolveError::Rhs {
         error,
         state: y0.to_vec(),
     })?;
     let f0: &[f64] = f0;
-    match *step_size {
-        StepSize::Adaptive { initial, max } => {
-            let h = match initial {
-                Some(h) => h,
-                None => {
-                    let inputs = InitialStepInputs {
-                        t0,
-                        y0,
-                        f0,
-                        atol,
-                        rtol,
-                        h_max: max,
-                        order,
-                    };
-                    *n_rhs_evals += 1;
-                    initial_step(system, &inputs, y_scratch, f_scratch).map_err(|error| {
-                        SolveError::Rhs {
-                            error,
-                            state: y_scratch.to_vec(),
-                        }
-                    })?
-                }
-            };
-            Ok((h.min(max), max, false))
-        }
-        StepSize::Fixed(h) => Ok((h, h, true)),
+    settings.is_started = true;
+    if let Some(h) = settings.fixed {
+        return Ok(h);
     }
+    let h = match settings.initial {
+        Some(h) => h,
+        None => {
+            let inputs = InitialStepInputs {
+                t0,
+                y0,
+                f0,
+                atol: &settings.atol,
+                rtol: settings.rtol,
+                h_max: settings.h_max,
+                order,
+            };
+            *n_rhs_evals += 1;
+            initial_step(system, &inputs, y_scratch, f_scratch).map_err(|error| {
+                SolveError::Rhs {
+                    error,
+                    state: y_scratch.to_vec(),
+                }
+            })?
+        }
+    };
+    Ok(h.min(settings.h_max))
+}
+
+/// `f0 = F(t, y)` at a restart, counted in `stats`.
+pub(crate) fn restart_derivative(
+    system: &mut dyn OdeSystem,
+    (t, y, f0): (f64, &[f64], &mut [f64]),
+    stats: &mut Stats,
+) -> Result<(), SolveError> {
+    stats.n_rhs_evals += 1;
+    system.rhs(t, y, f0).map_err(|error| SolveError::Rhs {
+        error,
+        state: y.to_vec(),
+    })
 }
 
 /// Why the last attempt was rejected, when the reason was not the error estimate: the model

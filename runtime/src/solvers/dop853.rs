@@ -15,12 +15,10 @@
 //! heuristic with order 8. Coefficients are in [`super::dop853_tableau`]. All buffers live in
 //! [`Dop853`] and are sized once per integration; steps do not allocate.
 
-use super::config::GridCursor;
-use super::control::{BadStep, check_attempt, first_step};
+use super::control::{BadStep, StepSettings, check_attempt, first_step, restart_derivative};
 use super::dop853_tableau::{A, B, B3, C, D, E5, N_DENSE_ROWS, N_EXTENDED_STAGES, N_STAGES};
-use super::{Config, Failure, Solver, Stats, checked_start};
+use super::{Config, Solver, Stats};
 use crate::error::{RhsError, SolveError};
-use crate::output::Observer;
 use crate::system::OdeSystem;
 
 /// Order of the propagated solution, used by the starting-step heuristic.
@@ -39,11 +37,26 @@ const ERROR_EXPONENT: f64 = 1.0 / 8.0;
 /// Weight of the 3rd-order estimate in the denominator of the combined error.
 const THIRD_ORDER_WEIGHT: f64 = 0.01;
 
-/// The DOP853 solver. Keeps its buffers between integrations, so reusing one value for many
+/// The DOP853 stepper. Keeps its buffers between integrations, so reusing one value for many
 /// runs of the same model allocates nothing after the first.
 #[derive(Default)]
 pub struct Dop853 {
     workspace: Workspace,
+    settings: StepSettings,
+    controller: StepController,
+    /// Why the last attempt failed, if not by its error estimate.
+    bad_step: Option<BadStep>,
+    t_prev: f64,
+    t: f64,
+    /// The proposal for the next step.
+    h: f64,
+    /// Length of the last accepted step (the dense output's unit of `θ`).
+    h_step: f64,
+    /// A step has been accepted since the last start: `workspace.y` holds its start,
+    /// `workspace.y_new` its end and `workspace.stages[12]` the derivative there. The next
+    /// step first moves the end to the start.
+    has_step: bool,
+    is_dense_ready: bool,
 }
 
 impl Dop853 {
@@ -110,33 +123,205 @@ fn dense_polynomial(theta: f64, first: f64, terms: &[f64; 7]) -> f64 {
     first + theta * (r2 + one_minus_theta * (r3 + theta * (r4 + one_minus_theta * correction)))
 }
 
+impl Dop853 {
+    /// Make the end of the last accepted step the start of the next.
+    fn advance(&mut self) {
+        if self.has_step {
+            self.workspace.stages.swap(0, NEW_POINT_STAGE);
+            std::mem::swap(&mut self.workspace.y, &mut self.workspace.y_new);
+            self.has_step = false;
+        }
+    }
+
+    /// A failed attempt: in fixed-step mode it ends the integration, otherwise the step
+    /// shrinks, so a failure inside it is either avoided or pinned down to within rounding of
+    /// its time. `t` is the attempt's start.
+    fn reject_bad(
+        &mut self,
+        bad: BadStep,
+        t: f64,
+        h: f64,
+        stats: &mut Stats,
+    ) -> Result<f64, SolveError> {
+        if self.settings.is_fixed {
+            return Err(bad.into_error(t, &self.workspace.y, &self.workspace.y_stage));
+        }
+        self.bad_step = Some(bad);
+        stats.n_rejected_steps += 1;
+        Ok(self.controller.reject_bad(h))
+    }
+}
+
 impl Solver for Dop853 {
     fn name(&self) -> &'static str {
         "dop853"
     }
 
-    fn integrate(
+    fn reset(&mut self, config: &Config, n: usize) -> Result<(), SolveError> {
+        self.settings = StepSettings::new(config, n)?;
+        self.workspace.resize(n);
+        self.has_step = false;
+        Ok(())
+    }
+
+    fn start(
         &mut self,
         system: &mut dyn OdeSystem,
-        t0: f64,
-        y0: &[f64],
-        t_end: f64,
-        config: &Config,
-        observer: &mut dyn Observer,
-    ) -> Result<Stats, Box<Failure>> {
-        let mut stats = Stats::default();
-        match integrate_into(
-            &mut self.workspace,
-            system,
-            (t0, t_end),
-            y0,
-            config,
-            observer,
-            &mut stats,
-        ) {
-            Ok(()) => Ok(stats),
-            Err(error) => Err(Box::new(Failure { error, stats })),
+        t: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) -> Result<(), SolveError> {
+        let ws = &mut self.workspace;
+        ws.y.copy_from_slice(y);
+        self.has_step = false;
+        self.is_dense_ready = false;
+        self.bad_step = None;
+        self.t_prev = t;
+        self.t = t;
+        self.controller = StepController::default();
+        let [f0, f_trial, ..] = &mut ws.stages;
+        if self.settings.is_started {
+            restart_derivative(system, (t, &ws.y, f0), stats)?;
+        } else {
+            self.h = first_step(
+                system,
+                &mut self.settings,
+                (t, &ws.y, f0),
+                SOLUTION_ORDER,
+                &mut ws.y_stage,
+                f_trial,
+                &mut stats.n_rhs_evals,
+            )?;
         }
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        system: &mut dyn OdeSystem,
+        t_limit: f64,
+        stats: &mut Stats,
+    ) -> Result<(), SolveError> {
+        debug_assert!(t_limit > self.t, "step to {t_limit} from {}", self.t);
+        self.advance();
+        let t = self.t;
+        let is_fixed = self.settings.is_fixed;
+        let mut h = self.h;
+        loop {
+            check_attempt(
+                (t, h),
+                stats.n_step_attempts(),
+                self.settings.max_steps,
+                &mut self.bad_step,
+                (&self.workspace.y, &self.workspace.y_stage),
+            )?;
+            let h_planned = h;
+            // Stretch a step that would stop just short of t_limit, so no sliver step follows.
+            let lands = t + 1.01 * h >= t_limit;
+            if lands {
+                h = t_limit - t;
+            }
+            // A landing step ends on t_limit bitwise, whatever t + h rounds to.
+            let t_new = if lands { t_limit } else { t + h };
+
+            let ws = &mut self.workspace;
+            let attempt = match take_step(ws, system, t, h, stats) {
+                Err(error) => Err(BadStep::Rhs(error)),
+                Ok(()) => {
+                    let error_norm = if is_fixed {
+                        0.0
+                    } else {
+                        combined_error_norm(ws, h, &self.settings.atol, self.settings.rtol)
+                    };
+                    if error_norm.is_finite() && ws.y_new.iter().all(|value| value.is_finite()) {
+                        Ok(error_norm)
+                    } else {
+                        Err(BadStep::NonFinite)
+                    }
+                }
+            };
+            let error_norm = match attempt {
+                Ok(error_norm) => error_norm,
+                Err(bad) => {
+                    h = self.reject_bad(bad, t, h, stats)?;
+                    continue;
+                }
+            };
+            if error_norm > 1.0 {
+                self.bad_step = None;
+                stats.n_rejected_steps += 1;
+                h = self.controller.reject(h, error_norm);
+                continue;
+            }
+
+            // The derivative at the accepted point: the next step's first stage and part of
+            // the dense output.
+            if let Err(bad) = evaluate_new_point(&mut self.workspace, system, t_new, stats) {
+                h = self.reject_bad(bad, t, h, stats)?;
+                continue;
+            }
+
+            self.bad_step = None;
+            stats.n_accepted_steps += 1;
+            self.t_prev = t;
+            self.t = t_new;
+            self.h_step = h;
+            self.has_step = true;
+            self.is_dense_ready = false;
+            let proposal = if is_fixed {
+                h
+            } else {
+                self.controller.accept(h, error_norm, self.settings.h_max)
+            };
+            self.h = self.settings.next_step(h_planned, lands, proposal);
+            return Ok(());
+        }
+    }
+
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        if self.has_step {
+            &self.workspace.y_new
+        } else {
+            &self.workspace.y
+        }
+    }
+
+    fn interpolate(
+        &mut self,
+        system: &mut dyn OdeSystem,
+        t: f64,
+        out: &mut [f64],
+        stats: &mut Stats,
+    ) -> Result<bool, SolveError> {
+        if !self.has_step || t == self.t {
+            out.copy_from_slice(self.y());
+            return Ok(true);
+        }
+        if !self.is_dense_ready {
+            if let Err(bad) =
+                prepare_dense_output(&mut self.workspace, system, self.t_prev, self.h_step, stats)
+            {
+                // The three extra stages failed: the step is withdrawn as if it had been
+                // rejected, so the retry is shorter (the controller's memory of the
+                // acceptance is overwritten by the rejection, as if it had never happened).
+                stats.n_accepted_steps -= 1;
+                self.has_step = false;
+                self.t = self.t_prev;
+                self.h = self.reject_bad(bad, self.t_prev, self.h_step, stats)?;
+                return Ok(false);
+            }
+            self.is_dense_ready = true;
+        }
+        interpolate(&self.workspace, (t - self.t_prev) / self.h_step, out);
+        Ok(true)
     }
 }
 
@@ -156,8 +341,6 @@ struct Workspace {
     error_third: Vec<f64>,
     /// Terms `r2 … r8` of the dense-output polynomial (`r1` is `y`).
     dense: [Vec<f64>; 3 + N_DENSE_ROWS],
-    /// Interpolated output value.
-    y_out: Vec<f64>,
 }
 
 impl Workspace {
@@ -168,7 +351,6 @@ impl Workspace {
             &mut self.y_stage,
             &mut self.error_fifth,
             &mut self.error_third,
-            &mut self.y_out,
         ]);
         for buffer in buffers {
             buffer.clear();
@@ -178,6 +360,7 @@ impl Workspace {
 }
 
 /// Hairer's step-size controller for DOP853 (an I-controller, `beta = 0`).
+#[derive(Default)]
 struct StepController {
     /// Set after a rejection: the next accepted step may not grow.
     was_rejected: bool,
@@ -205,185 +388,6 @@ impl StepController {
     fn reject_bad(&mut self, h: f64) -> f64 {
         self.was_rejected = true;
         h * MIN_FACTOR
-    }
-}
-
-/// The output grid, plus one grid time that was taken but not yet delivered because the
-/// dense-output stages of its step failed and the step was retried shorter.
-struct OutputSchedule<'g> {
-    cursor: GridCursor<'g>,
-    pending: Option<f64>,
-}
-
-impl OutputSchedule<'_> {
-    fn take_next(&mut self, t_step_end: f64) -> Option<f64> {
-        match self.pending {
-            // Every grid time behind the pending one is later, so none is due either.
-            Some(time) if time > t_step_end => None,
-            Some(time) => {
-                self.pending = None;
-                Some(time)
-            }
-            None => self.cursor.take_next(t_step_end),
-        }
-    }
-}
-
-fn integrate_into(
-    ws: &mut Workspace,
-    system: &mut dyn OdeSystem,
-    (t0, t_end): (f64, f64),
-    y0: &[f64],
-    config: &Config,
-    observer: &mut dyn Observer,
-    stats: &mut Stats,
-) -> Result<(), SolveError> {
-    let atol = checked_start(system, t0, y0, t_end, config)?;
-    let n = y0.len();
-    let rtol = config.rtol;
-    let mut grid = OutputSchedule {
-        cursor: GridCursor::new(&config.output, t0, t_end)?,
-        pending: None,
-    };
-
-    ws.resize(n);
-    ws.y.copy_from_slice(y0);
-    while let Some(t_out) = grid.take_next(t0) {
-        observer.record(t_out, &ws.y);
-        stats.n_output_points += 1;
-    }
-    if t_end == t0 {
-        return Ok(());
-    }
-
-    let (mut h, h_max, is_fixed) = {
-        let [f0, f_trial, ..] = &mut ws.stages;
-        first_step(
-            system,
-            &config.step_size,
-            (t0, &ws.y, f0),
-            (&atol, rtol),
-            SOLUTION_ORDER,
-            &mut ws.y_stage,
-            f_trial,
-            &mut stats.n_rhs_evals,
-        )?
-    };
-
-    let mut t = t0;
-    let mut controller = StepController {
-        was_rejected: false,
-    };
-    let mut bad_step: Option<BadStep> = None;
-    loop {
-        check_attempt(
-            (t, h),
-            stats.n_step_attempts(),
-            config.max_steps,
-            &mut bad_step,
-            (&ws.y, &ws.y_stage),
-        )?;
-        // Stretch a step that would stop just short of t_end, so no sliver step follows.
-        let is_last = t + 1.01 * h >= t_end;
-        if is_last {
-            h = t_end - t;
-        }
-        // The last step ends on t_end bitwise, whatever t + h rounds to.
-        let t_new = if is_last { t_end } else { t + h };
-
-        // Every failure below rejects the attempt: in fixed-step mode it ends the integration,
-        // otherwise the step shrinks, so a failure inside it is either avoided or pinned down
-        // to within rounding of its time.
-        let attempt = match take_step(ws, system, t, h, stats) {
-            Err(error) => Err(BadStep::Rhs(error)),
-            Ok(()) => {
-                let error_norm = if is_fixed {
-                    0.0
-                } else {
-                    combined_error_norm(ws, h, &atol, rtol)
-                };
-                if error_norm.is_finite() && ws.y_new.iter().all(|value| value.is_finite()) {
-                    Ok(error_norm)
-                } else {
-                    Err(BadStep::NonFinite)
-                }
-            }
-        };
-        let error_norm = match attempt {
-            Ok(error_norm) => error_norm,
-            Err(bad) => {
-                if is_fixed {
-                    return Err(bad.into_error(t, &ws.y, &ws.y_stage));
-                }
-                bad_step = Some(bad);
-                stats.n_rejected_steps += 1;
-                h = controller.reject_bad(h);
-                continue;
-            }
-        };
-        if error_norm > 1.0 {
-            bad_step = None;
-            stats.n_rejected_steps += 1;
-            h = controller.reject(h, error_norm);
-            continue;
-        }
-
-        // The derivative at the accepted point: the next step's first stage and part of the
-        // dense output.
-        if let Err(bad) = evaluate_new_point(ws, system, t_new, stats) {
-            if is_fixed {
-                return Err(bad.into_error(t, &ws.y, &ws.y_stage));
-            }
-            bad_step = Some(bad);
-            stats.n_rejected_steps += 1;
-            h = controller.reject_bad(h);
-            continue;
-        }
-
-        let mut is_dense_ready = false;
-        let mut dense_failure = None;
-        while let Some(t_out) = grid.take_next(t_new) {
-            if t_out == t_new {
-                observer.record(t_out, &ws.y_new);
-            } else {
-                if !is_dense_ready {
-                    // Grid times come in order and only the last can equal t_new, so nothing
-                    // of this step has been recorded yet if this fails.
-                    if let Err(bad) = prepare_dense_output(ws, system, t, h, stats) {
-                        grid.pending = Some(t_out);
-                        dense_failure = Some(bad);
-                        break;
-                    }
-                    is_dense_ready = true;
-                }
-                interpolate(ws, (t_out - t) / h);
-                observer.record(t_out, &ws.y_out);
-            }
-            stats.n_output_points += 1;
-        }
-        if let Some(bad) = dense_failure {
-            if is_fixed {
-                return Err(bad.into_error(t, &ws.y, &ws.y_stage));
-            }
-            bad_step = Some(bad);
-            stats.n_rejected_steps += 1;
-            h = controller.reject_bad(h);
-            continue;
-        }
-
-        bad_step = None;
-        stats.n_accepted_steps += 1;
-        ws.stages.swap(0, NEW_POINT_STAGE);
-        std::mem::swap(&mut ws.y, &mut ws.y_new);
-        t = t_new;
-        if is_last {
-            return Ok(());
-        }
-        h = if is_fixed {
-            h
-        } else {
-            controller.accept(h, error_norm, h_max)
-        };
     }
 }
 
@@ -539,13 +543,13 @@ fn prepare_dense_output(
     Ok(())
 }
 
-/// Evaluate the dense-output polynomial at `theta ∈ (0, 1)` into `ws.y_out`.
-fn interpolate(ws: &mut Workspace, theta: f64) {
+/// Evaluate the dense-output polynomial at `theta ∈ (0, 1)` into `out`.
+fn interpolate(ws: &Workspace, theta: f64, out: &mut [f64]) {
     let [r2, r3, r4, r5, r6, r7, r8] = &ws.dense;
     for idx in 0..ws.y.len() {
         let terms = [
             r2[idx], r3[idx], r4[idx], r5[idx], r6[idx], r7[idx], r8[idx],
         ];
-        ws.y_out[idx] = dense_polynomial(theta, ws.y[idx], &terms);
+        out[idx] = dense_polynomial(theta, ws.y[idx], &terms);
     }
 }

@@ -10,11 +10,12 @@
 //! Nørsett & Wanner, *Solving ODEs I*, §II.6. All buffers live in [`Dopri5`] and are sized once
 //! per integration; steps do not allocate.
 
-use super::config::GridCursor;
-use super::control::{BadStep, PiController, check_attempt, first_step, scaled_rms_norm};
-use super::{Config, Failure, Solver, Stats, checked_start};
+use super::control::{
+    BadStep, PiController, StepSettings, check_attempt, first_step, restart_derivative,
+    scaled_rms_norm,
+};
+use super::{Config, Solver, Stats};
 use crate::error::{RhsError, SolveError};
-use crate::output::Observer;
 use crate::system::OdeSystem;
 
 // Nodes c_i of the stages (c1 = 0; c7 = 1 is the FSAL stage at the new point).
@@ -67,16 +68,56 @@ const ERROR_ORDER: u32 = 4;
 /// Order of the propagated solution, used by the starting-step heuristic.
 const SOLUTION_ORDER: u32 = 5;
 
-/// The Dormand–Prince 5(4) solver. Keeps its buffers between integrations, so reusing one
+/// The Dormand–Prince 5(4) stepper. Keeps its buffers between integrations, so reusing one
 /// value for many runs of the same model (Monte Carlo) allocates nothing after the first.
-#[derive(Default)]
 pub struct Dopri5 {
     workspace: Workspace,
+    settings: StepSettings,
+    controller: PiController,
+    /// Why the last attempt failed, if not by its error estimate.
+    bad_step: Option<BadStep>,
+    t_prev: f64,
+    t: f64,
+    /// The proposal for the next step.
+    h: f64,
+    /// Length of the last accepted step (the dense output's unit of `θ`).
+    h_step: f64,
+    /// A step has been accepted since the last start: `workspace.y` holds its start and
+    /// `workspace.y_new` its end. The next step first moves the end to the start.
+    has_step: bool,
+    is_dense_ready: bool,
+}
+
+impl Default for Dopri5 {
+    fn default() -> Self {
+        Dopri5 {
+            workspace: Workspace::default(),
+            settings: StepSettings::default(),
+            controller: PiController::new(ERROR_ORDER),
+            bad_step: None,
+            t_prev: 0.0,
+            t: 0.0,
+            h: 0.0,
+            h_step: 0.0,
+            has_step: false,
+            is_dense_ready: false,
+        }
+    }
 }
 
 impl Dopri5 {
     pub fn new() -> Self {
         Dopri5::default()
+    }
+
+    /// Make the end of the last accepted step the start of the next.
+    fn advance(&mut self) {
+        if self.has_step {
+            // First same as last: k7 at the new point is the next step's k1.
+            self.workspace.stages.swap(0, 6);
+            std::mem::swap(&mut self.workspace.y, &mut self.workspace.y_new);
+            self.has_step = false;
+        }
     }
 }
 
@@ -85,28 +126,171 @@ impl Solver for Dopri5 {
         "dopri5"
     }
 
-    fn integrate(
+    fn reset(&mut self, config: &Config, n: usize) -> Result<(), SolveError> {
+        self.settings = StepSettings::new(config, n)?;
+        self.workspace.resize(n);
+        self.has_step = false;
+        Ok(())
+    }
+
+    fn start(
         &mut self,
         system: &mut dyn OdeSystem,
-        t0: f64,
-        y0: &[f64],
-        t_end: f64,
-        config: &Config,
-        observer: &mut dyn Observer,
-    ) -> Result<Stats, Box<Failure>> {
-        let mut stats = Stats::default();
-        match integrate_into(
-            &mut self.workspace,
-            system,
-            (t0, t_end),
-            y0,
-            config,
-            observer,
-            &mut stats,
-        ) {
-            Ok(()) => Ok(stats),
-            Err(error) => Err(Box::new(Failure { error, stats })),
+        t: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) -> Result<(), SolveError> {
+        let ws = &mut self.workspace;
+        ws.y.copy_from_slice(y);
+        self.has_step = false;
+        self.is_dense_ready = false;
+        self.bad_step = None;
+        self.t_prev = t;
+        self.t = t;
+        self.controller = PiController::new(ERROR_ORDER);
+        let [f0, f_trial, ..] = &mut ws.stages;
+        if self.settings.is_started {
+            restart_derivative(system, (t, &ws.y, f0), stats)?;
+        } else {
+            self.h = first_step(
+                system,
+                &mut self.settings,
+                (t, &ws.y, f0),
+                SOLUTION_ORDER,
+                &mut ws.y_stage,
+                f_trial,
+                &mut stats.n_rhs_evals,
+            )?;
         }
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        system: &mut dyn OdeSystem,
+        t_limit: f64,
+        stats: &mut Stats,
+    ) -> Result<(), SolveError> {
+        debug_assert!(t_limit > self.t, "step to {t_limit} from {}", self.t);
+        self.advance();
+        let t = self.t;
+        let is_fixed = self.settings.is_fixed;
+        let mut h = self.h;
+        loop {
+            let ws = &mut self.workspace;
+            check_attempt(
+                (t, h),
+                stats.n_step_attempts(),
+                self.settings.max_steps,
+                &mut self.bad_step,
+                (&ws.y, &ws.y_stage),
+            )?;
+            let h_planned = h;
+            // Stretch a step that would stop just short of t_limit, so no sliver step follows.
+            let lands = t + 1.01 * h >= t_limit;
+            if lands {
+                h = t_limit - t;
+            }
+
+            if let Err(error) = take_step(ws, system, t, h, stats) {
+                if is_fixed {
+                    return Err(SolveError::Rhs {
+                        error,
+                        state: ws.y_stage.clone(),
+                    });
+                }
+                // The failing stage lay beyond the accepted state; a shorter step may avoid it,
+                // and if it never does, the failure is pinned down to within rounding of its
+                // time.
+                self.bad_step = Some(BadStep::Rhs(error));
+                stats.n_rejected_steps += 1;
+                h = self.controller.reject_non_finite(h);
+                continue;
+            }
+
+            let error_norm = if is_fixed {
+                0.0
+            } else {
+                scaled_rms_norm(
+                    &ws.error_estimate,
+                    &ws.y,
+                    &ws.y_new,
+                    &self.settings.atol,
+                    self.settings.rtol,
+                )
+            };
+            let is_finite =
+                error_norm.is_finite() && ws.y_new.iter().all(|value| value.is_finite());
+            if !is_finite {
+                if is_fixed {
+                    return Err(SolveError::NonFinite {
+                        time: t,
+                        state: ws.y.clone(),
+                    });
+                }
+                self.bad_step = Some(BadStep::NonFinite);
+                stats.n_rejected_steps += 1;
+                h = self.controller.reject_non_finite(h);
+                continue;
+            }
+            if error_norm > 1.0 {
+                self.bad_step = None;
+                stats.n_rejected_steps += 1;
+                h = self.controller.reject(h, error_norm);
+                continue;
+            }
+
+            self.bad_step = None;
+            stats.n_accepted_steps += 1;
+            self.t_prev = t;
+            // A landing step ends on t_limit bitwise, whatever t + h rounds to.
+            self.t = if lands { t_limit } else { t + h };
+            self.h_step = h;
+            self.has_step = true;
+            self.is_dense_ready = false;
+            let proposal = if is_fixed {
+                h
+            } else {
+                self.controller.accept(h, error_norm, self.settings.h_max)
+            };
+            self.h = self.settings.next_step(h_planned, lands, proposal);
+            return Ok(());
+        }
+    }
+
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &[f64] {
+        if self.has_step {
+            &self.workspace.y_new
+        } else {
+            &self.workspace.y
+        }
+    }
+
+    fn interpolate(
+        &mut self,
+        _system: &mut dyn OdeSystem,
+        t: f64,
+        out: &mut [f64],
+        _stats: &mut Stats,
+    ) -> Result<bool, SolveError> {
+        if !self.has_step || t == self.t {
+            out.copy_from_slice(self.y());
+            return Ok(true);
+        }
+        if !self.is_dense_ready {
+            prepare_dense_output(&mut self.workspace, self.h_step);
+            self.is_dense_ready = true;
+        }
+        interpolate(&self.workspace, (t - self.t_prev) / self.h_step, out);
+        Ok(true)
     }
 }
 
@@ -124,8 +308,6 @@ struct Workspace {
     error_estimate: Vec<f64>,
     /// Coefficients 2..5 of the dense-output polynomial (the 1st is `y`).
     dense: [Vec<f64>; 4],
-    /// Interpolated output value.
-    y_out: Vec<f64>,
 }
 
 impl Workspace {
@@ -135,141 +317,11 @@ impl Workspace {
             &mut self.y_new,
             &mut self.y_stage,
             &mut self.error_estimate,
-            &mut self.y_out,
         ]);
         for buffer in buffers {
             buffer.clear();
             buffer.resize(n, 0.0);
         }
-    }
-}
-
-fn integrate_into(
-    ws: &mut Workspace,
-    system: &mut dyn OdeSystem,
-    (t0, t_end): (f64, f64),
-    y0: &[f64],
-    config: &Config,
-    observer: &mut dyn Observer,
-    stats: &mut Stats,
-) -> Result<(), SolveError> {
-    let atol = checked_start(system, t0, y0, t_end, config)?;
-    let n = y0.len();
-    let rtol = config.rtol;
-    let mut grid = GridCursor::new(&config.output, t0, t_end)?;
-
-    ws.resize(n);
-    ws.y.copy_from_slice(y0);
-    while let Some(t_out) = grid.take_next(t0) {
-        observer.record(t_out, &ws.y);
-        stats.n_output_points += 1;
-    }
-    if t_end == t0 {
-        return Ok(());
-    }
-
-    let (mut h, h_max, is_fixed) = {
-        let [f0, f_trial, ..] = &mut ws.stages;
-        first_step(
-            system,
-            &config.step_size,
-            (t0, &ws.y, f0),
-            (&atol, rtol),
-            SOLUTION_ORDER,
-            &mut ws.y_stage,
-            f_trial,
-            &mut stats.n_rhs_evals,
-        )?
-    };
-
-    let mut t = t0;
-    let mut controller = PiController::new(ERROR_ORDER);
-    let mut bad_step: Option<BadStep> = None;
-    loop {
-        check_attempt(
-            (t, h),
-            stats.n_step_attempts(),
-            config.max_steps,
-            &mut bad_step,
-            (&ws.y, &ws.y_stage),
-        )?;
-        // Stretch a step that would stop just short of t_end, so no sliver step follows.
-        let is_last = t + 1.01 * h >= t_end;
-        if is_last {
-            h = t_end - t;
-        }
-
-        if let Err(error) = take_step(ws, system, t, h, stats) {
-            if is_fixed {
-                return Err(SolveError::Rhs {
-                    error,
-                    state: ws.y_stage.clone(),
-                });
-            }
-            // The failing stage lay beyond the accepted state; a shorter step may avoid it, and
-            // if it never does, the failure is pinned down to within rounding of its time.
-            bad_step = Some(BadStep::Rhs(error));
-            stats.n_rejected_steps += 1;
-            h = controller.reject_non_finite(h);
-            continue;
-        }
-
-        let error_norm = if is_fixed {
-            0.0
-        } else {
-            scaled_rms_norm(&ws.error_estimate, &ws.y, &ws.y_new, &atol, rtol)
-        };
-        let is_finite = error_norm.is_finite() && ws.y_new.iter().all(|value| value.is_finite());
-        if !is_finite {
-            if is_fixed {
-                return Err(SolveError::NonFinite {
-                    time: t,
-                    state: ws.y.clone(),
-                });
-            }
-            bad_step = Some(BadStep::NonFinite);
-            stats.n_rejected_steps += 1;
-            h = controller.reject_non_finite(h);
-            continue;
-        }
-        if error_norm > 1.0 {
-            bad_step = None;
-            stats.n_rejected_steps += 1;
-            h = controller.reject(h, error_norm);
-            continue;
-        }
-
-        bad_step = None;
-        stats.n_accepted_steps += 1;
-        // The last step ends on t_end bitwise, whatever t + h rounds to.
-        let t_new = if is_last { t_end } else { t + h };
-        let mut is_dense_ready = false;
-        while let Some(t_out) = grid.take_next(t_new) {
-            if t_out == t_new {
-                observer.record(t_out, &ws.y_new);
-            } else {
-                if !is_dense_ready {
-                    prepare_dense_output(ws, h);
-                    is_dense_ready = true;
-                }
-                interpolate(ws, (t_out - t) / h);
-                observer.record(t_out, &ws.y_out);
-            }
-            stats.n_output_points += 1;
-        }
-
-        // First same as last: k7 at the new point is the next step's k1.
-        ws.stages.swap(0, 6);
-        std::mem::swap(&mut ws.y, &mut ws.y_new);
-        t = t_new;
-        if is_last {
-            return Ok(());
-        }
-        h = if is_fixed {
-            h
-        } else {
-            controller.accept(h, error_norm, h_max)
-        };
     }
 }
 
@@ -362,12 +414,12 @@ fn prepare_dense_output(ws: &mut Workspace, h: f64) {
     }
 }
 
-/// Evaluate the dense-output polynomial at `theta ∈ (0, 1)` into `ws.y_out`.
-fn interpolate(ws: &mut Workspace, theta: f64) {
+/// Evaluate the dense-output polynomial at `theta ∈ (0, 1)` into `out`.
+fn interpolate(ws: &Workspace, theta: f64, out: &mut [f64]) {
     let one_minus_theta = 1.0 - theta;
     let [r2, r3, r4, r5] = &ws.dense;
     for idx in 0..ws.y.len() {
-        ws.y_out[idx] = ws.y[idx]
+        out[idx] = ws.y[idx]
             + theta
                 * (r2[idx]
                     + one_minus_theta * (r3[idx] + theta * (r4[idx] + one_minus_theta * r5[idx])));

@@ -6,9 +6,13 @@
 //! - [`first_order`]: plain [`crate::system::OdeSystem`]s (decay, the Arenstorf orbit).
 //! - [`mechanical`]: [`crate::model::Model`]s in mass-matrix form (oscillators, a degenerating
 //!   mass matrix, a force that turns NaN).
+//! - [`hybrid`]: models with discrete variables and events (a bouncing ball, a two-mode
+//!   decay, a sliding mode, events that trigger each other, and a builder for more).
 
 pub mod first_order;
+pub mod hybrid;
 pub mod mechanical;
 
 pub use first_order::{Arenstorf, ExponentialDecay};
+pub use hybrid::{BouncingBall, ScriptedModel};
 pub use mechanical::{CoupledOscillators, DegeneratingMass, HarmonicOscillator, NanForceAfter};

@@ -5,7 +5,7 @@
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, OutputGrid, Solver, StepSize};
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, EventLimits, OutputGrid, Solver, StepSize};
 use emtm_runtime::test_models::{DegeneratingMass, NanForceAfter};
 
 /// Adaptive steps from Hairer's starting step, no step limit, generous step budget.
@@ -19,6 +19,7 @@ pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
         },
         max_steps: 1_000_000,
         output,
+        events: EventLimits::default(),
     }
 }
 

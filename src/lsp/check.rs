@@ -1,0 +1,175 @@
+//! Diagnostics for an open document: the compiler run exactly as `emtm check` runs it
+//! (`pipeline::compile`), with open documents standing in for the files they show.
+
+use emtm_compiler::diag::{self, Diagnostics, FileId, SourceMap, Span};
+use emtm_compiler::ide::lines::LineIndex;
+use emtm_compiler::pipeline::{self, CompileOptions, Timings};
+use emtm_compiler::resolve::stdlib;
+use lsp_types::{
+    Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity, Location, NumberOrString,
+    Position, Range, Uri,
+};
+
+use super::documents::{Documents, OverlayLoader};
+use super::uri;
+
+/// The name a document is compiled under: its path for a file, else its URI.
+pub fn source_name(uri: &Uri) -> String {
+    match uri::to_path(uri) {
+        Some(path) => uri::normalize(&path).display().to_string(),
+        None => uri.as_str().to_owned(),
+    }
+}
+
+/// The diagnostics of document `uri` with text `text`.
+pub fn check(uri: &Uri, text: &str, documents: &Documents) -> Vec<Diagnostic> {
+    let mut sources = SourceMap::default();
+    let root = sources.add(source_name(uri), text);
+    let options = CompileOptions {
+        model: None,
+        overrides: Vec::new(),
+        simplify: true,
+        form: None,
+    };
+    let mut diags = Diagnostics::default();
+    let loader = OverlayLoader { documents };
+    let _system = pipeline::compile(
+        &mut sources,
+        root,
+        &loader,
+        &options,
+        &mut diags,
+        &mut Timings::default(),
+    );
+    let mut converter = Converter {
+        sources: &sources,
+        root,
+        root_uri: uri,
+        indexes: Vec::new(),
+    };
+    let line_of = |span: Span| line_col(&sources, span).0;
+    diag::in_source_order(&diags.items, line_of)
+        .into_iter()
+        // A file of components alone is a library, not a mistake, in an editor.
+        .filter(|d| d.code != "no-model")
+        .map(|d| converter.diagnostic(d))
+        .collect()
+}
+
+/// One-based line and column of a span's start; an offset off a character boundary or past
+/// the end (a stale span) is moved back onto the text.
+fn line_col(sources: &SourceMap, span: Span) -> (usize, usize) {
+    if (span.file.0 as usize) >= sources.files().count() {
+        return (0, 0);
+    }
+    let text = &sources.get(span.file).text;
+    let offset = emtm_compiler::ide::lines::floor_char_boundary(text, span.start as usize);
+    sources.line_col(span.file, offset as u32)
+}
+
+struct Converter<'a> {
+    sources: &'a SourceMap,
+    root: FileId,
+    root_uri: &'a Uri,
+    indexes: Vec<(FileId, LineIndex)>,
+}
+
+impl Converter<'_> {
+    fn range(&mut self, span: Span) -> Range {
+        let text = &self.sources.get(span.file).text;
+        let index = match self.indexes.iter().position(|(f, _)| *f == span.file) {
+            Some(i) => &self.indexes[i].1,
+            None => {
+                self.indexes.push((span.file, LineIndex::new(text)));
+                &self.indexes[self.indexes.len() - 1].1
+            }
+        };
+        let position = |offset: u32| {
+            let p = index.position(text, offset as usize);
+            Position::new(p.line, p.character)
+        };
+        Range::new(position(span.start), position(span.end.max(span.start)))
+    }
+
+    fn uri_of(&self, file: FileId) -> Option<Uri> {
+        if file == self.root {
+            return Some(self.root_uri.clone());
+        }
+        let source = self.sources.get(file);
+        let name = &source.name;
+        if let Some(module) = name.strip_prefix('<').and_then(|n| n.strip_suffix('>')) {
+            let text = stdlib::source(module)?;
+            return uri::from_path(&uri::library_file(module, text)?);
+        }
+        uri::from_path(std::path::Path::new(name))
+    }
+
+    fn known(&self, span: Span) -> bool {
+        (span.file.0 as usize) < self.sources.files().count()
+    }
+
+    fn diagnostic(&mut self, d: &diag::Diagnostic) -> Diagnostic {
+        let primary = d
+            .labels
+            .iter()
+            .find(|l| l.primary)
+            .or_else(|| d.labels.first())
+            .filter(|l| self.known(l.span));
+        let mut message = d.message.clone();
+        let mut related = Vec::new();
+        let range = match primary {
+            Some(label) if label.span.file == self.root => {
+                if !label.message.is_empty() {
+                    message.push_str(&format!("\n{}", label.message));
+                }
+                self.range(label.span)
+            }
+            Some(label) => {
+                // The problem is in an imported file: say where, and link to it.
+                let (line, column) = line_col(self.sources, label.span);
+                let name = &self.sources.get(label.span.file).name;
+                message = format!("{name}:{line}:{column}: {message}");
+                let range = self.range(label.span);
+                if let Some(uri) = self.uri_of(label.span.file) {
+                    related.push(DiagnosticRelatedInformation {
+                        location: Location::new(uri, range),
+                        message: label.message.clone(),
+                    });
+                }
+                Range::default()
+            }
+            None => Range::default(),
+        };
+        for label in &d.labels {
+            if Some(label) == primary || !self.known(label.span) {
+                continue;
+            }
+            let range = self.range(label.span);
+            if let Some(uri) = self.uri_of(label.span.file) {
+                related.push(DiagnosticRelatedInformation {
+                    location: Location::new(uri, range),
+                    message: label.message.clone(),
+                });
+            }
+        }
+        for note in &d.notes {
+            message.push_str(&format!("\nnote: {note}"));
+        }
+        if let Some(help) = &d.help {
+            message.push_str(&format!("\nhelp: {help}"));
+        }
+        Diagnostic {
+            range,
+            severity: Some(match d.severity {
+                diag::Severity::Error => DiagnosticSeverity::ERROR,
+                diag::Severity::Warning => DiagnosticSeverity::WARNING,
+                diag::Severity::Info => DiagnosticSeverity::INFORMATION,
+            }),
+            code: Some(NumberOrString::String(d.code.to_owned())),
+            source: Some("emtm".to_owned()),
+            message,
+            related_information: (!related.is_empty()).then_some(related),
+            ..Diagnostic::default()
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! The open documents: the latest text of each, nothing older.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use emtm_compiler::ide::lines::{LineIndex, Position};
+use emtm_compiler::resolve::FileLoader;
+use lsp_types::{TextDocumentContentChangeEvent, Uri};
+
+use super::uri;
+
+pub struct Document {
+    pub text: String,
+    pub version: i32,
+    /// The file's path, for `file://` documents.
+    pub path: Option<PathBuf>,
+}
+
+#[derive(Default)]
+pub struct Documents {
+    open: HashMap<Uri, Document>,
+}
+
+impl Documents {
+    pub fn open(&mut self, uri: Uri, text: String, version: i32) {
+        let path = uri::to_path(&uri).map(|p| uri::normalize(&p));
+        self.open.insert(
+            uri,
+            Document {
+                text,
+                version,
+                path,
+            },
+        );
+    }
+
+    /// Apply edits: whole-text replacements (what the server asks for) or, should a client
+    /// send them, ranged edits.
+    pub fn change(
+        &mut self,
+        uri: &Uri,
+        version: i32,
+        changes: Vec<TextDocumentContentChangeEvent>,
+    ) {
+        let Some(document) = self.open.get_mut(uri) else {
+            return;
+        };
+        for change in changes {
+            match change.range {
+                None => document.text = change.text,
+                Some(range) => {
+                    let index = LineIndex::new(&document.text);
+                    let position = |p: lsp_types::Position| Position {
+                        line: p.line,
+                        character: p.character,
+                    };
+                    let start = index.offset(&document.text, position(range.start));
+                    let end = index.offset(&document.text, position(range.end)).max(start);
+                    document.text.replace_range(start..end, &change.text);
+                }
+            }
+        }
+        document.version = version;
+    }
+
+    pub fn close(&mut self, uri: &Uri) {
+        self.open.remove(uri);
+    }
+
+    pub fn get(&self, uri: &Uri) -> Option<&Document> {
+        self.open.get(uri)
+    }
+
+    pub fn uris(&self) -> Vec<Uri> {
+        self.open.keys().cloned().collect()
+    }
+
+    fn by_path(&self, path: &Path) -> Option<&Document> {
+        self.open.values().find(|d| d.path.as_deref() == Some(path))
+    }
+}
+
+/// Loads `use "file";` imports relative to the importing file, preferring the text of an open
+/// document over the file on disk.
+pub struct OverlayLoader<'d> {
+    pub documents: &'d Documents,
+}
+
+impl FileLoader for OverlayLoader<'_> {
+    fn load(&self, importer: &str, path: &str) -> Result<(String, String), String> {
+        let base = Path::new(importer).parent().unwrap_or(Path::new("."));
+        let full = uri::normalize(&base.join(path));
+        let name = full.display().to_string();
+        if let Some(document) = self.documents.by_path(&full) {
+            return Ok((name, document.text.clone()));
+        }
+        std::fs::read_to_string(&full)
+            .map(|text| (name, text.trim_start_matches('\u{feff}').to_owned()))
+            .map_err(|e| format!("cannot read {}: {e}", full.display()))
+    }
+}

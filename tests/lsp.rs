@@ -1,0 +1,375 @@
+//! `emtm lsp` end to end: the built binary is started as a child process and spoken to in
+//! JSON-RPC over its standard input and output, as an editor does.
+//!
+//! Nothing here depends on timing: after edits the test waits for the diagnostics of the
+//! latest version, however long the server's quiet period is. A reader thread hands messages
+//! over a channel whose generous timeout only keeps a broken server from hanging the suite.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{Receiver, channel};
+use std::time::Duration;
+
+use serde_json::{Value, json};
+
+const PATIENCE: Duration = Duration::from_secs(120);
+
+struct Client {
+    child: Child,
+    stdin: ChildStdin,
+    messages: Receiver<Value>,
+    next_id: i64,
+}
+
+impl Client {
+    fn start() -> Client {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_emtm"))
+            .arg("lsp")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start emtm lsp");
+        let stdin = child.stdin.take().expect("stdin");
+        let stdout = child.stdout.take().expect("stdout");
+        let (sender, messages) = channel();
+        std::thread::spawn(move || {
+            let mut reader = BufReader::new(stdout);
+            loop {
+                let mut length = None;
+                loop {
+                    let mut line = String::new();
+                    if reader.read_line(&mut line).unwrap_or(0) == 0 {
+                        return;
+                    }
+                    let line = line.trim_end();
+                    if line.is_empty() {
+                        break;
+                    }
+                    if let Some(n) = line.strip_prefix("Content-Length: ") {
+                        length = n.parse::<usize>().ok();
+                    }
+                }
+                let mut body = vec![0; length.expect("a Content-Length header")];
+                if reader.read_exact(&mut body).is_err() {
+                    return;
+                }
+                let value: Value = serde_json::from_slice(&body).expect("JSON from the server");
+                if sender.send(value).is_err() {
+                    return;
+                }
+            }
+        });
+        let mut client = Client {
+            child,
+            stdin,
+            messages,
+            next_id: 0,
+        };
+        let result = client.request(
+            "initialize",
+            json!({ "processId": null, "rootUri": null, "capabilities": {} }),
+        );
+        assert!(
+            result["capabilities"]["hoverProvider"]
+                .as_bool()
+                .unwrap_or(false),
+            "{result}"
+        );
+        client.notify("initialized", json!({}));
+        client
+    }
+
+    fn send(&mut self, message: Value) {
+        let body = serde_json::to_vec(&message).expect("json");
+        write!(self.stdin, "Content-Length: {}\r\n\r\n", body.len()).expect("write header");
+        self.stdin.write_all(&body).expect("write body");
+        self.stdin.flush().expect("flush");
+    }
+
+    fn notify(&mut self, method: &str, params: Value) {
+        self.send(json!({ "jsonrpc": "2.0", "method": method, "params": params }));
+    }
+
+    /// Send a request and wait for its response (notifications in between are dropped).
+    fn request(&mut self, method: &str, params: Value) -> Value {
+        self.next_id += 1;
+        let id = self.next_id;
+        self.send(json!({ "jsonrpc": "2.0", "id": id, "method": method, "params": params }));
+        loop {
+            let message = self.messages.recv_timeout(PATIENCE).expect("a response");
+            if message["id"] == json!(id) {
+                assert!(message.get("error").is_none(), "{method}: {message}");
+                return message["result"].clone();
+            }
+        }
+    }
+
+    /// Wait for the diagnostics of `uri` at `version`.
+    fn diagnostics(&mut self, uri: &str, version: i64) -> Vec<Value> {
+        loop {
+            let message = self.messages.recv_timeout(PATIENCE).expect("diagnostics");
+            if message["method"] == "textDocument/publishDiagnostics"
+                && message["params"]["uri"] == uri
+                && message["params"]["version"] == json!(version)
+            {
+                return message["params"]["diagnostics"]
+                    .as_array()
+                    .cloned()
+                    .unwrap_or_default();
+            }
+        }
+    }
+
+    fn open(&mut self, uri: &str, text: &str) {
+        self.notify(
+            "textDocument/didOpen",
+            json!({ "textDocument": { "uri": uri, "languageId": "emtm", "version": 1, "text": text } }),
+        );
+    }
+
+    fn change(&mut self, uri: &str, version: i64, text: &str) {
+        self.notify(
+            "textDocument/didChange",
+            json!({ "textDocument": { "uri": uri, "version": version }, "contentChanges": [{ "text": text }] }),
+        );
+    }
+
+    fn at(&mut self, method: &str, uri: &str, line: u32, character: u32) -> Value {
+        let mut params = json!({
+            "textDocument": { "uri": uri },
+            "position": { "line": line, "character": character },
+        });
+        if method == "textDocument/references" {
+            params["context"] = json!({ "includeDeclaration": true });
+        }
+        self.request(method, params)
+    }
+
+    fn shut_down(mut self) {
+        self.request("shutdown", Value::Null);
+        self.notify("exit", Value::Null);
+        let status = self.child.wait().expect("exit");
+        assert!(status.success(), "the server exited with {status}");
+    }
+}
+
+/// Line and UTF-16 column of the first `needle` in `text`, plus `shift` characters.
+fn position(text: &str, needle: &str, shift: usize) -> (u32, u32) {
+    let offset = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("`{needle}` not in the text"));
+    let before = &text[..offset];
+    let line = before.matches('\n').count();
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column: usize = before[line_start..].chars().map(char::len_utf16).sum();
+    (line as u32, (column + shift) as u32)
+}
+
+const URI: &str = "file:///nonexistent/emtm-lsp-test/probe.emtm";
+
+const BROKEN: &str = "use std.mechanics;\nmodel Probe {\n    param gap: µm = 40 µm; let w: kg = 2 m;\n    body boom { mass = 1 kg; com = [1, 0, 0] m; marker tip = [2, 0, 0] m; }\n    joint lift: revolute(world -> boom) { axis = [0, 1, 0]; }\n}\n";
+
+const FIXED: &str = "use std.mechanics;\nmodel Probe {\n    /// The gap.\n    param gap: µm = 40 µm;\n    body boom { mass = 1 kg; com = [1, 0, 0] m; marker tip = [2, 0, 0] m; }\n    joint lift: revolute(world -> boom) { axis = [0, 1, 0]; init = 0 deg; }\n    instance d: RotaryDamper(q = lift, c = 1 N*m*s);\n    output reach: m = pos(boom.tip).x + gap;\n}\n";
+
+#[test]
+fn a_session_answers_every_request() {
+    let mut client = Client::start();
+    client.open(URI, BROKEN);
+    let diagnostics = client.diagnostics(URI, 1);
+    let mismatch = diagnostics
+        .iter()
+        .find(|d| d["code"] == "unit-mismatch")
+        .unwrap_or_else(|| panic!("no unit mismatch in {diagnostics:?}"));
+    // `µ` is one UTF-16 unit: the range is counted in those, not in bytes.
+    let (line, column) = position(BROKEN, "2 m;", 0);
+    assert_eq!(
+        mismatch["range"]["start"],
+        json!({ "line": line, "character": column }),
+        "{mismatch}"
+    );
+    assert_eq!(mismatch["severity"], 1);
+    assert!(
+        mismatch["relatedInformation"]
+            .as_array()
+            .is_some_and(|r| !r.is_empty()),
+        "{mismatch}"
+    );
+
+    client.change(URI, 2, "model Probe {");
+    client.change(URI, 3, FIXED);
+    let diagnostics = client.diagnostics(URI, 3);
+    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+
+    let (line, column) = position(FIXED, "gap;", 1);
+    let hover = client.at("textDocument/hover", URI, line, column);
+    let text = hover["contents"]["value"].as_str().unwrap_or("");
+    assert!(
+        text.contains("param gap: µm = 40 µm") && text.contains("The gap."),
+        "{hover}"
+    );
+
+    let (line, column) = position(FIXED, "boom.tip", 6);
+    let definition = client.at("textDocument/definition", URI, line, column);
+    assert_eq!(definition["uri"], URI);
+    let (tip_line, tip_column) = position(FIXED, "tip = [2", 0);
+    assert_eq!(
+        definition["range"]["start"],
+        json!({ "line": tip_line, "character": tip_column })
+    );
+
+    let (line, column) = position(FIXED, "RotaryDamper", 3);
+    let definition = client.at("textDocument/definition", URI, line, column);
+    let target = definition["uri"].as_str().unwrap_or("");
+    assert!(
+        target.starts_with("file://") && target.ends_with("/mechanics.emtm"),
+        "{definition}"
+    );
+
+    let (line, column) = position(FIXED, "boom.tip", 5);
+    let completion = client.at("textDocument/completion", URI, line, column);
+    let labels: Vec<&str> = completion
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|c| c["label"].as_str())
+        .collect();
+    assert_eq!(labels, ["tip"]);
+
+    let references = client.at("textDocument/references", URI, line, column - 2);
+    assert_eq!(references.as_array().map(Vec::len), Some(3), "{references}");
+
+    let symbols = client.request(
+        "textDocument/documentSymbol",
+        json!({ "textDocument": { "uri": URI } }),
+    );
+    let model = &symbols[0];
+    assert_eq!(model["name"], "Probe");
+    let children: Vec<&str> = model["children"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|c| c["name"].as_str())
+        .collect();
+    assert_eq!(children, ["gap", "boom", "lift", "d", "reach"]);
+
+    client.shut_down();
+}
+
+#[test]
+fn truncated_and_garbage_edits_never_end_the_session() {
+    let example =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/crane.emtm"))
+            .expect("example");
+    let mut client = Client::start();
+    client.open(URI, "");
+    let mut version = 1;
+    let boundaries: Vec<usize> = (0..=example.len())
+        .filter(|&i| example.is_char_boundary(i))
+        .collect();
+    for &end in boundaries.iter().step_by(3) {
+        version += 1;
+        client.change(URI, version, &example[..end]);
+    }
+    // Random byte edits (a fixed xorshift sequence), each followed by a request.
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut bytes = example.clone().into_bytes();
+    for round in 0..300 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let at = (state as usize) % bytes.len().max(1);
+        match round % 3 {
+            0 => bytes[at] = (state >> 32) as u8,
+            1 => {
+                bytes.remove(at);
+            }
+            _ => bytes.insert(at, b"{}();.:\"/*"[(state >> 40) as usize % 10]),
+        }
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        version += 1;
+        client.change(URI, version, &text);
+        let line = ((state >> 20) % 100) as u32;
+        let character = ((state >> 30) % 80) as u32;
+        let method = [
+            "textDocument/hover",
+            "textDocument/completion",
+            "textDocument/definition",
+            "textDocument/references",
+        ][round % 4];
+        client.at(method, URI, line, character);
+    }
+    client.change(URI, version + 1, &example);
+    let diagnostics = client.diagnostics(URI, version + 1);
+    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    client.shut_down();
+}
+
+/// Every keyword of the pest grammar (the `keyword` rule and the `kw_*` / word `op_*` tokens).
+fn grammar_keywords() -> Vec<String> {
+    let grammar = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/compiler/src/syntax/grammar.pest"
+    ))
+    .expect("grammar");
+    let mut words = Vec::new();
+    for line in grammar.lines() {
+        let line = line.trim_start();
+        let rule = line.split_whitespace().next().unwrap_or("");
+        let keyword_rule = rule.starts_with("kw_") || matches!(rule, "op_or" | "op_and" | "op_not");
+        if keyword_rule || line.starts_with("( \"") || line.starts_with("| \"") {
+            for (i, part) in line.split('"').enumerate() {
+                if i % 2 == 1
+                    && part.chars().all(|c| c.is_ascii_alphabetic() || c == '_')
+                    && !part.is_empty()
+                {
+                    words.push(part.to_owned());
+                }
+            }
+        }
+    }
+    words.sort();
+    words.dedup();
+    words
+}
+
+#[test]
+fn the_editor_files_parse_and_highlight_every_keyword() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/editors/vscode");
+    for name in [
+        "package.json",
+        "language-configuration.json",
+        "syntaxes/emtm.tmLanguage.json",
+    ] {
+        let text = std::fs::read_to_string(format!("{dir}/{name}")).expect("readable");
+        serde_json::from_str::<Value>(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let grammar: Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{dir}/syntaxes/emtm.tmLanguage.json")).expect("grammar"),
+    )
+    .expect("json");
+    let patterns = grammar["repository"]["keywords"]["patterns"]
+        .as_array()
+        .expect("keyword patterns");
+    let highlighted: Vec<String> = patterns
+        .iter()
+        .filter_map(|p| p["match"].as_str())
+        .flat_map(|m| {
+            m.trim_start_matches("\\b(")
+                .trim_end_matches(")\\b")
+                .split('|')
+                .map(str::to_owned)
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let keywords = grammar_keywords();
+    assert!(
+        keywords.len() > 40,
+        "only {keywords:?} found in the grammar"
+    );
+    let missing: Vec<&String> = keywords
+        .iter()
+        .filter(|k| !highlighted.contains(k))
+        .collect();
+    assert!(missing.is_empty(), "not highlighted: {missing:?}");
+}
