@@ -805,3 +805,104 @@ fn an_output_that_turns_nan_is_written_and_warned_about() {
         "{csv}"
     );
 }
+
+#[test]
+fn a_time_diagram_run_writes_segments_and_the_event_log() {
+    let csv = scratch("two_mode.csv");
+    let events = scratch("two_mode_events.csv");
+    let out = emtm(&[
+        "run",
+        "tests/events/two_mode.emtm",
+        "--t-end",
+        "3",
+        "--dt-out",
+        "1",
+        "-o",
+        csv.to_str().expect("path"),
+        "--events",
+        events.to_str().expect("path"),
+    ]);
+    let stderr = stderr_of(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("  event low: 1 firing, at t = 2.40794560865"),
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "time,x,segment,pump [idle=0 filling=1]");
+    // Four grid rows and two rows at the switch, before (segment 0) and after (segment 1).
+    assert_eq!(lines.len(), 1 + 4 + 2, "{text}");
+    let switch: Vec<&str> = lines
+        .iter()
+        .copied()
+        .filter(|l| l.starts_with("2.40794560865"))
+        .collect();
+    assert_eq!(switch.len(), 2, "{text}");
+    assert!(switch[0].ends_with(",0,0") && switch[1].ends_with(",1,1"), "{switch:?}");
+    // The switch time is tau ln(x0 / x_low) = 2 ln(1 / 0.3) s.
+    let t_switch: f64 = switch[0].split(',').next().expect("time").parse().expect("number");
+    assert!((t_switch - 2.0 * (1.0_f64 / 0.3).ln()).abs() < 1e-9, "{t_switch}");
+
+    let log = std::fs::read_to_string(&events).expect("event log written");
+    let rows: Vec<&str> = log.lines().collect();
+    assert_eq!(
+        rows[0],
+        "seq,time,round,event,cause,values,before,after,reinit,log,stop"
+    );
+    assert_eq!(rows.len(), 2, "{log}");
+    assert!(rows[1].starts_with("0,2.40794560865"), "{}", rows[1]);
+    assert!(
+        rows[1].contains(",1,low,falling,x = ") && rows[1].contains(",pump=idle,pump=filling,"),
+        "{}",
+        rows[1]
+    );
+}
+
+#[test]
+fn a_stop_action_ends_the_run_successfully_and_says_why() {
+    let out = emtm(&["run", "tests/events/time_events.emtm"]);
+    let stderr = stderr_of(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("t = 0 .. 4.25 s"), "{stderr}");
+    assert!(
+        stderr.contains("stopped by event `end` at t = 4.25 s: done"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_chattering_model_fails_with_the_event_named_and_keeps_its_rows() {
+    let csv = scratch("chattering.csv");
+    let out = emtm(&[
+        "run",
+        "tests/events/chattering.emtm",
+        "-o",
+        csv.to_str().expect("path"),
+    ]);
+    let stderr = stderr_of(&out);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("error[run-failed]: event `below` is chattering at t = 1.0000000000"),
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    assert!(text.lines().count() > 10, "{text}");
+    assert!(stderr.contains("note: the"), "{stderr}");
+}
+
+#[test]
+fn the_event_log_cannot_share_standard_output_with_the_trajectory() {
+    assert_fails(
+        &[
+            "run",
+            "tests/events/two_mode.emtm",
+            "-o",
+            "-",
+            "--events",
+            "-",
+        ],
+        2,
+        "cannot both write to standard output",
+    );
+}
