@@ -839,10 +839,21 @@ fn a_time_diagram_run_writes_segments_and_the_event_log() {
         .filter(|l| l.starts_with("2.40794560865"))
         .collect();
     assert_eq!(switch.len(), 2, "{text}");
-    assert!(switch[0].ends_with(",0,0") && switch[1].ends_with(",1,1"), "{switch:?}");
+    assert!(
+        switch[0].ends_with(",0,0") && switch[1].ends_with(",1,1"),
+        "{switch:?}"
+    );
     // The switch time is tau ln(x0 / x_low) = 2 ln(1 / 0.3) s.
-    let t_switch: f64 = switch[0].split(',').next().expect("time").parse().expect("number");
-    assert!((t_switch - 2.0 * (1.0_f64 / 0.3).ln()).abs() < 1e-9, "{t_switch}");
+    let t_switch: f64 = switch[0]
+        .split(',')
+        .next()
+        .expect("time")
+        .parse()
+        .expect("number");
+    assert!(
+        (t_switch - 2.0 * (1.0_f64 / 0.3).ln()).abs() < 1e-9,
+        "{t_switch}"
+    );
 
     let log = std::fs::read_to_string(&events).expect("event log written");
     let rows: Vec<&str> = log.lines().collect();
