@@ -213,14 +213,21 @@ fn time_diagram(out: &mut dyn Write, system: &System, names: &dyn Fn(Var) -> Str
                     Direction::Falling => "falls through 0",
                     Direction::Both => "crosses 0",
                 };
-                let mut trigger = format!("when {} {direction}", text(*root));
-                if let Some(band) = hysteresis {
-                    trigger += &format!(", hysteresis {}", text(*band));
+                // A condition of discrete parts only is a guard on a constant root.
+                if system.arena.as_const(*root) == Some(1.0)
+                    && let Some(guard) = guard
+                {
+                    format!("when {} becomes true", text(*guard))
+                } else {
+                    let mut trigger = format!("when {} {direction}", text(*root));
+                    if let Some(band) = hysteresis {
+                        trigger += &format!(", hysteresis {}", text(*band));
+                    }
+                    if let Some(guard) = guard {
+                        trigger += &format!(", if {}", text(*guard));
+                    }
+                    trigger
                 }
-                if let Some(guard) = guard {
-                    trigger += &format!(", if {}", text(*guard));
-                }
-                trigger
             }
         };
         writeln!(out, "event {}: {trigger}", event.name)?;
@@ -235,6 +242,7 @@ fn time_diagram(out: &mut dyn Write, system: &System, names: &dyn Fn(Var) -> Str
                         {
                             variants[index as usize].clone()
                         }
+                        (DiscreteKind::Bool, Some(value)) => (value != 0.0).to_string(),
                         _ => text(*value),
                     };
                     format!("{} = {value}", discrete.name)
@@ -316,7 +324,7 @@ pub fn json(out: &mut dyn Write, system: &System) -> Result<()> {
     let model_names: Vec<String> = (0..system.coords.len() as u32)
         .flat_map(|k| [Var::Coord(k), Var::Rate(k)])
         .chain((0..system.states.len() as u32).map(Var::State))
-        .chain((0..system.params.len() as u32).map(Var::Param))
+        .chain((0..(system.params.len() + system.discretes.len()) as u32).map(Var::Param))
         .chain([Var::Time])
         .map(&names)
         .collect();
@@ -354,10 +362,25 @@ pub fn json(out: &mut dyn Write, system: &System) -> Result<()> {
         "potential_energy": potential,
         "nodes": {"derived": system.nodes.derived, "simplified": system.nodes.simplified},
         "velocity_terms": match system.form { Form::Christoffel => "christoffel", Form::Momentum => "momentum" },
+        "discrete": system.discretes.iter().map(discrete_json).collect::<Vec<_>>(),
+        "events": system.events.iter().map(|e| json!({"name": e.name, "trigger": e.trigger_text})).collect::<Vec<_>>(),
     });
     serde_json::to_writer_pretty(&mut *out, &doc)?;
     writeln!(out)?;
     Ok(())
+}
+
+fn discrete_json(discrete: &emtm_compiler::lower::ir::Discrete) -> Value {
+    use emtm_runtime::model::hybrid::DiscreteKind;
+    let (ty, variants) = match &discrete.kind {
+        DiscreteKind::Enum {
+            type_name,
+            variants,
+        } => (type_name.as_str(), Some(variants)),
+        DiscreteKind::Int => ("int", None),
+        DiscreteKind::Bool => ("bool", None),
+    };
+    json!({"name": discrete.name, "type": ty, "variants": variants, "initial": discrete.initial})
 }
 
 /// `q=[..], qd=[..], x=[..], t=..` into y (parts not given keep their values); returns t.

@@ -55,6 +55,13 @@ fn double_pendulum_equations_are_stable() {
     golden_equations("double_pendulum.emtm", "double_pendulum.txt");
 }
 
+/// The time diagram's listing: discrete variables, each event's root function (simplified
+/// like the dynamics), guard and actions.
+#[test]
+fn crane_cycle_equations_and_events_are_stable() {
+    golden_equations("crane_cycle.emtm", "crane_cycle.txt");
+}
+
 #[test]
 fn running_the_crane_writes_a_full_trajectory() {
     let csv = scratch("crane.csv");
