@@ -251,6 +251,8 @@ pub struct CompiledModel {
     n_roots: usize,
     n_event_values: usize,
     n_prepared: usize,
+    /// A state of zeros for the tapes that read none (prelude, initial state).
+    zero_state: Vec<f64>,
     /// Seconds spent generating code.
     pub codegen_seconds: f64,
     /// Instruction count of the dynamics tape.
@@ -364,6 +366,7 @@ impl CompiledModel {
             n_event_values: event_tables.values.len(),
             events: event_tables.specs,
             n_prepared,
+            zero_state: vec![0.0; 2 * system.n_coords() + system.states.len()],
             codegen_seconds: start.elapsed().as_secs_f64(),
             dynamics_ops,
             solved_ops,
@@ -415,8 +418,15 @@ impl Model for CompiledModel {
     /// the initial modes. The generated code reads every input, so any other length gets NaN
     /// inputs rather than a read past the end.
     fn prepare_params(&self, p: &[f64]) -> Vec<f64> {
+        let mut prepared = Vec::with_capacity(self.n_prepared);
+        self.prepare_params_into(p, &mut prepared);
+        prepared
+    }
+
+    fn prepare_params_into(&self, p: &[f64], prepared: &mut Vec<f64>) {
         let n_inputs = self.dims.n_params + self.discrete_vars.len();
-        let mut prepared = vec![f64::NAN; self.n_prepared];
+        prepared.clear();
+        prepared.resize(self.n_prepared, f64::NAN);
         let given = p.len().min(n_inputs);
         prepared[..given].copy_from_slice(&p[..given]);
         if p.len() == self.dims.n_params {
@@ -427,15 +437,12 @@ impl Model for CompiledModel {
                 *slot = var.initial;
             }
         }
-        let zeros = vec![0.0; self.dims.n_y()];
         let (inputs, derived) = prepared.split_at_mut(n_inputs);
-        self.prelude.call(0.0, &zeros, inputs, derived);
-        prepared
+        self.prelude.call(0.0, &self.zero_state, inputs, derived);
     }
 
     fn initial_state(&self, p: &[f64], y0: &mut [f64]) {
-        let zeros = vec![0.0; self.dims.n_y()];
-        self.initial.call(0.0, &zeros, p, y0);
+        self.initial.call(0.0, &self.zero_state, p, y0);
     }
 
     fn eval_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {

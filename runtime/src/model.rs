@@ -65,6 +65,12 @@ pub trait Model: Send + Sync {
         p.to_vec()
     }
 
+    /// [`Model::prepare_params`] into `out` (resized as needed), so that re-preparing after a
+    /// mode change at an event reuses the buffer instead of allocating.
+    fn prepare_params_into(&self, p: &[f64], out: &mut Vec<f64>) {
+        *out = self.prepare_params(p);
+    }
+
     /// Write the initial state `y0` (length `n_y`) for the prepared parameter vector `p`.
     fn initial_state(&self, p: &[f64], y0: &mut [f64]);
 

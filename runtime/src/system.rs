@@ -175,7 +175,7 @@ impl<'m> MechanicalSystem<'m> {
         for (slot, value) in self.raw[self.dims.n_params..].iter_mut().zip(values) {
             *slot = *value;
         }
-        self.params = self.model.prepare_params(&self.raw);
+        self.model.prepare_params_into(&self.raw, &mut self.params);
     }
 
     pub fn dims(&self) -> Dims {
