@@ -287,6 +287,23 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             source.1.name
         );
     }
+    // The event log's destination is checked before anything is written anywhere.
+    if let Some(path) = &args.events {
+        if path.as_os_str() == "-" && args.output.as_ref().is_some_and(|o| o.as_os_str() == "-") {
+            bail!("`--events -` and `-o -` cannot both write to standard output");
+        }
+        if sources.files().any(|(_, file)| same_file(path, &file.name))
+            || args
+                .output
+                .as_ref()
+                .is_some_and(|o| o == path || same_file(path, &o.display().to_string()))
+        {
+            bail!(
+                "`--events {}` would overwrite an input or the trajectory",
+                path.display()
+            );
+        }
+    }
     let destination = match &args.output {
         None => Destination::None,
         Some(path) if path.as_os_str() == "-" => Destination::Stdout,
@@ -342,20 +359,6 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         None => String::new(),
     };
     if let Some(path) = &args.events {
-        if path.as_os_str() == "-" && args.output.as_ref().is_some_and(|o| o.as_os_str() == "-") {
-            bail!("`--events -` and `-o -` cannot both write to standard output");
-        }
-        if sources.files().any(|(_, file)| same_file(path, &file.name))
-            || args
-                .output
-                .as_ref()
-                .is_some_and(|o| same_file(path, &o.display().to_string()))
-        {
-            bail!(
-                "`--events {}` would overwrite an input or the trajectory",
-                path.display()
-            );
-        }
         let out: Box<dyn Write> = if path.as_os_str() == "-" {
             Box::new(std::io::stdout())
         } else {

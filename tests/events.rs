@@ -257,3 +257,22 @@ fn crane_cycle_runs_its_time_diagram_in_order() {
         "extend"
     );
 }
+
+#[test]
+fn a_crossing_before_a_root_becomes_undefined_is_found() {
+    let sys = system(&source("undefined_root.emtm"));
+    let solution = run(&model(&sys, Backend::Jit), 2.0, 1e-8, 1e-10);
+    assert!(solution.is_complete(), "{:?}", solution.failure);
+    let stop = solution.event_summary.stop.as_ref().expect("stopped");
+    // sqrt(1 - t) = 0.5 at t = 0.75.
+    assert!((stop.time - 0.75).abs() < 1e-9, "{}", stop.time);
+
+    let sys = system(&source("undefined_root_only.emtm"));
+    let solution = run(&model(&sys, Backend::Jit), 2.0, 1e-8, 1e-10);
+    let Some(SolveError::EventValue { event, time, .. }) = &solution.failure else {
+        panic!("expected an undefined root, got {:?}", solution.failure);
+    };
+    assert_eq!(event, "never");
+    // x < 0 from t = 1 on: the bisection pins the start of the NaN down to rounding.
+    assert!((time - 1.0).abs() < 1e-9, "{time}");
+}

@@ -504,6 +504,11 @@ pub struct MatchArm {
 pub enum Pattern {
     /// An enum variant.
     Name(Ident),
+    /// An enum variant written with its enum: `Valve.lock`.
+    Qualified {
+        enumeration: Ident,
+        variant: Ident,
+    },
     /// An integer.
     Int {
         value: i64,
@@ -521,6 +526,10 @@ impl Pattern {
     pub fn span(&self) -> Span {
         match self {
             Pattern::Name(ident) => ident.span,
+            Pattern::Qualified {
+                enumeration,
+                variant,
+            } => enumeration.span.to(variant.span),
             Pattern::Int { span, .. } | Pattern::Bool { span, .. } | Pattern::Wildcard(span) => {
                 *span
             }

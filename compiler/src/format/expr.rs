@@ -418,6 +418,10 @@ fn op_text(op: BinOp) -> &'static str {
 fn pattern_text(pattern: &ast::Pattern) -> String {
     match pattern {
         ast::Pattern::Name(ident) => ident.name.clone(),
+        ast::Pattern::Qualified {
+            enumeration,
+            variant,
+        } => format!("{}.{}", enumeration.name, variant.name),
         ast::Pattern::Int { value, .. } => value.to_string(),
         ast::Pattern::Bool { value, .. } => value.to_string(),
         ast::Pattern::Wildcard(_) => "_".to_owned(),

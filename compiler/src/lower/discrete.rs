@@ -412,6 +412,13 @@ impl<'a> Lowerer<'a> {
                 });
             }
             if is_wildcard {
+                if ty != DiscreteType::Int && self.missing_patterns(ty, &covered).is_empty() {
+                    self.error(
+                        Diagnostic::error("unreachable-arm", "this arm can never be chosen")
+                            .primary(arm.span, "the arms before it cover every value"),
+                    );
+                    ok = false;
+                }
                 wildcard = Some(arm.span);
                 condition = None;
             }
@@ -481,6 +488,39 @@ impl<'a> Lowerer<'a> {
     fn pattern_value(&mut self, ty: DiscreteType, pattern: &ast::Pattern) -> Option<f64> {
         match (ty, pattern) {
             (_, ast::Pattern::Wildcard(_)) => None,
+            (
+                DiscreteType::Enum(e),
+                ast::Pattern::Qualified {
+                    enumeration,
+                    variant,
+                },
+            ) => {
+                let Some(named) = self.enum_by_name(&enumeration.name) else {
+                    self.error(
+                        Diagnostic::error(
+                            "unknown-type",
+                            format!("unknown enum `{}`", enumeration.name),
+                        )
+                        .primary(enumeration.span, "not a declared enum"),
+                    );
+                    return None;
+                };
+                if named != e {
+                    let matched = self.enum_name(e).to_string();
+                    self.error(
+                        Diagnostic::error(
+                            "type-mismatch",
+                            format!("this pattern must be a variant of `{matched}`"),
+                        )
+                        .primary(
+                            enumeration.span.to(variant.span),
+                            format!("a variant of `{}`", enumeration.name),
+                        ),
+                    );
+                    return None;
+                }
+                self.pattern_value(ty, &ast::Pattern::Name(variant.clone()))
+            }
             (DiscreteType::Enum(e), ast::Pattern::Name(name)) => {
                 let index = self.enums[e as usize]
                     .variants
@@ -491,7 +531,23 @@ impl<'a> Lowerer<'a> {
                 }
                 index.map(|i| i as f64)
             }
-            (DiscreteType::Int, ast::Pattern::Int { value, .. }) => Some(*value as f64),
+            (DiscreteType::Int, ast::Pattern::Int { value, span }) => {
+                // Integers are held as f64, which tells them apart only up to 2^53.
+                if value.unsigned_abs() > 1 << 53 {
+                    self.error(
+                        Diagnostic::error(
+                            "invalid-number",
+                            format!("`{value}` is too large for an integer pattern"),
+                        )
+                        .primary(
+                            *span,
+                            "integers are exact only up to 2^53 = 9007199254740992",
+                        ),
+                    );
+                    return None;
+                }
+                Some(*value as f64)
+            }
             (DiscreteType::Bool, ast::Pattern::Bool { value, .. }) => {
                 Some(if *value { 1.0 } else { 0.0 })
             }

@@ -135,7 +135,10 @@ impl<'a> Lowerer<'a> {
             }
             None => value.dim,
         };
-        if let Some(var) = self.first_non_param(expr) {
+        if let Some(var) = self
+            .first_non_param(expr)
+            .or_else(|| self.first_discrete(expr))
+        {
             self.error(
                 Diagnostic::error(
                     "param-not-constant",
@@ -241,6 +244,33 @@ impl<'a> Lowerer<'a> {
                     Var::State(k) => format!("state `{}`", self.state_name(k)),
                 };
                 return Some(what);
+            }
+        }
+        None
+    }
+
+    /// The first discrete variable `expr` depends on, described in words. Discrete values
+    /// are inputs of the code like parameters, but change at events.
+    pub(super) fn first_discrete(&self, expr: ExprId) -> Option<String> {
+        let n_params = self.params.len() as u32;
+        for node in self.arena.reachable(&[expr]) {
+            if let Node::Var(Var::Param(j)) = self.arena.node(node)
+                && j >= n_params
+            {
+                let name = self
+                    .discretes
+                    .get((j - n_params) as usize)
+                    .and_then(|d| d.as_ref())
+                    .map(|d| d.name.clone())
+                    .or_else(|| {
+                        let index = j - n_params;
+                        self.discrete_index
+                            .iter()
+                            .find(|(_, k)| **k == index)
+                            .map(|(decl, _)| self.qualified_name(*decl))
+                    })
+                    .unwrap_or_else(|| format!("#{j}"));
+                return Some(format!("discrete variable `{name}`"));
             }
         }
         None

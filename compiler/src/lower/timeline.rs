@@ -124,7 +124,8 @@ impl<'a> Lowerer<'a> {
                 if deps.continuous || deps.discrete {
                     let what = self
                         .first_non_param(at)
-                        .unwrap_or_else(|| "a discrete variable".to_string());
+                        .or_else(|| self.first_discrete(at))
+                        .unwrap_or_default();
                     self.error(
                         Diagnostic::error(
                             "event-time-not-constant",
@@ -204,7 +205,7 @@ impl<'a> Lowerer<'a> {
                 };
                 if let Some(direction) = direction {
                     let Some((root, dim, shown, continuous)) =
-                        self.comparison(scope, lhs, rhs, conjunct.span)
+                        self.comparison(scope, op, lhs, rhs, conjunct.span)
                     else {
                         ok = false;
                         continue;
@@ -274,6 +275,20 @@ impl<'a> Lowerer<'a> {
                 self.never_fires(condition.span);
                 return None;
             }
+            if let Some(band) = hysteresis {
+                self.error(
+                    Diagnostic::error(
+                        "invalid-hysteresis",
+                        "a condition of discrete values has no band to keep",
+                    )
+                    .primary(
+                        band.span,
+                        "a hysteresis needs a crossing of a continuous value",
+                    )
+                    .help("remove it: a mode changes only at events, so it cannot chatter"),
+                );
+                return None;
+            }
             let one = self.arena.one();
             return Some((
                 ir::Trigger::When {
@@ -293,7 +308,7 @@ impl<'a> Lowerer<'a> {
                     let what = self.first_non_param(value).unwrap_or_default();
                     self.error(
                         Diagnostic::error(
-                            "event-time-not-constant",
+                            "invalid-hysteresis",
                             "a hysteresis band must not change during a segment",
                         )
                         .primary(band.span, format!("this depends on {what}")),
@@ -327,10 +342,12 @@ impl<'a> Lowerer<'a> {
 
     /// The two sides of a comparison in a `when` condition: `lhs - rhs` as the root, its
     /// dimension, the values to show in the event log, and whether it can change
-    /// continuously. A comparison of constants and parameters only is reported.
+    /// continuously. A `crosses` of constants and parameters only is reported; other
+    /// comparisons of them are further conditions, checked as a whole condition.
     fn comparison(
         &mut self,
         scope: ScopeId,
+        op: &BinOp,
         lhs: &ast::Expr,
         rhs: &ast::Expr,
         span: Span,
@@ -364,7 +381,8 @@ impl<'a> Lowerer<'a> {
         let (x, y) = (a.as_scalar()?, b.as_scalar()?);
         let root = self.arena.sub(x, y);
         let deps = self.dependencies(root);
-        if !deps.continuous && !deps.discrete {
+        if *op == BinOp::Crosses && !deps.continuous && !deps.discrete {
+            // A crossing of constants can never happen, whatever else the condition says.
             self.never_fires(span);
             return None;
         }

@@ -142,6 +142,20 @@ impl Files {
                 let ast::TopItem::Enum(decl) = item else {
                     continue;
                 };
+                if matches!(decl.name.name.as_str(), "int" | "bool") {
+                    diags.push(
+                        Diagnostic::error(
+                            "reserved-name",
+                            format!("an enum cannot be named `{}`", decl.name.name),
+                        )
+                        .primary(
+                            decl.name.span,
+                            "this is a built-in type of discrete variables",
+                        )
+                        .help("choose another name"),
+                    );
+                    continue;
+                }
                 if let Some(first) = enums.iter().find(|e| e.name.name == decl.name.name) {
                     diags.push(Diagnostic::duplicate(
                         &format!("enum `{}`", decl.name.name),

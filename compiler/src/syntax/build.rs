@@ -96,6 +96,7 @@ fn is_atomic(rule: Rule) -> bool {
             | Rule::unit_one
             | Rule::number
             | Rule::ident
+            | Rule::qualified_variant
             | Rule::signed_int
             | Rule::wildcard
     )

@@ -332,7 +332,7 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         Rule::bool_lit => (Category, "`true` or `false`"),
         Rule::match_expr => (Category, "an expression"),
         Rule::match_arm => (Category, "a match arm"),
-        Rule::pattern | Rule::signed_int => (Category, "a pattern"),
+        Rule::pattern | Rule::signed_int | Rule::qualified_variant => (Category, "a pattern"),
         Rule::enum_item => (Category, "an item"),
         Rule::discrete_item | Rule::timeline_item => (Category, "an item"),
         Rule::event => (Token, "`event`"),

@@ -246,10 +246,17 @@ impl Builder {
         let span = self.span(&pair);
         let mut children = Children::of(pair);
         let mut patterns = Vec::new();
+        let mut is_valid = true;
         while let Some(pattern_pair) = children.next_if(Rule::pattern) {
-            patterns.push(self.pattern(pattern_pair));
+            match self.pattern(pattern_pair) {
+                Some(pattern) => patterns.push(pattern),
+                None => is_valid = false,
+            }
         }
         let value = self.nested(children.take("the arm's value"))?;
+        if !is_valid {
+            return None;
+        }
         let arm = ast::MatchArm {
             patterns,
             value: value.expr,
@@ -258,12 +265,12 @@ impl Builder {
         Some((arm, value.height))
     }
 
-    // pattern = { wildcard | bool_lit | signed_int | ident }
-    fn pattern(&mut self, pair: Pair<'_, Rule>) -> ast::Pattern {
+    // pattern = { wildcard | bool_lit | signed_int | qualified_variant | ident }
+    fn pattern(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Pattern> {
         let mut children = Children::of(pair);
         let inner = children.take("a pattern");
         let span = self.span(&inner);
-        match inner.as_rule() {
+        let pattern = match inner.as_rule() {
             Rule::wildcard => ast::Pattern::Wildcard(span),
             Rule::bool_lit => {
                 let value = inner.as_str() == "true";
@@ -275,15 +282,27 @@ impl Builder {
                     self.diagnostics.push(
                         Diagnostic::error(
                             "invalid-number",
-                            format!("`{}` is too large for an integer", inner.as_str()),
+                            format!("`{}` is too large for an integer pattern", inner.as_str()),
                         )
-                        .primary(span, "does not fit in 64 bits"),
+                        .primary(span, "outside the range of a 64-bit signed integer"),
                     );
-                    ast::Pattern::Wildcard(span)
+                    // The arm is dropped: it must not stand in for `_`.
+                    return None;
                 }
             },
+            // qualified_variant = ${ ident ~ "." ~ ident }
+            Rule::qualified_variant => {
+                let mut parts = Children::of(inner);
+                let enumeration = self.ident(&parts.take("the enum name"));
+                let variant = self.ident(&parts.take("the variant"));
+                ast::Pattern::Qualified {
+                    enumeration,
+                    variant,
+                }
+            }
             _ => ast::Pattern::Name(self.ident(&inner)),
-        }
+        };
+        Some(pattern)
     }
 
     /// Fold `operand (op operand)*` to the left. With `single`, a second operator is reported

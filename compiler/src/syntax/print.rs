@@ -259,6 +259,14 @@ impl Printer {
     fn pattern(&mut self, pattern: &ast::Pattern) {
         match pattern {
             ast::Pattern::Name(ident) => self.ident(ident),
+            ast::Pattern::Qualified {
+                enumeration,
+                variant,
+            } => {
+                self.ident(enumeration);
+                self.text(".");
+                self.ident(variant);
+            }
             ast::Pattern::Int { value, span } => {
                 let _ = write!(self.out, "{value}");
                 self.span(*span);

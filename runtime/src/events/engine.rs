@@ -77,6 +77,8 @@ pub(crate) struct Events {
     roots_right: Vec<f64>,
     /// A state from the dense output.
     y_probe: Vec<f64>,
+    /// The earliest time [`Events::last_defined`] found a root undefined at.
+    t_undefined: f64,
     /// The current discrete values.
     discrete: Vec<f64>,
     /// Work lists of an instant.
@@ -243,6 +245,7 @@ impl Events {
             roots_seen: vec![0.0; n_roots],
             roots: vec![0.0; n_roots],
             roots_right: vec![0.0; n_roots],
+            t_undefined: f64::NAN,
             y_probe: vec![0.0; n_probe],
             discrete,
             due_timed: Vec::new(),
@@ -399,6 +402,31 @@ impl Events {
                 return Ok(Detection::Withdrawn);
             }
             eval_roots_into(system, t_point, &self.y_probe, &mut self.roots, stats);
+            let mut t_point = t_point;
+            if self.roots.iter().any(|g| g.is_nan()) {
+                // A root is undefined here. A crossing may still come first, before the point
+                // where it stops being defined: look there before reporting the NaN.
+                match self.last_defined(stepper, system, (t_seen, t_point), stats)? {
+                    LastDefined::Withdrawn => return Ok(Detection::Withdrawn),
+                    LastDefined::At(t_defined) if self.any_fires() => {
+                        t_point = t_defined;
+                    }
+                    LastDefined::At(_) | LastDefined::Nowhere => {
+                        let t_undefined = self.t_undefined;
+                        if !stepper.interpolate(system, t_undefined, &mut self.y_probe, stats)? {
+                            return Ok(Detection::Withdrawn);
+                        }
+                        eval_roots_into(system, t_undefined, &self.y_probe, &mut self.roots, stats);
+                        check_roots(
+                            &self.when,
+                            &self.specs,
+                            &self.roots,
+                            t_undefined,
+                            &self.y_probe,
+                        )?;
+                    }
+                }
+            }
             check_roots(&self.when, &self.specs, &self.roots, t_point, &self.y_probe)?;
             if self.any_fires() {
                 return self.locate_in(stepper, system, (t_seen, t_point), stats);
@@ -413,6 +441,44 @@ impl Events {
             t_seen = t_point;
         }
         Ok(Detection::Nothing)
+    }
+
+    /// The latest time in `(t_defined, t_undefined)` at which every root is defined, by
+    /// bisection on the dense output (the roots are defined at `t_defined` and not at
+    /// `t_undefined`). Leaves the roots there in `self.roots` and the earliest undefined time
+    /// found in `self.t_undefined`.
+    fn last_defined<S: Solver + ?Sized>(
+        &mut self,
+        stepper: &mut S,
+        system: &mut dyn OdeSystem,
+        (mut t_defined, mut t_undefined): (f64, f64),
+        stats: &mut Stats,
+    ) -> Result<LastDefined, SolveError> {
+        let t_start = t_defined;
+        for _ in 0..MAX_BISECTIONS {
+            let t_mid = 0.5 * (t_defined + t_undefined);
+            if t_mid <= t_defined || t_mid >= t_undefined {
+                break;
+            }
+            if !stepper.interpolate(system, t_mid, &mut self.y_probe, stats)? {
+                return Ok(LastDefined::Withdrawn);
+            }
+            eval_roots_into(system, t_mid, &self.y_probe, &mut self.roots, stats);
+            if self.roots.iter().any(|g| g.is_nan()) {
+                t_undefined = t_mid;
+            } else {
+                t_defined = t_mid;
+            }
+        }
+        self.t_undefined = t_undefined;
+        if t_defined == t_start {
+            return Ok(LastDefined::Nowhere);
+        }
+        if !stepper.interpolate(system, t_defined, &mut self.y_probe, stats)? {
+            return Ok(LastDefined::Withdrawn);
+        }
+        eval_roots_into(system, t_defined, &self.y_probe, &mut self.roots, stats);
+        Ok(LastDefined::At(t_defined))
     }
 
     /// Shrink `(t_left, t_right]`, at whose right end (roots in `self.roots`) some state
@@ -763,6 +829,19 @@ fn eval_roots_into(
 
 /// A NaN root is an error naming the first state event that watches it (a comparison with
 /// NaN would silently never fire).
+/// Bisections that pin down where a root stops being defined: enough to reach adjacent
+/// floating-point numbers from any step.
+const MAX_BISECTIONS: u32 = 200;
+
+/// Where [`Events::last_defined`] found the roots last defined.
+enum LastDefined {
+    At(f64),
+    /// Nowhere after the start of the interval.
+    Nowhere,
+    /// The stepper withdrew its step while building the dense output.
+    Withdrawn,
+}
+
 fn check_roots(
     when: &[When],
     specs: &[EventSpec],

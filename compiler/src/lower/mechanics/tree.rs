@@ -505,6 +505,20 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         }
+        // The orientation is checked for a rotation once, so it cannot follow a mode.
+        if let Some(discrete) = m.iter().flatten().find_map(|&c| self.first_discrete(c)) {
+            self.error(
+                Diagnostic::error(
+                    "moving-geometry",
+                    format!("the orientation of joint `{joint}` depends on {discrete}"),
+                )
+                .primary(
+                    p.value.span,
+                    "orientations may use only numbers and parameters",
+                ),
+            );
+            return None;
+        }
         let mut values = [[0.0; 3]; 3];
         for i in 0..3 {
             for k in 0..3 {
@@ -578,6 +592,18 @@ impl<'a> Lowerer<'a> {
         let axis = self.in_frame_geometry("a joint axis", |this| {
             this.vector_of(scope, &p.value, Dimension::DIMENSIONLESS, "a joint axis")
         })?;
+        // The axis is normalized and checked once, so it cannot follow a mode.
+        if let Some(discrete) = axis.iter().find_map(|&c| self.first_discrete(c)) {
+            self.error(
+                Diagnostic::error(
+                    "moving-geometry",
+                    format!("the axis of joint `{}` depends on {discrete}", j.name.name),
+                )
+                .primary(p.value.span, "an axis may use only numbers and parameters")
+                .help("select between joints, or switch forces by the mode instead"),
+            );
+            return None;
+        }
         let values: Option<Vec<f64>> = axis.iter().map(|&c| self.constant_value(c)).collect();
         let Some(values) = values else {
             self.error(
