@@ -250,6 +250,16 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         };
+        if ty == DiscreteType::Int && initial.abs() >= 9_007_199_254_740_992.0 {
+            self.error(
+                Diagnostic::error("invalid-number", "an `int` this large is not exact")
+                    .primary(
+                        discrete.initial.span,
+                        "integers are exact only below 2^53 = 9007199254740992",
+                    ),
+            );
+            return None;
+        }
         if ty == DiscreteType::Int && initial.fract() != 0.0 {
             self.error(
                 Diagnostic::error("type-mismatch", "an `int` must start at a whole number")
@@ -533,7 +543,7 @@ impl<'a> Lowerer<'a> {
             }
             (DiscreteType::Int, ast::Pattern::Int { value, span }) => {
                 // Integers are held as f64, which tells them apart only up to 2^53.
-                if value.unsigned_abs() > 1 << 53 {
+                if value.unsigned_abs() >= 1 << 53 {
                     self.error(
                         Diagnostic::error(
                             "invalid-number",
@@ -541,7 +551,7 @@ impl<'a> Lowerer<'a> {
                         )
                         .primary(
                             *span,
-                            "integers are exact only up to 2^53 = 9007199254740992",
+                            "integers are exact only below 2^53 = 9007199254740992",
                         ),
                     );
                     return None;

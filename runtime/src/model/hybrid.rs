@@ -60,14 +60,15 @@ impl DiscreteVar {
         }
     }
 
-    /// Whether `value` is one this variable can hold (an existing variant index, an integer,
-    /// 0 or 1).
+    /// Whether `value` is one this variable can hold (an existing variant index, an integer
+    /// of magnitude below 2^53, 0 or 1).
     pub fn accepts(&self, value: f64) -> bool {
         match &self.kind {
             DiscreteKind::Enum { variants, .. } => {
                 value >= 0.0 && value.fract() == 0.0 && (value as usize) < variants.len()
             }
-            DiscreteKind::Int => value.is_finite() && value.fract() == 0.0,
+            // Beyond 2^53 `n + 1 == n`: such a counter would silently stop counting.
+            DiscreteKind::Int => value.fract() == 0.0 && value.abs() < 9_007_199_254_740_992.0,
             DiscreteKind::Bool => value == 0.0 || value == 1.0,
         }
     }
