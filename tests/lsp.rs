@@ -305,6 +305,58 @@ fn truncated_and_garbage_edits_never_end_the_session() {
     client.shut_down();
 }
 
+/// Resident memory of the server process, in bytes (Linux only).
+#[cfg(target_os = "linux")]
+fn resident_bytes(child: &Child) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{}/status", child.id()))
+        .expect("the server's /proc status");
+    let kib: u64 = status
+        .lines()
+        .find_map(|line| line.strip_prefix("VmRSS:"))
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .expect("VmRSS in /proc status");
+    kib * 1024
+}
+
+/// Thousands of edits of a 60 kB document: the server keeps only the latest text, so its
+/// memory after 3,000 edits is about what it was after 300. A server that kept one copy per
+/// edit would grow by some 160 MB here.
+#[cfg(target_os = "linux")]
+#[test]
+fn memory_stays_bounded_over_thousands_of_edits() {
+    let example = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/crane_cycle.emtm"
+    ))
+    .expect("example");
+    // The model with a long comment appended: a large document, every version different.
+    let padding = "// ".to_string() + &"x".repeat(98) + "\n";
+    let big = example.clone() + &padding.repeat(500);
+    let mut client = Client::start();
+    client.open(URI, &big);
+    let mut version = 1;
+    let mut edit = |client: &mut Client, n: usize| {
+        for i in 0..n {
+            version += 1;
+            let text = format!("{big}// edit {i}\n");
+            client.change(URI, version, &text);
+        }
+        // The diagnostics of the last version: every edit before it has been read.
+        client.diagnostics(URI, version);
+    };
+    edit(&mut client, 300);
+    let after_warm_up = resident_bytes(&client.child);
+    edit(&mut client, 2700);
+    let after_all = resident_bytes(&client.child);
+    let growth = after_all.saturating_sub(after_warm_up);
+    assert!(
+        growth < 32 << 20,
+        "resident memory grew by {growth} bytes over 2,700 edits ({after_warm_up} -> {after_all})"
+    );
+    client.shut_down();
+}
+
 /// Every keyword of the pest grammar (the `keyword` rule and the `kw_*` / word `op_*` tokens).
 fn grammar_keywords() -> Vec<String> {
     let grammar = std::fs::read_to_string(concat!(

@@ -252,11 +252,10 @@ impl<'a> Lowerer<'a> {
         };
         if ty == DiscreteType::Int && initial.abs() >= 9_007_199_254_740_992.0 {
             self.error(
-                Diagnostic::error("invalid-number", "an `int` this large is not exact")
-                    .primary(
-                        discrete.initial.span,
-                        "integers are exact only below 2^53 = 9007199254740992",
-                    ),
+                Diagnostic::error("invalid-number", "an `int` this large is not exact").primary(
+                    discrete.initial.span,
+                    "integers are exact only below 2^53 = 9007199254740992",
+                ),
             );
             return None;
         }
