@@ -148,7 +148,7 @@ impl Writer<'_> {
                 } else {
                     self.expr(lhs, left);
                     self.write(" ");
-                    self.write(op_text(*op));
+                    self.write(op.symbol());
                     self.write(" ");
                     self.expr(rhs, right);
                 }
@@ -393,25 +393,6 @@ fn operand_precs(op: BinOp) -> (Prec, Prec) {
         BinOp::Add | BinOp::Sub => (Prec::Add, Prec::Mul),
         BinOp::Mul | BinOp::Div => (Prec::Mul, Prec::Unary),
         BinOp::Pow => (Prec::Atom, Prec::Unary),
-    }
-}
-
-fn op_text(op: BinOp) -> &'static str {
-    match op {
-        BinOp::Add => "+",
-        BinOp::Sub => "-",
-        BinOp::Mul => "*",
-        BinOp::Div => "/",
-        BinOp::Pow => "^",
-        BinOp::Lt => "<",
-        BinOp::Le => "<=",
-        BinOp::Gt => ">",
-        BinOp::Ge => ">=",
-        BinOp::Eq => "==",
-        BinOp::Ne => "!=",
-        BinOp::And => "and",
-        BinOp::Or => "or",
-        BinOp::Crosses => "crosses",
     }
 }
 

@@ -8,7 +8,7 @@
 
 use std::fmt::Write as _;
 
-use crate::ast::{self, BinOp, ExprKind, UnOp};
+use crate::ast::{self, ExprKind, UnOp};
 use crate::diag::Span;
 
 /// Whether to print byte spans after nodes and names.
@@ -556,7 +556,7 @@ impl Printer {
             }
             ExprKind::Binary { op, lhs, rhs } => {
                 self.text("(");
-                self.text(binary_op_text(*op));
+                self.text(op.symbol());
                 self.text(" ");
                 self.expr(lhs);
                 self.text(" ");
@@ -613,24 +613,5 @@ impl Printer {
             }
         }
         self.span(expr.span);
-    }
-}
-
-fn binary_op_text(op: BinOp) -> &'static str {
-    match op {
-        BinOp::Add => "+",
-        BinOp::Sub => "-",
-        BinOp::Mul => "*",
-        BinOp::Div => "/",
-        BinOp::Pow => "^",
-        BinOp::Lt => "<",
-        BinOp::Le => "<=",
-        BinOp::Gt => ">",
-        BinOp::Ge => ">=",
-        BinOp::Eq => "==",
-        BinOp::Ne => "!=",
-        BinOp::And => "and",
-        BinOp::Or => "or",
-        BinOp::Crosses => "crosses",
     }
 }
