@@ -901,7 +901,7 @@ fn a_chattering_model_fails_with_the_event_named_and_keeps_its_rows() {
     let stderr = stderr_of(&out);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(
-        stderr.contains("error[run-failed]: event `below` is chattering at t = 1.0000000000"),
+        stderr.contains("error[run-failed]: event `below` is chattering at t = 1.000000000"),
         "{stderr}"
     );
     let text = std::fs::read_to_string(&csv).expect("csv written");

@@ -5,8 +5,9 @@
 //! The function may be any real function of time; only its sign matters for the result, so a
 //! discontinuous or flat function still converges (by bisection).
 
-/// Relative width of the final bracket: `1e-12 · max(1 s, |t|)`.
-pub(crate) const RELATIVE_WIDTH: f64 = 1e-12;
+/// Width of the final bracket: 1e-12 s, or four units in the last place of `t` where those
+/// are wider (beyond about 1,100 s; at an hour they are 1.8e-12 s).
+pub(crate) const ABSOLUTE_WIDTH: f64 = 1e-12;
 
 /// More than enough halvings to shrink any finite bracket to the width (2¹⁰⁰⁰ > any ratio of
 /// `f64` times), so the limit only guards against a logic error.
@@ -14,7 +15,9 @@ const MAX_ITERATIONS: u32 = 2_000;
 
 /// The widest final bracket around `t`.
 pub(crate) fn width_at(t: f64) -> f64 {
-    RELATIVE_WIDTH * t.abs().max(1.0)
+    let magnitude = t.abs();
+    let ulp = f64::from_bits(magnitude.to_bits() + 1) - magnitude;
+    ABSOLUTE_WIDTH.max(4.0 * ulp)
 }
 
 /// Shrink `(a, b]` with `value(a) = fa <= 0 < fb = value(b)` until it is at most
@@ -115,9 +118,14 @@ mod tests {
     }
 
     #[test]
-    fn large_times_use_a_relative_width() {
+    fn large_times_are_located_to_a_few_units_in_the_last_place() {
+        // An hour into a work cycle the bracket still closes to 4 ulp = 1.8e-12 s.
+        let root = 3600.0 + 0.123;
+        let (t, _) = located(3600.0, 3601.0, |t| t - root);
+        assert!(t >= root && t - root <= 2e-12, "t = {t}");
+        // At 1e6 s the spacing of f64 itself is 1.2e-10 s.
         let root = 1e6 + 0.123;
         let (t, _) = located(1e6, 1e6 + 1.0, |t| t - root);
-        assert!(t >= root && t - root <= 1e-6, "t = {t}");
+        assert!(t >= root && t - root <= 4.0 * 1.17e-10, "t = {t}");
     }
 }

@@ -70,7 +70,8 @@
 //! **Location.** In the first subinterval where some event would fire, each such event's
 //! crossing is located on the dense output by the Illinois method (regula falsi with
 //! Illinois weighting, falling back to bisection when it stalls) until the bracket is at most
-//! `1e-12 · max(1 s, |t|)` wide. The event time is the bracket's right end, where the
+//! 1e-12 s wide, or four units in the last place of `t` where those are wider (beyond about
+//! 1,100 s; 1.8e-12 s at an hour, 4.7e-10 s at 1e6 s). The event time is the bracket's right end, where the
 //! condition already holds, and the state there is the dense output's. The earliest located
 //! time wins; every event whose condition has an edge at that time fires there.
 //!
