@@ -6,6 +6,7 @@
 //! minute); a summary table with our own timing loops follows, with the ratios and the peer
 //! figures we compare against. Under `cargo test --benches` every case runs once.
 
+mod common;
 #[path = "../tests/hand_crane/mod.rs"]
 mod hand_crane;
 
@@ -15,9 +16,7 @@ use std::time::{Duration, Instant};
 use criterion::Criterion;
 use emtm_compiler::codegen::jit::RawTapeFn;
 use emtm_compiler::compiled::{Backend, CompiledModel};
-use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
-use emtm_compiler::resolve::NoFiles;
+use emtm_compiler::pipeline::{System, Timings};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
 use emtm_runtime::solvers::{
@@ -41,22 +40,7 @@ const PEER_DIFFSOL_TRAJECTORY_MS: f64 = 0.12;
 const PEER_CASADI_DERIVATION_MS: f64 = 6.5;
 
 fn compile_system(timings: &mut Timings) -> System {
-    let mut sources = SourceMap::default();
-    let root = sources.add("crane.emtm", CRANE_SOURCE);
-    let options = CompileOptions {
-        model: None,
-        overrides: Vec::new(),
-        simplify: true,
-        form: None,
-    };
-    let mut diags = Diagnostics::default();
-    let system = pipeline::compile(&mut sources, root, &NoFiles, &options, &mut diags, timings);
-    system.unwrap_or_else(|| {
-        panic!(
-            "the crane example does not compile:\n{}",
-            emtm_compiler::diag::render::render(&diags.items, &sources, false)
-        )
-    })
+    common::compile_system("crane.emtm", CRANE_SOURCE, timings)
 }
 
 fn build(system: &System, backend: Backend) -> CompiledModel {
@@ -429,29 +413,11 @@ fn passive_crane_source() -> String {
 /// The passive crane: one trajectory, and many with the cargo mass varied (one compiled model,
 /// only the parameter vector changes), as a Monte Carlo run on one core would do them.
 fn print_passive_summary() {
-    let mut sources = SourceMap::default();
-    let root = sources.add("passive_crane.emtm", passive_crane_source());
-    let options = CompileOptions {
-        model: None,
-        overrides: Vec::new(),
-        simplify: true,
-        form: None,
-    };
-    let mut diags = Diagnostics::default();
-    let system = pipeline::compile(
-        &mut sources,
-        root,
-        &NoFiles,
-        &options,
-        &mut diags,
+    let system = common::compile_system(
+        "passive_crane.emtm",
+        &passive_crane_source(),
         &mut Timings::default(),
-    )
-    .unwrap_or_else(|| {
-        panic!(
-            "{}",
-            emtm_compiler::diag::render::render(&diags.items, &sources, false)
-        )
-    });
+    );
     let model = build(&system, Backend::Jit);
     let cargo_idx = model
         .param_names

@@ -6,12 +6,12 @@
 //! `cargo bench --bench time_diagram` prints the figures; under `cargo test --benches` every
 //! case runs once.
 
+mod common;
+
 use std::time::Instant;
 
 use emtm_compiler::compiled::{Backend, CompiledModel};
-use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::pipeline::{self, CompileOptions, Timings};
-use emtm_compiler::resolve::NoFiles;
+use emtm_compiler::pipeline::Timings;
 use emtm_runtime::output::{Observer, Sample};
 use emtm_runtime::solvers::{
     AbsoluteTolerance, Config, Dopri5, EventLimits, Outcome, OutputGrid, Solver, StepSize,
@@ -19,25 +19,7 @@ use emtm_runtime::solvers::{
 use emtm_runtime::system::MechanicalSystem;
 
 fn compile(name: &str, source: &str) -> CompiledModel {
-    let mut sources = SourceMap::default();
-    let root = sources.add(name, source);
-    let options = CompileOptions {
-        model: None,
-        overrides: Vec::new(),
-        simplify: true,
-        form: None,
-    };
-    let mut diags = Diagnostics::default();
-    let mut timings = Timings::default();
-    let system = pipeline::compile(
-        &mut sources,
-        root,
-        &NoFiles,
-        &options,
-        &mut diags,
-        &mut timings,
-    )
-    .unwrap_or_else(|| panic!("{name} does not compile"));
+    let system = common::compile_system(name, source, &mut Timings::default());
     CompiledModel::build(&system, Backend::Jit).expect("code generation")
 }
 

@@ -1,0 +1,26 @@
+//! What the benchmark binaries share: compiling an in-memory model the way `emtm` does.
+
+use emtm_compiler::diag::{Diagnostics, SourceMap};
+use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
+use emtm_compiler::resolve::NoFiles;
+
+/// Compile `source` as the root file `name` (imports: the standard library only), recording
+/// the stage times in `timings`; panics with the rendered diagnostics if it does not compile.
+pub fn compile_system(name: &str, source: &str, timings: &mut Timings) -> System {
+    let mut sources = SourceMap::default();
+    let root = sources.add(name, source);
+    let options = CompileOptions {
+        model: None,
+        overrides: Vec::new(),
+        simplify: true,
+        form: None,
+    };
+    let mut diags = Diagnostics::default();
+    let system = pipeline::compile(&mut sources, root, &NoFiles, &options, &mut diags, timings);
+    system.unwrap_or_else(|| {
+        panic!(
+            "{name} does not compile:\n{}",
+            emtm_compiler::diag::render::render(&diags.items, &sources, false)
+        )
+    })
+}
