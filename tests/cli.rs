@@ -5,17 +5,7 @@ mod common;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn emtm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_emtm"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run emtm")
-}
+use common::{emtm, root};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("emtm-cli-test-{}", std::process::id()));

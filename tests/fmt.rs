@@ -6,7 +6,7 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
 use emtm_compiler::diag::FileId;
 use emtm_compiler::format::{FormatError, comments, format_source};
@@ -14,17 +14,7 @@ use emtm_compiler::symbolic::expr::Var;
 use emtm_compiler::symbolic::print::to_text;
 use emtm_compiler::syntax::{self, print};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn emtm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_emtm"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run emtm")
-}
+use common::{emtm, root};
 
 fn model_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {

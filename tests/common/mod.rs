@@ -131,3 +131,17 @@ pub fn check_golden(path: &std::path::Path, text: &str, what: &str) {
         "{what} changed; rerun with EMTM_UPDATE_GOLDEN=1 if intended"
     );
 }
+
+/// The repository's root directory.
+pub fn root() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Run the built `emtm` binary with `args` in the repository's root, to completion.
+pub fn emtm(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_emtm"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run emtm")
+}
