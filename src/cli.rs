@@ -23,12 +23,16 @@ pub enum Command {
     Compile(CompileArgs),
     /// Evaluate M, f, energies and outputs at one state, as JSON.
     Eval(EvalArgs),
-    /// Simulate and write the trajectory as CSV.
-    Run(RunArgs),
+    /// Simulate and write the trajectory as CSV, or run a Monte-Carlo study (`--samples`).
+    Run(Box<RunArgs>),
     /// Format `.emtm` files in the canonical style (in place, or check with `--check`).
     Fmt(FmtArgs),
     /// Run the language server on standard input and output (for editors).
     Lsp,
+    /// Combine the summaries of the shards of a Monte-Carlo run into one.
+    Merge(MergeArgs),
+    /// Draw SVG or PNG plots of Monte-Carlo results and trajectories.
+    Plot(PlotArgs),
 }
 
 #[derive(Args, Debug)]
@@ -158,4 +162,74 @@ pub struct RunArgs {
     /// The integrator: Dormand–Prince 5(4), or 8(5,3) for tight tolerances.
     #[arg(long, value_enum, default_value_t = SolverArg::Dopri5)]
     pub solver: SolverArg,
+
+    /// Monte Carlo: run this many samples, drawing the random parameters for each, and write
+    /// statistics to `--results` instead of a trajectory.
+    #[arg(long, value_name = "N", help_heading = "Monte Carlo")]
+    pub samples: Option<u64>,
+    /// The seed of the random streams (default: the model's `seed`, else 0). Sample `i` draws
+    /// from a stream derived from (seed, i) alone.
+    #[arg(long, value_name = "S", help_heading = "Monte Carlo")]
+    pub seed: Option<u64>,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "K", help_heading = "Monte Carlo")]
+    pub threads: Option<usize>,
+    /// Work cycles per sample (default: the model's `cycles`, else 1).
+    #[arg(long, value_name = "C", help_heading = "Monte Carlo")]
+    pub cycles: Option<u32>,
+    /// Also write the trajectories of the first K samples (`trajectories/sample-<i>.csv`).
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 0,
+        help_heading = "Monte Carlo"
+    )]
+    pub keep_trajectories: u64,
+    /// Run only slice k of n of the sample indices (k from 0), for batch systems; `emtm merge`
+    /// combines the slices' summaries.
+    #[arg(long, value_name = "k/n", help_heading = "Monte Carlo")]
+    pub shard: Option<String>,
+    /// Rerun sample i alone (same seed and sample count) and write its trajectory with `-o`.
+    #[arg(long, value_name = "i", help_heading = "Monte Carlo")]
+    pub replay_sample: Option<u64>,
+    /// The directory for `summary.json` and `samples.csv` (default: `<model file>-samples`).
+    #[arg(long, value_name = "DIR", help_heading = "Monte Carlo")]
+    pub results: Option<PathBuf>,
+    /// No progress bar, even on a terminal.
+    #[arg(long, help_heading = "Monte Carlo")]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct PlotArgs {
+    /// `summary.json` files (histograms with fitted densities, rainflow matrices) and
+    /// trajectory CSV files or directories of them (time series; with several trajectories
+    /// also the median and 5–95 % band across them).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// The directory the plots are written to.
+    #[arg(short, long, default_value = "plots")]
+    pub output: PathBuf,
+    /// Image format.
+    #[arg(long, value_enum, default_value_t = PlotFormat::Svg)]
+    pub format: PlotFormat,
+    /// Trajectory columns to plot (default: every output column).
+    #[arg(long, value_delimiter = ',')]
+    pub columns: Vec<String>,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlotFormat {
+    Svg,
+    Png,
+}
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// Summaries of the shards of one run (`--shard k/n`), in any order.
+    #[arg(required = true)]
+    pub summaries: Vec<PathBuf>,
+    /// Where to write the merged summary.
+    #[arg(short, long, default_value = "summary.json")]
+    pub output: PathBuf,
 }

@@ -11,8 +11,11 @@ mod fmt;
 mod load;
 mod lsp;
 mod number;
+mod plot;
 mod run;
+mod sample;
 mod stream;
+mod summary;
 
 use std::process::ExitCode;
 
@@ -27,6 +30,8 @@ fn main() -> ExitCode {
         cli::Command::Run(a) => run::run(&a),
         cli::Command::Fmt(a) => fmt::fmt(&a),
         cli::Command::Lsp => lsp::run(),
+        cli::Command::Merge(a) => summary::merge(&a),
+        cli::Command::Plot(a) => plot::plot(&a),
     };
     match result {
         Ok(code) => code,

@@ -25,13 +25,15 @@ use crate::cli::{
 use crate::load;
 use crate::number::{Number, count};
 
-struct Compiled {
-    system: System,
-    timings: Timings,
+pub(crate) struct Compiled {
+    pub system: System,
+    pub timings: Timings,
 }
 
 /// Compile and print diagnostics; `None` (after printing) on errors.
-fn compile_model(args: &ModelArgs) -> Result<(Option<Compiled>, SourceMap, Diagnostics)> {
+pub(crate) fn compile_model(
+    args: &ModelArgs,
+) -> Result<(Option<Compiled>, SourceMap, Diagnostics)> {
     let (mut sources, root) = load::read_root(&args.file)?;
     let options = CompileOptions {
         model: args.model.clone(),
@@ -98,7 +100,7 @@ pub fn check(args: &ModelArgs) -> Result<ExitCode> {
     }
 }
 
-fn backend(arg: BackendArg) -> Backend {
+pub(crate) fn backend(arg: BackendArg) -> Backend {
     match arg {
         BackendArg::Jit => Backend::Jit,
         BackendArg::Interpreter => Backend::Interpreter,
@@ -249,12 +251,15 @@ fn check_atol(atol: f64) -> Result<(), String> {
     }
 }
 
-pub fn run(args: &RunArgs) -> Result<ExitCode> {
-    let (compiled, sources, _) = compile_model(&args.model)?;
-    let Some(c) = compiled else {
-        return Ok(ExitCode::from(1));
-    };
-    let sim = &c.system.simulation;
+/// The time span and solver settings of a run: the command line's, else the model's
+/// `simulation` block's, else defaults.
+pub(crate) struct Setup {
+    pub t_end: f64,
+    pub dt_out: f64,
+    pub config: Config,
+}
+
+pub(crate) fn setup(args: &RunArgs, sim: &Simulation) -> Result<Setup> {
     let t_end = match &args.t_end {
         Some(t) => load::time(t, "--t-end")?,
         None => sim.t_end.unwrap_or(10.0),
@@ -274,6 +279,54 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         );
     }
     let (rtol, atol) = tolerances(args, sim)?;
+    let config = Config {
+        rtol,
+        atol: AbsoluteTolerance::Scalar(atol),
+        step_size: StepSize::Adaptive {
+            initial: None,
+            max: f64::INFINITY,
+        },
+        max_steps: 50_000_000,
+        output: OutputGrid::Interval(dt_out),
+        events: EventLimits::default(),
+    };
+    Ok(Setup {
+        t_end,
+        dt_out,
+        config,
+    })
+}
+
+pub(crate) fn make_solver(arg: SolverArg) -> Box<dyn Solver> {
+    match arg {
+        SolverArg::Dopri5 => Box::new(Dopri5::new()),
+        SolverArg::Dop853 => Box::new(Dop853::new()),
+    }
+}
+
+pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    if args.samples.is_some()
+        || args.replay_sample.is_some()
+        || args.shard.is_some()
+        || args.results.is_some()
+    {
+        return crate::sample::run(args);
+    }
+    let (compiled, sources, _) = compile_model(&args.model)?;
+    let Some(c) = compiled else {
+        return Ok(ExitCode::from(1));
+    };
+    let Setup {
+        t_end,
+        dt_out: _,
+        config,
+    } = setup(args, &c.system.simulation)?;
+    if !c.system.sampling.random.is_empty() {
+        eprintln!(
+            "note: the random parameters take their nominal values; `--samples N` runs a Monte-Carlo study"
+        );
+    }
+
     // The file is opened before the run, so that a bad path fails in a millisecond, not after
     // the whole integration.
     if let Some(path) = &args.output
@@ -315,17 +368,6 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     };
     let target = destination.name();
     let model = CompiledModel::build(&c.system, backend(args.backend))?;
-    let config = Config {
-        rtol,
-        atol: AbsoluteTolerance::Scalar(atol),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 50_000_000,
-        output: OutputGrid::Interval(dt_out),
-        events: EventLimits::default(),
-    };
     let p = model.param_values.clone();
     let y_names = model.y_names();
     let mut output_names: Vec<String> = c
@@ -372,10 +414,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         stream = stream.with_event_log(log);
     }
 
-    let mut solver: Box<dyn Solver> = match args.solver {
-        SolverArg::Dopri5 => Box::new(Dopri5::new()),
-        SolverArg::Dop853 => Box::new(Dop853::new()),
-    };
+    let mut solver = make_solver(args.solver);
     let start = Instant::now();
     // What `simulate_model` does, with the rows streamed instead of recorded.
     let result = match MechanicalSystem::new(&model, &p) {

@@ -121,6 +121,7 @@ pub enum Item {
     Simulation(Simulation),
     Discrete(Discrete),
     Timeline(Timeline),
+    Sampling(Sampling),
 }
 
 /// `discrete valve: Valve = lock;` — a value that only events change. The type is an enum's
@@ -213,12 +214,70 @@ impl Action {
 }
 
 /// `param m_cargo: kg = 450 kg;` (the unit is optional: dimensionless then, or inferred from
-/// the value when it carries a unit).
+/// the value when it carries a unit). A random parameter adds its distribution:
+/// `param m_cargo: kg = 450 kg ~ normal(450 kg, 40 kg) per cycle;`, and may then leave out the
+/// value (its nominal value is the distribution's mean).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Param {
     pub name: Ident,
     pub unit: Option<UnitExpr>,
+    /// The nominal value; `None` only for a random parameter.
+    pub value: Option<Expr>,
+    pub random: Option<RandomSpec>,
+    pub span: Span,
+}
+
+/// `~ normal(450 kg, 40 kg) per cycle`
+#[derive(Clone, Debug, PartialEq)]
+pub struct RandomSpec {
+    /// The distribution, written as a call (`truncated(normal(..), lo, hi)` nests).
+    pub distribution: Expr,
+    /// `per cycle`: drawn anew for every work cycle of a sample, not once per sample.
+    pub per_cycle: Option<Span>,
+    pub span: Span,
+}
+
+/// `sampling { cycles = 4; correlation a, b = 0.5; summary peak: kN = max(force) { .. } }`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sampling {
+    pub entries: Vec<SamplingEntry>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SamplingEntry {
+    /// `cycles = 4;`, `seed = 7;`, `samples = 1000;`, `quantiles = [0.05, 0.5, 0.95];`
+    Setting(Property),
+    /// `correlation m_cargo, wind = 0.3;`
+    Correlation {
+        first: Path,
+        second: Path,
+        value: Expr,
+        span: Span,
+    },
+    /// `summary peak: kN = max(abs(force)) { exceed = [20 kN, 25 kN]; }`
+    Summary(Summarized),
+    /// `rainflow blocks: kN = force { range = bins(0 kN, 40 kN, 20); }`
+    Rainflow(Summarized),
+}
+
+impl SamplingEntry {
+    pub fn span(&self) -> Span {
+        match self {
+            SamplingEntry::Setting(property) => property.span,
+            SamplingEntry::Correlation { span, .. } => *span,
+            SamplingEntry::Summary(s) | SamplingEntry::Rainflow(s) => s.span,
+        }
+    }
+}
+
+/// A named, unit-annotated expression with options: a `summary` or a `rainflow` entry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summarized {
+    pub name: Ident,
+    pub unit: Option<UnitExpr>,
     pub value: Expr,
+    pub props: Vec<Property>,
     pub span: Span,
 }
 

@@ -73,6 +73,8 @@ pub struct Tapes {
     /// coordinates, and at least one).
     pub solved: Option<Tape>,
     pub outputs: Tape,
+    /// What Monte-Carlo summaries and rainflow counts watch ([`System::monitors`]).
+    pub monitors: Tape,
     pub energy: Tape,
     pub initial: Tape,
     /// Computes the hoisted values from the user's parameters and the discrete values.
@@ -189,7 +191,10 @@ impl Tapes {
         roots.extend(&system.state_rates);
         let n_dynamics = roots.len();
         roots.extend(system.outputs.iter().map(|o| o.value));
+        let monitors = system.monitors();
+        roots.extend(&monitors);
         let n_outputs = system.outputs.len();
+        let n_monitors = monitors.len();
         roots.push(system.kinetic);
         roots.push(system.potential);
         let n_before_events = roots.len();
@@ -211,7 +216,9 @@ impl Tapes {
         let (evaluated_roots, solved_roots) = hoisted.roots.split_at(n_before_solved);
         let (dynamics_roots, rest) = evaluated_roots.split_at(n_dynamics);
         let (output_roots, rest) = rest.split_at(n_outputs);
-        let (energy_roots, rest) = rest.split_at(n_before_events - n_dynamics - n_outputs);
+        let (monitor_roots, rest) = rest.split_at(n_monitors);
+        let (energy_roots, rest) =
+            rest.split_at(n_before_events - n_dynamics - n_outputs - n_monitors);
         let (event_roots, event_values) = rest.split_at(events.roots.len());
         let tape =
             |roots: &[ExprId], n_param: usize| Tape::build(&arena, roots, &layout, n_y, n_param);
@@ -219,6 +226,7 @@ impl Tapes {
             dynamics: tape(dynamics_roots, n_prepared),
             solved: has_solved.then(|| tape(solved_roots, n_prepared)),
             outputs: tape(output_roots, n_prepared),
+            monitors: tape(monitor_roots, n_prepared),
             energy: tape(energy_roots, n_prepared),
             initial: tape(&system.initial, n_prepared),
             prelude: tape(&hoisted.prelude, n_p),
@@ -241,6 +249,8 @@ pub struct CompiledModel {
     dynamics: Code,
     solved: Option<Code>,
     outputs: Code,
+    monitors: Code,
+    n_monitors: usize,
     energy: Code,
     initial: Code,
     prelude: Code,
@@ -281,9 +291,11 @@ impl CompiledModel {
         let solved_ops = tapes.solved.as_ref().map(|tape| tape.ops.len());
         let n_prepared = tapes.n_prepared;
         let has_solved = tapes.solved.is_some();
+        let n_monitors = tapes.monitors.outputs.len();
         let mut all_tapes = vec![
             tapes.dynamics,
             tapes.outputs,
+            tapes.monitors,
             tapes.energy,
             tapes.initial,
             tapes.prelude,
@@ -318,12 +330,14 @@ impl CompiledModel {
         let [
             dynamics,
             outputs,
+            monitors,
             energy,
             initial,
             prelude,
             roots,
             event_values,
         ] = [
+            next()?,
             next()?,
             next()?,
             next()?,
@@ -348,6 +362,8 @@ impl CompiledModel {
             dynamics,
             solved,
             outputs,
+            monitors,
+            n_monitors,
             energy,
             initial,
             prelude,
@@ -477,6 +493,14 @@ impl Model for CompiledModel {
 
     fn eval_roots(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
         self.roots.call(t, y, p, out);
+    }
+
+    fn n_monitors(&self) -> usize {
+        self.n_monitors
+    }
+
+    fn eval_monitors(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        self.monitors.call(t, y, p, out);
     }
 
     fn n_event_values(&self) -> usize {

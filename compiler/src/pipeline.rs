@@ -7,6 +7,8 @@ mod mass_check;
 
 use std::time::Instant;
 
+use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowSpec, SummarySpec};
+
 use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
 use crate::lower::{Override, ir};
 use crate::resolve::{FileLoader, Files};
@@ -69,6 +71,8 @@ pub struct System {
     /// Initial y: coordinates, rates, states (parameter-only expressions).
     pub initial: Vec<ExprId>,
     pub simulation: ir::Simulation,
+    /// Random parameters and what Monte-Carlo runs summarize.
+    pub sampling: ir::Sampling,
     pub nodes: NodeCounts,
     /// The form of the Lagrange velocity terms that was kept.
     pub form: Form,
@@ -100,6 +104,77 @@ impl System {
                 .discretes
                 .get(j - self.params.len())
                 .map_or("?", |d| d.name.as_str()),
+        }
+    }
+
+    /// The expressions Monte-Carlo runs watch at every recorded instant: each summary's
+    /// (except `duration()`), then each rainflow count's, in declaration order.
+    pub fn monitors(&self) -> Vec<ExprId> {
+        let summaries = self.sampling.summaries.iter().filter_map(|s| s.value);
+        let rainflows = self.sampling.rainflows.iter().map(|r| r.value);
+        summaries.chain(rainflows).collect()
+    }
+
+    /// What a Monte-Carlo run of this model draws and summarizes, for `cycles` work cycles
+    /// per sample (the model's `cycles` unless the caller overrides it). Monitor indices
+    /// follow [`System::monitors`].
+    pub fn sampling_plan(&self, cycles: Option<u32>) -> Plan {
+        let mut next_monitor = 0;
+        let mut monitor = || {
+            next_monitor += 1;
+            next_monitor - 1
+        };
+        let summaries = self
+            .sampling
+            .summaries
+            .iter()
+            .map(|s| SummarySpec {
+                name: s.name.clone(),
+                reducer: s.reducer,
+                monitor: s.value.map(|_| monitor()),
+                exceed: s.exceed.clone(),
+                histogram: s.histogram,
+            })
+            .collect();
+        let rainflows = self
+            .sampling
+            .rainflows
+            .iter()
+            .map(|r| RainflowSpec {
+                name: r.name.clone(),
+                monitor: monitor(),
+                range: r.range,
+                mean: r.mean,
+            })
+            .collect();
+        Plan {
+            factors: self
+                .sampling
+                .random
+                .iter()
+                .map(|r| Factor {
+                    name: r.name.clone(),
+                    param: r.param as usize,
+                    distribution: r.distribution.clone(),
+                    per_cycle: r.per_cycle,
+                })
+                .collect(),
+            correlations: self
+                .sampling
+                .correlations
+                .iter()
+                .map(|c| (c.first, c.second, c.value))
+                .collect(),
+            cycles: cycles
+                .or(self.sampling.cycles.map(|c| c.min(u32::MAX as u64) as u32))
+                .unwrap_or(1),
+            summaries,
+            rainflows,
+            quantiles: self
+                .sampling
+                .quantiles
+                .clone()
+                .unwrap_or_else(|| DEFAULT_QUANTILES.to_vec()),
         }
     }
 
@@ -280,6 +355,7 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         potential: best.potential,
         initial,
         simulation: lowered.simulation,
+        sampling: lowered.sampling,
         nodes: best.nodes,
         form: best.form,
     }

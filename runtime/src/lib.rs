@@ -48,6 +48,7 @@ pub mod error;
 pub mod events;
 pub mod linalg;
 pub mod model;
+pub mod monte_carlo;
 pub mod output;
 pub mod simulate;
 pub mod solvers;

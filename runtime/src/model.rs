@@ -119,6 +119,17 @@ pub trait Model: Send + Sync {
         let _ = (t, y, p, out);
     }
 
+    /// Number of values [`Model::eval_monitors`] writes: the expressions a Monte-Carlo run
+    /// reduces per sample (summaries, rainflow counts), apart from the outputs.
+    fn n_monitors(&self) -> usize {
+        0
+    }
+
+    /// Write the monitored values (length [`Model::n_monitors`]) for the prepared parameters.
+    fn eval_monitors(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        let _ = (t, y, p, out);
+    }
+
     /// Length of the vector [`Model::eval_event_values`] writes.
     fn n_event_values(&self) -> usize {
         0

@@ -16,6 +16,7 @@ enum Line<'a> {
     Marker(&'a ast::Marker),
     Event(&'a ast::Event),
     Action(&'a ast::Action),
+    Sampling(&'a ast::SamplingEntry),
 }
 
 impl Line<'_> {
@@ -26,6 +27,7 @@ impl Line<'_> {
             Line::Marker(marker) => marker.span,
             Line::Event(event) => event.span,
             Line::Action(action) => action.span(),
+            Line::Sampling(entry) => entry.span(),
         }
     }
 }
@@ -50,6 +52,7 @@ fn item_span(item: &ast::Item) -> Span {
         ast::Item::Simulation(x) => x.span,
         ast::Item::Discrete(x) => x.span,
         ast::Item::Timeline(x) => x.span,
+        ast::Item::Sampling(x) => x.span,
     }
 }
 
@@ -260,7 +263,44 @@ impl Writer<'_> {
             }
             Line::Event(event) => self.event(event),
             Line::Action(action) => self.action(action),
+            Line::Sampling(entry) => self.sampling_entry(entry),
         }
+    }
+
+    fn sampling_entry(&mut self, entry: &ast::SamplingEntry) {
+        match entry {
+            ast::SamplingEntry::Setting(property) => self.line(Line::Property(property)),
+            ast::SamplingEntry::Correlation {
+                first,
+                second,
+                value,
+                ..
+            } => {
+                self.write("correlation ");
+                self.write(&first.dotted());
+                self.write(", ");
+                self.write(&second.dotted());
+                self.write(" = ");
+                self.expr(value, Prec::If);
+                self.write(";");
+            }
+            ast::SamplingEntry::Summary(s) => self.summarized("summary", s),
+            ast::SamplingEntry::Rainflow(s) => self.summarized("rainflow", s),
+        }
+    }
+
+    fn summarized(&mut self, keyword: &str, s: &ast::Summarized) {
+        self.write(keyword);
+        self.write(" ");
+        self.write(&s.name.name);
+        if let Some(unit) = &s.unit {
+            self.write(": ");
+            let text = self.unit_text(unit).to_owned();
+            self.write(&text);
+        }
+        self.write(" = ");
+        self.expr(&s.value, Prec::If);
+        self.props_after(s.value.span.end as usize, s.span, &s.props);
     }
 
     /// `keyword name: unit = value;`
@@ -271,6 +311,17 @@ impl Writer<'_> {
         unit: Option<&ast::UnitExpr>,
         value: &ast::Expr,
     ) {
+        self.binding_head(keyword, name, unit, Some(value));
+        self.write(";");
+    }
+
+    fn binding_head(
+        &mut self,
+        keyword: &str,
+        name: &ast::Ident,
+        unit: Option<&ast::UnitExpr>,
+        value: Option<&ast::Expr>,
+    ) {
         self.write(keyword);
         self.write(" ");
         self.write(&name.name);
@@ -279,14 +330,25 @@ impl Writer<'_> {
             let text = self.unit_text(unit).to_owned();
             self.write(&text);
         }
-        self.write(" = ");
-        self.expr(value, Prec::If);
-        self.write(";");
+        if let Some(value) = value {
+            self.write(" = ");
+            self.expr(value, Prec::If);
+        }
     }
 
     fn item(&mut self, item: &ast::Item) {
         match item {
-            ast::Item::Param(p) => self.binding("param", &p.name, p.unit.as_ref(), &p.value),
+            ast::Item::Param(p) => {
+                self.binding_head("param", &p.name, p.unit.as_ref(), p.value.as_ref());
+                if let Some(random) = &p.random {
+                    self.write(" ~ ");
+                    self.expr(&random.distribution, Prec::If);
+                    if random.per_cycle.is_some() {
+                        self.write(" per cycle");
+                    }
+                }
+                self.write(";");
+            }
             ast::Item::Let(l) => self.binding("let", &l.name, l.unit.as_ref(), &l.value),
             ast::Item::State(s) => self.binding("state", &s.name, s.unit.as_ref(), &s.initial),
             ast::Item::Output(o) => self.binding("output", &o.name, o.unit.as_ref(), &o.value),
@@ -395,6 +457,15 @@ impl Writer<'_> {
                 self.write("timeline");
                 let lines: Vec<Line<'_>> = t.events.iter().map(Line::Event).collect();
                 self.block_after(t.span.start as usize + "timeline".len(), t.span, &lines);
+            }
+            ast::Item::Sampling(block) => {
+                self.write("sampling");
+                let lines: Vec<Line<'_>> = block.entries.iter().map(Line::Sampling).collect();
+                self.block_after(
+                    block.span.start as usize + "sampling".len(),
+                    block.span,
+                    &lines,
+                );
             }
         }
     }

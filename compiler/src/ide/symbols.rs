@@ -253,13 +253,13 @@ impl Collector<'_> {
         kind: SymbolKind,
         name: &ast::Ident,
         unit: Option<&ast::UnitExpr>,
-        value: &ast::Expr,
+        value: Span,
         span: Span,
         parent: usize,
     ) {
         let index = self.push(kind, name, span, Some(parent));
         let unit = self.unit(unit);
-        let value = Some(self.text(value.span));
+        let value = Some(self.text(value));
         self.set(index, unit, value, None);
     }
 
@@ -269,7 +269,7 @@ impl Collector<'_> {
                 SymbolKind::Param,
                 &p.name,
                 p.unit.as_ref(),
-                &p.value,
+                param_value_span(p),
                 p.span,
                 parent,
             ),
@@ -277,7 +277,7 @@ impl Collector<'_> {
                 SymbolKind::Let,
                 &l.name,
                 l.unit.as_ref(),
-                &l.value,
+                l.value.span,
                 l.span,
                 parent,
             ),
@@ -285,7 +285,7 @@ impl Collector<'_> {
                 SymbolKind::State,
                 &s.name,
                 s.unit.as_ref(),
-                &s.initial,
+                s.initial.span,
                 s.span,
                 parent,
             ),
@@ -293,7 +293,7 @@ impl Collector<'_> {
                 SymbolKind::Output,
                 &o.name,
                 o.unit.as_ref(),
-                &o.value,
+                o.value.span,
                 o.span,
                 parent,
             ),
@@ -364,7 +364,7 @@ impl Collector<'_> {
                 let index = self.push(SymbolKind::Instance, &i.name, i.span, Some(parent));
                 self.set(index, None, None, Some(i.component.dotted()));
             }
-            ast::Item::Simulation(_) => {}
+            ast::Item::Simulation(_) | ast::Item::Sampling(_) => {}
             ast::Item::Discrete(d) => {
                 let index = self.push(SymbolKind::Discrete, &d.name, d.span, Some(parent));
                 let value = Some(self.text(d.initial.span));
@@ -394,5 +394,18 @@ impl Collector<'_> {
             let value = Some(self.text(marker.position.span));
             self.set(index, None, value, None);
         }
+    }
+}
+
+/// What a parameter's hover shows as its value: the value, the distribution, or both.
+fn param_value_span(p: &ast::Param) -> Span {
+    match (&p.value, &p.random) {
+        (Some(value), Some(random)) => Span {
+            end: random.span.end,
+            ..value.span
+        },
+        (Some(value), None) => value.span,
+        (None, Some(random)) => random.distribution.span,
+        (None, None) => p.name.span,
     }
 }

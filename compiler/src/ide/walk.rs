@@ -54,8 +54,33 @@ fn props(props: &[ast::Property], out: &mut Vec<WrittenUnit>) {
 fn items(items: &[ast::Item], out: &mut Vec<WrittenUnit>) {
     for item in items {
         match item {
-            ast::Item::Param(ast::Param { unit, value, .. })
-            | ast::Item::Let(ast::Let { unit, value, .. })
+            ast::Item::Param(p) => {
+                if let Some(unit) = &p.unit {
+                    annotation(unit, out);
+                }
+                if let Some(value) = &p.value {
+                    expr(value, out);
+                }
+                if let Some(random) = &p.random {
+                    expr(&random.distribution, out);
+                }
+            }
+            ast::Item::Sampling(block) => {
+                for entry in &block.entries {
+                    match entry {
+                        ast::SamplingEntry::Setting(p) => props(std::slice::from_ref(p), out),
+                        ast::SamplingEntry::Correlation { value, .. } => expr(value, out),
+                        ast::SamplingEntry::Summary(s) | ast::SamplingEntry::Rainflow(s) => {
+                            if let Some(unit) = &s.unit {
+                                annotation(unit, out);
+                            }
+                            expr(&s.value, out);
+                            props(&s.props, out);
+                        }
+                    }
+                }
+            }
+            ast::Item::Let(ast::Let { unit, value, .. })
             | ast::Item::State(ast::State {
                 unit,
                 initial: value,

@@ -574,13 +574,24 @@ impl<'a> Lowerer<'a> {
         scope: ScopeId,
         prop: &ast::Property,
     ) -> Option<(Vec<f64>, Dimension)> {
-        let ast::ExprKind::Vector { elements, unit } = &prop.value.kind else {
+        self.constant_list(scope, &prop.value, ConstantList::TABLE_COLUMN)
+    }
+
+    /// A list of constants `[a, b, ...] unit` (each entry may carry its own unit instead),
+    /// with its dimension.
+    pub(super) fn constant_list(
+        &mut self,
+        scope: ScopeId,
+        list: &ast::Expr,
+        kind: ConstantList,
+    ) -> Option<(Vec<f64>, Dimension)> {
+        let ast::ExprKind::Vector { elements, unit } = &list.kind else {
             self.error(
                 Diagnostic::error(
-                    "invalid-table",
-                    "a table column is a list `[a, b, ...] unit`",
+                    kind.code,
+                    format!("{} is a list `[a, b, ...] unit`", kind.list),
                 )
-                .primary(prop.value.span, "not a list"),
+                .primary(list.span, "not a list"),
             );
             return None;
         };
@@ -592,11 +603,16 @@ impl<'a> Lowerer<'a> {
         let mut dim: Option<Dimension> = None;
         for e in elements {
             let t = self.numeric_scalar(scope, e)?;
+            if t.as_scalar()
+                .is_some_and(|id| self.frozen_random(id, e.span, kind.entry))
+            {
+                return None;
+            }
             let Some(v) = t.as_scalar().and_then(|id| self.constant_value(id)) else {
                 self.error(
                     Diagnostic::error(
                         "initial-not-constant",
-                        "table points must be known before the run",
+                        format!("{} must be known before the run", kind.entries),
                     )
                     .primary(e.span, "depends on a coordinate, state or time"),
                 );
@@ -610,7 +626,7 @@ impl<'a> Lowerer<'a> {
                     self.error(
                         Diagnostic::error(
                             "unit-mismatch",
-                            "table points have different dimensions",
+                            format!("{} have different dimensions", kind.entries),
                         )
                         .primary(e.span, format!("this has dimension {}", t.dim.describe())),
                     );
@@ -625,10 +641,10 @@ impl<'a> Lowerer<'a> {
             self.error(
                 Diagnostic::error(
                     "unit-mismatch",
-                    "a column with a unit must have plain numbers inside",
+                    format!("{} with a unit must have plain numbers inside", kind.list),
                 )
                 .primary(
-                    prop.value.span,
+                    list.span,
                     "points carry their own units and the column has one too",
                 ),
             );
@@ -637,4 +653,37 @@ impl<'a> Lowerer<'a> {
         let _ = Value::Scalar;
         Some((values, inner.mul(unit_dim)))
     }
+}
+
+/// What a list of constants is, for its messages.
+#[derive(Clone, Copy)]
+pub(super) struct ConstantList {
+    pub code: &'static str,
+    /// "a table column"
+    pub list: &'static str,
+    /// "table points"
+    pub entries: &'static str,
+    /// "a table point"
+    pub entry: &'static str,
+}
+
+impl ConstantList {
+    pub const TABLE_COLUMN: ConstantList = ConstantList {
+        code: "invalid-table",
+        list: "a table column",
+        entries: "table points",
+        entry: "a table point",
+    };
+    pub const SETTING: ConstantList = ConstantList {
+        code: "invalid-setting",
+        list: "this setting",
+        entries: "the list's entries",
+        entry: "a list entry",
+    };
+    pub const DISTRIBUTION: ConstantList = ConstantList {
+        code: "invalid-distribution",
+        list: "a distribution's list",
+        entries: "its entries",
+        entry: "a distribution's list",
+    };
 }

@@ -1046,6 +1046,7 @@ pub(crate) fn item_kind_name(item: &ast::Item) -> &'static str {
         ast::Item::Simulation(_) => "the simulation block",
         ast::Item::Discrete(_) => "a discrete variable",
         ast::Item::Timeline(_) => "the timeline",
+        ast::Item::Sampling(_) => "the sampling block",
     }
 }
 

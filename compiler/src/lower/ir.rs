@@ -151,6 +151,77 @@ pub struct Event {
     pub span: Span,
 }
 
+/// A parameter drawn from a distribution in Monte-Carlo runs (`param m ~ normal(..)`).
+#[derive(Clone, Debug)]
+pub struct RandomParam {
+    /// Index into [`Lowered::params`].
+    pub param: u32,
+    pub name: String,
+    /// In SI.
+    pub distribution: emtm_runtime::monte_carlo::distribution::Distribution,
+    /// Drawn anew for each work cycle of a sample (`per cycle`), else once per sample.
+    pub per_cycle: bool,
+    pub span: Span,
+}
+
+/// `correlation a, b = rho;` between two normal or lognormal parameters.
+#[derive(Clone, Debug)]
+pub struct Correlation {
+    /// Indices into [`Sampling::random`].
+    pub first: usize,
+    pub second: usize,
+    pub value: f64,
+    pub span: Span,
+}
+
+/// How summaries reduce a sample and how classes are laid out: the runtime's own types.
+pub use emtm_runtime::monte_carlo::plan::{Bins, Reducer};
+
+/// A per-sample number summarized over all samples (`summary name: unit = max(expr) {..}`).
+#[derive(Clone, Debug)]
+pub struct Summary {
+    pub name: String,
+    pub reducer: Reducer,
+    /// The expression reduced (`None` for `duration()`), any expression of the model.
+    pub value: Option<ExprId>,
+    pub dim: Dimension,
+    pub unit_scale: f64,
+    pub unit_text: Option<String>,
+    /// Thresholds whose exceedance probability is reported (SI).
+    pub exceed: Vec<f64>,
+    pub histogram: Option<Bins>,
+    pub span: Span,
+}
+
+/// Rainflow counting of an expression's history into loading blocks.
+#[derive(Clone, Debug)]
+pub struct Rainflow {
+    pub name: String,
+    pub value: ExprId,
+    pub dim: Dimension,
+    pub unit_scale: f64,
+    pub unit_text: Option<String>,
+    /// Classes of the cycle range (from 0).
+    pub range: Bins,
+    /// Classes of the cycle mean; `None`: one class for all means.
+    pub mean: Option<Bins>,
+    pub span: Span,
+}
+
+/// What a Monte-Carlo run draws and summarizes: the random parameters and the `sampling`
+/// block.
+#[derive(Clone, Debug, Default)]
+pub struct Sampling {
+    pub random: Vec<RandomParam>,
+    pub correlations: Vec<Correlation>,
+    pub cycles: Option<u64>,
+    pub samples: Option<u64>,
+    pub seed: Option<u64>,
+    pub quantiles: Option<Vec<f64>>,
+    pub summaries: Vec<Summary>,
+    pub rainflows: Vec<Rainflow>,
+}
+
 /// A model after lowering, before the derivation.
 #[derive(Clone, Debug)]
 pub struct Lowered {
@@ -170,4 +241,5 @@ pub struct Lowered {
     pub discretes: Vec<Discrete>,
     pub events: Vec<Event>,
     pub simulation: Simulation,
+    pub sampling: Sampling,
 }

@@ -49,6 +49,7 @@ impl<'a> Lowerer<'a> {
         let outputs = self.outputs(&decls);
         let events = self.events(&decls);
         let simulation = self.simulation(&decls);
+        let sampling = self.sampling(&decls);
         let params: Vec<ir::Param> = self.params.iter().flatten().cloned().collect();
         if params.len() != self.params.len() || self.diags.has_errors() {
             return None;
@@ -68,6 +69,7 @@ impl<'a> Lowerer<'a> {
             discretes: discretes?,
             events: events?,
             simulation,
+            sampling,
         })
     }
 
@@ -107,25 +109,62 @@ impl<'a> Lowerer<'a> {
             Some(u) => Some((self.unit(u)?, u)),
             None => None,
         };
-        let value = self.expr(decl.scope, &p.value)?;
-        let Some(expr) = value.as_scalar() else {
+        let random = match &p.random {
+            Some(spec) => {
+                let dim = declared.map(|((_, dim), _)| dim);
+                let (law, law_dim) = self.distribution(decl.scope, &spec.distribution, dim)?;
+                Some((spec, law, law_dim))
+            }
+            None => None,
+        };
+        let (expr, value_dim, value_span) = match (&p.value, &random) {
+            (Some(value_expr), _) => {
+                let value = self.expr(decl.scope, value_expr)?;
+                let Some(expr) = value.as_scalar() else {
+                    self.error(
+                        Diagnostic::error("type-mismatch", "parameters are scalars")
+                            .primary(value_expr.span, format!("this is {}", value.shape_name())),
+                    );
+                    return None;
+                };
+                (expr, value.dim, value_expr.span)
+            }
+            // Without a value the nominal one (for runs that do not sample) is the mean.
+            (None, Some((spec, law, law_dim))) => {
+                (self.arena.constant(law.mean()), *law_dim, spec.span)
+            }
+            (None, None) => return None,
+        };
+        if let (Some((spec, _, law_dim)), Some(_)) = (&random, &p.value)
+            && *law_dim != value_dim
+        {
             self.error(
-                Diagnostic::error("type-mismatch", "parameters are scalars")
-                    .primary(p.value.span, format!("this is {}", value.shape_name())),
+                Diagnostic::error(
+                    "unit-mismatch",
+                    format!("the distribution of `{name}` does not match its value"),
+                )
+                .primary(
+                    spec.distribution.span,
+                    format!("this draws values of dimension {}", law_dim.describe()),
+                )
+                .secondary(
+                    value_span,
+                    format!("this has dimension {}", value_dim.describe()),
+                ),
             );
             return None;
-        };
+        }
         let dim = match declared {
             Some(((_, dim), unit)) => {
-                if value.dim != dim {
+                if value_dim != dim {
                     self.error(
                         Diagnostic::error(
                             "unit-mismatch",
                             format!("the value of `{name}` does not match its unit"),
                         )
                         .primary(
-                            p.value.span,
-                            format!("this has dimension {}", value.dim.describe()),
+                            value_span,
+                            format!("this has dimension {}", value_dim.describe()),
                         )
                         .secondary(unit.span, format!("declared as {}", dim.describe())),
                     );
@@ -133,7 +172,7 @@ impl<'a> Lowerer<'a> {
                 }
                 dim
             }
-            None => value.dim,
+            None => value_dim,
         };
         if let Some(var) = self
             .first_non_param(expr)
@@ -145,7 +184,7 @@ impl<'a> Lowerer<'a> {
                     format!("parameter `{name}` depends on {var}"),
                 )
                 .primary(
-                    p.value.span,
+                    value_span,
                     "a parameter's value may use only numbers and other parameters",
                 )
                 .help("use `let` for quantities that change during the run"),
@@ -180,20 +219,39 @@ impl<'a> Lowerer<'a> {
                     "non-finite-value",
                     format!("parameter `{name}` evaluates to {si_value}"),
                 )
-                .primary(p.value.span, "this is not a finite number"),
+                .primary(value_span, "this is not a finite number"),
             );
             return None;
         }
         self.param_values[index as usize] = si_value;
+        // A `--set` fixes a random parameter; otherwise Monte-Carlo runs draw it.
+        let overridden = self.overrides.get(&name).is_some_and(|(_, _, used)| *used);
+        let mut is_random = false;
+        if let Some((spec, law, _)) = random
+            && !overridden
+        {
+            is_random = true;
+            self.random_params.push(ir::RandomParam {
+                param: index,
+                name: name.clone(),
+                distribution: law,
+                per_cycle: spec.per_cycle.is_some(),
+                span: spec.span,
+            });
+            // The parameter is an input of its own even when its nominal value is computed
+            // from others, so that the drawn value is the one used.
+            param_expr = self.arena.var(Var::Param(index));
+        }
         let (unit_text, unit_scale) = match declared {
             Some(((scale, _), unit)) => (Some(unit_text(unit)), scale),
             None => (None, 1.0),
         };
-        let derived = self
-            .arena
-            .reachable(&[param_expr])
-            .iter()
-            .any(|&n| matches!(self.arena.node(n), Node::Var(Var::Param(_))));
+        let derived = !is_random
+            && self
+                .arena
+                .reachable(&[param_expr])
+                .iter()
+                .any(|&n| matches!(self.arena.node(n), Node::Var(Var::Param(_))));
         self.params[index as usize] = Some(ir::Param {
             derived,
             name,
@@ -642,6 +700,9 @@ impl<'a> Lowerer<'a> {
                 let Some(e) = self.scalar_of(decl.scope, &prop.value, dim, &what) else {
                     continue;
                 };
+                if self.frozen_random(e, prop.value.span, &what) {
+                    continue;
+                }
                 match self.constant_value(e) {
                     Some(v)
                         if prop.name.name == "rtol"

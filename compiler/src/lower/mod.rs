@@ -12,6 +12,8 @@ mod expr;
 pub mod ir;
 mod items;
 mod mechanics;
+mod random;
+mod sampling;
 pub mod scope;
 mod timeline;
 mod value;
@@ -130,6 +132,8 @@ pub(crate) struct Lowerer<'a> {
     params: Vec<Option<ir::Param>>,
     param_slots: HashMap<DeclId, Slot<Typed>>,
     param_values: Vec<f64>,
+    /// Random parameters, in the order they were lowered (sorted by parameter at the end).
+    random_params: Vec<ir::RandomParam>,
 
     let_slots: HashMap<DeclId, Slot<Typed>>,
     alias_slots: HashMap<(ScopeId, usize), Slot<Typed>>,
@@ -182,6 +186,7 @@ impl<'a> Lowerer<'a> {
             params: Vec::new(),
             param_slots: HashMap::new(),
             param_values: Vec::new(),
+            random_params: Vec::new(),
             let_slots: HashMap::new(),
             alias_slots: HashMap::new(),
             state_index: HashMap::new(),

@@ -351,6 +351,7 @@ pub fn declared_name(item: &ast::Item) -> Option<&ast::Ident> {
         ast::Item::Discrete(d) => Some(&d.name),
         ast::Item::Der(_)
         | ast::Item::Timeline(_)
+        | ast::Item::Sampling(_)
         | ast::Item::Gravity(_)
         | ast::Item::World(_)
         | ast::Item::Simulation(_) => None,

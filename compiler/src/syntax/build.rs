@@ -118,6 +118,7 @@ fn is_punctuation(rule: Rule) -> bool {
             | Rule::rbracket
             | Rule::fat_arrow
             | Rule::plus
+            | Rule::tilde
             | Rule::EOI
     )
 }
@@ -290,13 +291,33 @@ impl Builder {
         let rule = pair.as_rule();
         let mut children = Children::of(pair);
         let item = match rule {
-            // param_item = { kw_param ~ ident ~ unit_annotation? ~ assign ~ expr ~ semi }
+            // param_item = { kw_param ~ ident ~ unit_annotation? ~ (assign ~ expr)? ~ random_spec? ~ semi }
             Rule::param_item => {
-                let (name, unit, value) = self.binding(&mut children, Rule::kw_param)?;
+                children.skip(Rule::kw_param);
+                let name = self.ident(&children.take("the declared name"));
+                let unit = children
+                    .next_if(Rule::annot_unit)
+                    .map(|unit_pair| self.annot_unit(unit_pair));
+                let value = match children.peek_rule() {
+                    Some(Rule::random_spec) | None => None,
+                    Some(_) => Some(self.expr(children.take("the declared value"))?),
+                };
+                let random = match children.next_if(Rule::random_spec) {
+                    Some(pair) => Some(self.random_spec(pair)?),
+                    None => None,
+                };
+                if value.is_none() && random.is_none() {
+                    self.diagnostics.push(
+                        Diagnostic::error("missing-value", format!("parameter `{}` has no value", name.name))
+                            .primary(name.span, "give it a value (`= 2 kg`) or a distribution (`~ normal(2 kg, 0.1 kg)`)"),
+                    );
+                    return None;
+                }
                 ast::Item::Param(ast::Param {
                     name,
                     unit,
                     value,
+                    random,
                     span,
                 })
             }
@@ -505,6 +526,15 @@ impl Builder {
                 let props = self.properties(&mut children)?;
                 ast::Item::Simulation(ast::Simulation { props, span })
             }
+            // sampling_item = { kw_sampling ~ lbrace ~ sampling_entry* ~ rbrace }
+            Rule::sampling_item => {
+                children.skip(Rule::kw_sampling);
+                let mut entries = Vec::new();
+                while let Some(entry) = children.next() {
+                    entries.push(self.sampling_entry(entry)?);
+                }
+                ast::Item::Sampling(ast::Sampling { entries, span })
+            }
             // discrete_item = { kw_discrete ~ ident ~ colon ~ ident ~ assign ~ expr ~ semi }
             Rule::discrete_item => {
                 children.skip(Rule::kw_discrete);
@@ -674,6 +704,75 @@ impl Builder {
             props.push(self.property(property_pair)?);
         }
         Some(props)
+    }
+
+    // random_spec = { tilde ~ expr ~ per_cycle? }
+    fn random_spec(&mut self, pair: Pair<'_, Rule>) -> Option<ast::RandomSpec> {
+        let span = self.span(&pair);
+        let mut children = Children::of(pair);
+        let distribution = self.expr(children.take("the distribution"))?;
+        let per_cycle = children.next_if(Rule::per_cycle).map(|p| self.span(&p));
+        Some(ast::RandomSpec {
+            distribution,
+            per_cycle,
+            span,
+        })
+    }
+
+    // sampling_entry = _{ correlation_entry | summary_entry | rainflow_entry | property }
+    fn sampling_entry(&mut self, pair: Pair<'_, Rule>) -> Option<ast::SamplingEntry> {
+        let span = self.span(&pair);
+        let rule = pair.as_rule();
+        if rule == Rule::property {
+            return Some(ast::SamplingEntry::Setting(self.property(pair)?));
+        }
+        let mut children = Children::of(pair);
+        match rule {
+            // correlation_entry = { kw_correlation ~ path ~ comma ~ path ~ assign ~ expr ~ semi }
+            Rule::correlation_entry => {
+                children.skip(Rule::kw_correlation);
+                let first = self.path(children.take("the first parameter"));
+                let second = self.path(children.take("the second parameter"));
+                let value = self.expr(children.take("the correlation"))?;
+                Some(ast::SamplingEntry::Correlation {
+                    first,
+                    second,
+                    value,
+                    span,
+                })
+            }
+            // summary_entry = { kw_summary ~ ident ~ unit_annotation? ~ assign ~ expr ~ prop_block }
+            Rule::summary_entry => {
+                children.skip(Rule::kw_summary);
+                Some(ast::SamplingEntry::Summary(
+                    self.summarized(&mut children, span)?,
+                ))
+            }
+            // rainflow_entry = { kw_rainflow ~ ident ~ unit_annotation? ~ assign ~ expr ~ prop_block }
+            Rule::rainflow_entry => {
+                children.skip(Rule::kw_rainflow);
+                Some(ast::SamplingEntry::Rainflow(
+                    self.summarized(&mut children, span)?,
+                ))
+            }
+            rule => panic!("invariant: {rule:?} is not a sampling entry"),
+        }
+    }
+
+    fn summarized(&mut self, children: &mut Children<'_>, span: Span) -> Option<ast::Summarized> {
+        let name = self.ident(&children.take("the name"));
+        let unit = children
+            .next_if(Rule::annot_unit)
+            .map(|unit_pair| self.annot_unit(unit_pair));
+        let value = self.expr(children.take("the value"))?;
+        let props = self.properties(children)?;
+        Some(ast::Summarized {
+            name,
+            unit,
+            value,
+            props,
+            span,
+        })
     }
 
     // property = { ident ~ assign ~ expr ~ semi }

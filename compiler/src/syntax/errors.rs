@@ -41,6 +41,7 @@ pub(super) const KEYWORDS: &[&str] = &[
     "output",
     "instance",
     "simulation",
+    "sampling",
     "if",
     "then",
     "else",
@@ -70,6 +71,7 @@ const ITEM_KEYWORDS: &[&str] = &[
     "output",
     "instance",
     "simulation",
+    "sampling",
 ];
 
 /// The byte offset pest stopped at.
@@ -334,7 +336,20 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         Rule::match_arm => (Category, "a match arm"),
         Rule::pattern | Rule::signed_int | Rule::qualified_variant => (Category, "a pattern"),
         Rule::enum_item => (Category, "an item"),
-        Rule::discrete_item | Rule::timeline_item => (Category, "an item"),
+        Rule::discrete_item | Rule::timeline_item | Rule::sampling_item => (Category, "an item"),
+        Rule::sampling_entry => (Category, "a sampling entry"),
+        Rule::random_spec => (Category, "a distribution"),
+        Rule::per_cycle => (Token, "`per cycle`"),
+        Rule::correlation_entry => (Token, "`correlation`"),
+        Rule::summary_entry => (Token, "`summary`"),
+        Rule::rainflow_entry => (Token, "`rainflow`"),
+        Rule::kw_sampling => (Token, "`sampling`"),
+        Rule::kw_per => (Token, "`per`"),
+        Rule::kw_cycle => (Token, "`cycle`"),
+        Rule::kw_correlation => (Token, "`correlation`"),
+        Rule::kw_summary => (Token, "`summary`"),
+        Rule::kw_rainflow => (Token, "`rainflow`"),
+        Rule::tilde => (Token, "`~`"),
         Rule::event => (Token, "`event`"),
         Rule::at_trigger | Rule::after_trigger | Rule::when_trigger => {
             (Category, "a trigger (`at`, `after` or `when`)")

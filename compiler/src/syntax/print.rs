@@ -171,6 +171,40 @@ impl Printer {
         }
     }
 
+    fn sampling_entry(&mut self, entry: &ast::SamplingEntry) {
+        match entry {
+            ast::SamplingEntry::Setting(property) => {
+                self.properties(std::slice::from_ref(property))
+            }
+            ast::SamplingEntry::Correlation {
+                first,
+                second,
+                value,
+                span,
+            } => {
+                self.open("correlation ");
+                self.path(first);
+                self.text(" ");
+                self.path(second);
+                self.text(" ");
+                self.expr(value);
+                self.close(*span);
+            }
+            ast::SamplingEntry::Summary(s) => self.summarized("summary", s),
+            ast::SamplingEntry::Rainflow(s) => self.summarized("rainflow", s),
+        }
+    }
+
+    fn summarized(&mut self, head: &str, s: &ast::Summarized) {
+        self.open(head);
+        self.text(" ");
+        self.ident(&s.name);
+        self.optional_unit(s.unit.as_ref());
+        self.text(" = ");
+        self.expr(&s.value);
+        self.block_properties(&s.props, s.span);
+    }
+
     fn event(&mut self, event: &ast::Event) {
         self.open("event ");
         self.ident(&event.name);
@@ -310,13 +344,24 @@ impl Printer {
 
     fn item(&mut self, item: &ast::Item) {
         match item {
-            ast::Item::Param(param) => self.binding(
-                "param",
-                &param.name,
-                param.unit.as_ref(),
-                &param.value,
-                param.span,
-            ),
+            ast::Item::Param(param) => {
+                self.open("param");
+                self.text(" ");
+                self.ident(&param.name);
+                self.optional_unit(param.unit.as_ref());
+                if let Some(value) = &param.value {
+                    self.text(" = ");
+                    self.expr(value);
+                }
+                if let Some(random) = &param.random {
+                    self.text(" ~ ");
+                    self.expr(&random.distribution);
+                    if random.per_cycle.is_some() {
+                        self.text(" per-cycle");
+                    }
+                }
+                self.close(param.span);
+            }
             ast::Item::Let(binding) => self.binding(
                 "let",
                 &binding.name,
@@ -458,6 +503,15 @@ impl Printer {
                 }
                 self.indent -= 1;
                 self.close_block(timeline.span);
+            }
+            ast::Item::Sampling(sampling) => {
+                self.open("sampling\n");
+                self.indent += 1;
+                for entry in &sampling.entries {
+                    self.sampling_entry(entry);
+                }
+                self.indent -= 1;
+                self.close_block(sampling.span);
             }
         }
     }

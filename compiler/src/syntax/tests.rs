@@ -159,7 +159,7 @@ fn unit_factors_keep_their_written_order_and_sign() {
     let ExprKind::Number {
         unit: Some(literal_unit),
         value,
-    } = &params[0].value.kind
+    } = &params[0].value.as_ref().expect("a value").kind
     else {
         panic!("expected a number with a unit");
     };
@@ -183,7 +183,7 @@ fn unit_factors_keep_their_written_order_and_sign() {
     // `1/` is for annotations only.
     assert_eq!(
         only_error("model M { param r = 2 1/s; }").message,
-        "expected `;` or an operator"
+        "expected `;`, `~` or an operator"
     );
 }
 
@@ -289,8 +289,9 @@ fn ident_and_item_spans_cover_their_text() {
     assert_eq!(text(param.span), "param m_cargo: kg = 450 kg;");
     assert_eq!(text(param.name.span), "m_cargo");
     assert_eq!(text(param.unit.as_ref().expect("annotated").span), "kg");
-    assert_eq!(text(param.value.span), "450 kg");
-    assert!(param.value.span.file == FILE);
+    let value = param.value.as_ref().expect("a value");
+    assert_eq!(text(value.span), "450 kg");
+    assert!(value.span.file == FILE);
 }
 
 #[test]
@@ -413,7 +414,11 @@ fn property_values(props: &[ast::Property]) -> Vec<&ast::Expr> {
 fn item_exprs(item: &ast::Item) -> Vec<&ast::Expr> {
     let props = property_values;
     match item {
-        ast::Item::Param(param) => vec![&param.value],
+        ast::Item::Param(param) => param
+            .value
+            .iter()
+            .chain(param.random.iter().map(|r| &r.distribution))
+            .collect(),
         ast::Item::Let(binding) => vec![&binding.value],
         ast::Item::State(state) => vec![&state.initial],
         ast::Item::Der(der) => vec![&der.value],
@@ -433,6 +438,19 @@ fn item_exprs(item: &ast::Item) -> Vec<&ast::Expr> {
         ast::Item::Output(output) => vec![&output.value],
         ast::Item::Instance(instance) => instance.args.iter().map(|a| &a.value).collect(),
         ast::Item::Simulation(simulation) => props(&simulation.props),
+        ast::Item::Sampling(sampling) => sampling
+            .entries
+            .iter()
+            .flat_map(|entry| match entry {
+                ast::SamplingEntry::Setting(setting) => vec![&setting.value],
+                ast::SamplingEntry::Correlation { value, .. } => vec![value],
+                ast::SamplingEntry::Summary(s) | ast::SamplingEntry::Rainflow(s) => {
+                    let mut exprs = vec![&s.value];
+                    exprs.extend(props(&s.props));
+                    exprs
+                }
+            })
+            .collect(),
         ast::Item::Discrete(discrete) => vec![&discrete.initial],
         ast::Item::Timeline(timeline) => {
             let mut exprs = Vec::new();

@@ -1,0 +1,565 @@
+//! Running samples: draw the factors of sample `i` from its own stream, simulate its work
+//! cycles one after the other (the end state of one is the start of the next), reduce what it
+//! watched, and fold the results into statistics.
+//!
+//! Samples run in parallel in batches; a batch's results come back in index order, so the
+//! caller can write one row per sample in order. The statistics themselves are functions of
+//! the set of samples only ([`super::stats`]), so neither the thread count nor a split into
+//! shards changes a bit of them.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::events::EventRecord;
+use crate::model::Model;
+use crate::output::{Observer, Sample};
+use crate::solvers::{Config, Solver, Stats};
+use crate::system::MechanicalSystem;
+
+use super::correlation::CorrelatedNormals;
+use super::plan::Plan;
+use super::random::SampleStream;
+use super::stats::rainflow::Cycle;
+use super::stats::{Histogram, RainflowMatrix, ScalarStats, SketchConfig};
+use super::watch::SampleWatcher;
+
+/// How many failed samples a summary lists (all are counted).
+pub const MAX_FAILURES_LISTED: usize = 1000;
+
+/// Everything about a run that is not the model or its plan.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    pub seed: u64,
+    /// Simulated time of one work cycle (a `stop` may end it earlier).
+    pub t_end: f64,
+    pub config: Config,
+    /// Worker threads (at least 1).
+    pub threads: usize,
+    /// Samples run between two folds of the results (and rows handed out): bounds the
+    /// results held at once.
+    pub batch: u64,
+}
+
+/// One sample's result, as the caller writes it (one row of `samples.csv`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleResult {
+    pub index: u64,
+    /// The drawn factors: per-sample ones, then each cycle's per-cycle ones.
+    pub factors: Vec<f64>,
+    /// The summaries' values (empty for a failed sample).
+    pub values: Vec<f64>,
+    pub failure: Option<FailedSample>,
+    pub stats: Stats,
+}
+
+/// A sample that could not be completed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FailedSample {
+    pub index: u64,
+    /// The work cycle (from 0) that failed.
+    pub cycle: u32,
+    pub reason: String,
+}
+
+/// A set of sample indices as sorted, disjoint half-open ranges.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct IndexSet {
+    pub ranges: Vec<(u64, u64)>,
+}
+
+impl IndexSet {
+    pub fn len(&self) -> u64 {
+        self.ranges.iter().map(|(a, b)| b - a).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ranges.is_empty()
+    }
+
+    /// Add `[a, b)`; `None` if it overlaps indices already in the set.
+    pub fn insert(&mut self, a: u64, b: u64) -> Option<()> {
+        if a >= b {
+            return Some(());
+        }
+        let at = self.ranges.partition_point(|r| r.0 < a);
+        if at > 0 && self.ranges[at - 1].1 > a {
+            return None;
+        }
+        if at < self.ranges.len() && self.ranges[at].0 < b {
+            return None;
+        }
+        self.ranges.insert(at, (a, b));
+        // Coalesce neighbours so that equal sets have equal representations.
+        let mut merged: Vec<(u64, u64)> = Vec::with_capacity(self.ranges.len());
+        for &(a, b) in &self.ranges {
+            match merged.last_mut() {
+                Some(last) if last.1 == a => last.1 = b,
+                _ => merged.push((a, b)),
+            }
+        }
+        self.ranges = merged;
+        Some(())
+    }
+}
+
+/// The statistics of a set of samples: exactly mergeable.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Accumulators {
+    /// Every sample run, failed or not.
+    pub indices: IndexSet,
+    pub n_failed: u64,
+    /// Per summary, over the completed samples.
+    pub summaries: Vec<ScalarStats>,
+    pub histograms: Vec<Option<Histogram>>,
+    /// Per rainflow count, over the completed samples.
+    pub rainflows: Vec<RainflowMatrix>,
+    /// Per factor, every value drawn (a per-cycle factor once per cycle), all samples.
+    pub factors: Vec<ScalarStats>,
+    /// The failed samples with the lowest indices.
+    pub failures: Vec<FailedSample>,
+    pub n_steps: u64,
+    pub n_rejected_steps: u64,
+    pub n_rhs_evals: u64,
+    pub n_events: u64,
+}
+
+impl Accumulators {
+    /// Empty statistics for `plan`; fails on thresholds or classes the statistics cannot
+    /// hold (the compiler has checked them, so only a hand-made plan can).
+    pub fn new(plan: &Plan) -> Result<Accumulators, String> {
+        let stats = |thresholds: &[f64]| {
+            ScalarStats::new(thresholds, SketchConfig::default()).map_err(|e| e.to_string())
+        };
+        let summaries = plan
+            .summaries
+            .iter()
+            .map(|s| stats(&s.exceed))
+            .collect::<Result<_, _>>()?;
+        let histograms = plan
+            .summaries
+            .iter()
+            .map(|s| {
+                s.histogram
+                    .map(|b| Histogram::new(b.lo, b.hi, b.count as usize))
+                    .transpose()
+                    .map_err(|e| e.to_string())
+            })
+            .collect::<Result<_, _>>()?;
+        let rainflows = plan
+            .rainflows
+            .iter()
+            .map(|r| {
+                let (mean_lo, mean_hi, mean_count) = match r.mean {
+                    Some(m) => (m.lo, m.hi, m.count as usize),
+                    None => (f64::MIN, f64::MAX, 1),
+                };
+                RainflowMatrix::new(
+                    r.range.hi,
+                    r.range.count as usize,
+                    mean_lo,
+                    mean_hi,
+                    mean_count,
+                )
+                .map_err(|e| e.to_string())
+            })
+            .collect::<Result<_, _>>()?;
+        let factors = plan
+            .factors
+            .iter()
+            .map(|_| stats(&[]))
+            .collect::<Result<_, _>>()?;
+        Ok(Accumulators {
+            indices: IndexSet::default(),
+            n_failed: 0,
+            summaries,
+            histograms,
+            rainflows,
+            factors,
+            failures: Vec::new(),
+            n_steps: 0,
+            n_rejected_steps: 0,
+            n_rhs_evals: 0,
+            n_events: 0,
+        })
+    }
+
+    /// Fold in one sample. Samples may arrive in any order.
+    pub fn add(&mut self, plan: &Plan, result: &SampleResult, cycles: &[Vec<Cycle>]) {
+        let _ = self.indices.insert(result.index, result.index + 1);
+        self.n_steps += result.stats.n_accepted_steps;
+        self.n_rejected_steps += result.stats.n_rejected_steps;
+        self.n_rhs_evals += result.stats.n_rhs_evals;
+        self.n_events += result.stats.n_events;
+        let per_cycle: Vec<usize> = (0..plan.factors.len())
+            .filter(|&k| plan.factors[k].per_cycle)
+            .collect();
+        let mut values = result.factors.iter();
+        for (k, factor) in plan.factors.iter().enumerate() {
+            if !factor.per_cycle
+                && let Some(&v) = values.next()
+            {
+                self.factors[k].add(v);
+            }
+        }
+        for (j, &v) in values.enumerate() {
+            if let Some(&k) = per_cycle.get(j % per_cycle.len().max(1)) {
+                self.factors[k].add(v);
+            }
+        }
+        match &result.failure {
+            Some(failure) => {
+                self.n_failed += 1;
+                self.failures.push(failure.clone());
+                self.trim_failures();
+            }
+            None => {
+                for (k, &v) in result.values.iter().enumerate() {
+                    self.summaries[k].add(v);
+                    if let Some(h) = &mut self.histograms[k] {
+                        h.add(v);
+                    }
+                }
+                for (matrix, list) in self.rainflows.iter_mut().zip(cycles) {
+                    for cycle in list {
+                        matrix.add(cycle);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Combine with the statistics of another, disjoint set of samples.
+    pub fn merge(&mut self, other: &Accumulators) -> Result<(), String> {
+        if self.summaries.len() != other.summaries.len()
+            || self.rainflows.len() != other.rainflows.len()
+            || self.factors.len() != other.factors.len()
+        {
+            return Err("the results summarize different quantities".into());
+        }
+        for &(a, b) in &other.indices.ranges {
+            if self.indices.insert(a, b).is_none() {
+                return Err(format!("samples {a}..{b} are in both results"));
+            }
+        }
+        self.n_failed += other.n_failed;
+        for (mine, theirs) in self.summaries.iter_mut().zip(&other.summaries) {
+            mine.merge(theirs).map_err(|e| e.to_string())?;
+        }
+        for (mine, theirs) in self.histograms.iter_mut().zip(&other.histograms) {
+            match (mine, theirs) {
+                (Some(mine), Some(theirs)) => mine.merge(theirs).map_err(|e| e.to_string())?,
+                (None, None) => {}
+                _ => return Err("the histograms differ".into()),
+            }
+        }
+        for (mine, theirs) in self.rainflows.iter_mut().zip(&other.rainflows) {
+            mine.merge(theirs).map_err(|e| e.to_string())?;
+        }
+        for (mine, theirs) in self.factors.iter_mut().zip(&other.factors) {
+            mine.merge(theirs).map_err(|e| e.to_string())?;
+        }
+        self.failures.extend(other.failures.iter().cloned());
+        self.trim_failures();
+        self.n_steps += other.n_steps;
+        self.n_rejected_steps += other.n_rejected_steps;
+        self.n_rhs_evals += other.n_rhs_evals;
+        self.n_events += other.n_events;
+        Ok(())
+    }
+
+    fn trim_failures(&mut self) {
+        self.failures.sort_by_key(|f| f.index);
+        self.failures.truncate(MAX_FAILURES_LISTED);
+    }
+}
+
+/// Runs samples of one model and plan.
+pub struct Sampler<'m> {
+    model: &'m dyn Model,
+    plan: &'m Plan,
+    /// The user's parameters the factors are written into.
+    base_params: Vec<f64>,
+    correlation: Option<CorrelatedNormals>,
+    settings: Settings,
+    y_names: Vec<String>,
+}
+
+/// What one worker thread reuses from sample to sample.
+struct Worker<'m> {
+    solver: Box<dyn Solver>,
+    watcher: SampleWatcher<'m>,
+    params: Vec<f64>,
+    /// Independent standard normals of the Gaussian factors, and the same correlated.
+    normals: Vec<f64>,
+    correlated: Vec<f64>,
+    values: Vec<f64>,
+}
+
+impl<'m> Sampler<'m> {
+    /// Fails if the correlations do not form a positive definite matrix.
+    pub fn new(
+        model: &'m dyn Model,
+        plan: &'m Plan,
+        base_params: Vec<f64>,
+        settings: Settings,
+    ) -> Result<Sampler<'m>, String> {
+        let correlation = if plan.correlations.is_empty() {
+            None
+        } else {
+            Some(
+                CorrelatedNormals::new(plan.factors.len(), &plan.correlations)
+                    .map_err(|e| e.to_string())?,
+            )
+        };
+        Ok(Sampler {
+            model,
+            plan,
+            base_params,
+            correlation,
+            settings,
+            y_names: model.y_names(),
+        })
+    }
+
+    /// Run the samples `indices` (in batches of [`Settings::batch`]) with solvers from `make_solver`,
+    /// folding them into `acc` and handing each to `sink` in index order. Stops starting
+    /// samples once `cancel` is set; returns whether every index ran.
+    pub fn run(
+        &self,
+        indices: std::ops::Range<u64>,
+        make_solver: &(dyn Fn() -> Box<dyn Solver> + Sync),
+        cancel: &AtomicBool,
+        acc: &mut Accumulators,
+        sink: &mut dyn FnMut(&SampleResult),
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<bool, String> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(self.settings.threads.max(1))
+            .build()
+            .map_err(|e| format!("cannot start {} threads: {e}", self.settings.threads))?;
+        let mut start = indices.start;
+        while start < indices.end {
+            if cancel.load(Ordering::Relaxed) {
+                return Ok(false);
+            }
+            let end = indices
+                .end
+                .min(start.saturating_add(self.settings.batch.max(1)));
+            let results: Vec<Option<(SampleResult, Vec<Vec<Cycle>>)>> = pool.install(|| {
+                (start..end)
+                    .into_par_iter()
+                    .map_init(
+                        || self.worker(make_solver()),
+                        |worker, index| {
+                            if cancel.load(Ordering::Relaxed) {
+                                return None;
+                            }
+                            let mut result = self.run_sample(worker, index, None);
+                            let cycles = worker.watcher.finish(&mut worker.values).to_vec();
+                            if result.failure.is_none() {
+                                result.values.clone_from(&worker.values);
+                            }
+                            progress(1);
+                            Some((result, cycles))
+                        },
+                    )
+                    .collect()
+            });
+            let mut complete = true;
+            for entry in &results {
+                match entry {
+                    Some((result, cycles)) => {
+                        acc.add(self.plan, result, cycles);
+                        sink(result);
+                    }
+                    None => complete = false,
+                }
+            }
+            if !complete {
+                return Ok(false);
+            }
+            start = end;
+        }
+        Ok(true)
+    }
+
+    /// Run sample `index` alone, also handing its rows to `observer` (times continue from
+    /// cycle to cycle).
+    pub fn replay(
+        &self,
+        index: u64,
+        solver: Box<dyn Solver>,
+        observer: &mut dyn Observer,
+    ) -> SampleResult {
+        let mut worker = self.worker(solver);
+        let mut result = self.run_sample(&mut worker, index, Some(observer));
+        let _ = worker.watcher.finish(&mut worker.values);
+        if result.failure.is_none() {
+            result.values = worker.values.clone();
+        }
+        result
+    }
+
+    fn worker(&self, solver: Box<dyn Solver>) -> Worker<'m> {
+        Worker {
+            solver,
+            watcher: SampleWatcher::new(self.model, self.plan),
+            params: self.base_params.clone(),
+            normals: vec![0.0; self.plan.factors.len()],
+            correlated: vec![0.0; self.plan.factors.len()],
+            values: Vec::new(),
+        }
+    }
+
+    /// Draw the factors flagged `per_cycle == which` into the worker's parameters.
+    fn draw(
+        &self,
+        worker: &mut Worker<'_>,
+        stream: &mut SampleStream,
+        which: bool,
+        log: &mut Vec<f64>,
+    ) {
+        let factors = &self.plan.factors;
+        for (k, factor) in factors.iter().enumerate() {
+            if factor.per_cycle == which && factor.distribution.is_gaussian() {
+                worker.normals[k] = stream.standard_normal();
+            }
+        }
+        worker.correlated.clone_from(&worker.normals);
+        if let Some(c) = &self.correlation {
+            // The vectors have one entry per factor, as the factor was built for.
+            let _ = c.apply(&mut worker.correlated);
+        }
+        for (k, factor) in factors.iter().enumerate() {
+            if factor.per_cycle != which {
+                continue;
+            }
+            let value = if factor.distribution.is_gaussian() {
+                factor
+                    .distribution
+                    .from_standard_normal(worker.correlated[k])
+                    .unwrap_or(f64::NAN)
+            } else {
+                stream.draw(&factor.distribution)
+            };
+            worker.params[factor.param] = value;
+            log.push(value);
+        }
+    }
+
+    fn run_sample(
+        &self,
+        worker: &mut Worker<'_>,
+        index: u64,
+        mut observer: Option<&mut dyn Observer>,
+    ) -> SampleResult {
+        let mut stream = SampleStream::new(self.settings.seed, index);
+        let mut factors = Vec::new();
+        worker.watcher.reset();
+        self.draw(worker, &mut stream, false, &mut factors);
+        let mut stats = Stats::default();
+        let mut failure = None;
+        let mut time_offset = 0.0;
+        for cycle in 0..self.plan.cycles.max(1) {
+            self.draw(worker, &mut stream, true, &mut factors);
+            let mut system = match MechanicalSystem::new(self.model, &worker.params) {
+                Ok(system) => system,
+                Err(error) => {
+                    failure = Some(FailedSample {
+                        index,
+                        cycle,
+                        reason: error.to_string(),
+                    });
+                    break;
+                }
+            };
+            let y0 = if cycle == 0 {
+                system.initial_state()
+            } else {
+                worker.watcher.start_cycle();
+                worker.watcher.last_state().to_vec()
+            };
+            let outcome = match observer.as_deref_mut() {
+                Some(extra) => {
+                    let mut tee = Tee {
+                        watcher: &mut worker.watcher,
+                        extra,
+                        time_offset,
+                    };
+                    worker.solver.integrate(
+                        &mut system,
+                        0.0,
+                        &y0,
+                        self.settings.t_end,
+                        &self.settings.config,
+                        &mut tee,
+                    )
+                }
+                None => worker.solver.integrate(
+                    &mut system,
+                    0.0,
+                    &y0,
+                    self.settings.t_end,
+                    &self.settings.config,
+                    &mut worker.watcher,
+                ),
+            };
+            match outcome {
+                Ok(outcome) => add_stats(&mut stats, &outcome.stats),
+                Err(f) => {
+                    add_stats(&mut stats, &f.stats);
+                    failure = Some(FailedSample {
+                        index,
+                        cycle,
+                        reason: f.error.describe(&self.y_names),
+                    });
+                    break;
+                }
+            }
+            time_offset += worker.watcher.cycle_time();
+        }
+        SampleResult {
+            index,
+            factors,
+            values: Vec::new(),
+            failure,
+            stats,
+        }
+    }
+}
+
+fn add_stats(total: &mut Stats, more: &Stats) {
+    total.n_accepted_steps += more.n_accepted_steps;
+    total.n_rejected_steps += more.n_rejected_steps;
+    total.n_rhs_evals += more.n_rhs_evals;
+    total.n_output_points += more.n_output_points;
+    total.n_events += more.n_events;
+    total.n_event_instants += more.n_event_instants;
+    total.n_event_rounds += more.n_event_rounds;
+    total.n_root_evals += more.n_root_evals;
+}
+
+/// The watcher and a second observer, which sees times shifted to run on across cycles.
+struct Tee<'a, 'm> {
+    watcher: &'a mut SampleWatcher<'m>,
+    extra: &'a mut dyn Observer,
+    time_offset: f64,
+}
+
+impl Observer for Tee<'_, '_> {
+    fn record(&mut self, sample: &Sample<'_>) {
+        self.watcher.record(sample);
+        let shifted = Sample {
+            t: sample.t + self.time_offset,
+            ..*sample
+        };
+        self.extra.record(&shifted);
+    }
+
+    fn event(&mut self, record: &EventRecord) {
+        self.watcher.event(record);
+        self.extra.event(record);
+    }
+}

@@ -1,0 +1,665 @@
+//! `emtm run --samples N`: compile once, run the samples in parallel, stream one row per
+//! sample to `samples.csv`, and write the statistics to `summary.json`; `--replay-sample i`
+//! reruns one sample with its trajectory.
+//!
+//! Ctrl-C stops starting samples; the samples already done are written, flagged partial. Both
+//! result files appear atomically (written aside, then renamed).
+
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use emtm_compiler::compiled::CompiledModel;
+use emtm_compiler::diag::SourceMap;
+use emtm_compiler::pipeline::System;
+use emtm_runtime::model::Model;
+use emtm_runtime::monte_carlo::plan::{Factor, Plan};
+use emtm_runtime::monte_carlo::random::stream_description;
+use emtm_runtime::monte_carlo::runner::{Accumulators, SampleResult, Sampler, Settings};
+use sha2::{Digest, Sha256};
+
+use crate::cli::RunArgs;
+use crate::number::{Number, count};
+use crate::run::{OutputError, Setup};
+use crate::summary::{self, Header, Shard, Summary, Unit};
+
+/// Set by Ctrl-C: no new sample starts.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Samples per batch and thread: results are folded and written batch by batch.
+const BATCH_PER_THREAD: u64 = 64;
+
+pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    let (compiled, sources, _) = crate::run::compile_model(&args.model)?;
+    let Some(c) = compiled else {
+        return Ok(ExitCode::from(1));
+    };
+    let system = &c.system;
+    let setup = crate::run::setup(args, &system.simulation)?;
+    let sampling = &system.sampling;
+    let n_samples = match (args.samples, sampling.samples) {
+        (Some(n), _) | (None, Some(n)) => n,
+        (None, None) => bail!(
+            "--replay-sample needs the run's sample count: give --samples N (or `samples` in the model's sampling block)"
+        ),
+    };
+    if n_samples == 0 {
+        bail!("--samples must be at least 1");
+    }
+    if args.cycles == Some(0) {
+        bail!("--cycles must be at least 1");
+    }
+    let seed = args.seed.or(sampling.seed).unwrap_or(0);
+    let plan = system.sampling_plan(args.cycles);
+    let model = CompiledModel::build(system, crate::run::backend(args.backend))?;
+    let threads = match args.threads {
+        Some(0) => bail!("--threads must be at least 1"),
+        Some(k) => k,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let settings = Settings {
+        seed,
+        t_end: setup.t_end,
+        config: setup.config.clone(),
+        threads,
+        batch: BATCH_PER_THREAD * threads as u64,
+    };
+    let sampler = Sampler::new(&model, &plan, model.param_values.clone(), settings)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    if plan.factors.is_empty() {
+        eprintln!(
+            "warning: model `{}` has no random parameters: every sample is the same (declare one with `param m: kg ~ normal(300 kg, 30 kg);`)",
+            system.name
+        );
+    }
+    if let Some(index) = args.replay_sample {
+        return replay(args, system, &model, &sampler, index, n_samples);
+    }
+    let header = header(args, system, &sources, &plan, &setup, seed, n_samples);
+    let (shard, range) = match &args.shard {
+        Some(text) => {
+            let (k, n) = parse_shard(text)?;
+            let first = slice_start(n_samples, k, n);
+            let end = slice_start(n_samples, k + 1, n);
+            (
+                Some(Shard {
+                    index: k,
+                    count: n,
+                    first,
+                    end,
+                }),
+                first..end,
+            )
+        }
+        None => (None, 0..n_samples),
+    };
+    let dir = match &args.results {
+        Some(dir) => dir.clone(),
+        None => default_results_dir(&args.model.file),
+    };
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let (summary_path, samples_path) = match &shard {
+        Some(s) => (
+            dir.join(format!("summary-shard-{}-of-{}.json", s.index, s.count)),
+            dir.join(format!("samples-shard-{}-of-{}.csv", s.index, s.count)),
+        ),
+        None => (dir.join("summary.json"), dir.join("samples.csv")),
+    };
+    let samples_temp = dir.join(format!(".samples.{}.tmp", std::process::id()));
+    let samples_file = std::fs::File::create(&samples_temp)
+        .with_context(|| format!("cannot create {}", samples_temp.display()))?;
+    let mut rows = SamplesCsv::new(
+        BufWriter::new(samples_file),
+        system,
+        &plan,
+        &header.factor_units,
+        &header.summary_units,
+    )
+    .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))?;
+
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
+    let progress = progress_bar(range.end - range.start, args.quiet);
+    let bar = progress.clone();
+    let make_solver = move || crate::run::make_solver(args.solver);
+    let mut acc = Accumulators::new(&plan).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let start = Instant::now();
+    let finished = sampler
+        .run(
+            range.clone(),
+            &make_solver,
+            &INTERRUPTED,
+            &mut acc,
+            &mut |result| rows.row(result),
+            &move |n| {
+                if let Some(bar) = &bar {
+                    bar.inc(n);
+                }
+            },
+        )
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let wall = start.elapsed().as_secs_f64();
+    if let Some(bar) = &progress {
+        bar.finish_and_clear();
+    }
+    let rows_written = rows.finish();
+    let summary = Summary::derive(header, shard, acc);
+    summary::write_atomically(&summary_path, &summary::to_json(&summary)?)?;
+    rows_written
+        .and_then(|()| std::fs::rename(&samples_temp, &samples_path))
+        .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))?;
+
+    let kept = keep_trajectories(args, system, &model, &sampler, &dir, range.clone())?;
+    print_summary(
+        &summary,
+        wall,
+        threads,
+        &summary_path,
+        &samples_path,
+        kept,
+        !finished,
+    );
+    Ok(if summary.failed > 0 || !finished {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn header(
+    args: &RunArgs,
+    system: &System,
+    sources: &SourceMap,
+    plan: &Plan,
+    setup: &Setup,
+    seed: u64,
+    n_samples: u64,
+) -> Header {
+    let param_unit = |param: usize| {
+        let p = &system.params[param];
+        Unit {
+            text: p.unit_text.clone().unwrap_or_else(|| si_text(p.dim)),
+            scale: p.unit_scale,
+        }
+    };
+    let atol = match &setup.config.atol {
+        emtm_runtime::solvers::AbsoluteTolerance::Scalar(a) => *a,
+        emtm_runtime::solvers::AbsoluteTolerance::PerComponent(a) => {
+            a.iter().copied().fold(f64::NAN, f64::min)
+        }
+    };
+    Header {
+        format: summary::FORMAT.to_string(),
+        emtm_version: env!("CARGO_PKG_VERSION").to_string(),
+        model: system.name.clone(),
+        model_hash: model_hash(sources, &args.model.set, &system.name),
+        seed,
+        samples: n_samples,
+        cycles: plan.cycles,
+        t_end: setup.t_end,
+        dt_out: setup.dt_out,
+        solver: crate::run::make_solver(args.solver).name().to_string(),
+        rtol: setup.config.rtol,
+        atol,
+        random_streams: stream_description().to_string(),
+        plan: plan.clone(),
+        factor_units: plan.factors.iter().map(|f| param_unit(f.param)).collect(),
+        summary_units: system
+            .sampling
+            .summaries
+            .iter()
+            .map(|s| Unit {
+                text: s.unit_text.clone().unwrap_or_else(|| si_text(s.dim)),
+                scale: s.unit_scale,
+            })
+            .collect(),
+        rainflow_units: system
+            .sampling
+            .rainflows
+            .iter()
+            .map(|r| Unit {
+                text: r.unit_text.clone().unwrap_or_else(|| si_text(r.dim)),
+                scale: r.unit_scale,
+            })
+            .collect(),
+    }
+}
+
+fn si_text(dim: emtm_compiler::units::Dimension) -> String {
+    dim.unit_syntax()
+}
+
+/// SHA-256 over every source file (name and text), the overrides and the model name: shards
+/// of one run must agree on it.
+fn model_hash(sources: &SourceMap, overrides: &[String], model: &str) -> String {
+    let mut hasher = Sha256::new();
+    for (_, file) in sources.files() {
+        hasher.update((file.name.len() as u64).to_le_bytes());
+        hasher.update(file.name.as_bytes());
+        hasher.update((file.text.len() as u64).to_le_bytes());
+        hasher.update(file.text.as_bytes());
+    }
+    for o in overrides {
+        hasher.update(b"--set ");
+        hasher.update(o.as_bytes());
+        hasher.update(b"\n");
+    }
+    hasher.update(model.as_bytes());
+    hasher
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// `k/n` with `0 <= k < n`.
+fn parse_shard(text: &str) -> Result<(u64, u64)> {
+    let parsed = text
+        .split_once('/')
+        .and_then(|(k, n)| Some((k.trim().parse::<u64>().ok()?, n.trim().parse::<u64>().ok()?)));
+    match parsed {
+        Some((k, n)) if n > 0 && k < n => Ok((k, n)),
+        _ => bail!("--shard {text}: write k/n with 0 <= k < n, e.g. --shard 0/4"),
+    }
+}
+
+/// The first index of slice `k` of `n` over `0..total`: slices differ in size by at most one.
+fn slice_start(total: u64, k: u64, n: u64) -> u64 {
+    ((total as u128 * k as u128) / n as u128) as u64
+}
+
+fn default_results_dir(model_file: &Path) -> PathBuf {
+    let stem = model_file
+        .file_stem()
+        .map_or("model".into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from(format!("{stem}-samples"))
+}
+
+fn progress_bar(n: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(n);
+    let style = indicatif::ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} samples  {per_sec}  ETA {eta}",
+    )
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    bar.set_style(style);
+    Some(bar)
+}
+
+/// One row per sample: index, status, the drawn factors, the summaries' values.
+struct SamplesCsv<W: Write> {
+    out: W,
+    error: Option<std::io::Error>,
+    factor_scales: Vec<f64>,
+    summary_scales: Vec<f64>,
+    /// For each logged factor value, its index into `factor_scales`.
+    factor_of_value: Vec<usize>,
+}
+
+impl<W: Write> SamplesCsv<W> {
+    fn new(
+        mut out: W,
+        system: &System,
+        plan: &Plan,
+        factor_units: &[Unit],
+        summary_units: &[Unit],
+    ) -> std::io::Result<Self> {
+        let mut names = vec!["sample".to_string(), "status".to_string()];
+        let mut factor_of_value = Vec::new();
+        for (k, f) in plan.factors.iter().enumerate() {
+            if !f.per_cycle {
+                names.push(format!("{} [{}]", f.name, factor_units[k].text));
+                factor_of_value.push(k);
+            }
+        }
+        for cycle in 0..plan.cycles.max(1) {
+            for (k, f) in plan.factors.iter().enumerate() {
+                if f.per_cycle {
+                    names.push(format!(
+                        "{} (cycle {}) [{}]",
+                        f.name,
+                        cycle + 1,
+                        factor_units[k].text
+                    ));
+                    factor_of_value.push(k);
+                }
+            }
+        }
+        for (s, unit) in system.sampling.summaries.iter().zip(summary_units) {
+            names.push(format!("{} [{}]", s.name, unit.text));
+        }
+        names.push("failure".to_string());
+        let quoted: Vec<String> = names.iter().map(|n| csv_field(n)).collect();
+        writeln!(out, "{}", quoted.join(","))?;
+        Ok(SamplesCsv {
+            out,
+            error: None,
+            factor_scales: factor_units.iter().map(|u| u.scale).collect(),
+            summary_scales: summary_units.iter().map(|u| u.scale).collect(),
+            factor_of_value,
+        })
+    }
+
+    fn row(&mut self, result: &SampleResult) {
+        if self.error.is_some() {
+            return;
+        }
+        let mut fields = vec![result.index.to_string()];
+        fields.push(
+            if result.failure.is_some() {
+                "failed"
+            } else {
+                "ok"
+            }
+            .to_string(),
+        );
+        for (j, v) in result.factors.iter().enumerate() {
+            let scale = self
+                .factor_of_value
+                .get(j)
+                .map_or(1.0, |&k| self.factor_scales[k]);
+            fields.push(format!("{}", v / scale));
+        }
+        // A sample that failed in an early cycle has no factors for the later ones.
+        let n_factor_columns = self.factor_of_value.len();
+        fields.extend(std::iter::repeat_n(
+            String::new(),
+            n_factor_columns.saturating_sub(result.factors.len()),
+        ));
+        if result.failure.is_some() {
+            fields.extend(std::iter::repeat_n(
+                String::new(),
+                self.summary_scales.len(),
+            ));
+        } else {
+            for (v, scale) in result.values.iter().zip(&self.summary_scales) {
+                fields.push(format!("{}", v / scale));
+            }
+        }
+        fields.push(result.failure.as_ref().map_or(String::new(), |f| {
+            csv_field(&format!("cycle {}: {}", f.cycle + 1, f.reason))
+        }));
+        if let Err(e) = writeln!(self.out, "{}", fields.join(",")) {
+            self.error = Some(e);
+        }
+    }
+
+    fn finish(mut self) -> std::io::Result<()> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.out.flush()
+    }
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!(
+            "\"{}\"",
+            text.replace('"', "\"\"").replace(['\n', '\r'], " ")
+        )
+    } else {
+        text.to_string()
+    }
+}
+
+/// `--keep-trajectories K`: the first K samples of the range, rerun with their trajectories.
+fn keep_trajectories(
+    args: &RunArgs,
+    system: &System,
+    model: &CompiledModel,
+    sampler: &Sampler<'_>,
+    dir: &Path,
+    range: std::ops::Range<u64>,
+) -> Result<u64> {
+    let n = args.keep_trajectories.min(range.end - range.start);
+    if n == 0 {
+        return Ok(0);
+    }
+    let trajectories = dir.join("trajectories");
+    std::fs::create_dir_all(&trajectories)
+        .with_context(|| format!("cannot create {}", trajectories.display()))?;
+    let width = (range.end.max(1) - 1).to_string().len().max(5);
+    for index in range.start..range.start + n {
+        let path = trajectories.join(format!("sample-{index:0width$}.csv"));
+        let mut bytes = Vec::new();
+        trajectory(
+            system,
+            model,
+            sampler,
+            index,
+            args.solver,
+            Box::new(&mut bytes),
+            None,
+        )?;
+        summary::write_atomically(&path, &bytes)?;
+    }
+    Ok(n)
+}
+
+/// Rerun sample `index`, writing its trajectory (times running on across cycles) to `out`.
+fn trajectory<'w>(
+    system: &System,
+    model: &CompiledModel,
+    sampler: &Sampler<'_>,
+    index: u64,
+    solver: crate::cli::SolverArg,
+    out: Box<dyn Write + 'w>,
+    events: Option<Box<dyn Write + 'w>>,
+) -> Result<SampleResult> {
+    let y_names = model.y_names();
+    let columns = crate::stream::Columns {
+        model,
+        energy: false,
+    };
+    let mut output_names: Vec<String> = system
+        .outputs
+        .iter()
+        .map(|o| match &o.unit_text {
+            Some(u) => format!("{} [{u}]", o.name),
+            None => o.name.clone(),
+        })
+        .collect();
+    output_names.extend(columns.time_diagram_names());
+    let mut stream = crate::stream::CsvStream::new(columns, Some(out), &y_names, &output_names)?;
+    if let Some(events) = events {
+        stream = stream.with_event_log(crate::event_log::EventLog::new(events, model)?);
+    }
+    let result = sampler.replay(index, crate::run::make_solver(solver), &mut stream);
+    let (written, events_written) = stream.finish();
+    written?;
+    events_written?;
+    Ok(result)
+}
+
+fn replay(
+    args: &RunArgs,
+    system: &System,
+    model: &CompiledModel,
+    sampler: &Sampler<'_>,
+    index: u64,
+    n_samples: u64,
+) -> Result<ExitCode> {
+    if index >= n_samples {
+        bail!(
+            "--replay-sample {index}: the run has samples 0 to {}",
+            n_samples - 1
+        );
+    }
+    let out: Box<dyn Write> = match &args.output {
+        Some(path) if path.as_os_str() == "-" => Box::new(std::io::stdout().lock()),
+        Some(path) => Box::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?,
+        ),
+        None => Box::new(std::io::sink()),
+    };
+    let events: Option<Box<dyn Write>> = match &args.events {
+        Some(path) if path.as_os_str() == "-" => Some(Box::new(std::io::stdout())),
+        Some(path) => Some(Box::new(
+            std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?,
+        )),
+        None => None,
+    };
+    let result = trajectory(system, model, sampler, index, args.solver, out, events)?;
+    let plan = system.sampling_plan(args.cycles);
+    eprintln!(
+        "sample {index} of {n_samples} (seed {}):",
+        args.seed.or(system.sampling.seed).unwrap_or(0)
+    );
+    // The log holds the per-sample factors, then each cycle's per-cycle ones.
+    let mut order: Vec<(&Factor, Option<u32>)> = plan
+        .factors
+        .iter()
+        .filter(|f| !f.per_cycle)
+        .map(|f| (f, None))
+        .collect();
+    for cycle in 1..=plan.cycles.max(1) {
+        order.extend(
+            plan.factors
+                .iter()
+                .filter(|f| f.per_cycle)
+                .map(|f| (f, Some(cycle))),
+        );
+    }
+    for ((f, cycle), v) in order.iter().zip(&result.factors) {
+        let p = &system.params[f.param];
+        let suffix = cycle.map_or(String::new(), |c| format!(" (cycle {c})"));
+        eprintln!(
+            "  {}{suffix} = {} {}",
+            f.name,
+            Number(v / p.unit_scale),
+            p.unit_text.as_deref().unwrap_or("")
+        );
+    }
+    for (s, v) in system.sampling.summaries.iter().zip(&result.values) {
+        eprintln!(
+            "  {} = {} {}",
+            s.name,
+            Number(v / s.unit_scale),
+            s.unit_text.as_deref().unwrap_or("")
+        );
+    }
+    match &result.failure {
+        Some(f) => {
+            eprintln!("error[sample-failed]: cycle {}: {}", f.cycle + 1, f.reason);
+            Ok(ExitCode::from(1))
+        }
+        None => Ok(ExitCode::SUCCESS),
+    }
+}
+
+fn print_summary(
+    summary: &Summary,
+    wall: f64,
+    threads: usize,
+    summary_path: &Path,
+    samples_path: &Path,
+    kept: u64,
+    interrupted: bool,
+) {
+    let h = &summary.header;
+    let rate = summary.completed as f64 / wall.max(1e-9);
+    eprintln!(
+        "{}: {} of {} ({} per sample, seed {}), {} failed, {:.2} s on {} ({:.0} samples/s)",
+        h.model,
+        count(summary.completed, "sample", "samples"),
+        summary
+            .shard
+            .as_ref()
+            .map_or(h.samples, |s| s.end - s.first),
+        count(h.cycles as u64, "cycle", "cycles"),
+        h.seed,
+        summary.failed,
+        wall,
+        count(threads as u64, "thread", "threads"),
+        rate
+    );
+    for q in &summary.summaries {
+        let median = q.quantiles.iter().find(|x| x.p == 0.5).map(|x| x.value);
+        eprintln!(
+            "  {} [{}] ({}): mean {} ± {} (sd {}), median {}, min {}, max {}",
+            q.name,
+            q.unit,
+            q.kind,
+            opt(q.mean),
+            opt(q.mean_error),
+            opt(q.sd),
+            opt(median),
+            opt(q.min),
+            opt(q.max)
+        );
+        for e in &q.exceedance {
+            eprintln!(
+                "    P(> {} {}) = {} (95 % CI {} .. {})",
+                Number(e.threshold),
+                q.unit,
+                short(e.probability),
+                short(e.lower),
+                short(e.upper)
+            );
+        }
+        if let Some(best) = q.fits.first() {
+            eprintln!(
+                "    best fit: {} (KS D = {:.4}, p = {:.3})",
+                best.law, best.ks_distance, best.p_value
+            );
+        }
+    }
+    for f in summary.failures.iter().take(5) {
+        eprintln!(
+            "  sample {} failed in cycle {}: {}",
+            f.index,
+            f.cycle + 1,
+            f.reason
+        );
+    }
+    if summary.failed > 5 {
+        eprintln!(
+            "  ... {} more failures in {}",
+            summary.failed - 5,
+            samples_path.display()
+        );
+    }
+    if interrupted {
+        eprintln!(
+            "interrupted: the statistics cover the {} completed (flagged partial)",
+            count(summary.completed, "sample", "samples")
+        );
+    }
+    let kept_note = if kept > 0 {
+        format!(", {} trajectories", kept)
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "-> {}, {}{kept_note}",
+        summary_path.display(),
+        samples_path.display()
+    );
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or("-".to_string(), short)
+}
+
+/// Four significant digits: the terminal summary is for reading, `summary.json` has every
+/// digit.
+fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return Number(v).to_string();
+    }
+    let magnitude = v.abs().log10().floor();
+    if (-3.0..6.0).contains(&magnitude) {
+        let decimals = (3.0 - magnitude).max(0.0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
