@@ -224,6 +224,12 @@ fn header(
                 scale: r.unit_scale,
             })
             .collect(),
+        summary_texts: system
+            .sampling
+            .summaries
+            .iter()
+            .map(|s| s.text.clone())
+            .collect(),
     }
 }
 

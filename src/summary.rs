@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use emtm_runtime::monte_carlo::plan::{Plan, Reducer};
+use emtm_runtime::monte_carlo::plan::Plan;
 use emtm_runtime::monte_carlo::runner::{Accumulators, FailedSample};
 use emtm_runtime::monte_carlo::stats::{Histogram, RainflowMatrix, ScalarStats, fit};
 use serde::{Deserialize, Serialize};
@@ -50,6 +50,8 @@ pub struct Header {
     pub factor_units: Vec<Unit>,
     pub summary_units: Vec<Unit>,
     pub rainflow_units: Vec<Unit>,
+    /// Each summary's reduction as written in the model (`max(abs(force))`).
+    pub summary_texts: Vec<String>,
 }
 
 /// The slice of sample indices one shard ran.
@@ -93,7 +95,8 @@ pub struct Work {
 pub struct QuantityReport {
     pub name: String,
     pub unit: String,
-    /// How the quantity was obtained (`max`, `time_above 20 kN`, or the drawn law).
+    /// How the quantity was obtained: the summary's reduction as written
+    /// (`time_above(lift_force, 40 kN)`), or a factor's law.
     pub kind: String,
     /// Samples with a finite value, and with a NaN.
     pub n: u64,
@@ -200,11 +203,12 @@ impl Summary {
             .zip(&state.summaries)
             .zip(&state.histograms)
             .zip(&header.summary_units)
-            .map(|(((spec, stats), histogram), unit)| {
+            .zip(&header.summary_texts)
+            .map(|((((spec, stats), histogram), unit), text)| {
                 quantity(
                     &spec.name,
                     unit,
-                    reducer_text(spec.reducer),
+                    text.clone(),
                     stats,
                     histogram.as_ref(),
                     &plan.quantiles,
@@ -260,19 +264,6 @@ fn cycle_table(matrix: &RainflowMatrix) -> Vec<Vec<f64>> {
                 .collect()
         })
         .collect()
-}
-
-fn reducer_text(reducer: Reducer) -> String {
-    match reducer {
-        Reducer::Max => "max".into(),
-        Reducer::Min => "min".into(),
-        Reducer::Mean => "time mean".into(),
-        Reducer::Rms => "rms".into(),
-        Reducer::Final => "final value".into(),
-        Reducer::TimeAbove(level) => format!("time above {level} (SI)"),
-        Reducer::TimeBelow(level) => format!("time below {level} (SI)"),
-        Reducer::Duration => "duration".into(),
-    }
 }
 
 fn quantity(

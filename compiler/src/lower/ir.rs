@@ -190,6 +190,9 @@ pub struct Summary {
     /// Thresholds whose exceedance probability is reported (SI).
     pub exceed: Vec<f64>,
     pub histogram: Option<Bins>,
+    /// The reduction as written (`max(abs(force))`), filled in from `text_span`.
+    pub text: String,
+    pub text_span: Span,
     pub span: Span,
 }
 
@@ -205,6 +208,9 @@ pub struct Rainflow {
     pub range: Bins,
     /// Classes of the cycle mean; `None`: one class for all means.
     pub mean: Option<Bins>,
+    /// The counted expression as written, filled in from `text_span`.
+    pub text: String,
+    pub text_span: Span,
     pub span: Span,
 }
 

@@ -87,7 +87,8 @@ pub fn lower_model<'a>(
     if diags.has_errors() { None } else { lowered }
 }
 
-/// Event triggers and the values an event log shows are quoted as the user wrote them.
+/// Event triggers, the values an event log shows and what summaries reduce are quoted as the
+/// user wrote them.
 fn quote_event_texts(lowered: &mut ir::Lowered, sources: &crate::diag::SourceMap) {
     let text = |span: Span| -> String {
         let file = sources.get(span.file);
@@ -102,6 +103,12 @@ fn quote_event_texts(lowered: &mut ir::Lowered, sources: &crate::diag::SourceMap
         for shown in &mut event.shown {
             shown.label = text(shown.label_span);
         }
+    }
+    for summary in &mut lowered.sampling.summaries {
+        summary.text = text(summary.text_span);
+    }
+    for rainflow in &mut lowered.sampling.rainflows {
+        rainflow.text = text(rainflow.text_span);
     }
 }
 

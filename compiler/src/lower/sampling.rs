@@ -415,6 +415,8 @@ impl<'a> Lowerer<'a> {
             unit_text,
             exceed,
             histogram,
+            text: String::new(),
+            text_span: s.value.span,
             span: s.name.span,
         })
     }
@@ -516,6 +518,8 @@ impl<'a> Lowerer<'a> {
             unit_text,
             range,
             mean,
+            text: String::new(),
+            text_span: s.value.span,
             span: s.name.span,
         })
     }

@@ -61,6 +61,8 @@ pub struct FailedSample {
     /// The work cycle (from 0) that failed.
     pub cycle: u32,
     pub reason: String,
+    /// The factors drawn up to the failure (SI), as in [`SampleResult::factors`].
+    pub factors: Vec<f64>,
 }
 
 /// A set of sample indices as sorted, disjoint half-open ranges.
@@ -471,6 +473,7 @@ impl<'m> Sampler<'m> {
                         index,
                         cycle,
                         reason: error.to_string(),
+                        factors: Vec::new(),
                     });
                     break;
                 }
@@ -514,11 +517,15 @@ impl<'m> Sampler<'m> {
                         index,
                         cycle,
                         reason: f.error.describe(&self.y_names),
+                        factors: Vec::new(),
                     });
                     break;
                 }
             }
             time_offset += worker.watcher.cycle_time();
+        }
+        if let Some(failure) = &mut failure {
+            failure.factors.clone_from(&factors);
         }
         SampleResult {
             index,
