@@ -49,7 +49,7 @@ impl<'a> Lowerer<'a> {
         let outputs = self.outputs(&decls);
         let events = self.events(&decls);
         let simulation = self.simulation(&decls);
-        let sampling = self.sampling(&decls);
+        let sampling = self.sampling(&decls, outputs.as_deref().unwrap_or(&[]));
         let params: Vec<ir::Param> = self.params.iter().flatten().cloned().collect();
         if params.len() != self.params.len() || self.diags.has_errors() {
             return None;

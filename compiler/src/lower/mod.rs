@@ -104,8 +104,11 @@ fn quote_event_texts(lowered: &mut ir::Lowered, sources: &crate::diag::SourceMap
             shown.label = text(shown.label_span);
         }
     }
+    // Summaries made up for a model without any (the outputs' extremes) have their text.
     for summary in &mut lowered.sampling.summaries {
-        summary.text = text(summary.text_span);
+        if summary.text.is_empty() {
+            summary.text = text(summary.text_span);
+        }
     }
     for rainflow in &mut lowered.sampling.rainflows {
         rainflow.text = text(rainflow.text_span);

@@ -30,8 +30,33 @@ const SETTINGS: &[&str] = &["cycles", "samples", "seed", "quantiles"];
 /// Integers a setting may hold exactly (f64 literals are exact below 2^53).
 const MAX_EXACT_INTEGER: f64 = 9_007_199_254_740_992.0;
 
+/// `max(o)` and `min(o)` of every output, for a model without summaries of its own.
+fn default_summaries(outputs: &[ir::Output]) -> Vec<ir::Summary> {
+    let mut summaries = Vec::new();
+    for output in outputs {
+        for (prefix, reducer) in [("max", ir::Reducer::Max), ("min", ir::Reducer::Min)] {
+            summaries.push(ir::Summary {
+                name: format!("{prefix}_{}", output.name),
+                reducer,
+                value: Some(output.value),
+                dim: output.dim,
+                unit_scale: output.unit_scale,
+                unit_text: output.unit_text.clone(),
+                exceed: Vec::new(),
+                histogram: None,
+                text: format!("{prefix}({})", output.name),
+                text_span: output.span,
+                span: output.span,
+            });
+        }
+    }
+    summaries
+}
+
 impl<'a> Lowerer<'a> {
-    pub(super) fn sampling(&mut self, decls: &[DeclId]) -> ir::Sampling {
+    /// The sampling declarations; a model that summarizes nothing gets the extremes of each
+    /// output.
+    pub(super) fn sampling(&mut self, decls: &[DeclId], outputs: &[ir::Output]) -> ir::Sampling {
         let mut random = std::mem::take(&mut self.random_params);
         random.sort_by_key(|r| r.param);
         let mut sampling = ir::Sampling {
@@ -104,6 +129,9 @@ impl<'a> Lowerer<'a> {
                 }
             }
             self.check_correlation_matrix(&sampling, block.span);
+        }
+        if sampling.summaries.is_empty() && sampling.rainflows.is_empty() {
+            sampling.summaries = default_summaries(outputs);
         }
         sampling
     }
