@@ -305,10 +305,15 @@ pub(crate) fn make_solver(arg: SolverArg) -> Box<dyn Solver> {
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    // Any Monte-Carlo option makes the run a Monte-Carlo one (and then needs a sample count).
     if args.samples.is_some()
         || args.replay_sample.is_some()
         || args.shard.is_some()
         || args.results.is_some()
+        || args.seed.is_some()
+        || args.cycles.is_some()
+        || args.threads.is_some()
+        || args.keep_trajectories > 0
     {
         return crate::sample::run(args);
     }

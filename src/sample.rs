@@ -33,6 +33,18 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 const BATCH_PER_THREAD: u64 = 64;
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    if args.replay_sample.is_none() {
+        let single_run_only = [
+            (args.output.is_some(), "-o"),
+            (args.events.is_some(), "--events"),
+            (args.energy, "--energy"),
+        ];
+        if let Some((_, option)) = single_run_only.iter().find(|(given, _)| *given) {
+            bail!(
+                "`{option}` belongs to a single run: a Monte-Carlo run writes its results to --results; use --keep-trajectories K or --replay-sample i for trajectories"
+            );
+        }
+    }
     let (compiled, sources, _) = crate::run::compile_model(&args.model)?;
     let Some(c) = compiled else {
         return Ok(ExitCode::from(1));
@@ -43,7 +55,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let n_samples = match (args.samples, sampling.samples) {
         (Some(n), _) | (None, Some(n)) => n,
         (None, None) => bail!(
-            "--replay-sample needs the run's sample count: give --samples N (or `samples` in the model's sampling block)"
+            "a Monte-Carlo run needs a sample count: give --samples N (or `samples = N;` in the model's sampling block)"
         ),
     };
     if n_samples == 0 {
@@ -120,7 +132,13 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     )
     .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))?;
 
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
+    // Ctrl-C, or SIGTERM from a batch system's time limit: stop starting samples and write
+    // what is done. A second one ends the process at once.
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
     let progress = progress_bar(range.end - range.start, args.quiet);
     let bar = progress.clone();
     let make_solver = move || crate::run::make_solver(args.solver);
@@ -146,12 +164,24 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
     let rows_written = rows.finish();
     let summary = Summary::derive(header, shard, acc);
-    summary::write_atomically(&summary_path, &summary::to_json(&summary)?)?;
-    rows_written
-        .and_then(|()| std::fs::rename(&samples_temp, &samples_path))
-        .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))?;
+    let written = summary::to_json(&summary)
+        .and_then(|json| summary::write_atomically(&summary_path, &json))
+        .and_then(|()| {
+            rows_written
+                .and_then(|()| std::fs::rename(&samples_temp, &samples_path))
+                .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))
+        });
+    if written.is_err() {
+        let _ = std::fs::remove_file(&samples_temp);
+    }
+    written?;
 
-    let kept = keep_trajectories(args, system, &model, &sampler, &dir, range.clone())?;
+    // Trajectories are reruns: after an interruption there is no time for them.
+    let kept = if finished {
+        keep_trajectories(args, system, &model, &sampler, &dir, range.clone())?
+    } else {
+        0
+    };
     print_summary(
         &summary,
         wall,
@@ -237,20 +267,28 @@ fn si_text(dim: emtm_compiler::units::Dimension) -> String {
     dim.unit_syntax()
 }
 
-/// SHA-256 over every source file (name and text), the overrides and the model name: shards
-/// of one run must agree on it.
+/// SHA-256 over the text of every source file (in the order they were loaded: the model file,
+/// then its imports), the `--set` values in SI and the model name. Shards of one run must
+/// agree on it wherever their files lie and however their `--set` values are spelled, so
+/// paths and the spelling of values do not enter it.
 fn model_hash(sources: &SourceMap, overrides: &[String], model: &str) -> String {
     let mut hasher = Sha256::new();
     for (_, file) in sources.files() {
-        hasher.update((file.name.len() as u64).to_le_bytes());
-        hasher.update(file.name.as_bytes());
         hasher.update((file.text.len() as u64).to_le_bytes());
         hasher.update(file.text.as_bytes());
     }
-    for o in overrides {
+    let mut values: Vec<(String, u64)> = crate::load::overrides(overrides)
+        .map(|list| {
+            list.into_iter()
+                .map(|o| (o.name, o.value.to_bits()))
+                .collect()
+        })
+        .unwrap_or_default();
+    values.sort();
+    for (name, bits) in values {
         hasher.update(b"--set ");
-        hasher.update(o.as_bytes());
-        hasher.update(b"\n");
+        hasher.update(name.as_bytes());
+        hasher.update(bits.to_le_bytes());
     }
     hasher.update(model.as_bytes());
     hasher
@@ -387,7 +425,7 @@ impl<W: Write> SamplesCsv<W> {
             }
         }
         fields.push(result.failure.as_ref().map_or(String::new(), |f| {
-            csv_field(&format!("cycle {}: {}", f.cycle + 1, f.reason))
+            csv_field(&format!("cycle {}: {}", f.cycle, f.reason))
         }));
         if let Err(e) = writeln!(self.out, "{}", fields.join(",")) {
             self.error = Some(e);
@@ -554,7 +592,7 @@ fn replay(
     }
     match &result.failure {
         Some(f) => {
-            eprintln!("error[sample-failed]: cycle {}: {}", f.cycle + 1, f.reason);
+            eprintln!("error[sample-failed]: cycle {}: {}", f.cycle, f.reason);
             Ok(ExitCode::from(1))
         }
         None => Ok(ExitCode::SUCCESS),
@@ -589,10 +627,19 @@ fn print_summary(
     );
     for q in &summary.summaries {
         let median = q.quantiles.iter().find(|x| x.p == 0.5).map(|x| x.value);
+        let unit = if q.unit == "1" {
+            String::new()
+        } else {
+            format!(" {}", q.unit)
+        };
         eprintln!(
-            "  {} [{}] ({}): mean {} ± {} (sd {}), median {}, min {}, max {}",
+            "  {}{} ({}): mean {} ± {} (sd {}), median {}, min {}, max {}",
             q.name,
-            q.unit,
+            if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" [{}]", q.unit)
+            },
             q.kind,
             opt(q.mean),
             opt(q.mean_error),
@@ -603,9 +650,8 @@ fn print_summary(
         );
         for e in &q.exceedance {
             eprintln!(
-                "    P(> {} {}) = {} (95 % CI {} .. {})",
+                "    P(> {}{unit}) = {} (95 % CI {} .. {})",
                 Number(e.threshold),
-                q.unit,
                 short(e.probability),
                 short(e.lower),
                 short(e.upper)
@@ -621,9 +667,7 @@ fn print_summary(
     for f in summary.failures.iter().take(5) {
         eprintln!(
             "  sample {} failed in cycle {}: {}",
-            f.index,
-            f.cycle + 1,
-            f.reason
+            f.index, f.cycle, f.reason
         );
     }
     if summary.failed > 5 {

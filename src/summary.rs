@@ -390,6 +390,18 @@ pub fn read(path: &Path) -> Result<Summary> {
     Ok(summary)
 }
 
+/// The name of the first header field in which `a` and `b` differ.
+fn first_difference(a: &Header, b: &Header) -> String {
+    let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
+        (serde_json::to_value(a), serde_json::to_value(b))
+    else {
+        return "headers".into();
+    };
+    a.iter()
+        .find(|(key, value)| b.get(*key) != Some(*value))
+        .map_or("headers".into(), |(key, _)| key.clone())
+}
+
 /// `emtm merge`: the shards' states combined, checked to come from one run.
 pub fn merge(args: &MergeArgs) -> Result<std::process::ExitCode> {
     let mut shards = Vec::new();
@@ -402,9 +414,10 @@ pub fn merge(args: &MergeArgs) -> Result<std::process::ExitCode> {
     for (path, shard) in &shards[1..] {
         if shard.header != header {
             bail!(
-                "{} and {} come from different runs (model, seed, sample count or settings differ)",
+                "{} and {} come from different runs: their `{}` differ",
                 first_path.display(),
-                path.display()
+                path.display(),
+                first_difference(&header, &shard.header)
             );
         }
         state

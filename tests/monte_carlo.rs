@@ -483,7 +483,19 @@ fn rainflow_counts_the_astm_example() {
 #[cfg(unix)]
 #[test]
 fn an_interrupted_run_writes_the_samples_it_completed() {
-    let dir = scratch("interrupt");
+    interrupt_with("INT");
+}
+
+/// SIGTERM is what a batch system's time limit (Slurm, a Kubernetes eviction) sends.
+#[cfg(unix)]
+#[test]
+fn a_terminated_run_writes_the_samples_it_completed() {
+    interrupt_with("TERM");
+}
+
+#[cfg(unix)]
+fn interrupt_with(signal: &str) {
+    let dir = scratch(&format!("interrupt-{signal}"));
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_emtm"))
         .args([
             "run",
@@ -516,9 +528,9 @@ fn an_interrupted_run_writes_the_samples_it_completed() {
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
     let status = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
-        .expect("send SIGINT");
+        .expect("send the signal");
     assert!(status.success());
     let out = child.wait_with_output().expect("wait");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -531,4 +543,89 @@ fn an_interrupted_run_writes_the_samples_it_completed() {
     let csv = std::fs::read_to_string(dir.join("samples.csv")).expect("samples.csv");
     assert_eq!(csv.lines().count() as u64, completed + 1);
     assert_eq!(quantity(&s, "x_peak")["n"].as_u64(), Some(completed));
+}
+
+#[test]
+fn impossible_and_nan_samples_fail_and_the_discrete_law_keeps_its_weights() {
+    let dir = scratch("odd");
+    let dir_text = dir.display().to_string();
+    let out = common::emtm(&[
+        "run",
+        "tests/monte_carlo/odd_samples.emtm",
+        "--results",
+        &dir_text,
+        "--samples",
+        "800",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "some samples fail");
+    let csv = std::fs::read_to_string(dir.join("samples.csv")).expect("samples.csv");
+    let mut lifts = [0u32; 3];
+    for line in csv.lines().skip(1) {
+        let fields: Vec<&str> = line.split(',').collect();
+        let m: f64 = fields[2].parse().expect("m");
+        let n: f64 = fields[3].parse().expect("lifts");
+        match n as u32 {
+            1 => lifts[0] += 1,
+            2 => lifts[1] += 1,
+            4 => lifts[2] += 1,
+            other => panic!("lifts = {other} is not one of the values"),
+        }
+        // m <= 0: not a mass; 0 < m < 2 kg: sqrt of a negative number; else ok.
+        let expected = if m <= 0.0 {
+            "must be positive"
+        } else if m < 2.0 {
+            "not a finite number"
+        } else {
+            ""
+        };
+        if expected.is_empty() {
+            assert_eq!(fields[1], "ok", "{line}");
+            let root: f64 = fields[4].parse().expect("root");
+            assert!((root - ((m - 2.0).sqrt() + n)).abs() < 1e-12, "{line}");
+        } else {
+            assert_eq!(fields[1], "failed", "{line}");
+            assert!(line.contains(expected), "{line}");
+        }
+    }
+    // Weights 1:2:1 over 800 samples: each count within 4 standard errors.
+    for (count, p) in lifts.iter().zip([0.25_f64, 0.5, 0.25]) {
+        let expected = 800.0 * p;
+        let sigma = (800.0 * p * (1.0 - p)).sqrt();
+        assert!((*count as f64 - expected).abs() < 4.0 * sigma, "{lifts:?}");
+    }
+}
+
+#[test]
+fn shards_merge_whatever_path_and_spelling_they_were_run_with() {
+    let dir = scratch("paths");
+    let dir_text = dir.display().to_string();
+    let absolute = common::root().join(OSCILLATOR).display().to_string();
+    for (k, file, set) in [
+        (0, OSCILLATOR, "F=50N"),
+        (1, absolute.as_str(), "F=0.05 kN"),
+    ] {
+        let shard = format!("{k}/2");
+        run_ok(&[
+            "run",
+            file,
+            "--results",
+            &dir_text,
+            "--samples",
+            "20",
+            "--shard",
+            &shard,
+            "--set",
+            set,
+            "--quiet",
+        ]);
+    }
+    let merged = dir.join("merged.json").display().to_string();
+    run_ok(&[
+        "merge",
+        &dir.join("summary-shard-0-of-2.json").display().to_string(),
+        &dir.join("summary-shard-1-of-2.json").display().to_string(),
+        "-o",
+        &merged,
+    ]);
 }

@@ -75,6 +75,8 @@ pub struct Tapes {
     pub outputs: Tape,
     /// What Monte-Carlo summaries and rainflow counts watch ([`System::monitors`]).
     pub monitors: Tape,
+    /// The quantities that must be positive ([`System::positive`]).
+    pub positive: Tape,
     pub energy: Tape,
     pub initial: Tape,
     /// Computes the hoisted values from the user's parameters and the discrete values.
@@ -195,6 +197,7 @@ impl Tapes {
         roots.extend(&monitors);
         let n_outputs = system.outputs.len();
         let n_monitors = monitors.len();
+        let positive: Vec<ExprId> = system.positive.iter().map(|(_, e)| *e).collect();
         roots.push(system.kinetic);
         roots.push(system.potential);
         let n_before_events = roots.len();
@@ -229,6 +232,7 @@ impl Tapes {
             monitors: tape(monitor_roots, n_prepared),
             energy: tape(energy_roots, n_prepared),
             initial: tape(&system.initial, n_prepared),
+            positive: tape(&positive, n_prepared),
             prelude: tape(&hoisted.prelude, n_p),
             roots: tape(event_roots, n_prepared),
             event_values: tape(event_values, n_prepared),
@@ -251,6 +255,8 @@ pub struct CompiledModel {
     outputs: Code,
     monitors: Code,
     n_monitors: usize,
+    positive: Code,
+    positive_names: Vec<String>,
     energy: Code,
     initial: Code,
     prelude: Code,
@@ -296,6 +302,7 @@ impl CompiledModel {
             tapes.dynamics,
             tapes.outputs,
             tapes.monitors,
+            tapes.positive,
             tapes.energy,
             tapes.initial,
             tapes.prelude,
@@ -331,12 +338,14 @@ impl CompiledModel {
             dynamics,
             outputs,
             monitors,
+            positive,
             energy,
             initial,
             prelude,
             roots,
             event_values,
         ] = [
+            next()?,
             next()?,
             next()?,
             next()?,
@@ -364,6 +373,8 @@ impl CompiledModel {
             outputs,
             monitors,
             n_monitors,
+            positive,
+            positive_names: system.positive.iter().map(|(n, _)| n.clone()).collect(),
             energy,
             initial,
             prelude,
@@ -493,6 +504,14 @@ impl Model for CompiledModel {
 
     fn eval_roots(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
         self.roots.call(t, y, p, out);
+    }
+
+    fn positive_quantities(&self) -> &[String] {
+        &self.positive_names
+    }
+
+    fn eval_positive_quantities(&self, p: &[f64], out: &mut [f64]) {
+        self.positive.call(0.0, &self.zero_state, p, out);
     }
 
     fn n_monitors(&self) -> usize {

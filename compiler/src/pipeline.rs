@@ -73,6 +73,9 @@ pub struct System {
     pub simulation: ir::Simulation,
     /// Random parameters and what Monte-Carlo runs summarize.
     pub sampling: ir::Sampling,
+    /// Parameter-only quantities that must be positive (the masses), checked before each run
+    /// because drawn or `--set` parameters may break them.
+    pub positive: Vec<(String, ExprId)>,
     pub nodes: NodeCounts,
     /// The form of the Lagrange velocity terms that was kept.
     pub form: Form,
@@ -356,6 +359,11 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         initial,
         simulation: lowered.simulation,
         sampling: lowered.sampling,
+        positive: lowered
+            .inertials
+            .iter()
+            .map(|i| (format!("the mass of `{}`", i.name), i.mass))
+            .collect(),
         nodes: best.nodes,
         form: best.form,
     }

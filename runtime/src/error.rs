@@ -109,6 +109,8 @@ pub enum InputError {
     Event { event: String, problem: String },
     /// The initial value of a discrete variable is not one it can hold.
     DiscreteValue { variable: String, value: f64 },
+    /// A quantity that must be positive (a mass) is not, for these parameters (in SI).
+    NotPositive { what: String, value: f64 },
 }
 
 impl fmt::Display for InputError {
@@ -136,6 +138,11 @@ impl fmt::Display for InputError {
             InputError::EventLimit { what, value } => {
                 write!(formatter, "invalid event limit {what} = {value}")
             }
+            InputError::NotPositive { what, value } => write!(
+                formatter,
+                "{what} is {} (SI) for these parameters: it must be positive",
+                Number(*value)
+            ),
             InputError::Event { event, problem } => {
                 write!(
                     formatter,

@@ -119,6 +119,18 @@ pub trait Model: Send + Sync {
         let _ = (t, y, p, out);
     }
 
+    /// Quantities that must be positive for a parameter vector to make sense (the masses of
+    /// bodies and point masses), by name; checked before every run, since drawn or `--set`
+    /// parameters may violate them.
+    fn positive_quantities(&self) -> &[String] {
+        &[]
+    }
+
+    /// Write the values of [`Model::positive_quantities`] for the prepared parameters.
+    fn eval_positive_quantities(&self, p: &[f64], out: &mut [f64]) {
+        let _ = (p, out);
+    }
+
     /// Number of values [`Model::eval_monitors`] writes: the expressions a Monte-Carlo run
     /// reduces per sample (summaries, rainflow counts), apart from the outputs.
     fn n_monitors(&self) -> usize {

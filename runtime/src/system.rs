@@ -127,9 +127,25 @@ impl<'m> MechanicalSystem<'m> {
             }
             raw.push(var.initial);
         }
+        let prepared = model.prepare_params(&raw);
+        let names = model.positive_quantities();
+        if !names.is_empty() {
+            let mut values = vec![0.0; names.len()];
+            model.eval_positive_quantities(&prepared, &mut values);
+            if let Some((what, &value)) = names
+                .iter()
+                .zip(&values)
+                .find(|(_, v)| !v.is_finite() || **v <= 0.0)
+            {
+                return Err(InputError::NotPositive {
+                    what: what.clone(),
+                    value,
+                });
+            }
+        }
         Ok(MechanicalSystem {
             model,
-            params: model.prepare_params(&raw),
+            params: prepared,
             raw,
             dims,
             dynamics: vec![0.0; dims.n_dynamics()],

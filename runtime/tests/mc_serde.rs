@@ -86,7 +86,7 @@ fn malformed_json_is_an_error_not_a_panic() {
         text.replace("\"1.0\"", "1.0"),
         text.replace("0x0p+0", "0xzz"),
         text.replace("\"n\":0", "\"n\":5"),
-        text.replace("2048", "1"),
+        text.replace("4096", "1"),
     ] {
         assert!(
             serde_json::from_str::<ScalarStats>(&broken).is_err(),

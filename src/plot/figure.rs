@@ -91,12 +91,22 @@ pub fn padded_range(lo: f64, hi: f64, margin: f64) -> Range<f64> {
         (false, true) => (hi, hi),
         (false, false) => (0.0, 1.0),
     };
-    let width = hi - lo;
-    if width > f64::EPSILON * lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE) {
-        return (lo - margin * width)..(hi + margin * width);
+    // Halved first so that the width of values near ±f64::MAX stays finite (an infinite axis
+    // range would never finish drawing).
+    let half_width = 0.5 * hi - 0.5 * lo;
+    if half_width > 0.5 * f64::EPSILON * lo.abs().max(hi.abs()).max(f64::MIN_POSITIVE) {
+        let pad = (2.0 * margin * half_width).min(f64::MAX);
+        let padded = ((lo - pad).max(f64::MIN))..((hi + pad).min(f64::MAX));
+        if (padded.end - padded.start).is_finite() {
+            return padded;
+        }
+        // Values near ±f64::MAX: an axis whose width is not finite would never finish
+        // drawing, so the plot shows what fits (the rest is clipped).
+        let limit = f64::MAX / 4.0;
+        return lo.max(-limit)..hi.min(limit);
     }
     let half = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
-    (lo - half)..(hi + half)
+    ((lo - half).max(f64::MIN))..((hi + half).min(f64::MAX))
 }
 
 /// Smallest and largest finite values of `values` (`None` when there is none).

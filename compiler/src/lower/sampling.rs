@@ -27,6 +27,9 @@ const REDUCERS: &[(&str, &str)] = &[
 
 const SETTINGS: &[&str] = &["cycles", "samples", "seed", "quantiles"];
 
+/// Columns of `samples.csv` besides the factors and the summaries.
+const RESERVED_COLUMNS: &[&str] = &["sample", "status", "failure"];
+
 /// Integers a setting may hold exactly (f64 literals are exact below 2^53).
 const MAX_EXACT_INTEGER: f64 = 9_007_199_254_740_992.0;
 
@@ -57,7 +60,8 @@ impl<'a> Lowerer<'a> {
     /// The sampling declarations; a model that summarizes nothing gets the extremes of each
     /// output.
     pub(super) fn sampling(&mut self, decls: &[DeclId], outputs: &[ir::Output]) -> ir::Sampling {
-        let mut random = std::mem::take(&mut self.random_params);
+        // Kept on the lowerer too: `first_random` still has to see them in this block.
+        let mut random = self.random_params.clone();
         random.sort_by_key(|r| r.param);
         let mut sampling = ir::Sampling {
             random,
@@ -103,6 +107,18 @@ impl<'a> Lowerer<'a> {
                         continue;
                     }
                     names.push((&s.name.name, s.name.span));
+                    let clashes_with_factor = sampling.random.iter().any(|r| r.name == s.name.name);
+                    if clashes_with_factor || RESERVED_COLUMNS.contains(&s.name.name.as_str()) {
+                        self.error(
+                            Diagnostic::error(
+                                "duplicate-definition",
+                                format!("`{}` names a column of samples.csv already", s.name.name),
+                            )
+                            .primary(s.name.span, "choose another name")
+                            .note("samples.csv has the columns sample, status, failure and one per random parameter"),
+                        );
+                        continue;
+                    }
                 }
                 match entry {
                     ast::SamplingEntry::Setting(property) => self.setting(property, &mut sampling),
@@ -210,6 +226,24 @@ impl<'a> Lowerer<'a> {
         span: Span,
         sampling: &ir::Sampling,
     ) -> Option<ir::Correlation> {
+        // A parameter fixed with `--set` is no longer random: its correlations go with it.
+        if let Some(fixed) = [first, second].into_iter().find(|p| {
+            self.overrides
+                .get(&p.dotted())
+                .is_some_and(|(_, _, used)| *used)
+        }) {
+            self.error(
+                Diagnostic::warning(
+                    "correlation-ignored",
+                    format!(
+                        "`{}` is fixed by `--set`, so this correlation is ignored",
+                        fixed.dotted()
+                    ),
+                )
+                .primary(span, "ignored in this run"),
+            );
+            return None;
+        }
         let a = self.correlated(first, sampling);
         let b = self.correlated(second, sampling);
         let (a, b) = (a?, b?);

@@ -131,7 +131,7 @@ impl Builder {
                 Some(built)
             }
             // call = ${ call_body ~ (unit_gap ~ unit)? }
-            // call_body = !{ callee ~ "(" ~ call_args? ~ rparen }, callee = { kw_der | ident }
+            // call_body = !{ callee ~ "(" ~ call_args? ~ rparen }, callee = { kw_der | kw_discrete | ident }
             Rule::call => {
                 let body = children.take("the call");
                 let unit = children.next().map(|unit_pair| self.unit(unit_pair));

@@ -298,7 +298,7 @@ impl fmt::Display for DistributionError {
             Self::TruncationMassTooSmall { lo, hi, mass } => write!(
                 f,
                 "the truncation interval [{lo}, {hi}] holds a probability of {mass} under the \
-                 base law, below the minimum {MIN_TRUNCATED_MASS}: the law almost never takes \
+                 base law, below the minimum {MIN_TRUNCATED_MASS:e}: the law almost never takes \
                  a value there"
             ),
         }

@@ -58,7 +58,7 @@ pub struct SampleResult {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FailedSample {
     pub index: u64,
-    /// The work cycle (from 0) that failed.
+    /// The work cycle (from 1) that failed.
     pub cycle: u32,
     pub reason: String,
     /// The factors drawn up to the failure (SI), as in [`SampleResult::factors`].
@@ -117,7 +117,8 @@ pub struct Accumulators {
     pub histograms: Vec<Option<Histogram>>,
     /// Per rainflow count, over the completed samples.
     pub rainflows: Vec<RainflowMatrix>,
-    /// Per factor, every value drawn (a per-cycle factor once per cycle), all samples.
+    /// Per factor, every value drawn (a per-cycle factor once per cycle) in the completed
+    /// samples.
     pub factors: Vec<ScalarStats>,
     /// The failed samples with the lowest indices.
     pub failures: Vec<FailedSample>,
@@ -194,6 +195,12 @@ impl Accumulators {
         self.n_rejected_steps += result.stats.n_rejected_steps;
         self.n_rhs_evals += result.stats.n_rhs_evals;
         self.n_events += result.stats.n_events;
+        if let Some(failure) = &result.failure {
+            self.n_failed += 1;
+            self.failures.push(failure.clone());
+            self.trim_failures();
+            return;
+        }
         let per_cycle: Vec<usize> = (0..plan.factors.len())
             .filter(|&k| plan.factors[k].per_cycle)
             .collect();
@@ -210,24 +217,15 @@ impl Accumulators {
                 self.factors[k].add(v);
             }
         }
-        match &result.failure {
-            Some(failure) => {
-                self.n_failed += 1;
-                self.failures.push(failure.clone());
-                self.trim_failures();
+        for (k, &v) in result.values.iter().enumerate() {
+            self.summaries[k].add(v);
+            if let Some(h) = &mut self.histograms[k] {
+                h.add(v);
             }
-            None => {
-                for (k, &v) in result.values.iter().enumerate() {
-                    self.summaries[k].add(v);
-                    if let Some(h) = &mut self.histograms[k] {
-                        h.add(v);
-                    }
-                }
-                for (matrix, list) in self.rainflows.iter_mut().zip(cycles) {
-                    for cycle in list {
-                        matrix.add(cycle);
-                    }
-                }
+        }
+        for (matrix, list) in self.rainflows.iter_mut().zip(cycles) {
+            for cycle in list {
+                matrix.add(cycle);
             }
         }
     }
@@ -337,8 +335,12 @@ impl<'m> Sampler<'m> {
         sink: &mut dyn FnMut(&SampleResult),
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<bool, String> {
+        // More threads than samples would only sit idle (and a huge count would take long to
+        // start).
+        let n_indices = indices.end.saturating_sub(indices.start).max(1);
+        let threads = (self.settings.threads.max(1) as u64).min(n_indices) as usize;
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(self.settings.threads.max(1))
+            .num_threads(threads)
             .build()
             .map_err(|e| format!("cannot start {} threads: {e}", self.settings.threads))?;
         let mut start = indices.start;
@@ -360,9 +362,7 @@ impl<'m> Sampler<'m> {
                             }
                             let mut result = self.run_sample(worker, index, None);
                             let cycles = worker.watcher.finish(&mut worker.values).to_vec();
-                            if result.failure.is_none() {
-                                result.values.clone_from(&worker.values);
-                            }
+                            self.take_values(&mut result, &worker.values);
                             progress(1);
                             Some((result, cycles))
                         },
@@ -398,10 +398,33 @@ impl<'m> Sampler<'m> {
         let mut worker = self.worker(solver);
         let mut result = self.run_sample(&mut worker, index, Some(observer));
         let _ = worker.watcher.finish(&mut worker.values);
-        if result.failure.is_none() {
-            result.values = worker.values.clone();
-        }
+        self.take_values(&mut result, &worker.values);
         result
+    }
+
+    /// A completed sample's summaries; one that is not a finite number fails the sample (a
+    /// NaN or an infinity in what it watched), since no statistic can take it.
+    fn take_values(&self, result: &mut SampleResult, values: &[f64]) {
+        if result.failure.is_some() {
+            return;
+        }
+        let bad = self
+            .plan
+            .summaries
+            .iter()
+            .zip(values)
+            .find(|(_, v)| !v.is_finite());
+        match bad {
+            Some((spec, value)) => {
+                result.failure = Some(FailedSample {
+                    index: result.index,
+                    cycle: self.plan.cycles.max(1),
+                    reason: format!("summary `{}` is {value}, not a finite number", spec.name),
+                    factors: result.factors.clone(),
+                });
+            }
+            None => result.values = values.to_vec(),
+        }
     }
 
     fn worker(&self, solver: Box<dyn Solver>) -> Worker<'m> {
@@ -471,7 +494,7 @@ impl<'m> Sampler<'m> {
                 Err(error) => {
                     failure = Some(FailedSample {
                         index,
-                        cycle,
+                        cycle: cycle + 1,
                         reason: error.to_string(),
                         factors: Vec::new(),
                     });
@@ -515,7 +538,7 @@ impl<'m> Sampler<'m> {
                     add_stats(&mut stats, &f.stats);
                     failure = Some(FailedSample {
                         index,
-                        cycle,
+                        cycle: cycle + 1,
                         reason: f.error.describe(&self.y_names),
                         factors: Vec::new(),
                     });

@@ -22,11 +22,13 @@
 //! What is approximate:
 //!
 //! - Quantiles ([`QuantileSketch`], type-7 definition as in numpy): exact while the sketch
-//!   holds at most `max_buckets` (default 2048) distinct values. Beyond that, neighbouring
+//!   holds at most `max_buckets` (default 4096) distinct values. Beyond that, neighbouring
 //!   f64 values share buckets, and a quantile is off by at most the width of the buckets it is
 //!   read from ([`QuantileSketch::quantile_error_bound`]). Bucket widths are relative to the
 //!   value: with 2048 buckets, values spread over a factor of 10 get buckets 0.2 % wide, values
 //!   1000 ± 0.1 buckets 1.2e-4 wide (1.2e-7 relative); typical errors are a fraction of that.
+//!   Values spanning zero spread the buckets over many binades on both sides: coarser. Exact
+//!   zeros are counted apart and read back as exactly 0.
 //!   [`QuantileSketch::max_relative_width`] states it for a given sketch.
 //! - [`Histogram::from_sketch`] spreads each sketch bucket uniformly over the histogram bins
 //!   (exact while the sketch is exact). Histograms with bins fixed in advance are exact.

@@ -31,8 +31,8 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-/// Default bucket limit: 2048 buckets of two u64 each, 32 KiB.
-pub const DEFAULT_MAX_BUCKETS: usize = 2048;
+/// Default bucket limit: 4096 buckets of two u64 each, 64 KiB.
+pub const DEFAULT_MAX_BUCKETS: usize = 4096;
 
 /// The sign bit of an f64 / the top bit of a key.
 const SIGN_BIT: u64 = 1 << 63;
@@ -164,6 +164,10 @@ pub struct QuantileSketch {
     extreme_keys: Option<(u64, u64)>,
     /// `key >> shift` → number of values.
     buckets: BTreeMap<u64, u64>,
+    /// How many of the values are exactly zero. Zeros are common (a time above a level that
+    /// is never reached) and zero's key is the first of its bucket, so quantiles that fall on
+    /// them come out exactly 0 however coarse the bucket.
+    zeros: u64,
 }
 
 impl Default for QuantileSketch {
@@ -181,6 +185,7 @@ impl QuantileSketch {
             n: 0,
             extreme_keys: None,
             buckets: BTreeMap::new(),
+            zeros: 0,
         }
     }
 
@@ -193,6 +198,9 @@ impl QuantileSketch {
         let count = self.buckets.entry(key >> self.shift).or_insert(0);
         *count = count.saturating_add(1);
         self.n = self.n.saturating_add(1);
+        if value == 0.0 {
+            self.zeros = self.zeros.saturating_add(1);
+        }
         self.extreme_keys = Some(match self.extreme_keys {
             Some((min_key, max_key)) => (min_key.min(key), max_key.max(key)),
             None => (key, key),
@@ -221,6 +229,7 @@ impl QuantileSketch {
             *bucket = bucket.saturating_add(*count);
         }
         self.n = self.n.saturating_add(other.n);
+        self.zeros = self.zeros.saturating_add(other.zeros);
         self.extreme_keys = Some(match self.extreme_keys {
             Some((min_key, max_key)) => (min_key.min(other_min), max_key.max(other_max)),
             None => (other_min, other_max),
@@ -265,16 +274,36 @@ impl QuantileSketch {
         self.extreme_keys.map(|(_, max_key)| value_of(max_key))
     }
 
-    /// The occupied buckets in increasing order of value.
+    /// The occupied buckets in increasing order of value; the zeros are a bucket of their own.
     pub fn buckets(&self) -> impl Iterator<Item = SketchBucket> + '_ {
-        self.buckets.iter().map(|(index, count)| {
+        self.buckets.iter().flat_map(|(index, count)| {
             let (lower, upper) = self.bucket_bounds(*index);
-            SketchBucket {
-                lower,
+            let zeros = self.zeros_in(*index);
+            let zero_part = (zeros > 0).then_some(SketchBucket {
+                lower: 0.0,
+                upper: 0.0,
+                count: zeros,
+            });
+            let rest = (*count > zeros).then(|| SketchBucket {
+                lower: if zeros > 0 {
+                    f64::from_bits(1).max(lower)
+                } else {
+                    lower
+                },
                 upper,
-                count: *count,
-            }
+                count: *count - zeros,
+            });
+            zero_part.into_iter().chain(rest)
         })
+    }
+
+    /// The zeros in bucket `index`: all of them in zero's bucket, none elsewhere.
+    fn zeros_in(&self, index: u64) -> u64 {
+        if index == key_of(0.0) >> self.shift {
+            self.zeros
+        } else {
+            0
+        }
     }
 
     /// The largest `(upper - lower) / max(|lower|, |upper|)` over the occupied buckets: how
@@ -360,18 +389,21 @@ impl QuantileSketch {
             return OrderStatistic::exact(max);
         }
         let mut before = 0u64;
-        for (index, count) in &self.buckets {
-            if rank < before + count {
-                let (lower, upper) = self.bucket_bounds(*index);
+        for bucket in self.buckets() {
+            if rank < before + bucket.count {
                 let position_in_bucket = (rank - before) as f64 + 0.5;
-                let estimate = lerp(lower, upper, position_in_bucket / *count as f64);
+                let estimate = lerp(
+                    bucket.lower,
+                    bucket.upper,
+                    position_in_bucket / bucket.count as f64,
+                );
                 return OrderStatistic {
                     estimate,
-                    lower,
-                    upper,
+                    lower: bucket.lower,
+                    upper: bucket.upper,
                 };
             }
-            before += count;
+            before += bucket.count;
         }
         // Only reachable if the counts did not add up to n, which the constructors exclude.
         OrderStatistic::exact(max)
@@ -489,6 +521,8 @@ struct SketchRepr {
     #[serde(with = "super::exact_f64::option")]
     max: Option<f64>,
     buckets: Vec<(u64, u64)>,
+    #[serde(default)]
+    zeros: u64,
 }
 
 impl From<QuantileSketch> for SketchRepr {
@@ -500,6 +534,7 @@ impl From<QuantileSketch> for SketchRepr {
             min: sketch.min(),
             max: sketch.max(),
             buckets: sketch.buckets.into_iter().collect(),
+            zeros: sketch.zeros,
         }
     }
 }
@@ -571,12 +606,25 @@ impl TryFrom<SketchRepr> for QuantileSketch {
             }
             _ => return invalid("minimum, maximum and buckets disagree on emptiness".to_string()),
         };
+        let zero_bucket = key_of(0.0) >> repr.shift;
+        let in_zero_bucket = repr
+            .buckets
+            .iter()
+            .find(|(index, _)| *index == zero_bucket)
+            .map_or(0, |(_, count)| *count);
+        if repr.zeros > in_zero_bucket {
+            return invalid(format!(
+                "{} zeros but {in_zero_bucket} values in zero's bucket",
+                repr.zeros
+            ));
+        }
         Ok(QuantileSketch {
             config: repr.config,
             shift: repr.shift,
             n: repr.n,
             extreme_keys,
             buckets: repr.buckets.into_iter().collect(),
+            zeros: repr.zeros,
         })
     }
 }
@@ -661,6 +709,28 @@ mod tests {
             assert_eq!(value_of(key_of(value)).to_bits(), value.to_bits());
         }
         assert_eq!(key_of(-0.0), key_of(0.0));
+    }
+
+    #[test]
+    fn quantiles_on_zeros_are_exactly_zero_in_a_coarse_sketch() {
+        // Three quarters zeros, the rest spread over many binades: the sketch coarsens until
+        // zero shares its bucket with tiny positive values, and still reads zeros as zeros.
+        let mut values = vec![0.0; 3000];
+        let mut state = 11;
+        values.extend((0..1000).map(|_| 10f64.powf(uniform(&mut state) * 40.0 - 20.0)));
+        let sketch = sketch_of(&values, 16);
+        assert!(sketch.shift() > 50, "coarse enough to share zero's bucket");
+        for p in [0.0, 0.3, 0.5, 0.74] {
+            assert_eq!(sketch.quantile(p).expect("quantile"), 0.0, "p = {p}");
+        }
+        assert!(sketch.quantile(0.9).expect("quantile") > 0.0);
+        let zero_bucket = sketch
+            .buckets()
+            .find(|b| b.upper == 0.0)
+            .expect("a zero bucket");
+        assert_eq!(zero_bucket.count, 3000);
+        let total: u64 = sketch.buckets().map(|b| b.count).sum();
+        assert_eq!(total, 4000);
     }
 
     #[test]
@@ -849,13 +919,20 @@ mod tests {
                     upper: 0.0,
                     count: 2
                 },
+                // The zeros are a bucket of their own.
                 SketchBucket {
                     lower: 0.0,
+                    upper: 0.0,
+                    count: 3
+                },
+                SketchBucket {
+                    lower: f64::from_bits(1),
                     upper: 7.0,
-                    count: 5
+                    count: 2
                 },
             ]
         );
+        assert_eq!(coarse.quantile(0.5), Ok(0.0));
         assert_eq!(coarse.quantile(0.0), Ok(-3.0));
         assert_eq!(coarse.quantile(1.0), Ok(7.0));
     }
@@ -894,7 +971,7 @@ mod tests {
         let error = sketch.merge(&other).expect_err("configs differ");
         assert_eq!(
             error.to_string(),
-            "cannot merge quantile sketches with max_buckets 2048 and 10"
+            "cannot merge quantile sketches with max_buckets 4096 and 10"
         );
     }
 
