@@ -8,7 +8,7 @@
 use std::ops::Range;
 use std::path::Path;
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -63,7 +63,9 @@ pub fn write_figure<F: Figure>(figure: &F, path: &Path, format: PlotFormat) -> R
                 figure.draw(&root)?;
                 root.present().map_err(drawing_error)?;
             }
-            std::fs::write(path, svg).with_context(|| format!("cannot write {}", path.display()))
+            // A failed write is an output error (exit 1), not a usage error.
+            std::fs::write(path, svg)
+                .map_err(|e| crate::run::OutputError::wrap(path.display().to_string(), e))
         }
         PlotFormat::Png => {
             let drawn = (|| -> Result<()> {
@@ -77,7 +79,7 @@ pub fn write_figure<F: Figure>(figure: &F, path: &Path, format: PlotFormat) -> R
                 // The backend saves what it has when dropped; a half-drawn plot is no plot.
                 let _ = std::fs::remove_file(path);
             }
-            drawn.with_context(|| format!("cannot write {}", path.display()))
+            drawn.map_err(|e| crate::run::OutputError::wrap(path.display().to_string(), e))
         }
     }
 }
