@@ -29,15 +29,20 @@ use crate::summary::{self, Header, Shard, Summary, Unit};
 /// Set by Ctrl-C: no new sample starts.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
+/// The samples file being written, removed if a second Ctrl-C ends the process.
+static TEMPORARY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+
 /// Samples per batch and thread: results are folded and written batch by batch.
 const BATCH_PER_THREAD: u64 = 64;
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    if args.energy {
+        bail!("`--energy` belongs to a single run, not to a Monte-Carlo one");
+    }
     if args.replay_sample.is_none() {
         let single_run_only = [
             (args.output.is_some(), "-o"),
             (args.events.is_some(), "--events"),
-            (args.energy, "--energy"),
         ];
         if let Some((_, option)) = single_run_only.iter().find(|(given, _)| *given) {
             bail!(
@@ -72,6 +77,8 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         Some(k) => k,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    // More threads than samples would sit idle; the count reported is the one used.
+    let threads = (threads as u64).min(n_samples.max(1)) as usize;
     let settings = Settings {
         seed,
         t_end: setup.t_end,
@@ -134,8 +141,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 
     // Ctrl-C, or SIGTERM from a batch system's time limit: stop starting samples and write
     // what is done. A second one ends the process at once.
+    let _ = TEMPORARY.set(samples_temp.clone());
     let _ = ctrlc::set_handler(|| {
         if INTERRUPTED.swap(true, Ordering::Relaxed) {
+            if let Some(temp) = TEMPORARY.get() {
+                let _ = std::fs::remove_file(temp);
+            }
             std::process::exit(130);
         }
     });
@@ -178,12 +189,31 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 
     // Trajectories are reruns: after an interruption there is no time for them.
     let kept = if finished {
-        keep_trajectories(args, system, &model, &sampler, &dir, range.clone())?
+        keep_trajectories(
+            args,
+            system,
+            &model,
+            &sampler,
+            &dir,
+            range.clone(),
+            n_samples,
+        )?
     } else {
+        if args.keep_trajectories > 0 {
+            eprintln!(
+                "note: no trajectories written: they are reruns after the statistics, and the run was interrupted"
+            );
+        }
         0
     };
+    let has_stop = model.events().iter().any(|e| {
+        e.actions
+            .iter()
+            .any(|a| matches!(a, emtm_runtime::model::hybrid::Action::Stop { .. }))
+    });
     print_summary(
         &summary,
+        has_stop,
         wall,
         threads,
         &summary_path,
@@ -460,6 +490,7 @@ fn keep_trajectories(
     sampler: &Sampler<'_>,
     dir: &Path,
     range: std::ops::Range<u64>,
+    n_samples: u64,
 ) -> Result<u64> {
     let n = args.keep_trajectories.min(range.end - range.start);
     if n == 0 {
@@ -468,7 +499,8 @@ fn keep_trajectories(
     let trajectories = dir.join("trajectories");
     std::fs::create_dir_all(&trajectories)
         .with_context(|| format!("cannot create {}", trajectories.display()))?;
-    let width = (range.end.max(1) - 1).to_string().len().max(5);
+    // Padded for the whole run's indices, so that shards name a sample as a single run does.
+    let width = (n_samples.max(1) - 1).to_string().len().max(5);
     for index in range.start..range.start + n {
         let path = trajectories.join(format!("sample-{index:0width$}.csv"));
         let mut bytes = Vec::new();
@@ -599,8 +631,10 @@ fn replay(
     }
 }
 
+#[expect(clippy::too_many_arguments, reason = "one line of output per argument")]
 fn print_summary(
     summary: &Summary,
+    has_stop: bool,
     wall: f64,
     threads: usize,
     summary_path: &Path,
@@ -675,6 +709,15 @@ fn print_summary(
             "  ... {} more failures in {}",
             summary.failed - 5,
             samples_path.display()
+        );
+    }
+    let n_cycles = summary.header.plan.cycles as u64 * (summary.completed - summary.failed);
+    if summary.work.cycles_at_t_end > 0 && has_stop {
+        eprintln!(
+            "warning: {} of {} cycles ran to t_end = {} s instead of ending by a `stop` (a condition that already held at a cycle's start does not fire)",
+            summary.work.cycles_at_t_end,
+            n_cycles,
+            Number(summary.header.t_end)
         );
     }
     if interrupted {

@@ -70,6 +70,7 @@ pub struct Summary {
     pub shard: Option<Shard>,
     /// Not every sample of the run (or of the shard) ran: interrupted, or shards missing.
     pub partial: bool,
+    /// Samples run, the failed ones included; the statistics are over `completed - failed`.
     pub completed: u64,
     pub failed: u64,
     pub factors: Vec<QuantityReport>,
@@ -88,6 +89,8 @@ pub struct Work {
     pub rejected_steps: u64,
     pub rhs_evaluations: u64,
     pub events: u64,
+    /// Cycles of the completed samples that reached `t_end` instead of a `stop` action.
+    pub cycles_at_t_end: u64,
 }
 
 /// Statistics of one quantity over the samples, in its unit.
@@ -247,6 +250,7 @@ impl Summary {
                 rejected_steps: state.n_rejected_steps,
                 rhs_evaluations: state.n_rhs_evals,
                 events: state.n_events,
+                cycles_at_t_end: state.n_cycles_at_t_end,
             },
             header,
             shard,
@@ -390,16 +394,23 @@ pub fn read(path: &Path) -> Result<Summary> {
     Ok(summary)
 }
 
-/// The name of the first header field in which `a` and `b` differ.
+/// The header fields in which `a` and `b` differ, as "`seed`" or "`atol`, `rtol`".
 fn first_difference(a: &Header, b: &Header) -> String {
     let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
         (serde_json::to_value(a), serde_json::to_value(b))
     else {
-        return "headers".into();
+        return "`headers`".into();
     };
-    a.iter()
-        .find(|(key, value)| b.get(*key) != Some(*value))
-        .map_or("headers".into(), |(key, _)| key.clone())
+    let differing: Vec<String> = a
+        .iter()
+        .filter(|(key, value)| b.get(*key) != Some(*value))
+        .map(|(key, _)| format!("`{key}`"))
+        .collect();
+    if differing.is_empty() {
+        "`headers`".into()
+    } else {
+        differing.join(", ")
+    }
 }
 
 /// `emtm merge`: the shards' states combined, checked to come from one run.
@@ -414,7 +425,7 @@ pub fn merge(args: &MergeArgs) -> Result<std::process::ExitCode> {
     for (path, shard) in &shards[1..] {
         if shard.header != header {
             bail!(
-                "{} and {} come from different runs: their `{}` differ",
+                "{} and {} come from different runs: their {} differ",
                 first_path.display(),
                 path.display(),
                 first_difference(&header, &shard.header)

@@ -216,7 +216,9 @@ pub fn read_text(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
-/// The `*.csv` files directly in `directory`, sorted by name.
+/// The `*.csv` files directly in `directory`, sorted by name; a Monte-Carlo run's
+/// `samples.csv` (one row per sample, not a trajectory) is left out, so that a results
+/// directory can be given as it is.
 pub fn csv_files_in(directory: &Path) -> Result<Vec<PathBuf>> {
     let entries = std::fs::read_dir(directory)
         .with_context(|| format!("cannot read the directory {}", directory.display()))?;
@@ -228,7 +230,11 @@ pub fn csv_files_in(directory: &Path) -> Result<Vec<PathBuf>> {
         let is_csv = path
             .extension()
             .is_some_and(|extension| extension.eq_ignore_ascii_case("csv"));
-        if is_csv && path.is_file() {
+        let is_samples_table = path
+            .file_name()
+            .and_then(|name| name.to_str())
+            .is_some_and(|name| name == "samples.csv" || name.starts_with("samples-shard-"));
+        if is_csv && path.is_file() && !is_samples_table {
             files.push(path);
         }
     }

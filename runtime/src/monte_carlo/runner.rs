@@ -52,6 +52,8 @@ pub struct SampleResult {
     pub values: Vec<f64>,
     pub failure: Option<FailedSample>,
     pub stats: Stats,
+    /// Cycles that reached `t_end` rather than ending by a `stop` action.
+    pub cycles_at_t_end: u32,
 }
 
 /// A sample that could not be completed.
@@ -126,6 +128,8 @@ pub struct Accumulators {
     pub n_rejected_steps: u64,
     pub n_rhs_evals: u64,
     pub n_events: u64,
+    /// Cycles (of completed samples) that ran to `t_end` instead of ending by a `stop`.
+    pub n_cycles_at_t_end: u64,
 }
 
 impl Accumulators {
@@ -185,6 +189,7 @@ impl Accumulators {
             n_rejected_steps: 0,
             n_rhs_evals: 0,
             n_events: 0,
+            n_cycles_at_t_end: 0,
         })
     }
 
@@ -201,6 +206,7 @@ impl Accumulators {
             self.trim_failures();
             return;
         }
+        self.n_cycles_at_t_end += u64::from(result.cycles_at_t_end);
         let per_cycle: Vec<usize> = (0..plan.factors.len())
             .filter(|&k| plan.factors[k].per_cycle)
             .collect();
@@ -266,6 +272,7 @@ impl Accumulators {
         self.n_rejected_steps += other.n_rejected_steps;
         self.n_rhs_evals += other.n_rhs_evals;
         self.n_events += other.n_events;
+        self.n_cycles_at_t_end += other.n_cycles_at_t_end;
         Ok(())
     }
 
@@ -487,6 +494,7 @@ impl<'m> Sampler<'m> {
         let mut stats = Stats::default();
         let mut failure = None;
         let mut time_offset = 0.0;
+        let mut cycles_at_t_end = 0;
         for cycle in 0..self.plan.cycles.max(1) {
             self.draw(worker, &mut stream, true, &mut factors);
             let mut system = match MechanicalSystem::new(self.model, &worker.params) {
@@ -513,6 +521,7 @@ impl<'m> Sampler<'m> {
                         watcher: &mut worker.watcher,
                         extra,
                         time_offset,
+                        seq_offset: stats.n_events,
                     };
                     worker.solver.integrate(
                         &mut system,
@@ -533,7 +542,12 @@ impl<'m> Sampler<'m> {
                 ),
             };
             match outcome {
-                Ok(outcome) => add_stats(&mut stats, &outcome.stats),
+                Ok(outcome) => {
+                    add_stats(&mut stats, &outcome.stats);
+                    if outcome.events.stop.is_none() {
+                        cycles_at_t_end += 1;
+                    }
+                }
                 Err(f) => {
                     add_stats(&mut stats, &f.stats);
                     failure = Some(FailedSample {
@@ -556,6 +570,7 @@ impl<'m> Sampler<'m> {
             values: Vec::new(),
             failure,
             stats,
+            cycles_at_t_end,
         }
     }
 }
@@ -571,11 +586,14 @@ fn add_stats(total: &mut Stats, more: &Stats) {
     total.n_root_evals += more.n_root_evals;
 }
 
-/// The watcher and a second observer, which sees times shifted to run on across cycles.
+/// The watcher and a second observer, which sees times (and event numbers) run on across
+/// cycles.
 struct Tee<'a, 'm> {
     watcher: &'a mut SampleWatcher<'m>,
     extra: &'a mut dyn Observer,
     time_offset: f64,
+    /// Events of the earlier cycles.
+    seq_offset: u64,
 }
 
 impl Observer for Tee<'_, '_> {
@@ -590,6 +608,9 @@ impl Observer for Tee<'_, '_> {
 
     fn event(&mut self, record: &EventRecord) {
         self.watcher.event(record);
-        self.extra.event(record);
+        let mut shifted = record.clone();
+        shifted.time += self.time_offset;
+        shifted.seq += self.seq_offset;
+        self.extra.event(&shifted);
     }
 }
