@@ -42,6 +42,8 @@ pub struct QuantityFigure {
     pub thresholds: Vec<(f64, String)>,
     /// Fitted laws that are not drawn (unknown or invalid), for a note.
     pub skipped_fits: Vec<String>,
+    /// The smallest and largest value, so that values outside declared classes stay in view.
+    pub extent: Option<(f64, f64)>,
 }
 
 /// What a quantity is in the summary: decides the file name prefix and the title.
@@ -166,17 +168,21 @@ pub fn quantity_figure(
         mean,
         thresholds,
         skipped_fits,
+        extent: quantity.min.zip(quantity.max),
     })
 }
 
 impl QuantityFigure {
-    /// The x range: the classes, the mean and the thresholds, with a small margin.
+    /// The x range: the classes, the values' extent, the mean and the thresholds, with a
+    /// small margin.
     fn x_range(&self) -> std::ops::Range<f64> {
         let edges = self.bars.iter().flat_map(|bar| [bar.lo, bar.hi]);
+        let extent = self.extent.iter().flat_map(|(lo, hi)| [*lo, *hi]);
         let marks = self.mean.iter().map(|(mean, _)| *mean);
         let thresholds = self.thresholds.iter().map(|(threshold, _)| *threshold);
-        let (lo, hi) = super::figure::finite_extent(edges.chain(marks).chain(thresholds))
-            .unwrap_or((0.0, 1.0));
+        let (lo, hi) =
+            super::figure::finite_extent(edges.chain(extent).chain(marks).chain(thresholds))
+                .unwrap_or((0.0, 1.0));
         padded_range(lo, hi, 0.03)
     }
 }

@@ -369,7 +369,8 @@ impl<'m> Sampler<'m> {
                             }
                             let mut result = self.run_sample(worker, index, None);
                             let cycles = worker.watcher.finish(&mut worker.values).to_vec();
-                            self.take_values(&mut result, &worker.values);
+                            let bad_cycle = worker.watcher.first_non_finite_cycle();
+                            self.take_values(&mut result, &worker.values, bad_cycle);
                             progress(1);
                             Some((result, cycles))
                         },
@@ -405,13 +406,14 @@ impl<'m> Sampler<'m> {
         let mut worker = self.worker(solver);
         let mut result = self.run_sample(&mut worker, index, Some(observer));
         let _ = worker.watcher.finish(&mut worker.values);
-        self.take_values(&mut result, &worker.values);
+        let bad_cycle = worker.watcher.first_non_finite_cycle();
+        self.take_values(&mut result, &worker.values, bad_cycle);
         result
     }
 
     /// A completed sample's summaries; one that is not a finite number fails the sample (a
     /// NaN or an infinity in what it watched), since no statistic can take it.
-    fn take_values(&self, result: &mut SampleResult, values: &[f64]) {
+    fn take_values(&self, result: &mut SampleResult, values: &[f64], bad_cycle: Option<u32>) {
         if result.failure.is_some() {
             return;
         }
@@ -425,7 +427,7 @@ impl<'m> Sampler<'m> {
             Some((spec, value)) => {
                 result.failure = Some(FailedSample {
                     index: result.index,
-                    cycle: self.plan.cycles.max(1),
+                    cycle: bad_cycle.unwrap_or(self.plan.cycles.max(1)),
                     reason: format!("summary `{}` is {value}, not a finite number", spec.name),
                     factors: result.factors.clone(),
                 });

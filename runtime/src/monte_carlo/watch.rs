@@ -35,6 +35,9 @@ pub struct SampleWatcher<'m> {
     last_t: f64,
     n_rows: u64,
     n_events: u64,
+    /// The current cycle (from 1) and the first in which a summarized value was not finite.
+    cycle: u32,
+    first_non_finite_cycle: Option<u32>,
 }
 
 /// One summary's running value.
@@ -81,6 +84,8 @@ impl<'m> SampleWatcher<'m> {
             last_t: 0.0,
             n_rows: 0,
             n_events: 0,
+            cycle: 1,
+            first_non_finite_cycle: None,
         }
     }
 
@@ -103,10 +108,13 @@ impl<'m> SampleWatcher<'m> {
         self.last_y.clear();
         self.n_rows = 0;
         self.n_events = 0;
+        self.cycle = 1;
+        self.first_non_finite_cycle = None;
     }
 
     /// A new cycle starts: time integrals do not bridge the gap between cycles.
     pub fn start_cycle(&mut self) {
+        self.cycle += 1;
         self.duration += self.last_t - self.cycle_start;
         self.previous_t = None;
         self.cycle_start = 0.0;
@@ -116,6 +124,11 @@ impl<'m> SampleWatcher<'m> {
     /// The state at the last recorded instant.
     pub fn last_state(&self) -> &[f64] {
         &self.last_y
+    }
+
+    /// The first cycle (from 1) in which a summarized value was NaN or infinite.
+    pub fn first_non_finite_cycle(&self) -> Option<u32> {
+        self.first_non_finite_cycle
     }
 
     /// Simulated time of the current cycle so far.
@@ -200,6 +213,9 @@ impl Observer for SampleWatcher<'_> {
             };
             let v = self.monitors[m];
             let v0 = self.previous[m];
+            if !v.is_finite() && self.first_non_finite_cycle.is_none() {
+                self.first_non_finite_cycle = Some(self.cycle);
+            }
             match running.reducer {
                 // `f64::max` would skip a NaN; a NaN value must reach the statistics.
                 Reducer::Max if v.is_nan() || v > running.value => running.value = v,
