@@ -28,6 +28,24 @@ fn run_ok(args: &[&str]) -> std::process::Output {
     out
 }
 
+/// Run the oscillator's Monte Carlo into a fresh scratch directory `name`, with `args` added.
+fn run_oscillator(name: &str, samples: &str, args: &[&str]) -> PathBuf {
+    let dir = scratch(name);
+    let dir_text = dir.display().to_string();
+    let mut all = vec![
+        "run",
+        OSCILLATOR,
+        "--results",
+        &dir_text,
+        "--samples",
+        samples,
+        "--quiet",
+    ];
+    all.extend_from_slice(args);
+    run_ok(&all);
+    dir
+}
+
 fn summary(dir: &Path, file: &str) -> Value {
     let text = std::fs::read_to_string(dir.join(file)).expect("summary written");
     serde_json::from_str(&text).expect("summary is JSON")
@@ -209,17 +227,7 @@ fn exact_time_above(a: f64, omega: f64, level: f64, t_end: f64) -> f64 {
 
 #[test]
 fn each_sample_row_holds_its_exact_reductions() {
-    let dir = scratch("per-sample");
-    let dir_text = dir.display().to_string();
-    run_ok(&[
-        "run",
-        OSCILLATOR,
-        "--results",
-        &dir_text,
-        "--samples",
-        "40",
-        "--quiet",
-    ]);
+    let dir = run_oscillator("per-sample", "40", &[]);
     let csv = std::fs::read_to_string(dir.join("samples.csv")).expect("samples.csv");
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
@@ -266,22 +274,8 @@ fn each_sample_row_holds_its_exact_reductions() {
 
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
-    let one = scratch("threads-1");
-    let two = scratch("threads-2");
-    for (dir, threads) in [(&one, "1"), (&two, "2")] {
-        let dir_text = dir.display().to_string();
-        run_ok(&[
-            "run",
-            OSCILLATOR,
-            "--results",
-            &dir_text,
-            "--samples",
-            "300",
-            "--threads",
-            threads,
-            "--quiet",
-        ]);
-    }
+    let one = run_oscillator("threads-1", "300", &["--threads", "1"]);
+    let two = run_oscillator("threads-2", "300", &["--threads", "2"]);
     for file in ["summary.json", "samples.csv"] {
         let a = std::fs::read(one.join(file)).expect("read");
         let b = std::fs::read(two.join(file)).expect("read");
@@ -359,17 +353,7 @@ fn merged_shards_equal_one_run() {
 
 #[test]
 fn a_replayed_sample_reproduces_its_row() {
-    let dir = scratch("replay");
-    let dir_text = dir.display().to_string();
-    run_ok(&[
-        "run",
-        OSCILLATOR,
-        "--results",
-        &dir_text,
-        "--samples",
-        "20",
-        "--quiet",
-    ]);
+    let dir = run_oscillator("replay", "20", &[]);
     let csv = std::fs::read_to_string(dir.join("samples.csv")).expect("samples.csv");
     let row: Vec<&str> = csv
         .lines()

@@ -92,18 +92,11 @@ pub(crate) mod vec {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::monte_carlo::stats::test_numbers::splitmix64;
     use serde::de::IntoDeserializer;
     use serde::de::value::{Error as ValueError, StrDeserializer};
 
     /// SplitMix64 (Steele, Lea, Flood 2014): deterministic test bit patterns.
-    fn splitmix64(state: &mut u64) -> u64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
     #[test]
     fn every_bit_pattern_round_trips_through_the_string() {
         let mut state = 7;

@@ -560,20 +560,9 @@ fn parse_hex(text: &str) -> Result<[u64; LIMB_COUNT], &'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::monte_carlo::stats::test_numbers::{below, splitmix64};
 
     /// SplitMix64 (Steele, Lea, Flood 2014): deterministic test data.
-    fn splitmix64(state: &mut u64) -> u64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(state: &mut u64, bound: usize) -> usize {
-        (splitmix64(state) % bound as u64) as usize
-    }
-
     fn shuffle(values: &mut [f64], state: &mut u64) {
         for index in (1..values.len()).rev() {
             values.swap(index, below(state, index + 1));

@@ -462,14 +462,7 @@ pub fn weibull_cdf(x: f64, shape: f64, scale: f64) -> f64 {
 mod tests {
     use super::super::sketch::SketchConfig;
     use super::*;
-
-    fn splitmix64(state: &mut u64) -> u64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
+    use crate::monte_carlo::stats::test_numbers::splitmix64;
 
     /// Uniform in (0, 1): 53 random bits, shifted off zero.
     fn uniform(state: &mut u64) -> f64 {

@@ -320,18 +320,7 @@ impl TryFrom<HistogramRepr> for Histogram {
 mod tests {
     use super::super::sketch::SketchConfig;
     use super::*;
-
-    fn splitmix64(state: &mut u64) -> u64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn uniform(state: &mut u64) -> f64 {
-        (splitmix64(state) >> 11) as f64 * 2f64.powi(-53)
-    }
+    use crate::monte_carlo::stats::test_numbers::uniform;
 
     #[test]
     fn values_land_in_their_bins() {

@@ -50,6 +50,8 @@ pub mod histogram;
 pub mod rainflow;
 pub mod sketch;
 pub mod summary;
+#[cfg(test)]
+mod test_numbers;
 
 pub use exact_sum::{ExactSum, ExactSumError};
 pub use fit::{Fit, FitError, FitParameter, Law, fit_all};

@@ -535,18 +535,7 @@ impl TryFrom<RainflowMatrixRepr> for RainflowMatrix {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn splitmix64(state: &mut u64) -> u64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(state: &mut u64, bound: usize) -> usize {
-        (splitmix64(state) % bound as u64) as usize
-    }
+    use crate::monte_carlo::stats::test_numbers::below;
 
     /// (range, total count) pairs, ranges ascending.
     fn histogram_of(cycles: &[Cycle]) -> Vec<(f64, f64)> {

@@ -505,22 +505,7 @@ impl TryFrom<ScalarStatsRepr> for ScalarStats {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn splitmix64(state: &mut u64) -> u64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn uniform(state: &mut u64) -> f64 {
-        (splitmix64(state) >> 11) as f64 * 2f64.powi(-53)
-    }
-
-    fn below(state: &mut u64, bound: usize) -> usize {
-        (splitmix64(state) % bound as u64) as usize
-    }
+    use crate::monte_carlo::stats::test_numbers::{below, uniform};
 
     fn stats_of(values: &[f64], thresholds: &[f64]) -> ScalarStats {
         let mut stats = ScalarStats::new(thresholds, SketchConfig::default()).expect("valid");
