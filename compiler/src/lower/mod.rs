@@ -56,7 +56,7 @@ pub fn lower_model<'a>(
     let flat = Flat::build(model, context.components, diags);
     let mut lowerer = Lowerer::new(flat, model.name.name.clone(), overrides, context);
     let lowered = lowerer.run().map(|mut lowered| {
-        quote_event_texts(&mut lowered, context.sources);
+        quote_source_texts(&mut lowered, context.sources);
         lowered
     });
     lowerer.check_overrides_used();
@@ -89,7 +89,7 @@ pub fn lower_model<'a>(
 
 /// Event triggers, the values an event log shows and what summaries reduce are quoted as the
 /// user wrote them.
-fn quote_event_texts(lowered: &mut ir::Lowered, sources: &crate::diag::SourceMap) {
+fn quote_source_texts(lowered: &mut ir::Lowered, sources: &crate::diag::SourceMap) {
     let text = |span: Span| -> String {
         let file = sources.get(span.file);
         let raw = file

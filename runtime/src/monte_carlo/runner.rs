@@ -609,7 +609,6 @@ impl Observer for Tee<'_, '_> {
     }
 
     fn event(&mut self, record: &EventRecord) {
-        self.watcher.event(record);
         let mut shifted = record.clone();
         shifted.time += self.time_offset;
         shifted.seq += self.seq_offset;

@@ -6,7 +6,6 @@
 //! Cycles of a sample are concatenated: time integrals add up cycle by cycle, and the load
 //! history rainflow counts is the cycles' histories one after the other.
 
-use crate::events::EventRecord;
 use crate::model::Model;
 use crate::output::{Observer, Sample};
 
@@ -33,8 +32,6 @@ pub struct SampleWatcher<'m> {
     /// The state of the last row (the start of the next cycle).
     last_y: Vec<f64>,
     last_t: f64,
-    n_rows: u64,
-    n_events: u64,
     /// The current cycle (from 1) and the first in which a summarized value was not finite.
     cycle: u32,
     first_non_finite_cycle: Option<u32>,
@@ -82,8 +79,6 @@ impl<'m> SampleWatcher<'m> {
             cycle_start: 0.0,
             last_y: Vec::new(),
             last_t: 0.0,
-            n_rows: 0,
-            n_events: 0,
             cycle: 1,
             first_non_finite_cycle: None,
         }
@@ -106,8 +101,6 @@ impl<'m> SampleWatcher<'m> {
         self.previous_t = None;
         self.duration = 0.0;
         self.last_y.clear();
-        self.n_rows = 0;
-        self.n_events = 0;
         self.cycle = 1;
         self.first_non_finite_cycle = None;
     }
@@ -134,14 +127,6 @@ impl<'m> SampleWatcher<'m> {
     /// Simulated time of the current cycle so far.
     pub fn cycle_time(&self) -> f64 {
         self.last_t - self.cycle_start
-    }
-
-    pub fn n_rows(&self) -> u64 {
-        self.n_rows
-    }
-
-    pub fn n_events(&self) -> u64 {
-        self.n_events
     }
 
     /// The summaries' values for the sample, in plan order, into `values`; and the rainflow
@@ -253,10 +238,5 @@ impl Observer for SampleWatcher<'_> {
         self.last_t = sample.t;
         self.last_y.clear();
         self.last_y.extend_from_slice(sample.y);
-        self.n_rows += 1;
-    }
-
-    fn event(&mut self, _record: &EventRecord) {
-        self.n_events += 1;
     }
 }
