@@ -499,7 +499,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 }
 
 /// Whether `output` names the existing file `source` (through any spelling or link).
-fn same_file(output: &std::path::Path, source: &str) -> bool {
+pub(crate) fn same_file(output: &std::path::Path, source: &str) -> bool {
     match (std::fs::canonicalize(output), std::fs::canonicalize(source)) {
         (Ok(a), Ok(b)) => a == b,
         _ => false,

@@ -95,7 +95,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         );
     }
     if let Some(index) = args.replay_sample {
-        return replay(args, system, &model, &sampler, index, n_samples);
+        return replay(args, &sources, system, &model, &sampler, index, n_samples);
     }
     let header = header(args, system, &sources, &plan, &setup, seed, n_samples);
     let (shard, range) = match &args.shard {
@@ -555,6 +555,7 @@ fn trajectory<'w>(
 
 fn replay(
     args: &RunArgs,
+    sources: &SourceMap,
     system: &System,
     model: &CompiledModel,
     sampler: &Sampler<'_>,
@@ -566,6 +567,19 @@ fn replay(
             "--replay-sample {index}: the run has samples 0 to {}",
             n_samples - 1
         );
+    }
+    for path in args.output.iter().chain(&args.events) {
+        if path.as_os_str() != "-"
+            && let Some((_, file)) = sources
+                .files()
+                .find(|(_, file)| crate::run::same_file(path, &file.name))
+        {
+            bail!(
+                "`{}` would overwrite the model file {}",
+                path.display(),
+                file.name
+            );
+        }
     }
     let out: Box<dyn Write> = match &args.output {
         Some(path) if path.as_os_str() == "-" => Box::new(std::io::stdout().lock()),
