@@ -191,18 +191,21 @@ impl<'a> Lowerer<'a> {
             return;
         };
         let smallest = if name == "seed" { 0.0 } else { 1.0 };
-        let value = self.constant_value(e).filter(|v| {
-            v.fract() == 0.0 && *v >= smallest && *v < MAX_EXACT_INTEGER && !self.has_random(e)
-        });
+        let known = self.constant_value(e).filter(|_| !self.has_random(e));
+        let value = known.filter(|v| v.fract() == 0.0 && *v >= smallest && *v < MAX_EXACT_INTEGER);
         let Some(value) = value else {
             let kind = if name == "seed" {
                 "a non-negative integer"
             } else {
                 "a positive integer"
             };
+            let label = match known {
+                Some(v) => format!("this is {v}"),
+                None => "not a number known before the run".to_string(),
+            };
             self.error(
                 Diagnostic::error("invalid-setting", format!("{what} must be {kind}"))
-                    .primary(property.value.span, "not an integer known before the run"),
+                    .primary(property.value.span, label),
             );
             return;
         };
