@@ -52,6 +52,21 @@ pub fn drawing_error<E: std::error::Error + Send + Sync>(
     anyhow!("cannot draw: {error}")
 }
 
+/// Draw the legend of `chart`'s labelled series, in the upper right corner, as every plot
+/// does.
+pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font((super::font::FONT_FAMILY, TICK_SIZE))
+        .draw()
+        .map_err(drawing_error)
+}
+
 /// Render `figure` into `path` in `format`.
 pub fn write_figure<F: Figure>(figure: &F, path: &Path, format: PlotFormat) -> Result<()> {
     match format {

@@ -8,7 +8,8 @@ use plotters::prelude::*;
 
 use super::density::{DensityBar, FittedLaw, drawable_fits, histogram_density};
 use super::figure::{
-    BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, drawing_error, padded_range,
+    BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error,
+    padded_range,
 };
 use super::font::FONT_FAMILY;
 use super::summary_file::{QuantityReport, SummaryFile};
@@ -293,29 +294,15 @@ impl Figure for QuantityFigure {
                 });
         }
 
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .label_font((FONT_FAMILY, TICK_SIZE))
-            .draw()
-            .map_err(drawing_error)?;
+        draw_legend(&mut chart)?;
         Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
-
     use super::*;
-    use crate::plot::summary_file::parse_summary;
-    use crate::plot::summary_file::tests::CRANE_SUMMARY;
-
-    fn crane() -> SummaryFile {
-        parse_summary(CRANE_SUMMARY.as_bytes(), Path::new("summary.json")).expect("parses")
-    }
+    use crate::plot::summary_file::tests::crane;
 
     #[test]
     fn the_declared_histogram_is_preferred_and_fits_are_ordered() {

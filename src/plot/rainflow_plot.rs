@@ -361,15 +361,8 @@ impl Figure for RainflowFigure {
 
 #[cfg(test)]
 mod tests {
-    use std::path::Path;
-
     use super::*;
-    use crate::plot::summary_file::parse_summary;
-    use crate::plot::summary_file::tests::CRANE_SUMMARY;
-
-    fn crane() -> SummaryFile {
-        parse_summary(CRANE_SUMMARY.as_bytes(), Path::new("summary.json")).expect("parses")
-    }
+    use crate::plot::summary_file::tests::crane;
 
     #[test]
     fn viridis_hits_its_anchors_and_interpolates() {

@@ -10,8 +10,8 @@ use plotters::prelude::*;
 
 use super::band::{BAND_HIGH, BAND_LOW, Band, band, common_grid};
 use super::figure::{
-    BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, drawing_error, finite_extent,
-    padded_range,
+    BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error,
+    finite_extent, padded_range,
 };
 use super::font::FONT_FAMILY;
 use super::names::strip_unit;
@@ -286,14 +286,7 @@ impl Figure for SeriesFigure {
                 });
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .label_font((FONT_FAMILY, TICK_SIZE))
-            .draw()
-            .map_err(drawing_error)?;
+        draw_legend(&mut chart)?;
         Ok(())
     }
 }

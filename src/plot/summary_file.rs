@@ -229,6 +229,11 @@ pub fn parse_summary(bytes: &[u8], source: &Path) -> Result<SummaryFile> {
 pub(crate) mod tests {
     use super::*;
 
+    /// [`CRANE_SUMMARY`] parsed, for the plots' tests.
+    pub(crate) fn crane() -> SummaryFile {
+        parse_summary(CRANE_SUMMARY.as_bytes(), Path::new("summary.json")).expect("parses")
+    }
+
     /// A summary as the producer writes it, cut down by hand, with the fields plots ignore
     /// (`state`, `work`, `quantiles`, ...) kept so that they are shown to be ignored.
     pub(crate) const CRANE_SUMMARY: &str = r#"{
