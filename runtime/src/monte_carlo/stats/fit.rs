@@ -203,9 +203,9 @@ pub fn fit_normal(stats: &ScalarStats) -> Result<Fit, FitError> {
     ))
 }
 
-/// Lognormal law by maximum likelihood: mean and standard deviation (denominator `n`) of ln x,
-/// from the exact log sums. Needs every value > 0.
-pub fn fit_lognormal(stats: &ScalarStats) -> Result<Fit, FitError> {
+/// The number of values, checked to be enough (two) and all positive, as the lognormal and
+/// Weibull laws need.
+fn positive_values(stats: &ScalarStats) -> Result<u64, FitError> {
     let n = stats.n();
     if n < 2 {
         return Err(FitError::TooFewValues { n });
@@ -216,6 +216,13 @@ pub fn fit_lognormal(stats: &ScalarStats) -> Result<Fit, FitError> {
             n,
         });
     }
+    Ok(n)
+}
+
+/// Lognormal law by maximum likelihood: mean and standard deviation (denominator `n`) of ln x,
+/// from the exact log sums. Needs every value > 0.
+pub fn fit_lognormal(stats: &ScalarStats) -> Result<Fit, FitError> {
+    let n = positive_values(stats)?;
     let (Some(mu), Some(sigma)) = (stats.log_mean(), stats.log_population_sd()) else {
         return Err(FitError::TooFewValues { n });
     };
@@ -237,16 +244,7 @@ pub fn fit_lognormal(stats: &ScalarStats) -> Result<Fit, FitError> {
 /// Weibull law by binned maximum likelihood over the sketch buckets (see the module
 /// documentation). Needs every value > 0.
 pub fn fit_weibull(stats: &ScalarStats) -> Result<Fit, FitError> {
-    let n = stats.n();
-    if n < 2 {
-        return Err(FitError::TooFewValues { n });
-    }
-    if !stats.all_positive() {
-        return Err(FitError::NotAllPositive {
-            n_positive: stats.n_positive(),
-            n,
-        });
-    }
+    positive_values(stats)?;
     let sketch = stats.sketch();
     // (ln midpoint, weight) per bucket.
     let points: Vec<(f64, f64)> = sketch
