@@ -44,6 +44,13 @@ impl Dims {
     pub fn n_solved(&self) -> usize {
         3 * self.n_coords + self.n_states
     }
+
+    /// Length of the buffer [`Model::eval_jacobian`] writes:
+    /// `[M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q]`.
+    pub fn n_jacobian(&self) -> usize {
+        let (n, s, y) = (self.n_coords, self.n_states, self.n_y());
+        n * n + n + s + n * y + s * y + n * n * n
+    }
 }
 
 pub trait Model: Send + Sync {
@@ -91,6 +98,32 @@ pub trait Model: Send + Sync {
     /// [`Model::eval_dynamics`] and factors `M` itself, which also makes the error precise.
     /// Only called when [`Model::has_solved_dynamics`] is true.
     fn eval_solved_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        let _ = (t, y, p, out);
+    }
+
+    /// Whether the model implements [`Model::eval_jacobian`]. Implicit solvers difference the
+    /// right-hand side numerically when it does not.
+    fn has_jacobian(&self) -> bool {
+        false
+    }
+
+    /// The derivatives an implicit solver needs, exact (a compiled model derives them
+    /// symbolically), at `(t, y)` for the prepared parameters `p`. Writes (length
+    /// [`Dims::n_jacobian`]), each block row-major:
+    ///
+    /// ```text
+    ///   M        n_coords × n_coords
+    ///   f        n_coords
+    ///   g        n_states
+    ///   ∂f/∂y    n_coords × n_y
+    ///   ∂g/∂y    n_states × n_y
+    ///   ∂M/∂q    n_coords × n_coords × n_coords, entry (i, j, k) = ∂M_ij/∂q_k
+    /// ```
+    ///
+    /// From these the runtime forms the Jacobian of `[q̇, M⁻¹ f, g]`, where
+    /// `∂q̈/∂y = M⁻¹ (∂f/∂y − (∂M/∂y) q̈)` carries the dependence of `M` on `q`.
+    /// Only called when [`Model::has_jacobian`] is true.
+    fn eval_jacobian(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
         let _ = (t, y, p, out);
     }
 

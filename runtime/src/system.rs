@@ -26,6 +26,20 @@ pub trait OdeSystem {
     /// Write `F(t, y)` into `dy`. Both slices have length [`OdeSystem::n`].
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError>;
 
+    /// Whether [`OdeSystem::jacobian`] is implemented. Implicit solvers approximate the
+    /// Jacobian by finite differences of [`OdeSystem::rhs`] when it is not.
+    fn has_jacobian(&self) -> bool {
+        false
+    }
+
+    /// Write the Jacobian `∂F/∂y` at `(t, y)` into `jac` (`n × n`, row-major: entry
+    /// `(i, j)` = `∂F_i/∂y_j` at `i * n + j`). Must not allocate. Only called when
+    /// [`OdeSystem::has_jacobian`] is true.
+    fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut [f64]) -> Result<(), RhsError> {
+        let _ = (t, y, jac);
+        Ok(())
+    }
+
     /// The parameter vector the system is evaluated with right now (for a model: the prepared
     /// parameters, which depend on the discrete values); observers compute outputs with it.
     /// Empty for systems without parameters.
