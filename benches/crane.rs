@@ -1,6 +1,7 @@
 //! The loader crane benchmark: how long `examples/crane.emtm` takes to compile, stage by stage,
 //! and how fast the compiled right-hand side runs next to a hand-written native one
-//! ([`HandCrane`]) and the reference interpreter.
+//! ([`HandCrane`]) and the reference interpreter; and what the exact Jacobian implicit solvers
+//! ask for costs to derive and to evaluate.
 //!
 //! Criterion measures each case first (short measurement times, so the whole run stays under a
 //! minute); a summary table with our own timing loops follows, with the ratios and the peer
@@ -15,7 +16,7 @@ use std::time::{Duration, Instant};
 
 use criterion::Criterion;
 use emtm_compiler::codegen::jit::RawTapeFn;
-use emtm_compiler::compiled::{Backend, CompiledModel};
+use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::pipeline::{System, Timings};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
@@ -45,6 +46,11 @@ fn compile_system(timings: &mut Timings) -> System {
 
 fn build(system: &System, backend: Backend) -> CompiledModel {
     CompiledModel::build(system, backend).expect("the crane compiles to code")
+}
+
+fn build_with_jacobian(system: &System) -> CompiledModel {
+    CompiledModel::build_with(system, Backend::Jit, BuildOptions { jacobian: true })
+        .expect("the crane compiles to code with its Jacobian")
 }
 
 /// A representative moving state: the initial pose with all joints turning, the motor on.
@@ -113,11 +119,15 @@ fn run_trajectory_with(
 /// Every case the benchmark times, built once.
 struct Cases {
     jit: CompiledModel,
+    /// The same model built with its Jacobian.
+    jit_jacobian: CompiledModel,
     /// The dynamics entry point of `jit`, its lengths checked once in [`Cases::new`].
     jit_entry: RawTapeFn,
     interpreter: CompiledModel,
     /// The prepared parameter vector the evaluation functions take.
     p: Vec<f64>,
+    /// The prepared parameters of `jit_jacobian` (its prelude has more slots).
+    jacobian_p: Vec<f64>,
     /// The user's parameters, which `MechanicalSystem` prepares itself.
     user_p: Vec<f64>,
     t: f64,
@@ -128,8 +138,10 @@ impl Cases {
     fn new() -> Cases {
         let system = compile_system(&mut Timings::default());
         let jit = build(&system, Backend::Jit);
+        let jit_jacobian = build_with_jacobian(&system);
         let interpreter = build(&system, Backend::Interpreter);
         let p = jit.default_params();
+        let jacobian_p = jit_jacobian.default_params();
         let user_p = jit.param_values.clone();
         let (t, y) = moving_state(&p);
         let function = jit.dynamics_jit().expect("the JIT model has JIT code");
@@ -142,9 +154,11 @@ impl Cases {
         let jit_entry = function.raw();
         Cases {
             jit,
+            jit_jacobian,
             jit_entry,
             interpreter,
             p,
+            jacobian_p,
             user_p,
             t,
             y,
@@ -169,6 +183,24 @@ fn criterion_benches(criterion: &mut Criterion, cases: &Cases) {
     let mut group = criterion.benchmark_group("crane_compile");
     group.bench_function("parse_to_jit", |b| {
         b.iter(|| build(&compile_system(&mut Timings::default()), Backend::Jit))
+    });
+    group.bench_function("parse_to_jit_with_jacobian", |b| {
+        b.iter(|| build_with_jacobian(&compile_system(&mut Timings::default())))
+    });
+    group.finish();
+
+    let mut group = criterion.benchmark_group("crane_jacobian");
+    let mut jacobian = vec![0.0; cases.jit_jacobian.dims().n_jacobian()];
+    group.bench_function("eval_jacobian", |b| {
+        b.iter(|| {
+            cases.jit_jacobian.eval_jacobian(
+                black_box(cases.t),
+                black_box(&cases.y),
+                &cases.jacobian_p,
+                &mut jacobian,
+            );
+            black_box(&jacobian);
+        })
     });
     group.finish();
 
@@ -289,6 +321,55 @@ fn print_compile_table(n_compiles: u32) {
     );
 }
 
+/// Compile time with the Jacobian, and what it adds: the mean of `n_compiles` compilations
+/// with it against as many without, interleaved so that both see the same machine load.
+fn print_jacobian_compile_table(n_compiles: u32) {
+    let mut plain_total = 0.0;
+    let mut full_total = 0.0;
+    let mut best_full = f64::INFINITY;
+    let mut jacobian_seconds = 0.0;
+    let mut ops = (0, 0, 0);
+    for _ in 0..n_compiles {
+        let start = Instant::now();
+        black_box(build(
+            &compile_system(&mut Timings::default()),
+            Backend::Jit,
+        ));
+        plain_total += start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let model = build_with_jacobian(&compile_system(&mut Timings::default()));
+        let total = start.elapsed().as_secs_f64();
+        full_total += total;
+        best_full = best_full.min(total);
+        jacobian_seconds += model.jacobian_seconds.unwrap_or(0.0);
+        ops = (
+            model.dynamics_ops,
+            model.solved_ops.unwrap_or(0),
+            model.jacobian_ops.unwrap_or(0),
+        );
+    }
+    let mean_ms = |seconds: f64| seconds * 1e3 / f64::from(n_compiles);
+    println!(
+        "\ncrane with its exact Jacobian, mean of {n_compiles} compilations (parse → finalized JIT)"
+    );
+    println!("  without Jacobian {:>8.3} ms", mean_ms(plain_total));
+    println!("  with Jacobian    {:>8.3} ms", mean_ms(full_total));
+    println!(
+        "  Jacobian's part  {:>8.3} ms   (derivation, simplification, tape, JIT)",
+        mean_ms(jacobian_seconds)
+    );
+    println!(
+        "  best total with Jacobian {:>8.3} ms   (target < 50 ms)",
+        best_full * 1e3
+    );
+    let (dynamics_ops, solved_ops, jacobian_ops) = ops;
+    println!(
+        "  tapes: dynamics {dynamics_ops}, solved {solved_ops}, Jacobian {jacobian_ops} \
+         instructions (Jacobian/dynamics {:.2})",
+        jacobian_ops as f64 / dynamics_ops as f64
+    );
+}
+
 fn print_summary(cases: &Cases) {
     const N_CALLS: u32 = 200_000;
     let mut out = [0.0; N_DYNAMICS];
@@ -319,6 +400,16 @@ fn print_summary(cases: &Cases) {
     let jit_qdd = qdd(&cases.jit, true);
     let jit_qdd_runtime_solve = qdd(&cases.jit, false);
     let hand_qdd = qdd(&HandCrane, false);
+    let mut jacobian = vec![0.0; cases.jit_jacobian.dims().n_jacobian()];
+    let jacobian_ns = nanoseconds_per_call(N_CALLS, || {
+        cases.jit_jacobian.eval_jacobian(
+            black_box(cases.t),
+            black_box(&cases.y),
+            &cases.jacobian_p,
+            &mut jacobian,
+        );
+        black_box(&jacobian);
+    });
 
     println!("\ncrane dynamics [M, f, g], ns per evaluation (best of 5 batches)");
     println!("  JIT, raw entry point     {jit_raw:>9.1}");
@@ -341,6 +432,19 @@ fn print_summary(cases: &Cases) {
         jit_qdd / jit_qdd_runtime_solve,
         jit_qdd / hand_qdd,
         jit_qdd / PEER_CASADI_QDD_NS
+    );
+
+    println!(
+        "\ncrane exact Jacobian [M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q] ({} values), ns per evaluation",
+        jacobian.len()
+    );
+    println!("  Model::eval_jacobian     {jacobian_ns:>9.1}");
+    println!("  Model::eval_dynamics     {jit_model:>9.1}");
+    println!(
+        "  ratio jacobian/dynamics {:.2}; differencing q̈ instead: {N_Y} extra q̈ evaluations, \
+         ~{:.0} ns",
+        jacobian_ns / jit_model,
+        N_Y as f64 * jit_qdd
     );
 
     println!(
@@ -495,6 +599,7 @@ fn main() {
     criterion.final_summary();
     if is_bench {
         print_compile_table(100);
+        print_jacobian_compile_table(100);
         print_summary(&cases);
         print_passive_summary();
     }

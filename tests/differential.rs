@@ -1,13 +1,14 @@
 //! JIT and reference interpreter agree bit for bit on every example and test model, at random
-//! states.
+//! states, the exact Jacobian included.
 //!
 //! Both back ends implement the tape semantics with the same math functions, so any difference
 //! is a code generation bug, not rounding.
 
 mod common;
 
-use common::{Rng, example, model, system};
-use emtm_compiler::compiled::{Backend, MAX_SOLVED_COORDS};
+use common::{Rng, compile_source, example, model};
+use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel, MAX_SOLVED_COORDS};
+use emtm_compiler::pipeline::System;
 use emtm_runtime::linalg::spectrum::spectrum;
 use emtm_runtime::linalg::{cholesky_in_place, cholesky_solve_in_place};
 use emtm_runtime::model::Model;
@@ -23,10 +24,46 @@ fn check_model(file: &str) {
     check_source(file, &example(file));
 }
 
+/// Every model of a file, by name when it declares several.
+fn systems(file: &str, source: &str) -> Vec<(String, System)> {
+    let names: Vec<&str> = source
+        .lines()
+        .filter_map(|line| line.strip_prefix("model "))
+        .filter_map(|rest| {
+            rest.split(|c: char| !c.is_alphanumeric() && c != '_')
+                .next()
+        })
+        .collect();
+    let chosen: Vec<Option<String>> = if names.len() > 1 {
+        names.iter().map(|name| Some(name.to_string())).collect()
+    } else {
+        vec![None]
+    };
+    chosen
+        .into_iter()
+        .map(|model| {
+            let label = model
+                .as_ref()
+                .map_or(file.to_owned(), |m| format!("{file}, {m}"));
+            let compilation = compile_source("test.emtm", source, model, None);
+            let rendered = compilation.rendered();
+            let system = compilation
+                .system
+                .unwrap_or_else(|| panic!("{label}: {rendered}"));
+            (label, system)
+        })
+        .collect()
+}
+
 fn check_source(file: &str, source: &str) {
-    let sys = system(source);
-    let jit = model(&sys, Backend::Jit);
-    let interp = model(&sys, Backend::Interpreter);
+    for (label, sys) in systems(file, source) {
+        check_system(&label, &sys);
+    }
+}
+
+fn check_system(file: &str, sys: &System) {
+    let jit = model(sys, Backend::Jit);
+    let interp = model(sys, Backend::Interpreter);
     let p = jit.default_params();
     let dims = jit.dims();
     let (mut y0_jit, mut y0_interp) = (vec![0.0; dims.n_y()], vec![0.0; dims.n_y()]);
@@ -76,6 +113,38 @@ fn check_source(file: &str, source: &str) {
         assert!(
             same_bits(&[ea.0, ea.1], &[eb.0, eb.1]),
             "{file}: energies differ"
+        );
+    }
+    check_jacobian(file, sys, &y0_jit, &mut rng);
+}
+
+/// The Jacobian tape on both back ends, at random states around `y0`. Fewer states than the
+/// other tapes: it is built separately, and its instructions are the same kinds.
+fn check_jacobian(file: &str, sys: &System, y0: &[f64], rng: &mut Rng) {
+    let options = BuildOptions { jacobian: true };
+    let build = |backend| {
+        CompiledModel::build_with(sys, backend, options).expect("code generation with Jacobian")
+    };
+    let (jit, interp) = (build(Backend::Jit), build(Backend::Interpreter));
+    assert!(jit.has_jacobian() && interp.has_jacobian());
+    let p = jit.default_params();
+    assert!(
+        same_bits(&p, &interp.default_params()),
+        "{file}: prepared parameters differ"
+    );
+    let n = jit.dims().n_jacobian();
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    for _ in 0..300 {
+        let t = rng.uniform(0.0, 20.0);
+        let y: Vec<f64> = y0
+            .iter()
+            .map(|&v| v * rng.uniform(0.5, 1.5) + rng.uniform(-3.0, 3.0))
+            .collect();
+        jit.eval_jacobian(t, &y, &p, &mut a);
+        interp.eval_jacobian(t, &y, &p, &mut b);
+        assert!(
+            same_bits(&a, &b),
+            "{file}: Jacobians differ at t = {t}, y = {y:?}:\n{a:?}\n{b:?}"
         );
     }
 }

@@ -6,9 +6,19 @@
 //! their derivation should take time proportional to n. It used to grow like n³ (the mass
 //! matrix summed every body into every entry) and n² (every partial derivative walked the whole
 //! energy): 0.23 s at n = 100 and 9.4 s at n = 400, 41 times as long for 4 times the pendulums.
+//!
+//! Then the exact Jacobian of the planar chain (`BuildOptions::jacobian`): what it adds to the
+//! build and its tape's size next to the dynamics tape's. `∂M/∂q` alone has `n³` entries of
+//! `O(n)` terms each, so its cost grows like `n⁴`: measured (release, 2 shared cores) 3 links
+//! add 1.3 ms and a tape 1.9 times the dynamics', 6 links 28 ms (4.4 times), 12 links 0.31 s
+//! (6.7 times), 24 links about 8 s (11 times the nodes: 2 s differentiation, 3 s
+//! simplification, 3 s JIT), which is why 24 links are not in the table.
 
+use std::time::Instant;
+
+use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::pipeline::{self, CompileOptions, Timings};
+use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
 
 /// `n` identical pendulums, each hinged to the world at its own point.
@@ -26,33 +36,66 @@ fn star(n: usize) -> String {
     source
 }
 
+/// Compile `source` (simplified or not), with the stage times.
+fn compile(source: &str, simplify: bool) -> (System, Timings) {
+    let mut sources = SourceMap::default();
+    let root = sources.add("star.emtm", source);
+    let options = CompileOptions {
+        model: None,
+        overrides: Vec::new(),
+        simplify,
+        form: None,
+    };
+    let mut diags = Diagnostics::default();
+    let mut timings = Timings::default();
+    let system = pipeline::compile(
+        &mut sources,
+        root,
+        &NoFiles,
+        &options,
+        &mut diags,
+        &mut timings,
+    );
+    let system = system.expect("the model compiles");
+    assert_eq!(system.n_coords(), source.matches("joint").count());
+    (system, timings)
+}
+
 /// The derivation stage's time, the best of three compilations.
 fn derive_seconds(source: &str) -> f64 {
     (0..3)
-        .map(|_| {
-            let mut sources = SourceMap::default();
-            let root = sources.add("star.emtm", source);
-            let options = CompileOptions {
-                model: None,
-                overrides: Vec::new(),
-                simplify: false,
-                form: None,
-            };
-            let mut diags = Diagnostics::default();
-            let mut timings = Timings::default();
-            let system = pipeline::compile(
-                &mut sources,
-                root,
-                &NoFiles,
-                &options,
-                &mut diags,
-                &mut timings,
-            );
-            let system = system.expect("the star compiles");
-            assert_eq!(system.n_coords(), source.matches("joint").count());
-            timings.derive
-        })
+        .map(|_| compile(source, false).1.derive)
         .fold(f64::INFINITY, f64::min)
+}
+
+/// Build times without and with the Jacobian (best of three each) and the tape sizes.
+fn print_jacobian_costs(sizes: &[usize]) {
+    println!("\nplanar chain with its exact Jacobian: build time (best of 3), tape instructions");
+    for &n in sizes {
+        let (system, _) = compile(&chain(n), true);
+        let best = |options: BuildOptions| {
+            (0..3)
+                .map(|_| {
+                    let start = Instant::now();
+                    let model = CompiledModel::build_with(&system, Backend::Jit, options)
+                        .expect("code generation");
+                    (start.elapsed().as_secs_f64(), model)
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .expect("three builds")
+        };
+        let (plain_seconds, _) = best(BuildOptions::default());
+        let (full_seconds, model) = best(BuildOptions { jacobian: true });
+        let jacobian_ops = model.jacobian_ops.unwrap_or(0);
+        println!(
+            "  n = {n:>2}: build {:>8.2} ms, with Jacobian {:>8.2} ms; tapes: dynamics {}, \
+             Jacobian {jacobian_ops} (x{:.1})",
+            plain_seconds * 1e3,
+            full_seconds * 1e3,
+            model.dynamics_ops,
+            jacobian_ops as f64 / model.dynamics_ops as f64
+        );
+    }
 }
 
 /// A model family: its name, its source for size n, and the sizes timed.
@@ -76,6 +119,7 @@ fn main() {
             previous = Some(seconds);
         }
     }
+    print_jacobian_costs(&[3, 6, 12]);
 }
 
 /// An `n`-link planar chain of equal links, each hinged to the previous one.

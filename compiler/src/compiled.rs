@@ -3,8 +3,9 @@
 //!
 //! The tapes of a model: dynamics (`[M, f, g]`, so the mass matrix and the forcing share their
 //! common subexpressions), solved dynamics (the same with `M q̈ = f` solved in the code, the
-//! one the solvers call), outputs, energy (`[T, Π]`), initial state, and the parameter
-//! prelude. Each runs on the JIT, or on the reference interpreter for differential testing.
+//! one the solvers call), outputs, energy (`[T, Π]`), initial state, the parameter prelude, and,
+//! when asked for ([`BuildOptions::jacobian`]), the exact Jacobian implicit solvers use. Each
+//! runs on the JIT, or on the reference interpreter for differential testing.
 
 use std::time::Instant;
 
@@ -18,12 +19,23 @@ use crate::codegen::tape::{Input, Tape, VarLayout};
 use crate::lower::ir;
 use crate::pipeline::System;
 use crate::symbolic::expr::{ExprId, Var};
+use crate::symbolic::jacobian::{Dynamics, derive_jacobian};
 use crate::symbolic::solve::solve_accelerations;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
     Jit,
     Interpreter,
+}
+
+/// What to generate beyond what every run needs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BuildOptions {
+    /// Derive and compile [`Model::eval_jacobian`]. Only implicit solvers use it, and it is
+    /// not cheap: on the crane its tape is twice the dynamics tape and it adds about half to
+    /// the build time; `∂M/∂q` grows like `n⁴` on long chains (see the `derive_scaling`
+    /// benchmark). So explicit runs go without.
+    pub jacobian: bool,
 }
 
 /// Where each symbolic leaf lives in the solver's `y = [q, q̇, x]` and the parameter vector.
@@ -85,6 +97,13 @@ pub struct Tapes {
     pub roots: Tape,
     /// Every value an event refers to, by slot.
     pub event_values: Tape,
+    /// `[M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q]` as [`Model::eval_jacobian`] writes it, when asked for.
+    /// `M`, `f` and `g` are the dynamics tape's own expressions, so they come out bit for bit
+    /// as [`Model::eval_dynamics`] computes them.
+    pub jacobian: Option<Tape>,
+    /// Seconds spent deriving, simplifying and linearizing the Jacobian (0 without it); its
+    /// share of the common hoisting is not counted.
+    pub jacobian_seconds: f64,
     /// Length of the prepared parameter vector: user parameters, discrete values, then the
     /// prelude's values.
     pub n_prepared: usize,
@@ -181,7 +200,13 @@ impl EventTables {
 }
 
 impl Tapes {
+    /// The tapes every run needs (no Jacobian).
     pub fn build(system: &System, events: &EventTables) -> Tapes {
+        Tapes::build_with(system, events, &BuildOptions::default())
+    }
+
+    /// [`Tapes::build`] with the tapes `options` adds, hoisted together with the others.
+    pub fn build_with(system: &System, events: &EventTables, options: &BuildOptions) -> Tapes {
         let n = system.n_coords();
         let layout = SolverLayout { n_coords: n };
         let n_y = 2 * n + system.states.len();
@@ -213,10 +238,28 @@ impl Tapes {
             roots.extend(solved.pivots);
             roots.extend(solved.diagonal);
         }
+        let n_before_jacobian = roots.len();
+        // Derived from the expressions before hoisting, where parameters are still leaves (and
+        // constants to the derivative), in the same arena as everything else, so the
+        // derivatives share the dynamics' nodes and hoisted slots.
+        let start = Instant::now();
+        let jacobian = options.jacobian.then(|| {
+            let dynamics = Dynamics {
+                mass_matrix: &system.mass_matrix,
+                forcing: &system.forcing,
+                state_rates: &system.state_rates,
+            };
+            derive_jacobian(&mut arena, &dynamics, true)
+        });
+        if let Some(jacobian) = &jacobian {
+            roots.extend(jacobian.roots());
+        }
+        let mut jacobian_seconds = start.elapsed().as_secs_f64();
         // One hoisting over all evaluation tapes, so they share the prepared slots.
         let hoisted = hoist_parameters(&mut arena, &roots, n_p as u32);
         let n_prepared = n_p + hoisted.prelude.len();
-        let (evaluated_roots, solved_roots) = hoisted.roots.split_at(n_before_solved);
+        let (before_jacobian, jacobian_roots) = hoisted.roots.split_at(n_before_jacobian);
+        let (evaluated_roots, solved_roots) = before_jacobian.split_at(n_before_solved);
         let (dynamics_roots, rest) = evaluated_roots.split_at(n_dynamics);
         let (output_roots, rest) = rest.split_at(n_outputs);
         let (monitor_roots, rest) = rest.split_at(n_monitors);
@@ -225,6 +268,13 @@ impl Tapes {
         let (event_roots, event_values) = rest.split_at(events.roots.len());
         let tape =
             |roots: &[ExprId], n_param: usize| Tape::build(&arena, roots, &layout, n_y, n_param);
+        let start = Instant::now();
+        let jacobian = jacobian.map(|_| {
+            let mut roots = dynamics_roots.to_vec();
+            roots.extend(jacobian_roots);
+            tape(&roots, n_prepared)
+        });
+        jacobian_seconds += start.elapsed().as_secs_f64();
         Tapes {
             dynamics: tape(dynamics_roots, n_prepared),
             solved: has_solved.then(|| tape(solved_roots, n_prepared)),
@@ -236,8 +286,25 @@ impl Tapes {
             prelude: tape(&hoisted.prelude, n_p),
             roots: tape(event_roots, n_prepared),
             event_values: tape(event_values, n_prepared),
+            jacobian,
+            jacobian_seconds,
             n_prepared,
         }
+    }
+}
+
+/// One tape on `backend`, in a module of its own. The Jacobian gets its own module because the
+/// JIT chooses its register allocator per module, by the largest tape: the Jacobian, often
+/// past that threshold when the dynamics are not, must not change the code of the functions
+/// every run calls.
+fn generate(backend: Backend, tape: Tape) -> Result<Code, BuildError> {
+    match backend {
+        Backend::Jit => jit::compile(&tape)
+            .map(Code::Jit)
+            .map_err(|e| BuildError(e.to_string())),
+        Backend::Interpreter => Interpreter::new(tape)
+            .map(Code::Interpreter)
+            .map_err(|e| BuildError(e.to_string())),
     }
 }
 
@@ -269,12 +336,18 @@ pub struct CompiledModel {
     n_prepared: usize,
     /// A state of zeros for the tapes that read none (prelude, initial state).
     zero_state: Vec<f64>,
-    /// Seconds spent generating code.
+    /// Seconds spent generating code, the Jacobian's included.
     pub codegen_seconds: f64,
     /// Instruction count of the dynamics tape.
     pub dynamics_ops: usize,
     /// Instruction count of the solved-dynamics tape (`None` when M is solved by the runtime).
     pub solved_ops: Option<usize>,
+    jacobian: Option<Code>,
+    /// Instruction count of the Jacobian tape (`None` when it was not asked for).
+    pub jacobian_ops: Option<usize>,
+    /// Seconds of [`CompiledModel::codegen_seconds`] that the Jacobian adds: its derivation,
+    /// simplification, tape and code (`None` when it was not asked for).
+    pub jacobian_seconds: Option<f64>,
 }
 
 #[derive(Debug)]
@@ -289,12 +362,33 @@ impl std::fmt::Display for BuildError {
 impl std::error::Error for BuildError {}
 
 impl CompiledModel {
+    /// The model every run needs, without the Jacobian.
     pub fn build(system: &System, backend: Backend) -> Result<CompiledModel, BuildError> {
+        CompiledModel::build_with(system, backend, BuildOptions::default())
+    }
+
+    /// [`CompiledModel::build`] with what `options` adds. Every function `build` makes computes
+    /// the same values here (the prepared parameter vector is longer, by the Jacobian's hoisted
+    /// slots).
+    pub fn build_with(
+        system: &System,
+        backend: Backend,
+        options: BuildOptions,
+    ) -> Result<CompiledModel, BuildError> {
         let start = Instant::now();
         let event_tables = EventTables::build(system);
-        let tapes = Tapes::build(system, &event_tables);
+        let tapes = Tapes::build_with(system, &event_tables, &options);
         let dynamics_ops = tapes.dynamics.ops.len();
         let solved_ops = tapes.solved.as_ref().map(|tape| tape.ops.len());
+        let jacobian_ops = tapes.jacobian.as_ref().map(|tape| tape.ops.len());
+        let jacobian_start = Instant::now();
+        let jacobian = tapes
+            .jacobian
+            .map(|tape| generate(backend, tape))
+            .transpose()?;
+        let jacobian_seconds = jacobian
+            .is_some()
+            .then(|| tapes.jacobian_seconds + jacobian_start.elapsed().as_secs_f64());
         let n_prepared = tapes.n_prepared;
         let has_solved = tapes.solved.is_some();
         let n_monitors = tapes.monitors.outputs.len();
@@ -397,6 +491,9 @@ impl CompiledModel {
             codegen_seconds: start.elapsed().as_secs_f64(),
             dynamics_ops,
             solved_ops,
+            jacobian,
+            jacobian_ops,
+            jacobian_seconds,
         })
     }
 
@@ -483,6 +580,16 @@ impl Model for CompiledModel {
     fn eval_solved_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
         if let Some(solved) = &self.solved {
             solved.call(t, y, p, out);
+        }
+    }
+
+    fn has_jacobian(&self) -> bool {
+        self.jacobian.is_some()
+    }
+
+    fn eval_jacobian(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
+        if let Some(jacobian) = &self.jacobian {
+            jacobian.call(t, y, p, out);
         }
     }
 

@@ -4,6 +4,7 @@
 pub mod diff;
 pub mod eval;
 pub mod expr;
+pub mod jacobian;
 pub mod lagrange;
 pub mod print;
 pub mod simplify;
