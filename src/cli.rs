@@ -125,8 +125,16 @@ pub struct EvalArgs {
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolverArg {
+    /// Test the model for stiffness at its initial state: radau5 if stiff, else dopri5.
+    Auto,
+    /// The default explicit solver (dopri5).
+    Explicit,
+    /// Dormand–Prince 5(4), explicit.
     Dopri5,
+    /// Dormand–Prince 8(5,3), explicit, for tight tolerances.
     Dop853,
+    /// Radau IIA of order 5, implicit, for stiff models.
+    Radau5,
 }
 
 #[derive(Args, Debug)]
@@ -159,7 +167,8 @@ pub struct RunArgs {
     /// Run the JIT-compiled code or the reference interpreter.
     #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
     pub backend: BackendArg,
-    /// The integrator: Dormand–Prince 5(4), or 8(5,3) for tight tolerances.
+    /// The integrator: explicit Dormand–Prince 5(4) or 8(5,3), implicit Radau IIA for stiff
+    /// models, or `auto` to choose by a stiffness test at the initial state.
     #[arg(long, value_enum, default_value_t = SolverArg::Dopri5)]
     pub solver: SolverArg,
 

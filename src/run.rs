@@ -5,15 +5,15 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use emtm_compiler::compiled::{Backend, CompiledModel};
+use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::lower::ir::Simulation;
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_runtime::model::Model;
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dop853, Dopri5, EventLimits, Failure, MAX_OUTPUT_ROWS, MIN_RTOL,
-    OutputGrid, Solver, StepSize,
+    AbsoluteTolerance, Config, EventLimits, Failure, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid,
+    SolverKind, StepSize, select,
 };
 use emtm_runtime::system::MechanicalSystem;
 
@@ -297,11 +297,67 @@ pub(crate) fn setup(args: &RunArgs, sim: &Simulation) -> Result<Setup> {
     })
 }
 
-pub(crate) fn make_solver(arg: SolverArg) -> Box<dyn Solver> {
-    match arg {
-        SolverArg::Dopri5 => Box::new(Dopri5::new()),
-        SolverArg::Dop853 => Box::new(Dop853::new()),
+/// What a run with the solver `arg` needs compiled: the symbolic Jacobian when the solver is
+/// implicit, or may be (`auto`, whose stiffness test also uses it), since it is exact and
+/// costs one evaluation where differencing costs `n`.
+pub(crate) fn build_options(arg: SolverArg) -> BuildOptions {
+    BuildOptions {
+        jacobian: matches!(arg, SolverArg::Radau5 | SolverArg::Auto),
     }
+}
+
+/// The solver `arg` names. `auto` runs the stiffness test ([`select::auto`]) on `model` at
+/// its initial state with the parameters `p`, over the run `[0, t_end]` with `config`'s
+/// tolerances, and says on standard error what it chose and why. A model that cannot be
+/// evaluated there gets dopri5; the run then reports the evaluation's error itself.
+pub(crate) fn resolve_solver(
+    arg: SolverArg,
+    model: &dyn Model,
+    p: &[f64],
+    (t_end, config): (f64, &Config),
+) -> SolverKind {
+    match arg {
+        SolverArg::Explicit | SolverArg::Dopri5 => SolverKind::Dopri5,
+        SolverArg::Dop853 => SolverKind::Dop853,
+        SolverArg::Radau5 => SolverKind::Radau5,
+        SolverArg::Auto => {
+            let y_names = model.y_names();
+            let choice = MechanicalSystem::new(model, p)
+                .map_err(|error| error.to_string())
+                .and_then(|mut system| {
+                    let y0 = system.initial_state();
+                    select::auto(&mut system, 0.0, &y0, t_end, config)
+                        .map_err(|error| error.describe(&y_names))
+                });
+            match choice {
+                Ok(choice) => {
+                    eprintln!("solver auto: {}", choice.describe());
+                    choice.kind
+                }
+                Err(reason) => {
+                    eprintln!("solver auto: dopri5 (the stiffness test failed: {reason})");
+                    SolverKind::Dopri5
+                }
+            }
+        }
+    }
+}
+
+/// The work of an implicit solver for the run summary: `, 12 Jacobians, 40 LU
+/// decompositions` (nothing for explicit solvers, whose counters are 0).
+pub(crate) fn implicit_work(kind: SolverKind, stats: &emtm_runtime::solvers::Stats) -> String {
+    if !kind.is_implicit() {
+        return String::new();
+    }
+    format!(
+        ", {}, {}",
+        count(stats.n_jacobian_evals, "Jacobian", "Jacobians"),
+        count(
+            stats.n_lu_decompositions,
+            "LU decomposition",
+            "LU decompositions"
+        )
+    )
 }
 
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
@@ -372,7 +428,8 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         ),
     };
     let target = destination.name();
-    let model = CompiledModel::build(&c.system, backend(args.backend))?;
+    let model =
+        CompiledModel::build_with(&c.system, backend(args.backend), build_options(args.solver))?;
     let p = model.param_values.clone();
     let y_names = model.y_names();
     let mut output_names: Vec<String> = c
@@ -419,7 +476,8 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         stream = stream.with_event_log(log);
     }
 
-    let mut solver = make_solver(args.solver);
+    let kind = resolve_solver(args.solver, &model, &p, (t_end, &config));
+    let mut solver = kind.make();
     let start = Instant::now();
     // What `simulate_model` does, with the rows streamed instead of recorded.
     let result = match MechanicalSystem::new(&model, &p) {
@@ -464,13 +522,14 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         _ => String::new(),
     };
     eprintln!(
-        "{}: t = 0 .. {} s, {}, {} ({} rejected), {}, {:.3} ms{file_note}",
+        "{}: t = 0 .. {} s, {}, {} ({} rejected), {}{}, {:.3} ms{file_note}",
         c.system.name,
         Number(t_reached),
         solver.name(),
         count(stats.n_accepted_steps, "step", "steps"),
         stats.n_rejected_steps,
         count(stats.n_rhs_evals, "evaluation", "evaluations"),
+        implicit_work(kind, &stats),
         wall * 1e3
     );
     for line in crate::event_log::summary_lines(&events) {

@@ -19,6 +19,7 @@ use emtm_runtime::model::Model;
 use emtm_runtime::monte_carlo::plan::{Factor, Plan};
 use emtm_runtime::monte_carlo::random::stream_description;
 use emtm_runtime::monte_carlo::runner::{Accumulators, SampleResult, Sampler, Settings};
+use emtm_runtime::solvers::SolverKind;
 use sha2::{Digest, Sha256};
 
 use crate::cli::RunArgs;
@@ -71,7 +72,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
     let seed = args.seed.or(sampling.seed).unwrap_or(0);
     let plan = system.sampling_plan(args.cycles);
-    let model = CompiledModel::build(system, crate::run::backend(args.backend))?;
+    let model = CompiledModel::build_with(
+        system,
+        crate::run::backend(args.backend),
+        crate::run::build_options(args.solver),
+    )?;
     let threads = match args.threads {
         Some(0) => bail!("--threads must be at least 1"),
         Some(k) => k,
@@ -94,10 +99,34 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             system.name
         );
     }
+    // One solver for every sample, chosen at the nominal parameters, so that `auto` cannot
+    // make the results depend on which samples a shard holds.
+    let solver = crate::run::resolve_solver(
+        args.solver,
+        &model,
+        &model.param_values,
+        (setup.t_end, &setup.config),
+    );
     if let Some(index) = args.replay_sample {
-        return replay(args, &sources, system, &model, &sampler, index, n_samples);
+        return replay(
+            (args, solver),
+            &sources,
+            system,
+            &model,
+            &sampler,
+            index,
+            n_samples,
+        );
     }
-    let header = header(args, system, &sources, &plan, &setup, seed, n_samples);
+    let header = header(
+        (args, solver),
+        system,
+        &sources,
+        &plan,
+        &setup,
+        seed,
+        n_samples,
+    );
     let (shard, range) = match &args.shard {
         Some(text) => {
             let (k, n) = parse_shard(text)?;
@@ -152,7 +181,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     });
     let progress = progress_bar(range.end - range.start, args.quiet);
     let bar = progress.clone();
-    let make_solver = move || crate::run::make_solver(args.solver);
+    let make_solver = move || solver.make();
     let mut acc = Accumulators::new(&plan).map_err(|e| anyhow::anyhow!("{e}"))?;
     let start = Instant::now();
     let finished = sampler
@@ -190,7 +219,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     // Trajectories are reruns: after an interruption there is no time for them.
     let kept = if finished {
         keep_trajectories(
-            args,
+            (args, solver),
             system,
             &model,
             &sampler,
@@ -229,7 +258,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 }
 
 fn header(
-    args: &RunArgs,
+    (args, solver): (&RunArgs, SolverKind),
     system: &System,
     sources: &SourceMap,
     plan: &Plan,
@@ -260,7 +289,7 @@ fn header(
         cycles: plan.cycles,
         t_end: setup.t_end,
         dt_out: setup.dt_out,
-        solver: crate::run::make_solver(args.solver).name().to_string(),
+        solver: solver.name().to_string(),
         rtol: setup.config.rtol,
         atol,
         random_streams: stream_description().to_string(),
@@ -484,7 +513,7 @@ fn csv_field(text: &str) -> String {
 
 /// `--keep-trajectories K`: the first K samples of the range, rerun with their trajectories.
 fn keep_trajectories(
-    args: &RunArgs,
+    (args, solver): (&RunArgs, SolverKind),
     system: &System,
     model: &CompiledModel,
     sampler: &Sampler<'_>,
@@ -509,7 +538,7 @@ fn keep_trajectories(
             model,
             sampler,
             index,
-            args.solver,
+            solver,
             Box::new(&mut bytes),
             None,
         )?;
@@ -524,7 +553,7 @@ fn trajectory<'w>(
     model: &CompiledModel,
     sampler: &Sampler<'_>,
     index: u64,
-    solver: crate::cli::SolverArg,
+    solver: SolverKind,
     out: Box<dyn Write + 'w>,
     events: Option<Box<dyn Write + 'w>>,
 ) -> Result<SampleResult> {
@@ -546,7 +575,7 @@ fn trajectory<'w>(
     if let Some(events) = events {
         stream = stream.with_event_log(crate::event_log::EventLog::new(events, model)?);
     }
-    let result = sampler.replay(index, crate::run::make_solver(solver), &mut stream);
+    let result = sampler.replay(index, solver.make(), &mut stream);
     let (written, events_written) = stream.finish();
     written?;
     events_written?;
@@ -554,7 +583,7 @@ fn trajectory<'w>(
 }
 
 fn replay(
-    args: &RunArgs,
+    (args, solver): (&RunArgs, SolverKind),
     sources: &SourceMap,
     system: &System,
     model: &CompiledModel,
@@ -597,7 +626,7 @@ fn replay(
         )),
         None => None,
     };
-    let result = trajectory(system, model, sampler, index, args.solver, out, events)?;
+    let result = trajectory(system, model, sampler, index, solver, out, events)?;
     let plan = system.sampling_plan(args.cycles);
     eprintln!(
         "sample {index} of {n_samples} (seed {}):",

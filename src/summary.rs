@@ -88,6 +88,11 @@ pub struct Work {
     pub steps: u64,
     pub rejected_steps: u64,
     pub rhs_evaluations: u64,
+    /// Jacobians and iteration-matrix decompositions of an implicit solver (0 otherwise).
+    #[serde(default)]
+    pub jacobian_evaluations: u64,
+    #[serde(default)]
+    pub lu_decompositions: u64,
     pub events: u64,
     /// Cycles of the completed samples that reached `t_end` instead of a `stop` action.
     pub cycles_at_t_end: u64,
@@ -249,6 +254,8 @@ impl Summary {
                 steps: state.n_steps,
                 rejected_steps: state.n_rejected_steps,
                 rhs_evaluations: state.n_rhs_evals,
+                jacobian_evaluations: state.n_jacobian_evals,
+                lu_decompositions: state.n_lu_decompositions,
                 events: state.n_events,
                 cycles_at_t_end: state.n_cycles_at_t_end,
             },

@@ -914,3 +914,58 @@ fn the_event_log_cannot_share_standard_output_with_the_trajectory() {
         "cannot both write to standard output",
     );
 }
+
+#[test]
+fn radau5_closes_the_arenstorf_orbit_and_reports_its_work() {
+    // The implicit solver on a non-stiff orbit: slower than the explicit ones, as accurate.
+    let out = emtm(&[
+        "run",
+        "examples/arenstorf.emtm",
+        "--solver",
+        "radau5",
+        "--rtol",
+        "1e-12",
+        "--atol",
+        "1e-14",
+        "-o",
+        "-",
+    ]);
+    let stderr = stderr_of(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains(", radau5, ")
+            && stderr.contains(" Jacobians, ")
+            && stderr.contains(" LU decompositions, "),
+        "{stderr}"
+    );
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .expect("row")
+        .split(',')
+        .map(|c| c.parse().expect("number"))
+        .collect();
+    assert!(
+        (last[1] - 0.994).abs() < 1e-6 && last[2].abs() < 1e-6,
+        "{last:?}"
+    );
+}
+
+#[test]
+fn solver_auto_says_what_it_chose_and_why() {
+    let out = emtm(&["run", "examples/pendulum.emtm", "--solver", "auto"]);
+    let stderr = stderr_of(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.starts_with("solver auto: dopri5 (not stiff: spectral radius "),
+        "{stderr}"
+    );
+    assert!(stderr.contains(", dopri5, "), "{stderr}");
+    let out = emtm(&["run", "examples/pendulum.emtm", "--solver", "explicit"]);
+    assert!(
+        stderr_of(&out).contains(", dopri5, "),
+        "{}",
+        stderr_of(&out)
+    );
+}

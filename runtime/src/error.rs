@@ -33,12 +33,22 @@ pub enum RhsError {
         index: usize,
         value: f64,
     },
+    /// An entry `∂F_row/∂y_column` of the Jacobian came out NaN or infinite (an implicit
+    /// solver cannot build its iteration matrix from it).
+    NonFiniteJacobian {
+        time: f64,
+        row: usize,
+        column: usize,
+        value: f64,
+    },
 }
 
 impl RhsError {
     pub fn time(&self) -> f64 {
         match self {
-            RhsError::SingularMass { time, .. } | RhsError::NonFinite { time, .. } => *time,
+            RhsError::SingularMass { time, .. }
+            | RhsError::NonFinite { time, .. }
+            | RhsError::NonFiniteJacobian { time, .. } => *time,
         }
     }
 
@@ -71,6 +81,17 @@ impl RhsError {
             RhsError::NonFinite { time, index, value } => format!(
                 "derivative of {} is {value} at t = {}",
                 component_name(y_names, *index),
+                Number(*time)
+            ),
+            RhsError::NonFiniteJacobian {
+                time,
+                row,
+                column,
+                value,
+            } => format!(
+                "Jacobian entry ∂ der({}) / ∂ {} is {value} at t = {}",
+                component_name(y_names, *row),
+                component_name(y_names, *column),
                 Number(*time)
             ),
         }
@@ -177,6 +198,20 @@ pub enum SolveError {
     },
     /// The state or its error estimate stayed NaN/infinite even for the smallest step.
     NonFinite { time: f64, state: Vec<f64> },
+    /// An implicit solver's iteration matrix `I/(γh) - J` stayed singular although the step
+    /// was halved again and again (`J` has an eigenvalue near `1/(γh)` for every step tried).
+    SingularIterationMatrix {
+        time: f64,
+        step: f64,
+        state: Vec<f64>,
+    },
+    /// With fixed steps, an implicit solver's Newton iteration did not converge (adaptive
+    /// steps shorten the step instead, down to [`SolveError::StepSizeTooSmall`]).
+    NewtonDivergence {
+        time: f64,
+        step: f64,
+        state: Vec<f64>,
+    },
     /// The system refused to evaluate; `state` is the `y` it was called with.
     Rhs { error: RhsError, state: Vec<f64> },
     /// The problem was rejected before integrating.
@@ -286,7 +321,9 @@ impl SolveError {
         match self {
             SolveError::StepSizeTooSmall { time, .. }
             | SolveError::TooManySteps { time, .. }
-            | SolveError::NonFinite { time, .. } => *time,
+            | SolveError::NonFinite { time, .. }
+            | SolveError::SingularIterationMatrix { time, .. }
+            | SolveError::NewtonDivergence { time, .. } => *time,
             SolveError::Rhs { error, .. } => error.time(),
             SolveError::Input(_) => f64::NAN,
             SolveError::EventValue { time, .. }
@@ -304,6 +341,8 @@ impl SolveError {
             SolveError::StepSizeTooSmall { state, .. }
             | SolveError::TooManySteps { state, .. }
             | SolveError::NonFinite { state, .. }
+            | SolveError::SingularIterationMatrix { state, .. }
+            | SolveError::NewtonDivergence { state, .. }
             | SolveError::Rhs { state, .. }
             | SolveError::EventValue { state, .. }
             | SolveError::InvalidAssign { state, .. }
@@ -328,6 +367,16 @@ impl SolveError {
             SolveError::NonFinite { time, .. } => {
                 format!("state became NaN or infinite at t = {}", Number(*time))
             }
+            SolveError::SingularIterationMatrix { time, step, .. } => format!(
+                "the implicit solver's iteration matrix is singular at t = {} (last step \
+                 tried: {step:e})",
+                Number(*time)
+            ),
+            SolveError::NewtonDivergence { time, step, .. } => format!(
+                "the implicit solver's Newton iteration does not converge at t = {} with the \
+                 fixed step {step:e}",
+                Number(*time)
+            ),
             SolveError::Rhs { error, .. } => error.describe(y_names),
             SolveError::Input(error) => error.to_string(),
             SolveError::EventValue {

@@ -9,9 +9,10 @@
 //! - [`system::MechanicalSystem`] turns a model into a first-order [`system::OdeSystem`]
 //!   (the model's own solve of `M q̈ = f` when it has one and it checks out, else a Cholesky
 //!   solve, [`linalg`]).
-//! - [`solvers`]: steppers ([`solvers::Dopri5`], [`solvers::Dop853`]) under one driver that
-//!   integrates any `OdeSystem` and hands samples on the output grid to an
-//!   [`output::Observer`].
+//! - [`solvers`]: steppers (the explicit [`solvers::Dopri5`] and [`solvers::Dop853`], the
+//!   implicit [`solvers::Radau5`] for stiff systems, which uses the system's Jacobian) under
+//!   one driver that integrates any `OdeSystem` and hands samples on the output grid to an
+//!   [`output::Observer`]; [`solvers::select`] picks one by name or by a stiffness test.
 //! - [`events`]: the model's time diagram — time, after and state events, their detection,
 //!   location and firing, with the semantics spelled out.
 //! - [`output::Recorder`] collects them (with the model's outputs) into an

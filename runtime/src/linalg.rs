@@ -1,10 +1,12 @@
 //! In-place dense Cholesky factorisation and solve for small symmetric positive definite
-//! matrices (mass matrices, n up to about 50).
+//! matrices (mass matrices, n up to about 50); [`lu`] holds the LU factorisations of the
+//! implicit solvers' iteration matrices.
 //!
 //! Hand-written instead of nalgebra because it runs inside every right-hand-side evaluation:
 //! it works on the caller's row-major buffer, never allocates, and reports *which* pivot failed
 //! so the error can name the coordinate.
 
+pub mod lu;
 pub mod spectrum;
 #[cfg(test)]
 mod tests;

@@ -2,10 +2,14 @@
 //! turns a mass-matrix [`Model`] into one.
 //!
 //! Solvers only see [`OdeSystem`], so hand-written test problems (Arenstorf, decay) and
-//! compiled mechanical models share one code path, and a stiff solver added later can extend
-//! the trait with a Jacobian without touching the models. The discrete side of a system (its
+//! compiled mechanical models share one code path; implicit solvers also ask it for the
+//! Jacobian `∂F/∂y` (for a model: assembled from its exact derivatives, [`jacobian`]). The discrete side of a system (its
 //! modes and events, [`crate::events`]) is part of the same trait, with defaults for systems
 //! that have none.
+
+mod jacobian;
+
+use jacobian::{JacobianFailure, MechanicalJacobian};
 
 use crate::error::{InputError, RhsError};
 use crate::linalg::spectrum::{Spectrum, spectrum};
@@ -115,6 +119,8 @@ pub struct MechanicalSystem<'m> {
     /// `[q̈, g, d, diag M]` from [`Model::eval_solved_dynamics`], when the model has it and
     /// it is enabled; empty otherwise.
     solved: Vec<f64>,
+    /// Buffers for the Jacobian, when the model has one ([`Model::has_jacobian`]).
+    jacobian: Option<MechanicalJacobian>,
     n_evals: u64,
 }
 
@@ -168,6 +174,7 @@ impl<'m> MechanicalSystem<'m> {
             } else {
                 Vec::new()
             },
+            jacobian: model.has_jacobian().then(|| MechanicalJacobian::new(dims)),
             n_evals: 0,
         })
     }
@@ -261,6 +268,25 @@ impl OdeSystem for MechanicalSystem<'_> {
         dy[n_coords..2 * n_coords].copy_from_slice(forces);
         dy[2 * n_coords..2 * n_coords + n_states].copy_from_slice(rates);
         Ok(())
+    }
+
+    fn has_jacobian(&self) -> bool {
+        self.jacobian.is_some()
+    }
+
+    /// `∂F/∂y` from the model's exact derivatives (see [`jacobian`]); errors name the time
+    /// and the failing equation, pivot or Jacobian entry.
+    fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut [f64]) -> Result<(), RhsError> {
+        let Some(buffers) = self.jacobian.as_mut() else {
+            return Ok(());
+        };
+        match buffers.assemble(self.model, (t, y, &self.params), jac) {
+            Ok(()) => Ok(()),
+            Err(JacobianFailure::Rhs(error)) => Err(error),
+            Err(JacobianFailure::SingularMass(failure)) => {
+                Err(self.singular_mass_error(t, y, failure))
+            }
+        }
     }
 
     fn params(&self) -> &[f64] {

@@ -11,12 +11,19 @@ use emtm_runtime::events::Cause;
 use emtm_runtime::model::hybrid::{Action, Direction, DiscreteKind, Trigger};
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{ChatterWindow, Config, Dop853, Dopri5, OutputGrid, Solver, Stats};
+use emtm_runtime::solvers::{
+    ChatterWindow, Config, Dop853, Dopri5, OutputGrid, Radau5, Solver, Stats,
+};
 use emtm_runtime::test_models::hybrid::{ping_pong, sliding_mode, two_mode_decay, when};
 use emtm_runtime::test_models::{BouncingBall, ScriptedModel};
 
-fn solvers() -> [Box<dyn Solver>; 2] {
-    [Box::new(Dopri5::new()), Box::new(Dop853::new())]
+/// Every stepper: the event semantics belong to the driver, so they must not depend on it.
+fn solvers() -> [Box<dyn Solver>; 3] {
+    [
+        Box::new(Dopri5::new()),
+        Box::new(Dop853::new()),
+        Box::new(Radau5::new()),
+    ]
 }
 
 fn tight(output: OutputGrid) -> Config {

@@ -127,6 +127,12 @@ pub struct Accumulators {
     pub n_steps: u64,
     pub n_rejected_steps: u64,
     pub n_rhs_evals: u64,
+    /// Jacobians and iteration-matrix decompositions of an implicit solver (0 for explicit
+    /// ones; absent from results written before implicit solvers existed).
+    #[serde(default)]
+    pub n_jacobian_evals: u64,
+    #[serde(default)]
+    pub n_lu_decompositions: u64,
     pub n_events: u64,
     /// Cycles (of completed samples) that ran to `t_end` instead of ending by a `stop`.
     pub n_cycles_at_t_end: u64,
@@ -188,6 +194,8 @@ impl Accumulators {
             n_steps: 0,
             n_rejected_steps: 0,
             n_rhs_evals: 0,
+            n_jacobian_evals: 0,
+            n_lu_decompositions: 0,
             n_events: 0,
             n_cycles_at_t_end: 0,
         })
@@ -199,6 +207,8 @@ impl Accumulators {
         self.n_steps += result.stats.n_accepted_steps;
         self.n_rejected_steps += result.stats.n_rejected_steps;
         self.n_rhs_evals += result.stats.n_rhs_evals;
+        self.n_jacobian_evals += result.stats.n_jacobian_evals;
+        self.n_lu_decompositions += result.stats.n_lu_decompositions;
         self.n_events += result.stats.n_events;
         if let Some(failure) = &result.failure {
             self.n_failed += 1;
@@ -271,6 +281,8 @@ impl Accumulators {
         self.n_steps += other.n_steps;
         self.n_rejected_steps += other.n_rejected_steps;
         self.n_rhs_evals += other.n_rhs_evals;
+        self.n_jacobian_evals += other.n_jacobian_evals;
+        self.n_lu_decompositions += other.n_lu_decompositions;
         self.n_events += other.n_events;
         self.n_cycles_at_t_end += other.n_cycles_at_t_end;
         Ok(())
@@ -578,14 +590,7 @@ impl<'m> Sampler<'m> {
 }
 
 fn add_stats(total: &mut Stats, more: &Stats) {
-    total.n_accepted_steps += more.n_accepted_steps;
-    total.n_rejected_steps += more.n_rejected_steps;
-    total.n_rhs_evals += more.n_rhs_evals;
-    total.n_output_points += more.n_output_points;
-    total.n_events += more.n_events;
-    total.n_event_instants += more.n_event_instants;
-    total.n_event_rounds += more.n_event_rounds;
-    total.n_root_evals += more.n_root_evals;
+    total.add(more);
 }
 
 /// The watcher and a second observer, which sees times (and event numbers) run on across

@@ -11,11 +11,11 @@
 //! holding the error and the same counters up to it. Samples delivered before a failure have
 //! already reached the [`Observer`], which is how a caller gets the partial trajectory.
 //!
-//! Two explicit methods exist so far: Dormand–Prince 5(4) ([`Dopri5`]), the default, and the
-//! 8th-order Dormand–Prince 8(5,3) ([`Dop853`]) for tight tolerances. The stepper interface
-//! assumes nothing about explicit Runge–Kutta methods: a stiff solver slots in as another
-//! `Solver` (its `start` may factor a Jacobian, its `interpolate` may use its own
-//! interpolant) and extends [`OdeSystem`] with a Jacobian.
+//! Two explicit methods: Dormand–Prince 5(4) ([`Dopri5`]), the default, and the 8th-order
+//! Dormand–Prince 8(5,3) ([`Dop853`]) for tight tolerances; and one implicit method for stiff
+//! systems, Radau IIA of order 5 ([`Radau5`]), which uses the Jacobian of the
+//! [`OdeSystem`] (or differences it) and interpolates with its collocation polynomial.
+//! [`select`] chooses among them by name or by a stiffness test at the initial state.
 
 mod config;
 mod control;
@@ -23,6 +23,12 @@ mod dop853;
 mod dop853_tableau;
 mod dopri5;
 mod driver;
+mod jacobian;
+mod radau5;
+mod radau5_matrices;
+mod radau5_newton;
+mod radau5_tableau;
+pub mod select;
 
 pub use config::{
     AbsoluteTolerance, ChatterWindow, Config, EventLimits, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid,
@@ -30,6 +36,8 @@ pub use config::{
 };
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;
+pub use radau5::{JACOBIAN_REUSE_RATE, Radau5};
+pub use select::{SolverChoice, SolverKind};
 
 pub(crate) use config::ResolvedEventLimits;
 
@@ -124,7 +132,8 @@ pub type RunResult = Result<Outcome, Box<Failure>>;
 pub struct Stats {
     pub n_accepted_steps: u64,
     pub n_rejected_steps: u64,
-    /// Calls of [`OdeSystem::rhs`], including the starting-step heuristic's and restarts'.
+    /// Calls of [`OdeSystem::rhs`], including the starting-step heuristic's and restarts',
+    /// and those of finite-difference Jacobians.
     pub n_rhs_evals: u64,
     /// Observer calls ([`Observer::record`]).
     pub n_output_points: u64,
@@ -138,11 +147,37 @@ pub struct Stats {
     pub n_root_evals: u64,
     /// Restarts of the stepper after event instants.
     pub n_restarts: u64,
+    /// Jacobians evaluated by an implicit solver (the system's own or by differences);
+    /// 0 for explicit solvers.
+    pub n_jacobian_evals: u64,
+    /// Factorizations of an implicit solver's iteration matrix. For Radau IIA one
+    /// decomposition is the pair of the real and the complex `n × n` matrices it splits
+    /// into. 0 for explicit solvers.
+    pub n_lu_decompositions: u64,
+    /// Simplified Newton iterations of an implicit solver (each one evaluation per stage
+    /// and one solve); 0 for explicit solvers.
+    pub n_newton_iterations: u64,
 }
 
 impl Stats {
     pub fn n_step_attempts(&self) -> u64 {
         self.n_accepted_steps + self.n_rejected_steps
+    }
+
+    /// Add the counters of another run (a Monte-Carlo sample's work cycles, a batch).
+    pub fn add(&mut self, more: &Stats) {
+        self.n_accepted_steps += more.n_accepted_steps;
+        self.n_rejected_steps += more.n_rejected_steps;
+        self.n_rhs_evals += more.n_rhs_evals;
+        self.n_output_points += more.n_output_points;
+        self.n_events += more.n_events;
+        self.n_event_instants += more.n_event_instants;
+        self.n_event_rounds += more.n_event_rounds;
+        self.n_root_evals += more.n_root_evals;
+        self.n_restarts += more.n_restarts;
+        self.n_jacobian_evals += more.n_jacobian_evals;
+        self.n_lu_decompositions += more.n_lu_decompositions;
+        self.n_newton_iterations += more.n_newton_iterations;
     }
 }
 
