@@ -91,6 +91,9 @@ pub enum ComponentParamKind {
     Body,
     /// A reference to a joint coordinate.
     Joint,
+    /// A reference to a hydraulic node: a port. Inside the component it is the node's
+    /// pressure as a value and an endpoint of flows.
+    Node,
 }
 
 /// `model Name { items }`
@@ -122,6 +125,28 @@ pub enum Item {
     Discrete(Discrete),
     Timeline(Timeline),
     Sampling(Sampling),
+    Node(Node),
+    Flow(Flow),
+}
+
+/// `node supply { volume = 2 L; bulk_modulus = 1.4 GPa; init = 1 bar; }` (a compressible oil
+/// volume, whose pressure is a state) or `node tank { pressure = 1 bar; }` (a node of given
+/// pressure). Which form it is follows from its properties; lowering checks them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Node {
+    pub name: Ident,
+    pub props: Vec<Property>,
+    pub span: Span,
+}
+
+/// `flow pump(tank -> supply) = 20 L/min;` — a volume flow, positive from `from` to `to`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Flow {
+    pub name: Ident,
+    pub from: Path,
+    pub to: Path,
+    pub value: Expr,
+    pub span: Span,
 }
 
 /// `discrete valve: Valve = lock;` — a value that only events change. The type is an enum's

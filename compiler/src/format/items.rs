@@ -53,6 +53,8 @@ fn item_span(item: &ast::Item) -> Span {
         ast::Item::Discrete(x) => x.span,
         ast::Item::Timeline(x) => x.span,
         ast::Item::Sampling(x) => x.span,
+        ast::Item::Node(x) => x.span,
+        ast::Item::Flow(x) => x.span,
     }
 }
 
@@ -156,6 +158,7 @@ impl Writer<'_> {
             ast::ComponentParamKind::Point => self.write(": point"),
             ast::ComponentParamKind::Body => self.write(": body"),
             ast::ComponentParamKind::Joint => self.write(": joint"),
+            ast::ComponentParamKind::Node => self.write(": node"),
         }
         if let Some(default) = &param.default {
             self.write(" = ");
@@ -466,6 +469,22 @@ impl Writer<'_> {
                     block.span,
                     &lines,
                 );
+            }
+            ast::Item::Node(n) => {
+                self.write("node ");
+                self.write(&n.name.name);
+                self.props_after(n.name.span.end as usize, n.span, &n.props);
+            }
+            ast::Item::Flow(f) => {
+                self.write("flow ");
+                self.write(&f.name.name);
+                self.write("(");
+                self.write(&f.from.dotted());
+                self.write(" -> ");
+                self.write(&f.to.dotted());
+                self.write(") = ");
+                self.expr(&f.value, Prec::If);
+                self.write(";");
             }
         }
     }

@@ -88,3 +88,27 @@ fn empty_and_comment_only_files() {
     assert_eq!(fmt(""), "");
     assert_eq!(fmt("// only\n"), "// only\n");
 }
+
+#[test]
+fn nodes_flows_and_node_ports_are_formatted() {
+    let source = "component R(a:node,b:node){flow q(a->b)=(a-b)/r;}\nmodel M{node t{pressure=0 bar;}\nnode s{volume=1 L;bulk_modulus=1.4 GPa;init=0 bar;}\nflow pump( t -> s )=10 L/min;}";
+    let text = fmt(source);
+    assert_eq!(fmt(&text), text);
+    assert!(text.contains("component R(a: node, b: node) {"), "{text}");
+    assert!(
+        text.contains("    flow q(a -> b) = (a - b) / r;\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("    node t { pressure = 0 bar; }\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("    node s { volume = 1 L; bulk_modulus = 1.4 GPa; init = 0 bar; }\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("    flow pump(t -> s) = 10 L/min;\n"),
+        "{text}"
+    );
+}

@@ -82,6 +82,8 @@ const ITEM_KEYWORDS: &[&str] = &[
     "simulation",
     "discrete",
     "timeline",
+    "node",
+    "flow",
 ];
 const TOP_KEYWORDS: &[&str] = &["model", "component", "enum", "use"];
 const EXPRESSION_KEYWORDS: &[&str] = &["time", "true", "false", "if", "match", "not"];
@@ -125,13 +127,16 @@ pub fn completions(analysis: &Analysis, offset: usize) -> Vec<Completion> {
             Some("param" | "let" | "state" | "output") => return unit_candidates(prefix),
             Some("component") => {
                 let mut list = unit_candidates(prefix);
-                list.extend(keywords(&["point", "body", "joint"]));
+                list.extend(keywords(&["point", "body", "joint", "node"]));
                 return list;
             }
             _ => {}
         }
     }
     if let Some(list) = instance_arguments(analysis, statement, trimmed) {
+        return list;
+    }
+    if let Some(list) = flow_endpoints(analysis, container, statement, trimmed) {
         return list;
     }
     if trimmed.is_empty() || trimmed.ends_with([';', '{', '}']) {
@@ -316,6 +321,33 @@ fn top_level(analysis: &Analysis, kind: SymbolKind) -> Vec<Completion> {
 fn statement_text(before: &str) -> &str {
     let start = before.rfind([';', '{', '}']).map_or(0, |i| i + 1);
     before[start..].trim_start()
+}
+
+/// At an endpoint of `flow name(A -> B)`: the nodes in scope, the `node` parameters, and the
+/// instances whose nodes `inst.node` names.
+fn flow_endpoints(
+    analysis: &Analysis,
+    container: Option<usize>,
+    statement: &str,
+    trimmed: &str,
+) -> Option<Vec<Completion>> {
+    let at_endpoint = trimmed.ends_with('(') || trimmed.ends_with("->");
+    if !statement.starts_with("flow") || !at_endpoint || statement.contains(')') {
+        return None;
+    }
+    let container = container?;
+    let list = analysis
+        .root()
+        .symbols
+        .scope(container)
+        .filter(|(_, s)| match s.kind {
+            SymbolKind::Node | SymbolKind::Instance => true,
+            SymbolKind::ComponentParam => s.unit.as_deref() == Some("node"),
+            _ => false,
+        })
+        .map(|(symbol, _)| candidate(analysis, SymbolRef { file: 0, symbol }))
+        .collect();
+    Some(list)
 }
 
 /// Inside `instance name: Component(` at an argument name: the component's parameters not

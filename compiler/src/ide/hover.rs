@@ -100,7 +100,7 @@ fn si_unit(dim: Dimension) -> String {
 /// The dimension of a unit as written, if it is a known unit.
 fn dimension_of(unit_text: &str) -> Option<Unit> {
     match unit_text {
-        "point" | "body" | "joint" => None,
+        "point" | "body" | "joint" | "node" => None,
         text => units::parse_unit_str(text).ok(),
     }
 }
@@ -126,7 +126,9 @@ pub(super) fn symbol_hover(analysis: &Analysis, target: SymbolRef) -> String {
         ),
         None => kind_word(symbol).to_owned(),
     });
-    if let Some(unit) = symbol.unit.as_deref().and_then(dimension_of) {
+    if let Some(dim) = implied_dimension(symbol) {
+        facts.push(format!("dimension: {}", dim.describe()));
+    } else if let Some(unit) = symbol.unit.as_deref().and_then(dimension_of) {
         facts.push(format!("dimension: {}", unit.dim.describe()));
     } else if symbol.unit.is_none()
         && let Some(unit) = value_unit(symbol).and_then(|u| dimension_of(&u))
@@ -147,6 +149,19 @@ pub(super) fn symbol_hover(analysis: &Analysis, target: SymbolRef) -> String {
     text
 }
 
+/// The dimension a name has by what it declares rather than by a written unit: a node (or a
+/// node port) is its pressure, a flow its volume flow rate.
+fn implied_dimension(symbol: &Symbol) -> Option<Dimension> {
+    match symbol.kind {
+        SymbolKind::Node => Some(Dimension::PRESSURE),
+        SymbolKind::Flow => Some(Dimension::FLOW),
+        SymbolKind::ComponentParam if symbol.unit.as_deref() == Some("node") => {
+            Some(Dimension::PRESSURE)
+        }
+        _ => None,
+    }
+}
+
 /// The unit of a value that is a single literal with a unit (`450 kg`).
 fn value_unit(symbol: &Symbol) -> Option<String> {
     let value = symbol.value.as_deref()?;
@@ -164,7 +179,7 @@ fn kind_word(symbol: &Symbol) -> &'static str {
         SymbolKind::Enum => "enumeration",
         SymbolKind::Variant => "enum variant",
         SymbolKind::ComponentParam => match symbol.unit.as_deref() {
-            Some("point") | Some("body") | Some("joint") => "component port",
+            Some("point") | Some("body") | Some("joint") | Some("node") => "component port",
             _ => "component parameter",
         },
         SymbolKind::Param => "parameter",
@@ -184,6 +199,8 @@ fn kind_word(symbol: &Symbol) -> &'static str {
         SymbolKind::Discrete => "discrete variable",
         SymbolKind::Timeline => "timeline",
         SymbolKind::Event => "event",
+        SymbolKind::Node => "hydraulic node",
+        SymbolKind::Flow => "volume flow",
     }
 }
 
@@ -236,6 +253,8 @@ fn signature(analysis: &Analysis, target: SymbolRef) -> String {
             format!("{} {}({detail})", s.kind.keyword(), s.name)
         }
         SymbolKind::Table => format!("table {}({detail})", s.name),
+        SymbolKind::Node => format!("node {} {{ {detail} }}", s.name),
+        SymbolKind::Flow => format!("flow {}({detail}){value}", s.name),
         SymbolKind::Model | SymbolKind::World | SymbolKind::Timeline => {
             format!("{} {}", s.kind.keyword(), s.name)
         }

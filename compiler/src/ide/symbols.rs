@@ -34,6 +34,10 @@ pub enum SymbolKind {
     Discrete,
     Timeline,
     Event,
+    /// A hydraulic node: its name is its pressure.
+    Node,
+    /// A volume flow between two nodes.
+    Flow,
 }
 
 impl SymbolKind {
@@ -62,6 +66,8 @@ impl SymbolKind {
             SymbolKind::Discrete => "discrete",
             SymbolKind::Timeline => "timeline",
             SymbolKind::Event => "event",
+            SymbolKind::Node => "node",
+            SymbolKind::Flow => "flow",
         }
     }
 }
@@ -77,12 +83,13 @@ pub struct Symbol {
     pub name_span: Span,
     /// Index of the enclosing symbol in the same list.
     pub parent: Option<usize>,
-    /// The unit as written (`kN*m`), or a port's kind (`point`, `body`, `joint`).
+    /// The unit as written (`kN*m`), or a port's kind (`point`, `body`, `joint`, `node`).
     pub unit: Option<String>,
     /// The value, default or initial value as written.
     pub value: Option<String>,
     /// More about the declaration: a joint's `revolute(world -> column)`, an instance's
-    /// component, a discrete variable's type, an event's trigger.
+    /// component, a discrete variable's type, an event's trigger, a node's properties, a
+    /// flow's nodes.
     pub detail: Option<String>,
     pub doc: Option<String>,
 }
@@ -223,6 +230,7 @@ impl Collector<'_> {
                         ast::ComponentParamKind::Point => Some("point".to_owned()),
                         ast::ComponentParamKind::Body => Some("body".to_owned()),
                         ast::ComponentParamKind::Joint => Some("joint".to_owned()),
+                        ast::ComponentParamKind::Node => Some("node".to_owned()),
                     };
                     let value = param.default.as_ref().map(|d| self.text(d.span));
                     self.set(p, unit, value, None);
@@ -369,6 +377,21 @@ impl Collector<'_> {
                 let index = self.push(SymbolKind::Discrete, &d.name, d.span, Some(parent));
                 let value = Some(self.text(d.initial.span));
                 self.set(index, None, value, Some(d.ty.name.clone()));
+            }
+            ast::Item::Node(n) => {
+                let index = self.push(SymbolKind::Node, &n.name, n.span, Some(parent));
+                let props: Vec<String> = n
+                    .props
+                    .iter()
+                    .map(|p| format!("{} = {};", p.name.name, self.text(p.value.span)))
+                    .collect();
+                self.set(index, None, None, Some(props.join(" ")));
+            }
+            ast::Item::Flow(f) => {
+                let index = self.push(SymbolKind::Flow, &f.name, f.span, Some(parent));
+                let value = Some(self.text(f.value.span));
+                let detail = format!("{} -> {}", f.from.dotted(), f.to.dotted());
+                self.set(index, None, value, Some(detail));
             }
             ast::Item::Timeline(t) => {
                 let keyword = ast::Ident {

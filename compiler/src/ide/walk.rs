@@ -104,7 +104,9 @@ fn items(items: &[ast::Item], out: &mut Vec<WrittenUnit>) {
             | ast::Item::Spring(ast::Spring { props: p, .. })
             | ast::Item::Actuator(ast::Actuator { props: p, .. })
             | ast::Item::Table(ast::Table { props: p, .. })
-            | ast::Item::Simulation(ast::Simulation { props: p, .. }) => props(p, out),
+            | ast::Item::Simulation(ast::Simulation { props: p, .. })
+            | ast::Item::Node(ast::Node { props: p, .. }) => props(p, out),
+            ast::Item::Flow(f) => expr(&f.value, out),
             ast::Item::Drive(d) => expr(&d.value, out),
             ast::Item::Instance(i) => i.args.iter().for_each(|a| expr(&a.value, out)),
             ast::Item::Discrete(d) => expr(&d.initial, out),

@@ -379,6 +379,11 @@ impl<'a> Lowerer<'a> {
         {
             d = d.help("a state's rate is its equation's right-hand side: bind it with `let` and use that name");
         }
+        if let Target::Decl(id) = target
+            && matches!(self.flat.decl(id).item, ast::Item::Node(_))
+        {
+            d = d.note("a node's pressure rate is generated from the flows into and out of it");
+        }
         self.error(d);
         None
     }

@@ -807,20 +807,14 @@ impl<'a> Lowerer<'a> {
     ) -> Option<Target> {
         use ast::ComponentParamKind as Kind;
         let expected_dim = match &param.kind {
-            Kind::Point | Kind::Body | Kind::Joint => {
+            Kind::Point | Kind::Body | Kind::Joint | Kind::Node => {
                 let ExprKind::Path(path) = &expr.kind else {
-                    self.error(
-                        Diagnostic::error(
-                            "type-mismatch",
-                            format!(
-                                "argument `{}` must name a {}",
-                                param.name.name,
-                                kind_word(&param.kind)
-                            ),
-                        )
-                        .primary(expr.span, "not a name")
-                        .secondary(param.span, "parameter declared here"),
-                    );
+                    let label = if matches!(param.kind, Kind::Node) {
+                        "a value, not a node"
+                    } else {
+                        "not a name"
+                    };
+                    self.reference_mismatch(param, expr.span, label.to_owned());
                     return None;
                 };
                 let target = self.resolve_path(scope, path)?;
@@ -831,24 +825,24 @@ impl<'a> Lowerer<'a> {
                         matches!(self.flat.decl(id).item, ast::Item::Body(_))
                     }
                     (Kind::Joint, Target::Decl(id)) => self.coord_index.contains_key(&id),
+                    (Kind::Node, Target::Decl(id)) => {
+                        matches!(self.flat.decl(id).item, ast::Item::Node(_))
+                    }
                     _ => false,
                 };
                 if !fits {
-                    self.error(
-                        Diagnostic::error(
-                            "type-mismatch",
-                            format!(
-                                "argument `{}` must name a {}",
-                                param.name.name,
-                                kind_word(&param.kind)
-                            ),
-                        )
-                        .primary(
-                            expr.span,
-                            format!("`{}` is not a {}", path.dotted(), kind_word(&param.kind)),
-                        )
-                        .secondary(param.span, "parameter declared here"),
+                    let what = match target {
+                        Target::Decl(id) => item_kind_name(self.flat.decl(id).item),
+                        Target::Point(_) => "a point",
+                        Target::World => "the world frame",
+                        Target::Value(_) => "a value",
+                    };
+                    let label = format!(
+                        "`{}` is {what}, not a {}",
+                        path.dotted(),
+                        kind_word(&param.kind)
                     );
+                    self.reference_mismatch(param, expr.span, label);
                     return None;
                 }
                 return Some(target);
@@ -891,6 +885,24 @@ impl<'a> Lowerer<'a> {
         }
         self.alias_slots.insert(key, Slot::Done(v));
         v.map(Target::Value)
+    }
+
+    /// An argument of a point, body, joint or node parameter that names no such thing.
+    fn reference_mismatch(&mut self, param: &ast::ComponentParam, span: Span, label: String) {
+        let mut d = Diagnostic::error(
+            "type-mismatch",
+            format!(
+                "argument `{}` must name a {}",
+                param.name.name,
+                kind_word(&param.kind)
+            ),
+        )
+        .primary(span, label)
+        .secondary(param.span, "parameter declared here");
+        if matches!(param.kind, ast::ComponentParamKind::Node) {
+            d = d.help("a port is connected to a node: one of this model's, an instance's (`lift.cap`) or a `node` parameter; inside the component its name is the node's pressure");
+        }
+        self.error(d);
     }
 
     /// The value a resolved name denotes, or a diagnostic when it names something else.
@@ -939,6 +951,8 @@ impl<'a> Lowerer<'a> {
                 Some(Typed::scalar(v, dim))
             }
             ast::Item::Discrete(discrete) => self.discrete_value(id, discrete),
+            ast::Item::Node(_) => self.node_value(id),
+            ast::Item::Flow(_) => self.flow_value(id),
             other => {
                 let what = item_kind_name(other);
                 let name = self.qualified_name(id);
@@ -1047,6 +1061,8 @@ pub(crate) fn item_kind_name(item: &ast::Item) -> &'static str {
         ast::Item::Discrete(_) => "a discrete variable",
         ast::Item::Timeline(_) => "the timeline",
         ast::Item::Sampling(_) => "the sampling block",
+        ast::Item::Node(_) => "a hydraulic node",
+        ast::Item::Flow(_) => "a flow",
     }
 }
 
@@ -1055,6 +1071,7 @@ fn kind_word(kind: &ast::ComponentParamKind) -> &'static str {
         ast::ComponentParamKind::Point => "point",
         ast::ComponentParamKind::Body => "body",
         ast::ComponentParamKind::Joint => "joint",
+        ast::ComponentParamKind::Node => "node",
         ast::ComponentParamKind::Quantity(_) | ast::ComponentParamKind::Dimensionless => "quantity",
     }
 }

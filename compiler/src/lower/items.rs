@@ -334,7 +334,7 @@ impl<'a> Lowerer<'a> {
         None
     }
 
-    fn coord_name(&self, k: u32) -> String {
+    pub(super) fn coord_name(&self, k: u32) -> String {
         let decl = self
             .coord_index
             .iter()
@@ -343,7 +343,7 @@ impl<'a> Lowerer<'a> {
         decl.map_or_else(|| format!("#{k}"), |d| self.qualified_name(d))
     }
 
-    fn state_name(&self, k: u32) -> String {
+    pub(super) fn state_name(&self, k: u32) -> String {
         let decl = self
             .state_index
             .iter()
@@ -485,6 +485,9 @@ impl<'a> Lowerer<'a> {
                                 if matches!(other, ast::Item::Joint(_)) {
                                     d = d.note("joint coordinates get their equations from the Lagrange derivation");
                                 }
+                                if matches!(other, ast::Item::Node(_)) {
+                                    d = d.note("a node's pressure equation is generated from its volume and the flows into and out of it");
+                                }
                                 self.error(d);
                                 ok = false;
                             }
@@ -562,6 +565,8 @@ impl<'a> Lowerer<'a> {
                 _ => ok = false,
             }
         }
+        // Nodes last: a volume's rate of change may need the declared states' equations.
+        ok &= self.node_states(decls, &mut states);
         if !ok {
             return None;
         }

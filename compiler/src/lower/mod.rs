@@ -9,6 +9,7 @@
 mod builtins;
 mod discrete;
 mod expr;
+mod hydraulics;
 pub mod ir;
 mod items;
 mod mechanics;
@@ -229,6 +230,13 @@ impl<'a> Lowerer<'a> {
                     self.param_values.push(f64::NAN);
                 }
                 ast::Item::State(_) => {
+                    let n = self.state_index.len() as u32;
+                    self.state_index.insert(id, n);
+                }
+                // A compressible node's pressure is a state, numbered with the declared ones.
+                ast::Item::Node(node)
+                    if hydraulics::node_form(node) == hydraulics::NodeForm::Compressible =>
+                {
                     let n = self.state_index.len() as u32;
                     self.state_index.insert(id, n);
                 }

@@ -349,6 +349,8 @@ pub fn declared_name(item: &ast::Item) -> Option<&ast::Ident> {
         ast::Item::Output(o) => Some(&o.name),
         ast::Item::Instance(i) => Some(&i.name),
         ast::Item::Discrete(d) => Some(&d.name),
+        ast::Item::Node(n) => Some(&n.name),
+        ast::Item::Flow(f) => Some(&f.name),
         ast::Item::Der(_)
         | ast::Item::Timeline(_)
         | ast::Item::Sampling(_)

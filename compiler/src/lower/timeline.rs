@@ -481,7 +481,7 @@ impl<'a> Lowerer<'a> {
                 let ty = self.discrete_type(&discrete.ty)?;
                 Some((self.discrete_index[&id] as usize, ty))
             }
-            ast::Item::State(_) => {
+            ast::Item::State(_) | ast::Item::Node(_) => {
                 self.error(
                     Diagnostic::error(
                         "assign-continuous",
@@ -545,6 +545,17 @@ impl<'a> Lowerer<'a> {
                 let dim = self.decl_value_dim(id, target.span)?;
                 Some((ir::StateRef::State(k), dim))
             }
+            // A compressible node's pressure is a state; a node of given pressure has none.
+            ast::Item::Node(_) if !rate => match self.state_index.get(&id) {
+                Some(&k) => Some((ir::StateRef::State(k), Dimension::PRESSURE)),
+                None => {
+                    self.not_reinitializable(
+                        target,
+                        "a node of given pressure has no state: its pressure is an expression",
+                    );
+                    None
+                }
+            },
             ast::Item::Joint(joint) if joint.kind != ast::JointKind::Fixed => {
                 let k = self.coord_index[&id];
                 let dim = self.coord_dims[k as usize];
@@ -554,7 +565,7 @@ impl<'a> Lowerer<'a> {
                     Some((ir::StateRef::Coord(k), dim))
                 }
             }
-            ast::Item::State(_) => {
+            ast::Item::State(_) | ast::Item::Node(_) => {
                 self.not_reinitializable(
                     target,
                     "a first-order state has no rate of its own: reinitialize the state",

@@ -255,10 +255,11 @@ impl Builder {
         let mut default = None;
         while let Some(child) = children.next() {
             match child.as_rule() {
-                // param_kind = _{ kw_point | kw_body | kw_joint | annot_unit }
+                // param_kind = _{ kw_point | kw_body | kw_joint | kw_node | annot_unit }
                 Rule::kw_point => kind = ast::ComponentParamKind::Point,
                 Rule::kw_body => kind = ast::ComponentParamKind::Body,
                 Rule::kw_joint => kind = ast::ComponentParamKind::Joint,
+                Rule::kw_node => kind = ast::ComponentParamKind::Node,
                 Rule::annot_unit => {
                     kind = ast::ComponentParamKind::Quantity(self.annot_unit(child));
                 }
@@ -556,6 +557,28 @@ impl Builder {
                     events.push(self.event(event_pair)?);
                 }
                 ast::Item::Timeline(ast::Timeline { events, span })
+            }
+            // node_item = { kw_node ~ ident ~ lbrace ~ property* ~ rbrace }
+            Rule::node_item => {
+                children.skip(Rule::kw_node);
+                let name = self.ident(&children.take("the node name"));
+                let props = self.properties(&mut children)?;
+                ast::Item::Node(ast::Node { name, props, span })
+            }
+            // flow_item = { kw_flow ~ ident ~ lparen ~ path ~ arrow ~ path ~ rparen ~ assign ~ expr ~ semi }
+            Rule::flow_item => {
+                children.skip(Rule::kw_flow);
+                let name = self.ident(&children.take("the flow name"));
+                let from = self.path(children.take("the node the flow leaves"));
+                let to = self.path(children.take("the node the flow enters"));
+                let value = self.expr(children.take("the flow rate"))?;
+                ast::Item::Flow(ast::Flow {
+                    name,
+                    from,
+                    to,
+                    value,
+                    span,
+                })
             }
             rule => panic!("invariant: {rule:?} is not an item"),
         };

@@ -72,6 +72,8 @@ const ITEM_KEYWORDS: &[&str] = &[
     "instance",
     "simulation",
     "sampling",
+    "node",
+    "flow",
 ];
 
 /// The byte offset pest stopped at.
@@ -336,7 +338,11 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         Rule::match_arm => (Category, "a match arm"),
         Rule::pattern | Rule::signed_int | Rule::qualified_variant => (Category, "a pattern"),
         Rule::enum_item => (Category, "an item"),
-        Rule::discrete_item | Rule::timeline_item | Rule::sampling_item => (Category, "an item"),
+        Rule::discrete_item
+        | Rule::timeline_item
+        | Rule::sampling_item
+        | Rule::node_item
+        | Rule::flow_item => (Category, "an item"),
         Rule::sampling_entry => (Category, "a sampling entry"),
         Rule::random_spec => (Category, "a distribution"),
         Rule::per_cycle => (Token, "`per cycle`"),
@@ -349,6 +355,8 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         Rule::kw_correlation => (Token, "`correlation`"),
         Rule::kw_summary => (Token, "`summary`"),
         Rule::kw_rainflow => (Token, "`rainflow`"),
+        Rule::kw_node => (Token, "`node`"),
+        Rule::kw_flow => (Token, "`flow`"),
         Rule::tilde => (Token, "`~`"),
         Rule::event => (Token, "`event`"),
         Rule::at_trigger | Rule::after_trigger | Rule::when_trigger => {

@@ -328,6 +328,7 @@ impl Printer {
             ast::ComponentParamKind::Point => self.text(" point"),
             ast::ComponentParamKind::Body => self.text(" body"),
             ast::ComponentParamKind::Joint => self.text(" joint"),
+            ast::ComponentParamKind::Node => self.text(" node"),
         }
         if let Some(default) = &param.default {
             self.text(" = ");
@@ -512,6 +513,17 @@ impl Printer {
                 }
                 self.indent -= 1;
                 self.close_block(sampling.span);
+            }
+            ast::Item::Node(node) => {
+                self.open("node ");
+                self.ident(&node.name);
+                self.block_properties(&node.props, node.span);
+            }
+            ast::Item::Flow(flow) => {
+                self.two_point("flow", &flow.name, &flow.from, &flow.to);
+                self.text(" ");
+                self.expr(&flow.value);
+                self.close(flow.span);
             }
         }
     }

@@ -254,6 +254,45 @@ fn every_keyword_is_reserved_but_may_begin_a_name() {
 }
 
 #[test]
+fn node_and_flow_start_items_and_stay_names_elsewhere() {
+    let source = "component C(a: node, flow: L/min, node = 1) { flow q(a -> b.c) = flow * node; }\n\
+                  model M { param flow = 2; node n { pressure = flow * 1 bar; } }";
+    let file = parse_clean(source);
+    let ast::TopItem::Component(component) = &file.items[0] else {
+        panic!("expected a component");
+    };
+    let kinds: Vec<&ast::ComponentParamKind> = component.params.iter().map(|p| &p.kind).collect();
+    assert!(matches!(
+        kinds[..],
+        [
+            ast::ComponentParamKind::Node,
+            ast::ComponentParamKind::Quantity(_),
+            ast::ComponentParamKind::Dimensionless
+        ]
+    ));
+    let [ast::Item::Flow(flow)] = &component.items[..] else {
+        panic!("expected one flow");
+    };
+    assert_eq!(
+        (
+            flow.name.name.as_str(),
+            flow.from.dotted(),
+            flow.to.dotted()
+        ),
+        ("q", "a".to_owned(), "b.c".to_owned())
+    );
+    let ast::TopItem::Model(model) = &file.items[1] else {
+        panic!("expected a model");
+    };
+    assert!(
+        matches!(&model.items[..], [ast::Item::Param(p), ast::Item::Node(n)]
+        if p.name.name == "flow" && n.name.name == "n" && n.props.len() == 1)
+    );
+    // A node's block is braced: `;` alone is not an empty node.
+    assert_eq!(only_error("model M { node n; }").code, "syntax-error");
+}
+
+#[test]
 fn misspelled_joint_kind_lists_the_kinds() {
     let diagnostic = only_error("model M { joint j: revolut(a -> b); }");
     assert_eq!(diagnostic.code, "syntax-error");
@@ -438,6 +477,8 @@ fn item_exprs(item: &ast::Item) -> Vec<&ast::Expr> {
         ast::Item::Output(output) => vec![&output.value],
         ast::Item::Instance(instance) => instance.args.iter().map(|a| &a.value).collect(),
         ast::Item::Simulation(simulation) => props(&simulation.props),
+        ast::Item::Node(node) => props(&node.props),
+        ast::Item::Flow(flow) => vec![&flow.value],
         ast::Item::Sampling(sampling) => sampling
             .entries
             .iter()
