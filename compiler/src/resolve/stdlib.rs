@@ -2,10 +2,16 @@
 //! model's `use std.NAME;` works the same everywhere.
 
 /// (module name, source) for every library module.
-const MODULES: &[(&str, &str)] = &[(
-    "std.mechanics",
-    include_str!("../../../stdlib/mechanics.emtm"),
-)];
+const MODULES: &[(&str, &str)] = &[
+    (
+        "std.hydraulics",
+        include_str!("../../../stdlib/hydraulics.emtm"),
+    ),
+    (
+        "std.mechanics",
+        include_str!("../../../stdlib/mechanics.emtm"),
+    ),
+];
 
 pub fn source(name: &str) -> Option<&'static str> {
     MODULES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
