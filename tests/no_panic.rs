@@ -370,11 +370,15 @@ fn unmutated_seeds_never_panic_the_compiler() {
             panic!("{name}: {why}");
         }
     }
-    // The examples compile and evaluate, and so do the golden sources that show a warning;
-    // every other golden source is rejected.
+    // The examples compile and evaluate (those that declare one model: a file with several
+    // needs `--model`, which the fuzzed compilation does not give), and so do the golden
+    // sources that show a warning; every other golden source is rejected.
+    let n_models = |text: &str| text.lines().filter(|l| l.starts_with("model ")).count();
     let n_accepted = seed_sources()
         .iter()
-        .filter(|(name, _)| name.contains("examples") || golden_shows_only_warnings(name))
+        .filter(|(name, text)| {
+            (name.contains("examples") && n_models(text) == 1) || golden_shows_only_warnings(name)
+        })
         .count();
     assert_eq!(reached.evaluated.load(Ordering::Relaxed), n_accepted);
 }

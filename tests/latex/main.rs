@@ -21,8 +21,17 @@ fn scratch(name: &str) -> PathBuf {
 
 /// `emtm compile MODEL --emit EMIT`'s standard output; fails the test on an error.
 fn emit(model: &Path, emit: &str) -> String {
+    emit_model(model, None, emit)
+}
+
+/// [`emit`] for the model `name` of a file that declares several.
+fn emit_model(model: &Path, name: Option<&str>, emit: &str) -> String {
+    let mut args = vec!["compile", model.to_str().expect("path"), "--emit", emit];
+    if let Some(name) = name {
+        args.extend(["--model", name]);
+    }
     let out = Command::new(env!("CARGO_BIN_EXE_emtm"))
-        .args(["compile", model.to_str().expect("path"), "--emit", emit])
+        .args(&args)
         .current_dir(root())
         .output()
         .expect("run emtm");
@@ -224,8 +233,23 @@ fn latex_of_every_example_and_a_chain_is_structurally_valid() {
     for entry in std::fs::read_dir(root().join("examples")).expect("examples") {
         let path = entry.expect("entry").path();
         if path.extension().is_some_and(|e| e == "emtm") {
-            let latex = emit(&path, "latex");
-            check_latex(&latex).unwrap_or_else(|e| panic!("{}: {e}\n{latex}", path.display()));
+            // A file with several models (the crane's scenarios) is emitted model by model.
+            let source = std::fs::read_to_string(&path).expect("example");
+            let models: Vec<&str> = source
+                .lines()
+                .filter_map(|line| line.strip_prefix("model "))
+                .filter_map(|rest| rest.split_whitespace().next())
+                .collect();
+            let names: Vec<Option<&str>> = if models.len() > 1 {
+                models.into_iter().map(Some).collect()
+            } else {
+                vec![None]
+            };
+            for name in names {
+                let latex = emit_model(&path, name, "latex");
+                check_latex(&latex)
+                    .unwrap_or_else(|e| panic!("{} {name:?}: {e}\n{latex}", path.display()));
+            }
             count += 1;
         }
     }
