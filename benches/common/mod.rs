@@ -7,10 +7,20 @@ use emtm_compiler::resolve::NoFiles;
 /// Compile `source` as the root file `name` (imports: the standard library only), recording
 /// the stage times in `timings`; panics with the rendered diagnostics if it does not compile.
 pub fn compile_system(name: &str, source: &str, timings: &mut Timings) -> System {
+    compile_model(name, source, None, timings)
+}
+
+/// [`compile_system`] for the model `model` of a file that declares several.
+pub fn compile_model(
+    name: &str,
+    source: &str,
+    model: Option<&str>,
+    timings: &mut Timings,
+) -> System {
     let mut sources = SourceMap::default();
     let root = sources.add(name, source);
     let options = CompileOptions {
-        model: None,
+        model: model.map(str::to_string),
         overrides: Vec::new(),
         simplify: true,
         form: None,
