@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{Rng, compile_source, example, model};
+use common::{Rng, example, model, systems};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel, MAX_SOLVED_COORDS};
 use emtm_compiler::pipeline::System;
 use emtm_runtime::linalg::spectrum::spectrum;
@@ -22,37 +22,6 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
 
 fn check_model(file: &str) {
     check_source(file, &example(file));
-}
-
-/// Every model of a file, by name when it declares several.
-fn systems(file: &str, source: &str) -> Vec<(String, System)> {
-    let names: Vec<&str> = source
-        .lines()
-        .filter_map(|line| line.strip_prefix("model "))
-        .filter_map(|rest| {
-            rest.split(|c: char| !c.is_alphanumeric() && c != '_')
-                .next()
-        })
-        .collect();
-    let chosen: Vec<Option<String>> = if names.len() > 1 {
-        names.iter().map(|name| Some(name.to_string())).collect()
-    } else {
-        vec![None]
-    };
-    chosen
-        .into_iter()
-        .map(|model| {
-            let label = model
-                .as_ref()
-                .map_or(file.to_owned(), |m| format!("{file}, {m}"));
-            let compilation = compile_source("test.emtm", source, model, None);
-            let rendered = compilation.rendered();
-            let system = compilation
-                .system
-                .unwrap_or_else(|| panic!("{label}: {rendered}"));
-            (label, system)
-        })
-        .collect()
 }
 
 fn check_source(file: &str, source: &str) {

@@ -17,7 +17,7 @@
 
 mod common;
 
-use common::{Rng, compile_source, example};
+use common::{Rng, compile_source, example, systems};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::pipeline::System;
 use emtm_runtime::model::Model;
@@ -40,38 +40,6 @@ fn with_jacobian(system: &System, backend: Backend) -> CompiledModel {
 /// show an error).
 fn try_system(name: &str, source: &str) -> Option<System> {
     compile_source(name, source, None, None).system
-}
-
-/// Every model of a file, by name when it declares several; panics with the diagnostics if
-/// one does not compile.
-fn systems(file: &str, source: &str) -> Vec<(String, System)> {
-    let names: Vec<&str> = source
-        .lines()
-        .filter_map(|line| line.strip_prefix("model "))
-        .filter_map(|rest| {
-            rest.split(|c: char| !c.is_alphanumeric() && c != '_')
-                .next()
-        })
-        .collect();
-    let chosen: Vec<Option<String>> = if names.len() > 1 {
-        names.iter().map(|name| Some(name.to_string())).collect()
-    } else {
-        vec![None]
-    };
-    chosen
-        .into_iter()
-        .map(|model| {
-            let label = model
-                .as_ref()
-                .map_or(file.to_owned(), |m| format!("{file}, {m}"));
-            let compilation = compile_source(file, source, model, None);
-            let rendered = compilation.rendered();
-            let system = compilation
-                .system
-                .unwrap_or_else(|| panic!("{label}: {rendered}"));
-            (label, system)
-        })
-        .collect()
 }
 
 /// Offsets of the blocks of the Jacobian output.

@@ -373,11 +373,11 @@ fn unmutated_seeds_never_panic_the_compiler() {
     // The examples compile and evaluate (those that declare one model: a file with several
     // needs `--model`, which the fuzzed compilation does not give), and so do the golden
     // sources that show a warning; every other golden source is rejected.
-    let n_models = |text: &str| text.lines().filter(|l| l.starts_with("model ")).count();
     let n_accepted = seed_sources()
         .iter()
         .filter(|(name, text)| {
-            (name.contains("examples") && n_models(text) == 1) || golden_shows_only_warnings(name)
+            (name.contains("examples") && common::model_names(text).len() == 1)
+                || golden_shows_only_warnings(name)
         })
         .count();
     assert_eq!(reached.evaluated.load(Ordering::Relaxed), n_accepted);

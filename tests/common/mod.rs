@@ -66,6 +66,43 @@ pub fn compile_source(
     }
 }
 
+/// The names of the models `source` declares, in order (a line starting `model NAME`).
+pub fn model_names(source: &str) -> Vec<&str> {
+    source
+        .lines()
+        .filter_map(|line| line.strip_prefix("model "))
+        .filter_map(|rest| {
+            rest.split(|c: char| !c.is_alphanumeric() && c != '_')
+                .next()
+        })
+        .collect()
+}
+
+/// Every model of the file `file` with text `source`, labelled `file` or, when the file
+/// declares several, `file, NAME`; panics with the diagnostics if one does not compile.
+pub fn systems(file: &str, source: &str) -> Vec<(String, System)> {
+    let names = model_names(source);
+    let chosen: Vec<Option<String>> = if names.len() > 1 {
+        names.iter().map(|name| Some(name.to_string())).collect()
+    } else {
+        vec![None]
+    };
+    chosen
+        .into_iter()
+        .map(|model| {
+            let label = model
+                .as_ref()
+                .map_or(file.to_owned(), |m| format!("{file}, {m}"));
+            let compilation = compile_source(file, source, model, None);
+            let rendered = compilation.rendered();
+            let system = compilation
+                .system
+                .unwrap_or_else(|| panic!("{label}: {rendered}"));
+            (label, system)
+        })
+        .collect()
+}
+
 /// [`system`] with the form of the Lagrange velocity terms fixed (`None`: the compiler picks).
 pub fn system_with_form(source: &str, form: Option<Form>) -> System {
     let compilation = compile_source("test.emtm", source, None, form);

@@ -235,11 +235,7 @@ fn latex_of_every_example_and_a_chain_is_structurally_valid() {
         if path.extension().is_some_and(|e| e == "emtm") {
             // A file with several models (the crane's scenarios) is emitted model by model.
             let source = std::fs::read_to_string(&path).expect("example");
-            let models: Vec<&str> = source
-                .lines()
-                .filter_map(|line| line.strip_prefix("model "))
-                .filter_map(|rest| rest.split_whitespace().next())
-                .collect();
+            let models = common::model_names(&source);
             let names: Vec<Option<&str>> = if models.len() > 1 {
                 models.into_iter().map(Some).collect()
             } else {
