@@ -5,31 +5,16 @@
 
 mod common;
 
-use common::{adaptive_config, nan_force_run, singular_mass_run};
+use common::{adaptive_config, fixed_step_config, nan_force_run, singular_mass_run, solve_with};
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::output::{Recorder, Solution};
 use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dop853, Dopri5, EventLimits, OutputGrid, Solver, Stats, StepSize,
-};
+use emtm_runtime::solvers::{Config, Dop853, Dopri5, OutputGrid, Solver, Stats, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{Arenstorf, ExponentialDecay, HarmonicOscillator};
 
 fn solve(system: &mut dyn OdeSystem, t0: f64, y0: &[f64], t_end: f64, config: &Config) -> Solution {
-    let mut recorder = Recorder::new(y0.len());
-    let result = Dop853::new().integrate(system, t0, y0, t_end, config, &mut recorder);
-    recorder.finish(result)
-}
-
-fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
-    Config {
-        rtol: 1e-6,
-        atol: AbsoluteTolerance::Scalar(1e-6),
-        step_size: StepSize::Fixed(step),
-        max_steps: 1_000_000,
-        output,
-        events: EventLimits::default(),
-    }
+    solve_with(&mut Dop853::new(), system, (t0, y0), t_end, config)
 }
 
 /// `y1' = ω y2`, `y2' = -ω y1` from `(1, 0)`: `y = (cos ωt, -sin ωt)`.

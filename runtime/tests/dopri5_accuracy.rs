@@ -4,31 +4,15 @@
 
 mod common;
 
-use common::adaptive_config;
+use common::{adaptive_config, fixed_step_config, solve_with};
 use emtm_runtime::error::{InputError, RhsError, SolveError};
-use emtm_runtime::output::{Recorder, Solution};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Solver, StepSize,
-};
+use emtm_runtime::output::Solution;
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::ExponentialDecay;
 
 fn solve(system: &mut dyn OdeSystem, t0: f64, y0: &[f64], t_end: f64, config: &Config) -> Solution {
-    let mut recorder = Recorder::new(y0.len());
-    let result = Dopri5::new().integrate(system, t0, y0, t_end, config, &mut recorder);
-    recorder.finish(result)
-}
-
-/// Constant steps of size `step` (no error control).
-pub fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
-    Config {
-        rtol: 1e-6,
-        atol: AbsoluteTolerance::Scalar(1e-6),
-        step_size: StepSize::Fixed(step),
-        max_steps: 1_000_000,
-        output,
-        events: EventLimits::default(),
-    }
+    solve_with(&mut Dopri5::new(), system, (t0, y0), t_end, config)
 }
 
 fn first_component(solution: &Solution, sample_idx: usize) -> f64 {

@@ -4,31 +4,16 @@
 
 mod common;
 
-use common::{adaptive_config, nan_force_run, singular_mass_run};
+use common::{adaptive_config, fixed_step_config, nan_force_run, singular_mass_run, solve_with};
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::output::{Recorder, Solution};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, StepSize,
-};
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid, Radau5, Solver, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::stiff::ProtheroRobinson;
 use emtm_runtime::test_models::{ExponentialDecay, Hires, StiffLinear, VanDerPol};
 
 fn solve(system: &mut dyn OdeSystem, t0: f64, y0: &[f64], t_end: f64, config: &Config) -> Solution {
-    let mut recorder = Recorder::new(y0.len());
-    let result = Radau5::new().integrate(system, t0, y0, t_end, config, &mut recorder);
-    recorder.finish(result)
-}
-
-fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
-    Config {
-        rtol: 1e-6,
-        atol: AbsoluteTolerance::Scalar(1e-6),
-        step_size: StepSize::Fixed(step),
-        max_steps: 1_000_000,
-        output,
-        events: EventLimits::default(),
-    }
+    solve_with(&mut Radau5::new(), system, (t0, y0), t_end, config)
 }
 
 /// The same system without its Jacobian, so the solver differences the right-hand side.

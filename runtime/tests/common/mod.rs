@@ -3,9 +3,10 @@
 #![allow(dead_code, reason = "each test file uses a different subset")]
 
 use emtm_runtime::error::{RhsError, SolveError};
-use emtm_runtime::output::Solution;
+use emtm_runtime::output::{Recorder, Solution};
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{AbsoluteTolerance, Config, EventLimits, OutputGrid, Solver, StepSize};
+use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{DegeneratingMass, NanForceAfter};
 
 /// Adaptive steps from Hairer's starting step, no step limit, generous step budget.
@@ -21,6 +22,31 @@ pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
         output,
         events: EventLimits::default(),
     }
+}
+
+/// Constant steps of size `step` (no error control).
+pub fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
+    Config {
+        rtol: 1e-6,
+        atol: AbsoluteTolerance::Scalar(1e-6),
+        step_size: StepSize::Fixed(step),
+        max_steps: 1_000_000,
+        output,
+        events: EventLimits::default(),
+    }
+}
+
+/// Integrate `system` with `solver` from `(t0, y0)` to `t_end`, recording every sample.
+pub fn solve_with(
+    solver: &mut dyn Solver,
+    system: &mut dyn OdeSystem,
+    (t0, y0): (f64, &[f64]),
+    t_end: f64,
+    config: &Config,
+) -> Solution {
+    let mut recorder = Recorder::new(y0.len());
+    let result = solver.integrate(system, t0, y0, t_end, config, &mut recorder);
+    recorder.finish(result)
 }
 
 /// Runs [`NanForceAfter`] (q'' = -q until its force turns NaN at t = 1.5) with `solver` and
