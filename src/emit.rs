@@ -257,6 +257,7 @@ fn time_diagram(out: &mut dyn Write, system: &System, names: &dyn Fn(Var) -> Str
                 }
                 Action::Stop { reason } => format!("stop {reason:?}"),
                 Action::Log { text } => format!("log {text:?}"),
+                Action::Warn { text } => format!("warn {text:?}"),
             };
             writeln!(out, "  {line}")?;
         }

@@ -11,7 +11,8 @@ use emtm_runtime::model::hybrid::{Direction, DiscreteVar};
 use crate::number::count;
 
 /// The header of `--events FILE`.
-const HEADER: &str = "seq,time,round,event,cause,values,before,after,reinit,log,stop\n";
+/// `warning` comes last, so that the columns before it keep their places.
+const HEADER: &str = "seq,time,round,event,cause,values,before,after,reinit,log,stop,warning\n";
 
 /// Writes the rows of `--events FILE`.
 pub struct EventLog<'w> {
@@ -98,6 +99,7 @@ impl<'w> EventLog<'w> {
             reinits.join("; "),
             record.logs.join("; "),
             record.stop.clone().unwrap_or_default(),
+            record.warnings.join("; "),
         ];
         let quoted: Vec<String> = fields.iter().map(|field| csv_field(field)).collect();
         writeln!(self.out, "{}", quoted.join(","))
@@ -115,6 +117,31 @@ fn csv_field(text: &str) -> String {
     } else {
         text.to_string()
     }
+}
+
+/// One `warning:` line per `warn` action of an event that fired: its text, the event, how
+/// often and when it fired. Printed whatever else the summary shows, since a violated limit
+/// (a power balance, a load) must not go unseen.
+pub fn warning_lines(summary: &EventSummary) -> Vec<String> {
+    let mut lines = Vec::new();
+    for event in summary.fired_warnings() {
+        let (Some(first), Some(last)) = (event.first, event.last) else {
+            continue;
+        };
+        let times = if event.n_fired == 1 {
+            format!("at {} s", Number(first))
+        } else {
+            format!("first at {} s, last at {} s", Number(first), Number(last))
+        };
+        for text in &event.warnings {
+            lines.push(format!(
+                "warning: {text} (event {}: {}, {times})",
+                event.name,
+                count(event.n_fired, "time", "times")
+            ));
+        }
+    }
+    lines
 }
 
 /// The terminal's account of the events: a line per event that fired, the `when` events that

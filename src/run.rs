@@ -535,6 +535,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     for line in crate::event_log::summary_lines(&events) {
         eprintln!("{line}");
     }
+    for line in crate::event_log::warning_lines(&events) {
+        eprintln!("{line}");
+    }
     for warning in &warnings {
         eprintln!("{warning}");
     }

@@ -25,7 +25,7 @@ use sha2::{Digest, Sha256};
 use crate::cli::RunArgs;
 use crate::number::{Number, count};
 use crate::run::{OutputError, Setup};
-use crate::summary::{self, Header, Shard, Summary, Unit};
+use crate::summary::{self, Header, Shard, Summary, Unit, WarningEvent};
 
 /// Set by Ctrl-C: no new sample starts.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -319,7 +319,30 @@ fn header(
             .iter()
             .map(|s| s.text.clone())
             .collect(),
+        warning_events: warning_events(system),
     }
+}
+
+/// The events with `warn` actions and their texts, in declaration order.
+fn warning_events(system: &System) -> Vec<WarningEvent> {
+    system
+        .events
+        .iter()
+        .filter_map(|event| {
+            let texts: Vec<String> = event
+                .actions
+                .iter()
+                .filter_map(|action| match action {
+                    emtm_compiler::lower::ir::Action::Warn { text } => Some(text.clone()),
+                    _ => None,
+                })
+                .collect();
+            (!texts.is_empty()).then(|| WarningEvent {
+                event: event.name.clone(),
+                texts,
+            })
+        })
+        .collect()
 }
 
 fn si_text(dim: emtm_compiler::units::Dimension) -> String {
@@ -665,6 +688,13 @@ fn replay(
             s.unit_text.as_deref().unwrap_or("")
         );
     }
+    for warning in warning_events(system) {
+        if result.warned.contains(&warning.event) {
+            for text in &warning.texts {
+                eprintln!("warning: {text} (event {})", warning.event);
+            }
+        }
+    }
     match &result.failure {
         Some(f) => {
             eprintln!("error[sample-failed]: cycle {}: {}", f.cycle, f.reason);
@@ -754,7 +784,18 @@ fn print_summary(
             samples_path.display()
         );
     }
-    let n_cycles = summary.header.plan.cycles as u64 * (summary.completed - summary.failed);
+    let n_ok = summary.completed - summary.failed;
+    for warning in summary.warnings.iter().filter(|w| w.samples > 0) {
+        for text in &warning.texts {
+            eprintln!(
+                "warning: {text} (event {}: fired in {} of {})",
+                warning.event,
+                warning.samples,
+                count(n_ok, "completed sample", "completed samples")
+            );
+        }
+    }
+    let n_cycles = summary.header.plan.cycles as u64 * n_ok;
     if summary.work.cycles_at_t_end > 0 && has_stop {
         eprintln!(
             "warning: {} of {} cycles ran to t_end = {} s instead of ending by a `stop` (a condition that already held at a cycle's start does not fire)",

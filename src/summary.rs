@@ -52,6 +52,26 @@ pub struct Header {
     pub rainflow_units: Vec<Unit>,
     /// Each summary's reduction as written in the model (`max(abs(force))`).
     pub summary_texts: Vec<String>,
+    /// The events with `warn` actions, in declaration order (absent from summaries written
+    /// before warnings).
+    #[serde(default)]
+    pub warning_events: Vec<WarningEvent>,
+}
+
+/// An event with `warn` actions: its name and their texts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WarningEvent {
+    pub event: String,
+    pub texts: Vec<String>,
+}
+
+/// How many completed samples fired a warning event: an exact count, summed over shards.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WarningReport {
+    pub event: String,
+    pub texts: Vec<String>,
+    /// Completed samples in which the event fired at least once.
+    pub samples: u64,
 }
 
 /// The slice of sample indices one shard ran.
@@ -77,6 +97,9 @@ pub struct Summary {
     pub summaries: Vec<QuantityReport>,
     pub rainflows: Vec<RainflowReport>,
     pub failures: Vec<FailedSample>,
+    /// Every warning event, with the number of completed samples that fired it.
+    #[serde(default)]
+    pub warnings: Vec<WarningReport>,
     pub work: Work,
     /// The mergeable statistics (SI).
     pub state: Accumulators,
@@ -242,6 +265,15 @@ impl Summary {
                 }
             })
             .collect();
+        let warnings = header
+            .warning_events
+            .iter()
+            .map(|w| WarningReport {
+                event: w.event.clone(),
+                texts: w.texts.clone(),
+                samples: state.warned_samples.get(&w.event).copied().unwrap_or(0),
+            })
+            .collect();
         Summary {
             partial: completed < expected,
             completed,
@@ -250,6 +282,7 @@ impl Summary {
             summaries,
             rainflows,
             failures: state.failures.clone(),
+            warnings,
             work: Work {
                 steps: state.n_steps,
                 rejected_steps: state.n_rejected_steps,

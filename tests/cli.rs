@@ -856,7 +856,7 @@ fn a_time_diagram_run_writes_segments_and_the_event_log() {
     let rows: Vec<&str> = log.lines().collect();
     assert_eq!(
         rows[0],
-        "seq,time,round,event,cause,values,before,after,reinit,log,stop"
+        "seq,time,round,event,cause,values,before,after,reinit,log,stop,warning"
     );
     assert_eq!(rows.len(), 2, "{log}");
     assert!(rows[1].starts_with("0,2.40794560865"), "{}", rows[1]);
@@ -968,4 +968,173 @@ fn solver_auto_says_what_it_chose_and_why() {
         "{}",
         stderr_of(&out)
     );
+}
+
+/// The first and last firing times of a `warning:` line, in seconds.
+fn warning_times(line: &str) -> (f64, f64) {
+    let number = |after: &str| -> f64 {
+        let rest = &line[line.find(after).expect("time in the line") + after.len()..];
+        let end = rest.find(" s").expect("unit after the time");
+        rest[..end].parse().expect("a number")
+    };
+    (number("first at "), number("last at "))
+}
+
+/// `warn` is a log line that the run summary reports as a warning: its text, the event, how
+/// often it fired and when (first at 1/12 s, last at 25/12 s for the load sin(2 pi t / 1 s)
+/// rising through 0.5), and the event log marks every firing in its `warning` column.
+#[test]
+fn a_warn_action_is_summarized_as_a_warning_and_marked_in_the_event_log() {
+    let events = scratch("warn-events.csv");
+    let out = emtm(&[
+        "run",
+        "tests/cli/warn.emtm",
+        "--events",
+        events.to_str().expect("path"),
+    ]);
+    let stderr = stderr_of(&out);
+    assert!(out.status.success(), "{stderr}");
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{stderr}");
+    assert!(
+        warnings[0]
+            .starts_with("warning: engine power exceeded (event overload: 3 times, first at "),
+        "{stderr}"
+    );
+    let (first, last) = warning_times(warnings[0]);
+    assert!((first - 1.0 / 12.0).abs() < 1e-9, "{first}");
+    assert!((last - 25.0 / 12.0).abs() < 1e-9, "{last}");
+    // The event that never fired has no warning; its ordinary note stays.
+    assert!(!stderr.contains("never reached"), "{stderr}");
+    assert!(
+        stderr.contains("info: `when` event `runaway` never fired"),
+        "{stderr}"
+    );
+
+    let log = std::fs::read_to_string(&events).expect("event log written");
+    let rows: Vec<&str> = log.lines().collect();
+    assert_eq!(
+        rows[0],
+        "seq,time,round,event,cause,values,before,after,reinit,log,stop,warning"
+    );
+    assert_eq!(rows.len(), 1 + 3, "{log}");
+    for row in &rows[1..] {
+        assert!(
+            row.contains(",overload,rising,")
+                && row.ends_with(",over the limit,,engine power exceeded"),
+            "{row}"
+        );
+    }
+}
+
+/// The levels drawn in a Monte-Carlo run, from `samples.csv` (column `level [1]`).
+fn drawn_levels(dir: &std::path::Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(dir.join("samples.csv")).expect("samples.csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let column = header
+        .iter()
+        .position(|h| *h == "level [1]")
+        .expect("a level column");
+    lines
+        .map(|l| {
+            l.split(',')
+                .nth(column)
+                .expect("level")
+                .parse()
+                .expect("number")
+        })
+        .collect()
+}
+
+fn warned_samples(dir: &std::path::Path, file: &str) -> u64 {
+    let text = std::fs::read_to_string(dir.join(file)).expect("summary written");
+    let summary: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    let warnings = summary["warnings"].as_array().expect("warnings");
+    assert_eq!(warnings.len(), 1, "{text}");
+    assert_eq!(warnings[0]["event"], "passed");
+    assert_eq!(warnings[0]["texts"][0], "ramp passed the level");
+    warnings[0]["samples"].as_u64().expect("an integer count")
+}
+
+/// A level drawn uniform on [0, 1] and a ramp to 0.6: the warning fires in exactly the
+/// samples whose level is below 0.6. The count in `summary.json` equals that number read from
+/// `samples.csv`, for any thread count and for merged shards, and it agrees with the closed
+/// form 0.6 N within four binomial standard deviations.
+#[test]
+fn warning_events_count_the_samples_they_fired_in() {
+    let dir = scratch("warn-samples-1");
+    let dir_text = dir.display().to_string();
+    let out = emtm(&[
+        "run",
+        "tests/cli/warn_samples.emtm",
+        "--results",
+        &dir_text,
+        "--threads",
+        "1",
+        "--quiet",
+    ]);
+    let stderr = stderr_of(&out);
+    assert!(out.status.success(), "{stderr}");
+    let levels = drawn_levels(&dir);
+    assert_eq!(levels.len(), 200);
+    let below = levels.iter().filter(|&&level| level < 0.6).count() as u64;
+    assert_eq!(warned_samples(&dir, "summary.json"), below);
+    assert!(
+        stderr.contains(&format!(
+            "warning: ramp passed the level (event passed: fired in {below} of 200 completed samples)"
+        )),
+        "{stderr}"
+    );
+    let (n, p) = (200.0, 0.6);
+    let sd = (n * p * (1.0_f64 - p)).sqrt();
+    assert!((below as f64 - n * p).abs() < 4.0 * sd, "{below}");
+
+    let other = scratch("warn-samples-3");
+    let other_text = other.display().to_string();
+    let out = emtm(&[
+        "run",
+        "tests/cli/warn_samples.emtm",
+        "--results",
+        &other_text,
+        "--threads",
+        "3",
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    assert_eq!(warned_samples(&other, "summary.json"), below);
+
+    let shards = scratch("warn-samples-shards");
+    let shards_text = shards.display().to_string();
+    for shard in ["0/2", "1/2"] {
+        let out = emtm(&[
+            "run",
+            "tests/cli/warn_samples.emtm",
+            "--results",
+            &shards_text,
+            "--shard",
+            shard,
+            "--quiet",
+        ]);
+        assert!(out.status.success(), "{}", stderr_of(&out));
+    }
+    let merged = shards.join("summary.json");
+    let out = emtm(&[
+        "merge",
+        shards
+            .join("summary-shard-0-of-2.json")
+            .to_str()
+            .expect("path"),
+        shards
+            .join("summary-shard-1-of-2.json")
+            .to_str()
+            .expect("path"),
+        "-o",
+        merged.to_str().expect("path"),
+    ]);
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    assert_eq!(warned_samples(&shards, "summary.json"), below);
 }

@@ -176,11 +176,12 @@ fn every_example_agrees_between_jit_and_interpreter() {
     }
 }
 
-/// The self-contained test models (run expectations, reference derivations) on both back ends.
+/// The self-contained test models (run expectations, reference derivations, masses that
+/// depend on states) on both back ends.
 #[test]
 fn every_test_model_agrees_between_jit_and_interpreter() {
     let mut checked = 0;
-    for dir in ["tests/run", "tests/reference"] {
+    for dir in ["tests/run", "tests/reference", "tests/variable_mass"] {
         let path = format!("{}/{dir}", env!("CARGO_MANIFEST_DIR"));
         let mut files: Vec<_> = std::fs::read_dir(&path)
             .unwrap_or_else(|e| panic!("cannot list {path}: {e}"))

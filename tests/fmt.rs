@@ -181,3 +181,36 @@ fn standard_input_is_formatted_to_standard_output() {
         "model M {\n    let x = 1;\n}\n"
     );
 }
+
+/// A `table(X -> Y)` parameter keeps its units as written, with one space around the arrow,
+/// and the result formats to itself and compiles to the same equations.
+#[test]
+fn table_parameters_are_printed_with_their_units() {
+    let source = "component Engine(characteristic:table( 1/s->N*m ),  ratio : table(1 -> 1)=own // the ratio\n) { table own(linear) { x = [0, 1]; y = [1, 1]; }\nstate w: 1/s = 0 Hz; der(w) = characteristic(w) * ratio(0.5) / (1 kg*m^2); }\nmodel M { table t(linear) { x = [0, 1] Hz; y = [1, 1] N*m; } instance e: Engine(characteristic=t); }\n";
+    let formatted = format_source(source).expect("formats");
+    assert!(
+        formatted.contains("    characteristic: table(1/s -> N*m),\n"),
+        "{formatted}"
+    );
+    assert!(
+        formatted.contains("    ratio: table(1 -> 1) = own, // the ratio\n"),
+        "{formatted}"
+    );
+    assert_eq!(format_source(&formatted).expect("formats again"), formatted);
+    assert_eq!(tree(source), tree(&formatted));
+    assert_eq!(outcome(source), outcome(&formatted));
+    assert!(!outcome(source).contains("error"), "{}", outcome(source));
+}
+
+/// `warn` is printed like `log`: the keyword, one space and the text.
+#[test]
+fn warn_actions_are_printed_like_log_actions() {
+    let source = "model M { state x = 0; der(x) = 1 Hz; timeline { event e when x > 1 {warn   \"too far\" ;log \"far\";} } }\n";
+    let formatted = format_source(source).expect("formats");
+    assert!(
+        formatted.contains("{ warn \"too far\"; log \"far\"; }"),
+        "{formatted}"
+    );
+    assert_eq!(format_source(&formatted).expect("formats again"), formatted);
+    assert_eq!(tree(source), tree(&formatted));
+}

@@ -4,9 +4,8 @@
 
 mod common;
 
-use common::{compile_source, config, model};
+use common::{compile_source, config, model, output_index, y_index};
 use emtm_compiler::compiled::{Backend, CompiledModel};
-use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{Config, OutputGrid, Radau5};
@@ -32,24 +31,6 @@ fn run(model: &CompiledModel, t_end: f64, config: &Config) -> Solution {
         panic!("run failed: {failure}");
     }
     solution
-}
-
-/// Index of a named entry of `y`.
-fn y_index(model: &CompiledModel, name: &str) -> usize {
-    model
-        .y_names()
-        .iter()
-        .position(|n| n == name)
-        .unwrap_or_else(|| panic!("no state `{name}` in {:?}", model.y_names()))
-}
-
-/// Index of a named output.
-fn output_index(model: &CompiledModel, name: &str) -> usize {
-    model
-        .output_names()
-        .iter()
-        .position(|n| n == name)
-        .unwrap_or_else(|| panic!("no output `{name}` in {:?}", model.output_names()))
 }
 
 const BORE: f64 = 0.080;

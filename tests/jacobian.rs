@@ -1,7 +1,8 @@
 //! The symbolically derived Jacobian of compiled models against finite differences of their
 //! dynamics, on every example, the test models and the language reference's examples.
 //!
-//! `eval_jacobian` writes `[M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q]`. The first three blocks are the
+//! `eval_jacobian` writes `[M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q]` (the last `∂M/∂(q, x)` when a mass
+//! depends on a state). The first three blocks are the
 //! dynamics tape's own expressions and must equal `eval_dynamics` bit for bit. Each derivative
 //! is compared with a Richardson-extrapolated central difference of `eval_dynamics` (error
 //! `O(h⁴)`), to a relative error of 1e-6 above a floor of 1e-8 of the row's scale (rounding
@@ -47,6 +48,8 @@ struct Layout {
     n: usize,
     s: usize,
     n_y: usize,
+    /// Variables `M` is differentiated by: the coordinates, then the states if `M` reads one.
+    mass_columns: usize,
 }
 
 impl Layout {
@@ -56,7 +59,13 @@ impl Layout {
             n: dims.n_coords,
             s: dims.n_states,
             n_y: dims.n_y(),
+            mass_columns: dims.n_mass_columns(),
         }
+    }
+
+    /// The `y` index of column `k` of `∂M`: a coordinate, or a state past the rates.
+    fn mass_column_y(&self, k: usize) -> usize {
+        if k < self.n { k } else { self.n + k }
     }
 
     fn n_dynamics(&self) -> usize {
@@ -73,7 +82,7 @@ impl Layout {
         self.forcing() + self.n * self.n_y
     }
 
-    /// Start of `∂M/∂q`.
+    /// Start of `∂M/∂q` (or `∂M/∂(q, x)`).
     fn mass_matrix(&self) -> usize {
         self.state_rates() + self.s * self.n_y
     }
@@ -149,10 +158,10 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
 /// Check `model`'s Jacobian at `(t, y)` against differences of its dynamics.
 fn check_at(name: &str, model: &dyn Model, t: f64, y: &[f64], p: &[f64], tally: &mut Tally) {
     let layout = Layout::of(model);
-    let (n, n_y) = (layout.n, layout.n_y);
+    let (n, n_y, columns_of_m) = (layout.n, layout.n_y, layout.mass_columns);
     let mut jacobian = vec![f64::NAN; model.dims().n_jacobian()];
     assert_eq!(
-        layout.mass_matrix() + n * n * n,
+        layout.mass_matrix() + n * n * columns_of_m,
         jacobian.len(),
         "the documented layout"
     );
@@ -164,8 +173,8 @@ fn check_at(name: &str, model: &dyn Model, t: f64, y: &[f64], p: &[f64], tally: 
     );
 
     // Per derivative: (row of F = [M, f, g] it differentiates, y index, its place in the
-    // Jacobian output). M is differentiated by the coordinates only; by the rates and states
-    // it must not change at all.
+    // Jacobian output). M is differentiated by the coordinates, and by the states when a mass
+    // depends on them; by the other entries of y it must not change at all.
     let mut entries: Vec<(usize, usize, usize)> = Vec::new();
     for i in 0..n {
         for j in 0..n_y {
@@ -178,8 +187,9 @@ fn check_at(name: &str, model: &dyn Model, t: f64, y: &[f64], p: &[f64], tally: 
         }
     }
     for ij in 0..n * n {
-        for k in 0..n {
-            entries.push((ij, k, layout.mass_matrix() + ij * n + k));
+        for k in 0..columns_of_m {
+            let slot = layout.mass_matrix() + ij * columns_of_m + k;
+            entries.push((ij, layout.mass_column_y(k), slot));
         }
     }
     // columns[s][j]: the differences in y_j with step STEPS[s].
@@ -191,13 +201,14 @@ fn check_at(name: &str, model: &dyn Model, t: f64, y: &[f64], p: &[f64], tally: 
                 .collect()
         })
         .collect();
-    for j in n..n_y {
+    let moves_mass = |j: usize| (0..columns_of_m).any(|k| layout.mass_column_y(k) == j);
+    for j in (n..n_y).filter(|&j| !moves_mass(j)) {
         let mut shifted = y.to_vec();
         shifted[j] += STEPS[0] * y[j].abs().max(1.0);
         let moved = dynamics(model, t, &shifted, p);
         assert!(
             same_bits(&moved[..n * n], &base[..n * n]),
-            "{name}: M depends on y[{j}], which is not a coordinate"
+            "{name}: M depends on y[{j}], which it is not differentiated by"
         );
     }
 
@@ -245,9 +256,9 @@ fn check_at(name: &str, model: &dyn Model, t: f64, y: &[f64], p: &[f64], tally: 
     // ∂M_ij/∂q_k and ∂M_ji/∂q_k are one expression.
     for i in 0..n {
         for j in 0..n {
-            for k in 0..n {
-                let upper = jacobian[layout.mass_matrix() + (i * n + j) * n + k];
-                let lower = jacobian[layout.mass_matrix() + (j * n + i) * n + k];
+            for k in 0..columns_of_m {
+                let upper = jacobian[layout.mass_matrix() + (i * n + j) * columns_of_m + k];
+                let lower = jacobian[layout.mass_matrix() + (j * n + i) * columns_of_m + k];
                 assert_eq!(
                     upper.to_bits(),
                     lower.to_bits(),
@@ -328,6 +339,7 @@ fn every_test_model_has_the_jacobian_of_its_dynamics() {
         "tests/stiff",
         "tests/hydraulics",
         "tests/hydraulic_nodes",
+        "tests/variable_mass",
     ] {
         for file in emtm_files(dir) {
             let source = std::fs::read_to_string(&file).expect("readable test model");

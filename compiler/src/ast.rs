@@ -94,6 +94,10 @@ pub enum ComponentParamKind {
     /// A reference to a hydraulic node: a port. Inside the component it is the node's
     /// pressure as a value and an endpoint of flows.
     Node,
+    /// `table(1/s -> N*m)`: a reference to an interpolation table whose argument and result
+    /// have these units' dimensions. Inside the component its name is called like a table
+    /// declared there, so characteristics (an engine's torque curve) come from the user.
+    Table { x: UnitExpr, y: UnitExpr },
 }
 
 /// `model Name { items }`
@@ -225,6 +229,9 @@ pub enum Action {
     Stop { reason: Option<String>, span: Span },
     /// `log "boom up";`
     Log { text: String, span: Span },
+    /// `warn "engine power exceeded";`: logged like `log`, and reported as a warning in the
+    /// run's summary (how often, first and last time; in how many samples).
+    Warn { text: String, span: Span },
 }
 
 impl Action {
@@ -233,7 +240,8 @@ impl Action {
             Action::Assign { span, .. }
             | Action::Reinit { span, .. }
             | Action::Stop { span, .. }
-            | Action::Log { span, .. } => *span,
+            | Action::Log { span, .. }
+            | Action::Warn { span, .. } => *span,
         }
     }
 }

@@ -19,7 +19,7 @@ use crate::codegen::tape::{Input, Tape, VarLayout};
 use crate::lower::ir;
 use crate::pipeline::System;
 use crate::symbolic::expr::{ExprId, Var};
-use crate::symbolic::jacobian::{Dynamics, derive_jacobian};
+use crate::symbolic::jacobian::{Dynamics, derive_jacobian, mass_depends_on_states};
 use crate::symbolic::solve::solve_accelerations;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,7 +97,8 @@ pub struct Tapes {
     pub roots: Tape,
     /// Every value an event refers to, by slot.
     pub event_values: Tape,
-    /// `[M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q]` as [`Model::eval_jacobian`] writes it, when asked for.
+    /// `[M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q]` (`∂M/∂(q, x)` when `M` depends on states) as
+    /// [`Model::eval_jacobian`] writes it, when asked for.
     /// `M`, `f` and `g` are the dynamics tape's own expressions, so they come out bit for bit
     /// as [`Model::eval_dynamics`] computes them.
     pub jacobian: Option<Tape>,
@@ -171,6 +172,7 @@ impl EventTables {
                         reason: reason.clone(),
                     },
                     ir::Action::Log { text } => hybrid::Action::Log { text: text.clone() },
+                    ir::Action::Warn { text } => hybrid::Action::Warn { text: text.clone() },
                 })
                 .collect();
             let shown = event
@@ -456,6 +458,7 @@ impl CompiledModel {
                 n_states: system.states.len(),
                 n_params: system.params.len(),
                 n_outputs: system.outputs.len(),
+                mass_depends_on_states: mass_depends_on_states(&system.arena, &system.mass_matrix),
             },
             y_names: system.y_names(),
             output_names: system.outputs.iter().map(|o| o.name.clone()).collect(),
@@ -617,8 +620,12 @@ impl Model for CompiledModel {
         &self.positive_names
     }
 
+    /// At the initial state, because a mass may depend on a first-order state; once per
+    /// run, so the state buffer is allocated here.
     fn eval_positive_quantities(&self, p: &[f64], out: &mut [f64]) {
-        self.positive.call(0.0, &self.zero_state, p, out);
+        let mut y0 = self.zero_state.clone();
+        self.initial.call(0.0, &self.zero_state, p, &mut y0);
+        self.positive.call(0.0, &y0, p, out);
     }
 
     fn n_monitors(&self) -> usize {

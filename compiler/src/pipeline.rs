@@ -13,7 +13,7 @@ use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
 use crate::lower::{Override, ir};
 use crate::resolve::{FileLoader, Files};
 use crate::symbolic::eval::{Env, eval};
-use crate::symbolic::expr::{Arena, ExprId};
+use crate::symbolic::expr::{Arena, CmpOp, ExprId, Node, Var};
 use crate::symbolic::lagrange::{self, Form, MassElement};
 use crate::symbolic::simplify::simplify_smallest;
 
@@ -73,8 +73,9 @@ pub struct System {
     pub simulation: ir::Simulation,
     /// Random parameters and what Monte-Carlo runs summarize.
     pub sampling: ir::Sampling,
-    /// Parameter-only quantities that must be positive (the masses), checked before each run
-    /// because drawn or `--set` parameters may break them.
+    /// Quantities that must be positive (the masses), checked at the initial state before each
+    /// run because drawn or `--set` parameters may break them. Expressions of parameters,
+    /// discrete variables and first-order states.
     pub positive: Vec<(String, ExprId)>,
     pub nodes: NodeCounts,
     /// The form of the Lagrange velocity terms that was kept.
@@ -339,6 +340,7 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         timings.simplify += start.elapsed().as_secs_f64();
     }
 
+    let positive = positive_masses(&mut lowered.arena, &lowered.inertials);
     let mut initial: Vec<ExprId> = lowered.coords.iter().map(|c| c.initial).collect();
     initial.extend(lowered.coords.iter().map(|c| c.initial_rate));
     initial.extend(lowered.states.iter().map(|s| s.initial));
@@ -359,14 +361,35 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         initial,
         simulation: lowered.simulation,
         sampling: lowered.sampling,
-        positive: lowered
-            .inertials
-            .iter()
-            .map(|i| (format!("the mass of `{}`", i.name), i.mass))
-            .collect(),
+        positive,
         nodes: best.nodes,
         form: best.form,
     }
+}
+
+/// What must be positive before a run: each mass; for one that depends on states, which may
+/// start at zero (an empty bucket), `if m >= 0 then 1 else m`, so that zero passes and a
+/// negative (or NaN) initial mass is reported with its value.
+fn positive_masses(arena: &mut Arena, inertials: &[ir::Inertial]) -> Vec<(String, ExprId)> {
+    inertials
+        .iter()
+        .map(|inertial| {
+            let mass = inertial.mass;
+            let may_start_empty = arena
+                .reachable(&[mass])
+                .into_iter()
+                .any(|id| matches!(arena.node(id), Node::Var(Var::State(_))));
+            let checked = if may_start_empty {
+                let zero = arena.zero();
+                let one = arena.one();
+                let not_negative = arena.cmp(CmpOp::Ge, mass, zero);
+                arena.select(not_negative, one, mass)
+            } else {
+                mass
+            };
+            (format!("the mass of `{}`", inertial.name), checked)
+        })
+        .collect()
 }
 
 /// Every expression of the time diagram, simplified together (they share subexpressions).
@@ -392,7 +415,7 @@ fn simplify_events(arena: &mut Arena, events: &mut [ir::Event]) {
                 ir::Action::Assign { value, .. } | ir::Action::Reinit { value, .. } => {
                     slots.push(value);
                 }
-                ir::Action::Stop { .. } | ir::Action::Log { .. } => {}
+                ir::Action::Stop { .. } | ir::Action::Log { .. } | ir::Action::Warn { .. } => {}
             }
         }
         slots.extend(event.shown.iter_mut().map(|shown| &mut shown.value));
@@ -435,16 +458,17 @@ fn derive_form(
             omega_jacobian: &e.omega_jacobian,
         })
         .collect();
+    let state_rates: Vec<ExprId> = lowered.states.iter().map(|s| s.rate).collect();
     let equations = lagrange::derive(
         arena,
         n,
         &elements,
         lowered.gravity,
         &lowered.generalized_forces,
+        &state_rates,
         form,
     );
     let potential = arena.add(equations.gravity_potential, lowered.elastic_potential);
-    let state_rates: Vec<ExprId> = lowered.states.iter().map(|s| s.rate).collect();
     timings.derive += start.elapsed().as_secs_f64();
 
     let start = Instant::now();

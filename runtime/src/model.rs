@@ -26,6 +26,11 @@ pub struct Dims {
     pub n_states: usize,
     pub n_params: usize,
     pub n_outputs: usize,
+    /// Whether `M` depends on first-order states (a mass that grows or shrinks during the run,
+    /// a soil prism or a filling bucket), so that [`Model::eval_jacobian`] also writes its
+    /// derivatives by the states. Models whose `M` depends on the coordinates alone leave it
+    /// false and keep the shorter layout.
+    pub mass_depends_on_states: bool,
 }
 
 impl Dims {
@@ -45,11 +50,21 @@ impl Dims {
         3 * self.n_coords + self.n_states
     }
 
+    /// Number of variables the last block of [`Model::eval_jacobian`] differentiates `M` by:
+    /// the coordinates, followed by the states when `M` depends on them.
+    pub fn n_mass_columns(&self) -> usize {
+        if self.mass_depends_on_states {
+            self.n_coords + self.n_states
+        } else {
+            self.n_coords
+        }
+    }
+
     /// Length of the buffer [`Model::eval_jacobian`] writes:
-    /// `[M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q]`.
+    /// `[M, f, g, ∂f/∂y, ∂g/∂y, ∂M/∂q]` (the last `∂M/∂(q, x)` when `M` depends on states).
     pub fn n_jacobian(&self) -> usize {
         let (n, s, y) = (self.n_coords, self.n_states, self.n_y());
-        n * n + n + s + n * y + s * y + n * n * n
+        n * n + n + s + n * y + s * y + n * n * self.n_mass_columns()
     }
 }
 
@@ -120,8 +135,12 @@ pub trait Model: Send + Sync {
     ///   ∂M/∂q    n_coords × n_coords × n_coords, entry (i, j, k) = ∂M_ij/∂q_k
     /// ```
     ///
+    /// When [`Dims::mass_depends_on_states`] is set, the last block is `∂M/∂(q, x)` instead,
+    /// `n_coords × n_coords × (n_coords + n_states)`: entry `(i, j, k)` is `∂M_ij/∂q_k` for
+    /// `k < n_coords` and `∂M_ij/∂x_(k − n_coords)` after.
+    ///
     /// From these the runtime forms the Jacobian of `[q̇, M⁻¹ f, g]`, where
-    /// `∂q̈/∂y = M⁻¹ (∂f/∂y − (∂M/∂y) q̈)` carries the dependence of `M` on `q`.
+    /// `∂q̈/∂y = M⁻¹ (∂f/∂y − (∂M/∂y) q̈)` carries the dependence of `M` on `q` (and `x`).
     /// Only called when [`Model::has_jacobian`] is true.
     fn eval_jacobian(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]) {
         let _ = (t, y, p, out);
@@ -159,7 +178,8 @@ pub trait Model: Send + Sync {
         &[]
     }
 
-    /// Write the values of [`Model::positive_quantities`] for the prepared parameters.
+    /// Write the values of [`Model::positive_quantities`] for the prepared parameters, at the
+    /// initial state (a mass may depend on a first-order state).
     fn eval_positive_quantities(&self, p: &[f64], out: &mut [f64]) {
         let _ = (p, out);
     }

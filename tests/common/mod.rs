@@ -137,6 +137,48 @@ pub fn simulate(model: &CompiledModel, t_end: f64, config: &Config) -> Solution 
     solution
 }
 
+/// Index of a named entry of the model's `y`.
+pub fn y_index(model: &dyn emtm_runtime::model::Model, name: &str) -> usize {
+    let names = model.y_names();
+    names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no state `{name}` in {names:?}"))
+}
+
+/// Index of a named output of the model.
+pub fn output_index(model: &dyn emtm_runtime::model::Model, name: &str) -> usize {
+    let names = model.output_names();
+    names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no output `{name}` in {names:?}"))
+}
+
+/// Index of a named parameter of a compiled model.
+pub fn param_index(model: &CompiledModel, name: &str) -> usize {
+    model
+        .param_names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no parameter `{name}` in {:?}", model.param_names))
+}
+
+/// A run of `model` with `params` under `solver`; panics with the failure if it fails.
+pub fn solve(
+    solver: &mut dyn emtm_runtime::solvers::Solver,
+    model: &CompiledModel,
+    params: &[f64],
+    t_end: f64,
+    config: &Config,
+) -> Solution {
+    let solution = simulate_model(solver, model, params, 0.0, t_end, config);
+    if let Some(failure) = &solution.failure {
+        panic!("run failed: {failure}");
+    }
+    solution
+}
+
 /// A small deterministic generator for random states (xorshift64*).
 pub struct Rng(pub u64);
 

@@ -196,6 +196,7 @@ impl Model for HandCrane {
             n_states: N_STATES,
             n_params: PARAM_NAMES.len(),
             n_outputs: 5,
+            mass_depends_on_states: false,
         }
     }
 

@@ -159,6 +159,12 @@ impl Writer<'_> {
             ast::ComponentParamKind::Body => self.write(": body"),
             ast::ComponentParamKind::Joint => self.write(": joint"),
             ast::ComponentParamKind::Node => self.write(": node"),
+            ast::ComponentParamKind::Table { x, y } => {
+                let text = format!("{} -> {}", self.unit_text(x), self.unit_text(y));
+                self.write(": table(");
+                self.write(&text);
+                self.write(")");
+            }
         }
         if let Some(default) = &param.default {
             self.write(" = ");
@@ -585,6 +591,7 @@ impl Writer<'_> {
                 }
             }
             ast::Action::Log { text, .. } => self.write(&format!("log \"{text}\"")),
+            ast::Action::Warn { text, .. } => self.write(&format!("warn \"{text}\"")),
         }
         self.write(";");
     }

@@ -127,11 +127,14 @@ pub fn completions(analysis: &Analysis, offset: usize) -> Vec<Completion> {
             Some("param" | "let" | "state" | "output") => return unit_candidates(prefix),
             Some("component") => {
                 let mut list = unit_candidates(prefix);
-                list.extend(keywords(&["point", "body", "joint", "node"]));
+                list.extend(keywords(&["point", "body", "joint", "node", "table"]));
                 return list;
             }
             _ => {}
         }
+    }
+    if in_table_kind(statement, trimmed) {
+        return unit_candidates(prefix);
     }
     if let Some(list) = instance_arguments(analysis, statement, trimmed) {
         return list;
@@ -321,6 +324,18 @@ fn top_level(analysis: &Analysis, kind: SymbolKind) -> Vec<Completion> {
 fn statement_text(before: &str) -> &str {
     let start = before.rfind([';', '{', '}']).map_or(0, |i| i + 1);
     before[start..].trim_start()
+}
+
+/// At a unit of a component's `table(X -> Y)` parameter: after `table(` or its `->`.
+fn in_table_kind(statement: &str, trimmed: &str) -> bool {
+    if !statement.starts_with("component") {
+        return false;
+    }
+    let Some(open) = statement.rfind("table(") else {
+        return false;
+    };
+    let inside = &statement[open..];
+    !inside.contains(')') && (trimmed.ends_with("table(") || trimmed.ends_with("->"))
 }
 
 /// At an endpoint of `flow name(A -> B)`: the nodes in scope, the `node` parameters, and the

@@ -126,7 +126,13 @@ pub(super) fn symbol_hover(analysis: &Analysis, target: SymbolRef) -> String {
         ),
         None => kind_word(symbol).to_owned(),
     });
-    if let Some(dim) = implied_dimension(symbol) {
+    if let Some((x, y)) = symbol.unit.as_deref().and_then(table_dimensions) {
+        facts.push(format!(
+            "argument: {} · result: {}",
+            x.dim.describe(),
+            y.dim.describe()
+        ));
+    } else if let Some(dim) = implied_dimension(symbol) {
         facts.push(format!("dimension: {}", dim.describe()));
     } else if let Some(unit) = symbol.unit.as_deref().and_then(dimension_of) {
         facts.push(format!("dimension: {}", unit.dim.describe()));
@@ -147,6 +153,14 @@ pub(super) fn symbol_hover(analysis: &Analysis, target: SymbolRef) -> String {
         text.push('\n');
     }
     text
+}
+
+/// The units of a table parameter's kind as the outline writes it, `table(1/s -> N*m)`.
+fn table_dimensions(kind: &str) -> Option<(Unit, Unit)> {
+    let inner = kind.strip_prefix("table(")?.strip_suffix(')')?;
+    let (x, y) = inner.split_once("->")?;
+    let unit = |text: &str| units::parse_unit_str(text.trim()).ok();
+    Some((unit(x)?, unit(y)?))
 }
 
 /// The dimension a name has by what it declares rather than by a written unit: a node (or a
@@ -180,6 +194,7 @@ fn kind_word(symbol: &Symbol) -> &'static str {
         SymbolKind::Variant => "enum variant",
         SymbolKind::ComponentParam => match symbol.unit.as_deref() {
             Some("point") | Some("body") | Some("joint") | Some("node") => "component port",
+            Some(kind) if kind.starts_with("table(") => "table parameter",
             _ => "component parameter",
         },
         SymbolKind::Param => "parameter",

@@ -16,6 +16,9 @@ pub mod recover;
 pub mod symbols;
 pub mod walk;
 
+#[cfg(test)]
+mod tests;
+
 pub use analysis::{Analysis, SymbolRef};
 pub use completion::{Completion, CompletionKind, completions};
 pub use hover::hover;

@@ -231,6 +231,11 @@ impl Collector<'_> {
                         ast::ComponentParamKind::Body => Some("body".to_owned()),
                         ast::ComponentParamKind::Joint => Some("joint".to_owned()),
                         ast::ComponentParamKind::Node => Some("node".to_owned()),
+                        ast::ComponentParamKind::Table { x, y } => Some(format!(
+                            "table({} -> {})",
+                            self.text(x.span),
+                            self.text(y.span)
+                        )),
                     };
                     let value = param.default.as_ref().map(|d| self.text(d.span));
                     self.set(p, unit, value, None);

@@ -22,8 +22,13 @@ pub fn units(file: &ast::File) -> Vec<WrittenUnit> {
             ast::TopItem::Model(m) => items(&m.items, &mut out),
             ast::TopItem::Component(c) => {
                 for param in &c.params {
-                    if let ast::ComponentParamKind::Quantity(unit) = &param.kind {
-                        annotation(unit, &mut out);
+                    match &param.kind {
+                        ast::ComponentParamKind::Quantity(unit) => annotation(unit, &mut out),
+                        ast::ComponentParamKind::Table { x, y } => {
+                            annotation(x, &mut out);
+                            annotation(y, &mut out);
+                        }
+                        _ => {}
                     }
                     if let Some(default) = &param.default {
                         expr(default, &mut out);
@@ -134,7 +139,9 @@ fn items(items: &[ast::Item], out: &mut Vec<WrittenUnit>) {
                         match action {
                             ast::Action::Assign { value, .. }
                             | ast::Action::Reinit { value, .. } => expr(value, out),
-                            ast::Action::Stop { .. } | ast::Action::Log { .. } => {}
+                            ast::Action::Stop { .. }
+                            | ast::Action::Log { .. }
+                            | ast::Action::Warn { .. } => {}
                         }
                     }
                 }

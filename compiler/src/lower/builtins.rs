@@ -399,7 +399,21 @@ impl<'a> Lowerer<'a> {
             segments: vec![func.clone()],
             span: func.span,
         };
-        let is_table = matches!(self.flat.scope(scope).names.get(&func.name), Some((crate::lower::scope::Entity::Decl(id), _)) if matches!(self.flat.decl(*id).item, ast::Item::Table(_)));
+        use crate::lower::scope::Entity;
+        // A table declared here, or a `table` parameter, which names a table elsewhere.
+        let (is_table, via_param) = match self.flat.scope(scope).names.get(&func.name) {
+            Some((Entity::Decl(id), _)) => (
+                matches!(self.flat.decl(*id).item, ast::Item::Table(_)),
+                None,
+            ),
+            Some((Entity::Alias { param, .. }, _)) => (
+                matches!(param.kind, ast::ComponentParamKind::Table { .. }),
+                Some(*param),
+            ),
+            // A parameter left without an argument is already reported.
+            Some((Entity::Missing, _)) => return None,
+            _ => (false, None),
+        };
         if !is_table {
             let mut candidates: Vec<String> = BUILTIN_NAMES.iter().map(|s| s.to_string()).collect();
             let mut names: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
@@ -426,17 +440,18 @@ impl<'a> Lowerer<'a> {
         let info = self.table(id)?;
         let t = self.numeric_scalar(scope, x)?;
         if t.dim != info.x_dim {
-            let table_span = self.decl_span(id);
+            // Through a parameter, the declaration the component's writer sees is the parameter.
+            let (table_span, label) = match via_param {
+                Some(param) => (param.span, "the table's argument has dimension"),
+                None => (self.decl_span(id), "the table's `x` has dimension"),
+            };
             self.error(
                 Diagnostic::error(
                     "unit-mismatch",
                     format!("table `{}` is called with the wrong dimension", func.name),
                 )
                 .primary(x.span, format!("this has dimension {}", t.dim.describe()))
-                .secondary(
-                    table_span,
-                    format!("the table's `x` has dimension {}", info.x_dim.describe()),
-                ),
+                .secondary(table_span, format!("{label} {}", info.x_dim.describe())),
             );
             return None;
         }

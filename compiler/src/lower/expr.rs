@@ -112,6 +112,19 @@ impl<'a> Lowerer<'a> {
                 self.vector_literal(scope, expr, elements, unit.as_ref())
             }
             ExprKind::Path(path) => {
+                if let [name] = path.segments.as_slice()
+                    && self.is_table_param(scope, &name.name)
+                {
+                    self.error(
+                        Diagnostic::error(
+                            "not-a-value",
+                            format!("`{}` is a table parameter, not a value", name.name),
+                        )
+                        .primary(path.span, "used as a value here")
+                        .help("a table is called with its argument: `name(x)`"),
+                    );
+                    return None;
+                }
                 let target = self.resolve_path(scope, path)?;
                 self.target_value(target, path.span)
             }
@@ -807,6 +820,7 @@ impl<'a> Lowerer<'a> {
     ) -> Option<Target> {
         use ast::ComponentParamKind as Kind;
         let expected_dim = match &param.kind {
+            Kind::Table { x, y } => return self.table_argument(scope, expr, param, x, y),
             Kind::Point | Kind::Body | Kind::Joint | Kind::Node => {
                 let ExprKind::Path(path) = &expr.kind else {
                     let label = if matches!(param.kind, Kind::Node) {
@@ -887,7 +901,129 @@ impl<'a> Lowerer<'a> {
         v.map(Target::Value)
     }
 
-    /// An argument of a point, body, joint or node parameter that names no such thing.
+    /// Whether `name` is a `table` parameter of the component that `scope` instantiates.
+    fn is_table_param(&self, scope: ScopeId, name: &str) -> bool {
+        matches!(
+            self.flat.scope(scope).names.get(name),
+            Some((Entity::Alias { param, .. }, _))
+                if matches!(param.kind, ast::ComponentParamKind::Table { .. })
+        )
+    }
+
+    /// Check every table argument, also those of parameters the component never calls, so
+    /// that a wrong table is reported whether or not the component uses it yet.
+    pub(super) fn check_table_arguments(&mut self) {
+        let mut arguments: Vec<(ScopeId, &'a ast::Expr, &'a ast::ComponentParam)> = Vec::new();
+        for scope in &self.flat.scopes {
+            for (entity, _) in scope.names.values() {
+                if let Entity::Alias { scope, expr, param } = *entity
+                    && matches!(param.kind, ast::ComponentParamKind::Table { .. })
+                {
+                    arguments.push((scope, expr, param));
+                }
+            }
+        }
+        // In source order, whatever order the name maps hold them in.
+        arguments.sort_by_key(|(scope, expr, _)| (expr.span.file, expr.span.start, *scope));
+        for (scope, expr, param) in arguments {
+            let _ = self.alias(scope, expr, param);
+        }
+    }
+
+    /// The argument of a `table(X -> Y)` parameter: it must name a table (or the writer's own
+    /// table parameter) whose columns have the declared dimensions. The parameter then denotes
+    /// that very table, so a call through it lowers exactly like a call of the table itself.
+    /// A rejected argument is remembered, so that every call through it stays silent after
+    /// the first report.
+    fn table_argument(
+        &mut self,
+        scope: ScopeId,
+        expr: &'a ast::Expr,
+        param: &'a ast::ComponentParam,
+        x: &ast::UnitExpr,
+        y: &ast::UnitExpr,
+    ) -> Option<Target> {
+        let key = (scope, expr as *const ast::Expr as usize);
+        match self.alias_slots.get(&key) {
+            Some(Slot::Done(_)) => return None,
+            Some(Slot::InProgress) => {
+                self.cycle_error(
+                    Diagnostic::error("cyclic-definition", "this argument depends on itself")
+                        .primary(expr.span, "cycle through this argument"),
+                );
+                return None;
+            }
+            None => {}
+        }
+        self.alias_slots.insert(key, Slot::InProgress);
+        let table = self.table_argument_decl(scope, expr, param, x, y);
+        if table.is_some() {
+            self.alias_slots.remove(&key);
+        } else {
+            self.alias_slots.insert(key, Slot::Done(None));
+        }
+        table.map(Target::Decl)
+    }
+
+    fn table_argument_decl(
+        &mut self,
+        scope: ScopeId,
+        expr: &'a ast::Expr,
+        param: &'a ast::ComponentParam,
+        x: &ast::UnitExpr,
+        y: &ast::UnitExpr,
+    ) -> Option<DeclId> {
+        let ExprKind::Path(path) = &expr.kind else {
+            self.reference_mismatch(param, expr.span, "not a name".to_owned());
+            return None;
+        };
+        let id = match self.resolve_path(scope, path)? {
+            Target::Decl(id) if matches!(self.flat.decl(id).item, ast::Item::Table(_)) => id,
+            target => {
+                let what = match target {
+                    Target::Decl(id) => item_kind_name(self.flat.decl(id).item),
+                    Target::Point(_) => "a point",
+                    Target::World => "the world frame",
+                    Target::Value(_) => "a value",
+                };
+                let label = format!("`{}` is {what}, not a table", path.dotted());
+                self.reference_mismatch(param, expr.span, label);
+                return None;
+            }
+        };
+        let x_dim = self.unit(x)?.1;
+        let y_dim = self.unit(y)?.1;
+        let info = self.table(id)?;
+        if info.x_dim != x_dim || info.y_dim != y_dim {
+            self.error(
+                Diagnostic::error(
+                    "unit-mismatch",
+                    format!("argument `{}` has the wrong dimensions", param.name.name),
+                )
+                .primary(
+                    expr.span,
+                    format!(
+                        "table `{}` maps {} to {}",
+                        path.dotted(),
+                        info.x_dim.describe(),
+                        info.y_dim.describe()
+                    ),
+                )
+                .secondary(
+                    param.span,
+                    format!(
+                        "declared as a table from {} to {}",
+                        x_dim.describe(),
+                        y_dim.describe()
+                    ),
+                ),
+            );
+            return None;
+        }
+        Some(id)
+    }
+
+    /// An argument of a point, body, joint, node or table parameter that names no such thing.
     fn reference_mismatch(&mut self, param: &ast::ComponentParam, span: Span, label: String) {
         let mut d = Diagnostic::error(
             "type-mismatch",
@@ -901,6 +1037,9 @@ impl<'a> Lowerer<'a> {
         .secondary(param.span, "parameter declared here");
         if matches!(param.kind, ast::ComponentParamKind::Node) {
             d = d.help("a port is connected to a node: one of this model's, an instance's (`lift.cap`) or a `node` parameter; inside the component its name is the node's pressure");
+        }
+        if matches!(param.kind, ast::ComponentParamKind::Table { .. }) {
+            d = d.help("pass a table of this model, an instance's (`gearbox.ratio`) or a `table` parameter");
         }
         self.error(d);
     }
@@ -956,10 +1095,13 @@ impl<'a> Lowerer<'a> {
             other => {
                 let what = item_kind_name(other);
                 let name = self.qualified_name(id);
-                self.error(
+                let mut d =
                     Diagnostic::error("not-a-value", format!("`{name}` is {what}, not a value"))
-                        .primary(span, "used as a value here"),
-                );
+                        .primary(span, "used as a value here");
+                if matches!(other, ast::Item::Table(_)) {
+                    d = d.help("a table is called with its argument: `name(x)`");
+                }
+                self.error(d);
                 None
             }
         }
@@ -1072,6 +1214,7 @@ fn kind_word(kind: &ast::ComponentParamKind) -> &'static str {
         ast::ComponentParamKind::Body => "body",
         ast::ComponentParamKind::Joint => "joint",
         ast::ComponentParamKind::Node => "node",
+        ast::ComponentParamKind::Table { .. } => "table",
         ast::ComponentParamKind::Quantity(_) | ast::ComponentParamKind::Dimensionless => "quantity",
     }
 }

@@ -119,12 +119,14 @@ pub enum Trigger {
     },
 }
 
+/// An event's action, in SI; `Warn` is a `Log` that the run also reports as a warning.
 #[derive(Clone, Debug)]
 pub enum Action {
     Assign { var: usize, value: ExprId },
     Reinit { target: StateRef, value: ExprId },
     Stop { reason: String },
     Log { text: String },
+    Warn { text: String },
 }
 
 /// A value printed in the event log when a state event fires.

@@ -40,11 +40,12 @@ impl<'a> Lowerer<'a> {
                 _ => {}
             }
         }
+        self.check_table_arguments();
         let states = self.states(&decls);
         let coords = self.coords(&decls);
         let generalized_forces = self.generalized_forces(&decls);
         let elastic_potential = self.elastic_potential(&decls);
-        let inertials = self.inertials(&decls);
+        let inertials = self.inertials(&decls, states.as_deref());
         let gravity = self.gravity(&decls);
         let outputs = self.outputs(&decls);
         let events = self.events(&decls);

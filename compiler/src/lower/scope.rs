@@ -278,6 +278,23 @@ impl<'a> Flat<'a> {
                     .secondary(instance.span, "in this instance"),
                 );
             }
+            // As for a declared table: a call `abs(x)` always means the built-in function.
+            if matches!(param.kind, ast::ComponentParamKind::Table { .. })
+                && crate::lower::builtins::BUILTIN_NAMES.contains(&param.name.name.as_str())
+            {
+                diags.push(
+                    Diagnostic::error(
+                        "reserved-name",
+                        format!("a table parameter cannot be named `{}`", param.name.name),
+                    )
+                    .primary(param.name.span, "this is a built-in function's name")
+                    .note(format!(
+                        "`{}(...)` always calls the built-in function",
+                        param.name.name
+                    ))
+                    .help("rename the parameter"),
+                );
+            }
             let _ = self.define(child, &param.name, entity, diags);
         }
         self.add_items(child, &component.items, components, depth + 1, diags);

@@ -463,6 +463,7 @@ impl<'a> Lowerer<'a> {
                 reason: reason.clone().unwrap_or_default(),
             }),
             ast::Action::Log { text, .. } => Some(ir::Action::Log { text: text.clone() }),
+            ast::Action::Warn { text, .. } => Some(ir::Action::Warn { text: text.clone() }),
         }
     }
 

@@ -2,9 +2,12 @@
 //!
 //! For `M(q) q̈ = f(t, y)` and `ẋ = g(t, y)` with `y = [q, q̇, x]`, a Newton iteration needs the
 //! Jacobian of `[q̇, M⁻¹ f, g]`. Its only non-trivial parts are `∂f/∂y`, `∂g/∂y` and, because
-//! `∂(M⁻¹ f)/∂y = M⁻¹ (∂f/∂y − (∂M/∂y) q̈)`, the derivatives of `M`. The Lagrange derivation
-//! makes `M` a function of the coordinates and parameters alone (masses and inertias cannot
-//! change during a run), so `∂M/∂q` is all of `∂M/∂y`. Differencing the right-hand side instead
+//! `∂(M⁻¹ f)/∂y = M⁻¹ (∂f/∂y − (∂M/∂y) q̈)`, the derivatives of `M`. `M` depends on the
+//! coordinates and parameters, and on the first-order states only where a mass does (a soil
+//! prism, a filling bucket; inertia tensors are constant, and no mass depends on a rate). So
+//! `∂M/∂q` is all of `∂M/∂y` for most models, and `∂M/∂(q, x)` is formed only for those whose
+//! `M` reads a state ([`mass_depends_on_states`]), so that the others keep their layout and
+//! cost. Differencing the right-hand side instead
 //! costs `n_y` extra evaluations per Jacobian and loses half the digits; these expressions cost
 //! one evaluation of a longer tape and are exact.
 //!
@@ -18,7 +21,7 @@
 //! as the pipeline simplifies the dynamics, so that the terms they share stay shared.
 
 use super::diff::{DiffCache, diff};
-use super::expr::{Arena, ExprId, Var};
+use super::expr::{Arena, ExprId, Node, Var};
 use super::simplify::simplify_smallest;
 
 /// The equations to differentiate, as the pipeline's `System` holds them.
@@ -46,6 +49,16 @@ impl Dynamics<'_> {
         2 * self.n_coords() + self.n_states()
     }
 
+    /// Number of variables `M` is differentiated by: the coordinates, then every state when
+    /// `M` depends on one.
+    pub fn n_mass_columns(&self, arena: &Arena) -> usize {
+        if mass_depends_on_states(arena, self.mass_matrix) {
+            self.n_coords() + self.n_states()
+        } else {
+            self.n_coords()
+        }
+    }
+
     /// The leaf `y_j` stands for.
     pub fn y_var(&self, j: usize) -> Var {
         let n = self.n_coords();
@@ -60,6 +73,14 @@ impl Dynamics<'_> {
     }
 }
 
+/// Whether an entry of the mass matrix depends on a first-order state (a mass does).
+pub fn mass_depends_on_states(arena: &Arena, mass_matrix: &[ExprId]) -> bool {
+    arena
+        .reachable(mass_matrix)
+        .into_iter()
+        .any(|id| matches!(arena.node(id), Node::Var(Var::State(_))))
+}
+
 /// The derivative blocks, each row-major, in the order `Model::eval_jacobian` writes them after
 /// `[M, f, g]`.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -68,12 +89,16 @@ pub struct Jacobian {
     pub forcing: Vec<ExprId>,
     /// `∂g_i/∂y_j` at `i * n_y + j`.
     pub state_rates: Vec<ExprId>,
-    /// `∂M_ij/∂q_k` at `(i * n + j) * n + k`; entries `(i, j, k)` and `(j, i, k)` are one id.
+    /// `∂M_ij/∂z_k` at `(i * n + j) * mass_columns + k`, `z = [q, x]` cut to its first
+    /// `mass_columns` entries (see [`Dynamics::n_mass_columns`]); entries `(i, j, k)` and
+    /// `(j, i, k)` are one id.
     pub mass_matrix: Vec<ExprId>,
+    /// `n`, or `n + n_states` when `M` depends on states.
+    pub mass_columns: usize,
 }
 
 impl Jacobian {
-    /// Every block in output order: `∂f/∂y`, `∂g/∂y`, `∂M/∂q`.
+    /// Every block in output order: `∂f/∂y`, `∂g/∂y`, `∂M/∂q` (or `∂M/∂(q, x)`).
     pub fn roots(&self) -> Vec<ExprId> {
         let mut roots = self.forcing.clone();
         roots.extend(&self.state_rates);
@@ -91,11 +116,21 @@ impl Jacobian {
     }
 }
 
-/// `∂f/∂y`, `∂g/∂y` and `∂M/∂q` of `dynamics`, built in `arena` (which must hold the dynamics),
-/// then simplified together when `simplify` is set.
+/// `∂f/∂y`, `∂g/∂y` and `∂M/∂q` (`∂M/∂(q, x)` when `M` depends on states) of `dynamics`,
+/// built in `arena` (which must hold the dynamics), then simplified together when `simplify`
+/// is set.
 pub fn derive_jacobian(arena: &mut Arena, dynamics: &Dynamics<'_>, simplify: bool) -> Jacobian {
     let n = dynamics.n_coords();
     let n_y = dynamics.n_y();
+    let mass_columns = dynamics.n_mass_columns(arena);
+    // Column k of ∂M: coordinate k, then state k − n (y index n + k, past the rates).
+    let mass_var = |k: usize| {
+        if k < n {
+            dynamics.y_var(k)
+        } else {
+            dynamics.y_var(n + k)
+        }
+    };
     let mut cache = DiffCache::new();
     let mut forcing = vec![ExprId::default(); n * n_y];
     let mut state_rates = vec![ExprId::default(); dynamics.n_states() * n_y];
@@ -109,12 +144,12 @@ pub fn derive_jacobian(arena: &mut Arena, dynamics: &Dynamics<'_>, simplify: boo
         }
     }
     // Upper triangle only: (i, j, k) for i <= j, k fastest.
-    let mut mass_upper = Vec::with_capacity(n * (n + 1) / 2 * n);
+    let mut mass_upper = Vec::with_capacity(n * (n + 1) / 2 * mass_columns);
     for i in 0..n {
         for j in i..n {
             let m = dynamics.mass_matrix[i * n + j];
-            for k in 0..n {
-                mass_upper.push(diff(arena, m, Var::Coord(k as u32), &mut cache));
+            for k in 0..mass_columns {
+                mass_upper.push(diff(arena, m, mass_var(k), &mut cache));
             }
         }
     }
@@ -131,16 +166,16 @@ pub fn derive_jacobian(arena: &mut Arena, dynamics: &Dynamics<'_>, simplify: boo
         mass_upper = m_part.to_vec();
     }
 
-    let mut mass_matrix = vec![ExprId::default(); n * n * n];
+    let mut mass_matrix = vec![ExprId::default(); n * n * mass_columns];
     let mut upper = mass_upper.into_iter();
     for i in 0..n {
         for j in i..n {
-            for k in 0..n {
+            for k in 0..mass_columns {
                 let d = upper
                     .next()
-                    .expect("invariant: one derivative per upper-triangle entry and coordinate");
-                mass_matrix[(i * n + j) * n + k] = d;
-                mass_matrix[(j * n + i) * n + k] = d;
+                    .expect("invariant: one derivative per upper-triangle entry and column");
+                mass_matrix[(i * n + j) * mass_columns + k] = d;
+                mass_matrix[(j * n + i) * mass_columns + k] = d;
             }
         }
     }
@@ -148,6 +183,7 @@ pub fn derive_jacobian(arena: &mut Arena, dynamics: &Dynamics<'_>, simplify: boo
         forcing,
         state_rates,
         mass_matrix,
+        mass_columns,
     }
 }
 
@@ -332,6 +368,42 @@ mod tests {
         let zero = system.arena.zero();
         assert_eq!(jacobian.mass_matrix[0], zero);
         assert_eq!(jacobian.forcing[0], zero);
+    }
+
+    #[test]
+    fn a_mass_that_depends_on_a_state_is_differentiated_by_it() {
+        // One coordinate, the mass a state: M = [m0 + x], f = [−c q̇ x], g = [k q̇²].
+        let mut a = Arena::new();
+        let m0 = a.var(Var::Param(0));
+        let x = a.var(Var::State(0));
+        let rate = a.var(Var::Rate(0));
+        let mass = a.add(m0, x);
+        let c = a.constant(0.3);
+        let drag = a.mul(c, rate);
+        let drag = a.mul(drag, x);
+        let force = a.neg(drag);
+        let k = a.constant(0.7);
+        let rate2 = a.powi(rate, 2);
+        let growth = a.mul(k, rate2);
+        let (mass_matrix, forcing, state_rates) = (vec![mass], vec![force], vec![growth]);
+        let dynamics = Dynamics {
+            mass_matrix: &mass_matrix,
+            forcing: &forcing,
+            state_rates: &state_rates,
+        };
+        assert!(mass_depends_on_states(&a, &mass_matrix));
+        assert_eq!(dynamics.n_mass_columns(&a), 2);
+        let jacobian = derive_jacobian(&mut a, &dynamics, true);
+        assert_eq!(jacobian.mass_columns, 2);
+        // ∂M/∂[q, x] = [0, 1].
+        assert_close(
+            "∂M/∂(q, x)",
+            &values(&a, &jacobian.mass_matrix),
+            &[0.0, 1.0],
+        );
+        // The cart-pendulum's M reads no state: its layout stays n × n × n.
+        let cart = cart_pendulum();
+        assert!(!mass_depends_on_states(&cart.arena, &cart.mass_matrix));
     }
 
     #[test]

@@ -8,6 +8,10 @@
 //!   c = D(∂T/∂q̇) − ∂T/∂q,   D = Σ_k q̇_k ∂/∂q_k   (the time derivative at q̈ = 0).
 //! ```
 //!
+//! A mass may depend on first-order states x (a soil prism that grows as a blade moves): then
+//! `M = M(q, x)`, `d/dt ∂T/∂q̇` gains `(Σ_s ∂M/∂x_s ẋ_s) q̇`, and f loses that term
+//! ([`accretion_terms`]); Π uses the current masses.
+//!
 //! M is `Σ m J_vᵀ J_v + J_ωᵀ I J_ω`, the Hessian of T in q̇, symmetric by construction. The
 //! velocity terms c come in two equivalent forms ([`Form`]):
 //!
@@ -64,12 +68,16 @@ pub enum Form {
     Momentum,
 }
 
+/// The equations of motion of `elements` under `gravity` and `generalized_forces`.
+/// `state_rates` are the first-order states' right-hand sides `ẋ = g`, which the velocity terms
+/// need when a mass depends on a state ([`accretion_terms`]).
 pub fn derive(
     arena: &mut Arena,
     n_coords: usize,
     elements: &[MassElement<'_>],
     gravity: [ExprId; 3],
     generalized_forces: &[ExprId],
+    state_rates: &[ExprId],
     form: Form,
 ) -> Equations {
     let n = n_coords;
@@ -143,8 +151,10 @@ pub fn derive(
     // Velocities of every element, then T and the generalized momenta from them.
     let mut kinetic_terms = Vec::new();
     let mut momentum_terms: Vec<Vec<ExprId>> = vec![Vec::new(); n];
+    let mut velocities = Vec::with_capacity(elements.len());
     for (b, e) in elements.iter().enumerate() {
         let v = combine(arena, &jacobians[b], &rates, zero);
+        velocities.push(v);
         let w = combine(arena, e.omega_jacobian, &rates, zero);
         let iw = mat_vec(arena, &e.inertia, &w);
         let vv = dot(arena, &v, &v);
@@ -187,6 +197,7 @@ pub fn derive(
         Form::Momentum => momentum_velocity_terms(arena, &momenta, kinetic, &mut partials),
         Form::Christoffel => christoffel_velocity_terms(arena, &mass_matrix, &rates, &mut partials),
     };
+    let accretion = accretion_terms(arena, n, elements, &jacobians, &velocities, state_rates);
     let mut forcing = Vec::with_capacity(n);
     for (i, &c) in velocity_terms.iter().enumerate() {
         let dpi = partials.coord(arena, gravity_potential, i);
@@ -195,7 +206,11 @@ pub fn derive(
             .copied()
             .unwrap_or_else(|| arena.zero());
         let f = arena.sub(q, dpi);
-        forcing.push(arena.sub(f, c));
+        let f = arena.sub(f, c);
+        forcing.push(match &accretion {
+            Some(terms) => arena.sub(f, terms[i]),
+            None => f,
+        });
     }
     Equations {
         mass_matrix,
@@ -203,6 +218,51 @@ pub fn derive(
         kinetic,
         gravity_potential,
     }
+}
+
+/// The velocity terms of masses that depend on first-order states, `Σ_s (∂M/∂x_s ẋ_s) q̇`, or
+/// `None` (and no node made) when no mass does.
+///
+/// With `T = ½ q̇ᵀ M(q, x) q̇`, `d/dt ∂T/∂q̇ = M q̈ + (Σ_k ∂M/∂q_k q̇_k) q̇ + (Σ_s ∂M/∂x_s ẋ_s) q̇`;
+/// the first two are the usual terms, the last is new. Only masses depend on states (inertia
+/// tensors and geometry are constant), and a mass enters M as `m J_vᵀ J_v`, so the term is
+/// `Σ_b ṁ_b J_v,bᵀ v_b` with `ṁ_b = Σ_s ∂m_b/∂x_s g_s`: the generalized force of `−ṁ v`, the
+/// Meshchersky reaction of mass that joins from rest (its absolute velocity zero, so it brings
+/// no momentum). It is the same in both forms: in the momentum form it is `Σ_s ∂p/∂x_s ẋ_s`,
+/// the part of `dp/dt` that `D` (along the coordinates) leaves out.
+fn accretion_terms(
+    arena: &mut Arena,
+    n: usize,
+    elements: &[MassElement<'_>],
+    jacobians: &[Vec<[ExprId; 3]>],
+    velocities: &[[ExprId; 3]],
+    state_rates: &[ExprId],
+) -> Option<Vec<ExprId>> {
+    let masses: Vec<ExprId> = elements.iter().map(|e| e.mass).collect();
+    let depends_on_states = arena
+        .reachable(&masses)
+        .into_iter()
+        .any(|id| matches!(arena.node(id), Node::Var(Var::State(_))));
+    if !depends_on_states {
+        return None;
+    }
+    let along_states = |_: &mut Arena, var: Var| match var {
+        Var::State(s) => state_rates.get(s as usize).copied(),
+        Var::Time | Var::Coord(_) | Var::Rate(_) | Var::Param(_) => None,
+    };
+    let mut cache = DirectionalCache::default();
+    let mut terms: Vec<Vec<ExprId>> = vec![Vec::new(); n];
+    for (b, e) in elements.iter().enumerate() {
+        let mass_rate = directional(arena, e.mass, &along_states, &mut cache);
+        if arena.is_const(mass_rate, 0.0) {
+            continue;
+        }
+        for (i, terms) in terms.iter_mut().enumerate() {
+            let vj = dot(arena, &velocities[b], &jacobians[b][i]);
+            terms.push(arena.mul(mass_rate, vj));
+        }
+    }
+    Some(terms.into_iter().map(|t| arena.sum(t)).collect())
 }
 
 /// `c = D(p) − ∂T/∂q`, D the time derivative at zero acceleration.

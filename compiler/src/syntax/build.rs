@@ -255,11 +255,19 @@ impl Builder {
         let mut default = None;
         while let Some(child) = children.next() {
             match child.as_rule() {
-                // param_kind = _{ kw_point | kw_body | kw_joint | kw_node | annot_unit }
+                // param_kind = _{ kw_point | kw_body | kw_joint | kw_node | table_kind | annot_unit }
                 Rule::kw_point => kind = ast::ComponentParamKind::Point,
                 Rule::kw_body => kind = ast::ComponentParamKind::Body,
                 Rule::kw_joint => kind = ast::ComponentParamKind::Joint,
                 Rule::kw_node => kind = ast::ComponentParamKind::Node,
+                // table_kind = { kw_table ~ lparen ~ annot_unit ~ arrow ~ annot_unit ~ rparen }
+                Rule::table_kind => {
+                    let mut units = Children::of(child);
+                    units.skip(Rule::kw_table);
+                    let x = self.annot_unit(units.take("the argument unit"));
+                    let y = self.annot_unit(units.take("the result unit"));
+                    kind = ast::ComponentParamKind::Table { x, y };
+                }
                 Rule::annot_unit => {
                     kind = ast::ComponentParamKind::Quantity(self.annot_unit(child));
                 }
@@ -677,6 +685,12 @@ impl Builder {
                 children.skip(Rule::kw_log);
                 let text = string_text(children.take("the log text"));
                 ast::Action::Log { text, span }
+            }
+            // warn_action = { kw_warn ~ string ~ semi }
+            Rule::warn_action => {
+                children.skip(Rule::kw_warn);
+                let text = string_text(children.take("the warning text"));
+                ast::Action::Warn { text, span }
             }
             // assign_action = { path ~ assign ~ expr ~ semi }
             Rule::assign_action => {

@@ -261,6 +261,7 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
             (Category, "`use`, `component` or `model`")
         }
         Rule::component_param => (Category, "a parameter"),
+        Rule::table_kind => (Token, "`table`"),
         Rule::argument => (Category, "an argument"),
         Rule::property => (Category, "a property"),
         Rule::marker => (Token, "`marker`"),
@@ -330,6 +331,7 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         Rule::kw_reinit => (Token, "`reinit`"),
         Rule::kw_stop => (Token, "`stop`"),
         Rule::kw_log => (Token, "`log`"),
+        Rule::kw_warn => (Token, "`warn`"),
         Rule::fat_arrow => (Token, "`=>`"),
         Rule::plus => (Token, "`+`"),
         Rule::wildcard => (Token, "`_`"),
@@ -367,6 +369,7 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         | Rule::reinit_target
         | Rule::stop_action
         | Rule::log_action
+        | Rule::warn_action
         | Rule::assign_action => (Category, "an action"),
         // Silent rules and the keyword set: pest never reports these.
         Rule::keyword

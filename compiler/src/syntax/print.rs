@@ -287,6 +287,11 @@ impl Printer {
                 let _ = write!(self.out, " {text:?}");
                 self.close(*span);
             }
+            ast::Action::Warn { text, span } => {
+                self.open("warn");
+                let _ = write!(self.out, " {text:?}");
+                self.close(*span);
+            }
         }
     }
 
@@ -329,6 +334,12 @@ impl Printer {
             ast::ComponentParamKind::Body => self.text(" body"),
             ast::ComponentParamKind::Joint => self.text(" joint"),
             ast::ComponentParamKind::Node => self.text(" node"),
+            ast::ComponentParamKind::Table { x, y } => {
+                self.text(" table ");
+                self.unit(x);
+                self.text(" -> ");
+                self.unit(y);
+            }
         }
         if let Some(default) = &param.default {
             self.text(" = ");

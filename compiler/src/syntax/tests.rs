@@ -531,7 +531,9 @@ fn item_exprs(item: &ast::Item) -> Vec<&ast::Expr> {
                         ast::Action::Assign { value, .. } | ast::Action::Reinit { value, .. } => {
                             exprs.push(value);
                         }
-                        ast::Action::Stop { .. } | ast::Action::Log { .. } => {}
+                        ast::Action::Stop { .. }
+                        | ast::Action::Log { .. }
+                        | ast::Action::Warn { .. } => {}
                     }
                 }
             }

@@ -152,7 +152,7 @@ fn check_spec(
                 }
                 slot(*value, "a reinit")?;
             }
-            Action::Stop { .. } | Action::Log { .. } => {}
+            Action::Stop { .. } | Action::Log { .. } | Action::Warn { .. } => {}
         }
     }
     for shown in &spec.shown {
@@ -223,6 +223,14 @@ impl Events {
                 first: None,
                 last: None,
                 held_at_start: false,
+                warnings: spec
+                    .actions
+                    .iter()
+                    .filter_map(|action| match action {
+                        Action::Warn { text } => Some(text.clone()),
+                        _ => None,
+                    })
+                    .collect(),
             })
             .collect();
         let recent = specs
@@ -673,6 +681,7 @@ impl Events {
         let discrete_before = self.discrete.clone();
         let mut reinits = Vec::new();
         let mut logs = Vec::new();
+        let mut warnings = Vec::new();
         let mut stop = None;
         for action in &spec.actions {
             match action {
@@ -712,6 +721,7 @@ impl Events {
                     stop.get_or_insert_with(|| reason.clone());
                 }
                 Action::Log { text } => logs.push(text.clone()),
+                Action::Warn { text } => warnings.push(text.clone()),
             }
         }
         let is_changed = self
@@ -749,6 +759,7 @@ impl Events {
             discrete_after: self.discrete.clone(),
             reinits,
             logs,
+            warnings,
             stop,
         };
         self.n_fired += 1;

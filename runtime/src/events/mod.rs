@@ -85,7 +85,9 @@
 //! actions — so `reinit(v, -e * v)` sees the velocity before the impact — and then applies
 //! its actions in order: `assign` sets a discrete variable (re-preparing the parameters once
 //! per event, after its actions), `reinit` sets a state component, `stop` ends the run after
-//! this round, `log` adds a line to the record. The next event of the round sees the updated
+//! this round, `log` adds a line to the record and `warn` a warning (in
+//! [`EventRecord::warnings`]; [`EventCount::warnings`] lists an event's warnings for the run's
+//! summary). The next event of the round sees the updated
 //! state and modes.
 //!
 //! After a round the guards, hysteresis and roots are evaluated at the new state and modes;
@@ -198,6 +200,8 @@ pub struct EventRecord {
     pub reinits: Vec<ReinitChange>,
     /// The texts of its `log` actions, in order.
     pub logs: Vec<String>,
+    /// The texts of its `warn` actions, in order.
+    pub warnings: Vec<String>,
     /// The reason of its `stop` action, if it has one.
     pub stop: Option<String>,
 }
@@ -217,6 +221,9 @@ pub struct EventCount {
     pub last: Option<f64>,
     /// A state event whose condition already held at the start, so it did not fire then.
     pub held_at_start: bool,
+    /// The texts of the event's `warn` actions (empty for most events): a run reports every
+    /// firing of such an event as a warning, even where it shows no per-event lines.
+    pub warnings: Vec<String>,
 }
 
 /// The event that ended a run with `stop`.
@@ -252,6 +259,13 @@ impl EventSummary {
     /// The state events whose condition already held at the start.
     pub fn held_at_start(&self) -> impl Iterator<Item = &EventCount> {
         self.events.iter().filter(|count| count.held_at_start)
+    }
+
+    /// The events with `warn` actions that fired.
+    pub fn fired_warnings(&self) -> impl Iterator<Item = &EventCount> {
+        self.events
+            .iter()
+            .filter(|count| !count.warnings.is_empty() && count.n_fired > 0)
     }
 
     /// Firings of all events together.

@@ -119,6 +119,9 @@ pub enum Action {
     Stop { reason: String },
     /// `log "boom up";`: a line in the event log.
     Log { text: String },
+    /// `warn "engine power exceeded";`: a line in the event log that the run's summary
+    /// reports as a warning (with how often and when its event fired).
+    Warn { text: String },
 }
 
 /// A quantity shown in the event log when a state event fires: the two sides of its

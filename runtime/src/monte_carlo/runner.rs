@@ -7,12 +7,13 @@
 //! the set of samples only ([`super::stats`]), so neither the thread count nor a split into
 //! shards changes a bit of them.
 
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::events::EventRecord;
+use crate::events::{EventRecord, EventSummary};
 use crate::model::Model;
 use crate::output::{Observer, Sample};
 use crate::solvers::{Config, Solver, Stats};
@@ -54,6 +55,8 @@ pub struct SampleResult {
     pub stats: Stats,
     /// Cycles that reached `t_end` rather than ending by a `stop` action.
     pub cycles_at_t_end: u32,
+    /// The events with `warn` actions that fired in any cycle of the sample, each once.
+    pub warned: Vec<String>,
 }
 
 /// A sample that could not be completed.
@@ -136,6 +139,10 @@ pub struct Accumulators {
     pub n_events: u64,
     /// Cycles (of completed samples) that ran to `t_end` instead of ending by a `stop`.
     pub n_cycles_at_t_end: u64,
+    /// Per event with `warn` actions, by name: the completed samples in which it fired. An
+    /// event that never fired has no entry (absent from results written before warnings).
+    #[serde(default)]
+    pub warned_samples: BTreeMap<String, u64>,
 }
 
 impl Accumulators {
@@ -198,6 +205,7 @@ impl Accumulators {
             n_lu_decompositions: 0,
             n_events: 0,
             n_cycles_at_t_end: 0,
+            warned_samples: BTreeMap::new(),
         })
     }
 
@@ -217,6 +225,9 @@ impl Accumulators {
             return;
         }
         self.n_cycles_at_t_end += u64::from(result.cycles_at_t_end);
+        for event in &result.warned {
+            *self.warned_samples.entry(event.clone()).or_insert(0) += 1;
+        }
         let per_cycle: Vec<usize> = (0..plan.factors.len())
             .filter(|&k| plan.factors[k].per_cycle)
             .collect();
@@ -285,6 +296,9 @@ impl Accumulators {
         self.n_lu_decompositions += other.n_lu_decompositions;
         self.n_events += other.n_events;
         self.n_cycles_at_t_end += other.n_cycles_at_t_end;
+        for (event, n) in &other.warned_samples {
+            *self.warned_samples.entry(event.clone()).or_insert(0) += n;
+        }
         Ok(())
     }
 
@@ -509,6 +523,7 @@ impl<'m> Sampler<'m> {
         let mut failure = None;
         let mut time_offset = 0.0;
         let mut cycles_at_t_end = 0;
+        let mut warned = Vec::new();
         for cycle in 0..self.plan.cycles.max(1) {
             self.draw(worker, &mut stream, true, &mut factors);
             let mut system = match MechanicalSystem::new(self.model, &worker.params) {
@@ -558,12 +573,14 @@ impl<'m> Sampler<'m> {
             match outcome {
                 Ok(outcome) => {
                     add_stats(&mut stats, &outcome.stats);
+                    note_warnings(&mut warned, &outcome.events);
                     if outcome.events.stop.is_none() {
                         cycles_at_t_end += 1;
                     }
                 }
                 Err(f) => {
                     add_stats(&mut stats, &f.stats);
+                    note_warnings(&mut warned, &f.events);
                     failure = Some(FailedSample {
                         index,
                         cycle: cycle + 1,
@@ -585,6 +602,16 @@ impl<'m> Sampler<'m> {
             failure,
             stats,
             cycles_at_t_end,
+            warned,
+        }
+    }
+}
+
+/// Add the warning events that fired in one cycle to the sample's list (each once).
+fn note_warnings(warned: &mut Vec<String>, events: &EventSummary) {
+    for event in events.fired_warnings() {
+        if !warned.contains(&event.name) {
+            warned.push(event.name.clone());
         }
     }
 }

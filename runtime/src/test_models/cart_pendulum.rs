@@ -31,6 +31,7 @@ impl Model for CartPendulum {
             n_states: 1,
             n_params: 11,
             n_outputs: 0,
+            mass_depends_on_states: false,
         }
     }
 

@@ -88,6 +88,7 @@ impl Model for BouncingBall {
             n_states: 0,
             n_params: 3,
             n_outputs: 0,
+            mass_depends_on_states: false,
         }
     }
 
@@ -227,6 +228,7 @@ impl Model for ScriptedModel {
             n_states: self.y0.len(),
             n_params: self.params,
             n_outputs: 0,
+            mass_depends_on_states: false,
         }
     }
 

@@ -33,6 +33,7 @@ impl Model for HarmonicOscillator {
             n_states: 0,
             n_params: 4,
             n_outputs: 1,
+            mass_depends_on_states: false,
         }
     }
 
@@ -108,6 +109,7 @@ impl Model for CoupledOscillators {
             n_states: 0,
             n_params: 6,
             n_outputs: 1,
+            mass_depends_on_states: false,
         }
     }
 
@@ -147,6 +149,7 @@ impl Model for DegeneratingMass {
             n_states: 1,
             n_params: 1,
             n_outputs: 0,
+            mass_depends_on_states: false,
         }
     }
 
@@ -184,6 +187,7 @@ impl Model for NanForceAfter {
             n_states: 0,
             n_params: 1,
             n_outputs: 0,
+            mass_depends_on_states: false,
         }
     }
 

@@ -10,7 +10,8 @@ use crate::lower::Lowerer;
 use crate::lower::expr::{PointRef, Target};
 use crate::lower::ir::{self, Mat3, Vec3};
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::symbolic::expr::ExprId;
+use crate::symbolic::eval::{Env, eval_one};
+use crate::symbolic::expr::{ExprId, Node, Var};
 use crate::units::Dimension;
 
 /// The smallest mass accepted: a mass of a microgram's billionth is no machine part, and far
@@ -19,10 +20,18 @@ use crate::units::Dimension;
 const MIN_MASS: f64 = 1e-15;
 
 impl<'a> Lowerer<'a> {
-    pub(crate) fn inertials(&mut self, decls: &[DeclId]) -> Option<Vec<ir::Inertial>> {
+    /// The bodies and point masses of `decls`. `states` (indexed by state, `None` when they
+    /// did not lower) give the initial values at which a mass that depends on states is
+    /// checked.
+    pub(crate) fn inertials(
+        &mut self,
+        decls: &[DeclId],
+        states: Option<&[ir::StateVar]>,
+    ) -> Option<Vec<ir::Inertial>> {
         // Masses and inertias are checked even when the joint tree is broken, so that one
         // error does not hide the others.
         let kin = self.kinematics();
+        let initial_states = self.initial_state_values(states);
         let mut out = Vec::new();
         let mut ok = true;
         for &id in decls {
@@ -31,7 +40,12 @@ impl<'a> Lowerer<'a> {
                 ast::Item::Body(b) => {
                     self.check_props(&b.props, &["mass", "com", "inertia"], "a body");
                     let name = self.qualified_name(id);
-                    let mass = self.positive_mass(decl.scope, &b.props, &name, b.name.span);
+                    let mass = self.positive_mass(
+                        decl.scope,
+                        &b.props,
+                        (&name, b.name.span),
+                        initial_states.as_deref(),
+                    );
                     let com = self.body_com(id);
                     let inertia = self.inertia(decl.scope, b, &name);
                     let (Some(kin), Some(mass), Some(com), Some(inertia)) =
@@ -55,7 +69,12 @@ impl<'a> Lowerer<'a> {
                 ast::Item::PointMass(pm) => {
                     self.check_props(&pm.props, &["mass", "at"], "a point mass");
                     let name = self.qualified_name(id);
-                    let mass = self.positive_mass(decl.scope, &pm.props, &name, pm.name.span);
+                    let mass = self.positive_mass(
+                        decl.scope,
+                        &pm.props,
+                        (&name, pm.name.span),
+                        initial_states.as_deref(),
+                    );
                     let at = self.point_mass_position(id, pm);
                     let (true, Some(mass), Some(point)) = (kin.is_some(), mass, at) else {
                         ok = false;
@@ -126,12 +145,47 @@ impl<'a> Lowerer<'a> {
         self.marker_position(body, index)
     }
 
+    /// The states' initial values with the parameters' and discrete variables' compiled-in
+    /// values, as the mass-matrix check at the initial state uses them; `None` when the states
+    /// did not lower (their errors are reported already).
+    fn initial_state_values(&self, states: Option<&[ir::StateVar]>) -> Option<Vec<f64>> {
+        let env = self.param_env();
+        let values = states?
+            .iter()
+            .map(|s| eval_one(&self.arena, s.initial, &env))
+            .collect();
+        Some(values)
+    }
+
+    /// The first coordinate, rate or `time` that `expr` depends on, in words: what a mass may
+    /// not depend on.
+    fn first_motion_dependency(&self, expr: ExprId) -> Option<String> {
+        self.arena
+            .reachable(&[expr])
+            .into_iter()
+            .find_map(|node| match self.arena.node(node) {
+                Node::Var(Var::Time) => Some("`time`".to_string()),
+                Node::Var(Var::Coord(k)) => Some(format!("coordinate `{}`", self.coord_name(k))),
+                Node::Var(Var::Rate(k)) => {
+                    Some(format!("the rate of coordinate `{}`", self.coord_name(k)))
+                }
+                _ => None,
+            })
+    }
+
+    /// The mass of a body or point mass: a positive expression of parameters, discrete
+    /// variables and first-order states (one that depends on states may start at zero). A mass that depends on states (a soil prism, a
+    /// filling bucket) enters `T = ½ q̇ᵀ M(q, x) q̇`, and the derivation adds the momentum the
+    /// joining mass brings (none: it joins from rest). A mass that depends on a coordinate, a
+    /// rate or time has no such place: `T` would no longer be quadratic in q̇ with `M(q, x)`,
+    /// and nothing would say with what velocity the mass joins. The value is checked at the
+    /// initial state and modes.
     fn positive_mass(
         &mut self,
         scope: ScopeId,
         props: &[ast::Property],
-        name: &str,
-        span: crate::diag::Span,
+        (name, span): (&str, crate::diag::Span),
+        initial_states: Option<&[f64]>,
     ) -> Option<ExprId> {
         let Some(p) = Self::prop(props, "mass") else {
             self.error(
@@ -141,41 +195,70 @@ impl<'a> Lowerer<'a> {
             return None;
         };
         let mass = self.scalar_of(scope, &p.value, Dimension::MASS, "a mass")?;
-        match self.constant_value(mass) {
-            Some(v) if v >= MIN_MASS && v.is_finite() => Some(mass),
-            Some(v) if v > 0.0 && v.is_finite() => {
+        if let Some(dependency) = self.first_motion_dependency(mass) {
+            self.error(
+                Diagnostic::error("initial-not-constant", format!("the mass of `{name}` changes during the run"))
+                    .primary(p.value.span, format!("depends on {dependency}"))
+                    .note("a mass may depend on parameters, discrete variables and states: Lagrange's equations are written for T = 1/2 q'^T M(q, x) q', where a mass that changes with a coordinate, a rate or time has no place")
+                    .help("make the changing mass a state (`state m: kg = ...; der(m) = ...;`) and use it here"),
+            );
+            return None;
+        }
+        let depends_on_states = self
+            .arena
+            .reachable(&[mass])
+            .into_iter()
+            .any(|node| matches!(self.arena.node(node), Node::Var(Var::State(_))));
+        let at_start = if depends_on_states {
+            // Without the states' initial values the errors that stopped them are reported.
+            let states = initial_states?;
+            let env = Env {
+                states,
+                ..self.param_env()
+            };
+            eval_one(&self.arena, mass, &env)
+        } else {
+            self.constant_value(mass)?
+        };
+        let initially = if depends_on_states { " initially" } else { "" };
+        match at_start {
+            v if v >= MIN_MASS && v.is_finite() => Some(mass),
+            // A mass that grows may start empty (no soil in front of the blade yet): the
+            // carrier keeps `M` positive definite, which the mass-matrix check confirms.
+            v if v == 0.0 && depends_on_states => Some(mass),
+            v if v > 0.0 && v.is_finite() => {
                 self.error(
                     Diagnostic::error(
                         "non-positive-mass",
-                        format!("the mass of `{name}` is {} kg, too small to compute with", Number(v)),
+                        format!("the mass of `{name}` is{initially} {} kg, too small to compute with", Number(v)),
                     )
                     .primary(p.value.span, format!("masses must be at least {} kg", Number(MIN_MASS)))
                     .note("products of such a mass with lengths and speeds underflow double precision"),
                 );
                 None
             }
-            Some(v) if v.is_finite() => {
+            v if v.is_finite() => {
+                let rule = if depends_on_states {
+                    "a mass that changes may start at zero, not below"
+                } else {
+                    "masses must be positive"
+                };
                 self.error(
                     Diagnostic::error(
                         "non-positive-mass",
-                        format!("the mass of `{name}` is {} kg", Number(v)),
+                        format!("the mass of `{name}` is{initially} {} kg", Number(v)),
                     )
-                    .primary(p.value.span, "masses must be positive"),
+                    .primary(p.value.span, rule),
                 );
                 None
             }
-            Some(v) => {
+            v => {
                 self.error(
-                    Diagnostic::error("non-finite-value", format!("the mass of `{name}` is {v}"))
-                        .primary(p.value.span, "this is not a finite number"),
-                );
-                None
-            }
-            None => {
-                self.error(
-                    Diagnostic::error("initial-not-constant", format!("the mass of `{name}` changes during the run"))
-                        .primary(p.value.span, "depends on a coordinate, state or time")
-                        .note("variable masses (a soil prism, a filling bucket) are modelled with states and forces"),
+                    Diagnostic::error(
+                        "non-finite-value",
+                        format!("the mass of `{name}` is{initially} {v}"),
+                    )
+                    .primary(p.value.span, "this is not a finite number"),
                 );
                 None
             }

@@ -376,6 +376,7 @@ fn assert_same_derivation(inputs: &Inputs, form: Form) {
         &elements,
         inputs.gravity,
         &inputs.forces,
+        &[],
         form,
     );
     assert_eq!(equations.mass_matrix, expected.mass_matrix);
@@ -436,6 +437,93 @@ fn partials_are_diff_node_for_node() {
                 expected_arena.node(id),
                 "seed {seed}, node {index}"
             );
+        }
+    }
+}
+
+/// One mass `m0 + x` (x a first-order state with `ẋ = g`) at `[q, 0, 0]`: `p = m q̇`, and
+/// `d(p)/dt = 0` gives `m q̈ = −g q̇`.
+fn sliding_accretion(arena: &mut Arena) -> (ExprId, [ExprId; 3], ExprId) {
+    let m0 = arena.var(Var::Param(0));
+    let x = arena.var(Var::State(0));
+    let mass = arena.add(m0, x);
+    let zero = arena.zero();
+    let com = [arena.var(Var::Coord(0)), zero, zero];
+    let rate = arena.var(Var::Param(1));
+    (mass, com, rate)
+}
+
+#[test]
+fn a_mass_gathered_from_rest_brakes_by_its_rate_times_the_speed() {
+    use crate::symbolic::eval::{Env, eval};
+    for form in [Form::Christoffel, Form::Momentum] {
+        let mut arena = Arena::new();
+        let (mass, com, state_rate) = sliding_accretion(&mut arena);
+        let zero = arena.zero();
+        let inertia = [[zero; 3]; 3];
+        let omega: Vec<[ExprId; 3]> = vec![[zero; 3]];
+        let elements = [MassElement {
+            mass,
+            com,
+            inertia,
+            omega_jacobian: &omega,
+        }];
+        let equations = derive(
+            &mut arena,
+            1,
+            &elements,
+            [zero; 3],
+            &[],
+            &[state_rate],
+            form,
+        );
+        // m0 = 3 kg, ṁ = 0.5 kg/s, q̇ = 2 m/s, x = 1 kg.
+        let env = Env {
+            time: 0.0,
+            coords: &[0.7],
+            rates: &[2.0],
+            states: &[1.0],
+            params: &[3.0, 0.5],
+        };
+        let values = eval(
+            &arena,
+            &[equations.mass_matrix[0], equations.forcing[0]],
+            &env,
+        );
+        assert_eq!(values, vec![4.0, -1.0], "{form:?}");
+    }
+}
+
+#[test]
+fn masses_free_of_states_add_no_node_for_the_states() {
+    for seed in 1..=100 {
+        let inputs = random_inputs(seed, seed % 2 == 0, false);
+        let elements = inputs.elements();
+        for form in [Form::Christoffel, Form::Momentum] {
+            let mut without = inputs.arena.clone();
+            let mut with = inputs.arena.clone();
+            let rate = with.var(Var::Rate(0));
+            without.var(Var::Rate(0));
+            let a = derive(
+                &mut without,
+                inputs.n,
+                &elements,
+                inputs.gravity,
+                &inputs.forces,
+                &[],
+                form,
+            );
+            let b = derive(
+                &mut with,
+                inputs.n,
+                &elements,
+                inputs.gravity,
+                &inputs.forces,
+                &[rate],
+                form,
+            );
+            assert_eq!(a.forcing, b.forcing, "seed {seed}");
+            assert_eq!(without.len(), with.len(), "seed {seed}");
         }
     }
 }
