@@ -4,6 +4,10 @@
 /// (module name, source) for every library module.
 const MODULES: &[(&str, &str)] = &[
     (
+        "std.driveline",
+        include_str!("../../../stdlib/driveline.emtm"),
+    ),
+    (
         "std.hydraulics",
         include_str!("../../../stdlib/hydraulics.emtm"),
     ),
@@ -11,6 +15,7 @@ const MODULES: &[(&str, &str)] = &[
         "std.mechanics",
         include_str!("../../../stdlib/mechanics.emtm"),
     ),
+    ("std.soil", include_str!("../../../stdlib/soil.emtm")),
 ];
 
 pub fn source(name: &str) -> Option<&'static str> {
