@@ -720,6 +720,7 @@ fn main() {
         print_equal_accuracy(&compiled, &diffsol, &diffsol_tighter, problem.reference);
     }
     ast4a(quick);
+    bulldozer(quick);
 }
 
 /// The AST-4-A crane's two scenarios (`examples/ast4a_crane.emtm`) as `emtm run` integrates
@@ -744,29 +745,9 @@ fn ast4a(quick: bool) {
         let (with_jacobian, seconds_with) = compile(true);
         let (without_jacobian, seconds_without) = compile(false);
         let t_end = system.simulation.t_end.expect("t_end");
-        let config = Config {
-            rtol: 1e-6,
-            atol: AbsoluteTolerance::Scalar(1e-9),
-            step_size: StepSize::Adaptive {
-                initial: None,
-                max: f64::INFINITY,
-            },
-            max_steps: 10_000_000,
-            output: OutputGrid::Interval(0.01),
-            events: EventLimits::default(),
-        };
+        let config = scenario_config(0.01);
         let run = |model: &CompiledModel, make: fn() -> Box<dyn Solver>| {
-            measure(quick, || {
-                let mut system =
-                    MechanicalSystem::new(model, &model.param_values).expect("parameters");
-                let y0 = system.initial_state();
-                let mut last = LastSample(vec![0.0; y0.len()]);
-                let outcome = make()
-                    .integrate(&mut system, 0.0, &y0, t_end, &config, &mut last)
-                    .unwrap_or_else(|failure| panic!("{scenario} failed: {}", failure.error));
-                let stop = outcome.events.stop.map_or(f64::NAN, |stop| stop.time);
-                (Work::of(&outcome.stats), vec![stop])
-            })
+            scenario_run(quick, scenario, model, make, t_end, &config)
         };
         let cases = [
             (
@@ -785,25 +766,147 @@ fn ast4a(quick: bool) {
             seconds_with * 1e3,
             seconds_without * 1e3
         );
+        print_scenario_runs(&cases);
+    }
+}
+
+/// The run configuration `emtm run` uses for the example scenarios: rtol 1e-6, atol 1e-9,
+/// rows every `dt_out`.
+fn scenario_config(dt_out: f64) -> Config {
+    Config {
+        rtol: 1e-6,
+        atol: AbsoluteTolerance::Scalar(1e-9),
+        step_size: StepSize::Adaptive {
+            initial: None,
+            max: f64::INFINITY,
+        },
+        max_steps: 10_000_000,
+        output: OutputGrid::Interval(dt_out),
+        events: EventLimits::default(),
+    }
+}
+
+/// One timed run of a compiled scenario to `t_end` (or its `stop` event, whose time is the
+/// run's single "end state" entry).
+fn scenario_run(
+    quick: bool,
+    scenario: &str,
+    model: &CompiledModel,
+    make: fn() -> Box<dyn Solver>,
+    t_end: f64,
+    config: &Config,
+) -> Measured {
+    measure(quick, || {
+        let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+        let y0 = system.initial_state();
+        let mut last = LastSample(vec![0.0; y0.len()]);
+        let outcome = make()
+            .integrate(&mut system, 0.0, &y0, t_end, config, &mut last)
+            .unwrap_or_else(|failure| panic!("{scenario} failed: {}", failure.error));
+        let stop = outcome.events.stop.map_or(f64::NAN, |stop| stop.time);
+        (Work::of(&outcome.stats), vec![stop])
+    })
+}
+
+/// The table of a scenario's runs, with ratios against the first.
+fn print_scenario_runs(cases: &[(&str, Measured)]) {
+    println!(
+        "  {:<24} {:>9} {:>5} {:>7} {:>6} {:>8} {:>6} {:>6} {:>9} {:>7}",
+        "solver", "ms/run", "reps", "steps", "rej.", "rhs", "J", "LU", "ends at", "ratio"
+    );
+    let base = cases[0].1.seconds;
+    for (name, measured) in cases {
+        let work = &measured.work;
         println!(
-            "  {:<24} {:>9} {:>5} {:>7} {:>6} {:>8} {:>6} {:>6} {:>9} {:>7}",
-            "solver", "ms/run", "reps", "steps", "rej.", "rhs", "J", "LU", "ends at", "ratio"
+            "  {name:<24} {:>9.3} {:>5} {:>7} {:>6} {:>8} {:>6} {:>6} {:>8.3}s {:>7.2}",
+            measured.seconds * 1e3,
+            measured.repetitions,
+            work.accepted,
+            work.rejected,
+            work.rhs,
+            work.jacobians,
+            work.factorizations,
+            measured.y_end[0],
+            measured.seconds / base
         );
-        let base = cases[0].1.seconds;
-        for (name, measured) in &cases {
-            let work = &measured.work;
-            println!(
-                "  {name:<24} {:>9.3} {:>5} {:>7} {:>6} {:>8} {:>6} {:>6} {:>8.3}s {:>7.2}",
-                measured.seconds * 1e3,
-                measured.repetitions,
-                work.accepted,
-                work.rejected,
-                work.rhs,
-                work.jacobians,
-                work.factorizations,
-                measured.y_end[0],
-                measured.seconds / base
-            );
+    }
+}
+
+/// The wheeled bulldozer of paper 002 (`examples/bulldozer.emtm`) in its four transmission
+/// variants: compile time from text to JIT code (best of repeated compilations, with the stage
+/// times of the fastest), and the wall time and work of one run through the four segments of
+/// its time diagram (to the `full` event) under Radau5 with the compiled Jacobian and under
+/// Dopri5, rtol 1e-6 and rows every 20 ms as `emtm run` integrates it.
+fn bulldozer(quick: bool) {
+    const SOURCE: &str = include_str!("../examples/bulldozer.emtm");
+    println!(
+        "\nwheeled bulldozer (examples/bulldozer.emtm): compile time text -> JIT (best of \
+         `reps`), wall time per 4-segment run (best of `reps`), work of one run; ratios \
+         against Radau5"
+    );
+    for variant in [
+        "TorqueConverterDrive",
+        "FluidCouplingDrive",
+        "MechanicalDrive",
+        "HydrostaticDrive",
+    ] {
+        let mut stages = Timings::default();
+        let compile = |jacobian: bool, stages: &mut Timings| {
+            let start = Instant::now();
+            let system = common::compile_model("bulldozer.emtm", SOURCE, Some(variant), stages);
+            let model = CompiledModel::build_with(&system, Backend::Jit, BuildOptions { jacobian })
+                .expect("code generation");
+            (system, model, start.elapsed().as_secs_f64())
+        };
+        let (system, with_jacobian, _) = compile(true, &mut stages);
+        let mut best = [f64::INFINITY; 2];
+        let mut repetitions = 0;
+        let timed = Instant::now();
+        while repetitions < 3 || (!quick && timed.elapsed().as_secs_f64() < MIN_SECONDS) {
+            for (jacobian, best) in [true, false].into_iter().zip(&mut best) {
+                let mut timings = Timings::default();
+                let (_, model, seconds) = compile(jacobian, &mut timings);
+                if seconds < *best {
+                    *best = seconds;
+                    if jacobian {
+                        stages = Timings {
+                            codegen: model.codegen_seconds,
+                            ..timings
+                        };
+                    }
+                }
+                black_box(model);
+            }
+            repetitions += 1;
+            if quick {
+                break;
+            }
         }
+        let without_jacobian = compile(false, &mut Timings::default()).1;
+        let t_end = system.simulation.t_end.expect("t_end");
+        let config = scenario_config(0.02);
+        let run = |model: &CompiledModel, make: fn() -> Box<dyn Solver>| {
+            scenario_run(quick, variant, model, make, t_end, &config)
+        };
+        let cases = [
+            (
+                "radau5, compiled J",
+                run(&with_jacobian, || Box::new(Radau5::new())),
+            ),
+            ("dopri5", run(&without_jacobian, || Box::new(Dopri5::new()))),
+        ];
+        println!(
+            "\n{variant}: {} states; compile {:.1} ms with the Jacobian (parse {:.1}, lower {:.1}, \
+             derive {:.1}, simplify {:.1}, codegen {:.1}), {:.1} ms without; best of {repetitions}",
+            with_jacobian.dims().n_y(),
+            best[0] * 1e3,
+            stages.parse * 1e3,
+            stages.lower * 1e3,
+            stages.derive * 1e3,
+            stages.simplify * 1e3,
+            stages.codegen * 1e3,
+            best[1] * 1e3,
+        );
+        print_scenario_runs(&cases);
     }
 }
