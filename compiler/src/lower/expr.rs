@@ -831,7 +831,15 @@ impl<'a> Lowerer<'a> {
                     self.reference_mismatch(param, expr.span, label.to_owned());
                     return None;
                 };
-                let target = self.resolve_path(scope, path)?;
+                // A default that names its own parameter (`b: body = b`), directly or through
+                // others, would resolve forever: guard it like a value argument.
+                let key = (scope, expr as *const ast::Expr as usize);
+                if !matches!(self.enter_alias(key, expr), Entered::New) {
+                    return None;
+                }
+                let target = self.resolve_path(scope, path);
+                self.alias_slots.remove(&key);
+                let target = target?;
                 let fits = match (&param.kind, target) {
                     (Kind::Point, Target::Point(_)) => true,
                     (Kind::Body, Target::World) => true,
@@ -865,18 +873,11 @@ impl<'a> Lowerer<'a> {
             Kind::Dimensionless => Dimension::DIMENSIONLESS,
         };
         let key = (scope, expr as *const ast::Expr as usize);
-        match self.alias_slots.get(&key) {
-            Some(Slot::Done(v)) => return v.map(Target::Value),
-            Some(Slot::InProgress) => {
-                self.cycle_error(
-                    Diagnostic::error("cyclic-definition", "this argument depends on itself")
-                        .primary(expr.span, "cycle through this argument"),
-                );
-                return None;
-            }
-            None => {}
+        match self.enter_alias(key, expr) {
+            Entered::Done(v) => return v.map(Target::Value),
+            Entered::Cycle => return None,
+            Entered::New => {}
         }
-        self.alias_slots.insert(key, Slot::InProgress);
         let mut v = self.expr(scope, expr);
         if let Some(t) = v
             && t.dim != expected_dim
@@ -899,6 +900,26 @@ impl<'a> Lowerer<'a> {
         }
         self.alias_slots.insert(key, Slot::Done(v));
         v.map(Target::Value)
+    }
+
+    /// Start lowering the argument `expr` (slot `key`): its earlier result if it is done, a
+    /// reported `cyclic-definition` if it is being lowered (it depends on itself), else marks
+    /// it in progress.
+    fn enter_alias(&mut self, key: (ScopeId, usize), expr: &ast::Expr) -> Entered {
+        match self.alias_slots.get(&key) {
+            Some(Slot::Done(v)) => Entered::Done(*v),
+            Some(Slot::InProgress) => {
+                self.cycle_error(
+                    Diagnostic::error("cyclic-definition", "this argument depends on itself")
+                        .primary(expr.span, "cycle through this argument"),
+                );
+                Entered::Cycle
+            }
+            None => {
+                self.alias_slots.insert(key, Slot::InProgress);
+                Entered::New
+            }
+        }
     }
 
     /// Whether `name` is a `table` parameter of the component that `scope` instantiates.
@@ -944,18 +965,9 @@ impl<'a> Lowerer<'a> {
         y: &ast::UnitExpr,
     ) -> Option<Target> {
         let key = (scope, expr as *const ast::Expr as usize);
-        match self.alias_slots.get(&key) {
-            Some(Slot::Done(_)) => return None,
-            Some(Slot::InProgress) => {
-                self.cycle_error(
-                    Diagnostic::error("cyclic-definition", "this argument depends on itself")
-                        .primary(expr.span, "cycle through this argument"),
-                );
-                return None;
-            }
-            None => {}
+        if !matches!(self.enter_alias(key, expr), Entered::New) {
+            return None;
         }
-        self.alias_slots.insert(key, Slot::InProgress);
         let table = self.table_argument_decl(scope, expr, param, x, y);
         if table.is_some() {
             self.alias_slots.remove(&key);
@@ -1217,4 +1229,14 @@ fn kind_word(kind: &ast::ComponentParamKind) -> &'static str {
         ast::ComponentParamKind::Table { .. } => "table",
         ast::ComponentParamKind::Quantity(_) | ast::ComponentParamKind::Dimensionless => "quantity",
     }
+}
+
+/// Where lowering an argument stands when it is asked for ([`Lowerer::enter_alias`]).
+enum Entered {
+    /// Lowered before, with this result.
+    Done(Option<Typed>),
+    /// Being lowered: the argument depends on itself (reported).
+    Cycle,
+    /// Not yet lowered; now in progress.
+    New,
 }
