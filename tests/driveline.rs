@@ -9,28 +9,17 @@
 
 mod common;
 
-use common::{compile_source, config, output_index, param_index, y_index};
-use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
+use common::{compiled_model, config, output_index, param_index, test_file, y_index};
+use emtm_compiler::compiled::CompiledModel;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{Dopri5, OutputGrid, Radau5, Solver};
 
-fn source(name: &str) -> String {
-    let path = format!("{}/tests/driveline/{name}", env!("CARGO_MANIFEST_DIR"));
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"))
-}
-
 /// `model_name` of `tests/driveline/file`, on the JIT, with the Jacobian the implicit solver
 /// uses.
 fn compiled(file: &str, model_name: &str) -> CompiledModel {
-    let compilation = compile_source(file, &source(file), Some(model_name.to_string()), None);
-    let rendered = compilation.rendered();
-    let system = compilation
-        .system
-        .unwrap_or_else(|| panic!("{file} does not compile:\n{rendered}"));
-    CompiledModel::build_with(&system, Backend::Jit, BuildOptions { jacobian: true })
-        .expect("code generation")
+    compiled_model(file, &test_file("driveline", file), model_name, true)
 }
 
 /// Both solvers, by name.

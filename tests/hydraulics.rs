@@ -4,24 +4,14 @@
 
 mod common;
 
-use common::{compile_source, config, model, output_index, y_index};
-use emtm_compiler::compiled::{Backend, CompiledModel};
+use common::{compiled_model, config, output_index, test_file, y_index};
+use emtm_compiler::compiled::CompiledModel;
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{Config, OutputGrid, Radau5};
 
-fn source(name: &str) -> String {
-    let path = format!("{}/tests/hydraulics/{name}", env!("CARGO_MANIFEST_DIR"));
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"))
-}
-
 fn compiled(file: &str, model_name: &str) -> CompiledModel {
-    let compilation = compile_source(file, &source(file), Some(model_name.to_string()), None);
-    let rendered = compilation.rendered();
-    let system = compilation
-        .system
-        .unwrap_or_else(|| panic!("{file} does not compile:\n{rendered}"));
-    model(&system, Backend::Jit)
+    compiled_model(file, &test_file("hydraulics", file), model_name, false)
 }
 
 fn run(model: &CompiledModel, t_end: f64, config: &Config) -> Solution {

@@ -2,7 +2,7 @@
 
 #![allow(dead_code, reason = "each test file uses a different subset")]
 
-use emtm_compiler::compiled::{Backend, CompiledModel};
+use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
@@ -14,6 +14,25 @@ use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, EventLimits, Outp
 pub fn example(name: &str) -> String {
     let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"))
+}
+
+/// The text of `tests/DIR/NAME`.
+pub fn test_file(dir: &str, name: &str) -> String {
+    let path = format!("{}/tests/{dir}/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"))
+}
+
+/// The model `model_name` of the file `file` with text `source` as JIT code, with the
+/// Jacobian implicit solvers use when `jacobian`; panics with the diagnostics if it does not
+/// compile.
+pub fn compiled_model(file: &str, source: &str, model_name: &str, jacobian: bool) -> CompiledModel {
+    let compilation = compile_source(file, source, Some(model_name.to_string()), None);
+    let rendered = compilation.rendered();
+    let system = compilation
+        .system
+        .unwrap_or_else(|| panic!("{file}, {model_name} does not compile:\n{rendered}"));
+    CompiledModel::build_with(&system, Backend::Jit, BuildOptions { jacobian })
+        .expect("code generation")
 }
 
 /// Compile `source`; panics with the rendered diagnostics if it does not compile.
