@@ -6,8 +6,8 @@
 
 mod common;
 
-use common::{compile_source, config, example, model, output_index, param_index, solve, y_index};
-use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
+use common::{compiled_model, config, example, output_index, param_index, solve, y_index};
+use emtm_compiler::compiled::CompiledModel;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
 use emtm_runtime::solvers::{Dopri5, OutputGrid, Radau5, Solver};
@@ -39,17 +39,7 @@ fn source(extra: &str) -> String {
 }
 
 fn compile(text: &str, variant: &str, jacobian: bool) -> CompiledModel {
-    let compilation = compile_source("bulldozer.emtm", text, Some(variant.to_string()), None);
-    let rendered = compilation.rendered();
-    let system = compilation
-        .system
-        .unwrap_or_else(|| panic!("{variant} does not compile:\n{rendered}"));
-    if jacobian {
-        CompiledModel::build_with(&system, Backend::Jit, BuildOptions { jacobian: true })
-            .expect("code generation")
-    } else {
-        model(&system, Backend::Jit)
-    }
+    compiled_model("bulldozer.emtm", text, variant, jacobian)
 }
 
 /// The parameter vector with `changes` (qualified names, SI values) applied.
@@ -427,7 +417,7 @@ model EnergyAudit {
     // The soil: cutting and friction along the travel, the edge's upward force, and the
     // kinetic energy lost as picked-up soil is brought to the machine's speed (½ ṁ v²).
     state soil_losses: J = 0 J;
-    der(soil_losses) = dozer.soil.power - dozer.soil.vertical_force * lift_rate + dozer.soil.growth * v^2 / 2;
+    der(soil_losses) = dozer.soil.power - dozer.soil.vertical_force * lift_rate + dozer.soil.accretion_loss;
     // The steering pump's load, all of it heat.
     state steering: J = 0 J;
     der(steering) = dozer.steering.power;
@@ -532,6 +522,19 @@ fn the_power_balance_warns_when_the_consumers_ask_for_more_than_the_nominal_powe
             130e3 - demand
         );
     }
+    // Independently of those definitions: the engine gives its power to the consumers and to
+    // its flywheel, J ω dω/dt (the rate from the rows by a central difference), so in steady
+    // travel before C1 the two sides agree.
+    let power = column(&model, &quiet, "dozer.engine.power");
+    let k = quiet
+        .times
+        .iter()
+        .rposition(|&t| t < 2.0)
+        .expect("rows before C1")
+        - 1;
+    let rate = (speed[k + 1] - speed[k - 1]) / (quiet.times[k + 1] - quiet.times[k - 1]);
+    let flywheel = 2.2 * speed[k] * rate;
+    close("engine power", 130e3 - margin[k] + flywheel, power[k], 1e-5);
     // With a smaller engine's rating the same digging overloads it.
     let small = params(&model, &[("dozer.nominal_power", 60e3)]);
     let loaded = run(&model, &small, &mut Radau5::new(), 1e-6, 40.0, 0.02);
@@ -575,12 +578,20 @@ fn every_transmission_variant_digs_through_the_four_segments() {
             0.95 * capacity,
             1e-6,
         );
-        // Digging is adhesion-limited: the slip stays below full slip and the traction below
-        // the adhesion limit times the load.
+        // The wheels grip throughout: the slip stays below full slip, and the traction below
+        // the adhesion limit (φ at s = 1 of the slip law) times the normal load.
         let slip = column(&model, &solution, "dozer.slip");
-        assert!(
-            slip.iter().all(|s| (-1.0..1.0).contains(s)),
-            "{variant}: slip out of range"
-        );
+        let traction = column(&model, &solution, "dozer.wheels.traction");
+        let limit = last(&model, &solution, "dozer.wheels.adhesion_limit");
+        let weight = (M_CHASSIS + M_BLADE) * G;
+        let vertical = column(&model, &solution, "dozer.soil.vertical_force");
+        for k in 0..slip.len() {
+            assert!(slip[k] < 1.0, "{variant}: full slip at row {k}");
+            assert!(
+                traction[k] < limit * (weight - vertical[k]),
+                "{variant}: traction {} N beyond adhesion at row {k}",
+                traction[k]
+            );
+        }
     }
 }
