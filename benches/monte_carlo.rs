@@ -16,9 +16,7 @@ use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_compiler::pipeline::Timings;
 use emtm_runtime::monte_carlo::runner::{Accumulators, Sampler, Settings};
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Solver, StepSize,
-};
+use emtm_runtime::solvers::{Config, Dopri5, Solver};
 use emtm_runtime::system::MechanicalSystem;
 
 /// Counts samples only, so the baseline is the solver's and the events' time.
@@ -30,18 +28,9 @@ impl Observer for Count {
     }
 }
 
+/// The configuration of `emtm run`'s defaults here: rtol 1e-6, atol 1e-9.
 fn config(dt_out: f64) -> Config {
-    Config {
-        rtol: 1e-6,
-        atol: AbsoluteTolerance::Scalar(1e-9),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 10_000_000,
-        output: OutputGrid::Interval(dt_out),
-        events: EventLimits::default(),
-    }
+    common::run_config(1e-6, 1e-9, dt_out)
 }
 
 /// The resident set of this process in MiB (Linux), for the memory check.

@@ -745,7 +745,7 @@ fn ast4a(quick: bool) {
         let (with_jacobian, seconds_with) = compile(true);
         let (without_jacobian, seconds_without) = compile(false);
         let t_end = system.simulation.t_end.expect("t_end");
-        let config = scenario_config(0.01);
+        let config = common::run_config(1e-6, 1e-9, 0.01);
         let run = |model: &CompiledModel, make: fn() -> Box<dyn Solver>| {
             scenario_run(quick, scenario, model, make, t_end, &config)
         };
@@ -767,22 +767,6 @@ fn ast4a(quick: bool) {
             seconds_without * 1e3
         );
         print_scenario_runs(&cases);
-    }
-}
-
-/// The run configuration `emtm run` uses for the example scenarios: rtol 1e-6, atol 1e-9,
-/// rows every `dt_out`.
-fn scenario_config(dt_out: f64) -> Config {
-    Config {
-        rtol: 1e-6,
-        atol: AbsoluteTolerance::Scalar(1e-9),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 10_000_000,
-        output: OutputGrid::Interval(dt_out),
-        events: EventLimits::default(),
     }
 }
 
@@ -884,7 +868,7 @@ fn bulldozer(quick: bool) {
         }
         let without_jacobian = compile(false, &mut Timings::default()).1;
         let t_end = system.simulation.t_end.expect("t_end");
-        let config = scenario_config(0.02);
+        let config = common::run_config(1e-6, 1e-9, 0.02);
         let run = |model: &CompiledModel, make: fn() -> Box<dyn Solver>| {
             scenario_run(quick, variant, model, make, t_end, &config)
         };

@@ -13,9 +13,7 @@ use std::time::Instant;
 use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_compiler::pipeline::Timings;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, Outcome, OutputGrid, Solver, StepSize,
-};
+use emtm_runtime::solvers::{Dopri5, Outcome, Solver};
 use emtm_runtime::system::MechanicalSystem;
 
 fn compile(name: &str, source: &str) -> CompiledModel {
@@ -33,17 +31,7 @@ impl Observer for Count {
 }
 
 fn run(model: &CompiledModel, t_end: f64, rtol: f64, atol: f64, dt_out: f64) -> Outcome {
-    let config = Config {
-        rtol,
-        atol: AbsoluteTolerance::Scalar(atol),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 10_000_000,
-        output: OutputGrid::Interval(dt_out),
-        events: EventLimits::default(),
-    };
+    let config = common::run_config(rtol, atol, dt_out);
     let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
     let y0 = system.initial_state();
     let mut count = Count(0);
