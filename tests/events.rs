@@ -96,17 +96,27 @@ fn bouncing_ball_meets_the_closed_form_impacts_and_apexes() {
 #[test]
 fn bouncing_ball_is_stopped_at_its_zeno_time() {
     // Infinitely many impacts accumulate at t_1 (1 + e) / (1 - e): the flights form a
-    // geometric series. The run must end there with a chattering error naming the event.
+    // geometric series. The run must end there with an error naming the event: chattering
+    // (50 firings within 1e-6 of the span, 10 µs here), or, once a flight is too short for
+    // the step's dense output to resolve, the re-armed impact that cannot be located.
     let sys = system(&source("bouncing_ball.emtm"));
     let (g, e, h0) = (9.81_f64, 0.8_f64, 1.0_f64);
     let t_zeno = (2.0 * h0 / g).sqrt() * (1.0 + e) / (1.0 - e);
     let solution = run(&model(&sys, Backend::Jit), 10.0, 1e-10, 1e-12);
-    let Some(SolveError::Chattering { event, time, .. }) = &solution.failure else {
-        panic!("expected chattering, got {:?}", solution.failure);
+    let (event, time) = match &solution.failure {
+        Some(SolveError::Chattering { event, time, .. }) => (event, *time),
+        Some(SolveError::UnresolvedCrossing {
+            event, rearmed_at, ..
+        }) => (event, *rearmed_at),
+        other => panic!("expected chattering or an unresolved crossing, got {other:?}"),
     };
     assert!(event == "impact" || event == "apex", "{event}");
-    // The detector fires once 50 firings fall within 1e-6 of the span (10 µs here).
     assert!((time - t_zeno).abs() < 1e-4, "{time} vs {t_zeno}");
+    // Nothing after the failure is recorded: the ball never sinks below the floor.
+    for row in 0..solution.n_samples() {
+        let h = solution.y(row).expect("row")[0];
+        assert!(h > -1e-9, "h = {h} at {}", solution.times[row]);
+    }
     assert!(solution.stats.n_events < 500, "{:?}", solution.stats);
 }
 

@@ -267,6 +267,20 @@ pub enum SolveError {
         span: f64,
         state: Vec<f64>,
     },
+    /// A state event that the actions of an instant re-armed (they sent the state back out of
+    /// the fired side) holds again at a later detection point, with no crossing in between
+    /// that the step's dense output resolves: the excursion outside was below the solver's
+    /// resolution, so its end cannot be located (a Zeno-like run, a vanishing rebound).
+    UnresolvedCrossing {
+        event: String,
+        /// The instant that re-armed the event.
+        rearmed_at: f64,
+        /// The detection point at which the condition was found to hold again.
+        time: f64,
+        /// The length of the step that contains it.
+        step: f64,
+        state: Vec<f64>,
+    },
     /// More than `limit` event firings in one run.
     TooManyEvents {
         limit: u64,
@@ -331,6 +345,7 @@ impl SolveError {
             | SolveError::NonFiniteReinit { time, .. }
             | SolveError::EventIteration { time, .. }
             | SolveError::Chattering { time, .. }
+            | SolveError::UnresolvedCrossing { time, .. }
             | SolveError::TooManyEvents { time, .. } => *time,
         }
     }
@@ -349,6 +364,7 @@ impl SolveError {
             | SolveError::NonFiniteReinit { state, .. }
             | SolveError::EventIteration { state, .. }
             | SolveError::Chattering { state, .. }
+            | SolveError::UnresolvedCrossing { state, .. }
             | SolveError::TooManyEvents { state, .. } => Some(state),
             SolveError::Input(_) => None,
         }
@@ -438,6 +454,21 @@ impl SolveError {
                 Number(*time),
                 Number(*span),
                 Number(*window)
+            ),
+            SolveError::UnresolvedCrossing {
+                event,
+                rearmed_at,
+                time,
+                step,
+                ..
+            } => format!(
+                "event `{event}` cannot be located after t = {} s: its actions there sent the \
+                 state back out of its condition, which holds again at t = {} s with no crossing \
+                 in between that a step of {} s resolves (the excursion is below the solver's \
+                 resolution, as in a Zeno run or a vanishing rebound)",
+                Number(*rearmed_at),
+                Number(*time),
+                Number(*step)
             ),
             SolveError::TooManyEvents {
                 limit,

@@ -5,18 +5,21 @@
 
 use std::collections::VecDeque;
 
-use super::locate::locate;
+use super::locate::width_at;
 use super::queue::{Occurrence, TimedQueue};
 use super::trigger::WhenState;
 use super::{Cause, EventCount, EventRecord, EventSummary, ReinitChange, ShownValue, StopInfo};
 use crate::error::{EventValueKind, InputError, SolveError};
 use crate::model::hybrid::{Action, Direction, DiscreteVar, EventSpec, Trigger};
 use crate::output::Observer;
-use crate::solvers::{ResolvedEventLimits, Solver, Stats};
+use crate::solvers::{ResolvedEventLimits, Stats};
 use crate::system::OdeSystem;
 
-/// The interior points of a step at which the roots are checked, as fractions of the step.
-const INTERIOR_POINTS: [f64; 3] = [0.25, 0.5, 0.75];
+/// How far past an instant, in location widths, the state after its actions is first
+/// projected along its derivative to see whether it moves out of the side an event fired
+/// into (see [`Events::rearm_leaving`]): short enough that the projection is the
+/// derivative's direction, not a guess at the trajectory.
+const REARM_WIDTHS: f64 = 64.0;
 
 /// How many of the last rounds of an instant name their events in
 /// [`SolveError::EventIteration`].
@@ -34,17 +37,22 @@ pub(crate) enum Detection {
 }
 
 /// A state event and the values its state machine needs.
-struct When {
+pub(super) struct When {
     /// Index into the events.
-    event: usize,
+    pub(super) event: usize,
     direction: Direction,
-    root: usize,
+    pub(super) root: usize,
     hysteresis_slot: Option<usize>,
     guard_slot: Option<usize>,
     /// The hysteresis and guard from the last evaluation.
-    hysteresis: f64,
-    guard: bool,
-    state: WhenState,
+    pub(super) hysteresis: f64,
+    pub(super) guard: bool,
+    pub(super) state: WhenState,
+    /// Whether this event fired at the current instant by a located crossing.
+    pub(super) is_located_here: bool,
+    /// The instant at which [`Events::rearm_leaving`] last re-armed this event, until a
+    /// detection point sees its state outside the fired side.
+    pub(super) rearmed_at: Option<f64>,
 }
 
 /// The times of an event's last firings at distinct instants, for the chattering test.
@@ -55,39 +63,55 @@ struct Recent {
 
 /// Everything the driver needs to run the events of one system.
 pub(crate) struct Events {
-    specs: Vec<EventSpec>,
-    vars: Vec<DiscreteVar>,
-    limits: ResolvedEventLimits,
-    t_end: f64,
+    pub(super) specs: Vec<EventSpec>,
+    pub(super) vars: Vec<DiscreteVar>,
+    pub(super) limits: ResolvedEventLimits,
+    pub(super) t_end: f64,
     /// The state events, in declaration order.
-    when: Vec<When>,
+    pub(super) when: Vec<When>,
     /// For each event, the after events that refer to it (declaration order) with their
     /// delay slots.
-    followers: Vec<Vec<(usize, usize)>>,
-    queue: TimedQueue,
-    counts: Vec<EventCount>,
+    pub(super) followers: Vec<Vec<(usize, usize)>>,
+    pub(super) queue: TimedQueue,
+    pub(super) counts: Vec<EventCount>,
     recent: Vec<Recent>,
     /// `eval_event_values` output.
-    values: Vec<f64>,
+    pub(super) values: Vec<f64>,
     /// Roots at the last point the state machines have seen.
-    roots_seen: Vec<f64>,
+    pub(super) roots_seen: Vec<f64>,
     /// Roots at the point being examined.
-    roots: Vec<f64>,
+    pub(super) roots: Vec<f64>,
     /// Roots at the right end of the bracket being shrunk.
-    roots_right: Vec<f64>,
+    pub(super) roots_right: Vec<f64>,
     /// A state from the dense output.
-    y_probe: Vec<f64>,
+    pub(super) y_probe: Vec<f64>,
+    /// The state and the roots at the detection point being examined, kept while the
+    /// turning points before it are looked at.
+    pub(super) y_point: Vec<f64>,
+    pub(super) roots_point: Vec<f64>,
+    /// The roots' rates (differences along the dense output) at the last point seen and at
+    /// the point being examined.
+    pub(super) rates_seen: Vec<f64>,
+    pub(super) rates: Vec<f64>,
+    /// Work space of the rate estimates: a state and the roots at two nearby times.
+    pub(super) y_rate: Vec<f64>,
+    pub(super) roots_rate_base: Vec<f64>,
+    pub(super) roots_rate_probe: Vec<f64>,
+    /// The turning points of the roots between two detection points.
+    pub(super) turning: Vec<f64>,
+    /// The derivative at an instant's state after its actions.
+    pub(super) dy_probe: Vec<f64>,
     /// The earliest time [`Events::last_defined`] found a root undefined at.
-    t_undefined: f64,
+    pub(super) t_undefined: f64,
     /// The current discrete values.
-    discrete: Vec<f64>,
+    pub(super) discrete: Vec<f64>,
     /// Work lists of an instant.
-    due_timed: Vec<Occurrence>,
-    due_state: Vec<(usize, Cause)>,
+    pub(super) due_timed: Vec<Occurrence>,
+    pub(super) due_state: Vec<(usize, Cause)>,
     /// (round, event) of every firing at the current instant.
-    fired_at_instant: Vec<(u32, usize)>,
-    n_fired: u64,
-    stop: Option<StopInfo>,
+    pub(super) fired_at_instant: Vec<(u32, usize)>,
+    pub(super) n_fired: u64,
+    pub(super) stop: Option<StopInfo>,
 }
 
 /// The problem with one event's tables, if any.
@@ -210,6 +234,8 @@ impl Events {
                     hysteresis: 0.0,
                     guard: true,
                     state: WhenState::start(direction, 0.0, true),
+                    is_located_here: false,
+                    rearmed_at: None,
                 }),
                 Trigger::At { .. } => {}
             }
@@ -255,6 +281,15 @@ impl Events {
             roots_right: vec![0.0; n_roots],
             t_undefined: f64::NAN,
             y_probe: vec![0.0; n_probe],
+            y_point: vec![0.0; n_probe],
+            roots_point: vec![0.0; n_roots],
+            rates_seen: vec![0.0; n_roots],
+            rates: vec![0.0; n_roots],
+            y_rate: vec![0.0; n_probe],
+            roots_rate_base: vec![0.0; n_roots],
+            roots_rate_probe: vec![0.0; n_roots],
+            turning: Vec::with_capacity(n_roots),
+            dy_probe: vec![0.0; n_probe],
             discrete,
             due_timed: Vec::new(),
             due_state: Vec::new(),
@@ -376,169 +411,13 @@ impl Events {
     }
 
     /// Whether some state event fires at `self.roots` from the states as they are.
-    fn any_fires(&self) -> bool {
+    pub(super) fn any_fires(&self) -> bool {
         self.when.iter().any(|when| {
             when.state
                 .evaluate(self.roots[when.root], when.hysteresis, when.guard)
                 .fires
                 .is_some()
         })
-    }
-
-    /// Look for a state event in the step the stepper just took: advance the state machines
-    /// through the interior points and the end of the step, and locate the first crossing.
-    pub(crate) fn detect<S: Solver + ?Sized>(
-        &mut self,
-        stepper: &mut S,
-        system: &mut dyn OdeSystem,
-        stats: &mut Stats,
-    ) -> Result<Detection, SolveError> {
-        if self.when.is_empty() {
-            return Ok(Detection::Nothing);
-        }
-        let t_prev = stepper.t_prev();
-        let t_new = stepper.t();
-        let mut t_seen = t_prev;
-        for point_idx in 0..=INTERIOR_POINTS.len() {
-            let t_point = match INTERIOR_POINTS.get(point_idx) {
-                Some(fraction) => t_prev + fraction * (t_new - t_prev),
-                None => t_new,
-            };
-            // The first interpolation builds the dense output, which may withdraw the step;
-            // nothing has changed yet then.
-            if !stepper.interpolate(system, t_point, &mut self.y_probe, stats)? {
-                return Ok(Detection::Withdrawn);
-            }
-            eval_roots_into(system, t_point, &self.y_probe, &mut self.roots, stats);
-            let mut t_point = t_point;
-            if self.roots.iter().any(|g| g.is_nan()) {
-                // A root is undefined here. A crossing may still come first, before the point
-                // where it stops being defined: look there before reporting the NaN.
-                match self.last_defined(stepper, system, (t_seen, t_point), stats)? {
-                    LastDefined::Withdrawn => return Ok(Detection::Withdrawn),
-                    LastDefined::At(t_defined) if self.any_fires() => {
-                        t_point = t_defined;
-                    }
-                    LastDefined::At(_) | LastDefined::Nowhere => {
-                        let t_undefined = self.t_undefined;
-                        if !stepper.interpolate(system, t_undefined, &mut self.y_probe, stats)? {
-                            return Ok(Detection::Withdrawn);
-                        }
-                        eval_roots_into(system, t_undefined, &self.y_probe, &mut self.roots, stats);
-                        check_roots(
-                            &self.when,
-                            &self.specs,
-                            &self.roots,
-                            t_undefined,
-                            &self.y_probe,
-                        )?;
-                    }
-                }
-            }
-            check_roots(&self.when, &self.specs, &self.roots, t_point, &self.y_probe)?;
-            if self.any_fires() {
-                return self.locate_in(stepper, system, (t_seen, t_point), stats);
-            }
-            for when in &mut self.when {
-                let evaluation =
-                    when.state
-                        .evaluate(self.roots[when.root], when.hysteresis, when.guard);
-                when.state.apply(evaluation);
-            }
-            std::mem::swap(&mut self.roots_seen, &mut self.roots);
-            t_seen = t_point;
-        }
-        Ok(Detection::Nothing)
-    }
-
-    /// The latest time in `(t_defined, t_undefined)` at which every root is defined, by
-    /// bisection on the dense output (the roots are defined at `t_defined` and not at
-    /// `t_undefined`). Leaves the roots there in `self.roots` and the earliest undefined time
-    /// found in `self.t_undefined`.
-    fn last_defined<S: Solver + ?Sized>(
-        &mut self,
-        stepper: &mut S,
-        system: &mut dyn OdeSystem,
-        (mut t_defined, mut t_undefined): (f64, f64),
-        stats: &mut Stats,
-    ) -> Result<LastDefined, SolveError> {
-        let t_start = t_defined;
-        for _ in 0..MAX_BISECTIONS {
-            let t_mid = 0.5 * (t_defined + t_undefined);
-            if t_mid <= t_defined || t_mid >= t_undefined {
-                break;
-            }
-            if !stepper.interpolate(system, t_mid, &mut self.y_probe, stats)? {
-                return Ok(LastDefined::Withdrawn);
-            }
-            eval_roots_into(system, t_mid, &self.y_probe, &mut self.roots, stats);
-            if self.roots.iter().any(|g| g.is_nan()) {
-                t_undefined = t_mid;
-            } else {
-                t_defined = t_mid;
-            }
-        }
-        self.t_undefined = t_undefined;
-        if t_defined == t_start {
-            return Ok(LastDefined::Nowhere);
-        }
-        if !stepper.interpolate(system, t_defined, &mut self.y_probe, stats)? {
-            return Ok(LastDefined::Withdrawn);
-        }
-        eval_roots_into(system, t_defined, &self.y_probe, &mut self.roots, stats);
-        Ok(LastDefined::At(t_defined))
-    }
-
-    /// Shrink `(t_left, t_right]`, at whose right end (roots in `self.roots`) some state
-    /// event fires, to the earliest located crossing.
-    fn locate_in<S: Solver + ?Sized>(
-        &mut self,
-        stepper: &mut S,
-        system: &mut dyn OdeSystem,
-        (t_left, mut t_right): (f64, f64),
-        stats: &mut Stats,
-    ) -> Result<Detection, SolveError> {
-        self.roots_right.copy_from_slice(&self.roots);
-        for when_idx in 0..self.when.len() {
-            let when = &self.when[when_idx];
-            let g_right = self.roots_right[when.root];
-            if when
-                .state
-                .evaluate(g_right, when.hysteresis, when.guard)
-                .fires
-                .is_none()
-            {
-                continue;
-            }
-            let state = when.state;
-            let root = when.root;
-            let left = (t_left, state.locate_value(self.roots_seen[root]));
-            let right = (t_right, state.locate_value(g_right));
-            if !(left.1 <= 0.0 && right.1 > 0.0 && t_left < t_right) {
-                // Only a `crosses` event leaving exactly zero can fire without a sign change
-                // of the located function; the right end is then where it fires.
-                continue;
-            }
-            let mut is_withdrawn = false;
-            let located = locate(left, right, |t| -> Result<f64, SolveError> {
-                if !stepper.interpolate(system, t, &mut self.y_probe, stats)? {
-                    is_withdrawn = true;
-                    return Ok(1.0);
-                }
-                eval_roots_into(system, t, &self.y_probe, &mut self.roots, stats);
-                check_roots(&self.when, &self.specs, &self.roots, t, &self.y_probe)?;
-                let located_value = state.locate_value(self.roots[root]);
-                if located_value > 0.0 {
-                    self.roots_right.copy_from_slice(&self.roots);
-                }
-                Ok(located_value)
-            })?;
-            if is_withdrawn {
-                return Ok(Detection::Withdrawn);
-            }
-            t_right = located;
-        }
-        Ok(Detection::Crossing(t_right))
     }
 
     /// Fire everything due at the instant `t` with state `y` (updated in place by `reinit`s):
@@ -597,7 +476,74 @@ impl Events {
             self.eval_roots(system, t, y, stats)?;
             self.collect_state_firings();
         }
+        self.rearm_leaving(system, t, y, stats)?;
+        for when in &mut self.when {
+            when.is_located_here = false;
+        }
         self.roots_seen.copy_from_slice(&self.roots);
+        Ok(())
+    }
+
+    /// Re-arm the state events that fired at this instant by a located crossing and that the
+    /// actions send back out: the state after the actions, still inside the fired side (by
+    /// about the location bracket's travel and the rounding of the state), moves outward
+    /// along its derivative. The crossing's location found it moving inward, so the actions
+    /// reversed it. Without this a ball whose velocity a `reinit` reversed would still sit a
+    /// hair below the floor, its `h < 0` still true, and its next impact would count only if
+    /// some detection point saw it above the floor in between. Events with a hysteresis keep
+    /// their band's rule.
+    fn rearm_leaving(
+        &mut self,
+        system: &mut dyn OdeSystem,
+        t: f64,
+        y: &[f64],
+        stats: &mut Stats,
+    ) -> Result<(), SolveError> {
+        let is_candidate = |when: &When, roots: &[f64]| {
+            let inside = when.state.inside_value(roots[when.root]);
+            when.is_located_here && when.hysteresis == 0.0 && inside > 0.0
+        };
+        if !self.when.iter().any(|when| is_candidate(when, &self.roots)) {
+            return Ok(());
+        }
+        // A derivative that cannot be evaluated here is the restart's error to report.
+        stats.n_rhs_evals += 1;
+        if system.rhs(t, y, &mut self.dy_probe).is_err() {
+            return Ok(());
+        }
+        // The direction of each root along the derivative, from a projection long enough
+        // for the change to show above the root's rounding: 64 location widths, then up to
+        // three times a thousand times longer while some candidate's change is still zero.
+        let mut ahead = REARM_WIDTHS * width_at(t);
+        for _ in 0..4 {
+            for ((probe, &value), &rate) in self.y_probe.iter_mut().zip(y).zip(&self.dy_probe) {
+                *probe = value + ahead * rate;
+            }
+            eval_roots_into(
+                system,
+                t + ahead,
+                &self.y_probe,
+                &mut self.roots_rate_probe,
+                stats,
+            );
+            let is_unresolved = self.when.iter().any(|when| {
+                is_candidate(when, &self.roots)
+                    && self.roots_rate_probe[when.root] == self.roots[when.root]
+            });
+            if !is_unresolved {
+                break;
+            }
+            ahead *= 1e3;
+        }
+        for when in &mut self.when {
+            let (now, projected) = (self.roots[when.root], self.roots_rate_probe[when.root]);
+            if is_candidate(when, &self.roots)
+                && when.state.inside_value(projected) < when.state.inside_value(now)
+            {
+                when.state.rearm();
+                when.rearmed_at = Some(t);
+            }
+        }
         Ok(())
     }
 
@@ -827,7 +773,7 @@ impl Events {
 }
 
 /// `eval_roots` at `(t, y)` into `roots`, counted.
-fn eval_roots_into(
+pub(super) fn eval_roots_into(
     system: &mut dyn OdeSystem,
     t: f64,
     y: &[f64],
@@ -840,20 +786,7 @@ fn eval_roots_into(
 
 /// A NaN root is an error naming the first state event that watches it (a comparison with
 /// NaN would silently never fire).
-/// Bisections that pin down where a root stops being defined: enough to reach adjacent
-/// floating-point numbers from any step.
-const MAX_BISECTIONS: u32 = 200;
-
-/// Where [`Events::last_defined`] found the roots last defined.
-enum LastDefined {
-    At(f64),
-    /// Nowhere after the start of the interval.
-    Nowhere,
-    /// The stepper withdrew its step while building the dense output.
-    Withdrawn,
-}
-
-fn check_roots(
+pub(super) fn check_roots(
     when: &[When],
     specs: &[EventSpec],
     roots: &[f64],

@@ -24,18 +24,31 @@ pub(crate) fn width_at(t: f64) -> f64 {
 /// [`width_at`] wide (or cannot be split in `f64`), keeping `value <= 0` at its left end and
 /// `> 0` at its right end; returns the right end. `value` is called at interior points only.
 pub(crate) fn locate<E>(
+    left: (f64, f64),
+    right: (f64, f64),
+    value: impl FnMut(f64) -> Result<f64, E>,
+) -> Result<f64, E> {
+    locate_within(left, right, 0.0, value)
+}
+
+/// [`locate`] to a final bracket of at most `min_width` (or [`width_at`] where that is
+/// wider): for a point whose position matters less than the value there, such as a root
+/// function's turning point.
+pub(crate) fn locate_within<E>(
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),
+    min_width: f64,
     mut value: impl FnMut(f64) -> Result<f64, E>,
 ) -> Result<f64, E> {
     debug_assert!(a < b && fa <= 0.0 && fb > 0.0);
+    let final_width = |t: f64| min_width.max(width_at(t));
     // Which end the last step replaced (-1 left, +1 right), for the Illinois halving.
     let mut last_side = 0;
     // The widths before the last three steps, to detect a bracket that does not shrink.
     let mut previous_widths = [f64::INFINITY; 3];
     for _ in 0..MAX_ITERATIONS {
         let width = b - a;
-        if width <= width_at(b) {
+        if width <= final_width(b) {
             break;
         }
         let midpoint = a + 0.5 * width;
@@ -43,7 +56,7 @@ pub(crate) fn locate<E>(
         // Regula falsi while it halves the bracket at least every third step; otherwise
         // (or when the secant leaves the bracket, e.g. for infinite values) bisect.
         let is_stalled = width > 0.5 * previous_widths[0];
-        let tolerance = width_at(b);
+        let tolerance = final_width(b);
         let c = if !is_stalled && secant > a && secant < b {
             // A secant point within half the final width of an end (typically: the end is the
             // root itself) would shrink the bracket by almost nothing; half the width away it

@@ -65,8 +65,30 @@
 //!
 //! **Detection.** When the model has state events, after every accepted step the roots are
 //! evaluated at three interior points of the step (`θ = 1/4, 1/2, 3/4`, from the dense
-//! output) and at its end, and the state machines advance through these points in order, so
-//! a double crossing within one step is found when a point separates the two crossings.
+//! output) and at its end, together with each root's rate there (the sign of a one-sided
+//! difference over `1e-7` of the step along the dense output). Between two adjacent points
+//! where a root's rate has opposite signs, its turning point is located (to `1e-9` of the
+//! step) and becomes a detection point of its own. The state machines advance through all
+//! these points in time order.
+//!
+//! *Guarantee.* Between adjacent detection points every root function is monotone unless it
+//! has two or more turning points there (its rate changes sign twice within a quarter step
+//! or less), so a crossing — also the second of a double crossing inside one step, such as
+//! a ball rising above the floor and falling back — is missed only (a) when some root turns
+//! twice between adjacent detection points, or (b) when its excursion past zero is smaller
+//! than what the turning point's location and the rate's difference resolve (about
+//! `g''·(1e-7 h)²` for a step `h`), a grazing contact.
+//!
+//! *Re-arming after an instant.* A located state is inside the fired side by about the
+//! travel over the final bracket (and the rounding of the state). After the actions of an
+//! instant, a `when` event without hysteresis that fired there by a located crossing is
+//! re-armed at once — its comparison false again, or (`crosses`) back on the side it came
+//! from — when the state after the actions, still inside, moves outward along its
+//! derivative (projected 64 location widths ahead, longer where that change rounds to
+//! nothing): the actions reversed the motion the location found. So a `reinit` that
+//! reverses a ball's velocity at the floor re-arms `when h < 0` for the next impact, however
+//! short the next flight.
+//!
 //! **Location.** In the first subinterval where some event would fire, each such event's
 //! crossing is located on the dense output by the Illinois method (regula falsi with
 //! Illinois weighting, falling back to bisection when it stalls) until the bracket is at most
@@ -121,6 +143,7 @@
 //! Every firing produces an [`EventRecord`] for [`crate::output::Observer::event`]; the run's
 //! result carries an [`EventSummary`]. A run that fails keeps everything recorded before.
 
+mod detect;
 mod engine;
 mod locate;
 mod queue;

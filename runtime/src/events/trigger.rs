@@ -118,6 +118,36 @@ impl WhenState {
         *self = evaluation.next;
     }
 
+    /// A function of `g` that is `> 0` on the side the event last fired into: inside the
+    /// comparison for Rising and Falling, the current side for Both. After a firing the state
+    /// sits just inside, by at most what `g` travelled over the located bracket.
+    pub(crate) fn inside_value(&self, g: f64) -> f64 {
+        match self.direction {
+            Direction::Rising => g,
+            Direction::Falling => -g,
+            Direction::Both if self.active => g,
+            Direction::Both => -g,
+        }
+    }
+
+    /// Undo the side the last firing left the state on, without firing: the comparison is
+    /// false again (Rising, Falling) or the state is back on the side it came from (Both),
+    /// armed for the next crossing. Used when the actions of an instant send `g` straight
+    /// back out of the side it was located on (a ball's velocity reversed at the floor).
+    pub(crate) fn rearm(&mut self) {
+        match self.direction {
+            Direction::Rising | Direction::Falling => {
+                self.active = false;
+                self.condition = false;
+            }
+            Direction::Both => {
+                self.active = !self.active;
+                self.armed = true;
+                self.is_unsided = false;
+            }
+        }
+    }
+
     /// A function of `g` that is `> 0` exactly where [`WhenState::evaluate`] fires by a
     /// crossing (guard true, no other change), and `<= 0` where the state was last seen: the
     /// function the locator brackets.
@@ -208,6 +238,36 @@ mod tests {
         state.apply(evaluation);
         // No second edge.
         assert_eq!(state.evaluate(2.0, 0.0, true).fires, None);
+    }
+
+    #[test]
+    fn a_rearmed_falling_event_fires_at_the_next_crossing() {
+        // Fired just below the level; re-armed there; the next value below fires again.
+        let mut state = WhenState::start(Direction::Falling, 1.0, true);
+        state.apply(state.evaluate(-1e-12, 0.0, true));
+        assert!(state.condition());
+        assert!(state.inside_value(-1e-12) > 0.0);
+        state.rearm();
+        assert!(!state.condition());
+        assert_eq!(state.evaluate(0.5, 0.0, true).fires, None);
+        assert!(state.evaluate(-1e-12, 0.0, true).fires.is_some());
+    }
+
+    #[test]
+    fn a_rearmed_crossing_event_is_back_on_the_side_it_came_from() {
+        let mut state = WhenState::start(Direction::Both, 1.0, true);
+        state.apply(state.evaluate(-1e-12, 0.0, true));
+        assert!(state.inside_value(-1e-12) > 0.0);
+        state.rearm();
+        // Back on the positive side: going positive does not fire, going negative does.
+        assert_eq!(state.evaluate(0.5, 0.0, true).fires, None);
+        let evaluation = state.evaluate(-0.5, 0.0, true);
+        assert_eq!(
+            evaluation.fires,
+            Some(Cause::State {
+                direction: Direction::Falling
+            })
+        );
     }
 
     #[test]

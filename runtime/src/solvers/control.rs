@@ -293,11 +293,15 @@ impl BadStep {
     /// `y_stage`, a non-finite value the last accepted state `y`.
     pub(crate) fn into_error(self, t: f64, y: &[f64], y_stage: &[f64]) -> SolveError {
         match self {
-            BadStep::Rhs(error) => SolveError::Rhs {
-                error,
-                state: y_stage.to_vec(),
-            },
-            BadStep::NonFinite => SolveError::NonFinite {
+            // A stage state that is itself NaN or infinite means the step's stages overflowed
+            // from a finite state: that is the state's overflow, not the model's refusal.
+            BadStep::Rhs(error) if y_stage.iter().all(|value| value.is_finite()) => {
+                SolveError::Rhs {
+                    error,
+                    state: y_stage.to_vec(),
+                }
+            }
+            BadStep::Rhs(_) | BadStep::NonFinite => SolveError::NonFinite {
                 time: t,
                 state: y.to_vec(),
             },
@@ -333,4 +337,20 @@ pub(crate) fn check_attempt(
         });
     }
     Ok(())
+}
+
+/// Where a dense-output polynomial overflows although both ends of the step are finite (a
+/// state growing towards the limit of `f64`, whose differences of stages overflow first),
+/// interpolate that component linearly between the ends at `theta` instead: a state that
+/// was finite over the whole step never comes out of the dense output as NaN or infinite.
+pub(crate) fn keep_finite(theta: f64, (y_start, y_end): (&[f64], &[f64]), out: &mut [f64]) {
+    if out.iter().all(|value| value.is_finite()) {
+        return;
+    }
+    for ((value, &start), &end) in out.iter_mut().zip(y_start).zip(y_end) {
+        if !value.is_finite() && start.is_finite() && end.is_finite() {
+            // Each term is at most the larger end in magnitude, so the sum cannot overflow.
+            *value = (1.0 - theta) * start + theta * end;
+        }
+    }
 }

@@ -15,7 +15,9 @@
 //! heuristic with order 8. Coefficients are in [`super::dop853_tableau`]. All buffers live in
 //! [`Dop853`] and are sized once per integration; steps do not allocate.
 
-use super::control::{BadStep, StepSettings, check_attempt, first_step, restart_derivative};
+use super::control::{
+    BadStep, StepSettings, check_attempt, first_step, keep_finite, restart_derivative,
+};
 use super::dop853_tableau::{A, B, B3, C, D, E5, N_DENSE_ROWS, N_EXTENDED_STAGES, N_STAGES};
 use super::{Config, Solver, Stats};
 use crate::error::{RhsError, SolveError};
@@ -320,7 +322,9 @@ impl Solver for Dop853 {
             }
             self.is_dense_ready = true;
         }
-        interpolate(&self.workspace, (t - self.t_prev) / self.h_step, out);
+        let theta = (t - self.t_prev) / self.h_step;
+        interpolate(&self.workspace, theta, out);
+        keep_finite(theta, (&self.workspace.y, &self.workspace.y_new), out);
         Ok(true)
     }
 }

@@ -11,8 +11,8 @@
 //! per integration; steps do not allocate.
 
 use super::control::{
-    BadStep, PiController, StepSettings, check_attempt, first_step, restart_derivative,
-    scaled_rms_norm,
+    BadStep, PiController, StepSettings, check_attempt, first_step, keep_finite,
+    restart_derivative, scaled_rms_norm,
 };
 use super::{Config, Solver, Stats};
 use crate::error::{RhsError, SolveError};
@@ -289,7 +289,9 @@ impl Solver for Dopri5 {
             prepare_dense_output(&mut self.workspace, self.h_step);
             self.is_dense_ready = true;
         }
-        interpolate(&self.workspace, (t - self.t_prev) / self.h_step, out);
+        let theta = (t - self.t_prev) / self.h_step;
+        interpolate(&self.workspace, theta, out);
+        keep_finite(theta, (&self.workspace.y, &self.workspace.y_new), out);
         Ok(true)
     }
 }

@@ -26,7 +26,8 @@
 //! scratch are sized in [`Solver::reset`].
 
 use super::control::{
-    BadStep, StepSettings, check_attempt, first_step, restart_derivative, scaled_rms_norm,
+    BadStep, StepSettings, check_attempt, first_step, keep_finite, restart_derivative,
+    scaled_rms_norm,
 };
 use super::jacobian::JacobianEvaluator;
 use super::radau5_matrices::IterationMatrices;
@@ -500,6 +501,7 @@ impl Solver for Radau5 {
             *value = self.ws.y_new[idx]
                 + s * (d1[idx] + (s - C2_MINUS_1) * (d2[idx] + (s - C1_MINUS_1) * d3[idx]));
         }
+        keep_finite(1.0 + s, (&self.ws.y, &self.ws.y_new), out);
         Ok(true)
     }
 }
