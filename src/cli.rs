@@ -152,9 +152,11 @@ pub struct RunArgs {
     /// Relative tolerance, at least 1e-14 and less than 1 (default: the model's, else 1e-6).
     #[arg(long, allow_hyphen_values = true, value_name = "NUMBER")]
     pub rtol: Option<String>,
-    /// Absolute tolerance, positive (default: the model's, else rtol / 1000).
-    #[arg(long, allow_hyphen_values = true, value_name = "NUMBER")]
-    pub atol: Option<String>,
+    /// Absolute tolerance, positive: `NUMBER` for every state (default: the model's, else
+    /// rtol / 1000), or `NAME=VALUE` for one state, coordinate (`der(q)` for its rate) or
+    /// node, with or without its unit (`p_cap=10 Pa`); repeatable.
+    #[arg(long, allow_hyphen_values = true, value_name = "NUMBER|NAME=VALUE")]
+    pub atol: Vec<String>,
     /// Write the trajectory here (`-` for standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,

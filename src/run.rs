@@ -8,7 +8,6 @@ use anyhow::{Context, Result, bail};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::lower::ir::Simulation;
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_runtime::model::Model;
 use emtm_runtime::solvers::{
@@ -200,8 +199,11 @@ impl Destination {
     }
 }
 
-/// The relative and absolute tolerance: the command line's, else the model's, else defaults.
-fn tolerances(args: &RunArgs, sim: &Simulation) -> Result<(f64, f64)> {
+/// The relative tolerance and each state's absolute tolerance: the command line's, else the
+/// model's, else defaults. A state's own `atol` (in the model, or `--atol NAME=VALUE`) takes
+/// the place of the model-wide one.
+fn tolerances(args: &RunArgs, system: &System) -> Result<(f64, AbsoluteTolerance)> {
+    let sim = &system.simulation;
     let rtol = match &args.rtol {
         Some(text) => {
             let rtol = load::number(text, "--rtol")?;
@@ -215,7 +217,12 @@ fn tolerances(args: &RunArgs, sim: &Simulation) -> Result<(f64, f64)> {
             rtol
         }
     };
-    let atol = match &args.atol {
+    let (per_state, scalars): (Vec<&String>, Vec<&String>) =
+        args.atol.iter().partition(|text| text.contains('='));
+    if scalars.len() > 1 {
+        bail!("`--atol` gives the model-wide tolerance more than once");
+    }
+    let atol = match scalars.first() {
         Some(text) => {
             let atol = load::number(text, "--atol")?;
             check_atol(atol).map_err(|e| anyhow::anyhow!("`--atol {text}`: {e}"))?;
@@ -228,7 +235,84 @@ fn tolerances(args: &RunArgs, sim: &Simulation) -> Result<(f64, f64)> {
             atol
         }
     };
-    Ok((rtol, atol))
+    let mut own = system.y_atol();
+    let (names, dims) = (system.y_names(), system.y_dims());
+    for text in per_state {
+        let (name, value) = text.split_once('=').unwrap_or((text, ""));
+        let name = name.trim();
+        let Some(index) = names.iter().position(|n| n == name) else {
+            bail!(
+                "`--atol {text}`: the model has no state `{name}` (its states: {})",
+                names.join(", ")
+            );
+        };
+        own[index] = Some(
+            state_tolerance(value, dims[index])
+                .map_err(|e| anyhow::anyhow!("`--atol {text}`: {e}"))?,
+        );
+    }
+    if own.iter().all(Option::is_none) {
+        return Ok((rtol, AbsoluteTolerance::Scalar(atol)));
+    }
+    Ok((
+        rtol,
+        AbsoluteTolerance::PerComponent(own.into_iter().map(|a| a.unwrap_or(atol)).collect()),
+    ))
+}
+
+/// A warning for each state whose peak over the run (at step ends and rows) stays more than ten times below
+/// `atol / rtol`: its error is weighed by the absolute tolerance alone, so even at its peak
+/// it has a digit or more fewer than `rtol` asks for (Robertson's `y2`, about 4e-5 at most,
+/// against the default 1e-11). States that are zero throughout are no concern.
+fn tolerance_warnings(config: &Config, peaks: &[f64], y_names: &[String]) -> Vec<String> {
+    let atol = |index: usize| match &config.atol {
+        AbsoluteTolerance::Scalar(atol) => *atol,
+        AbsoluteTolerance::PerComponent(atol) => atol[index],
+    };
+    let rtol = config.rtol;
+    peaks
+        .iter()
+        .enumerate()
+        .filter(|&(index, &peak)| peak > 0.0 && peak * rtol < 0.1 * atol(index))
+        .map(|(index, &peak)| {
+            let name = y_names.get(index).map_or("?", String::as_str);
+            let digits = (peak / atol(index)).log10().max(0.0);
+            format!(
+                "warning: state `{name}` stays far below its absolute tolerance's reach: at most {} \
+                 in magnitude against atol {} (rtol {}), so it has about {digits:.1} correct digits \
+                 at its peak, not {:.0}; give it its own, e.g. `--atol {name}={}`, or \
+                 `atol = ...` on its declaration",
+                Number(peak),
+                Number(atol(index)),
+                Number(rtol),
+                -rtol.log10(),
+                Number(suggested_atol(peak * rtol * 1e-3))
+            )
+        })
+        .collect()
+}
+
+/// `value` rounded down to one significant digit, for a suggestion.
+fn suggested_atol(value: f64) -> f64 {
+    let scale = 10_f64.powf(value.log10().floor());
+    (value / scale).floor() * scale
+}
+
+/// `VALUE` of `--atol NAME=VALUE` in SI: a number in the state's SI unit, or a quantity of
+/// its dimension.
+fn state_tolerance(value: &str, dim: emtm_compiler::units::Dimension) -> Result<f64, String> {
+    let (number, unit) =
+        emtm_compiler::units::parse_quantity(value.trim()).map_err(|e| e.to_string())?;
+    if unit.dim != dim && unit.dim != emtm_compiler::units::Dimension::DIMENSIONLESS {
+        return Err(format!(
+            "expected {}, got {}",
+            dim.describe(),
+            unit.dim.describe()
+        ));
+    }
+    let atol = number * unit.scale;
+    check_atol(atol)?;
+    Ok(atol)
 }
 
 fn check_rtol(rtol: f64) -> Result<(), String> {
@@ -259,7 +343,8 @@ pub(crate) struct Setup {
     pub config: Config,
 }
 
-pub(crate) fn setup(args: &RunArgs, sim: &Simulation) -> Result<Setup> {
+pub(crate) fn setup(args: &RunArgs, system: &System) -> Result<Setup> {
+    let sim = &system.simulation;
     let t_end = match &args.t_end {
         Some(t) => load::time(t, "--t-end")?,
         None => sim.t_end.unwrap_or(10.0),
@@ -278,10 +363,10 @@ pub(crate) fn setup(args: &RunArgs, sim: &Simulation) -> Result<Setup> {
             Number(t_end)
         );
     }
-    let (rtol, atol) = tolerances(args, sim)?;
+    let (rtol, atol) = tolerances(args, system)?;
     let config = Config {
         rtol,
-        atol: AbsoluteTolerance::Scalar(atol),
+        atol,
         step_size: StepSize::Adaptive {
             initial: None,
             max: f64::INFINITY,
@@ -381,7 +466,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         t_end,
         dt_out: _,
         config,
-    } = setup(args, &c.system.simulation)?;
+    } = setup(args, &c.system)?;
     if !c.system.sampling.random.is_empty() {
         eprintln!(
             "note: the random parameters take their nominal values; `--samples N` runs a Monte-Carlo study"
@@ -497,6 +582,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     };
     let n_rows = stream.n_rows();
     let t_reached = stream.last_time().unwrap_or(0.0);
+    let tolerance_warnings = tolerance_warnings(&config, stream.state_peaks(), &y_names);
     // A NaN output is written like any value; say so (after the summary), since nothing else
     // would.
     let warnings: Vec<String> = stream
@@ -538,7 +624,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     for line in crate::event_log::warning_lines(&events) {
         eprintln!("{line}");
     }
-    for warning in &warnings {
+    for warning in warnings.iter().chain(&tolerance_warnings) {
         eprintln!("{warning}");
     }
     if let Some(failure) = &failure {

@@ -56,7 +56,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from(1));
     };
     let system = &c.system;
-    let setup = crate::run::setup(args, &system.simulation)?;
+    let setup = crate::run::setup(args, system)?;
     let sampling = &system.sampling;
     let n_samples = match (args.samples, sampling.samples) {
         (Some(n), _) | (None, Some(n)) => n,

@@ -79,6 +79,8 @@ pub struct CsvStream<'m, 'w> {
     error: Option<io::Error>,
     /// Per output column: how many rows held NaN or an infinity, and the first such time.
     non_finite: Vec<(u64, f64)>,
+    /// Per state: the largest magnitude in any row (NaN rows aside).
+    peaks: Vec<f64>,
     /// `--events FILE`, written as events fire.
     events: Option<EventLog<'w>>,
     events_error: Option<io::Error>,
@@ -114,6 +116,7 @@ impl<'m, 'w> CsvStream<'m, 'w> {
             last_flush: Instant::now(),
             error: None,
             non_finite: Vec::new(),
+            peaks: vec![0.0; y_names.len()],
             events: None,
             events_error: None,
         })
@@ -133,6 +136,11 @@ impl<'m, 'w> CsvStream<'m, 'w> {
     /// The time of the last sample.
     pub fn last_time(&self) -> Option<f64> {
         self.last_time
+    }
+
+    /// The largest magnitude of each state over the rows.
+    pub fn state_peaks(&self) -> &[f64] {
+        &self.peaks
     }
 
     /// The output columns that were NaN or infinite in some row, in column order.
@@ -164,6 +172,13 @@ impl<'m, 'w> CsvStream<'m, 'w> {
             None => Ok(()),
         };
         (rows, events)
+    }
+
+    fn watch_peaks(&mut self, y: &[f64]) {
+        for (peak, value) in self.peaks.iter_mut().zip(y) {
+            // `max` keeps the peak where the value is NaN.
+            *peak = peak.max(value.abs());
+        }
     }
 
     fn write(&mut self, sample: &Sample<'_>) -> io::Result<()> {
@@ -222,9 +237,14 @@ impl Observer for CsvStream<'_, '_> {
         }
     }
 
+    fn step_end(&mut self, _t: f64, y: &[f64]) {
+        self.watch_peaks(y);
+    }
+
     fn record(&mut self, sample: &Sample<'_>) {
         self.n_rows += 1;
         self.last_time = Some(sample.t);
+        self.watch_peaks(sample.y);
         if self.error.is_some() {
             return;
         }

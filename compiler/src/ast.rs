@@ -323,12 +323,14 @@ pub struct Let {
     pub span: Span,
 }
 
-/// `state p: MPa = 0.1 MPa;` — a first-order state with its initial value.
+/// `state p: MPa = 0.1 MPa;` — a first-order state with its initial value, and optionally
+/// its properties: `state p: MPa = 0.1 MPa { atol = 1 Pa; }`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
     pub name: Ident,
     pub unit: Option<UnitExpr>,
     pub initial: Expr,
+    pub props: Vec<Property>,
     pub span: Span,
 }
 

@@ -190,6 +190,27 @@ impl System {
         names
     }
 
+    /// The dimension of each entry of y.
+    pub fn y_dims(&self) -> Vec<crate::units::Dimension> {
+        let mut dims: Vec<_> = self.coords.iter().map(|c| c.dim).collect();
+        dims.extend(
+            self.coords
+                .iter()
+                .map(|c| c.dim / crate::units::Dimension::TIME),
+        );
+        dims.extend(self.states.iter().map(|s| s.dim));
+        dims
+    }
+
+    /// The absolute tolerance the model gives each entry of y (`atol` of a state, a node or a
+    /// joint, `rate_atol` of a joint's rate), SI; `None` where it gives none.
+    pub fn y_atol(&self) -> Vec<Option<f64>> {
+        let mut atol: Vec<Option<f64>> = self.coords.iter().map(|c| c.atol).collect();
+        atol.extend(self.coords.iter().map(|c| c.rate_atol));
+        atol.extend(self.states.iter().map(|s| s.atol));
+        atol
+    }
+
     /// The initial state for parameter values `p`.
     pub fn initial_state(&self, p: &[f64]) -> Vec<f64> {
         let env = Env {

@@ -359,7 +359,10 @@ impl Writer<'_> {
                 self.write(";");
             }
             ast::Item::Let(l) => self.binding("let", &l.name, l.unit.as_ref(), &l.value),
-            ast::Item::State(s) => self.binding("state", &s.name, s.unit.as_ref(), &s.initial),
+            ast::Item::State(s) => {
+                self.binding_head("state", &s.name, s.unit.as_ref(), Some(&s.initial));
+                self.props_after(s.initial.span.end as usize, s.span, &s.props);
+            }
             ast::Item::Output(o) => self.binding("output", &o.name, o.unit.as_ref(), &o.value),
             ast::Item::Der(d) => {
                 self.write("der(");

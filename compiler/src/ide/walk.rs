@@ -85,12 +85,14 @@ fn items(items: &[ast::Item], out: &mut Vec<WrittenUnit>) {
                     }
                 }
             }
+            ast::Item::State(s) => {
+                if let Some(unit) = &s.unit {
+                    annotation(unit, out);
+                }
+                expr(&s.initial, out);
+                props(&s.props, out);
+            }
             ast::Item::Let(ast::Let { unit, value, .. })
-            | ast::Item::State(ast::State {
-                unit,
-                initial: value,
-                ..
-            })
             | ast::Item::Output(ast::Output { unit, value, .. }) => {
                 if let Some(unit) = unit {
                     annotation(unit, out);

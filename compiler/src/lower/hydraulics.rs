@@ -30,8 +30,8 @@ use crate::units::Dimension;
 
 /// The properties of a compressible node, all required.
 const COMPRESSIBLE: [&str; 3] = ["volume", "bulk_modulus", "init"];
-/// Every property a node may have.
-const NODE_PROPERTIES: [&str; 4] = ["volume", "bulk_modulus", "init", "pressure"];
+/// Every property a node may have (`atol`: a compressible node's, for its pressure state).
+const NODE_PROPERTIES: [&str; 5] = ["volume", "bulk_modulus", "init", "pressure", "atol"];
 
 /// Which kind of node a declaration is, from the properties it gives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -234,7 +234,19 @@ impl<'a> Lowerer<'a> {
                 .secondary(other.name.span, "a property of a compressible node")
                 .help("keep `pressure` for a tank or a pressure source, or the other three for an oil volume"),
             ),
-            (Some(_), None) => {}
+            (Some(pressure), None) => {
+                if let Some(atol) = Self::prop(&node.props, "atol") {
+                    self.error(
+                        Diagnostic::error(
+                            "conflicting-properties",
+                            format!("node `{name}` has a given `pressure`, which has no tolerance"),
+                        )
+                        .primary(atol.name.span, "an absolute tolerance")
+                        .secondary(pressure.name.span, "the pressure is given, not integrated")
+                        .help("`atol` belongs to a compressible node, whose pressure is a state"),
+                    );
+                }
+            }
             (None, _) => {
                 let missing: Vec<&str> = COMPRESSIBLE
                     .into_iter()
@@ -323,11 +335,19 @@ impl<'a> Lowerer<'a> {
         let net = self.arena.sub(through, volume_rate);
         let stiffness = self.arena.div(modulus, volume);
         let rate = self.arena.mul(stiffness, net);
+        let atol = self.absolute_tolerance(
+            scope,
+            &node.props,
+            "atol",
+            Dimension::PRESSURE,
+            &format!("node `{name}`"),
+        );
         Some(ir::StateVar {
             name,
             dim: Dimension::PRESSURE,
             initial,
             rate,
+            atol,
             span: node.name.span,
         })
     }

@@ -38,6 +38,9 @@ pub struct Coord {
     pub dim: Dimension,
     pub initial: ExprId,
     pub initial_rate: ExprId,
+    /// The absolute tolerances of the coordinate and of its rate (`atol`, `rate_atol`), SI.
+    pub atol: Option<f64>,
+    pub rate_atol: Option<f64>,
     pub span: Span,
 }
 
@@ -48,6 +51,8 @@ pub struct StateVar {
     pub initial: ExprId,
     /// Right-hand side of `der(x) = ...`.
     pub rate: ExprId,
+    /// The state's own absolute tolerance (`atol`), SI.
+    pub atol: Option<f64>,
     pub span: Span,
 }
 

@@ -550,6 +550,14 @@ impl<'a> Lowerer<'a> {
                 ok = false;
                 continue;
             };
+            self.check_props(&s.props, &["atol"], "a state");
+            let atol = self.absolute_tolerance(
+                decl.scope,
+                &s.props,
+                "atol",
+                dim,
+                &format!("state `{name}`"),
+            );
             let eq_scope = self.flat.decl(eq_id).scope;
             let rate_dim = dim.div(Dimension::TIME);
             let rate = self.scalar_of(eq_scope, &eq.value, rate_dim, &format!("`der({name})`"));
@@ -560,6 +568,7 @@ impl<'a> Lowerer<'a> {
                         dim,
                         initial,
                         rate,
+                        atol,
                         span: s.name.span,
                     });
                 }

@@ -17,6 +17,7 @@ mod random;
 mod sampling;
 pub mod scope;
 mod timeline;
+mod tolerance;
 mod value;
 
 use std::collections::HashMap;

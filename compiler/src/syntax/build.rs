@@ -340,13 +340,15 @@ impl Builder {
                     span,
                 })
             }
-            // state_item = { kw_state ~ ident ~ unit_annotation? ~ assign ~ expr ~ semi }
+            // state_item = { kw_state ~ ident ~ unit_annotation? ~ assign ~ expr ~ prop_block }
             Rule::state_item => {
                 let (name, unit, initial) = self.binding(&mut children, Rule::kw_state)?;
+                let props = self.properties(&mut children)?;
                 ast::Item::State(ast::State {
                     name,
                     unit,
                     initial,
+                    props,
                     span,
                 })
             }

@@ -381,13 +381,15 @@ impl Printer {
                 &binding.value,
                 binding.span,
             ),
-            ast::Item::State(state) => self.binding(
-                "state",
-                &state.name,
-                state.unit.as_ref(),
-                &state.initial,
-                state.span,
-            ),
+            ast::Item::State(state) => {
+                self.open("state");
+                self.text(" ");
+                self.ident(&state.name);
+                self.optional_unit(state.unit.as_ref());
+                self.text(" = ");
+                self.expr(&state.initial);
+                self.block_properties(&state.props, state.span);
+            }
             ast::Item::Output(output) => self.binding(
                 "output",
                 &output.name,

@@ -38,6 +38,13 @@ pub trait Observer {
     fn event(&mut self, record: &EventRecord) {
         let _ = record;
     }
+
+    /// The state at the end of an accepted step that no event instant cut short, whether or
+    /// not a row falls there: for what watches the whole trajectory, such as each state's
+    /// magnitude against its tolerance.
+    fn step_end(&mut self, t: f64, y: &[f64]) {
+        let _ = (t, y);
+    }
 }
 
 /// An [`Observer`] that stores every sample and event record and, if given a model, its

@@ -185,6 +185,7 @@ fn drive<S: Solver + ?Sized>(
             if !output.step_rows(stepper, system, (t_new, false), stats)? {
                 continue;
             }
+            output.observer.step_end(t_new, stepper.y());
             if t_new == t_end {
                 return Ok(());
             }
@@ -203,6 +204,7 @@ fn drive<S: Solver + ?Sized>(
             continue;
         }
         let Some(t_event) = instant else {
+            output.observer.step_end(t_new, stepper.y());
             if t_new == t_end {
                 return Ok(());
             }

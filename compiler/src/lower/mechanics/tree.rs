@@ -431,9 +431,15 @@ impl<'a> Lowerer<'a> {
             };
             let known: &[&str] = match j.kind {
                 ast::JointKind::Fixed => &["origin", "orientation"],
-                ast::JointKind::Revolute | ast::JointKind::Prismatic => {
-                    &["axis", "origin", "orientation", "init", "rate"]
-                }
+                ast::JointKind::Revolute | ast::JointKind::Prismatic => &[
+                    "axis",
+                    "origin",
+                    "orientation",
+                    "init",
+                    "rate",
+                    "atol",
+                    "rate_atol",
+                ],
             };
             self.check_props(&j.props, known, &format!("a {} joint", kind_word(j.kind)));
             let parent = self.joint_parent(id, j);
@@ -685,6 +691,10 @@ impl<'a> Lowerer<'a> {
                     .and_then(|e| self.initial_id(e, &p.value, &format!("der({name})"))),
                 None => Some(self.arena.zero()),
             };
+            let owner = format!("coordinate `{name}`");
+            let atol = self.absolute_tolerance(decl.scope, &j.props, "atol", dim, &owner);
+            let rate_atol =
+                self.absolute_tolerance(decl.scope, &j.props, "rate_atol", rate_dim, &owner);
             match (initial, initial_rate) {
                 (Some(initial), Some(initial_rate)) => {
                     coords[k as usize] = Some(ir::Coord {
@@ -692,6 +702,8 @@ impl<'a> Lowerer<'a> {
                         dim,
                         initial,
                         initial_rate,
+                        atol,
+                        rate_atol,
                         span: j.name.span,
                     })
                 }
