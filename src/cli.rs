@@ -125,7 +125,8 @@ pub struct EvalArgs {
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolverArg {
-    /// Test the model for stiffness at its initial state: radau5 if stiff, else dopri5.
+    /// Test the model for stiffness at its initial state and along a short trial from it:
+    /// radau5 if stiff, else dopri5.
     Auto,
     /// The default explicit solver (dopri5).
     Explicit,
@@ -168,7 +169,7 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
     pub backend: BackendArg,
     /// The integrator: explicit Dormand–Prince 5(4) or 8(5,3), implicit Radau IIA for stiff
-    /// models, or `auto` to choose by a stiffness test at the initial state.
+    /// models, or `auto` to choose by a stiffness test at and just after the initial state.
     #[arg(long, value_enum, default_value_t = SolverArg::Dopri5)]
     pub solver: SolverArg,
 

@@ -499,6 +499,22 @@ fn component_name(y_names: &[String], component_idx: usize) -> String {
     }
 }
 
+/// A number for summaries meant to be read at a glance: the shortest form that reads back
+/// to the same value, in scientific notation from 1e6 up and below 1e-4, so that a long run
+/// reads `1e11 s`, not `100000000000 s`.
+pub struct Compact(pub f64);
+
+impl fmt::Display for Compact {
+    fn fmt(&self, formatter: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+            write!(formatter, "{x:e}")
+        } else {
+            write!(formatter, "{x}")
+        }
+    }
+}
+
 /// A number for messages: plain decimals for everyday magnitudes, scientific notation for the
 /// very small and very large, always the shortest form that reads back to the same value.
 pub struct Number(pub f64);

@@ -6,7 +6,7 @@ use common::adaptive_config;
 use emtm_runtime::solvers::select::{auto, spectral_radius};
 use emtm_runtime::solvers::{OutputGrid, SolverKind};
 use emtm_runtime::system::MechanicalSystem;
-use emtm_runtime::test_models::{CartPendulum, HarmonicOscillator, StiffLinear};
+use emtm_runtime::test_models::{CartPendulum, HarmonicOscillator, Robertson, StiffLinear};
 
 #[test]
 fn solvers_are_found_by_name_and_explicit_means_dopri5() {
@@ -71,5 +71,44 @@ fn mechanical_models_are_tested_with_their_jacobian() {
     assert!(
         (choice.spectral_radius - 1e4).abs() <= 1e-9 * 1e4,
         "{choice:?}"
+    );
+}
+
+/// Robertson's Jacobian at `y0 = (1, 0, 0)` has the eigenvalues 0, 0 and -0.04: the initial
+/// state alone hides the stiffness. Within milliseconds `y2` settles at its quasi-steady
+/// level `sqrt(k1 y1 / k3)` (production `k1 y1` = consumption `k3 y2^2`), where with
+/// `y3 ≈ 0` the Jacobian's nonzero eigenvalue is about `-2 k3 y2 = -2 sqrt(k1 k3)` = -2191
+/// 1/s. The trial must find that (within 2 %: `y3` adds `k2 y3 ≈ 4 1/s` by then), say where,
+/// and still give the spectral radius at the start.
+#[test]
+fn the_trial_finds_the_stiffness_that_the_initial_state_hides() {
+    let config = adaptive_config(1e-8, 1e-14, OutputGrid::Interval(1e10));
+    let mut system = Robertson;
+    let choice =
+        auto(&mut system, 0.0, &Robertson::Y0, Robertson::T_END, &config).expect("evaluates");
+    assert_eq!(choice.kind, SolverKind::Radau5);
+    assert!(
+        (choice.initial_spectral_radius - 0.04).abs() <= 1e-12,
+        "{choice:?}"
+    );
+    let quasi_steady = 2.0 * (0.04_f64 * 3e7).sqrt();
+    assert!(
+        (choice.spectral_radius - quasi_steady).abs() <= 0.02 * quasi_steady,
+        "{choice:?}"
+    );
+    // The radius belongs to a state after the quasi-steady level is reached (its time scale
+    // is 1 / 2191 s) and inside the trial.
+    assert!(
+        choice.spectral_radius_time > 5.0 / quasi_steady
+            && choice.spectral_radius_time <= choice.trial.1,
+        "{choice:?}"
+    );
+    let text = choice.describe();
+    assert!(
+        text.starts_with("radau5 (stiff: spectral radius 2.2e3 1/s at t = ")
+            && text.contains(
+                " s (4.0e-2 1/s at the start); explicit step limit 1.5e-3 s over a 1e11 s run)"
+            ),
+        "{text}"
     );
 }

@@ -1,11 +1,11 @@
-//! Choosing a solver: by name, or automatically by a stiffness test at the initial state.
+//! Choosing a solver: by name, or automatically by a stiffness test near the initial state.
 //!
-//! The test ([`auto`]) compares two step sizes an explicit method would face at `(t0, y0)`:
+//! The test ([`auto`]) compares two step sizes an explicit method would face:
 //!
-//! - the **stability limit** `3.3 / ρ`, with `ρ` the spectral radius of `∂F/∂y` (the
-//!   system's Jacobian, or differences of its right-hand side): Dormand–Prince 5(4) is stable
-//!   for `hλ` within about 3.3 of the origin, so no explicit step can be longer, however smooth
-//!   the solution;
+//! - the **stability limit** `3.3 / ρ`, with `ρ` the largest spectral radius of `∂F/∂y` (the
+//!   system's Jacobian, or differences of its right-hand side) at the initial state and along
+//!   a short explicit trial from it: Dormand–Prince 5(4) is stable for `hλ` within about 3.3
+//!   of the origin, so no explicit step can be longer, however smooth the solution;
 //! - the **accuracy step**: the larger of the step Hairer's starting-step heuristic picks for
 //!   the requested tolerances (what the solution's current rate of change allows) and
 //!   `span · rtol^(1/5) / 20` (the step of a solution that varies on the scale of the run).
@@ -15,15 +15,21 @@
 //! [`MIN_STIFF_STEPS`] explicit steps over the run: then the explicit method wastes most of
 //! its steps on stability, while below that count it is cheap whatever the ratio.
 //!
-//! The test sees only the initial state: a system that becomes stiff later (Robertson's
-//! kinetics start with a Jacobian of norm 0.04) is taken as non-stiff.
+//! The trial: up to [`TRIAL_STEPS`] accepted Dormand–Prince 5(4) steps from the initial state
+//! with the run's tolerances, the Jacobian probed after steps 1, 2, 4, … and the last. It
+//! ends early at the first sign change of a root function, since an event could change the
+//! dynamics there and the trial does not fire events. So a stiffness that builds up at once
+//! is seen: Robertson's kinetics start with eigenvalues 0, 0 and -0.04 (the intermediate
+//! species is absent), yet within a millisecond it reaches its quasi-steady level and the
+//! Jacobian a spectral radius of about 2e3 1/s. A system that becomes stiff only later in
+//! the run (a contact that engages after seconds) is still taken as non-stiff.
 
 use faer::Mat;
 
 use super::control::{InitialStepInputs, initial_step};
 use super::jacobian::JacobianEvaluator;
 use super::{Config, Dop853, Dopri5, Radau5, Solver, Stats};
-use crate::error::{Number, SolveError};
+use crate::error::{Compact, SolveError};
 use crate::system::OdeSystem;
 
 /// Dormand–Prince 5(4)'s stability interval on the negative real axis (≈ 3.3).
@@ -32,6 +38,11 @@ pub const EXPLICIT_STABILITY_BOUND: f64 = 3.3;
 pub const STIFFNESS_RATIO: f64 = 10.0;
 /// … and would cost more than this many explicit steps over the run.
 pub const MIN_STIFF_STEPS: f64 = 1000.0;
+/// Accepted steps of the explicit trial along which the Jacobian is probed.
+pub const TRIAL_STEPS: u64 = 200;
+/// The description names where the largest spectral radius was found only when it exceeds
+/// the initial state's by more than this factor (differenced Jacobians vary a little).
+const NOTABLE_INCREASE: f64 = 1.1;
 
 /// The solvers there are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -82,8 +93,14 @@ impl SolverKind {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverChoice {
     pub kind: SolverKind,
-    /// `ρ(∂F/∂y)` at the initial state, in 1/s.
+    /// The largest `ρ(∂F/∂y)` found, at the initial state or along the trial, in 1/s.
     pub spectral_radius: f64,
+    /// Where it was found.
+    pub spectral_radius_time: f64,
+    /// `ρ(∂F/∂y)` at the initial state.
+    pub initial_spectral_radius: f64,
+    /// `t0` and the time the trial reached (equal if it took no step).
+    pub trial: (f64, f64),
     /// `3.3 / ρ` (infinite for `ρ = 0`).
     pub explicit_step_limit: f64,
     /// The step accuracy alone would allow an explicit method.
@@ -98,7 +115,9 @@ impl SolverChoice {
     }
 
     /// One line for the user, e.g. `radau5 (stiff: spectral radius 3.2e4 1/s, explicit step
-    /// limit 1.0e-4 s over a 10 s run)`.
+    /// limit 1.0e-4 s over a 10 s run)`, or where the trial found a larger spectral radius
+    /// than the initial state has: `radau5 (stiff: spectral radius 2.2e3 1/s at t = 0.0012 s
+    /// (4.0e-2 1/s at the start); explicit step limit 1.5e-3 s over a 1e11 s run)`.
     pub fn describe(&self) -> String {
         let verdict = if self.is_stiff() {
             "stiff"
@@ -110,20 +129,34 @@ impl SolverChoice {
         } else {
             "none".to_string()
         };
+        let radius = format!("spectral radius {:.1e} 1/s", self.spectral_radius);
+        let found = if self.spectral_radius > NOTABLE_INCREASE * self.initial_spectral_radius {
+            format!(
+                "{radius} at t = {} s ({:.1e} 1/s at the start);",
+                Compact(two_digits(self.spectral_radius_time)),
+                self.initial_spectral_radius
+            )
+        } else {
+            format!("{radius},")
+        };
         format!(
-            "{} ({verdict}: spectral radius {:.1e} 1/s, explicit step limit {limit} over a {} s \
-             run)",
+            "{} ({verdict}: {found} explicit step limit {limit} over a {} s run)",
             self.kind.name(),
-            self.spectral_radius,
-            Number(self.span)
+            Compact(self.span)
         )
     }
 }
 
-/// The stiffness test of the module doc at `(t0, y0)` for a run to `t_end` with `config`'s
-/// tolerances. Costs one Jacobian (`n` evaluations when differenced), two evaluations of the
-/// right-hand side and a dense eigenvalue computation; fails only when the system cannot be
-/// evaluated at the initial state or `config` is invalid.
+/// `x` rounded to two significant digits, for a number that is only indicative.
+fn two_digits(x: f64) -> f64 {
+    format!("{x:.1e}").parse().unwrap_or(x)
+}
+
+/// The stiffness test of the module doc from `(t0, y0)` for a run to `t_end` with `config`'s
+/// tolerances. Costs at most [`TRIAL_STEPS`] explicit steps (7 evaluations each) and ten
+/// Jacobians (`n` evaluations each when differenced) with their dense eigenvalues; fails only
+/// when the system cannot be evaluated at the initial state or `config` is invalid. A trial
+/// that cannot go on (a failed step or evaluation) ends there, its probes so far counting.
 pub fn auto(
     system: &mut dyn OdeSystem,
     t0: f64,
@@ -147,7 +180,15 @@ pub fn auto(
     let mut evaluator = JacobianEvaluator::default();
     evaluator.resize(n);
     evaluator.evaluate(system, (t0, y0, &f0), &mut jac, &mut stats)?;
-    let spectral_radius = spectral_radius(&jac, n);
+    let initial_spectral_radius = spectral_radius(&jac, n);
+    let probe = probe_along_trial(
+        system,
+        (t0, y0, t_end),
+        config,
+        (&mut evaluator, &mut jac),
+        initial_spectral_radius,
+    );
+    let spectral_radius = probe.spectral_radius;
     let explicit_step_limit = if spectral_radius > 0.0 {
         EXPLICIT_STABILITY_BOUND / spectral_radius
     } else {
@@ -178,10 +219,84 @@ pub fn auto(
             SolverKind::Dopri5
         },
         spectral_radius,
+        spectral_radius_time: probe.time,
+        initial_spectral_radius,
+        trial: (t0, probe.trial_end),
         explicit_step_limit,
         accuracy_step,
         span,
     })
+}
+
+/// The largest spectral radius along the trial, and where.
+struct Probe {
+    spectral_radius: f64,
+    time: f64,
+    trial_end: f64,
+}
+
+/// Take the trial of the module doc from `(t0, y0)` towards `t_end` and probe the Jacobian
+/// along it; `initial` is the spectral radius at `t0`.
+fn probe_along_trial(
+    system: &mut dyn OdeSystem,
+    (t0, y0, t_end): (f64, &[f64], f64),
+    config: &Config,
+    (evaluator, jac): (&mut JacobianEvaluator, &mut [f64]),
+    initial: f64,
+) -> Probe {
+    let mut probe = Probe {
+        spectral_radius: initial,
+        time: t0,
+        trial_end: t0,
+    };
+    let n = y0.len();
+    let mut trial_config = config.clone();
+    trial_config.max_steps = 4 * TRIAL_STEPS;
+    let mut stepper = Dopri5::new();
+    let mut stats = Stats::default();
+    if stepper.reset(&trial_config, n).is_err()
+        || stepper.start(system, t0, y0, &mut stats).is_err()
+    {
+        return probe;
+    }
+    let n_roots = system.n_roots();
+    let mut roots_at_start = vec![0.0; n_roots];
+    let mut roots = vec![0.0; n_roots];
+    system.eval_roots(t0, y0, &mut roots_at_start);
+    let mut y = vec![0.0; n];
+    let mut f = vec![0.0; n];
+    for step in 1..=TRIAL_STEPS {
+        if stepper.t() >= t_end || stepper.step(system, t_end, &mut stats).is_err() {
+            break;
+        }
+        let t = stepper.t();
+        y.copy_from_slice(stepper.y());
+        system.eval_roots(t, &y, &mut roots);
+        let crossed = roots_at_start
+            .iter()
+            .zip(&roots)
+            .any(|(a, b)| a.signum() != b.signum() || b.is_nan());
+        if crossed {
+            break;
+        }
+        probe.trial_end = t;
+        if !(step.is_power_of_two() || step == TRIAL_STEPS || t >= t_end) {
+            continue;
+        }
+        let evaluated = system.rhs(t, &y, &mut f).is_ok()
+            && evaluator
+                .evaluate(system, (t, &y, &f), jac, &mut stats)
+                .is_ok();
+        if !evaluated {
+            break;
+        }
+        let radius = spectral_radius(jac, n);
+        if radius > probe.spectral_radius {
+            probe.spectral_radius = radius;
+            probe.time = t;
+        }
+    }
+    probe
 }
 
 /// `max |λ|` over the eigenvalues of the row-major `n × n` matrix `jac`; the largest absolute
