@@ -144,11 +144,22 @@ pub fn warning_lines(summary: &EventSummary) -> Vec<String> {
     lines
 }
 
-/// The terminal's account of the events: a line per event that fired, the `when` events that
-/// never fired, conditions that already held at the start, and the stop.
+/// The terminal's account of the events: a line per event that fired, in the order of their
+/// first firings (events first firing at one instant in declaration order), the `when`
+/// events that never fired, conditions that already held at the start, and the stop.
 pub fn summary_lines(summary: &EventSummary) -> Vec<String> {
     let mut lines = Vec::new();
-    for event in &summary.events {
+    let mut fired: Vec<_> = summary
+        .events
+        .iter()
+        .filter(|e| e.first.is_some())
+        .collect();
+    // Stable: ties keep the declaration order.
+    fired.sort_by(|a, b| {
+        let (a, b) = (a.first.unwrap_or(f64::NAN), b.first.unwrap_or(f64::NAN));
+        a.total_cmp(&b)
+    });
+    for event in fired {
         if let (Some(first), Some(last)) = (event.first, event.last) {
             let times = if event.n_fired == 1 {
                 format!("at t = {} s", Number(first))

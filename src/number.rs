@@ -1,6 +1,6 @@
 //! Numbers and counts in messages.
 
-pub use emtm_runtime::error::Number;
+pub use emtm_runtime::error::{Compact, Number};
 
 /// `1 step`, `2 steps`, `0 steps`.
 pub fn count(n: u64, singular: &str, plural: &str) -> String {
@@ -23,6 +23,24 @@ mod tests {
             (100000.0, "100000"),
         ] {
             assert_eq!(Number(x).to_string(), text);
+            assert_eq!(text.parse::<f64>().ok(), Some(x));
+        }
+    }
+
+    #[test]
+    fn compact_numbers_switch_to_exponents_from_a_million() {
+        for (x, text) in [
+            (0.0, "0"),
+            (10.0, "10"),
+            (250000.0, "250000"),
+            (1e6, "1e6"),
+            (1350000.5, "1.3500005e6"),
+            (1e11, "1e11"),
+            (0.02, "0.02"),
+            (4e-5, "4e-5"),
+            (-2.5e7, "-2.5e7"),
+        ] {
+            assert_eq!(Compact(x).to_string(), text);
             assert_eq!(text.parse::<f64>().ok(), Some(x));
         }
     }

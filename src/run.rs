@@ -23,7 +23,7 @@ use crate::cli::{
     BackendArg, Color, CompileArgs, DerivationArg, Emit, EvalArgs, ModelArgs, RunArgs, SolverArg,
 };
 use crate::load;
-use crate::number::{Number, count};
+use crate::number::{Compact, Number, count};
 
 pub(crate) struct Compiled {
     pub system: System,
@@ -306,7 +306,7 @@ pub(crate) fn build_options(arg: SolverArg) -> BuildOptions {
     }
 }
 
-/// The solver `arg` names. `auto` runs the stiffness test ([`select::auto`]) on `model` at
+/// The solver `arg` names. `auto` runs the stiffness test ([`select::auto`]) on `model` from
 /// its initial state with the parameters `p`, over the run `[0, t_end]` with `config`'s
 /// tolerances, and says on standard error what it chose and why. A model that cannot be
 /// evaluated there gets dopri5; the run then reports the evaluation's error itself.
@@ -496,7 +496,14 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
     };
     let n_rows = stream.n_rows();
-    let t_reached = stream.last_time().unwrap_or(0.0);
+    // The time the integration reached: a failure's own time, since the last row may lie far
+    // behind it on a coarse output grid.
+    let t_reached = failure
+        .as_ref()
+        .map(|f| f.time())
+        .filter(|t| t.is_finite())
+        .or(stream.last_time())
+        .unwrap_or(0.0);
     // A NaN output is written like any value; say so (after the summary), since nothing else
     // would.
     let warnings: Vec<String> = stream
@@ -521,10 +528,15 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         }
         _ => String::new(),
     };
+    let planned = if t_reached < t_end {
+        format!(" (planned {} s)", Compact(t_end))
+    } else {
+        String::new()
+    };
     eprintln!(
-        "{}: t = 0 .. {} s, {}, {} ({} rejected), {}{}, {:.3} ms{file_note}",
+        "{}: t = 0 .. {} s{planned}, {}, {} ({} rejected), {}{}, {:.3} ms{file_note}",
         c.system.name,
-        Number(t_reached),
+        Compact(t_reached),
         solver.name(),
         count(stats.n_accepted_steps, "step", "steps"),
         stats.n_rejected_steps,
@@ -546,7 +558,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         if n_rows > 0 && args.output.is_some() && written.is_ok() {
             eprintln!(
                 "note: the {} computed before the failure {} written",
-                count(n_rows, "sample", "samples"),
+                count(n_rows, "output row", "output rows"),
                 if n_rows == 1 { "was" } else { "were" }
             );
         }

@@ -872,7 +872,10 @@ fn a_stop_action_ends_the_run_successfully_and_says_why() {
     let out = emtm(&["run", "tests/events/time_events.emtm"]);
     let stderr = stderr_of(&out);
     assert!(out.status.success(), "{stderr}");
-    assert!(stderr.contains("t = 0 .. 4.25 s"), "{stderr}");
+    assert!(
+        stderr.contains("t = 0 .. 4.25 s (planned 10 s), "),
+        "{stderr}"
+    );
     assert!(
         stderr.contains("stopped by event `end` at t = 4.25 s: done"),
         "{stderr}"
@@ -1137,4 +1140,60 @@ fn warning_events_count_the_samples_they_fired_in() {
     ]);
     assert!(out.status.success(), "{}", stderr_of(&out));
     assert_eq!(warned_samples(&shards, "summary.json"), below);
+}
+
+/// The summary's per-event lines follow the firing order of the event log (first firings;
+/// events first firing at one instant in declaration order), not the declaration order.
+#[test]
+fn event_lines_are_in_the_order_the_events_first_fired() {
+    let out = emtm(&["run", "tests/cli/event_order.emtm", "--events", "-"]);
+    let stderr = stderr_of(&out);
+    assert!(out.status.success(), "{stderr}");
+    let log = String::from_utf8(out.stdout).expect("utf-8");
+    let mut fired: Vec<String> = Vec::new();
+    for row in log.lines().skip(1) {
+        let name = row.split(',').nth(3).expect("event column").to_string();
+        if !fired.contains(&name) {
+            fired.push(name);
+        }
+    }
+    assert_eq!(fired, ["tie_b", "tie_a", "late"], "{log}");
+    let listed: Vec<&str> = stderr
+        .lines()
+        .filter_map(|l| l.strip_prefix("  event "))
+        .map(|l| l.split(':').next().expect("name"))
+        .collect();
+    assert_eq!(listed, fired, "{stderr}");
+}
+
+/// The summary gives the time the integration reached, not the last output row: x' = x^2
+/// from x(0) = 1 fails at its singularity t = 1, with only the row at t = 0 written on a
+/// 1.5 s grid; and it names the planned end. The kept rows are called rows.
+#[test]
+fn a_failed_run_reports_the_time_it_reached_and_its_rows() {
+    let csv = scratch("blowup-coarse.csv");
+    let out = emtm(&[
+        "run",
+        "tests/cli/blowup.emtm",
+        "--dt-out",
+        "1.5s",
+        "-o",
+        csv.to_str().expect("path"),
+    ]);
+    let stderr = stderr_of(&out);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let reached: f64 = stderr
+        .split("Blowup: t = 0 .. ")
+        .nth(1)
+        .and_then(|rest| rest.split(" s (planned 2 s), ").next())
+        .expect("time reached and planned end")
+        .parse()
+        .expect("a number");
+    assert!((reached - 1.0).abs() < 1e-3, "{stderr}");
+    let rows = std::fs::read_to_string(&csv).expect("csv").lines().count() - 1;
+    assert_eq!(rows, 1);
+    assert!(
+        stderr.contains("note: the 1 output row computed before the failure was written"),
+        "{stderr}"
+    );
 }
