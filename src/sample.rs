@@ -764,11 +764,8 @@ fn print_summary(
                 short(e.upper)
             );
         }
-        if let Some(best) = q.fits.first() {
-            eprintln!(
-                "    best fit: {} (KS D = {:.4}, p = {:.3})",
-                best.law, best.ks_distance, best.p_value
-            );
+        if let Some(line) = fit_line(&q.fits) {
+            eprintln!("    {line}");
         }
     }
     for f in summary.failures.iter().take(5) {
@@ -798,10 +795,11 @@ fn print_summary(
     let n_cycles = summary.header.plan.cycles as u64 * n_ok;
     if summary.work.cycles_at_t_end > 0 && has_stop {
         eprintln!(
-            "warning: {} of {} cycles ran to t_end = {} s instead of ending by a `stop` (a condition that already held at a cycle's start does not fire)",
+            "warning: {} of {} cycles ran to t_end = {} s instead of ending by a `stop` (a condition that already held at a cycle's start does not fire){}",
             summary.work.cycles_at_t_end,
             n_cycles,
-            Number(summary.header.t_end)
+            Number(summary.header.t_end),
+            samples_note(&summary.work)
         );
     }
     if interrupted {
@@ -820,6 +818,54 @@ fn print_summary(
         summary_path.display(),
         samples_path.display()
     );
+}
+
+/// A fit is accepted when its Kolmogorov–Smirnov p-value is at least this.
+const FIT_ACCEPTED_AT: f64 = 0.05;
+
+/// `best fit: LAW (…)` when the best of the fits is accepted; else that none is, with the
+/// best one's numbers (KS p below 0.05 rejects every law).
+fn fit_line(fits: &[summary::FitReport]) -> Option<String> {
+    let best = fits.first()?;
+    let numbers = format!("KS D = {:.4}, p = {:.3}", best.ks_distance, best.p_value);
+    Some(if best.p_value >= FIT_ACCEPTED_AT {
+        format!("best fit: {} ({numbers})", best.law)
+    } else {
+        let laws: Vec<&str> = fits.iter().map(|f| f.law.as_str()).collect();
+        format!(
+            "no fit accepted: {} rejected at the 5 % level (closest: {}, {numbers})",
+            laws.join(", "),
+            best.law
+        )
+    })
+}
+
+/// How many samples shown in messages that list them.
+const SAMPLES_LISTED: usize = 10;
+
+/// `; in 2 samples: 3, 17 (`--replay-sample i` reruns one)` for the samples whose cycles ran
+/// to `t_end`, the first ten of them; nothing for summaries that do not record them.
+fn samples_note(work: &summary::Work) -> String {
+    if work.first_samples_at_t_end.is_empty() {
+        return String::new();
+    }
+    let listed: Vec<String> = work
+        .first_samples_at_t_end
+        .iter()
+        .take(SAMPLES_LISTED)
+        .map(u64::to_string)
+        .collect();
+    let more = work.samples_at_t_end.saturating_sub(listed.len() as u64);
+    let more = if more > 0 {
+        format!(" and {more} more")
+    } else {
+        String::new()
+    };
+    format!(
+        "; in {}: {}{more} (`--replay-sample i` reruns one)",
+        count(work.samples_at_t_end, "sample", "samples"),
+        listed.join(", ")
+    )
 }
 
 fn opt(v: Option<f64>) -> String {

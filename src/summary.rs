@@ -119,6 +119,11 @@ pub struct Work {
     pub events: u64,
     /// Cycles of the completed samples that reached `t_end` instead of a `stop` action.
     pub cycles_at_t_end: u64,
+    /// Completed samples with such a cycle, and the first 1000 of them by index.
+    #[serde(default)]
+    pub samples_at_t_end: u64,
+    #[serde(default)]
+    pub first_samples_at_t_end: Vec<u64>,
 }
 
 /// Statistics of one quantity over the samples, in its unit.
@@ -160,6 +165,7 @@ pub struct QuantileReport {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExceedanceReport {
+    /// In the quantity's unit, as written in the model (see [`crate::number::in_unit`]).
     pub threshold: f64,
     pub count: u64,
     pub probability: f64,
@@ -291,6 +297,8 @@ impl Summary {
                 lu_decompositions: state.n_lu_decompositions,
                 events: state.n_events,
                 cycles_at_t_end: state.n_cycles_at_t_end,
+                samples_at_t_end: state.n_samples_at_t_end,
+                first_samples_at_t_end: state.samples_at_t_end.clone(),
             },
             header,
             shard,
@@ -353,7 +361,7 @@ fn quantity(
         exceedance: (0..stats.thresholds().len())
             .filter_map(|i| stats.exceedance(i).ok())
             .map(|e| ExceedanceReport {
-                threshold: e.threshold / s,
+                threshold: crate::number::in_unit(e.threshold, s),
                 count: e.count,
                 probability: e.probability,
                 lower: e.lower,

@@ -613,3 +613,127 @@ fn shards_merge_whatever_path_and_spelling_they_were_run_with() {
         &merged,
     ]);
 }
+
+/// The normal CDF from the erfc above.
+fn normal_cdf(z: f64) -> f64 {
+    0.5 * libm_erfc(-z / std::f64::consts::SQRT_2)
+}
+
+/// `tests/monte_carlo/report.emtm` has a known answer for each line of the terminal summary:
+/// - `picked` is 1 or 10: the normal law fitted by maximum likelihood (mean and sd with
+///   denominator n) has the KS distance max(F(1), |p - F(1)|, |p - F(10)|, 1 - F(10)) for
+///   the fraction p of ones, about 0.34, so every law is rejected and no "best fit" printed;
+/// - `P(> 58 deg)` prints its threshold as written, and its count is the samples.csv count of
+///   tilts above 58 deg (uniform on [40, 70] deg: 0.4 within 4 standard errors);
+/// - the cycles that ran to t_end are the samples whose level is at least 1 (the ramp reaches
+///   1 at t_end = 1 s), and the warning lists the first ten of them.
+#[test]
+fn the_terminal_summary_says_what_was_found_and_where() {
+    let dir = scratch("report");
+    let dir_text = dir.display().to_string();
+    let out = run_ok(&[
+        "run",
+        "tests/monte_carlo/report.emtm",
+        "--results",
+        &dir_text,
+        "--quiet",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let s = summary(&dir, "summary.json");
+    let csv = std::fs::read_to_string(dir.join("samples.csv")).expect("samples.csv");
+    let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .take(header.len() - 1)
+                .map(|c| c.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let n = rows.len() as f64;
+    assert_eq!(n, 400.0);
+
+    // No law fits a two-valued quantity.
+    let picked = column("picked [1]");
+    let p = rows.iter().filter(|r| r[picked] == 1.0).count() as f64 / n;
+    let mean = p + (1.0 - p) * 10.0;
+    let sd = 9.0 * (p * (1.0 - p)).sqrt();
+    let (f1, f10) = (
+        normal_cdf((1.0 - mean) / sd),
+        normal_cdf((10.0 - mean) / sd),
+    );
+    let expected = f1.max((p - f1).abs()).max((p - f10).abs()).max(1.0 - f10);
+    let fits = quantity(&s, "picked")["fits"].as_array().expect("fits");
+    let normal = fits
+        .iter()
+        .find(|f| f["law"] == "normal")
+        .expect("normal fit");
+    assert!(
+        (f(&normal["ks_distance"]) - expected).abs() < 1e-5,
+        "D = {}, expected {expected}",
+        normal["ks_distance"]
+    );
+    assert!(fits.iter().all(|fit| f(&fit["p_value"]) < 0.05), "{fits:?}");
+    // A "best fit" line only for a summary whose best law has p >= 0.05, else "no fit
+    // accepted".
+    let rejected = s["summaries"]
+        .as_array()
+        .expect("summaries")
+        .iter()
+        .filter(|q| q["fits"][0]["p_value"].as_f64().is_some_and(|p| p < 0.05))
+        .count();
+    let count_lines = |prefix: &str| {
+        stderr
+            .lines()
+            .filter(|l| l.trim_start().starts_with(prefix))
+            .count()
+    };
+    assert!(rejected >= 1);
+    assert_eq!(count_lines("no fit accepted: "), rejected, "{stderr}");
+    assert_eq!(count_lines("best fit: "), 2 - rejected, "{stderr}");
+
+    // The threshold as written, its count from the rows.
+    let tilt = column("tilt [deg]");
+    let above = rows.iter().filter(|r| r[tilt] > 58.0).count() as u64;
+    let exceedance = &quantity(&s, "tilt")["exceedance"][0];
+    assert_eq!(exceedance["threshold"], 58.0);
+    assert_eq!(exceedance["count"].as_u64(), Some(above));
+    let probability = above as f64 / n;
+    assert!((probability - 0.4).abs() < 4.0 * (0.4 * 0.6 / n).sqrt());
+    assert!(
+        stderr.contains(&format!("    P(> 58 deg) = {probability:.4} (95 % CI ")),
+        "{stderr}"
+    );
+
+    // The samples that ran to t_end, from their drawn levels.
+    let level = column("level [1]");
+    let at_t_end: Vec<u64> = rows
+        .iter()
+        .filter(|r| r[level] >= 1.0)
+        .map(|r| r[0] as u64)
+        .collect();
+    assert!(at_t_end.len() > 10, "{at_t_end:?}");
+    let listed: Vec<u64> = s["work"]["first_samples_at_t_end"]
+        .as_array()
+        .expect("list")
+        .iter()
+        .map(|v| v.as_u64().expect("index"))
+        .collect();
+    assert_eq!(listed, at_t_end);
+    assert_eq!(
+        s["work"]["samples_at_t_end"].as_u64(),
+        Some(at_t_end.len() as u64)
+    );
+    let first_ten: Vec<String> = at_t_end[..10].iter().map(u64::to_string).collect();
+    let expected = format!(
+        "warning: {} of 400 cycles ran to t_end = 1 s instead of ending by a `stop` (a condition that already held at a cycle's start does not fire); in {} samples: {} and {} more (`--replay-sample i` reruns one)",
+        at_t_end.len(),
+        at_t_end.len(),
+        first_ten.join(", "),
+        at_t_end.len() - 10
+    );
+    assert!(stderr.contains(&expected), "{stderr}\nexpected: {expected}");
+}

@@ -29,6 +29,9 @@ use super::watch::SampleWatcher;
 /// How many failed samples a summary lists (all are counted).
 pub const MAX_FAILURES_LISTED: usize = 1000;
 
+/// How many samples with a cycle that ran to `t_end` a summary lists (all are counted).
+pub const MAX_SAMPLES_AT_T_END_LISTED: usize = 1000;
+
 /// Everything about a run that is not the model or its plan.
 #[derive(Clone, Debug)]
 pub struct Settings {
@@ -143,6 +146,12 @@ pub struct Accumulators {
     /// event that never fired has no entry (absent from results written before warnings).
     #[serde(default)]
     pub warned_samples: BTreeMap<String, u64>,
+    /// Completed samples with at least one cycle that ran to `t_end`, and the lowest of their
+    /// indices (absent from results written before they were recorded).
+    #[serde(default)]
+    pub n_samples_at_t_end: u64,
+    #[serde(default)]
+    pub samples_at_t_end: Vec<u64>,
 }
 
 impl Accumulators {
@@ -206,6 +215,8 @@ impl Accumulators {
             n_events: 0,
             n_cycles_at_t_end: 0,
             warned_samples: BTreeMap::new(),
+            n_samples_at_t_end: 0,
+            samples_at_t_end: Vec::new(),
         })
     }
 
@@ -225,6 +236,11 @@ impl Accumulators {
             return;
         }
         self.n_cycles_at_t_end += u64::from(result.cycles_at_t_end);
+        if result.cycles_at_t_end > 0 {
+            self.n_samples_at_t_end += 1;
+            self.samples_at_t_end.push(result.index);
+            trim_indices(&mut self.samples_at_t_end);
+        }
         for event in &result.warned {
             *self.warned_samples.entry(event.clone()).or_insert(0) += 1;
         }
@@ -299,6 +315,10 @@ impl Accumulators {
         for (event, n) in &other.warned_samples {
             *self.warned_samples.entry(event.clone()).or_insert(0) += n;
         }
+        self.n_samples_at_t_end += other.n_samples_at_t_end;
+        self.samples_at_t_end
+            .extend(other.samples_at_t_end.iter().copied());
+        trim_indices(&mut self.samples_at_t_end);
         Ok(())
     }
 
@@ -306,6 +326,13 @@ impl Accumulators {
         self.failures.sort_by_key(|f| f.index);
         self.failures.truncate(MAX_FAILURES_LISTED);
     }
+}
+
+/// Keep the lowest [`MAX_SAMPLES_AT_T_END_LISTED`] indices, in order.
+fn trim_indices(indices: &mut Vec<u64>) {
+    indices.sort_unstable();
+    indices.dedup();
+    indices.truncate(MAX_SAMPLES_AT_T_END_LISTED);
 }
 
 /// Runs samples of one model and plan.
@@ -645,5 +672,33 @@ impl Observer for Tee<'_, '_> {
         shifted.time += self.time_offset;
         shifted.seq += self.seq_offset;
         self.extra.event(&shifted);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_samples_at_t_end_merge_to_the_lowest_indices() {
+        let plan = Plan {
+            factors: Vec::new(),
+            correlations: Vec::new(),
+            cycles: 1,
+            summaries: Vec::new(),
+            rainflows: Vec::new(),
+            quantiles: Vec::new(),
+        };
+        let mut a = Accumulators::new(&plan).expect("empty plan");
+        let mut b = a.clone();
+        a.n_samples_at_t_end = 2;
+        a.samples_at_t_end = vec![5, 1200];
+        b.n_samples_at_t_end = 1000;
+        b.samples_at_t_end = (2000..3000).collect();
+        a.merge(&b).expect("disjoint");
+        assert_eq!(a.n_samples_at_t_end, 1002);
+        assert_eq!(a.samples_at_t_end.len(), MAX_SAMPLES_AT_T_END_LISTED);
+        assert_eq!(a.samples_at_t_end[..3], [5, 1200, 2000]);
+        assert_eq!(a.samples_at_t_end.last(), Some(&2997));
     }
 }
