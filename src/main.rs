@@ -12,6 +12,7 @@ mod load;
 mod lsp;
 mod number;
 mod plot;
+mod result_files;
 mod run;
 mod sample;
 mod stream;

@@ -24,6 +24,7 @@ use sha2::{Digest, Sha256};
 
 use crate::cli::RunArgs;
 use crate::number::{Number, count};
+use crate::result_files;
 use crate::run::{OutputError, Setup};
 use crate::summary::{self, Header, Shard, Summary, Unit, WarningEvent};
 
@@ -156,8 +157,17 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         ),
         None => (dir.join("summary.json"), dir.join("samples.csv")),
     };
-    let samples_temp = dir.join(format!(".samples.{}.tmp", std::process::id()));
-    let samples_file = std::fs::File::create(&samples_temp)
+    // Checked before the run, not after it; the temporaries of earlier runs that were killed
+    // before renaming theirs go now.
+    for path in [&summary_path, &samples_path] {
+        result_files::check_destination(path)?;
+        result_files::remove_stale_temporaries(path);
+    }
+    let samples_temp = result_files::temporary_path(&samples_path);
+    let samples_file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&samples_temp)
         .with_context(|| format!("cannot create {}", samples_temp.display()))?;
     let mut rows = SamplesCsv::new(
         BufWriter::new(samples_file),
@@ -202,13 +212,19 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     if let Some(bar) = &progress {
         bar.finish_and_clear();
     }
-    let rows_written = rows.finish();
+    // Flushed and synced before the rename, so that the renamed file is complete on disk.
+    let rows_written = rows.finish().and_then(|out| {
+        out.into_inner()
+            .map_err(std::io::IntoInnerError::into_error)?
+            .sync_all()
+    });
     let summary = Summary::derive(header, shard, acc);
     let written = summary::to_json(&summary)
-        .and_then(|json| summary::write_atomically(&summary_path, &json))
+        .and_then(|json| result_files::write_atomically(&summary_path, &json))
         .and_then(|()| {
             rows_written
                 .and_then(|()| std::fs::rename(&samples_temp, &samples_path))
+                .and_then(|()| result_files::sync_directory(&dir))
                 .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))
         });
     if written.is_err() {
@@ -392,7 +408,7 @@ fn parse_shard(text: &str) -> Result<(u64, u64)> {
 }
 
 /// The first index of slice `k` of `n` over `0..total`: slices differ in size by at most one.
-fn slice_start(total: u64, k: u64, n: u64) -> u64 {
+pub(crate) fn slice_start(total: u64, k: u64, n: u64) -> u64 {
     ((total as u128 * k as u128) / n as u128) as u64
 }
 
@@ -514,11 +530,13 @@ impl<W: Write> SamplesCsv<W> {
         }
     }
 
-    fn finish(mut self) -> std::io::Result<()> {
+    /// The writer, flushed; the first write error if there was one.
+    fn finish(mut self) -> std::io::Result<W> {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        self.out.flush()
+        self.out.flush()?;
+        Ok(self.out)
     }
 }
 
@@ -565,7 +583,7 @@ fn keep_trajectories(
             Box::new(&mut bytes),
             None,
         )?;
-        summary::write_atomically(&path, &bytes)?;
+        result_files::write_atomically(&path, &bytes)?;
     }
     Ok(n)
 }

@@ -5,7 +5,6 @@
 //! statistics derived from them. The derived part is a pure function of header and state, so
 //! merging the shards' states and deriving again gives the very bytes a single run writes.
 
-use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
@@ -399,37 +398,16 @@ fn histogram_report(h: &Histogram, scale: f64) -> HistogramReport {
     }
 }
 
-/// Write `bytes` to `path` through a temporary file in the same directory and a rename, so
-/// that a reader never sees half a file and an interrupted write leaves the old one.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map_or("result".into(), |n| n.to_string_lossy().into_owned());
-    let temp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut file = std::fs::File::create(&temp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temp);
-    }
-    result.map_err(|e| crate::run::OutputError::wrap(path.display().to_string(), e))
-}
-
 pub fn to_json(summary: &Summary) -> Result<Vec<u8>> {
     let mut bytes = serde_json::to_vec_pretty(summary).context("cannot encode the summary")?;
     bytes.push(b'\n');
     Ok(bytes)
 }
 
+/// The summary in the file `path`: a regular file of at most
+/// [`crate::result_files::MAX_SUMMARY_BYTES`], in this emtm's format.
 pub fn read(path: &Path) -> Result<Summary> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = crate::result_files::read_capped(path, crate::result_files::MAX_SUMMARY_BYTES)?;
     let summary: Summary = serde_json::from_slice(&bytes)
         .with_context(|| format!("{} is not an emtm summary", path.display()))?;
     if summary.header.format != FORMAT {
@@ -484,7 +462,7 @@ pub fn merge(args: &MergeArgs) -> Result<std::process::ExitCode> {
             .map_err(|e| anyhow::anyhow!("cannot merge {}: {e}", path.display()))?;
     }
     let merged = Summary::derive(header, None, state);
-    write_atomically(&args.output, &to_json(&merged)?)?;
+    crate::result_files::write_atomically(&args.output, &to_json(&merged)?)?;
     eprintln!(
         "merged {} shard{}: {} of {} samples{}, {} failed -> {}",
         shards.len(),

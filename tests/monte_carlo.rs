@@ -614,6 +614,67 @@ fn shards_merge_whatever_path_and_spelling_they_were_run_with() {
     ]);
 }
 
+/// SIGKILL cannot be caught: the temporary samples file of the killed run stays behind. The
+/// next run into the same directory removes it, and a summary temporary a kill left during
+/// the final rename, but no other file.
+#[cfg(unix)]
+#[test]
+fn a_killed_run_leaves_temporaries_that_the_next_run_removes() {
+    let dir = scratch("killed");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_emtm"))
+        .args([
+            "run",
+            OSCILLATOR,
+            "--samples",
+            "100000000",
+            "--threads",
+            "1",
+            "--quiet",
+            "--results",
+        ])
+        .arg(&dir)
+        .current_dir(common::root())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("start emtm");
+    let temporary = dir.join(format!(".samples.csv.{}.tmp", child.id()));
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while !std::fs::metadata(&temporary).is_ok_and(|m| m.len() > 10_000)
+        && std::time::Instant::now() < deadline
+    {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.kill().expect("SIGKILL");
+    let _ = child.wait();
+    assert!(temporary.exists(), "the killed run's temporary");
+    assert!(!dir.join("samples.csv").exists() && !dir.join("summary.json").exists());
+    let summary_temporary = dir.join(".summary.json.4242.tmp");
+    std::fs::write(&summary_temporary, "{").expect("write");
+    let unrelated = dir.join(".samples.csv.backup.tmp");
+    std::fs::write(&unrelated, "keep").expect("write");
+
+    let dir_text = dir.display().to_string();
+    run_ok(&[
+        "run",
+        OSCILLATOR,
+        "--samples",
+        "20",
+        "--quiet",
+        "--results",
+        &dir_text,
+    ]);
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [".samples.csv.backup.tmp", "samples.csv", "summary.json"]
+    );
+    assert_eq!(summary(&dir, "summary.json")["completed"], 20);
+}
+
 /// The normal CDF from the erfc above.
 fn normal_cdf(z: f64) -> f64 {
     0.5 * libm_erfc(-z / std::f64::consts::SQRT_2)
