@@ -10,6 +10,7 @@ mod event_log;
 mod fmt;
 mod load;
 mod lsp;
+mod merge;
 mod number;
 mod plot;
 mod result_files;
@@ -17,6 +18,7 @@ mod run;
 mod sample;
 mod stream;
 mod summary;
+mod summary_check;
 
 use std::process::ExitCode;
 
@@ -31,7 +33,7 @@ fn main() -> ExitCode {
         cli::Command::Run(a) => run::run(&a),
         cli::Command::Fmt(a) => fmt::fmt(&a),
         cli::Command::Lsp => lsp::run(),
-        cli::Command::Merge(a) => summary::merge(&a),
+        cli::Command::Merge(a) => merge::merge(&a),
         cli::Command::Plot(a) => plot::plot(&a),
     };
     match result {

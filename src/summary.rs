@@ -1,4 +1,4 @@
-//! `summary.json`: a Monte-Carlo run's statistics, and `emtm merge` of shard summaries.
+//! `summary.json`: a Monte-Carlo run's statistics (combined by `emtm merge`, [`crate::merge`]).
 //!
 //! A summary holds a header (what was run: model fingerprint, seed, sample count, solver
 //! settings, the plan, the units of each quantity), the mergeable accumulator state, and the
@@ -12,8 +12,6 @@ use emtm_runtime::monte_carlo::plan::Plan;
 use emtm_runtime::monte_carlo::runner::{Accumulators, FailedSample};
 use emtm_runtime::monte_carlo::stats::{Histogram, RainflowMatrix, ScalarStats, fit};
 use serde::{Deserialize, Serialize};
-
-use crate::cli::MergeArgs;
 
 /// Identifies the layout of `summary.json`; bumped on incompatible changes.
 pub const FORMAT: &str = "emtm-summary-1";
@@ -418,60 +416,4 @@ pub fn read(path: &Path) -> Result<Summary> {
         );
     }
     Ok(summary)
-}
-
-/// The header fields in which `a` and `b` differ, as "`seed`" or "`atol`, `rtol`".
-fn first_difference(a: &Header, b: &Header) -> String {
-    let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
-        (serde_json::to_value(a), serde_json::to_value(b))
-    else {
-        return "`headers`".into();
-    };
-    let differing: Vec<String> = a
-        .iter()
-        .filter(|(key, value)| b.get(*key) != Some(*value))
-        .map(|(key, _)| format!("`{key}`"))
-        .collect();
-    if differing.is_empty() {
-        "`headers`".into()
-    } else {
-        differing.join(", ")
-    }
-}
-
-/// `emtm merge`: the shards' states combined, checked to come from one run.
-pub fn merge(args: &MergeArgs) -> Result<std::process::ExitCode> {
-    let mut shards = Vec::new();
-    for path in &args.summaries {
-        shards.push((path, read(path)?));
-    }
-    let (first_path, first) = &shards[0];
-    let header = first.header.clone();
-    let mut state = first.state.clone();
-    for (path, shard) in &shards[1..] {
-        if shard.header != header {
-            bail!(
-                "{} and {} come from different runs: their {} differ",
-                first_path.display(),
-                path.display(),
-                first_difference(&header, &shard.header)
-            );
-        }
-        state
-            .merge(&shard.state)
-            .map_err(|e| anyhow::anyhow!("cannot merge {}: {e}", path.display()))?;
-    }
-    let merged = Summary::derive(header, None, state);
-    crate::result_files::write_atomically(&args.output, &to_json(&merged)?)?;
-    eprintln!(
-        "merged {} shard{}: {} of {} samples{}, {} failed -> {}",
-        shards.len(),
-        if shards.len() == 1 { "" } else { "s" },
-        merged.completed,
-        merged.header.samples,
-        if merged.partial { " (partial)" } else { "" },
-        merged.failed,
-        args.output.display()
-    );
-    Ok(std::process::ExitCode::SUCCESS)
 }

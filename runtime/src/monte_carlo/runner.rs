@@ -80,8 +80,45 @@ pub struct IndexSet {
 }
 
 impl IndexSet {
+    /// The number of indices. Saturating, so that a set read from a damaged file (a
+    /// reversed range) cannot overflow; such a set fails [`IndexSet::check_within`].
     pub fn len(&self) -> u64 {
-        self.ranges.iter().map(|(a, b)| b - a).sum()
+        self.ranges
+            .iter()
+            .fold(0u64, |n, (a, b)| n.saturating_add(b.saturating_sub(*a)))
+    }
+
+    /// Whether `index` is in the set.
+    pub fn contains(&self, index: u64) -> bool {
+        let at = self.ranges.partition_point(|r| r.1 <= index);
+        self.ranges.get(at).is_some_and(|r| r.0 <= index)
+    }
+
+    /// Check what [`IndexSet::insert`] guarantees of a set read back from a file: every range
+    /// non-empty and inside `within`, the ranges sorted and disjoint.
+    pub fn check_within(&self, within: std::ops::Range<u64>) -> Result<(), String> {
+        let mut previous_end = within.start;
+        for &(a, b) in &self.ranges {
+            if a >= b {
+                return Err(format!(
+                    "the sample range {a}..{b} is {}",
+                    if a > b { "reversed" } else { "empty" }
+                ));
+            }
+            if a < within.start || b > within.end {
+                return Err(format!(
+                    "the sample range {a}..{b} lies outside {}..{}",
+                    within.start, within.end
+                ));
+            }
+            if a < previous_end {
+                return Err(format!(
+                    "the sample range {a}..{b} overlaps or precedes the one before it"
+                ));
+            }
+            previous_end = b;
+        }
+        Ok(())
     }
 
     pub fn is_empty(&self) -> bool {
@@ -276,6 +313,7 @@ impl Accumulators {
     /// Combine with the statistics of another, disjoint set of samples.
     pub fn merge(&mut self, other: &Accumulators) -> Result<(), String> {
         if self.summaries.len() != other.summaries.len()
+            || self.histograms.len() != other.histograms.len()
             || self.rainflows.len() != other.rainflows.len()
             || self.factors.len() != other.factors.len()
         {
@@ -286,7 +324,11 @@ impl Accumulators {
                 return Err(format!("samples {a}..{b} are in both results"));
             }
         }
-        self.n_failed += other.n_failed;
+        let sum = |a: u64, b: u64| {
+            a.checked_add(b)
+                .ok_or_else(|| "the counts of the results overflow".to_string())
+        };
+        self.n_failed = sum(self.n_failed, other.n_failed)?;
         for (mine, theirs) in self.summaries.iter_mut().zip(&other.summaries) {
             mine.merge(theirs).map_err(|e| e.to_string())?;
         }
@@ -305,17 +347,18 @@ impl Accumulators {
         }
         self.failures.extend(other.failures.iter().cloned());
         self.trim_failures();
-        self.n_steps += other.n_steps;
-        self.n_rejected_steps += other.n_rejected_steps;
-        self.n_rhs_evals += other.n_rhs_evals;
-        self.n_jacobian_evals += other.n_jacobian_evals;
-        self.n_lu_decompositions += other.n_lu_decompositions;
-        self.n_events += other.n_events;
-        self.n_cycles_at_t_end += other.n_cycles_at_t_end;
+        self.n_steps = sum(self.n_steps, other.n_steps)?;
+        self.n_rejected_steps = sum(self.n_rejected_steps, other.n_rejected_steps)?;
+        self.n_rhs_evals = sum(self.n_rhs_evals, other.n_rhs_evals)?;
+        self.n_jacobian_evals = sum(self.n_jacobian_evals, other.n_jacobian_evals)?;
+        self.n_lu_decompositions = sum(self.n_lu_decompositions, other.n_lu_decompositions)?;
+        self.n_events = sum(self.n_events, other.n_events)?;
+        self.n_cycles_at_t_end = sum(self.n_cycles_at_t_end, other.n_cycles_at_t_end)?;
         for (event, n) in &other.warned_samples {
-            *self.warned_samples.entry(event.clone()).or_insert(0) += n;
+            let mine = self.warned_samples.entry(event.clone()).or_insert(0);
+            *mine = sum(*mine, *n)?;
         }
-        self.n_samples_at_t_end += other.n_samples_at_t_end;
+        self.n_samples_at_t_end = sum(self.n_samples_at_t_end, other.n_samples_at_t_end)?;
         self.samples_at_t_end
             .extend(other.samples_at_t_end.iter().copied());
         trim_indices(&mut self.samples_at_t_end);
@@ -678,6 +721,63 @@ impl Observer for Tee<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn set(ranges: &[(u64, u64)]) -> IndexSet {
+        IndexSet {
+            ranges: ranges.to_vec(),
+        }
+    }
+
+    #[test]
+    fn an_index_set_read_back_is_checked_against_its_slice() {
+        assert_eq!(set(&[(0, 3), (5, 9)]).check_within(0..10), Ok(()));
+        let reversed = set(&[(300, 6)]);
+        assert_eq!(
+            reversed.check_within(0..500),
+            Err("the sample range 300..6 is reversed".to_string())
+        );
+        // A reversed range cannot overflow the count either.
+        assert_eq!(reversed.len(), 0);
+        assert!(set(&[(4, 4)]).check_within(0..10).is_err());
+        assert!(set(&[(0, 11)]).check_within(0..10).is_err());
+        assert!(set(&[(0, 3)]).check_within(1..10).is_err());
+        assert!(set(&[(0, 5), (4, 9)]).check_within(0..10).is_err());
+        assert!(set(&[(5, 9), (0, 3)]).check_within(0..10).is_err());
+        assert_eq!(
+            set(&[(0, u64::MAX), (u64::MAX - 1, u64::MAX)]).len(),
+            u64::MAX
+        );
+    }
+
+    #[test]
+    fn membership_follows_the_half_open_ranges() {
+        let indices = set(&[(2, 4), (7, 8)]);
+        let members: Vec<u64> = (0..10).filter(|&i| indices.contains(i)).collect();
+        assert_eq!(members, [2, 3, 7]);
+        assert!(!IndexSet::default().contains(0));
+    }
+
+    #[test]
+    fn merging_counts_that_overflow_is_an_error() {
+        let plan = Plan {
+            factors: Vec::new(),
+            correlations: Vec::new(),
+            cycles: 1,
+            summaries: Vec::new(),
+            rainflows: Vec::new(),
+            quantiles: Vec::new(),
+        };
+        let mut a = Accumulators::new(&plan).expect("empty plan");
+        let mut b = a.clone();
+        a.n_failed = u64::MAX;
+        let _ = a.indices.insert(0, 1);
+        b.n_failed = 1;
+        let _ = b.indices.insert(1, 2);
+        assert_eq!(
+            a.merge(&b),
+            Err("the counts of the results overflow".to_string())
+        );
+    }
 
     #[test]
     fn the_samples_at_t_end_merge_to_the_lowest_indices() {
