@@ -24,6 +24,7 @@ use sha2::{Digest, Sha256};
 
 use crate::cli::RunArgs;
 use crate::number::{Number, count};
+use crate::result_files;
 use crate::run::{OutputError, Setup};
 use crate::summary::{self, Header, Shard, Summary, Unit, WarningEvent};
 
@@ -156,8 +157,17 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         ),
         None => (dir.join("summary.json"), dir.join("samples.csv")),
     };
-    let samples_temp = dir.join(format!(".samples.{}.tmp", std::process::id()));
-    let samples_file = std::fs::File::create(&samples_temp)
+    // Checked before the run, not after it; the temporaries of earlier runs that were killed
+    // before renaming theirs go now.
+    for path in [&summary_path, &samples_path] {
+        result_files::check_destination(path)?;
+        result_files::remove_stale_temporaries(path);
+    }
+    let samples_temp = result_files::temporary_path(&samples_path);
+    let samples_file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&samples_temp)
         .with_context(|| format!("cannot create {}", samples_temp.display()))?;
     let mut rows = SamplesCsv::new(
         BufWriter::new(samples_file),
@@ -202,13 +212,19 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     if let Some(bar) = &progress {
         bar.finish_and_clear();
     }
-    let rows_written = rows.finish();
+    // Flushed and synced before the rename, so that the renamed file is complete on disk.
+    let rows_written = rows.finish().and_then(|out| {
+        out.into_inner()
+            .map_err(std::io::IntoInnerError::into_error)?
+            .sync_all()
+    });
     let summary = Summary::derive(header, shard, acc);
     let written = summary::to_json(&summary)
-        .and_then(|json| summary::write_atomically(&summary_path, &json))
+        .and_then(|json| result_files::write_atomically(&summary_path, &json))
         .and_then(|()| {
             rows_written
                 .and_then(|()| std::fs::rename(&samples_temp, &samples_path))
+                .and_then(|()| result_files::sync_directory(&dir))
                 .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))
         });
     if written.is_err() {
@@ -392,7 +408,7 @@ fn parse_shard(text: &str) -> Result<(u64, u64)> {
 }
 
 /// The first index of slice `k` of `n` over `0..total`: slices differ in size by at most one.
-fn slice_start(total: u64, k: u64, n: u64) -> u64 {
+pub(crate) fn slice_start(total: u64, k: u64, n: u64) -> u64 {
     ((total as u128 * k as u128) / n as u128) as u64
 }
 
@@ -514,11 +530,13 @@ impl<W: Write> SamplesCsv<W> {
         }
     }
 
-    fn finish(mut self) -> std::io::Result<()> {
+    /// The writer, flushed; the first write error if there was one.
+    fn finish(mut self) -> std::io::Result<W> {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        self.out.flush()
+        self.out.flush()?;
+        Ok(self.out)
     }
 }
 
@@ -565,7 +583,7 @@ fn keep_trajectories(
             Box::new(&mut bytes),
             None,
         )?;
-        summary::write_atomically(&path, &bytes)?;
+        result_files::write_atomically(&path, &bytes)?;
     }
     Ok(n)
 }
@@ -764,11 +782,8 @@ fn print_summary(
                 short(e.upper)
             );
         }
-        if let Some(best) = q.fits.first() {
-            eprintln!(
-                "    best fit: {} (KS D = {:.4}, p = {:.3})",
-                best.law, best.ks_distance, best.p_value
-            );
+        if let Some(line) = fit_line(&q.fits) {
+            eprintln!("    {line}");
         }
     }
     for f in summary.failures.iter().take(5) {
@@ -798,10 +813,11 @@ fn print_summary(
     let n_cycles = summary.header.plan.cycles as u64 * n_ok;
     if summary.work.cycles_at_t_end > 0 && has_stop {
         eprintln!(
-            "warning: {} of {} cycles ran to t_end = {} s instead of ending by a `stop` (a condition that already held at a cycle's start does not fire)",
+            "warning: {} of {} cycles ran to t_end = {} s instead of ending by a `stop` (a condition that already held at a cycle's start does not fire){}",
             summary.work.cycles_at_t_end,
             n_cycles,
-            Number(summary.header.t_end)
+            Number(summary.header.t_end),
+            samples_note(&summary.work)
         );
     }
     if interrupted {
@@ -820,6 +836,54 @@ fn print_summary(
         summary_path.display(),
         samples_path.display()
     );
+}
+
+/// A fit is accepted when its Kolmogorov–Smirnov p-value is at least this.
+const FIT_ACCEPTED_AT: f64 = 0.05;
+
+/// `best fit: LAW (…)` when the best of the fits is accepted; else that none is, with the
+/// best one's numbers (KS p below 0.05 rejects every law).
+fn fit_line(fits: &[summary::FitReport]) -> Option<String> {
+    let best = fits.first()?;
+    let numbers = format!("KS D = {:.4}, p = {:.3}", best.ks_distance, best.p_value);
+    Some(if best.p_value >= FIT_ACCEPTED_AT {
+        format!("best fit: {} ({numbers})", best.law)
+    } else {
+        let laws: Vec<&str> = fits.iter().map(|f| f.law.as_str()).collect();
+        format!(
+            "no fit accepted: {} rejected at the 5 % level (closest: {}, {numbers})",
+            laws.join(", "),
+            best.law
+        )
+    })
+}
+
+/// How many samples shown in messages that list them.
+const SAMPLES_LISTED: usize = 10;
+
+/// `; in 2 samples: 3, 17 (`--replay-sample i` reruns one)` for the samples whose cycles ran
+/// to `t_end`, the first ten of them; nothing for summaries that do not record them.
+fn samples_note(work: &summary::Work) -> String {
+    if work.first_samples_at_t_end.is_empty() {
+        return String::new();
+    }
+    let listed: Vec<String> = work
+        .first_samples_at_t_end
+        .iter()
+        .take(SAMPLES_LISTED)
+        .map(u64::to_string)
+        .collect();
+    let more = work.samples_at_t_end.saturating_sub(listed.len() as u64);
+    let more = if more > 0 {
+        format!(" and {more} more")
+    } else {
+        String::new()
+    };
+    format!(
+        "; in {}: {}{more} (`--replay-sample i` reruns one)",
+        count(work.samples_at_t_end, "sample", "samples"),
+        listed.join(", ")
+    )
 }
 
 fn opt(v: Option<f64>) -> String {

@@ -1,11 +1,10 @@
-//! `summary.json`: a Monte-Carlo run's statistics, and `emtm merge` of shard summaries.
+//! `summary.json`: a Monte-Carlo run's statistics (combined by `emtm merge`, [`crate::merge`]).
 //!
 //! A summary holds a header (what was run: model fingerprint, seed, sample count, solver
 //! settings, the plan, the units of each quantity), the mergeable accumulator state, and the
 //! statistics derived from them. The derived part is a pure function of header and state, so
 //! merging the shards' states and deriving again gives the very bytes a single run writes.
 
-use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
@@ -13,8 +12,6 @@ use emtm_runtime::monte_carlo::plan::Plan;
 use emtm_runtime::monte_carlo::runner::{Accumulators, FailedSample};
 use emtm_runtime::monte_carlo::stats::{Histogram, RainflowMatrix, ScalarStats, fit};
 use serde::{Deserialize, Serialize};
-
-use crate::cli::MergeArgs;
 
 /// Identifies the layout of `summary.json`; bumped on incompatible changes.
 pub const FORMAT: &str = "emtm-summary-1";
@@ -119,6 +116,11 @@ pub struct Work {
     pub events: u64,
     /// Cycles of the completed samples that reached `t_end` instead of a `stop` action.
     pub cycles_at_t_end: u64,
+    /// Completed samples with such a cycle, and the first 1000 of them by index.
+    #[serde(default)]
+    pub samples_at_t_end: u64,
+    #[serde(default)]
+    pub first_samples_at_t_end: Vec<u64>,
 }
 
 /// Statistics of one quantity over the samples, in its unit.
@@ -160,6 +162,7 @@ pub struct QuantileReport {
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExceedanceReport {
+    /// In the quantity's unit, as written in the model (see [`crate::number::in_unit`]).
     pub threshold: f64,
     pub count: u64,
     pub probability: f64,
@@ -291,6 +294,8 @@ impl Summary {
                 lu_decompositions: state.n_lu_decompositions,
                 events: state.n_events,
                 cycles_at_t_end: state.n_cycles_at_t_end,
+                samples_at_t_end: state.n_samples_at_t_end,
+                first_samples_at_t_end: state.samples_at_t_end.clone(),
             },
             header,
             shard,
@@ -353,7 +358,7 @@ fn quantity(
         exceedance: (0..stats.thresholds().len())
             .filter_map(|i| stats.exceedance(i).ok())
             .map(|e| ExceedanceReport {
-                threshold: e.threshold / s,
+                threshold: crate::number::in_unit(e.threshold, s),
                 count: e.count,
                 probability: e.probability,
                 lower: e.lower,
@@ -391,37 +396,16 @@ fn histogram_report(h: &Histogram, scale: f64) -> HistogramReport {
     }
 }
 
-/// Write `bytes` to `path` through a temporary file in the same directory and a rename, so
-/// that a reader never sees half a file and an interrupted write leaves the old one.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map_or("result".into(), |n| n.to_string_lossy().into_owned());
-    let temp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut file = std::fs::File::create(&temp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temp);
-    }
-    result.map_err(|e| crate::run::OutputError::wrap(path.display().to_string(), e))
-}
-
 pub fn to_json(summary: &Summary) -> Result<Vec<u8>> {
     let mut bytes = serde_json::to_vec_pretty(summary).context("cannot encode the summary")?;
     bytes.push(b'\n');
     Ok(bytes)
 }
 
+/// The summary in the file `path`: a regular file of at most
+/// [`crate::result_files::MAX_SUMMARY_BYTES`], in this emtm's format.
 pub fn read(path: &Path) -> Result<Summary> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = crate::result_files::read_capped(path, crate::result_files::MAX_SUMMARY_BYTES)?;
     let summary: Summary = serde_json::from_slice(&bytes)
         .with_context(|| format!("{} is not an emtm summary", path.display()))?;
     if summary.header.format != FORMAT {
@@ -432,60 +416,4 @@ pub fn read(path: &Path) -> Result<Summary> {
         );
     }
     Ok(summary)
-}
-
-/// The header fields in which `a` and `b` differ, as "`seed`" or "`atol`, `rtol`".
-fn first_difference(a: &Header, b: &Header) -> String {
-    let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
-        (serde_json::to_value(a), serde_json::to_value(b))
-    else {
-        return "`headers`".into();
-    };
-    let differing: Vec<String> = a
-        .iter()
-        .filter(|(key, value)| b.get(*key) != Some(*value))
-        .map(|(key, _)| format!("`{key}`"))
-        .collect();
-    if differing.is_empty() {
-        "`headers`".into()
-    } else {
-        differing.join(", ")
-    }
-}
-
-/// `emtm merge`: the shards' states combined, checked to come from one run.
-pub fn merge(args: &MergeArgs) -> Result<std::process::ExitCode> {
-    let mut shards = Vec::new();
-    for path in &args.summaries {
-        shards.push((path, read(path)?));
-    }
-    let (first_path, first) = &shards[0];
-    let header = first.header.clone();
-    let mut state = first.state.clone();
-    for (path, shard) in &shards[1..] {
-        if shard.header != header {
-            bail!(
-                "{} and {} come from different runs: their {} differ",
-                first_path.display(),
-                path.display(),
-                first_difference(&header, &shard.header)
-            );
-        }
-        state
-            .merge(&shard.state)
-            .map_err(|e| anyhow::anyhow!("cannot merge {}: {e}", path.display()))?;
-    }
-    let merged = Summary::derive(header, None, state);
-    write_atomically(&args.output, &to_json(&merged)?)?;
-    eprintln!(
-        "merged {} shard{}: {} of {} samples{}, {} failed -> {}",
-        shards.len(),
-        if shards.len() == 1 { "" } else { "s" },
-        merged.completed,
-        merged.header.samples,
-        if merged.partial { " (partial)" } else { "" },
-        merged.failed,
-        args.output.display()
-    );
-    Ok(std::process::ExitCode::SUCCESS)
 }
