@@ -138,6 +138,15 @@ impl Builder {
         self.diagnostics
     }
 
+    /// Build pairs of a text that starts at `base` in the file from now on.
+    pub(super) fn rebase(&mut self, base: usize) {
+        self.base = base;
+    }
+
+    pub(super) fn base(&self) -> usize {
+        self.base
+    }
+
     /// The span of a pair without trailing whitespace and comments. pest keeps the trivia it
     /// skipped before an optional or repeated part that then matched nothing, so a rule's own
     /// end can lie past its last token; the last token's end is the true end. Atomic rules
@@ -164,6 +173,8 @@ impl Builder {
     }
 
     // file = { SOI ~ top_item* ~ EOI }
+    /// The whole-file parse's tree, which the piecewise parse is tested against.
+    #[cfg(test)]
     pub(super) fn file(&mut self, pair: Pair<'_, Rule>) -> Vec<ast::TopItem> {
         let mut items = Vec::new();
         let mut children = Children::of(pair);
@@ -174,12 +185,13 @@ impl Builder {
     }
 
     // leading_item = { SOI ~ (use_item | component | model | enum_item) }
+    #[cfg(test)]
     pub(super) fn leading_item(&mut self, pair: Pair<'_, Rule>) -> Option<ast::TopItem> {
         let mut children = Children::of(pair);
         self.top_item(children.take("a top-level item"))
     }
 
-    fn top_item(&mut self, pair: Pair<'_, Rule>) -> Option<ast::TopItem> {
+    pub(super) fn top_item(&mut self, pair: Pair<'_, Rule>) -> Option<ast::TopItem> {
         match pair.as_rule() {
             // use_item = { kw_use ~ (string | path) ~ semi }
             Rule::use_item => {
@@ -287,12 +299,45 @@ impl Builder {
     fn items(&mut self, children: &mut Children<'_>) -> Vec<ast::Item> {
         let mut items = Vec::new();
         while let Some(item_pair) = children.next_if(Rule::item) {
-            let mut inner = Children::of(item_pair);
-            if let Some(item) = self.item(inner.take("an item")) {
-                items.push(item);
-            }
+            items.extend(self.block_item(item_pair));
         }
         items
+    }
+
+    /// One `item` pair.
+    pub(super) fn block_item(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Item> {
+        let mut inner = Children::of(pair);
+        self.item(inner.take("an item"))
+    }
+
+    // model_head = { SOI ~ kw_model ~ ident ~ lbrace }
+    /// The model's start in the file and its name.
+    pub(super) fn model_head(&mut self, pair: Pair<'_, Rule>) -> (usize, ast::Ident) {
+        let mut children = Children::of(pair);
+        let keyword = children.take("`model`");
+        let name = self.ident(&children.take("the model name"));
+        (self.base + keyword.as_span().start(), name)
+    }
+
+    // component_head = { SOI ~ kw_component ~ ident ~ lparen ~ component_params? ~ rparen ~ lbrace }
+    /// The component's start in the file, its name and its parameters (`None` when one of
+    /// them is unusable, which drops the component as a whole-file parse does).
+    pub(super) fn component_head(
+        &mut self,
+        pair: Pair<'_, Rule>,
+    ) -> (usize, ast::Ident, Option<Vec<ast::ComponentParam>>) {
+        let mut children = Children::of(pair);
+        let keyword = children.take("`component`");
+        let start = self.base + keyword.as_span().start();
+        let name = self.ident(&children.take("the component name"));
+        let mut params = Vec::new();
+        while let Some(param_pair) = children.next_if(Rule::component_param) {
+            match self.component_param(param_pair) {
+                Some(param) => params.push(param),
+                None => return (start, name, None),
+            }
+        }
+        (start, name, Some(params))
     }
 
     fn item(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Item> {

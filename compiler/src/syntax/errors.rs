@@ -85,7 +85,17 @@ pub(super) fn offset(error: &Error<Rule>) -> usize {
 }
 
 pub(super) fn from_pest(file: FileId, source: &str, error: &Error<Rule>) -> Diagnostic {
-    let offset = offset(error).min(source.len());
+    from_pest_at(file, source, 0, error)
+}
+
+/// [`from_pest`] for an error of parsing `source[base..]`.
+pub(super) fn from_pest_at(
+    file: FileId,
+    source: &str,
+    base: usize,
+    error: &Error<Rule>,
+) -> Diagnostic {
+    let offset = (base + offset(error)).min(source.len());
     let rest = source.get(offset..).unwrap_or_default();
     let found = Found::at(rest);
     let found_span = Span::new(file, offset, offset + found.len);
@@ -257,9 +267,15 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         | Rule::table_item
         | Rule::instance_item
         | Rule::simulation_item => (Category, "an item"),
-        Rule::use_item | Rule::component | Rule::model | Rule::file | Rule::leading_item => {
-            (Category, "`use`, `component` or `model`")
-        }
+        Rule::use_item
+        | Rule::component
+        | Rule::model
+        | Rule::file
+        | Rule::leading_item
+        | Rule::top_entry
+        | Rule::model_head
+        | Rule::component_head => (Category, "`use`, `component` or `model`"),
+        Rule::block_entry => (Category, "an item"),
         Rule::component_param => (Category, "a parameter"),
         Rule::table_kind => (Token, "`table`"),
         Rule::argument => (Category, "an argument"),

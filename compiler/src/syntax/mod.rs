@@ -19,6 +19,8 @@ mod parse;
 pub mod print;
 
 #[cfg(test)]
+mod pieces_tests;
+#[cfg(test)]
 mod tests;
 
 use crate::ast;

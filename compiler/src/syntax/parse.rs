@@ -1,10 +1,18 @@
 //! The pest parser and the two entry points built on it.
 //!
-//! A whole-file parse either succeeds, and the tree is built from it, or stops at the first
-//! syntax error. In that case the leading top-level items that do parse are parsed again one
-//! by one and returned, so that tools still see the part of the file before the mistake.
+//! A file is parsed in pieces: each top-level item, except that a model or a component is
+//! parsed as its head and then one item at a time. pest keeps two tokens of 40 bytes for every
+//! rule it matches until a parse ends, about a hundred times the text for expressions; pieces
+//! bound that by the largest item instead of the file (a 48 MB model needed 10 GB in one
+//! allocation as a single parse). Every piece starts where the last ended and the pieces'
+//! rules together accept exactly what the `file` rule does, so the tree and the diagnostics
+//! are those of a whole-file parse.
+//!
+//! Parsing stops at the first syntax error. The top-level items before it are returned, so
+//! that tools still see the part of the file before the mistake.
 
 use pest::Parser;
+use pest::iterators::Pair;
 use pest_derive::Parser;
 
 use super::brackets;
@@ -26,21 +34,182 @@ pub(super) fn parse_file(file: FileId, source: &str) -> (ast::File, Vec<Diagnost
     if let Some(diagnostic) = nesting_diagnostic(file, source) {
         return (empty, vec![diagnostic]);
     }
-    match EmtmParser::parse(Rule::file, source) {
-        Ok(mut pairs) => {
-            let mut builder = Builder::new(file, 0);
-            let items = match pairs.next() {
-                Some(file_pair) => builder.file(file_pair),
-                None => Vec::new(),
-            };
-            (ast::File { items }, builder.finish())
-        }
+    let mut pieces = Pieces {
+        source,
+        offset: 0,
+        builder: Builder::new(file, 0),
+        items: Vec::new(),
+    };
+    match pieces.parse() {
+        Ok(()) => (
+            ast::File {
+                items: pieces.items,
+            },
+            pieces.builder.finish(),
+        ),
         Err(error) => {
-            let syntax_error = errors::from_pest(file, source, &error);
-            let error_offset = errors::offset(&error);
-            let (items, mut diagnostics) = leading_items(file, source, error_offset);
+            let (base, error) = *error;
+            let syntax_error = errors::from_pest_at(file, source, base, &error);
+            let mut diagnostics = pieces.builder.finish();
             diagnostics.push(syntax_error);
-            (ast::File { items }, diagnostics)
+            (
+                ast::File {
+                    items: pieces.items,
+                },
+                diagnostics,
+            )
+        }
+    }
+}
+
+/// A pest error and the offset of the text it is about (boxed: pest's error is large).
+type PieceError = Box<(usize, pest::error::Error<Rule>)>;
+
+/// A file being parsed piece by piece.
+struct Pieces<'s> {
+    source: &'s str,
+    /// Where the next piece starts.
+    offset: usize,
+    builder: Builder,
+    /// The top-level items complete so far.
+    items: Vec<ast::TopItem>,
+}
+
+impl<'s> Pieces<'s> {
+    /// Parse up to the end or the first error. On an error, `items` and the builder's
+    /// diagnostics hold the top-level items before the one with the error.
+    fn parse(&mut self) -> Result<(), PieceError> {
+        loop {
+            let kept = self.builder.diagnostics.len();
+            let start = skip_trivia(self.source, self.offset);
+            let rest = &self.source[start..];
+            let item = if starts_with_word(rest, "model") {
+                self.model()
+            } else if starts_with_word(rest, "component") {
+                self.component()
+            } else {
+                let entry = self.piece(Rule::top_entry)?;
+                let end = self.builder.base() + entry.as_span().end();
+                let Some(item) = only_child(entry).filter(|c| c.as_rule() != Rule::EOI) else {
+                    return Ok(());
+                };
+                self.offset = end;
+                Ok(self.builder.top_item(item))
+            };
+            match item {
+                Ok(item) => self.items.extend(item),
+                Err(error) => {
+                    self.builder.diagnostics.truncate(kept);
+                    return Err(error);
+                }
+            }
+        }
+    }
+
+    fn model(&mut self) -> Result<Option<ast::TopItem>, PieceError> {
+        let head = self.piece(Rule::model_head)?;
+        let (start, name) = self.builder.model_head(head.clone());
+        self.offset = self.builder.base() + head.as_span().end();
+        let items = self.block(true)?;
+        let span = Span::new(self.builder.file, start, self.offset);
+        Ok(Some(ast::TopItem::Model(ast::Model { name, items, span })))
+    }
+
+    fn component(&mut self) -> Result<Option<ast::TopItem>, PieceError> {
+        let head = self.piece(Rule::component_head)?;
+        let (start, name, params) = self.builder.component_head(head.clone());
+        self.offset = self.builder.base() + head.as_span().end();
+        let items = self.block(params.is_some())?;
+        let span = Span::new(self.builder.file, start, self.offset);
+        Ok(params.map(|params| {
+            ast::TopItem::Component(ast::Component {
+                name,
+                params,
+                items,
+                span,
+            })
+        }))
+    }
+
+    /// The items of a block up to and including its `}`; built only if `build`.
+    fn block(&mut self, build: bool) -> Result<Vec<ast::Item>, PieceError> {
+        let mut items = Vec::new();
+        loop {
+            let entry = self.piece(Rule::block_entry)?;
+            self.offset = self.builder.base() + entry.as_span().end();
+            match only_child(entry) {
+                Some(child) if child.as_rule() == Rule::item => {
+                    if build {
+                        items.extend(self.builder.block_item(child));
+                    }
+                }
+                _ => return Ok(items),
+            }
+        }
+    }
+
+    /// Parse `rule` at the current offset; the builder is based there.
+    fn piece(&mut self, rule: Rule) -> Result<Pair<'s, Rule>, PieceError> {
+        let rest = &self.source[self.offset..];
+        let mut pairs = match EmtmParser::parse(rule, rest) {
+            Ok(pairs) => pairs,
+            Err(error) => return Err(self.piece_error(rule, rest, error)),
+        };
+        self.builder.rebase(self.offset);
+        match pairs.next() {
+            Some(pair) => Ok(pair),
+            None => panic!("invariant: a successful parse of {rule:?} yields its pair"),
+        }
+    }
+
+    /// The error of a piece as the whole-file parse reports it. pest reports a rule that fails
+    /// where it starts as itself rather than by what it tried inside; a piece's rule starts at
+    /// the piece, the whole-file parse's enclosing rule further back. So when a piece fails at
+    /// its very start, it is parsed again behind a space, which moves its start back by one.
+    /// At the start of the file the whole-file parse's rule starts there too: no retry.
+    fn piece_error(&self, rule: Rule, rest: &str, error: pest::error::Error<Rule>) -> PieceError {
+        if errors::offset(&error) != 0 || self.offset == 0 {
+            return Box::new((self.offset, error));
+        }
+        match EmtmParser::parse(rule, &format!(" {rest}")) {
+            Err(shifted) if errors::offset(&shifted) >= 1 => Box::new((self.offset - 1, shifted)),
+            _ => Box::new((self.offset, error)),
+        }
+    }
+}
+
+/// The one child of an entry rule's pair (`SOI` yields none).
+fn only_child(pair: Pair<'_, Rule>) -> Option<Pair<'_, Rule>> {
+    pair.into_inner().next()
+}
+
+/// Whether `text` starts with keyword `word` (not followed by a name character).
+fn starts_with_word(text: &str, word: &str) -> bool {
+    text.strip_prefix(word).is_some_and(|after| {
+        !after
+            .bytes()
+            .next()
+            .is_some_and(|b| b.is_ascii_alphanumeric() || b == b'_')
+    })
+}
+
+/// The offset after the whitespace and comments at `offset`, by the grammar's `WHITESPACE` and
+/// `COMMENT`; an unclosed `/*` is not skipped (it is an error the next piece reports).
+fn skip_trivia(source: &str, mut offset: usize) -> usize {
+    let bytes = source.as_bytes();
+    loop {
+        match bytes.get(offset..) {
+            Some([b' ' | b'\t' | b'\r' | b'\n', ..]) => offset += 1,
+            Some([b'/', b'/', ..]) => {
+                offset = source[offset..]
+                    .find('\n')
+                    .map_or(source.len(), |i| offset + i);
+            }
+            Some([b'/', b'*', ..]) => match source[offset + 2..].find("*/") {
+                Some(i) => offset += 2 + i + 2,
+                None => return offset,
+            },
+            _ => return offset,
         }
     }
 }
@@ -59,38 +228,7 @@ pub(super) fn parse_expression(file: FileId, source: &str) -> (Option<ast::Expr>
     }
 }
 
-/// Re-parse the top-level items that end before `error_offset`, one at a time.
-fn leading_items(
-    file: FileId,
-    source: &str,
-    error_offset: usize,
-) -> (Vec<ast::TopItem>, Vec<Diagnostic>) {
-    let mut items = Vec::new();
-    let mut diagnostics = Vec::new();
-    let mut offset = 0;
-    while offset < error_offset {
-        let Some(rest) = source.get(offset..) else {
-            break;
-        };
-        let Ok(mut pairs) = EmtmParser::parse(Rule::leading_item, rest) else {
-            break;
-        };
-        let Some(pair) = pairs.next() else {
-            break;
-        };
-        let end = offset + pair.as_span().end();
-        if end > error_offset || end == offset {
-            break;
-        }
-        let mut builder = Builder::new(file, offset);
-        items.extend(builder.leading_item(pair));
-        diagnostics.extend(builder.finish());
-        offset = end;
-    }
-    (items, diagnostics)
-}
-
-fn nesting_diagnostic(file: FileId, source: &str) -> Option<Diagnostic> {
+pub(super) fn nesting_diagnostic(file: FileId, source: &str) -> Option<Diagnostic> {
     let offset = brackets::first_too_deep(source, MAX_BRACKET_NESTING)?;
     let end = offset + 1;
     Some(

@@ -1,0 +1,147 @@
+//! The piecewise parse against the whole-file parse it replaces: the same tree and the same
+//! diagnostics, on every model file of the repository and on thousands of broken variants of
+//! them (truncations and seeded byte edits).
+//!
+//! The reference is the former implementation, kept here: one pest parse of the `file` rule;
+//! on an error, the top-level items ending before it re-parsed one at a time.
+
+use std::path::{Path, PathBuf};
+
+use pest::Parser;
+
+use super::build::Builder;
+use super::errors;
+use super::parse::{EmtmParser, Rule};
+use crate::ast;
+use crate::diag::{Diagnostic, FileId};
+
+const FILE: FileId = FileId(3);
+
+fn whole_file(source: &str) -> (ast::File, Vec<Diagnostic>) {
+    if let Some(diagnostic) = super::parse::nesting_diagnostic(FILE, source) {
+        return (ast::File { items: Vec::new() }, vec![diagnostic]);
+    }
+    match EmtmParser::parse(Rule::file, source) {
+        Ok(mut pairs) => {
+            let mut builder = Builder::new(FILE, 0);
+            let items = pairs
+                .next()
+                .map(|pair| builder.file(pair))
+                .unwrap_or_default();
+            (ast::File { items }, builder.finish())
+        }
+        Err(error) => {
+            let syntax_error = errors::from_pest(FILE, source, &error);
+            let error_offset = errors::offset(&error);
+            let mut items = Vec::new();
+            let mut diagnostics = Vec::new();
+            let mut offset = 0;
+            while offset < error_offset {
+                let Some(rest) = source.get(offset..) else {
+                    break;
+                };
+                let Ok(mut pairs) = EmtmParser::parse(Rule::leading_item, rest) else {
+                    break;
+                };
+                let Some(pair) = pairs.next() else {
+                    break;
+                };
+                let end = offset + pair.as_span().end();
+                if end > error_offset || end == offset {
+                    break;
+                }
+                let mut builder = Builder::new(FILE, offset);
+                items.extend(builder.leading_item(pair));
+                diagnostics.extend(builder.finish());
+                offset = end;
+            }
+            diagnostics.push(syntax_error);
+            (ast::File { items }, diagnostics)
+        }
+    }
+}
+
+fn model_files() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut files = Vec::new();
+    let mut pending = vec![
+        root.join("examples"),
+        root.join("tests"),
+        root.join("stdlib"),
+        root.join("compiler/src/resolve"),
+    ];
+    while let Some(dir) = pending.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                pending.push(path);
+            } else if path.extension().is_some_and(|e| e == "emtm") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+fn assert_same(source: &str, what: &str) {
+    let expected = whole_file(source);
+    let actual = super::parse(FILE, source);
+    assert!(
+        actual == expected,
+        "{what}: the piecewise parse differs\n--- source\n{source}\n--- whole file\n{expected:#?}\n--- pieces\n{actual:#?}"
+    );
+}
+
+#[test]
+fn every_model_file_parses_as_a_whole_file_does() {
+    let files = model_files();
+    assert!(files.len() > 250, "only {} model files found", files.len());
+    for path in &files {
+        let source = std::fs::read_to_string(path).expect("model file");
+        assert_same(&source, &path.display().to_string());
+    }
+}
+
+#[test]
+fn broken_variants_parse_as_a_whole_file_does() {
+    let files = model_files();
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut variants = 0;
+    for path in files.iter().step_by(2) {
+        let source = std::fs::read_to_string(path).expect("model file");
+        let what = path.display().to_string();
+        let boundaries: Vec<usize> = (0..=source.len())
+            .filter(|&i| source.is_char_boundary(i))
+            .collect();
+        for &end in boundaries.iter().step_by(boundaries.len() / 40 + 1) {
+            assert_same(&source[..end], &format!("{what} cut at {end}"));
+            variants += 1;
+        }
+        let mut bytes = source.into_bytes();
+        for _ in 0..60 {
+            let r = next();
+            let at = (r as usize) % bytes.len().max(1);
+            match r % 3 {
+                0 if !bytes.is_empty() => bytes[at] = b"{}();.:=\"/* x1"[(r >> 40) as usize % 14],
+                1 if !bytes.is_empty() => {
+                    bytes.remove(at);
+                }
+                _ => bytes.insert(at.min(bytes.len()), b"{}();,\"/*"[(r >> 40) as usize % 9]),
+            }
+            let text = String::from_utf8_lossy(&bytes).into_owned();
+            assert_same(&text, &format!("{what} edited"));
+            variants += 1;
+        }
+    }
+    assert!(variants > 10_000, "only {variants} variants");
+}
