@@ -27,28 +27,90 @@ pub fn read_root(path: &Path) -> Result<(SourceMap, FileId)> {
     Ok((sources, id))
 }
 
-/// Larger files are refused: no model is this big, and reading a device such as `/dev/zero`
-/// would otherwise not end before memory does.
+/// Larger files are refused unread: no model is this big.
 pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
 
-/// The text of a model file, without a leading UTF-8 byte-order mark.
-fn read_text(path: &Path) -> Result<String, String> {
+/// The text of a model file, without a leading UTF-8 byte-order mark. Only regular files are
+/// read (see [`open_regular`]). Shared by `emtm check`/`run`/`compile`, their `use` imports and
+/// the language server's imports.
+pub fn read_text(path: &Path) -> Result<String, String> {
     use std::io::Read as _;
     let cannot = |e: std::io::Error| format!("cannot read {}: {e}", path.display());
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .map_err(cannot)?
-        .take(MAX_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(cannot)?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(format!(
+    let too_large = || {
+        format!(
             "{} is larger than {} MiB: not a model file",
             path.display(),
             MAX_FILE_BYTES / (1024 * 1024)
-        ));
+        )
+    };
+    let file = open_regular(path)?;
+    if file.metadata().map_err(cannot)?.len() > MAX_FILE_BYTES {
+        return Err(too_large());
+    }
+    // The file may grow while it is read: the cap holds for what is read, too.
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large());
     }
     decode(&path.display().to_string(), bytes)
+}
+
+/// `path` opened for reading if it is a regular file. A named pipe, a device (`/dev/stdin`,
+/// `/dev/zero`), a socket or a directory is refused, and without waiting: opening a pipe
+/// blocks until someone writes to it, and reading a terminal until someone types. The kind is
+/// checked before opening and, against a file swapped in between, again on the opened handle,
+/// which on Unix is opened non-blocking so that even the swap cannot stall.
+pub fn open_regular(path: &Path) -> Result<std::fs::File, String> {
+    let cannot = |e: std::io::Error| format!("cannot read {}: {e}", path.display());
+    let refuse = |metadata: &std::fs::Metadata| {
+        format!(
+            "cannot read {}: it is {}, not a regular file",
+            path.display(),
+            file_kind(metadata)
+        )
+    };
+    let metadata = std::fs::metadata(path).map_err(cannot)?;
+    if !metadata.is_file() {
+        return Err(refuse(&metadata));
+    }
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt as _;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path).map_err(cannot)?;
+    let metadata = file.metadata().map_err(cannot)?;
+    if !metadata.is_file() {
+        return Err(refuse(&metadata));
+    }
+    Ok(file)
+}
+
+/// What a file that is not a regular file is, for a message.
+fn file_kind(metadata: &std::fs::Metadata) -> &'static str {
+    let kind = metadata.file_type();
+    if kind.is_dir() {
+        return "a directory";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if kind.is_fifo() {
+            return "a named pipe (FIFO)";
+        }
+        if kind.is_char_device() || kind.is_block_device() {
+            return "a device";
+        }
+        if kind.is_socket() {
+            return "a socket";
+        }
+    }
+    "a special file"
 }
 
 /// `bytes` as UTF-8 text, a leading byte-order mark dropped. Not UTF-8 is an error naming the

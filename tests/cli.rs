@@ -766,11 +766,26 @@ fn the_output_may_not_overwrite_the_model_file() {
 }
 
 #[test]
+fn a_file_over_the_size_limit_is_refused_unread() {
+    // Sparse: 65 MiB long, nothing on disk.
+    let model = scratch("huge.emtm");
+    let file = std::fs::File::create(&model).expect("create");
+    file.set_len(65 << 20).expect("set length");
+    let out = emtm(&["check", model.to_str().expect("path")]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("is larger than 64 MiB"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
 fn a_device_that_never_ends_is_refused_not_read_into_memory() {
     let out = emtm(&["check", "/dev/zero"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(
-        String::from_utf8_lossy(&out.stderr).contains("is larger than 64 MiB"),
+        String::from_utf8_lossy(&out.stderr).contains("is a device, not a regular file"),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );

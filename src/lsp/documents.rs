@@ -94,8 +94,6 @@ impl FileLoader for OverlayLoader<'_> {
         if let Some(document) = self.documents.by_path(&full) {
             return Ok((name, document.text.clone()));
         }
-        std::fs::read_to_string(&full)
-            .map(|text| (name, text.trim_start_matches('\u{feff}').to_owned()))
-            .map_err(|e| format!("cannot read {}: {e}", full.display()))
+        crate::load::read_text(&full).map(|text| (name, text))
     }
 }

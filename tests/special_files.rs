@@ -1,0 +1,151 @@
+//! `emtm check` on files that are not regular files: a named pipe, a directory, a device. Each
+//! is refused at once with a message naming what it is, as the root file (exit 2) and through
+//! `use` (the diagnostic `unreadable-import` at the import, exit 1). Opening a named pipe
+//! blocks until a writer comes, so every run here has a deadline: a regression fails the test
+//! instead of hanging it.
+
+#![cfg(unix)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const DEADLINE: Duration = Duration::from_secs(30);
+
+fn scratch_dir(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("emtm-special-files-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn mkfifo(path: &Path) {
+    let status = Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .expect("run mkfifo");
+    assert!(status.success(), "mkfifo {}", path.display());
+}
+
+/// `emtm check FILE`, killed (and the test failed) if it has not ended by the deadline.
+fn check_with_deadline(file: &Path) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_emtm"))
+        .arg("check")
+        .arg(file)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run emtm");
+    let start = Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if start.elapsed() > DEADLINE {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!(
+                "`emtm check {}` still runs after {DEADLINE:?}",
+                file.display()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// `model.emtm` importing `target` at line 1, column 5; the check's output.
+fn check_importer(dir: &Path, target: &str) -> Output {
+    let model = dir.join("model.emtm");
+    std::fs::write(
+        &model,
+        format!("use \"{target}\";\nmodel M {{ state x = 1; der(x) = -x / 1 s; }}\n"),
+    )
+    .expect("model");
+    check_with_deadline(&model)
+}
+
+#[test]
+fn a_named_pipe_is_refused_at_once() {
+    let dir = scratch_dir("fifo");
+    let pipe = dir.join("parts.emtm");
+    mkfifo(&pipe);
+
+    let output = check_with_deadline(&pipe);
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("is a named pipe (FIFO), not a regular file"),
+        "{}",
+        stderr(&output)
+    );
+
+    let output = check_importer(&dir, "parts.emtm");
+    assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+    let text = stderr(&output);
+    assert!(text.contains("unreadable-import"), "{text}");
+    assert!(text.contains("named pipe (FIFO)"), "{text}");
+    // The label sits at the import's path, line 1 from column 5.
+    assert!(text.contains("model.emtm:1:5"), "{text}");
+}
+
+#[test]
+fn a_directory_is_refused() {
+    let dir = scratch_dir("dir");
+    std::fs::create_dir_all(dir.join("parts.emtm")).expect("a directory");
+
+    let output = check_with_deadline(&dir.join("parts.emtm"));
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("is a directory, not a regular file"),
+        "{}",
+        stderr(&output)
+    );
+
+    let output = check_importer(&dir, "parts.emtm");
+    assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+    let text = stderr(&output);
+    assert!(
+        text.contains("unreadable-import") && text.contains("a directory"),
+        "{text}"
+    );
+}
+
+#[test]
+fn standard_input_as_an_import_is_refused() {
+    // `/dev/stdin` is whatever the process reads from: here a pipe nobody writes to, which a
+    // reader would wait on for good.
+    let dir = scratch_dir("stdin");
+    let model = dir.join("model.emtm");
+    std::fs::write(
+        &model,
+        "use \"/dev/stdin\";\nmodel M { state x = 1; der(x) = -x / 1 s; }\n",
+    )
+    .expect("model");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_emtm"))
+        .arg("check")
+        .arg(&model)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run emtm");
+    let start = Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if start.elapsed() > DEADLINE {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("`emtm check` on `use \"/dev/stdin\"` still runs after {DEADLINE:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let output = child.wait_with_output().expect("output");
+    assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("not a regular file"),
+        "{}",
+        stderr(&output)
+    );
+}
