@@ -87,6 +87,29 @@ impl Client {
         self.stdin.flush().expect("flush");
     }
 
+    /// Write `bytes` as they are: frames, broken frames, anything.
+    fn send_raw(&mut self, bytes: &[u8]) {
+        self.stdin.write_all(bytes).expect("write");
+        self.stdin.flush().expect("flush");
+    }
+
+    /// A body in a correct frame.
+    fn send_body(&mut self, body: &[u8]) {
+        let mut frame = format!("Content-Length: {}\r\n\r\n", body.len()).into_bytes();
+        frame.extend_from_slice(body);
+        self.send_raw(&frame);
+    }
+
+    /// The next response (a message with an id and no method); notifications are dropped.
+    fn response(&mut self) -> Value {
+        loop {
+            let message = self.messages.recv_timeout(PATIENCE).expect("a response");
+            if message.get("method").is_none() && message.get("id").is_some() {
+                return message;
+            }
+        }
+    }
+
     fn notify(&mut self, method: &str, params: Value) {
         self.send(json!({ "jsonrpc": "2.0", "method": method, "params": params }));
     }
@@ -151,6 +174,14 @@ impl Client {
         self.notify("exit", Value::Null);
         let status = self.child.wait().expect("exit");
         assert!(status.success(), "the server exited with {status}");
+    }
+}
+
+/// A test that fails mid-session leaves no server behind.
+impl Drop for Client {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
     }
 }
 
@@ -302,6 +333,145 @@ fn truncated_and_garbage_edits_never_end_the_session() {
     client.change(URI, version + 1, &example);
     let diagnostics = client.diagnostics(URI, version + 1);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    client.shut_down();
+}
+
+/// The error code of the next response, and its id.
+fn error_of(client: &mut Client) -> (Value, Option<i64>) {
+    let response = client.response();
+    (response["id"].clone(), response["error"]["code"].as_i64())
+}
+
+/// Every kind of malformed input in one session: bad JSON, JSON that is no message, bytes that
+/// are not UTF-8, broken and hostile headers, a second `initialize`. Each is answered with the
+/// error JSON-RPC prescribes or skipped, and afterwards a valid request is answered.
+#[test]
+fn malformed_messages_never_end_the_session() {
+    let mut client = Client::start();
+    client.open(URI, FIXED);
+    let parse_error = Some(-32700);
+    let invalid_request = Some(-32600);
+
+    client.send_body(br#"{"jsonrpc": "2.0", "id": 1, "#);
+    assert_eq!(error_of(&mut client), (Value::Null, parse_error));
+    client.send_body(b"\xff\xfe{}");
+    assert_eq!(error_of(&mut client), (Value::Null, parse_error));
+    client.send_body(b"[]");
+    assert_eq!(error_of(&mut client), (Value::Null, invalid_request));
+    client.send_body(b"null");
+    assert_eq!(error_of(&mut client), (Value::Null, invalid_request));
+    client.send_body(br#"{"jsonrpc":"2.0","id":70,"method":5}"#);
+    assert_eq!(error_of(&mut client), (json!(70), invalid_request));
+    client.send_body(br#"{"jsonrpc":"2.0","id":71,"method":"textDocument/hover","params":3}"#);
+    assert_eq!(error_of(&mut client), (json!(71), invalid_request));
+    client.send_body(br#"{"jsonrpc":"2.0","id":72,"method":"textDocument/hover","params":{}}"#);
+    assert_eq!(error_of(&mut client), (json!(72), Some(-32602)));
+
+    // Frames that cannot be read are skipped, up to the next `Content-Length:`.
+    client.send_raw(b"not a header\r\n\r\n{}");
+    client.send_raw(b"Content-Length: 12abc\r\n\r\n{}");
+    client.send_raw(b"Content-Type: application/json\r\n\r\n{}");
+    client.send_raw(b"Content-Length: -5\r\n\r\n");
+    client.send_raw(&[b'x'; 10_000]);
+    // Past the limit: refused unread, not allocated.
+    client.send_raw(b"Content-Length: 99999999999999\r\n\r\n{\"id\":");
+
+    client.next_id += 1;
+    let id = client.next_id;
+    client.send(json!({
+        "jsonrpc": "2.0", "id": id, "method": "initialize",
+        "params": { "processId": null, "rootUri": null, "capabilities": {} },
+    }));
+    assert_eq!(error_of(&mut client), (json!(id), invalid_request));
+
+    let (line, column) = position(FIXED, "gap;", 1);
+    let hover = client.at("textDocument/hover", URI, line, column);
+    let text = hover["contents"]["value"].as_str().unwrap_or("");
+    assert!(text.contains("param gap: µm = 40 µm"), "{hover}");
+    client.shut_down();
+}
+
+/// The check of a large model runs beside the request loop: a hover in another document is
+/// answered before the large one's diagnostics arrive. The model's check takes seconds, the
+/// hover milliseconds; a server that checked on its request loop would answer only after
+/// publishing the large model's diagnostics.
+#[test]
+fn a_hover_is_answered_while_a_large_model_is_checked() {
+    let big_uri = "file:///nonexistent/emtm-lsp-test/big.emtm";
+    let mut big = String::from("model Big {\n");
+    for i in 0..40_000 {
+        big.push_str(&format!(
+            "    param p{i}: kg = {i}.5 kg;\n    let x{i}: kg = p{i} * 2 + 1 kg;\n"
+        ));
+    }
+    big.push_str("    state y = 0;\n    der(y) = 1 / 1 s;\n}\n");
+    let mut client = Client::start();
+    client.open(big_uri, &big);
+    // Past the quiet period, so that the large model's check has begun.
+    std::thread::sleep(Duration::from_millis(600));
+    client.open(URI, FIXED);
+    let (line, column) = position(FIXED, "gap;", 1);
+    client.next_id += 1;
+    let id = client.next_id;
+    client.send(json!({
+        "jsonrpc": "2.0", "id": id, "method": "textDocument/hover",
+        "params": { "textDocument": { "uri": URI }, "position": { "line": line, "character": column } },
+    }));
+    loop {
+        let message = client.messages.recv_timeout(PATIENCE).expect("the hover");
+        assert!(
+            !(message["method"] == "textDocument/publishDiagnostics"
+                && message["params"]["uri"] == big_uri),
+            "the large model's diagnostics came before the hover"
+        );
+        if message["id"] == json!(id) {
+            let text = message["result"]["contents"]["value"]
+                .as_str()
+                .unwrap_or("");
+            assert!(text.contains("param gap"), "{message}");
+            break;
+        }
+    }
+    let diagnostics = client.diagnostics(big_uri, 1);
+    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    client.shut_down();
+}
+
+/// `use` of a named pipe: a diagnostic at the import, at once. Opening a pipe for reading
+/// waits for a writer, which never comes here; the test's patience ends a regression.
+#[cfg(unix)]
+#[test]
+fn an_import_of_a_named_pipe_is_reported_not_waited_for() {
+    let dir = std::env::temp_dir().join(format!("emtm-lsp-fifo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let status = std::process::Command::new("mkfifo")
+        .arg(dir.join("parts.emtm"))
+        .status()
+        .expect("mkfifo");
+    assert!(status.success());
+    let uri = format!("file://{}/model.emtm", dir.display());
+    let text = "use \"parts.emtm\";\nmodel M { state x = 1; der(x) = -x / 1 s; }\n";
+    let mut client = Client::start();
+    client.open(&uri, text);
+    let diagnostics = client.diagnostics(&uri, 1);
+    let import = diagnostics
+        .iter()
+        .find(|d| d["code"] == "unreadable-import")
+        .unwrap_or_else(|| panic!("no unreadable-import in {diagnostics:?}"));
+    assert_eq!(
+        import["range"]["start"],
+        json!({ "line": 0, "character": 4 }),
+        "{import}"
+    );
+    assert!(
+        import["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("named pipe")),
+        "{import}"
+    );
+    // Hover reads the imports too.
+    client.at("textDocument/hover", &uri, 1, 6);
     client.shut_down();
 }
 

@@ -21,8 +21,9 @@ pub fn source_name(uri: &Uri) -> String {
     }
 }
 
-/// The diagnostics of document `uri` with text `text`.
-pub fn check(uri: &Uri, text: &str, documents: &Documents) -> Vec<Diagnostic> {
+/// The diagnostics of document `uri` with text `text`, and the names of the local files the
+/// check read (the document's own among them), so that an edit of one of them re-checks it.
+pub fn check(uri: &Uri, text: &str, documents: &Documents) -> (Vec<Diagnostic>, Vec<String>) {
     let mut sources = SourceMap::default();
     let root = sources.add(source_name(uri), text);
     let options = CompileOptions {
@@ -41,19 +42,38 @@ pub fn check(uri: &Uri, text: &str, documents: &Documents) -> Vec<Diagnostic> {
         &mut diags,
         &mut Timings::default(),
     );
+    // Line starts of every file, once: finding a line by scanning the text from its start, for
+    // each of thousands of diagnostics in a large file, would cost more than the check.
+    let indexes: Vec<LineIndex> = sources
+        .files()
+        .map(|(_, file)| LineIndex::new(&file.text))
+        .collect();
     let mut converter = Converter {
         sources: &sources,
         root,
         root_uri: uri,
-        indexes: Vec::new(),
+        indexes: &indexes,
     };
-    let line_of = |span: Span| line_col(&sources, span).0;
-    diag::in_source_order(&diags.items, line_of)
+    let line_of = |span: Span| match indexes.get(span.file.0 as usize) {
+        Some(index) => {
+            index
+                .position(&sources.get(span.file).text, span.start as usize)
+                .line
+        }
+        None => 0,
+    } as usize;
+    let diagnostics = diag::in_source_order(&diags.items, line_of)
         .into_iter()
         // A file of components alone is a library, not a mistake, in an editor.
         .filter(|d| d.code != "no-model")
         .map(|d| converter.diagnostic(d))
-        .collect()
+        .collect();
+    let reads = sources
+        .files()
+        .map(|(_, file)| file.name.clone())
+        .filter(|name| !name.starts_with('<'))
+        .collect();
+    (diagnostics, reads)
 }
 
 /// One-based line and column of a span's start; an offset off a character boundary or past
@@ -71,19 +91,15 @@ struct Converter<'a> {
     sources: &'a SourceMap,
     root: FileId,
     root_uri: &'a Uri,
-    indexes: Vec<(FileId, LineIndex)>,
+    /// Line starts by file id.
+    indexes: &'a [LineIndex],
 }
 
 impl Converter<'_> {
+    /// `span` must lie in a known file (see [`Converter::known`]).
     fn range(&mut self, span: Span) -> Range {
         let text = &self.sources.get(span.file).text;
-        let index = match self.indexes.iter().position(|(f, _)| *f == span.file) {
-            Some(i) => &self.indexes[i].1,
-            None => {
-                self.indexes.push((span.file, LineIndex::new(text)));
-                &self.indexes[self.indexes.len() - 1].1
-            }
-        };
+        let index = &self.indexes[span.file.0 as usize];
         let position = |offset: u32| {
             let p = index.position(text, offset as usize);
             Position::new(p.line, p.character)

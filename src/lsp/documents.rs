@@ -1,7 +1,11 @@
 //! The open documents: the latest text of each, nothing older.
+//!
+//! Each document is shared behind an [`Arc`], so that a check running in the background holds
+//! a snapshot of every open text (a map of pointers, cheap to take) while edits go on.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use emtm_compiler::ide::lines::{LineIndex, Position};
 use emtm_compiler::resolve::FileLoader;
@@ -9,6 +13,7 @@ use lsp_types::{TextDocumentContentChangeEvent, Uri};
 
 use super::uri;
 
+#[derive(Clone)]
 pub struct Document {
     pub text: String,
     pub version: i32,
@@ -16,9 +21,9 @@ pub struct Document {
     pub path: Option<PathBuf>,
 }
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Documents {
-    open: HashMap<Uri, Document>,
+    open: HashMap<Uri, Arc<Document>>,
 }
 
 impl Documents {
@@ -26,11 +31,11 @@ impl Documents {
         let path = uri::to_path(&uri).map(|p| uri::normalize(&p));
         self.open.insert(
             uri,
-            Document {
+            Arc::new(Document {
                 text,
                 version,
                 path,
-            },
+            }),
         );
     }
 
@@ -42,13 +47,21 @@ impl Documents {
         version: i32,
         changes: Vec<TextDocumentContentChangeEvent>,
     ) {
-        let Some(document) = self.open.get_mut(uri) else {
+        let Some(shared) = self.open.get_mut(uri) else {
             return;
         };
         for change in changes {
             match change.range {
-                None => document.text = change.text,
+                // A new text: the old one is left to any snapshot that still reads it.
+                None => {
+                    *shared = Arc::new(Document {
+                        text: change.text,
+                        version,
+                        path: shared.path.clone(),
+                    });
+                }
                 Some(range) => {
+                    let document = Arc::make_mut(shared);
                     let index = LineIndex::new(&document.text);
                     let position = |p: lsp_types::Position| Position {
                         line: p.line,
@@ -60,7 +73,9 @@ impl Documents {
                 }
             }
         }
-        document.version = version;
+        if shared.version != version {
+            Arc::make_mut(shared).version = version;
+        }
     }
 
     pub fn close(&mut self, uri: &Uri) {
@@ -68,7 +83,7 @@ impl Documents {
     }
 
     pub fn get(&self, uri: &Uri) -> Option<&Document> {
-        self.open.get(uri)
+        self.open.get(uri).map(Arc::as_ref)
     }
 
     pub fn uris(&self) -> Vec<Uri> {
@@ -76,7 +91,10 @@ impl Documents {
     }
 
     fn by_path(&self, path: &Path) -> Option<&Document> {
-        self.open.values().find(|d| d.path.as_deref() == Some(path))
+        self.open
+            .values()
+            .map(Arc::as_ref)
+            .find(|d| d.path.as_deref() == Some(path))
     }
 }
 

@@ -1,45 +1,110 @@
 //! `emtm lsp`: the language server, over standard input and output.
 //!
-//! The loop reads messages in order. Edits only record the new text and schedule a check;
-//! checks run once no edit has arrived for [`DEBOUNCE`], on the latest text only, so a burst
-//! of keystrokes costs one compile. Requests are answered at once from the current text.
-//! Every handler runs under `catch_unwind`: a bug answers one request with an error, it does
-//! not end the session. Files: `documents` (open texts, imports through them), `check`
-//! (diagnostics from the pipeline), `handlers` (the requests), `uri` (paths and the stdlib).
+//! Three threads besides the request loop. A reader frames standard input and decodes each
+//! body (`framing`, `protocol`); a writer frames whatever any thread sends (`outbox`); a checker
+//! compiles documents in the background (`checker`). The loop itself only keeps the open texts,
+//! answers requests from them at once, and schedules checks: once no edit has arrived for
+//! [`DEBOUNCE`], the latest text of a document is handed to the checker, so a burst of
+//! keystrokes costs one compile and a large model being checked never delays an answer.
+//!
+//! Nothing the editor sends ends the session but `exit` or the end of the input. Bad framing is
+//! logged and skipped, bad JSON answered with a parse error, a message that is not a request an
+//! invalid-request error, a second `initialize` too; every handler runs under `catch_unwind`,
+//! so a bug answers one request with an error. Files: `documents` (open texts, imports through
+//! them), `check` (diagnostics from the pipeline), `handlers` and `requests` (the requests),
+//! `uri` (paths and the stdlib).
 
 mod check;
+mod checker;
 mod documents;
+mod framing;
 mod handlers;
+mod outbox;
+mod protocol;
+mod requests;
 mod uri;
 
 use std::collections::HashMap;
+use std::io::BufReader;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::process::ExitCode;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, sync_channel};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, Result};
-use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
 use lsp_types::notification::{
     DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _,
-    PublishDiagnostics,
-};
-use lsp_types::request::{
-    Completion, DocumentSymbolRequest, GotoDefinition, HoverRequest, References, Request as _,
 };
 use lsp_types::{
-    CompletionOptions, CompletionResponse, DocumentSymbolResponse, GotoDefinitionResponse,
-    HoverProviderCapability, OneOf, PublishDiagnosticsParams, ServerCapabilities,
+    CompletionOptions, HoverProviderCapability, OneOf, ServerCapabilities,
     TextDocumentSyncCapability, TextDocumentSyncKind, Uri,
 };
+use serde_json::Value;
 
+use checker::{Checker, Job};
 use documents::Documents;
-use handlers::Context;
+use framing::{Frame, FrameReader};
+use outbox::Outbox;
+use protocol::{Incoming, code};
 
 /// How long the text must stay unchanged before it is checked.
 const DEBOUNCE: Duration = Duration::from_millis(150);
 
+/// Decoded messages waiting for the loop. Few: a client that writes faster than the server
+/// reads is held back by the pipe, not buffered here (a message may be up to 64 MiB).
+const READ_AHEAD: usize = 4;
+
 pub fn run() -> Result<ExitCode> {
-    let (connection, io_threads) = Connection::stdio();
+    let initialize_result = initialize_result()?;
+    let (outbox, writer) = outbox::start();
+    let (events, incoming) = sync_channel(READ_AHEAD);
+    std::thread::Builder::new()
+        .name("emtm-lsp-read".to_owned())
+        .spawn(move || read_all(&events))
+        .context("cannot start the reader thread")?;
+    let mut server = Server {
+        outbox: outbox.clone(),
+        documents: Documents::default(),
+        due: HashMap::new(),
+        checker: Checker::start(outbox.clone()),
+        phase: Phase::Starting,
+        initialize_result,
+    };
+    let code = server.serve(&incoming);
+    // Stops the checker; a check still running is abandoned with the process.
+    drop(server);
+    writer.finish(&outbox);
+    Ok(code)
+}
+
+/// What the reader hands the loop.
+enum Event {
+    Message(Incoming),
+    Skipped(String),
+    TooLarge(u64),
+    /// The input ended, or could not be read (why).
+    Ended(Option<String>),
+}
+
+fn read_all(events: &SyncSender<Event>) {
+    let stdin = std::io::stdin();
+    let mut reader = FrameReader::new(BufReader::with_capacity(1 << 16, stdin.lock()));
+    loop {
+        let event = match reader.next_frame() {
+            Ok(Some(Frame::Body(body))) => Event::Message(protocol::classify(&body)),
+            Ok(Some(Frame::Skipped(why))) => Event::Skipped(why),
+            Ok(Some(Frame::TooLarge(length))) => Event::TooLarge(length),
+            Ok(None) => Event::Ended(None),
+            Err(e) => Event::Ended(Some(e.to_string())),
+        };
+        let ended = matches!(event, Event::Ended(_));
+        if events.send(event).is_err() || ended {
+            return;
+        }
+    }
+}
+
+fn initialize_result() -> Result<Value> {
     let capabilities = ServerCapabilities {
         text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
         hover_provider: Some(HoverProviderCapability::Simple(true)),
@@ -53,165 +118,219 @@ pub fn run() -> Result<ExitCode> {
         ..ServerCapabilities::default()
     };
     let capabilities = serde_json::to_value(capabilities).context("server capabilities")?;
-    let result = serde_json::json!({
+    Ok(serde_json::json!({
         "capabilities": capabilities,
         "serverInfo": { "name": "emtm", "version": env!("CARGO_PKG_VERSION") },
-    });
-    let initialized = connection
-        .initialize_start()
-        .and_then(|(id, _params)| connection.initialize_finish(id, result));
-    if let Err(e) = initialized {
-        if e.channel_is_disconnected() {
-            drop(connection);
-            io_threads.join()?;
-            return Ok(ExitCode::SUCCESS);
-        }
-        return Err(anyhow::anyhow!("{e}"));
-    }
-    let mut server = Server {
-        connection: &connection,
-        documents: Documents::default(),
-        due: HashMap::new(),
-    };
-    let clean_exit = server.main_loop();
-    drop(server);
-    drop(connection);
-    io_threads.join()?;
-    Ok(if clean_exit {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    }))
 }
 
-struct Server<'c> {
-    connection: &'c Connection,
+/// Where the session is in the protocol's lifecycle.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// Before `initialize`.
+    Starting,
+    Running,
+    /// After `shutdown`: only `exit` is expected.
+    ShutDown,
+}
+
+struct Server {
+    outbox: Outbox,
     documents: Documents,
     /// Documents to check, with when.
     due: HashMap<Uri, Instant>,
+    checker: Checker,
+    phase: Phase,
+    initialize_result: Value,
 }
 
-impl Server<'_> {
-    /// Serve until `exit`; whether `shutdown` came first.
-    fn main_loop(&mut self) -> bool {
-        let mut shut_down = false;
+impl Server {
+    /// Serve until `exit` or the end of the input; the exit code.
+    fn serve(&mut self, incoming: &Receiver<Event>) -> ExitCode {
         loop {
-            let next = self.due.values().min().copied();
-            let message = match next {
-                None => match self.connection.receiver.recv() {
-                    Ok(message) => Some(message),
-                    Err(_) => return shut_down,
-                },
-                Some(when) => {
-                    let wait = when.saturating_duration_since(Instant::now());
-                    match self.connection.receiver.recv_timeout(wait) {
-                        Ok(message) => Some(message),
-                        Err(e) if e.is_timeout() => None,
-                        Err(_) => return shut_down,
+            let event = match self.due.values().min() {
+                None => incoming.recv().unwrap_or(Event::Ended(None)),
+                Some(&when) => {
+                    match incoming.recv_timeout(when.saturating_duration_since(Instant::now())) {
+                        Ok(event) => event,
+                        Err(RecvTimeoutError::Timeout) => {
+                            self.check_due();
+                            continue;
+                        }
+                        Err(RecvTimeoutError::Disconnected) => Event::Ended(None),
                     }
                 }
             };
-            match message {
-                Some(Message::Request(request)) => {
-                    if request.method == "shutdown" {
-                        shut_down = true;
-                        self.respond(Response::new_ok(request.id, serde_json::Value::Null));
-                        continue;
-                    }
-                    let response = self.request(request);
-                    self.respond(response);
+            match event {
+                Event::Message(Incoming::Request { id, method, params }) => {
+                    self.request(id, &method, params);
                 }
-                Some(Message::Notification(notification)) => {
-                    if notification.method == "exit" {
-                        return shut_down;
+                Event::Message(Incoming::Notification { method, params }) => {
+                    if method == "exit" {
+                        return self.exit_code();
                     }
-                    self.notification(notification);
+                    if self.phase == Phase::Running {
+                        self.notification(&method, params);
+                    }
                 }
-                Some(Message::Response(_)) => {}
-                None => {}
+                Event::Message(Incoming::Response) => {}
+                Event::Message(Incoming::Invalid { id, code, message }) => {
+                    self.outbox
+                        .log(&format!("answered a malformed message: {message}"));
+                    self.outbox.send(protocol::error(id, code, message));
+                }
+                Event::Skipped(why) => {
+                    self.outbox.log(&format!("skipped unreadable input: {why}"));
+                }
+                Event::TooLarge(length) => {
+                    self.outbox.show(&format!(
+                        "ignored a message of {length} bytes: messages are limited to {} MiB",
+                        framing::MAX_BODY >> 20
+                    ));
+                }
+                Event::Ended(error) => {
+                    if let Some(error) = error {
+                        eprintln!("emtm lsp: cannot read standard input: {error}");
+                    }
+                    // The editor has gone; before `initialize` it was only probing.
+                    return match self.phase {
+                        Phase::Starting => ExitCode::SUCCESS,
+                        _ => self.exit_code(),
+                    };
+                }
             }
             self.check_due();
         }
     }
 
-    fn respond(&self, response: Response) {
-        // The client is gone if this fails; the loop ends when the channel reports it.
-        let _ = self.connection.sender.send(Message::Response(response));
-    }
-
-    fn request(&mut self, request: Request) -> Response {
-        let id = request.id.clone();
-        let method = request.method.clone();
-        let documents = &self.documents;
-        let answered = catch_unwind(AssertUnwindSafe(|| answer(documents, request)));
-        match answered {
-            Ok(Ok(response)) => response,
-            Ok(Err(message)) => Response::new_err(id, ErrorCode::InvalidParams as i32, message),
-            Err(_) => Response::new_err(
-                id,
-                ErrorCode::InternalError as i32,
-                format!("internal error while answering {method}"),
-            ),
+    /// 0 after `shutdown`, 1 otherwise, as the protocol asks.
+    fn exit_code(&self) -> ExitCode {
+        if self.phase == Phase::ShutDown {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
         }
     }
 
-    fn notification(&mut self, notification: Notification) {
-        let method = notification.method.as_str();
-        let params = notification.params;
+    fn request(&mut self, id: Value, method: &str, params: Value) {
+        let reply = match (self.phase, method) {
+            (Phase::Starting, "initialize") => {
+                self.phase = Phase::Running;
+                Ok(self.initialize_result.clone())
+            }
+            (Phase::Starting, _) => Err((
+                code::SERVER_NOT_INITIALIZED,
+                format!("`{method}` before `initialize`"),
+            )),
+            (Phase::Running, "initialize") => Err((
+                code::INVALID_REQUEST,
+                "the server is already initialized".to_owned(),
+            )),
+            (Phase::Running, "shutdown") => {
+                self.phase = Phase::ShutDown;
+                Ok(Value::Null)
+            }
+            (Phase::Running, _) => {
+                let documents = &self.documents;
+                catch_unwind(AssertUnwindSafe(|| {
+                    requests::answer(documents, method, params)
+                }))
+                .unwrap_or_else(|_| {
+                    Err((
+                        code::INTERNAL_ERROR,
+                        format!("internal error while answering {method}"),
+                    ))
+                })
+            }
+            (Phase::ShutDown, _) => Err((
+                code::INVALID_REQUEST,
+                format!("`{method}` after `shutdown`: only `exit` is accepted"),
+            )),
+        };
+        self.outbox.send(match reply {
+            Ok(result) => protocol::result(id, result),
+            Err((code, message)) => protocol::error(id, code, message),
+        });
+    }
+
+    fn notification(&mut self, method: &str, params: Value) {
         match method {
             DidOpenTextDocument::METHOD => {
-                if let Ok(p) =
-                    serde_json::from_value::<lsp_types::DidOpenTextDocumentParams>(params)
-                {
-                    let uri = p.text_document.uri;
-                    self.documents
-                        .open(uri.clone(), p.text_document.text, p.text_document.version);
-                    self.schedule(&uri);
-                }
+                let Some(p) = self.params::<lsp_types::DidOpenTextDocumentParams>(method, params)
+                else {
+                    return;
+                };
+                let uri = p.text_document.uri;
+                self.documents
+                    .open(uri.clone(), p.text_document.text, p.text_document.version);
+                self.checker.touch(&uri);
+                // Opening shows what is on disk, which the files importing it read already.
+                self.schedule(&uri, false);
             }
             DidChangeTextDocument::METHOD => {
-                if let Ok(p) =
-                    serde_json::from_value::<lsp_types::DidChangeTextDocumentParams>(params)
-                {
-                    let uri = p.text_document.uri;
-                    let version = p.text_document.version;
-                    let changes = p.content_changes;
-                    let documents = &mut self.documents;
-                    let applied = catch_unwind(AssertUnwindSafe(|| {
-                        documents.change(&uri, version, changes)
-                    }));
-                    if applied.is_err() {
-                        // A document we could not follow is dropped rather than kept wrong.
-                        self.documents.close(&uri);
-                        return;
-                    }
-                    self.schedule(&uri);
+                let Some(p) = self.params::<lsp_types::DidChangeTextDocumentParams>(method, params)
+                else {
+                    return;
+                };
+                let uri = p.text_document.uri;
+                let version = p.text_document.version;
+                let changes = p.content_changes;
+                let documents = &mut self.documents;
+                let applied = catch_unwind(AssertUnwindSafe(|| {
+                    documents.change(&uri, version, changes)
+                }));
+                if applied.is_err() {
+                    // A document we could not follow is dropped rather than kept wrong.
+                    self.close(uri);
+                    return;
                 }
+                self.checker.touch(&uri);
+                self.schedule(&uri, true);
             }
             DidCloseTextDocument::METHOD => {
-                if let Ok(p) =
-                    serde_json::from_value::<lsp_types::DidCloseTextDocumentParams>(params)
-                {
-                    let uri = p.text_document.uri;
-                    self.documents.close(&uri);
-                    self.due.remove(&uri);
-                    self.publish(uri, Vec::new(), None);
-                }
+                let Some(p) = self.params::<lsp_types::DidCloseTextDocumentParams>(method, params)
+                else {
+                    return;
+                };
+                self.close(p.text_document.uri);
             }
             _ => {}
         }
     }
 
-    /// Check `uri` after the quiet period, and the other open documents too: they may import
-    /// it.
-    fn schedule(&mut self, uri: &Uri) {
+    /// The parameters of notification `method`, or `None` (logged) when they do not fit.
+    fn params<T: serde::de::DeserializeOwned>(&self, method: &str, params: Value) -> Option<T> {
+        serde_json::from_value(params)
+            .map_err(|e| {
+                self.outbox
+                    .log(&format!("ignored `{method}`: invalid parameters: {e}"));
+            })
+            .ok()
+    }
+
+    fn close(&mut self, uri: Uri) {
+        self.documents.close(&uri);
+        self.due.remove(&uri);
+        self.checker.forget(&uri);
+        self.outbox.publish(uri, Vec::new(), None);
+    }
+
+    /// Check `uri` after the quiet period, and, with `importers`, the open documents that
+    /// read it.
+    fn schedule(&mut self, uri: &Uri, importers: bool) {
         let when = Instant::now() + DEBOUNCE;
-        for other in self.documents.uris() {
-            self.due.insert(other, when);
+        if importers {
+            let name = check::source_name(uri);
+            for other in self.documents.uris() {
+                if &other != uri && self.checker.reads(&other, &name) {
+                    self.due.insert(other, when);
+                }
+            }
         }
         self.due.insert(uri.clone(), when);
     }
 
+    /// Hand the documents whose quiet period is over to the checker.
     fn check_due(&mut self) {
         let now = Instant::now();
         let ready: Vec<Uri> = self
@@ -225,102 +344,18 @@ impl Server<'_> {
             let Some(document) = self.documents.get(&uri) else {
                 continue;
             };
-            let version = document.version;
             if uri::to_path(&uri).is_some_and(|p| uri::is_library_file(&p)) {
                 // The library's own copy: it compiles with every model that uses it.
-                self.publish(uri, Vec::new(), Some(version));
+                let version = document.version;
+                self.outbox.publish(uri, Vec::new(), Some(version));
                 continue;
             }
-            let documents = &self.documents;
-            let checked = catch_unwind(AssertUnwindSafe(|| {
-                check::check(&uri, &document.text, documents)
-            }));
-            let diagnostics = checked.unwrap_or_else(|_| {
-                vec![lsp_types::Diagnostic {
-                    message: "internal error while checking this file".to_owned(),
-                    source: Some("emtm".to_owned()),
-                    ..lsp_types::Diagnostic::default()
-                }]
+            let generation = self.checker.generation(&uri);
+            self.checker.submit(Job {
+                uri,
+                generation,
+                documents: self.documents.clone(),
             });
-            self.publish(uri, diagnostics, Some(version));
         }
     }
-
-    fn publish(&self, uri: Uri, diagnostics: Vec<lsp_types::Diagnostic>, version: Option<i32>) {
-        let params = PublishDiagnosticsParams {
-            uri,
-            diagnostics,
-            version,
-        };
-        let notification = Notification::new(PublishDiagnostics::METHOD.to_owned(), params);
-        let _ = self
-            .connection
-            .sender
-            .send(Message::Notification(notification));
-    }
-}
-
-/// The response to one request, or the reason its parameters are unusable.
-fn answer(documents: &Documents, request: Request) -> Result<Response, String> {
-    let id = request.id.clone();
-    let ok = |value: serde_json::Value| Ok(Response::new_ok(id.clone(), value));
-    let params = request.params;
-    let context = |uri| context(documents, uri);
-    let json = |value: Result<serde_json::Value, serde_json::Error>| value.unwrap_or_default();
-    match request.method.as_str() {
-        HoverRequest::METHOD => {
-            let p: lsp_types::HoverParams = parse(params)?;
-            let position = p.text_document_position_params;
-            let result = context(&position.text_document.uri)
-                .and_then(|cx| handlers::hover(&cx, position.position));
-            ok(json(serde_json::to_value(result)))
-        }
-        GotoDefinition::METHOD => {
-            let p: lsp_types::GotoDefinitionParams = parse(params)?;
-            let position = p.text_document_position_params;
-            let result = context(&position.text_document.uri)
-                .and_then(|cx| handlers::definition(&cx, position.position))
-                .map(GotoDefinitionResponse::Scalar);
-            ok(json(serde_json::to_value(result)))
-        }
-        References::METHOD => {
-            let p: lsp_types::ReferenceParams = parse(params)?;
-            let position = p.text_document_position;
-            let result = context(&position.text_document.uri).map(|cx| {
-                handlers::references(&cx, position.position, p.context.include_declaration)
-            });
-            ok(json(serde_json::to_value(result)))
-        }
-        Completion::METHOD => {
-            let p: lsp_types::CompletionParams = parse(params)?;
-            let position = p.text_document_position;
-            let result = context(&position.text_document.uri)
-                .map(|cx| CompletionResponse::Array(handlers::completion(&cx, position.position)));
-            ok(json(serde_json::to_value(result)))
-        }
-        DocumentSymbolRequest::METHOD => {
-            let p: lsp_types::DocumentSymbolParams = parse(params)?;
-            let result = context(&p.text_document.uri)
-                .map(|cx| DocumentSymbolResponse::Nested(handlers::document_symbols(&cx)));
-            ok(json(serde_json::to_value(result)))
-        }
-        _ => Ok(Response::new_err(
-            id,
-            ErrorCode::MethodNotFound as i32,
-            format!("`{}` is not supported", request.method),
-        )),
-    }
-}
-
-fn context<'a>(documents: &'a Documents, uri: &'a Uri) -> Option<Context<'a>> {
-    let document = documents.get(uri)?;
-    Some(Context {
-        documents,
-        uri,
-        document,
-    })
-}
-
-fn parse<T: serde::de::DeserializeOwned>(params: serde_json::Value) -> Result<T, String> {
-    serde_json::from_value(params).map_err(|e| format!("invalid parameters: {e}"))
 }

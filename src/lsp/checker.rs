@@ -1,0 +1,173 @@
+//! Checks in the background: one worker thread compiles documents, one at a time, while the
+//! request loop goes on answering.
+//!
+//! The loop hands over a [`Job`]: a document and a snapshot of every open text. Jobs wait in a
+//! queue that holds at most one per document, so a newer version replaces a pending check of an
+//! older one, and a burst of edits costs one compile. A check that is already running cannot be
+//! stopped half way (the compiler has no such point), but its result is dropped when the
+//! document has changed or closed meanwhile, or when a newer check of it is queued: diagnostics
+//! of an outdated text never reach the editor.
+
+use std::collections::{HashMap, VecDeque};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+
+use lsp_types::Uri;
+
+use super::check;
+use super::documents::Documents;
+use super::outbox::Outbox;
+
+/// A check to run.
+pub struct Job {
+    pub uri: Uri,
+    /// The document's generation when the job was made (see [`Checker::touch`]).
+    pub generation: u64,
+    pub documents: Documents,
+}
+
+pub struct Checker {
+    shared: Arc<Shared>,
+}
+
+struct Shared {
+    state: Mutex<State>,
+    wake: Condvar,
+}
+
+#[derive(Default)]
+struct State {
+    queue: VecDeque<Job>,
+    /// Bumped on every edit and on close: a result computed for an older generation is stale.
+    generations: HashMap<Uri, u64>,
+    /// The files each document's latest check read, by the names `check` gives them.
+    reads: HashMap<Uri, Vec<String>>,
+    stopped: bool,
+}
+
+impl Checker {
+    /// Start the worker; it publishes through `outbox`.
+    pub fn start(outbox: Outbox) -> Checker {
+        let shared = Arc::new(Shared {
+            state: Mutex::new(State::default()),
+            wake: Condvar::new(),
+        });
+        let worker = Arc::clone(&shared);
+        std::thread::Builder::new()
+            .name("emtm-lsp-check".to_owned())
+            .spawn(move || work(&worker, &outbox))
+            .map(drop)
+            .unwrap_or_else(|e| eprintln!("emtm lsp: cannot start the check thread: {e}"));
+        Checker { shared }
+    }
+
+    /// Record that `uri` changed (or closed); its new generation.
+    pub fn touch(&self, uri: &Uri) -> u64 {
+        let mut state = self.lock();
+        let generation = state.generations.entry(uri.clone()).or_default();
+        *generation += 1;
+        *generation
+    }
+
+    pub fn generation(&self, uri: &Uri) -> u64 {
+        self.lock()
+            .generations
+            .get(uri)
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Forget `uri`, which has closed.
+    pub fn forget(&self, uri: &Uri) {
+        let mut state = self.lock();
+        state.queue.retain(|job| &job.uri != uri);
+        state.reads.remove(uri);
+        if let Some(generation) = state.generations.get_mut(uri) {
+            *generation += 1;
+        }
+    }
+
+    /// Queue `job`, replacing a pending check of the same document.
+    pub fn submit(&self, job: Job) {
+        let mut state = self.lock();
+        state.queue.retain(|queued| queued.uri != job.uri);
+        state.queue.push_back(job);
+        self.shared.wake.notify_one();
+    }
+
+    /// Whether `uri`'s latest check read the file named `name`; unknown (never checked) counts
+    /// as yes.
+    pub fn reads(&self, uri: &Uri, name: &str) -> bool {
+        self.lock()
+            .reads
+            .get(uri)
+            .is_none_or(|files| files.iter().any(|f| f == name))
+    }
+
+    fn lock(&self) -> MutexGuard<'_, State> {
+        lock(&self.shared)
+    }
+}
+
+impl Drop for Checker {
+    fn drop(&mut self) {
+        self.lock().stopped = true;
+        self.shared.wake.notify_one();
+    }
+}
+
+/// A poisoned lock only means a panic elsewhere; the state is still consistent (every
+/// update is a single insert or removal).
+fn lock(shared: &Shared) -> MutexGuard<'_, State> {
+    shared
+        .state
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+fn work(shared: &Shared, outbox: &Outbox) {
+    loop {
+        let job = {
+            let mut state = lock(shared);
+            loop {
+                if state.stopped {
+                    return;
+                }
+                if let Some(job) = state.queue.pop_front() {
+                    break job;
+                }
+                state = shared
+                    .wake
+                    .wait(state)
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+            }
+        };
+        let Some(document) = job.documents.get(&job.uri) else {
+            continue;
+        };
+        let version = document.version;
+        let checked = catch_unwind(AssertUnwindSafe(|| {
+            check::check(&job.uri, &document.text, &job.documents)
+        }));
+        let (diagnostics, reads) = checked.unwrap_or_else(|_| {
+            let internal = lsp_types::Diagnostic {
+                message: "internal error while checking this file".to_owned(),
+                source: Some("emtm".to_owned()),
+                ..lsp_types::Diagnostic::default()
+            };
+            (vec![internal], Vec::new())
+        });
+        let mut state = lock(shared);
+        let current = state.generations.get(&job.uri).copied().unwrap_or_default();
+        let queued_again = state.queue.iter().any(|queued| queued.uri == job.uri);
+        if current != job.generation {
+            continue;
+        }
+        state.reads.insert(job.uri.clone(), reads);
+        if !queued_again {
+            // Under the lock: a `didClose` handled meanwhile publishes its empty list after
+            // this one, never before.
+            outbox.publish(job.uri, diagnostics, Some(version));
+        }
+    }
+}
