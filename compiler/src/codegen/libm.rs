@@ -49,6 +49,7 @@ func1_shims! {
     emtm_exp => Exp,
     emtm_log => Log,
     emtm_sqrt => Sqrt,
+    emtm_cbrt => Cbrt,
     emtm_abs => Abs,
     emtm_sign => Sign,
 }
@@ -137,6 +138,7 @@ pub fn func1_shim(func: Func1) -> (&'static str, Func1Shim) {
         Func1::Exp => ("emtm_exp", emtm_exp),
         Func1::Log => ("emtm_log", emtm_log),
         Func1::Sqrt => ("emtm_sqrt", emtm_sqrt),
+        Func1::Cbrt => ("emtm_cbrt", emtm_cbrt),
         Func1::Abs => ("emtm_abs", emtm_abs),
         Func1::Sign => ("emtm_sign", emtm_sign),
     }

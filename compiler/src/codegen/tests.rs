@@ -15,7 +15,7 @@ use crate::symbolic::expr::{
     Arena, CmpOp, ExprId, Func1, Func2, Node, TableData, TableMethod, Var, eval_powi,
 };
 
-const FUNC1S: [Func1; 14] = Func1::ALL;
+const FUNC1S: [Func1; 15] = Func1::ALL;
 const FUNC2S: [Func2; 4] = Func2::ALL;
 const CMPS: [CmpOp; 6] = CmpOp::ALL;
 const POWI_EXPONENTS: [i32; 16] = [

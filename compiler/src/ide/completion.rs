@@ -41,6 +41,7 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ("exp", "exp(x)"),
     ("log", "log(x)"),
     ("sqrt", "sqrt(x)"),
+    ("cbrt", "cbrt(x)"),
     ("abs", "abs(x)"),
     ("sign", "sign(x)"),
     ("min", "min(a, b)"),

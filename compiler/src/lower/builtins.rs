@@ -36,8 +36,8 @@ const TRANSCENDENTAL: &[(&str, Func1)] = &[
 
 pub(crate) const BUILTIN_NAMES: &[&str] = &[
     "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "exp", "log",
-    "sqrt", "abs", "sign", "min", "max", "pos", "vel", "length", "rate", "der", "dot", "cross",
-    "norm", "diag", "rot",
+    "sqrt", "cbrt", "abs", "sign", "min", "max", "pos", "vel", "length", "rate", "der", "dot",
+    "cross", "norm", "diag", "rot",
 ];
 
 impl<'a> Lowerer<'a> {
@@ -56,21 +56,14 @@ impl<'a> Lowerer<'a> {
             return Some(Typed::scalar(id, Dimension::DIMENSIONLESS));
         }
         match name {
-            "sqrt" => {
+            "sqrt" | "cbrt" => {
                 let [x] = self.args::<1>(func, args, span)?;
                 let t = self.numeric_scalar(scope, x)?;
-                let Some(dim) = t.dim.sqrt() else {
-                    self.error(
-                        Diagnostic::error(
-                            "unit-mismatch",
-                            "the square root of this dimension is not a dimension",
-                        )
-                        .primary(x.span, format!("this has dimension {}", t.dim.describe())),
-                    );
-                    return None;
-                };
-                let id = self.arena.func1(Func1::Sqrt, t.as_scalar()?);
-                Some(Typed::scalar(id, dim))
+                if name == "sqrt" {
+                    self.square_root(&t, x.span)
+                } else {
+                    self.cube_root(&t, x.span)
+                }
             }
             "abs" => {
                 let [x] = self.args::<1>(func, args, span)?;

@@ -7,7 +7,7 @@ use crate::lower::scope::{DeclId, Entity, ScopeId};
 use crate::lower::value::{Typed, Value};
 use crate::lower::{Lowerer, Slot};
 use crate::symbolic::expr::{CmpOp, ExprId, Var};
-use std::ops::{Div as _, Mul as _};
+use std::ops::Mul as _;
 
 use crate::units::{self, Dimension};
 
@@ -367,7 +367,7 @@ impl<'a> Lowerer<'a> {
             }
             BinOp::Mul => {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
-                let dim = a.dim.mul(b.dim);
+                let dim = self.product_dimension(a.dim, "times", b.dim, span)?;
                 let value = match (a.value, b.value) {
                     (Value::Scalar(s), other) | (other, Value::Scalar(s)) => {
                         self.map_value(
@@ -411,11 +411,11 @@ impl<'a> Lowerer<'a> {
                     );
                     return None;
                 };
-                let dim = a.dim.div(b.dim);
+                let dim = self.product_dimension(a.dim, "divided by", b.dim, span)?;
                 let t = self.map_value(a, |arena, x| arena.div(x, d));
                 Some(Typed { dim, ..t })
             }
-            BinOp::Pow => self.power(&a, lhs.span, &b, rhs.span),
+            BinOp::Pow => self.power(&a, lhs.span, &b, rhs),
             BinOp::Crosses => None,
             BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge | BinOp::Eq | BinOp::Ne => {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
@@ -454,56 +454,46 @@ impl<'a> Lowerer<'a> {
         }
     }
 
-    fn power(&mut self, a: &Typed, a_span: Span, b: &Typed, b_span: Span) -> Option<Typed> {
-        self.no_booleans(a, a_span, b, b_span)?;
-        let (Some(base), Some(exponent)) = (a.as_scalar(), b.as_scalar()) else {
-            self.error(
-                Diagnostic::error("type-mismatch", "powers are defined for scalars only")
-                    .primary(a_span.to(b_span), "here"),
-            );
-            return None;
+    /// The dimension of `a times b` or `a divided by b`, or an error where an exponent leaves
+    /// the range (`(1 m^100) * (1 m^100)`) or its fraction does not fit 32 bits.
+    fn product_dimension(
+        &mut self,
+        a: Dimension,
+        operation: &str,
+        b: Dimension,
+        span: Span,
+    ) -> Option<Dimension> {
+        let dim = if operation == "times" {
+            a.checked_mul(b)
+        } else {
+            a.checked_div(b)
         };
-        if b.dim != Dimension::DIMENSIONLESS {
-            self.error(
-                Diagnostic::error("unit-mismatch", "an exponent must be dimensionless")
-                    .primary(b_span, format!("this has dimension {}", b.dim.describe())),
-            );
-            return None;
-        }
-        if a.dim == Dimension::DIMENSIONLESS {
-            let id = self.arena.pow(base, exponent);
-            return Some(Typed::scalar(id, a.dim));
-        }
-        // A quantity with a dimension can only be raised to a known integer (or half-integer
-        // for square roots) power, or the result would have no dimension at all.
-        let exact = self.arena.as_const(exponent);
-        let dim = match exact {
-            Some(e) if e.fract() == 0.0 && e.abs() <= 64.0 => Some(a.dim.powi(e as i32)),
-            Some(e) if (2.0 * e).fract() == 0.0 && e.abs() <= 64.0 => {
-                a.dim.powi((2.0 * e) as i32).sqrt()
-            }
-            _ => None,
-        };
-        let Some(dim) = dim else {
+        if dim.is_none() {
             self.error(
                 Diagnostic::error(
-                    "unit-mismatch",
-                    "a quantity with a dimension needs a constant integer exponent",
+                    "invalid-unit",
+                    "the dimension of this product is out of range",
                 )
                 .primary(
-                    a_span,
-                    format!("the base has dimension {}", a.dim.describe()),
+                    span,
+                    format!("{} {operation} {}", a.describe(), b.describe()),
                 )
-                .secondary(b_span, "this exponent is not a constant integer")
-                .help("make the base dimensionless first, e.g. `(p / 1 MPa)^0.7`"),
+                .note(format!(
+                    "dimension exponents must stay within ±{}",
+                    Dimension::MAX_EXPONENT
+                )),
             );
-            return None;
-        };
-        let id = self.arena.pow(base, exponent);
-        Some(Typed::scalar(id, dim))
+        }
+        dim
     }
 
-    fn no_booleans(&mut self, a: &Typed, a_span: Span, b: &Typed, b_span: Span) -> Option<()> {
+    pub(super) fn no_booleans(
+        &mut self,
+        a: &Typed,
+        a_span: Span,
+        b: &Typed,
+        b_span: Span,
+    ) -> Option<()> {
         for (t, span) in [(a, a_span), (b, b_span)] {
             if t.boolean {
                 self.error(

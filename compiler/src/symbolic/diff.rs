@@ -241,6 +241,14 @@ fn diff_func1(arena: &mut Arena, f: Func1, a: ExprId, node: ExprId) -> ExprId {
             let one = arena.one();
             arena.div(one, denominator)
         }
+        Func1::Cbrt => {
+            // 1 / (3 cbrt(a)²): infinite at a = 0, where the root has a vertical tangent.
+            let square = arena.powi(node, 2);
+            let three = arena.constant(3.0);
+            let denominator = arena.mul(three, square);
+            let one = arena.one();
+            arena.div(one, denominator)
+        }
         Func1::Abs => arena.func1(Func1::Sign, a),
         Func1::Sign => arena.zero(),
     }

@@ -49,6 +49,8 @@ pub enum Func1 {
     Exp,
     Log,
     Sqrt,
+    /// The real cube root: negative for a negative argument.
+    Cbrt,
     Abs,
     /// -1, 0 or 1 (0 for ±0 and NaN → NaN).
     Sign,
@@ -56,7 +58,7 @@ pub enum Func1 {
 
 impl Func1 {
     /// Every function, for tests and tools that must cover them all.
-    pub const ALL: [Func1; 14] = [
+    pub const ALL: [Func1; 15] = [
         Func1::Sin,
         Func1::Cos,
         Func1::Tan,
@@ -69,6 +71,7 @@ impl Func1 {
         Func1::Exp,
         Func1::Log,
         Func1::Sqrt,
+        Func1::Cbrt,
         Func1::Abs,
         Func1::Sign,
     ];
@@ -440,7 +443,10 @@ impl Arena {
             (Func1::Abs, Node::Neg(x)) => self.func1(Func1::Abs, x),
             (Func1::Abs, Node::Func1(Func1::Abs, _)) => a,
             (Func1::Cos, Node::Neg(x)) => self.func1(Func1::Cos, x),
-            (Func1::Sin | Func1::Tan | Func1::Sinh | Func1::Tanh | Func1::Atan, Node::Neg(x)) => {
+            (
+                Func1::Sin | Func1::Tan | Func1::Sinh | Func1::Tanh | Func1::Atan | Func1::Cbrt,
+                Node::Neg(x),
+            ) => {
                 let inner = self.func1(f, x);
                 self.neg(inner)
             }
@@ -707,6 +713,7 @@ pub fn eval_func1(f: Func1, x: f64) -> f64 {
         Func1::Exp => libm::exp(x),
         Func1::Log => libm::log(x),
         Func1::Sqrt => x.sqrt(),
+        Func1::Cbrt => libm::cbrt(x),
         Func1::Abs => x.abs(),
         Func1::Sign => {
             if x > 0.0 {

@@ -730,6 +730,7 @@ impl<'a> Printer<'a> {
                     Func1::Exp => "exp(",
                     Func1::Log => "log(",
                     Func1::Sqrt => "sqrt(",
+                    Func1::Cbrt => "cbrt(",
                     Func1::Abs => "abs(",
                     Func1::Sign => "sign(",
                 };
@@ -737,6 +738,7 @@ impl<'a> Printer<'a> {
             }
             Flavor::Latex => match f {
                 Func1::Sqrt => ("\\sqrt{", "}"),
+                Func1::Cbrt => ("\\sqrt[3]{", "}"),
                 Func1::Abs => ("\\left|", "\\right|"),
                 Func1::Sin => ("\\sin\\left(", "\\right)"),
                 Func1::Cos => ("\\cos\\left(", "\\right)"),

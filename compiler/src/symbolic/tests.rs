@@ -162,7 +162,7 @@ fn random_node(arena: &mut Arena, pool: &[ExprId], step: Step, tables: [TableId;
     };
     let (a, b, c) = (pick(ia), pick(ib), pick(ic));
     let k = f64::from(small % 5);
-    const FUNC1: [Func1; 14] = Func1::ALL;
+    const FUNC1: [Func1; 15] = Func1::ALL;
     const FUNC2: [Func2; 4] = Func2::ALL;
     const CMP: [CmpOp; 6] = CmpOp::ALL;
     match op % 24 {
@@ -275,7 +275,7 @@ fn near_discontinuity(arena: &Arena, roots: &[ExprId], point: &Point, margin: f6
     nodes.iter().any(|&id| match arena.node(id) {
         Node::Cmp(_, a, b) => near(v(a), v(b)),
         Node::Select(cond, _, _) => near(v(cond), 0.0),
-        Node::Func1(Func1::Sign | Func1::Sqrt | Func1::Log, a) => near(v(a), 0.0),
+        Node::Func1(Func1::Sign | Func1::Sqrt | Func1::Cbrt | Func1::Log, a) => near(v(a), 0.0),
         Node::Func1(Func1::Asin | Func1::Acos, a) => near(v(a).abs(), 1.0),
         Node::Func2(Func2::Pow, a, _) => near(v(a), 0.0),
         // The branch cut along the negative x axis, where the sign of a zero y decides ±π.

@@ -15,6 +15,7 @@
 use std::f64::consts::{PI, TAU};
 
 use super::dimension::Dimension;
+use super::rational::Rational;
 
 /// A unit as a scale factor to SI and a dimension: `kN` is `{ scale: 1000, dim: FORCE }`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -193,6 +194,20 @@ impl Unit {
     /// `self^power`, or `None` if the dimension exponents or the scale overflow.
     pub fn checked_powi(self, power: i32) -> Option<Unit> {
         Unit::finite(self.scale.powi(power), self.dim.checked_powi(power)?)
+    }
+
+    /// `self^power` for a fractional power (`Pa^(1/2)`), or `None` if the dimension exponents
+    /// or the scale overflow. An integer power goes through [`Unit::checked_powi`], so `m^2`
+    /// has the same scale either way.
+    pub fn checked_pow(self, power: Rational) -> Option<Unit> {
+        if power.is_integer() {
+            return self.checked_powi(power.numerator());
+        }
+        // `libm`, as for the functions of compiled models: the same bits on every platform.
+        Unit::finite(
+            libm::pow(self.scale, power.to_f64()),
+            self.dim.checked_pow(power)?,
+        )
     }
 
     fn finite(scale: f64, dim: Dimension) -> Option<Unit> {

@@ -1,10 +1,10 @@
-//! Physical dimensions: integer exponents of the seven SI base dimensions.
+//! Physical dimensions: rational exponents of the seven SI base dimensions.
 //!
 //! The unit checker infers a [`Dimension`] for every expression and compares them; diagnostics
 //! print them with [`Dimension::describe`] ("force (kg·m/s²)") so the user sees both a name and
-//! the SI symbol. Exponents are small integers: models of machines never need fractional
-//! dimensions, and `sqrt` of a dimension with an odd exponent is reported as an error rather
-//! than modelled (see [`Dimension::sqrt`]).
+//! the SI symbol. Exponents are exact fractions ([`Rational`]): an orifice law takes the square
+//! root of a pressure (`Pa^(1/2)`), and a fourth power's fourth root (`(dp^4)^0.25`) is the
+//! pressure again. Most dimensions have integer exponents and print as before.
 //!
 //! Angles are dimensionless, as in SI: `rad` and `deg` are pure numbers, so `sin(30 deg)` is
 //! well-formed and `rad/s` has the dimension `1/s`. The price is that the checker cannot tell a
@@ -13,6 +13,8 @@
 
 use std::fmt;
 use std::ops::{Div, Mul};
+
+use super::rational::Rational;
 
 /// One of the seven SI base dimensions, in the order of [`Dimension`]'s exponents.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -80,17 +82,22 @@ impl BaseDimension {
 }
 
 /// Exponents of the SI base dimensions: force is `mass · length / time²`, i.e. `[1, 1, -2, 0,
-/// 0, 0, 0]` in the order of [`BaseDimension::ALL`].
+/// 0, 0, 0]` in the order of [`BaseDimension::ALL`]; the square root of a pressure has the
+/// exponents `[-1/2, 1/2, -1, 0, 0, 0, 0]`.
 ///
-/// The `*` and `/` operators saturate at ±127 rather than wrap or panic; no physical quantity
-/// comes near that, and where user-written exponents enter (`x^n`, `m^200`) the checker uses
-/// the `checked_` methods and reports an error instead.
+/// Every exponent stays within ±[`Dimension::MAX_EXPONENT`]. The `*` and `/` operators
+/// saturate there rather than wrap or panic; no physical quantity comes near that, and where
+/// user-written exponents enter (`x^n`, `m^200`, products in expressions) the checker uses the
+/// `checked_` methods and reports an error instead.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Dimension {
-    exponents: [i8; 7],
+    exponents: [Rational; 7],
 }
 
 impl Dimension {
+    /// The largest magnitude of an exponent, as in `m^127`.
+    pub const MAX_EXPONENT: i32 = 127;
+
     pub const DIMENSIONLESS: Dimension = Dimension::new(0, 0, 0, 0, 0, 0, 0);
     pub const LENGTH: Dimension = Dimension::new(1, 0, 0, 0, 0, 0, 0);
     pub const MASS: Dimension = Dimension::new(0, 1, 0, 0, 0, 0, 0);
@@ -128,8 +135,8 @@ impl Dimension {
     pub const CHARGE: Dimension = Dimension::new(0, 0, 1, 1, 0, 0, 0);
     pub const VOLTAGE: Dimension = Dimension::new(2, 1, -3, -1, 0, 0, 0);
 
-    /// A dimension from its exponents in the order length, mass, time, current, temperature,
-    /// amount, luminous intensity.
+    /// A dimension from its integer exponents in the order length, mass, time, current,
+    /// temperature, amount, luminous intensity.
     pub const fn new(
         length: i8,
         mass: i8,
@@ -139,20 +146,30 @@ impl Dimension {
         amount: i8,
         luminous_intensity: i8,
     ) -> Dimension {
+        // `as` widens here: `i32::from` is not a `const fn`.
         Dimension {
             exponents: [
-                length,
-                mass,
-                time,
-                current,
-                temperature,
-                amount,
-                luminous_intensity,
+                Rational::integer(length as i32),
+                Rational::integer(mass as i32),
+                Rational::integer(time as i32),
+                Rational::integer(current as i32),
+                Rational::integer(temperature as i32),
+                Rational::integer(amount as i32),
+                Rational::integer(luminous_intensity as i32),
             ],
         }
     }
 
-    pub fn exponent(self, base: BaseDimension) -> i8 {
+    /// A dimension from exponents in the order of [`BaseDimension::ALL`], or `None` when one
+    /// is beyond ±[`Dimension::MAX_EXPONENT`].
+    pub fn from_exponents(exponents: [Rational; 7]) -> Option<Dimension> {
+        exponents
+            .iter()
+            .all(|exponent| in_range(*exponent))
+            .then_some(Dimension { exponents })
+    }
+
+    pub fn exponent(self, base: BaseDimension) -> Rational {
         self.exponents[base.index()]
     }
 
@@ -160,45 +177,56 @@ impl Dimension {
         self == Dimension::DIMENSIONLESS
     }
 
+    /// Whether every exponent is an integer, as for every unit of the catalogue.
+    pub fn is_integral(self) -> bool {
+        self.exponents.iter().all(|exponent| exponent.is_integer())
+    }
+
     pub fn inverse(self) -> Dimension {
-        self.map(|exponent| exponent.saturating_neg())
+        self.saturating(|exponent| exponent.checked_neg(), |value| -value)
     }
 
     /// `self^power`, saturating; see [`Dimension::checked_powi`] for user-written powers.
     pub fn powi(self, power: i32) -> Dimension {
-        let power = power.clamp(i32::from(i8::MIN), i32::from(i8::MAX)) as i8;
-        self.map(|exponent| exponent.saturating_mul(power))
+        let power = Rational::integer(power);
+        self.saturating(
+            |exponent| exponent.checked_mul(power),
+            |value| value * power.to_f64(),
+        )
     }
 
-    /// The square root, or `None` when an exponent is odd (`sqrt(m)` has no integer dimension).
+    /// The square root: half of every exponent (`sqrt` of a pressure is `kg^(1/2)/(m^(1/2)·s)`).
+    /// `None` only where a halved exponent has no 32-bit fraction.
     pub fn sqrt(self) -> Option<Dimension> {
         self.checked_root(2)
     }
 
-    /// The `degree`-th root, or `None` when some exponent is not divisible by it.
-    pub fn checked_root(self, degree: i8) -> Option<Dimension> {
-        if degree == 0 || self.exponents.iter().any(|exponent| exponent % degree != 0) {
-            return None;
-        }
-        Some(self.map(|exponent| exponent / degree))
+    /// The `degree`-th root, or `None` for the degree 0 or an exponent with no 32-bit fraction.
+    pub fn checked_root(self, degree: i32) -> Option<Dimension> {
+        self.checked_pow(Rational::ONE.checked_div(Rational::integer(degree))?)
     }
 
     pub fn checked_mul(self, rhs: Dimension) -> Option<Dimension> {
-        self.zip_checked(rhs, i8::checked_add)
+        self.zip_checked(rhs, Rational::checked_add)
     }
 
     pub fn checked_div(self, rhs: Dimension) -> Option<Dimension> {
-        self.zip_checked(rhs, i8::checked_sub)
+        self.zip_checked(rhs, Rational::checked_sub)
     }
 
-    /// `self^power`, or `None` when an exponent leaves the range of `i8`.
+    /// `self^power`, or `None` when an exponent leaves ±[`Dimension::MAX_EXPONENT`].
     pub fn checked_powi(self, power: i32) -> Option<Dimension> {
-        let mut exponents = [0_i8; 7];
+        self.checked_pow(Rational::integer(power))
+    }
+
+    /// `self^power` for a fractional power (`area^(1/2)` is a length), or `None` when an
+    /// exponent leaves ±[`Dimension::MAX_EXPONENT`] or has no 32-bit fraction.
+    pub fn checked_pow(self, power: Rational) -> Option<Dimension> {
+        let mut exponents = [Rational::ZERO; 7];
         for (result, exponent) in exponents.iter_mut().zip(self.exponents) {
-            let product = i32::from(exponent).checked_mul(power)?;
-            *result = i8::try_from(product).ok()?;
+            *result = exponent.checked_mul(power)?;
         }
-        Some(Dimension { exponents })
+        Dimension::from_exponents(exponents)
     }
 
     /// The words and SI symbol, as diagnostics print it: `force (kg·m/s²)`,
@@ -227,13 +255,13 @@ impl Dimension {
 
     /// The symbol in the unit syntax of `.emtm` files and the command line, `kg*m/s^2`, so a
     /// help line can offer something the user can paste; [`super::parse_unit_str`] reads it
-    /// back.
+    /// back, fractional powers (`Pa^(1/2)`) included.
     pub fn unit_syntax(&self) -> String {
         let mut text = String::new();
         let mut n_numerator = 0;
         for base in BaseDimension::DISPLAY_ORDER {
             let exponent = self.exponent(base);
-            if exponent > 0 {
+            if exponent.is_positive() {
                 if n_numerator > 0 {
                     text.push('*');
                 }
@@ -246,34 +274,39 @@ impl Dimension {
         }
         for base in BaseDimension::DISPLAY_ORDER {
             let exponent = self.exponent(base);
-            if exponent < 0 {
+            if exponent.is_negative() {
                 text.push('/');
-                push_ascii_factor(&mut text, base, exponent.saturating_neg());
+                push_ascii_factor(&mut text, base, magnitude(exponent));
             }
         }
         text
     }
 
     /// Joins positive-exponent factors with `times`, then the negative ones after `over`,
-    /// parenthesised when there are several.
+    /// parenthesised when there are several. Integer powers are superscripts (`m²`),
+    /// fractional ones are written out (`m^(1/2)`).
     fn compose(
         &self,
         times: &str,
         over: &str,
         base_text: fn(BaseDimension) -> &'static str,
     ) -> String {
-        let factor = |base: BaseDimension, exponent: i8| {
-            format!("{}{}", base_text(base), superscript(exponent))
+        let factor = |base: BaseDimension, exponent: Rational| {
+            if exponent.is_integer() {
+                format!("{}{}", base_text(base), superscript(exponent.numerator()))
+            } else {
+                format!("{}^({exponent})", base_text(base))
+            }
         };
         let numerator: Vec<String> = BaseDimension::DISPLAY_ORDER
             .into_iter()
-            .filter(|base| self.exponent(*base) > 0)
+            .filter(|base| self.exponent(*base).is_positive())
             .map(|base| factor(base, self.exponent(base)))
             .collect();
         let denominator: Vec<String> = BaseDimension::DISPLAY_ORDER
             .into_iter()
-            .filter(|base| self.exponent(*base) < 0)
-            .map(|base| factor(base, self.exponent(base).saturating_neg()))
+            .filter(|base| self.exponent(*base).is_negative())
+            .map(|base| factor(base, magnitude(self.exponent(base))))
             .collect();
         let mut text = if numerator.is_empty() {
             "1".to_owned()
@@ -296,21 +329,51 @@ impl Dimension {
         text
     }
 
-    fn map(self, op: impl Fn(i8) -> i8) -> Dimension {
+    /// Each exponent through `exact`; one that fails or leaves the range becomes
+    /// ±[`Dimension::MAX_EXPONENT`], on the side `approximate` (the same operation in floating
+    /// point) says it went.
+    fn saturating(
+        self,
+        exact: impl Fn(Rational) -> Option<Rational>,
+        approximate: impl Fn(f64) -> f64,
+    ) -> Dimension {
         Dimension {
-            exponents: self.exponents.map(op),
+            exponents: self.exponents.map(|exponent| {
+                exact(exponent)
+                    .filter(|result| in_range(*result))
+                    .unwrap_or_else(|| saturated(approximate(exponent.to_f64())))
+            }),
         }
     }
 
-    fn zip_checked(self, rhs: Dimension, op: impl Fn(i8, i8) -> Option<i8>) -> Option<Dimension> {
-        let mut exponents = [0_i8; 7];
+    fn zip_checked(
+        self,
+        rhs: Dimension,
+        op: impl Fn(Rational, Rational) -> Option<Rational>,
+    ) -> Option<Dimension> {
+        let mut exponents = [Rational::ZERO; 7];
         for (slot, (lhs, rhs)) in exponents
             .iter_mut()
             .zip(self.exponents.into_iter().zip(rhs.exponents))
         {
             *slot = op(lhs, rhs)?;
         }
-        Some(Dimension { exponents })
+        Dimension::from_exponents(exponents)
+    }
+
+    fn zip_saturating(
+        self,
+        rhs: Dimension,
+        exact: impl Fn(Rational, Rational) -> Option<Rational>,
+        approximate: impl Fn(f64, f64) -> f64,
+    ) -> Dimension {
+        let mut exponents = self.exponents;
+        for (slot, rhs) in exponents.iter_mut().zip(rhs.exponents) {
+            *slot = exact(*slot, rhs)
+                .filter(|result| in_range(*result))
+                .unwrap_or_else(|| saturated(approximate(slot.to_f64(), rhs.to_f64())));
+        }
+        Dimension { exponents }
     }
 }
 
@@ -318,11 +381,7 @@ impl Mul for Dimension {
     type Output = Dimension;
 
     fn mul(self, rhs: Dimension) -> Dimension {
-        let mut exponents = self.exponents;
-        for (slot, rhs) in exponents.iter_mut().zip(rhs.exponents) {
-            *slot = slot.saturating_add(rhs);
-        }
-        Dimension { exponents }
+        self.zip_saturating(rhs, Rational::checked_add, |a, b| a + b)
     }
 }
 
@@ -330,11 +389,7 @@ impl Div for Dimension {
     type Output = Dimension;
 
     fn div(self, rhs: Dimension) -> Dimension {
-        let mut exponents = self.exponents;
-        for (slot, rhs) in exponents.iter_mut().zip(rhs.exponents) {
-            *slot = slot.saturating_sub(rhs);
-        }
-        Dimension { exponents }
+        self.zip_saturating(rhs, Rational::checked_sub, |a, b| a - b)
     }
 }
 
@@ -393,8 +448,8 @@ fn named_dimension(dimension: Dimension) -> Option<&'static str> {
         .map(|(_, name)| *name)
 }
 
-/// Unicode superscript digits for an exponent; the exponent 1 is left out.
-fn superscript(exponent: i8) -> String {
+/// Unicode superscript digits for an integer exponent; the exponent 1 is left out.
+fn superscript(exponent: i32) -> String {
     const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     if exponent == 1 {
         return String::new();
@@ -409,10 +464,33 @@ fn superscript(exponent: i8) -> String {
     text
 }
 
-fn push_ascii_factor(text: &mut String, base: BaseDimension, exponent: i8) {
+/// `m`, `m^2`, `m^(1/2)`: the factor as the unit syntax writes it.
+fn push_ascii_factor(text: &mut String, base: BaseDimension, exponent: Rational) {
     text.push_str(base.si_symbol());
-    if exponent != 1 {
-        text.push('^');
-        text.push_str(&exponent.to_string());
+    if exponent.is_integer() {
+        if exponent != Rational::ONE {
+            text.push('^');
+            text.push_str(&exponent.to_string());
+        }
+    } else {
+        text.push_str(&format!("^({exponent})"));
     }
+}
+
+fn in_range(exponent: Rational) -> bool {
+    exponent
+        .abs()
+        .is_some_and(|magnitude| magnitude <= Rational::integer(Dimension::MAX_EXPONENT))
+}
+
+/// The exponent nearest `value` at or inside the range, as an integer.
+fn saturated(value: f64) -> Rational {
+    let limit = f64::from(Dimension::MAX_EXPONENT);
+    // Clamped to ±127 first, so the conversion is exact.
+    Rational::integer(value.clamp(-limit, limit).round() as i32)
+}
+
+/// The magnitude of an exponent that is in range (so its negation fits).
+fn magnitude(exponent: Rational) -> Rational {
+    exponent.abs().unwrap_or(exponent)
 }

@@ -1,6 +1,6 @@
 //! Physical units and dimensions: what `kN*m` means and how diagnostics talk about it.
 //!
-//! A [`Dimension`] is the exponent vector over the SI base dimensions; a [`Unit`] is a scale to
+//! A [`Dimension`] is the vector of exponents ([`Rational`]s) over the SI base dimensions; a [`Unit`] is a scale to
 //! SI plus a dimension (`value_si = value × scale`). [`resolve_unit`] turns a unit as written
 //! in a `.emtm` file into a [`Unit`], reporting unknown names with a suggestion;
 //! [`parse_unit_str`] and [`parse_quantity`] do the same for command-line text. The checker
@@ -15,6 +15,8 @@ mod catalog;
 mod dimension;
 mod mistakes;
 mod parse;
+mod power;
+mod rational;
 
 pub use catalog::{
     CATALOGUE, COMMON_PREFIXED, CatalogueEntry, PREFIXES, Prefix, Unit, all_symbols, lookup_symbol,
@@ -23,6 +25,8 @@ pub use catalog::{
 pub use dimension::{BaseDimension, Dimension};
 pub use mistakes::{UnitSuggestion, suggest_unit};
 pub use parse::{parse_quantity, parse_unit_str};
+pub use power::{ExponentError, MAX_EXPONENT_DENOMINATOR, exact_exponent};
+pub use rational::Rational;
 
 use crate::ast;
 use crate::diag::Diagnostic;

@@ -4,13 +4,15 @@
 //! syntax for plain strings, so the binary does not need the parser. Errors are strings
 //! because there is no source span to point at; the binary prints them next to the argument.
 //!
-//! A unit is symbols joined by `*` (or `·`) and `/`, each with an optional integer power:
-//! `kN*m`, `m/s^2`, `N*s/m`, `1/s`, `s^-1`. Every factor after a `/` is divided. A `*` after a
+//! A unit is symbols joined by `*` (or `·`) and `/`, each with an optional power: `kN*m`,
+//! `m/s^2`, `N*s/m`, `1/s`, `s^-1`, and a fraction in parentheses, `Pa^(1/2)`, as diagnostics
+//! print the dimensions of roots. Every factor after a `/` is divided. A `*` after a
 //! `/` is rejected: `W/m*K` reads as W·K/m to a parser and as W/(m·K) to most people, so the
 //! user has to write `W/m/K` or `W*K/m`.
 
 use super::catalog::{Unit, lookup_symbol};
 use super::mistakes::suggest_unit;
+use super::rational::Rational;
 
 /// The unit a string such as `kN*m`, `L/min` or `1/s` denotes.
 pub fn parse_unit_str(text: &str) -> Result<Unit, String> {
@@ -152,7 +154,8 @@ impl<'text> Scanner<'text> {
         &self.text[start..self.position]
     }
 
-    /// `symbol` or `symbol^power`, where the power may be negative or parenthesised.
+    /// `symbol` or `symbol^power`, where the power may be negative or parenthesised, and a
+    /// parenthesised power may be a fraction: `m^-2`, `s^(-1)`, `Pa^(1/2)`.
     fn factor(&mut self) -> Result<Unit, String> {
         let symbol = match self.peek() {
             Some(character) if is_symbol_start(character) => self
@@ -171,34 +174,51 @@ impl<'text> Scanner<'text> {
         self.bump();
         self.skip_whitespace();
         let power = self.power()?;
-        unit.checked_powi(power)
-            .ok_or_else(|| format!("`{symbol}^{power}` is out of range"))
+        unit.checked_pow(power).ok_or_else(|| {
+            if power.is_integer() {
+                format!("`{symbol}^{power}` is out of range")
+            } else {
+                format!("`{symbol}^({power})` is out of range")
+            }
+        })
     }
 
-    fn power(&mut self) -> Result<i32, String> {
+    fn power(&mut self) -> Result<Rational, String> {
         let is_parenthesised = self.peek() == Some('(');
         if is_parenthesised {
             self.bump();
         }
+        let numerator = self.integer()?;
+        let mut denominator = 1;
+        if is_parenthesised && self.peek() == Some('/') {
+            self.bump();
+            denominator = self.integer()?;
+        }
+        let power = Rational::new(i64::from(numerator), i64::from(denominator))
+            .ok_or_else(|| format!("the power `{numerator}/{denominator}` is not a fraction"))?;
+        if is_parenthesised {
+            if self.peek() != Some(')') {
+                return Err(format!("expected `)` after the power `{power}`"));
+            }
+            self.bump();
+        }
+        Ok(power)
+    }
+
+    /// An optionally negative integer, as in a power.
+    fn integer(&mut self) -> Result<i32, String> {
         let start = self.position;
         if self.peek() == Some('-') {
             self.bump();
         }
         self.take_while(|character| character.is_ascii_digit());
-        let power_text = &self.text[start..self.position];
-        let power = power_text.parse::<i32>().map_err(|_| {
+        let text = &self.text[start..self.position];
+        text.parse::<i32>().map_err(|_| {
             format!(
                 "expected an integer power after `^`, found `{}`",
                 self.rest()
             )
-        })?;
-        if is_parenthesised {
-            if self.peek() != Some(')') {
-                return Err(format!("expected `)` after the power `{power_text}`"));
-            }
-            self.bump();
-        }
-        Ok(power)
+        })
     }
 }
 

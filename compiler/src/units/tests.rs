@@ -15,6 +15,8 @@ use super::*;
 use crate::ast;
 use crate::diag::{FileId, Span};
 
+mod rational;
+
 const TWO_ULPS: f64 = 4.5e-16;
 
 fn unit(text: &str) -> Unit {
@@ -139,8 +141,19 @@ fn dimension_algebra_is_exponent_arithmetic() {
     let area = Dimension::LENGTH * Dimension::LENGTH;
     assert_eq!(area, Dimension::AREA);
     assert_eq!(area.sqrt(), Some(Dimension::LENGTH));
-    assert_eq!(Dimension::LENGTH.sqrt(), None);
-    assert_eq!(Dimension::PRESSURE.sqrt(), None);
+    let half = Rational::new(1, 2).expect("a fraction");
+    assert_eq!(
+        Dimension::LENGTH
+            .sqrt()
+            .map(|root| root.exponent(BaseDimension::Length)),
+        Some(half)
+    );
+    assert_eq!(
+        Dimension::PRESSURE
+            .sqrt()
+            .and_then(|root| root.checked_powi(2)),
+        Some(Dimension::PRESSURE)
+    );
     assert_eq!(
         Dimension::DIMENSIONLESS.sqrt(),
         Some(Dimension::DIMENSIONLESS)
@@ -163,8 +176,14 @@ fn dimension_algebra_is_exponent_arithmetic() {
         Dimension::FORCE.checked_div(Dimension::LENGTH),
         Some(Dimension::STIFFNESS)
     );
-    assert_eq!(Dimension::LENGTH.exponent(BaseDimension::Length), 1);
-    assert_eq!(Dimension::FORCE.exponent(BaseDimension::Time), -2);
+    assert_eq!(
+        Dimension::LENGTH.exponent(BaseDimension::Length),
+        Rational::integer(1)
+    );
+    assert_eq!(
+        Dimension::FORCE.exponent(BaseDimension::Time),
+        Rational::integer(-2)
+    );
 }
 
 #[test]
