@@ -292,3 +292,35 @@ fn an_error_block_fails_the_check_when_the_code_differs() {
     };
     assert_eq!(check_block("test.md", &good), None);
 }
+
+/// `emtm fmt` is idempotent on every `emtm` block of the spec that parses, and keeps its
+/// comments: the examples are what users copy, comments and all.
+#[test]
+fn every_spec_block_formats_idempotently() {
+    use emtm_compiler::format::{FormatError, comments, format_source};
+    let mut formatted = 0;
+    for path in chapters() {
+        let markdown = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+        for block in emtm_blocks(&markdown) {
+            let at = format!("{}:{}", path.display(), block.line);
+            let once = match format_source(&block.text) {
+                Ok(text) => text,
+                Err(FormatError::Syntax(_)) => continue,
+                Err(FormatError::Unsafe(why)) => panic!("{at}: {why}"),
+            };
+            let twice = format_source(&once).unwrap_or_else(|e| panic!("{at}: {e:?}"));
+            assert_eq!(twice, once, "{at}: formatting is not idempotent");
+            let texts = |text: &str| -> Vec<String> {
+                comments::scan(text)
+                    .iter()
+                    .map(|c| c.text(text).trim_end().to_owned())
+                    .collect()
+            };
+            assert_eq!(texts(&once), texts(&block.text), "{at}: comments changed");
+            formatted += 1;
+        }
+    }
+    eprintln!("{formatted} spec blocks formatted twice");
+    assert!(formatted >= 30, "only {formatted} spec blocks formatted");
+}

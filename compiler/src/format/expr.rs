@@ -257,7 +257,7 @@ impl Writer<'_> {
 
     /// A list of `items` whose opening bracket is at source offset `open`, on one line when
     /// it was written so, holds no comments and fits; else one item per line, each followed
-    /// by a comma.
+    /// by a comma. Returns the source offset of the closing bracket.
     pub(super) fn list<T>(
         &mut self,
         style: &ListStyle,
@@ -265,7 +265,7 @@ impl Writer<'_> {
         items: &[T],
         span: &dyn Fn(&T) -> crate::diag::Span,
         item: &dyn Fn(&mut Self, &T),
-    ) {
+    ) -> usize {
         let close = match items.last() {
             Some(last) => {
                 let after = self.next_token(span(last).end as usize);
@@ -303,7 +303,7 @@ impl Writer<'_> {
                 self.write(" ");
             }
             self.write(style.close);
-            return;
+            return close;
         }
         self.write(style.open);
         self.code_written(open + 1);
@@ -324,6 +324,7 @@ impl Writer<'_> {
         self.dedent();
         self.write(style.close);
         self.code_written(close + 1);
+        close
     }
 }
 

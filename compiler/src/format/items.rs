@@ -110,40 +110,69 @@ impl Writer<'_> {
     fn top_item(&mut self, item: &ast::TopItem) {
         match item {
             ast::TopItem::Use(u) => {
-                self.write("use ");
-                match &u.target {
-                    ast::UseTarget::Library(path) => self.write(&path.dotted()),
-                    ast::UseTarget::File { path, .. } => self.write(&format!("\"{path}\"")),
-                }
-                self.write(";");
+                self.item_keyword(u.span, "use");
+                let end = match &u.target {
+                    ast::UseTarget::Library(path) => self.header_path(path, " "),
+                    ast::UseTarget::File { path, span } => self.header_piece(
+                        span.start as usize,
+                        span.end as usize,
+                        &format!(" \"{path}\""),
+                    ),
+                };
+                self.header_token(end, ";");
             }
             ast::TopItem::Component(c) => {
-                self.write("component ");
-                self.write(&c.name.name);
+                self.item_keyword(c.span, "component");
+                self.header_name(&c.name);
                 let open = self.find_byte(c.name.span.end as usize, b'(');
-                self.list(&PARENS, open, &c.params, &|p| p.span, &|w, p| {
+                self.header_comments(open);
+                let close = self.list(&PARENS, open, &c.params, &|p| p.span, &|w, p| {
                     w.component_param(p);
                 });
-                let after = c.params.last().map_or(open + 1, |p| p.span.end as usize);
                 let lines: Vec<Line<'_>> = c.items.iter().map(Line::Item).collect();
-                self.block_after_with(after, c.span, &lines, false);
+                self.block_after_with(close + 1, c.span, &lines, false);
             }
             ast::TopItem::Model(m) => {
-                self.write("model ");
-                self.write(&m.name.name);
+                self.item_keyword(m.span, "model");
+                self.header_name(&m.name);
                 let lines: Vec<Line<'_>> = m.items.iter().map(Line::Item).collect();
                 self.block_after_with(m.name.span.end as usize, m.span, &lines, false);
             }
             ast::TopItem::Enum(e) => {
-                self.write("enum ");
-                self.write(&e.name.name);
+                self.item_keyword(e.span, "enum");
+                self.header_name(&e.name);
                 self.write(" ");
                 let open = self.find_byte(e.name.span.end as usize, b'{');
+                self.header_comments(open);
                 self.list(&BRACES, open, &e.variants, &|v| v.span, &|w, v| {
                     w.write(&v.name)
                 });
             }
         }
+    }
+
+    /// The keyword an item starts with, at the start of its span.
+    fn item_keyword(&mut self, span: Span, keyword: &str) {
+        self.write(keyword);
+        self.code_written(span.start as usize + keyword.len());
+    }
+
+    /// ` name` in a header, after the comments in front of it; returns where it ends.
+    fn header_name(&mut self, name: &ast::Ident) -> usize {
+        self.header_piece(
+            name.span.start as usize,
+            name.span.end as usize,
+            &format!(" {}", name.name),
+        )
+    }
+
+    /// `path` after `prefix` (a space or nothing) in a header; returns where it ends.
+    fn header_path(&mut self, path: &ast::Path, prefix: &str) -> usize {
+        self.header_piece(
+            path.span.start as usize,
+            path.span.end as usize,
+            &format!("{prefix}{}", path.dotted()),
+        )
     }
 
     fn component_param(&mut self, param: &ast::ComponentParam) {
@@ -185,13 +214,18 @@ impl Writer<'_> {
         lines: &[Line<'_>],
         may_stay_on_one_line: bool,
     ) {
+        self.code_written(after);
         let open = self.next_token(after);
+        let commented = self.header_comments(open);
         if self.src.as_bytes().get(open) == Some(&b';') {
             self.write(";");
             return;
         }
         let close = (span.end as usize).saturating_sub(1);
-        self.write(" ");
+        // A comment in front of the brace already ends in a space or a line break.
+        if !commented {
+            self.write(" ");
+        }
         self.block_with(open, close, lines, may_stay_on_one_line);
     }
 
@@ -259,16 +293,13 @@ impl Writer<'_> {
             Line::Item(item) => self.item(item),
             Line::Property(property) => {
                 self.write(&property.name.name);
-                self.write(" = ");
-                self.expr(&property.value, Prec::If);
-                self.write(";");
+                self.code_written(property.name.span.end as usize);
+                self.assigned(property.name.span.end as usize, &property.value);
             }
             Line::Marker(marker) => {
-                self.write("marker ");
-                self.write(&marker.name.name);
-                self.write(" = ");
-                self.expr(&marker.position, Prec::If);
-                self.write(";");
+                self.item_keyword(marker.span, "marker");
+                let end = self.header_name(&marker.name);
+                self.assigned(end, &marker.position);
             }
             Line::Event(event) => self.event(event),
             Line::Action(action) => self.action(action),
@@ -299,17 +330,8 @@ impl Writer<'_> {
     }
 
     fn summarized(&mut self, keyword: &str, s: &ast::Summarized) {
-        self.write(keyword);
-        self.write(" ");
-        self.write(&s.name.name);
-        if let Some(unit) = &s.unit {
-            self.write(": ");
-            let text = self.unit_text(unit).to_owned();
-            self.write(&text);
-        }
-        self.write(" = ");
-        self.expr(&s.value, Prec::If);
-        self.props_after(s.value.span.end as usize, s.span, &s.props);
+        let end = self.binding_head(keyword, &s.name, s.unit.as_ref(), Some(&s.value));
+        self.props_after(end, s.span, &s.props);
     }
 
     /// `keyword name: unit = value;`
@@ -320,58 +342,82 @@ impl Writer<'_> {
         unit: Option<&ast::UnitExpr>,
         value: &ast::Expr,
     ) {
-        self.binding_head(keyword, name, unit, Some(value));
-        self.write(";");
+        let end = self.binding_head(keyword, name, unit, Some(value));
+        self.header_token(end, ";");
     }
 
+    /// `keyword name: unit = value` without the `;`; returns where the last piece ends in the
+    /// source.
     fn binding_head(
         &mut self,
         keyword: &str,
         name: &ast::Ident,
         unit: Option<&ast::UnitExpr>,
         value: Option<&ast::Expr>,
-    ) {
+    ) -> usize {
         self.write(keyword);
-        self.write(" ");
-        self.write(&name.name);
+        let mut end = self.header_name(name);
         if let Some(unit) = unit {
-            self.write(": ");
-            let text = self.unit_text(unit).to_owned();
-            self.write(&text);
+            self.header_token(end, ":");
+            let text = format!(" {}", self.unit_text(unit));
+            end = self.header_piece(unit.span.start as usize, unit.span.end as usize, &text);
         }
         if let Some(value) = value {
-            self.write(" = ");
-            self.expr(value, Prec::If);
+            self.header_token(end, " =");
+            end = self.header_expr(value);
         }
+        end
+    }
+
+    /// ` = value;` after the piece that ends at `end`.
+    fn assigned(&mut self, end: usize, value: &ast::Expr) {
+        self.header_token(end, " =");
+        let end = self.header_expr(value);
+        self.header_token(end, ";");
+    }
+
+    /// An expression in an item, after the comments in front of it and one space; returns
+    /// where it ends. Comments inside it make the item be copied as written.
+    fn header_expr(&mut self, expr: &ast::Expr) -> usize {
+        self.header_comments(expr.span.start as usize);
+        self.space();
+        self.expr(expr, Prec::If);
+        let end = expr.span.end as usize;
+        self.code_written(end);
+        end
     }
 
     fn item(&mut self, item: &ast::Item) {
         match item {
             ast::Item::Param(p) => {
-                self.binding_head("param", &p.name, p.unit.as_ref(), p.value.as_ref());
+                let mut end =
+                    self.binding_head("param", &p.name, p.unit.as_ref(), p.value.as_ref());
                 if let Some(random) = &p.random {
-                    self.write(" ~ ");
-                    self.expr(&random.distribution, Prec::If);
-                    if random.per_cycle.is_some() {
-                        self.write(" per cycle");
+                    self.header_token(end, " ~");
+                    end = self.header_expr(&random.distribution);
+                    if let Some(per_cycle) = random.per_cycle {
+                        end = self.header_piece(
+                            per_cycle.start as usize,
+                            per_cycle.end as usize,
+                            " per cycle",
+                        );
                     }
                 }
-                self.write(";");
+                self.header_token(end, ";");
             }
             ast::Item::Let(l) => self.binding("let", &l.name, l.unit.as_ref(), &l.value),
             ast::Item::State(s) => self.binding("state", &s.name, s.unit.as_ref(), &s.initial),
             ast::Item::Output(o) => self.binding("output", &o.name, o.unit.as_ref(), &o.value),
             ast::Item::Der(d) => {
-                self.write("der(");
-                self.write(&d.target.dotted());
-                self.write(") = ");
-                self.expr(&d.value, Prec::If);
-                self.write(";");
+                self.item_keyword(d.span, "der");
+                self.header_token(d.span.start as usize + "der".len(), "(");
+                let end = self.header_path(&d.target, "");
+                let end = self.header_token(end, ")");
+                self.assigned(end, &d.value);
             }
             ast::Item::Gravity(g) => {
-                self.write("gravity = ");
-                self.expr(&g.value, Prec::If);
-                self.write(";");
+                self.item_keyword(g.span, "gravity");
+                self.assigned(g.span.start as usize + "gravity".len(), &g.value);
             }
             ast::Item::World(w) => {
                 self.write("world");
@@ -379,35 +425,47 @@ impl Writer<'_> {
                 self.block_after(w.span.start as usize + "world".len(), w.span, &lines);
             }
             ast::Item::Body(b) => {
-                self.write("body ");
-                self.write(&b.name.name);
+                self.item_keyword(b.span, "body");
+                self.header_name(&b.name);
                 let mut lines: Vec<Line<'_>> = b.props.iter().map(Line::Property).collect();
                 lines.extend(b.markers.iter().map(Line::Marker));
                 lines.sort_by_key(|line| line.span().start);
                 self.block_after(b.name.span.end as usize, b.span, &lines);
             }
             ast::Item::Joint(j) => {
-                self.write("joint ");
-                self.write(&j.name.name);
-                self.write(": ");
-                self.write(match j.kind {
-                    ast::JointKind::Revolute => "revolute",
-                    ast::JointKind::Prismatic => "prismatic",
-                    ast::JointKind::Fixed => "fixed",
-                });
-                self.write("(");
-                self.write(&j.parent.name);
-                self.write(" -> ");
-                self.write(&j.child.name);
-                self.write(")");
-                let after = self.find_byte(j.child.span.end as usize, b')') + 1;
+                self.item_keyword(j.span, "joint");
+                let end = self.header_name(&j.name);
+                let end = self.header_token(end, ":");
+                let kind = match j.kind {
+                    ast::JointKind::Revolute => " revolute",
+                    ast::JointKind::Prismatic => " prismatic",
+                    ast::JointKind::Fixed => " fixed",
+                };
+                let end = self.header_token(end, kind);
+                self.header_token(end, "(");
+                self.header_piece(
+                    j.parent.span.start as usize,
+                    j.parent.span.end as usize,
+                    &j.parent.name,
+                );
+                self.header_token(j.parent.span.end as usize, " -> ");
+                self.header_piece(
+                    j.child.span.start as usize,
+                    j.child.span.end as usize,
+                    &j.child.name,
+                );
+                let after = self.header_token(j.child.span.end as usize, ")");
                 self.props_after(after, j.span, &j.props);
             }
             ast::Item::PointMass(p) => {
-                self.write("point_mass ");
-                self.write(&p.name.name);
-                self.write(" on ");
-                self.write(&p.body.name);
+                self.item_keyword(p.span, "point_mass");
+                let end = self.header_name(&p.name);
+                self.header_token(end, " on ");
+                self.header_piece(
+                    p.body.span.start as usize,
+                    p.body.span.end as usize,
+                    &p.body.name,
+                );
                 self.props_after(p.body.span.end as usize, p.span, &p.props);
             }
             ast::Item::Spring(s) => {
@@ -417,36 +475,45 @@ impl Writer<'_> {
                 self.two_point("actuator", &a.name, &a.from, &a.to, a.span, &a.props);
             }
             ast::Item::Drive(d) => {
-                self.write("drive ");
-                self.write(&d.name.name);
-                self.write(" on ");
-                self.write(&d.joint.name);
-                self.write(" = ");
-                self.expr(&d.value, Prec::If);
-                self.write(";");
+                self.item_keyword(d.span, "drive");
+                let end = self.header_name(&d.name);
+                self.header_token(end, " on ");
+                let end = self.header_piece(
+                    d.joint.span.start as usize,
+                    d.joint.span.end as usize,
+                    &d.joint.name,
+                );
+                self.assigned(end, &d.value);
             }
             ast::Item::Table(t) => {
-                self.write("table ");
-                self.write(&t.name.name);
-                self.write(match t.method {
-                    ast::TableMethod::Linear => "(linear)",
-                    ast::TableMethod::Cubic => "(cubic)",
-                });
-                let after = self.find_byte(t.method_span.end as usize, b')') + 1;
+                self.item_keyword(t.span, "table");
+                let end = self.header_name(&t.name);
+                self.header_token(end, "(");
+                let method = match t.method {
+                    ast::TableMethod::Linear => "linear",
+                    ast::TableMethod::Cubic => "cubic",
+                };
+                self.header_piece(
+                    t.method_span.start as usize,
+                    t.method_span.end as usize,
+                    method,
+                );
+                let after = self.header_token(t.method_span.end as usize, ")");
                 self.props_after(after, t.span, &t.props);
             }
             ast::Item::Instance(i) => {
-                self.write("instance ");
-                self.write(&i.name.name);
-                self.write(": ");
-                self.write(&i.component.dotted());
+                self.item_keyword(i.span, "instance");
+                let end = self.header_name(&i.name);
+                self.header_token(end, ":");
+                self.header_path(&i.component, " ");
                 let open = self.find_byte(i.component.span.end as usize, b'(');
-                self.list(&PARENS, open, &i.args, &|a| a.span, &|w, a| {
+                self.header_comments(open);
+                let close = self.list(&PARENS, open, &i.args, &|a| a.span, &|w, a| {
                     w.write(&a.name.name);
                     w.write(" = ");
                     w.expr(&a.value, Prec::If);
                 });
-                self.write(";");
+                self.header_token(close + 1, ";");
             }
             ast::Item::Simulation(s) => {
                 self.write("simulation");
@@ -454,13 +521,11 @@ impl Writer<'_> {
                 self.block_after(s.span.start as usize + "simulation".len(), s.span, &lines);
             }
             ast::Item::Discrete(d) => {
-                self.write("discrete ");
-                self.write(&d.name.name);
-                self.write(": ");
-                self.write(&d.ty.name);
-                self.write(" = ");
-                self.expr(&d.initial, Prec::If);
-                self.write(";");
+                self.item_keyword(d.span, "discrete");
+                let end = self.header_name(&d.name);
+                self.header_token(end, ":");
+                let end = self.header_name(&d.ty);
+                self.assigned(end, &d.initial);
             }
             ast::Item::Timeline(t) => {
                 self.write("timeline");
@@ -477,20 +542,15 @@ impl Writer<'_> {
                 );
             }
             ast::Item::Node(n) => {
-                self.write("node ");
-                self.write(&n.name.name);
+                self.item_keyword(n.span, "node");
+                self.header_name(&n.name);
                 self.props_after(n.name.span.end as usize, n.span, &n.props);
             }
             ast::Item::Flow(f) => {
-                self.write("flow ");
-                self.write(&f.name.name);
-                self.write("(");
-                self.write(&f.from.dotted());
-                self.write(" -> ");
-                self.write(&f.to.dotted());
-                self.write(") = ");
-                self.expr(&f.value, Prec::If);
-                self.write(";");
+                self.item_keyword(f.span, "flow");
+                let end = self.header_name(&f.name);
+                let after = self.connection(end, &f.from, &f.to);
+                self.assigned(after, &f.value);
             }
         }
     }
@@ -509,30 +569,36 @@ impl Writer<'_> {
         span: Span,
         props: &[ast::Property],
     ) {
-        self.write(keyword);
-        self.write(" ");
-        self.write(&name.name);
-        self.write("(");
-        self.write(&from.dotted());
-        self.write(" -> ");
-        self.write(&to.dotted());
-        self.write(")");
-        let after = self.find_byte(to.span.end as usize, b')') + 1;
+        self.item_keyword(span, keyword);
+        let end = self.header_name(name);
+        let after = self.connection(end, from, to);
         self.props_after(after, span, props);
     }
 
+    /// `(from -> to)` after the header piece that ends at `end`; returns where `)` ends.
+    fn connection(&mut self, end: usize, from: &ast::Path, to: &ast::Path) -> usize {
+        self.header_token(end, "(");
+        let end = self.header_path(from, "");
+        self.header_token(end, " -> ");
+        let end = self.header_path(to, "");
+        self.header_token(end, ")")
+    }
+
     fn event(&mut self, event: &ast::Event) {
-        self.write("event ");
-        self.write(&event.name.name);
-        self.write(" ");
+        self.item_keyword(event.span, "event");
+        let end = self.header_name(&event.name);
         match &event.trigger {
             ast::Trigger::At { time, .. } => {
-                self.write("at ");
-                self.expr(time, Prec::If);
+                self.header_token(end, " at");
+                self.header_expr(time);
             }
             ast::Trigger::After { event, delay, .. } => {
-                self.write("after ");
-                self.write(&event.name);
+                self.header_token(end, " after");
+                self.header_piece(
+                    event.span.start as usize,
+                    event.span.end as usize,
+                    &format!(" {}", event.name),
+                );
                 if let Some(delay) = delay {
                     self.write(" + ");
                     self.expr(delay, Prec::If);
@@ -543,7 +609,9 @@ impl Writer<'_> {
                 hysteresis,
                 ..
             } => {
-                self.write("when ");
+                self.header_token(end, " when");
+                self.header_comments(condition.span.start as usize);
+                self.space();
                 self.condition(condition);
                 if let Some(hysteresis) = hysteresis {
                     self.write(" hysteresis ");
@@ -553,9 +621,12 @@ impl Writer<'_> {
         }
         let lines: Vec<Line<'_>> = event.actions.iter().map(Line::Action).collect();
         let after = event.trigger.span().end as usize;
+        self.code_written(after);
         let open = self.find_byte(after, b'{');
         let close = (event.span.end as usize).saturating_sub(1);
-        self.write(" ");
+        if !self.header_comments(open) {
+            self.write(" ");
+        }
         self.block(open, close, &lines);
     }
 

@@ -112,3 +112,125 @@ fn nodes_flows_and_node_ports_are_formatted() {
         "{text}"
     );
 }
+
+/// Item headers with `@` at every gap between their pieces: before and after the name, the
+/// parameter list and its contents, the keywords, `:`, `->`, `=`, `;` and both braces.
+const HEADERS: &[&str] = &[
+    "component @ B @ ( @ a: m @ , @ b = 1 @ ) @ { @ let x = a; @ } @\n",
+    "component B @ ( @ ) @ { @ } @\n",
+    "component R @ ( @ a @ : @ node @ , @ b: node @ ) @ { @ flow @ q @ ( @ a @ -> @ b @ ) @ = @ (a - b) / r @ ; @ } @\n",
+    "model @ M @ { @ param a: kg = 1 kg; @ } @\n",
+    "model M @ { @ } @\n",
+    "enum @ E @ { @ a @ , @ b @ } @\n",
+    "use @ std.hydraulics @ ; @\nuse @ \"a.emtm\" @ ; @\nmodel M {}\n",
+    "model M {\n    body @ b @ { @ mass = 1 kg; @ } @\n    body @ c @ ; @\n}\n",
+    "model M { joint @ q @ : @ revolute @ ( @ world @ -> @ b @ ) @ { @ axis = [0, 0, 1]; @ } @ }\n",
+    "model M { joint q: fixed(world -> b) @ ; @ }\n",
+    "model M { point_mass @ p @ on @ b @ { @ mass = 1 kg; @ } @ }\n",
+    "model M { spring @ s @ ( @ a.p @ -> @ b.q @ ) @ { @ stiffness = 1 N/m; @ } @ }\n",
+    "model M { actuator @ s @ ( @ a.p @ -> @ b.q @ ) @ { @ force = 1 N; @ } @ }\n",
+    "model M { table @ t @ ( @ linear @ ) @ { @ x = [0, 1]; y = [0, 1]; @ } @ }\n",
+    "model M { node @ n @ { @ pressure = 0 bar; @ } @ }\n",
+    "model M { world @ { @ marker a = [0, 0, 0] m; @ } @ simulation @ { @ t_end = 1 s; @ } @ }\n",
+    "model M { timeline @ { @ event @ e @ at @ 1 s @ { @ stop; @ } @ event @ f @ when @ x > 1 m @ hysteresis @ 1 mm @ { @ stop; @ } @ event @ g @ after @ e @ + 1 s @ { @ stop \"done\"; @ } @ } @ }\n",
+    "model M { sampling @ { @ samples = 10; @ summary @ p @ : @ m @ = @ max(x) @ { @ exceed = [1 m, 1 s]; @ } @ } @ }\n",
+    "model M { instance @ i @ : @ C @ ( @ a = 1 @ ) @ ; @ }\n",
+    "model M { let @ x @ : @ m @ = @ 1 m @ ; @ state @ s @ = @ 0 @ ; @ output @ o @ : @ m @ = @ x @ ; @ }\n",
+    "model M { param @ a @ : @ kg @ = @ 1 kg @ ~ @ normal(1 kg, 0.1 kg) @ per cycle @ ; @ }\n",
+    "model M { drive @ d @ on @ q @ = @ 1 N @ ; @ discrete @ v @ : @ V @ = @ a @ ; @ }\n",
+    "model M { der @ ( @ x @ ) @ = @ 1 @ ; @ gravity @ = @ [0, 0, -9.81] m/s^2 @ ; @ }\n",
+    "model M { body b { mass @ = @ 1 kg @ ; @ marker @ tip @ = @ [1, 0, 0] m @ ; @ } }\n",
+];
+
+/// `template` with `comment(k)` at its `k`-th `@` for the `k` that `at` selects, and nothing at
+/// the others.
+fn with_comments(
+    template: &str,
+    at: &dyn Fn(usize) -> bool,
+    comment: &dyn Fn(usize) -> String,
+) -> String {
+    let mut text = String::new();
+    for (k, piece) in template.split('@').enumerate() {
+        if k > 0 && at(k - 1) {
+            text.push_str(&comment(k - 1));
+        }
+        text.push_str(piece);
+    }
+    text
+}
+
+fn comment_texts(source: &str) -> Vec<String> {
+    super::comments::scan(source)
+        .iter()
+        .map(|c| c.text(source).trim_end().to_owned())
+        .collect()
+}
+
+/// Formatting twice gives what formatting once gave, and every comment survives in order, for
+/// one comment of each kind at every gap of every header, and for comments at all gaps at once.
+#[test]
+fn comments_around_item_headers_format_idempotently_and_stay() {
+    const KINDS: [&str; 5] = [
+        "/* c */",
+        "// c\n",
+        "/* a\n   b */",
+        "// c\n// d\n",
+        "/* c */ // d\n",
+    ];
+    let mut sources = Vec::new();
+    for template in HEADERS {
+        let gaps = template.matches('@').count();
+        for gap in 0..gaps {
+            for kind in KINDS {
+                sources.push(with_comments(template, &|k| k == gap, &|_| kind.to_owned()));
+            }
+        }
+        sources.push(with_comments(template, &|_| true, &|k| {
+            format!("/* c{k} */")
+        }));
+        sources.push(with_comments(template, &|_| true, &|k| {
+            format!("// c{k}\n")
+        }));
+    }
+    for source in &sources {
+        let once = fmt(source);
+        let twice = fmt(&once);
+        assert_eq!(
+            twice, once,
+            "not idempotent for\n{source}\nformatted once:\n{once}"
+        );
+        assert_eq!(
+            comment_texts(&once),
+            comment_texts(source),
+            "comments lost or reordered for\n{source}\nformatted:\n{once}"
+        );
+    }
+    assert!(sources.len() > 1000, "{} cases", sources.len());
+}
+
+/// A comment between a header and its brace stays there, inline; a line comment ends the
+/// header's line and the brace follows on the next.
+#[test]
+fn header_comments_stay_where_they_were_written() {
+    assert_eq!(
+        fmt("component B() /* c */ {\n}\n"),
+        "component B() /* c */ {}\n"
+    );
+    assert_eq!(
+        fmt("component  B( a: m )  /* c */  { let x = a; }"),
+        "component B(a: m) /* c */ {\n    let x = a;\n}\n"
+    );
+    assert_eq!(
+        fmt("model /* m */ M // header\n{ body b /* b */ { mass = 1 kg; } }"),
+        "model /* m */ M // header\n{\n    body b /* b */ { mass = 1 kg; }\n}\n"
+    );
+    assert_eq!(
+        fmt("model M { joint q: revolute(world -> /* child */ b) { axis = [0, 0, 1]; } }"),
+        "model M {\n    joint q: revolute(world -> /* child */ b) { axis = [0, 0, 1]; }\n}\n"
+    );
+    // The rest of the item is formatted as usual, not copied as written.
+    assert_eq!(
+        fmt("model M {\n  let   x /* c */ =  1+2 ;\n}"),
+        "model M {\n    let x /* c */ = 1 + 2;\n}\n"
+    );
+}

@@ -3,10 +3,13 @@
 //! Code is written in source order, so the comments are consumed in order too: before a piece
 //! of code is written, the comments in front of it go on lines of their own
 //! ([`Writer::comments_before`]); after it, a comment that stood on the same line follows it
-//! ([`Writer::trailing`]). A comment that sits where no such position exists (inside an
-//! expression that is written on one line) would have to move; instead the smallest enclosing
-//! item is copied from the source unchanged ([`Writer::guarded`]), so no comment is ever lost
-//! or moved into a different construct.
+//! ([`Writer::trailing`]). A comment between two pieces of an item's header (`model /* c */
+//! M`, `component B() /* c */ {`) is written between the same two pieces
+//! ([`Writer::header_comments`]), so that a second formatting finds it where the first put it.
+//! A comment that sits where no such position exists (inside an expression that is written on
+//! one line) would have to move; instead the smallest enclosing item is copied from the source
+//! unchanged ([`Writer::guarded`]), so no comment is ever lost or moved into a different
+//! construct.
 
 use super::comments::Comment;
 
@@ -71,6 +74,14 @@ impl<'s> Writer<'s> {
         }
         self.out.push_str(text);
         self.first_in_block = false;
+    }
+
+    /// One space, unless the line is empty so far or already ends in one (after a comment in
+    /// a header).
+    pub(super) fn space(&mut self) {
+        if !self.at_line_start && !self.out.ends_with(' ') {
+            self.write(" ");
+        }
     }
 
     pub(super) fn newline(&mut self) {
@@ -189,6 +200,68 @@ impl<'s> Writer<'s> {
             self.gap_from = self.gap_from.max(comment.end);
             self.last_end = self.last_end.max(comment.end);
         }
+    }
+
+    /// Write the comments that start before `pos` between two pieces of an item's header
+    /// (`model /* c */ M`, `component B() /* c */ {`), where more of the header follows: a
+    /// block comment stays on the line with a space on either side, a line comment ends the
+    /// line and the header goes on at the start of the next. Returns whether it wrote any.
+    ///
+    /// A comment that starts inside code already written (inside an expression of the header)
+    /// cannot be placed this way, and makes the enclosing item be copied as written.
+    pub(super) fn header_comments(&mut self, pos: usize) -> bool {
+        let mut wrote = false;
+        while let Some(&comment) = self.comments.get(self.next) {
+            if comment.start >= pos {
+                break;
+            }
+            if comment.start < self.last_end {
+                self.misplaced = true;
+            }
+            if !self.out.ends_with('(') {
+                self.space();
+            }
+            let text = comment.text(self.src);
+            self.write(text);
+            if text.starts_with("//") {
+                self.newline();
+            } else {
+                self.write(" ");
+            }
+            self.next += 1;
+            self.gap_from = self.gap_from.max(comment.end);
+            self.last_end = self.last_end.max(comment.end);
+            wrote = true;
+        }
+        wrote
+    }
+
+    /// A piece of an item's header, `text`, written for the source `start..end`, after the
+    /// comments in front of it; returns `end`. `text` may start with the space that separates
+    /// it from what comes before (` on `, ` -> `); a comment written in front takes that
+    /// space's place.
+    pub(super) fn header_piece(&mut self, start: usize, end: usize, text: &str) -> usize {
+        let text = if self.header_comments(start) {
+            let text = text.trim_start();
+            // `(x /* c */)`, `1 /* c */;`: closing punctuation follows a comment directly.
+            if text.starts_with([')', ';']) && !self.at_line_start && self.out.ends_with(' ') {
+                self.out.pop();
+            }
+            text
+        } else {
+            text
+        };
+        self.write(text);
+        self.code_written(end);
+        end
+    }
+
+    /// The header piece `text` whose source token is the next one at or after `pos` (a keyword
+    /// or punctuation, which is `text` without its surrounding spaces); returns where that
+    /// token ends.
+    pub(super) fn header_token(&mut self, pos: usize, text: &str) -> usize {
+        let start = self.next_token(pos);
+        self.header_piece(start, start + text.trim().len(), text)
     }
 
     fn source_column(&self, offset: usize) -> usize {
