@@ -164,16 +164,17 @@ impl Files {
                     ));
                     continue;
                 }
-                for (index, variant) in decl.variants.iter().enumerate() {
-                    if let Some(first) = decl.variants[..index]
-                        .iter()
-                        .find(|other| other.name == variant.name)
-                    {
+                // The first declaration of each variant name, in one pass (enums may be long).
+                let mut first_of: HashMap<&str, &ast::Ident> = HashMap::new();
+                for variant in &decl.variants {
+                    if let Some(first) = first_of.get(variant.name.as_str()) {
                         diags.push(Diagnostic::duplicate(
                             &format!("variant `{}`", variant.name),
                             variant.span,
                             first.span,
                         ));
+                    } else {
+                        first_of.insert(&variant.name, variant);
                     }
                 }
                 if decl.variants.is_empty() {

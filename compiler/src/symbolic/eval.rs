@@ -37,16 +37,32 @@ impl Env<'_> {
 }
 
 /// Evaluate several roots at once, sharing subexpressions (allocates a scratch per call; fine,
-/// it is not a hot path).
+/// it is not a hot path). The scratch is indexed by node id when the expression covers much of
+/// the arena, else it holds the reachable nodes only, so that evaluating a small expression in
+/// a large arena (a table point while lowering) costs the expression's size, not the arena's.
 pub fn eval(arena: &Arena, roots: &[ExprId], env: &Env) -> Vec<f64> {
     let order = arena.reachable(roots);
-    // Indexed by node id; only reachable entries are written, and ids are topological, so every
-    // child is written before its parent reads it.
-    let mut values = vec![f64::NAN; arena.len()];
-    for &id in &order {
-        values[id.index()] = eval_node(arena, arena.node(id), &values, env);
+    // `order` is sorted by id and ids are topological, so every child is evaluated before its
+    // parent reads it.
+    if order.len() >= arena.len() / 8 {
+        let mut values = vec![f64::NAN; arena.len()];
+        for &id in &order {
+            values[id.index()] = eval_node(arena, arena.node(id), &|c| values[c.index()], env);
+        }
+        return roots.iter().map(|&root| values[root.index()]).collect();
     }
-    roots.iter().map(|&root| values[root.index()]).collect()
+    // A node's value sits at its position in `order`.
+    let position = |id: ExprId| order.binary_search(&id).unwrap_or(usize::MAX);
+    let mut values: Vec<f64> = Vec::with_capacity(order.len());
+    for &id in &order {
+        let read = |child: ExprId| values.get(position(child)).copied().unwrap_or(f64::NAN);
+        let value = eval_node(arena, arena.node(id), &read, env);
+        values.push(value);
+    }
+    roots
+        .iter()
+        .map(|&root| values.get(position(root)).copied().unwrap_or(f64::NAN))
+        .collect()
 }
 
 pub fn eval_one(arena: &Arena, root: ExprId, env: &Env) -> f64 {
@@ -54,8 +70,7 @@ pub fn eval_one(arena: &Arena, root: ExprId, env: &Env) -> f64 {
 }
 
 /// One node's value from its children's values.
-fn eval_node(arena: &Arena, node: Node, values: &[f64], env: &Env) -> f64 {
-    let v = |id: ExprId| values[id.index()];
+fn eval_node(arena: &Arena, node: Node, v: &dyn Fn(ExprId) -> f64, env: &Env) -> f64 {
     match node {
         Node::Const(bits) => f64::from_bits(bits),
         Node::Var(var) => env.var(var),

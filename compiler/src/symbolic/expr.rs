@@ -550,21 +550,25 @@ impl Arena {
     }
 
     /// All nodes reachable from `roots`, in increasing id order (a topological order).
+    ///
+    /// Costs what it visits, whatever the arena's size: small expressions in a large arena are
+    /// the common case while lowering (one per parameter, let or table point), so the walk
+    /// starts with a hash set and moves to a bitmap over the arena only once it has seen an
+    /// eighth of the arena, when clearing the bitmap costs at most eight times the walk so far.
     pub fn reachable(&self, roots: &[ExprId]) -> Vec<ExprId> {
-        // Small expressions in a large arena are the common case while lowering (one per
-        // parameter or let), so there the walk starts with a hash set, which costs what it
-        // visits; in a small arena, or past a few thousand nodes, a bitmap is cheaper.
-        const SPARSE_LIMIT: usize = 4096;
-        if self.nodes.len() <= 4 * SPARSE_LIMIT {
+        // Below this arena size the bitmap is always cheaper than hashing.
+        const SMALL_ARENA: usize = 1024;
+        if self.nodes.len() <= SMALL_ARENA {
             return self.reachable_dense(std::collections::HashSet::new(), roots.to_vec());
         }
+        let dense_from = self.nodes.len() / 8;
         let mut seen = std::collections::HashSet::new();
         let mut stack: Vec<ExprId> = roots.to_vec();
         while let Some(id) = stack.pop() {
             if !seen.insert(id.0) {
                 continue;
             }
-            if seen.len() > SPARSE_LIMIT {
+            if seen.len() > dense_from {
                 stack.push(id);
                 return self.reachable_dense(seen, stack);
             }
