@@ -192,6 +192,36 @@ pub struct SourceMap {
 pub struct SourceFile {
     pub name: String,
     pub text: String,
+    /// Where the lines start, found on first use: diagnostics convert many offsets, and a
+    /// scan from the start of the file for each made long files quadratic.
+    lines: std::sync::OnceLock<LineIndex>,
+}
+
+/// The start of every line of a text, and whether the line is ASCII (where a column is a
+/// byte count and needs no scan).
+#[derive(Clone, Debug)]
+struct LineIndex {
+    starts: Vec<usize>,
+    ascii: Vec<bool>,
+}
+
+impl LineIndex {
+    fn new(text: &str) -> LineIndex {
+        let mut starts = vec![0];
+        let mut ascii = Vec::new();
+        let mut line_is_ascii = true;
+        for (index, byte) in text.bytes().enumerate() {
+            if byte == b'\n' {
+                starts.push(index + 1);
+                ascii.push(line_is_ascii);
+                line_is_ascii = true;
+            } else if !byte.is_ascii() {
+                line_is_ascii = false;
+            }
+        }
+        ascii.push(line_is_ascii);
+        LineIndex { starts, ascii }
+    }
 }
 
 impl SourceMap {
@@ -199,6 +229,7 @@ impl SourceMap {
         self.files.push(SourceFile {
             name: name.into(),
             text: text.into(),
+            lines: std::sync::OnceLock::new(),
         });
         FileId((self.files.len() - 1) as u32)
     }
@@ -224,13 +255,21 @@ impl SourceMap {
 
     /// One-based line and column of a byte offset, counting columns in characters.
     pub fn line_col(&self, file: FileId, offset: u32) -> (usize, usize) {
-        let text = &self.get(file).text;
+        let source = self.get(file);
+        let text = &source.text;
         let offset = (offset as usize).min(text.len());
-        let before = &text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let col = text[line_start..offset].chars().count() + 1;
-        (line, col)
+        let lines = source.lines.get_or_init(|| LineIndex::new(text));
+        // The line holding `offset`: the last start at or before it.
+        let line = lines.starts.partition_point(|&start| start <= offset) - 1;
+        let line_start = lines.starts[line];
+        let col = if lines.ascii[line] {
+            offset - line_start + 1
+        } else {
+            text.get(line_start..offset)
+                .map_or(offset - line_start, |before| before.chars().count())
+                + 1
+        };
+        (line + 1, col)
     }
 }
 

@@ -74,7 +74,13 @@ fn emit_all(
     };
     for diagnostic in super::in_source_order(diagnostics, line_of) {
         let converted = to_codespan(diagnostic, files.sources);
-        if term::emit(writer, config, files, &converted).is_err() {
+        let emitted = if clip::needs_clipping(files, diagnostic) {
+            let (clipped_files, clipped) = clip::clipped(files, converted);
+            term::emit(writer, config, &clipped_files, &clipped)
+        } else {
+            term::emit(writer, config, files, &converted)
+        };
+        if emitted.is_err() {
             // Spans are clamped before emitting, so this only happens if writing to memory
             // fails; the headline still gets out.
             let headline = format!(
@@ -168,6 +174,32 @@ impl<'sources> CodespanFiles<'sources> {
         source_file(self.sources, id).ok_or(files::Error::FileMissing)
     }
 
+    /// The index of the line holding `offset`.
+    fn line_index_of(&self, id: FileId, offset: usize) -> Option<usize> {
+        let starts = self.line_starts(id).ok()?;
+        Some(
+            starts
+                .partition_point(|&start| start <= offset)
+                .saturating_sub(1),
+        )
+    }
+
+    /// The byte range of line `index`, with its line break.
+    fn line_range_of(&self, id: FileId, index: usize) -> Option<Range<usize>> {
+        let starts = self.line_starts(id).ok()?;
+        let start = *starts.get(index)?;
+        let end = match starts.get(index + 1) {
+            Some(&next) => next,
+            None => self.file(id).ok()?.text.len(),
+        };
+        Some(start..end)
+    }
+
+    /// The byte range of the line holding `offset`.
+    fn line_of(&self, id: FileId, offset: usize) -> Option<Range<usize>> {
+        self.line_range_of(id, self.line_index_of(id, offset)?)
+    }
+
     fn line_starts(&self, id: FileId) -> Result<&[usize], files::Error> {
         self.line_starts
             .get(id.0 as usize)
@@ -213,6 +245,8 @@ impl<'files> Files<'files> for CodespanFiles<'_> {
         Ok(start..end)
     }
 }
+
+mod clip;
 
 #[cfg(test)]
 mod tests;
