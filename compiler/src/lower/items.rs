@@ -19,6 +19,12 @@ impl<'a> Lowerer<'a> {
     pub(super) fn run(&mut self) -> Option<ir::Lowered> {
         // Parameters first: their values are needed to check masses and inertias.
         let decls: Vec<DeclId> = (0..self.flat.decls.len() as u32).map(DeclId).collect();
+        // Long chains of definitions are lowered dependencies first, so that lowering one on
+        // demand never recurses far (see `order.rs`).
+        let plan = self.plan_definitions();
+        for &id in &plan.for_params {
+            self.lower_definition(id);
+        }
         for &id in &decls {
             if let ast::Item::Param(_) = self.flat.decl(id).item {
                 self.param(id);
@@ -29,6 +35,9 @@ impl<'a> Lowerer<'a> {
         self.collect_world_markers();
         self.check_body_markers();
         let kinematics = self.kinematics();
+        for &id in &plan.rest {
+            self.lower_definition(id);
+        }
         for &id in &decls {
             match self.flat.decl(id).item {
                 ast::Item::Let(_) => {

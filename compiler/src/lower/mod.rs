@@ -13,6 +13,7 @@ mod hydraulics;
 pub mod ir;
 mod items;
 mod mechanics;
+mod order;
 mod random;
 mod sampling;
 pub mod scope;
