@@ -73,6 +73,9 @@ pub enum DerivationArg {
     Christoffel,
     /// Generalized momenta from the body velocities (grows more slowly with chain length).
     Momentum,
+    /// Momenta over composite inertias and link-by-link velocities (for long chains; the
+    /// default past 12 coordinates).
+    Composite,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]

@@ -80,6 +80,7 @@ pub fn summary(
     let form = match system.form {
         Form::Christoffel => "Christoffel",
         Form::Momentum => "momentum",
+        Form::Composite => "composite-inertia momentum",
     };
     writeln!(out, "  velocity terms: {form} form")?;
     writeln!(out, "  dynamics tape: {} instructions", model.dynamics_ops)?;
@@ -362,7 +363,7 @@ pub fn json(out: &mut dyn Write, system: &System) -> Result<()> {
         "kinetic_energy": kinetic,
         "potential_energy": potential,
         "nodes": {"derived": system.nodes.derived, "simplified": system.nodes.simplified},
-        "velocity_terms": match system.form { Form::Christoffel => "christoffel", Form::Momentum => "momentum" },
+        "velocity_terms": match system.form { Form::Christoffel => "christoffel", Form::Momentum => "momentum", Form::Composite => "composite" },
         "discrete": system.discretes.iter().map(discrete_json).collect::<Vec<_>>(),
         "events": system.events.iter().map(|e| json!({"name": e.name, "trigger": e.trigger_text})).collect::<Vec<_>>(),
     });

@@ -43,6 +43,7 @@ pub(crate) fn compile_model(
             DerivationArg::Auto => None,
             DerivationArg::Christoffel => Some(Form::Christoffel),
             DerivationArg::Momentum => Some(Form::Momentum),
+            DerivationArg::Composite => Some(Form::Composite),
         },
     };
     let mut diags = Diagnostics::default();

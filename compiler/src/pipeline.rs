@@ -14,6 +14,7 @@ use crate::lower::{Override, ir};
 use crate::resolve::{FileLoader, Files};
 use crate::symbolic::eval::{Env, eval};
 use crate::symbolic::expr::{Arena, CmpOp, ExprId, Node, Var};
+use crate::symbolic::lagrange::composite::{self, Placement};
 use crate::symbolic::lagrange::{self, Form, MassElement};
 use crate::symbolic::simplify::simplify_smallest;
 
@@ -284,6 +285,10 @@ pub fn compile(
     if diags.has_errors() {
         return None;
     }
+    if let Some(too_large) = size_check(model, &lowered) {
+        diags.push(too_large);
+        return None;
+    }
     let system = derive(lowered, options, timings);
     mass_check::check_mass_matrix(&system, diags);
     if diags.has_errors() {
@@ -291,6 +296,71 @@ pub fn compile(
     } else {
         Some(system)
     }
+}
+
+/// Coordinates past which the composite form is derived unless the options fix the form.
+const COMPOSITE_FROM: usize = 12;
+
+/// Derived nodes past which the composite form's equations skip the simplifier.
+const COMPOSITE_SIMPLIFY_LIMIT: usize = 50_000;
+
+/// Most entries of the mass matrix a model may couple (pairs of a joint and a joint on its
+/// path to the world; a chain of n joints couples n (n + 1) / 2). The equations, their code and
+/// the work of each step grow with it: a 400-link chain (80 200 pairs) took 14 s and 570 MiB
+/// to check on 2 busy cores; past the bound a model is refused with a diagnostic rather than
+/// left to run out of time or memory.
+pub const MAX_COUPLED_PAIRS: usize = 100_000;
+
+/// The world-frame joint axes of the composite form.
+fn joint_axes(lowered: &ir::Lowered) -> Vec<composite::Axis> {
+    lowered
+        .axes
+        .iter()
+        .map(|a| composite::Axis {
+            revolute: a.revolute,
+            axis: a.axis,
+            point: a.point,
+            parent: a.parent,
+        })
+        .collect()
+}
+
+/// A model whose mechanism couples more than [`MAX_COUPLED_PAIRS`] entries of the mass matrix,
+/// reported at its deepest joint.
+fn size_check(model: &crate::ast::Model, lowered: &ir::Lowered) -> Option<Diagnostic> {
+    let axes = joint_axes(lowered);
+    let pairs = composite::coupled_pairs(&axes);
+    if pairs <= MAX_COUPLED_PAIRS {
+        return None;
+    }
+    let depth = |j: usize| {
+        std::iter::successors(Some(j), |&k| axes[k].parent.map(|p| p as usize))
+            .take(axes.len())
+            .count()
+    };
+    let deepest = (0..axes.len()).max_by_key(|&j| depth(j))?;
+    Some(
+        Diagnostic::error(
+            "model-too-large",
+            format!(
+                "the mechanism of model `{}` is too large to derive: its mass matrix couples {pairs} pairs of joints",
+                model.name.name
+            ),
+        )
+        .primary(
+            lowered.axes[deepest].span,
+            format!(
+                "joint `{}` is {} joints away from the world",
+                lowered.coords[deepest].name,
+                depth(deepest)
+            ),
+        )
+        .secondary(model.name.span, "in this model")
+        .note(format!(
+            "at most {MAX_COUPLED_PAIRS} pairs are derived (a chain of about 450 joints): the equations grow with the square of a chain's length"
+        ))
+        .help("model fewer joints, e.g. merge links that move together into one body"),
+    )
 }
 
 /// The derived and simplified equations of one form of the derivation.
@@ -311,6 +381,11 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
     let forms: &[Form] = match options.form {
         Some(Form::Christoffel) => &[Form::Christoffel],
         Some(Form::Momentum) => &[Form::Momentum],
+        Some(Form::Composite) => &[Form::Composite],
+        // The direct forms build n³ nodes on a chain of n links, the composite form n²; below
+        // this the direct forms' code is small anyway, and their output is what the goldens
+        // and the equation listings of the examples show.
+        None if lowered.coords.len() > COMPOSITE_FROM => &[Form::Composite],
         // The Christoffel form's lead shrinks with chain length: on spatial chains of 3 to 7
         // links its dynamics tape is 0.66, 0.87, 1.06, 1.25 and 1.45 times the momentum
         // form's. Past six coordinates it is not worth deriving.
@@ -459,15 +534,35 @@ fn derive_form(
         })
         .collect();
     let state_rates: Vec<ExprId> = lowered.states.iter().map(|s| s.rate).collect();
-    let equations = lagrange::derive(
-        arena,
-        n,
-        &elements,
-        lowered.gravity,
-        &lowered.generalized_forces,
-        &state_rates,
-        form,
-    );
+    let equations = if form == Form::Composite {
+        let placements: Vec<Placement> = lowered
+            .inertials
+            .iter()
+            .map(|e| Placement {
+                rotation: e.rotation,
+                coord: e.coord,
+            })
+            .collect();
+        composite::derive(
+            arena,
+            &elements,
+            &placements,
+            &joint_axes(lowered),
+            lowered.gravity,
+            &lowered.generalized_forces,
+            &state_rates,
+        )
+    } else {
+        lagrange::derive(
+            arena,
+            n,
+            &elements,
+            lowered.gravity,
+            &lowered.generalized_forces,
+            &state_rates,
+            form,
+        )
+    };
     let potential = arena.add(equations.gravity_potential, lowered.elastic_potential);
     timings.derive += start.elapsed().as_secs_f64();
 
@@ -485,7 +580,11 @@ fn derive_form(
     // The energies ride along so that they are simplified with the same sharing.
     roots.push(equations.kinetic);
     roots.push(potential);
-    let mut roots = if run_simplifier {
+    // On long chains the composite form's equations are already as small as the simplifier
+    // makes them (a 100-link chain: 187 657 nodes before and after, in 2 s of the 3.9 s
+    // compile), so past this size they are left as derived.
+    let worth_simplifying = form != Form::Composite || derived <= COMPOSITE_SIMPLIFY_LIMIT;
+    let mut roots = if run_simplifier && worth_simplifying {
         simplify_smallest(arena, &roots)
     } else {
         roots

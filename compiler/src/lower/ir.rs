@@ -62,6 +62,26 @@ pub struct Inertial {
     pub inertia_body: Mat3,
     /// Body-frame angular velocity Jacobian: `ω_body = Σ_k omega_jacobian[k] q̇_k`.
     pub omega_jacobian: Vec<Vec3>,
+    /// Rotation body → world (the identity for point masses, whose inertia is zero).
+    pub rotation: Mat3,
+    /// The coordinate of the nearest joint that moves this element (through fixed joints);
+    /// `None` on the world.
+    pub coord: Option<u32>,
+    pub span: Span,
+}
+
+/// The motion a coordinate's joint allows, in the world frame: what the composite-inertia
+/// form of the mass matrix is built from.
+#[derive(Clone, Debug)]
+pub struct JointAxis {
+    /// Revolute (turning about `axis` through `point`) or prismatic (sliding along `axis`).
+    pub revolute: bool,
+    /// Unit axis in the world frame.
+    pub axis: Vec3,
+    /// A point of a revolute joint's axis in the world frame (the joint origin).
+    pub point: Vec3,
+    /// The nearest joint coordinate towards the world (through fixed joints).
+    pub parent: Option<u32>,
     pub span: Span,
 }
 
@@ -239,6 +259,8 @@ pub struct Lowered {
     pub coords: Vec<Coord>,
     pub states: Vec<StateVar>,
     pub inertials: Vec<Inertial>,
+    /// One per coordinate.
+    pub axes: Vec<JointAxis>,
     /// Gravity vector in the world frame (m/s²).
     pub gravity: Vec3,
     /// Generalized forces from force elements and drives, one per coordinate.

@@ -64,7 +64,12 @@ impl<'a> Lowerer<'a> {
         if params.len() != self.params.len() || self.diags.has_errors() {
             return None;
         }
-        let _ = kinematics?;
+        // Every coordinate's joint carries a body, so every axis is known.
+        let axes = kinematics?
+            .axes
+            .iter()
+            .cloned()
+            .collect::<Option<Vec<_>>>()?;
         Some(ir::Lowered {
             name: self.name.clone(),
             arena: std::mem::take(&mut self.arena),
@@ -72,6 +77,7 @@ impl<'a> Lowerer<'a> {
             coords: coords?,
             states: states?,
             inertials: inertials?,
+            axes,
             gravity: gravity?,
             generalized_forces: generalized_forces?,
             elastic_potential: elastic_potential?,

@@ -156,7 +156,8 @@ pub(crate) struct Lowerer<'a> {
     body_index: HashMap<DeclId, ir::BodyIdx>,
     body_decls: Vec<DeclId>,
 
-    mechanics: Option<Slot<mechanics::Kinematics>>,
+    /// Shared: point positions read it for every element and marker they place.
+    mechanics: Option<Slot<std::rc::Rc<mechanics::Kinematics>>>,
     element_slots: HashMap<DeclId, Slot<mechanics::ElementGeometry>>,
     table_slots: HashMap<DeclId, Slot<builtins::TableInfo>>,
     /// World markers by scope and name; `None` for one whose position was already reported

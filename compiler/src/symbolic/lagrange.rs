@@ -32,6 +32,8 @@
 //! 8.4 s at n = 400. Everything skipped would have folded to the existing zero node without
 //! creating a node, so the arena, node for node and id for id, is what the full loops build.
 
+pub mod composite;
+
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -66,6 +68,9 @@ pub struct Equations {
 pub enum Form {
     Christoffel,
     Momentum,
+    /// The momentum form over composite inertias and link-by-link velocities
+    /// ([`composite`]): n² nodes on a chain of n links where the others need n³.
+    Composite,
 }
 
 /// The equations of motion of `elements` under `gravity` and `generalized_forces`.
@@ -164,7 +169,7 @@ pub fn derive(
         let half = arena.constant(0.5);
         kinetic_terms.push(arena.mul(half, twice));
         // Only the momentum form needs the generalized momenta.
-        let momentum_terms = if form == Form::Momentum {
+        let momentum_terms = if form != Form::Christoffel {
             &mut momentum_terms[..]
         } else {
             &mut []
@@ -194,7 +199,9 @@ pub fn derive(
     let gravity_potential = arena.sum(potential_terms);
 
     let velocity_terms = match form {
-        Form::Momentum => momentum_velocity_terms(arena, &momenta, kinetic, &mut partials),
+        Form::Momentum | Form::Composite => {
+            momentum_velocity_terms(arena, &momenta, kinetic, &mut partials)
+        }
         Form::Christoffel => christoffel_velocity_terms(arena, &mass_matrix, &rates, &mut partials),
     };
     let accretion = accretion_terms(arena, n, elements, &jacobians, &velocities, state_rates);

@@ -63,6 +63,8 @@ impl<'a> Lowerer<'a> {
                         com_world,
                         inertia_body: inertia,
                         omega_jacobian: pose.omega_jacobian.clone(),
+                        rotation: pose.rotation,
+                        coord: pose.coord,
                         span: b.name.span,
                     });
                 }
@@ -85,13 +87,22 @@ impl<'a> Lowerer<'a> {
                         continue;
                     };
                     let z = self.arena.zero();
+                    let o = self.arena.one();
                     let n = self.coord_index.len();
+                    let coord = match (&kin, point) {
+                        (Some(kin), PointRef::OnBody { body, .. }) => {
+                            kin.bodies[self.body_index[&body].0 as usize].coord
+                        }
+                        _ => None,
+                    };
                     out.push(ir::Inertial {
                         name,
                         mass,
                         com_world,
                         inertia_body: [[z; 3]; 3],
                         omega_jacobian: vec![[z; 3]; n],
+                        rotation: [[o, z, z], [z, o, z], [z, z, o]],
+                        coord,
                         span: pm.name.span,
                     });
                 }

@@ -27,6 +27,8 @@ use crate::units::Dimension;
 #[derive(Clone, Debug)]
 pub(crate) struct Kinematics {
     pub bodies: Vec<BodyPose>,
+    /// The joint axis of each coordinate (`None` only if its joint carries no body).
+    pub axes: Vec<Option<crate::lower::ir::JointAxis>>,
 }
 
 #[derive(Clone, Debug)]
@@ -37,6 +39,8 @@ pub(crate) struct BodyPose {
     pub origin: Vec3,
     /// `ω_body = Σ_k omega_jacobian[k] q̇_k`.
     pub omega_jacobian: Vec<Vec3>,
+    /// The coordinate of the nearest joint that moves the body (`None`: fixed to the world).
+    pub coord: Option<u32>,
     /// The run of revolute joints about one constant axis that ends at this body.
     tail: Option<AxisRun>,
 }

@@ -16,7 +16,7 @@ use super::{AxisRun, BodyPose, JointInfo, Kinematics, kind_word, transpose};
 
 impl<'a> Lowerer<'a> {
     /// Build (once) the pose of every body.
-    pub(crate) fn kinematics(&mut self) -> Option<Kinematics> {
+    pub(crate) fn kinematics(&mut self) -> Option<std::rc::Rc<Kinematics>> {
         match &self.mechanics {
             Some(Slot::Done(k)) => return k.clone(),
             Some(Slot::InProgress) => {
@@ -29,7 +29,7 @@ impl<'a> Lowerer<'a> {
             None => {}
         }
         self.mechanics = Some(Slot::InProgress);
-        let k = self.build_kinematics();
+        let k = self.build_kinematics().map(std::rc::Rc::new);
         self.mechanics = Some(Slot::Done(k.clone()));
         k
     }
@@ -143,6 +143,7 @@ impl<'a> Lowerer<'a> {
         // Poses in tree order: a body after its parent.
         let n_coords = self.coord_index.len();
         let mut poses: Vec<Option<BodyPose>> = vec![None; n_bodies];
+        let mut axes: Vec<Option<ir::JointAxis>> = vec![None; n_coords];
         let mut remaining: Vec<usize> = (0..n_bodies).collect();
         while !remaining.is_empty() {
             let before = remaining.len();
@@ -156,7 +157,15 @@ impl<'a> Lowerer<'a> {
                     Some(p) => poses[self.body_index[&p].0 as usize].clone(),
                 };
                 match parent_pose {
-                    Some(pp) => poses[bi] = Some(self.child_pose(&pp, &j)),
+                    Some(pp) => {
+                        let mut pose = self.child_pose(&pp, &j);
+                        pose.coord = pp.coord;
+                        if let Some(&k) = self.coord_index.get(&j.decl) {
+                            pose.coord = Some(k);
+                            axes[k as usize] = Some(self.joint_axis_in_world(&pp, &pose, &j));
+                        }
+                        poses[bi] = Some(pose);
+                    }
                     None => next.push(bi),
                 }
             }
@@ -167,7 +176,30 @@ impl<'a> Lowerer<'a> {
         }
         Some(Kinematics {
             bodies: poses.into_iter().collect::<Option<Vec<_>>>()?,
+            axes,
         })
+    }
+
+    /// The world-frame axis of the joint that carries `child` from `parent`: a revolute
+    /// joint turns about its axis (given in the parent frame, which its own rotation leaves
+    /// unchanged) through the child's origin; a prismatic joint slides along it.
+    fn joint_axis_in_world(
+        &mut self,
+        parent: &BodyPose,
+        child: &BodyPose,
+        joint: &JointInfo,
+    ) -> ir::JointAxis {
+        let span = match self.flat.decl(joint.decl).item {
+            ast::Item::Joint(j) => j.name.span,
+            _ => crate::diag::Span::default(),
+        };
+        ir::JointAxis {
+            revolute: joint.kind == ast::JointKind::Revolute,
+            axis: self.mat_vec(&parent.rotation, &joint.axis),
+            point: child.origin,
+            parent: parent.coord,
+            span,
+        }
     }
 
     fn world_pose(&mut self, n_coords: usize) -> BodyPose {
@@ -177,6 +209,7 @@ impl<'a> Lowerer<'a> {
             rotation: [[o, z, z], [z, o, z], [z, z, o]],
             origin: [z, z, z],
             omega_jacobian: vec![[z, z, z]; n_coords],
+            coord: None,
             tail: None,
         }
     }
@@ -265,6 +298,7 @@ impl<'a> Lowerer<'a> {
                     rotation,
                     origin,
                     omega_jacobian,
+                    coord: None,
                     tail: Some(run),
                 }
             }
@@ -278,6 +312,7 @@ impl<'a> Lowerer<'a> {
                 rotation: parent.rotation,
                 origin,
                 omega_jacobian: parent.omega_jacobian.clone(),
+                coord: None,
                 tail: parent.tail.clone(),
             },
         }
@@ -316,6 +351,7 @@ impl<'a> Lowerer<'a> {
             rotation,
             origin,
             omega_jacobian,
+            coord: None,
             tail: None,
         }
     }

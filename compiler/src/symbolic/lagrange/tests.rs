@@ -101,7 +101,9 @@ mod reference {
         let gravity_potential = arena.sum(potential_terms);
 
         let velocity_terms = match form {
-            Form::Momentum => momentum_velocity_terms(arena, &momenta, kinetic, &mut cache),
+            Form::Momentum | Form::Composite => {
+                momentum_velocity_terms(arena, &momenta, kinetic, &mut cache)
+            }
             Form::Christoffel => {
                 christoffel_velocity_terms(arena, &mass_matrix, &rates, &mut cache)
             }
