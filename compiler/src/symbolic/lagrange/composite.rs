@@ -14,8 +14,9 @@
 //!   `M_ij = S_i · F_j` for every joint i on the path from j to the world (zero elsewhere).
 //! - **velocities** as the time derivative of the positions along the motion, `v = D(r)`:
 //!   positions are built link by link (`r_b = r_{b−1} + R_b d_b`), and the derivative of a
-//!   shared node is made once, so each link adds a few nodes to the previous link's velocity.
-//!   ∂T/∂q then walks those chains, once per coordinate.
+//!   shared node is made once, so each link adds a few nodes to the previous link's velocity;
+//!   angular velocities in the world frame, each joint's its parent's plus its axis times its
+//!   rate, with `T_rot = ½ ωᵀ R I Rᵀ ω`. ∂T/∂q then walks those chains, once per coordinate.
 //! - the velocity terms in the momentum form, with the momenta `p = M q̇`.
 //!
 //! The results equal the direct derivation's (the tests compare them numerically); the
@@ -25,8 +26,7 @@ use crate::symbolic::diff::{DirectionalCache, directional};
 use crate::symbolic::expr::{Arena, ExprId, Node, Var};
 
 use super::{
-    Equations, MassElement, Partials, accretion_terms, combine, dot, mat_vec,
-    momentum_velocity_terms,
+    Equations, MassElement, Partials, accretion_terms, dot, mat_vec, momentum_velocity_terms,
 };
 
 type Vec3 = [ExprId; 3];
@@ -108,15 +108,21 @@ pub fn derive(
         Var::Time | Var::Rate(_) | Var::State(_) | Var::Param(_) => None,
     };
     let mut motion = DirectionalCache::default();
+    let omega = world_angular_velocities(arena, axes, &rates);
     let mut kinetic_terms = Vec::with_capacity(elements.len());
     let mut velocities = Vec::with_capacity(elements.len());
-    for e in elements {
+    for (e, placement) in elements.iter().zip(placements) {
         let v = e
             .com
             .map(|c| directional(arena, c, &along_motion, &mut motion));
         velocities.push(v);
-        let w = combine(arena, e.omega_jacobian, &rates, None);
-        let iw = mat_vec(arena, &e.inertia, &w);
+        // ½ ωᵀ I ω in the world frame, where ω adds up joint by joint.
+        let w = match placement.coord {
+            Some(k) => omega[k as usize],
+            None => [arena.zero(); 3],
+        };
+        let inertia = rotated_inertia(arena, e, &placement.rotation);
+        let iw = mat_vec(arena, &inertia, &w);
         let vv = dot(arena, &v, &v);
         let mvv = arena.mul(e.mass, vv);
         let wiw = dot(arena, &w, &iw);
@@ -171,6 +177,50 @@ pub fn derive(
     }
 }
 
+/// The world-frame angular velocity of the bodies each coordinate's joint carries: the
+/// parent's plus, for a revolute joint, its world axis times its rate. Built parents first, so
+/// that each joint adds three nodes to its parent's (the body-frame Jacobian columns, summed
+/// per body, are n terms per body on a spatial chain, and ∂T/∂q walks all of them).
+fn world_angular_velocities(arena: &mut Arena, axes: &[Axis], rates: &[ExprId]) -> Vec<Vec3> {
+    let zero = arena.zero();
+    let mut omega = vec![[zero; 3]; axes.len()];
+    let mut by_depth: Vec<(usize, usize)> = (0..axes.len())
+        .map(|j| (path_to_world(axes, j).count(), j))
+        .collect();
+    by_depth.sort_unstable();
+    for (_, j) in by_depth {
+        let base = axes[j].parent.map_or([zero; 3], |p| omega[p as usize]);
+        omega[j] = if axes[j].revolute {
+            [0, 1, 2].map(|a| {
+                let turn = arena.mul(axes[j].axis[a], rates[j]);
+                arena.add(base[a], turn)
+            })
+        } else {
+            base
+        };
+    }
+    omega
+}
+
+/// `R I Rᵀ`: an element's inertia about its centre of mass in the world frame.
+fn rotated_inertia(arena: &mut Arena, element: &MassElement<'_>, rotation: &Mat3) -> Mat3 {
+    // (R I)_ak = Σ_l R_al I_lk, then Σ_k (R I)_ak R_bk.
+    let ri: Mat3 = [0, 1, 2].map(|a| {
+        [0, 1, 2].map(|k| {
+            let column = [0, 1, 2].map(|l| element.inertia[l][k]);
+            dot(arena, &rotation[a], &column)
+        })
+    });
+    let mut rotated = [[arena.zero(); 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
+            rotated[a][b] = dot(arena, &ri[a], &rotation[b]);
+            rotated[b][a] = rotated[a][b];
+        }
+    }
+    rotated
+}
+
 fn masses_depend_on_states(arena: &Arena, elements: &[MassElement<'_>]) -> bool {
     let masses: Vec<ExprId> = elements.iter().map(|e| e.mass).collect();
     arena
@@ -217,18 +267,12 @@ impl Moments {
         let m = element.mass;
         let c = element.com;
         let first = c.map(|x| arena.mul(m, x));
-        // R I Rᵀ: (R I)_ak = Σ_l R_al I_lk, then Σ_k (R I)_ak R_bk.
-        let ri: Mat3 = [0, 1, 2].map(|a| {
-            [0, 1, 2].map(|k| {
-                let column = [0, 1, 2].map(|l| element.inertia[l][k]);
-                dot(arena, &rotation[a], &column)
-            })
-        });
+        let inertia = rotated_inertia(arena, element, rotation);
         let cc = dot(arena, &c, &c);
         let mut second = [[arena.zero(); 3]; 3];
         for a in 0..3 {
             for b in a..3 {
-                let rotated = dot(arena, &ri[a], &rotation[b]);
+                let rotated = inertia[a][b];
                 let outer = arena.mul(c[a], c[b]);
                 let spread = if a == b {
                     arena.sub(cc, outer)
