@@ -1,5 +1,5 @@
 //! How compile time grows with the size of a model, one input class at a time: a chain of
-//! `let`s, a `let` cycle, a planar chain of links, a large enum, a long line with many
+//! `let`s, a `let` cycle, a planar and a spatial chain of links, a large enum, a long line with many
 //! diagnostics, one over-long sum, and a large table (the generators are in
 //! `tests/scale/models.rs`).
 //!
@@ -36,7 +36,7 @@ fn main() {
 /// size; `smallest` keeps only the first size of each class).
 fn files(smallest: bool) -> Vec<(String, String)> {
     type Generator = fn(usize) -> String;
-    let classes: [(&str, Generator, &[usize]); 8] = [
+    let classes: [(&str, Generator, &[usize]); 9] = [
         (
             "let_chain",
             |n| models::let_chain(n, false),
@@ -50,6 +50,8 @@ fn files(smallest: bool) -> Vec<(String, String)> {
         // Checked and compiled up to 200 links; past about 450 the model is refused.
         ("link_chain", models::link_chain, &[50, 100, 200]),
         ("link_check", models::link_chain, &[400, 1_000]),
+        // Joints about y and x in turn: the angular velocities depend on the coordinates.
+        ("spatial_chain", models::spatial_chain, &[50, 100, 200]),
         ("enum", models::big_enum, &[12_500, 25_000, 50_000]),
         // One diagnostic per hundred lets, all on one line.
         (

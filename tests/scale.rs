@@ -129,6 +129,25 @@ fn composite_form_matches_the_direct_derivation() {
     assert_close("T, V", &energy(&composite), &energy(&direct), 1e-12);
 }
 
+/// The same on a spatial chain (joints about y and x in turn), where the bodies' angular
+/// velocities depend on the coordinates.
+#[test]
+fn composite_form_matches_the_direct_derivation_on_a_spatial_chain() {
+    let source = models::spatial_chain(7);
+    let composite = system_with_form(&source, Some(Form::Composite));
+    let direct = system_with_form(&source, Some(Form::Momentum));
+    let q: Vec<f64> = (0..7).map(|k| 0.5 * (k as f64 + 0.2).cos()).collect();
+    let qd: Vec<f64> = (0..7).map(|k| 1.1 * (3.0 * k as f64 + 1.0).sin()).collect();
+    for (what, a, b) in [
+        ("M", &composite.mass_matrix, &direct.mass_matrix),
+        ("f", &composite.forcing, &direct.forcing),
+    ] {
+        let got = values(&composite, a, &q, &qd, &[]);
+        let want = values(&direct, b, &q, &qd, &[]);
+        assert_close(what, &got, &want, 1e-12);
+    }
+}
+
 /// A chain of 40 links takes the composite form by itself, with n² nodes: 820 entries of M
 /// at well under a hundred nodes each.
 #[test]

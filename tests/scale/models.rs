@@ -60,6 +60,37 @@ pub fn link_chain(links: usize) -> String {
     text
 }
 
+/// A spatial chain of `links` rods whose joints turn alternately about y and x, each rod with
+/// a small inertia about its own axis too.
+pub fn spatial_chain(links: usize) -> String {
+    let mut text = String::from(
+        "model Spatial {\n    param m: kg = 1 kg;\n    param l: m = 0.5 m;\n    \
+         gravity = [0, 0, -9.81] m/s^2;\n",
+    );
+    for i in 0..links {
+        let parent = if i == 0 {
+            "world".to_string()
+        } else {
+            format!("b{}", i - 1)
+        };
+        let origin = if i == 0 {
+            "[0 m, 0 m, 0 m]"
+        } else {
+            "[0 m, 0 m, -l]"
+        };
+        let axis = if i % 2 == 0 { "[0, 1, 0]" } else { "[1, 0, 0]" };
+        let _ = writeln!(
+            text,
+            "    body b{i} {{ mass = m; com = [0 m, 0 m, -l / 2]; \
+             inertia = diag(m * l^2 / 12, m * l^2 / 12, m * l^2 / 100); }}\n    \
+             joint j{i}: revolute({parent} -> b{i}) {{ axis = {axis}; origin = {origin}; \
+             init = 10 deg; }}"
+        );
+    }
+    text.push_str("}\n");
+    text
+}
+
 /// An enum of `variants` variants, a discrete variable of it and a `match` on it.
 pub fn big_enum(variants: usize) -> String {
     let mut text = String::from("enum Big {");
