@@ -306,9 +306,9 @@ const COMPOSITE_SIMPLIFY_LIMIT: usize = 50_000;
 
 /// Most entries of the mass matrix a model may couple (pairs of a joint and a joint on its
 /// path to the world; a chain of n joints couples n (n + 1) / 2). The equations, their code and
-/// the work of each step grow with it: a 400-link chain (80 200 pairs) took 14 s and 570 MiB
-/// to check on 2 busy cores; past the bound a model is refused with a diagnostic rather than
-/// left to run out of time or memory.
+/// the work of each step grow with it: a 400-link chain (80 200 pairs) takes 7.5 s and
+/// 580 MiB to check (`benches/scale.sh`); past the bound a model is refused with a diagnostic
+/// rather than left to run out of time or memory.
 pub const MAX_COUPLED_PAIRS: usize = 100_000;
 
 /// The world-frame joint axes of the composite form.
