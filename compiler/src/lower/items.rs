@@ -19,6 +19,12 @@ impl<'a> Lowerer<'a> {
     pub(super) fn run(&mut self) -> Option<ir::Lowered> {
         // Parameters first: their values are needed to check masses and inertias.
         let decls: Vec<DeclId> = (0..self.flat.decls.len() as u32).map(DeclId).collect();
+        // Long chains of definitions are lowered dependencies first, so that lowering one on
+        // demand never recurses far (see `order.rs`).
+        let plan = self.plan_definitions();
+        for &id in &plan.for_params {
+            self.lower_definition(id);
+        }
         for &id in &decls {
             if let ast::Item::Param(_) = self.flat.decl(id).item {
                 self.param(id);
@@ -29,6 +35,9 @@ impl<'a> Lowerer<'a> {
         self.collect_world_markers();
         self.check_body_markers();
         let kinematics = self.kinematics();
+        for &id in &plan.rest {
+            self.lower_definition(id);
+        }
         for &id in &decls {
             match self.flat.decl(id).item {
                 ast::Item::Let(_) => {
@@ -55,7 +64,12 @@ impl<'a> Lowerer<'a> {
         if params.len() != self.params.len() || self.diags.has_errors() {
             return None;
         }
-        let _ = kinematics?;
+        // Every coordinate's joint carries a body, so every axis is known.
+        let axes = kinematics?
+            .axes
+            .iter()
+            .cloned()
+            .collect::<Option<Vec<_>>>()?;
         Some(ir::Lowered {
             name: self.name.clone(),
             arena: std::mem::take(&mut self.arena),
@@ -63,6 +77,7 @@ impl<'a> Lowerer<'a> {
             coords: coords?,
             states: states?,
             inertials: inertials?,
+            axes,
             gravity: gravity?,
             generalized_forces: generalized_forces?,
             elastic_potential: elastic_potential?,
