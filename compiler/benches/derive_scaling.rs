@@ -13,6 +13,9 @@
 //! add 1.3 ms and a tape 1.9 times the dynamics', 6 links 28 ms (4.4 times), 12 links 0.31 s
 //! (6.7 times), 24 links about 8 s (11 times the nodes: 2 s differentiation, 3 s
 //! simplification, 3 s JIT), which is why 24 links are not in the table.
+//!
+//! Last, simplification alone on DAGs of 2,500 to 10,000 nodes: its time should double with
+//! the size (it was budgeted at 2 ms for 5,000 nodes).
 
 use std::time::Instant;
 
@@ -20,6 +23,8 @@ use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
+use emtm_compiler::symbolic::expr::{Arena, ExprId, Func1, Var};
+use emtm_compiler::symbolic::simplify::simplify;
 
 /// `n` identical pendulums, each hinged to the world at its own point.
 fn star(n: usize) -> String {
@@ -120,6 +125,62 @@ fn main() {
         }
     }
     print_jacobian_costs(&[3, 6, 12]);
+    print_simplify_costs(&[2_500, 5_000, 10_000]);
+}
+
+/// A DAG of about `n` nodes over four variables, each node a sum, product, sine or square of
+/// a recent node and an earlier one, with like terms on purpose: what simplification meets in
+/// a derivation, without one.
+fn random_dag(n: usize) -> (Arena, Vec<ExprId>) {
+    let mut arena = Arena::new();
+    let mut pool: Vec<ExprId> = [Var::Coord(0), Var::Coord(1), Var::Rate(0), Var::Param(0)]
+        .into_iter()
+        .map(|var| arena.var(var))
+        .collect();
+    for i in 0..n as u32 {
+        let h = i.wrapping_mul(2_654_435_761);
+        let recent = pool[pool.len() - 1 - (h as usize >> 3) % pool.len().min(8)];
+        let earlier = pool[(h as usize >> 11) % pool.len()];
+        let node = match (h >> 27) % 5 {
+            0 => arena.add(recent, earlier),
+            1 => arena.mul(recent, earlier),
+            2 => arena.func1(Func1::Sin, recent),
+            3 => arena.powi(recent, 2),
+            _ => {
+                let twice = arena.add(earlier, earlier);
+                arena.sub(recent, twice)
+            }
+        };
+        pool.push(node);
+    }
+    let roots = pool.iter().rev().take(64).copied().collect();
+    (arena, roots)
+}
+
+/// Simplification of a DAG of each size: best of 5 runs on fresh copies, and its ratio to the
+/// previous size (linear growth is x2.0 per doubling).
+fn print_simplify_costs(sizes: &[usize]) {
+    println!("simplification of a DAG (best of 5), ms, and its ratio to the previous size");
+    let mut previous: Option<f64> = None;
+    for &n in sizes {
+        let (arena, roots) = random_dag(n);
+        let before = arena.count(&roots);
+        let mut best = f64::INFINITY;
+        let mut after = 0;
+        for _ in 0..5 {
+            let mut copy = arena.clone();
+            let start = Instant::now();
+            let simplified = simplify(&mut copy, &roots);
+            best = best.min(start.elapsed().as_secs_f64());
+            after = copy.count(&simplified);
+        }
+        let ratio = previous.map_or(String::new(), |p| format!("  x{:.1}", best / p));
+        println!(
+            "  {before:>6} -> {after:>6} nodes: {:>9.3} ms{ratio}",
+            best * 1e3
+        );
+        previous = Some(best);
+    }
 }
 
 /// An `n`-link planar chain of equal links, each hinged to the previous one.

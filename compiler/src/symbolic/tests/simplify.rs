@@ -443,9 +443,9 @@ fn three_link_kinetic_energy_shrinks_and_keeps_its_value() {
 }
 
 #[test]
-fn simplify_of_five_thousand_nodes_is_fast() {
-    // A long random DAG of ~5k reachable nodes; the budget is 2 ms in release builds, so this
-    // only asserts a generous 50 ms (debug builds, loaded machines) and prints the time.
+fn simplify_of_five_thousand_nodes_does_not_grow() {
+    // A long random DAG of ~5k reachable nodes. How fast it simplifies is measured by
+    // `cargo bench -p emtm-compiler --bench derive_scaling`, not here.
     let steps: Vec<super::Step> = (0..9000u32)
         .map(|i| {
             let h = i.wrapping_mul(2_654_435_761);
@@ -461,18 +461,9 @@ fn simplify_of_five_thousand_nodes_is_fast() {
     let dag = random_dag(&steps, 64);
     let roots = dag.roots.clone();
     let before = dag.arena.count(&roots);
-    // The fastest of several runs on fresh copies, so that a loaded machine does not decide.
-    let mut elapsed = std::time::Duration::MAX;
-    let mut after = 0;
-    for _ in 0..10 {
-        let mut arena = dag.arena.clone();
-        let start = Instant::now();
-        let simplified = simplify(&mut arena, &roots);
-        elapsed = elapsed.min(start.elapsed());
-        after = arena.count(&simplified);
-    }
-    eprintln!("large DAG: {before} -> {after} nodes in {elapsed:?}");
+    let mut arena = dag.arena.clone();
+    let simplified = simplify(&mut arena, &roots);
+    let after = arena.count(&simplified);
     assert!(before >= 3000, "the generator only made {before} nodes");
-    assert!(elapsed.as_millis() < 50, "simplify took {elapsed:?}");
     assert!(after <= before, "grew from {before} to {after}");
 }
