@@ -756,16 +756,7 @@ impl<'a> Lowerer<'a> {
                         "rtol" => sim.rtol = Some(v),
                         _ => sim.atol = Some(v),
                     },
-                    _ => self.error(
-                        Diagnostic::error(
-                            "invalid-setting",
-                            format!("{what} must be a positive constant"),
-                        )
-                        .primary(
-                            prop.value.span,
-                            "not a positive number known before the run",
-                        ),
-                    ),
+                    _ => self.not_a_positive_setting(prop.value.span, &what),
                 }
             }
             if let (Some(t_end), Some(dt_out), Some(span)) = (sim.t_end, sim.dt_out, dt_out_span) {
@@ -785,6 +776,18 @@ impl<'a> Lowerer<'a> {
             }
         }
         sim
+    }
+
+    /// `invalid-setting`: a solver setting (`what`, at `span`) that is not a positive
+    /// constant.
+    pub(super) fn not_a_positive_setting(&mut self, span: crate::diag::Span, what: &str) {
+        self.error(
+            Diagnostic::error(
+                "invalid-setting",
+                format!("{what} must be a positive constant"),
+            )
+            .primary(span, "not a positive number known before the run"),
+        );
     }
 
     pub(super) fn unknown_property(

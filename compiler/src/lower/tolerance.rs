@@ -6,7 +6,6 @@
 use super::Lowerer;
 use super::scope::ScopeId;
 use crate::ast;
-use crate::diag::Diagnostic;
 use crate::units::Dimension;
 
 impl Lowerer<'_> {
@@ -30,16 +29,7 @@ impl Lowerer<'_> {
         match self.constant_value(value) {
             Some(v) if v.is_finite() && v > 0.0 => Some(v),
             _ => {
-                self.error(
-                    Diagnostic::error(
-                        "invalid-setting",
-                        format!("{what} must be a positive constant"),
-                    )
-                    .primary(
-                        prop.value.span,
-                        "not a positive number known before the run",
-                    ),
-                );
+                self.not_a_positive_setting(prop.value.span, &what);
                 None
             }
         }
