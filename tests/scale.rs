@@ -7,6 +7,7 @@ mod common;
 mod models;
 
 use common::{Compilation, compile_source, system, system_with_form};
+use emtm_compiler::diag::Code;
 use emtm_compiler::pipeline::System;
 use emtm_compiler::symbolic::eval::{Env, eval};
 use emtm_compiler::symbolic::expr::ExprId;
@@ -63,7 +64,7 @@ fn a_long_cycle_of_lets_is_one_cyclic_definition() {
     let compilation = compile(&source);
     let errors = errors(&compilation);
     assert_eq!(errors.len(), 1, "{}", compilation.rendered());
-    assert_eq!(errors[0].code, "cyclic-definition");
+    assert_eq!(errors[0].code, Code::CyclicDefinition);
     assert_eq!(errors[0].message, "`l0` depends on itself");
     let label = errors[0].labels[0].span;
     assert_eq!(&source[label.start as usize..label.end as usize], "l0");
@@ -172,7 +173,7 @@ fn a_chain_too_large_to_derive_is_a_diagnostic() {
     let compilation = compile(&source);
     let errors = errors(&compilation);
     assert_eq!(errors.len(), 1, "{}", compilation.rendered());
-    assert_eq!(errors[0].code, "model-too-large");
+    assert_eq!(errors[0].code, Code::ModelTooLarge);
     let primary = errors[0]
         .labels
         .iter()
@@ -207,7 +208,7 @@ fn a_repeated_variant_at_the_end_of_a_large_enum_is_found() {
     let errors = errors(&compilation);
     let duplicate = errors
         .iter()
-        .find(|d| d.code == "duplicate-definition")
+        .find(|d| d.code == Code::DuplicateDefinition)
         .unwrap_or_else(|| panic!("{}", compilation.rendered()));
     let starts: Vec<u32> = duplicate.labels.iter().map(|l| l.span.start).collect();
     assert_eq!(
@@ -281,7 +282,7 @@ fn deep_nesting_is_a_diagnostic() {
         let source = format!("model Deep {{\n    state x: 1 = 0;\n    der(x) = {expr};\n}}\n");
         let compilation = compile(&source);
         let errors = errors(&compilation);
-        assert_eq!(errors[0].code, "syntax-error", "{}", errors[0].message);
+        assert_eq!(errors[0].code, Code::SyntaxError, "{}", errors[0].message);
     }
 }
 
@@ -290,7 +291,10 @@ fn deep_nesting_is_a_diagnostic() {
 fn a_sum_too_long_for_one_expression_is_a_diagnostic() {
     let compilation = compile(&models::long_sum(100_000));
     let errors = errors(&compilation);
-    let syntax: Vec<_> = errors.iter().filter(|d| d.code == "syntax-error").collect();
+    let syntax: Vec<_> = errors
+        .iter()
+        .filter(|d| d.code == Code::SyntaxError)
+        .collect();
     assert_eq!(syntax.len(), 1, "{}", compilation.rendered());
     assert_eq!(syntax[0].message, "expression is nested too deeply");
 }

@@ -149,7 +149,10 @@ fn check_block(file_name: &str, block: &Block) -> Option<String> {
             }
         }
         Expectation::FailsWith(code) => {
-            let found = diags.items.iter().any(|d| d.is_error() && d.code == code);
+            let found = diags
+                .items
+                .iter()
+                .any(|d| d.is_error() && d.code.as_str() == code);
             if !found {
                 return Some(format!(
                     "spec/{file_name}, block at line {} should fail with `{code}`; diagnostics were:\n{}",

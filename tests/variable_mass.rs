@@ -412,7 +412,12 @@ fn an_empty_mass_alone_on_its_coordinate_is_a_singular_mass_matrix() {
         None,
         None,
     );
-    let codes: Vec<&str> = compilation.diags.items.iter().map(|d| d.code).collect();
+    let codes: Vec<&str> = compilation
+        .diags
+        .items
+        .iter()
+        .map(|d| d.code.as_str())
+        .collect();
     assert_eq!(
         codes,
         ["singular-mass-matrix"],

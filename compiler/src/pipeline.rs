@@ -5,6 +5,7 @@
 
 mod mass_check;
 
+use crate::diag::Code;
 use std::time::Instant;
 
 use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowSpec, SummarySpec};
@@ -264,7 +265,7 @@ pub fn compile(
         (_, []) => {
             if !diags.has_errors() {
                 diags.push(
-                    Diagnostic::error("no-model", "this file declares no model")
+                    Diagnostic::new(Code::NoModel, "this file declares no model")
                         .note("write `model Name { ... }`"),
                 );
             }
@@ -274,7 +275,7 @@ pub fn compile(
         (None, several) => {
             let names: Vec<&str> = several.iter().map(|m| m.name.name.as_str()).collect();
             diags.push(
-                Diagnostic::error("ambiguous-model", "this file declares several models")
+                Diagnostic::new(Code::AmbiguousModel, "this file declares several models")
                     .primary(several[1].name.span, "second model")
                     .help(format!(
                         "choose one with `--model NAME`: {}",
@@ -288,8 +289,11 @@ pub fn compile(
             None => {
                 let names: Vec<&str> = all.iter().map(|m| m.name.name.as_str()).collect();
                 diags.push(
-                    Diagnostic::error("unknown-model", format!("no model `{name}` in this file"))
-                        .note(format!("models: {}", names.join(", "))),
+                    Diagnostic::new(
+                        Code::UnknownModel,
+                        format!("no model `{name}` in this file"),
+                    )
+                    .note(format!("models: {}", names.join(", "))),
                 );
                 return None;
             }
@@ -361,8 +365,8 @@ fn size_check(model: &crate::ast::Model, lowered: &ir::Lowered) -> Option<Diagno
     };
     let deepest = (0..axes.len()).max_by_key(|&j| depth(j))?;
     Some(
-        Diagnostic::error(
-            "model-too-large",
+        Diagnostic::new(
+            Code::ModelTooLarge,
             format!(
                 "the mechanism of model `{}` is too large to derive: its mass matrix couples {pairs} pairs of joints",
                 model.name.name

@@ -1,7 +1,7 @@
 //! Diagnostics for an open document: the compiler run exactly as `emtm check` runs it
 //! (`pipeline::compile`), with open documents standing in for the files they show.
 
-use emtm_compiler::diag::{self, Diagnostics, FileId, SourceMap, Span};
+use emtm_compiler::diag::{self, Code, Diagnostics, FileId, SourceMap, Span};
 use emtm_compiler::ide::lines::LineIndex;
 use emtm_compiler::pipeline::{self, CompileOptions, Timings};
 use emtm_compiler::resolve::stdlib;
@@ -65,7 +65,7 @@ pub fn check(uri: &Uri, text: &str, documents: &Documents) -> (Vec<Diagnostic>, 
     let diagnostics = diag::in_source_order(&diags.items, line_of)
         .into_iter()
         // A file of components alone is a library, not a mistake, in an editor.
-        .filter(|d| d.code != "no-model")
+        .filter(|d| d.code != Code::NoModel)
         .map(|d| converter.diagnostic(d))
         .collect();
     let reads = sources
@@ -181,7 +181,7 @@ impl Converter<'_> {
                 diag::Severity::Warning => DiagnosticSeverity::WARNING,
                 diag::Severity::Info => DiagnosticSeverity::INFORMATION,
             }),
-            code: Some(NumberOrString::String(d.code.to_owned())),
+            code: Some(NumberOrString::String(d.code.as_str().to_owned())),
             source: Some("emtm".to_owned()),
             message,
             related_information: (!related.is_empty()).then_some(related),

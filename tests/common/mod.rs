@@ -4,6 +4,7 @@
 
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::{Diagnostics, SourceMap};
+use emtm_compiler::lower::Override;
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
 use emtm_compiler::symbolic::lagrange::Form;
@@ -61,11 +62,22 @@ pub fn compile_source(
     model: Option<String>,
     form: Option<Form>,
 ) -> Compilation {
+    compile_source_with(file_name, source, model, form, Vec::new())
+}
+
+/// [`compile_source`] with parameter overrides, as `--set` gives them.
+pub fn compile_source_with(
+    file_name: &str,
+    source: &str,
+    model: Option<String>,
+    form: Option<Form>,
+    overrides: Vec<Override>,
+) -> Compilation {
     let mut sources = SourceMap::default();
     let root = sources.add(file_name, source);
     let options = CompileOptions {
         model,
-        overrides: Vec::new(),
+        overrides,
         simplify: true,
         form,
     };

@@ -1,11 +1,15 @@
 //! Diagnostics: every stage collects these instead of stopping at the first problem.
 //!
-//! A diagnostic has a stable kebab-case `code` (documented in `spec/diagnostics.md`), a short
-//! lowercase message, labelled source spans, notes and an optional help line. Rendering to text
-//! lives in [`render`]; nothing else in the compiler knows codespan-reporting.
+//! A diagnostic has a stable [`Code`] (its kebab-case text is documented in
+//! `spec/diagnostics.md`; the code fixes the severity), a short lowercase message, labelled
+//! source spans, notes and an optional help line. Rendering to text lives in [`render`];
+//! nothing else in the compiler knows codespan-reporting.
 
+mod code;
 pub mod render;
 pub mod suggest;
+
+pub use code::{Code, CodeInfo};
 
 use std::fmt;
 
@@ -57,7 +61,7 @@ pub struct Label {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostic {
-    pub code: &'static str,
+    pub code: Code,
     pub severity: Severity,
     pub message: String,
     pub labels: Vec<Label>,
@@ -66,10 +70,11 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    pub fn error(code: &'static str, message: impl Into<String>) -> Diagnostic {
+    /// A diagnostic of `code`, with the severity its code has.
+    pub fn new(code: Code, message: impl Into<String>) -> Diagnostic {
         Diagnostic {
             code,
-            severity: Severity::Error,
+            severity: code.severity(),
             message: message.into(),
             labels: Vec::new(),
             notes: Vec::new(),
@@ -77,26 +82,15 @@ impl Diagnostic {
         }
     }
 
-    pub fn warning(code: &'static str, message: impl Into<String>) -> Diagnostic {
-        Diagnostic {
-            severity: Severity::Warning,
-            ..Diagnostic::error(code, message)
-        }
-    }
-
-    pub fn info(code: &'static str, message: impl Into<String>) -> Diagnostic {
-        Diagnostic {
-            severity: Severity::Info,
-            ..Diagnostic::error(code, message)
-        }
-    }
-
     #[must_use]
     /// `duplicate-definition`: `what` (e.g. "model `A`") is defined at `again` after `first`.
     pub fn duplicate(what: &str, again: Span, first: Span) -> Diagnostic {
-        Diagnostic::error("duplicate-definition", format!("{what} is defined twice"))
-            .primary(again, "defined again here")
-            .secondary(first, "first defined here")
+        Diagnostic::new(
+            Code::DuplicateDefinition,
+            format!("{what} is defined twice"),
+        )
+        .primary(again, "defined again here")
+        .secondary(first, "first defined here")
     }
 
     pub fn primary(mut self, span: Span, message: impl Into<String>) -> Diagnostic {

@@ -7,7 +7,7 @@
 //! braces it lacks. What comes back is the tree of everything that could be kept.
 
 use crate::ast;
-use crate::diag::{Diagnostic, FileId};
+use crate::diag::{Code, Diagnostic, FileId};
 use crate::syntax;
 
 /// How many times a statement is blanked before giving up on a file.
@@ -46,7 +46,7 @@ pub fn parse_tolerant(file: FileId, source: &str) -> ast::File {
 fn syntax_error_offset(diagnostics: &[Diagnostic]) -> Option<usize> {
     diagnostics
         .iter()
-        .filter(|d| d.code == "syntax-error")
+        .filter(|d| d.code == Code::SyntaxError)
         .filter_map(|d| d.labels.iter().find(|l| l.primary))
         .map(|label| label.span.start as usize)
         .min()

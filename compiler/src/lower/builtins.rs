@@ -1,6 +1,7 @@
 //! Built-in functions and interpolation tables in expressions.
 
 use crate::ast;
+use crate::diag::Code;
 use crate::diag::{Diagnostic, Span};
 use crate::lower::expr::Target;
 use crate::lower::scope::{DeclId, ScopeId};
@@ -84,8 +85,8 @@ impl<'a> Lowerer<'a> {
                 let (ta, tb) = (ta?, tb?);
                 if ta.dim != tb.dim {
                     self.error(
-                        Diagnostic::error(
-                            "unit-mismatch",
+                        Diagnostic::new(
+                            Code::UnitMismatch,
                             format!("the arguments of `{name}` have different dimensions"),
                         )
                         .primary(b.span, format!("this has dimension {}", tb.dim.describe()))
@@ -105,8 +106,8 @@ impl<'a> Lowerer<'a> {
             "pos" | "vel" | "length" | "rate" if !self.frame_geometry.is_empty() => {
                 let what = self.frame_geometry.last().cloned().unwrap_or_default();
                 self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
+                    Diagnostic::new(
+                        Code::CyclicDefinition,
                         format!("`{name}()` cannot be used in {what}"),
                     )
                     .primary(span, "this depends on the mechanism's motion")
@@ -150,7 +151,7 @@ impl<'a> Lowerer<'a> {
                 let (ta, tb) = (ta?, tb?);
                 let (Some(x), Some(y)) = (ta.as_vector(), tb.as_vector()) else {
                     self.error(
-                        Diagnostic::error("type-mismatch", format!("`{name}` takes two vectors"))
+                        Diagnostic::new(Code::TypeMismatch, format!("`{name}` takes two vectors"))
                             .primary(
                                 span,
                                 format!("given {} and {}", ta.shape_name(), tb.shape_name()),
@@ -181,8 +182,8 @@ impl<'a> Lowerer<'a> {
                     .filter(|_| axis.dim == Dimension::DIMENSIONLESS)
                 else {
                     self.error(
-                        Diagnostic::error(
-                            "type-mismatch",
+                        Diagnostic::new(
+                            Code::TypeMismatch,
                             "`rot` takes a dimensionless axis vector and an angle",
                         )
                         .primary(
@@ -209,7 +210,7 @@ impl<'a> Lowerer<'a> {
                 let t = self.expr(scope, a)?;
                 let Some(v) = t.as_vector() else {
                     self.error(
-                        Diagnostic::error("type-mismatch", "`norm` takes a vector")
+                        Diagnostic::new(Code::TypeMismatch, "`norm` takes a vector")
                             .primary(a.span, format!("this is {}", t.shape_name())),
                     );
                     return None;
@@ -226,8 +227,8 @@ impl<'a> Lowerer<'a> {
                 for (t, e) in [(tb, b), (tc, c)] {
                     if t.dim != ta.dim {
                         self.error(
-                            Diagnostic::error(
-                                "unit-mismatch",
+                            Diagnostic::new(
+                                Code::UnitMismatch,
                                 "the entries of `diag` have different dimensions",
                             )
                             .primary(e.span, format!("this has dimension {}", t.dim.describe()))
@@ -252,8 +253,8 @@ impl<'a> Lowerer<'a> {
     ) -> Option<[&'e ast::Expr; N]> {
         if args.len() != N {
             self.error(
-                Diagnostic::error(
-                    "wrong-argument-count",
+                Diagnostic::new(
+                    Code::WrongArgumentCount,
                     format!(
                         "`{}` takes {N} argument{}",
                         func.name,
@@ -271,7 +272,7 @@ impl<'a> Lowerer<'a> {
         let t = self.expr(scope, e)?;
         if t.boolean || t.as_scalar().is_none() {
             self.error(
-                Diagnostic::error("type-mismatch", "expected a number")
+                Diagnostic::new(Code::TypeMismatch, "expected a number")
                     .primary(e.span, format!("this is {}", t.shape_name())),
             );
             return None;
@@ -288,7 +289,7 @@ impl<'a> Lowerer<'a> {
         let t = self.numeric_scalar(scope, e)?;
         if t.dim != Dimension::DIMENSIONLESS {
             self.error(
-                Diagnostic::error("unit-mismatch", format!("`{func}` needs a dimensionless argument"))
+                Diagnostic::new(Code::UnitMismatch, format!("`{func}` needs a dimensionless argument"))
                     .primary(e.span, format!("this has dimension {}", t.dim.describe()))
                     .help("angles are dimensionless (`30 deg`); divide other quantities by a reference value"),
             );
@@ -305,7 +306,7 @@ impl<'a> Lowerer<'a> {
     ) -> Option<crate::lower::expr::PointRef> {
         let ast::ExprKind::Path(path) = &e.kind else {
             self.error(
-                Diagnostic::error("type-mismatch", format!("`{func}` takes a point"))
+                Diagnostic::new(Code::TypeMismatch, format!("`{func}` takes a point"))
                     .primary(e.span, "expected `body.marker` or `world.marker`"),
             );
             return None;
@@ -330,8 +331,8 @@ impl<'a> Lowerer<'a> {
         };
         if found.is_none() {
             self.error(
-                Diagnostic::error(
-                    "type-mismatch",
+                Diagnostic::new(
+                    Code::TypeMismatch,
                     format!("`{func}` takes a spring or an actuator"),
                 )
                 .primary(e.span, "not a two-point element"),
@@ -343,8 +344,8 @@ impl<'a> Lowerer<'a> {
     fn der_in_expression(&mut self, scope: ScopeId, e: &ast::Expr) -> Option<Typed> {
         let ast::ExprKind::Path(path) = &e.kind else {
             self.error(
-                Diagnostic::error(
-                    "der-of-non-state",
+                Diagnostic::new(
+                    Code::DerOfNonState,
                     "`der` takes the name of a joint coordinate",
                 )
                 .primary(e.span, "not a name"),
@@ -359,8 +360,8 @@ impl<'a> Lowerer<'a> {
             let v = self.arena.var(Var::Rate(k));
             return Some(Typed::scalar(v, dim));
         }
-        let mut d = Diagnostic::error(
-            "der-of-non-state",
+        let mut d = Diagnostic::new(
+            Code::DerOfNonState,
             format!(
                 "`der({})` in an expression needs a joint coordinate",
                 path.dotted()
@@ -412,8 +413,8 @@ impl<'a> Lowerer<'a> {
             let mut names: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
             names.sort_unstable();
             candidates.extend(names);
-            let mut d = Diagnostic::error(
-                "unknown-function",
+            let mut d = Diagnostic::new(
+                Code::UnknownFunction,
                 format!("unknown function `{}`", func.name),
             )
             .primary(func.span, "not a built-in function or a table");
@@ -439,8 +440,8 @@ impl<'a> Lowerer<'a> {
                 None => (self.decl_span(id), "the table's `x` has dimension"),
             };
             self.error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("table `{}` is called with the wrong dimension", func.name),
                 )
                 .primary(x.span, format!("this has dimension {}", t.dim.describe()))
@@ -460,8 +461,8 @@ impl<'a> Lowerer<'a> {
                 let name = self.qualified_name(id);
                 let span = self.decl_span(id);
                 self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
+                    Diagnostic::new(
+                        Code::CyclicDefinition,
                         format!("table `{name}` depends on itself"),
                     )
                     .primary(span, "its data points call this table"),
@@ -495,8 +496,8 @@ impl<'a> Lowerer<'a> {
         }
         let (Some(xp), Some(yp)) = (columns[0], columns[1]) else {
             self.error(
-                Diagnostic::error(
-                    "missing-property",
+                Diagnostic::new(
+                    Code::MissingProperty,
                     format!("table `{}` needs both `x` and `y`", t.name.name),
                 )
                 .primary(t.name.span, "e.g. `x = [0, 1000] rpm; y = [0, 400] N*m;`"),
@@ -507,8 +508,8 @@ impl<'a> Lowerer<'a> {
         let (ys, y_dim) = self.table_column(decl.scope, yp)?;
         if xs.len() != ys.len() || xs.len() < 2 {
             self.error(
-                Diagnostic::error(
-                    "invalid-table",
+                Diagnostic::new(
+                    Code::InvalidTable,
                     format!(
                         "table `{}` needs two equally long columns of at least two points",
                         t.name.name
@@ -522,8 +523,8 @@ impl<'a> Lowerer<'a> {
         for (column, values, prop) in [("x", &xs, xp), ("y", &ys, yp)] {
             if let Some(i) = values.iter().position(|v| !v.is_finite()) {
                 self.error(
-                    Diagnostic::error(
-                        "non-finite-value",
+                    Diagnostic::new(
+                        Code::NonFiniteValue,
                         format!(
                             "point {} of the `{column}` column of table `{}` is {}",
                             i + 1,
@@ -539,8 +540,8 @@ impl<'a> Lowerer<'a> {
         // Interpolation divides by the spacing of neighbouring points, which must be finite.
         if let Some(i) = (1..xs.len()).find(|&i| !(xs[i] - xs[i - 1]).is_finite()) {
             self.error(
-                Diagnostic::error(
-                    "invalid-table",
+                Diagnostic::new(
+                    Code::InvalidTable,
                     format!(
                         "points {i} and {} of the `x` column of table `{}` are too far apart",
                         i + 1,
@@ -555,8 +556,8 @@ impl<'a> Lowerer<'a> {
             .find(|&i| xs[i].partial_cmp(&xs[i - 1]) != Some(std::cmp::Ordering::Greater))
         {
             self.error(
-                Diagnostic::error(
-                    "invalid-table",
+                Diagnostic::new(
+                    Code::InvalidTable,
                     format!(
                         "the `x` column of table `{}` is not strictly increasing",
                         t.name.name
@@ -600,7 +601,7 @@ impl<'a> Lowerer<'a> {
     ) -> Option<(Vec<f64>, Dimension)> {
         let ast::ExprKind::Vector { elements, unit } = &list.kind else {
             self.error(
-                Diagnostic::error(
+                Diagnostic::new(
                     kind.code,
                     format!("{} is a list `[a, b, ...] unit`", kind.list),
                 )
@@ -623,8 +624,8 @@ impl<'a> Lowerer<'a> {
             }
             let Some(v) = t.as_scalar().and_then(|id| self.constant_value(id)) else {
                 self.error(
-                    Diagnostic::error(
-                        "initial-not-constant",
+                    Diagnostic::new(
+                        Code::InitialNotConstant,
                         format!("{} must be known before the run", kind.entries),
                     )
                     .primary(e.span, "depends on a coordinate, state or time"),
@@ -637,8 +638,8 @@ impl<'a> Lowerer<'a> {
                 None => dim = Some(t.dim),
                 Some(d) if d != t.dim => {
                     self.error(
-                        Diagnostic::error(
-                            "unit-mismatch",
+                        Diagnostic::new(
+                            Code::UnitMismatch,
                             format!("{} have different dimensions", kind.entries),
                         )
                         .primary(e.span, format!("this has dimension {}", t.dim.describe())),
@@ -652,8 +653,8 @@ impl<'a> Lowerer<'a> {
         let inner = dim.unwrap_or(Dimension::DIMENSIONLESS);
         if unit.is_some() && inner != Dimension::DIMENSIONLESS {
             self.error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("{} with a unit must have plain numbers inside", kind.list),
                 )
                 .primary(
@@ -671,7 +672,7 @@ impl<'a> Lowerer<'a> {
 /// What a list of constants is, for its messages.
 #[derive(Clone, Copy)]
 pub(super) struct ConstantList {
-    pub code: &'static str,
+    pub code: Code,
     /// "a table column"
     pub list: &'static str,
     /// "table points"
@@ -682,19 +683,19 @@ pub(super) struct ConstantList {
 
 impl ConstantList {
     pub const TABLE_COLUMN: ConstantList = ConstantList {
-        code: "invalid-table",
+        code: Code::InvalidTable,
         list: "a table column",
         entries: "table points",
         entry: "a table point",
     };
     pub const SETTING: ConstantList = ConstantList {
-        code: "invalid-setting",
+        code: Code::InvalidSetting,
         list: "this setting",
         entries: "the list's entries",
         entry: "a list entry",
     };
     pub const DISTRIBUTION: ConstantList = ConstantList {
-        code: "invalid-distribution",
+        code: Code::InvalidDistribution,
         list: "a distribution's list",
         entries: "its entries",
         entry: "a distribution's list",

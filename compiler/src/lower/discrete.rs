@@ -6,6 +6,7 @@
 //! are computed once per segment of the time diagram. An enum value is its variant's index;
 //! a truth value is 0 or 1; an integer is itself.
 
+use crate::diag::Code;
 use emtm_runtime::model::hybrid::DiscreteKind;
 
 use crate::ast;
@@ -70,8 +71,8 @@ impl<'a> Lowerer<'a> {
     pub(super) fn unknown_variant(&mut self, enumeration: u32, variant: &ast::Ident) {
         let decl = self.enums[enumeration as usize];
         let names: Vec<&str> = decl.variants.iter().map(|v| v.name.as_str()).collect();
-        let mut d = Diagnostic::error(
-            "unknown-variant",
+        let mut d = Diagnostic::new(
+            Code::UnknownVariant,
             format!(
                 "enum `{}` has no variant `{}`",
                 decl.name.name, variant.name
@@ -126,7 +127,7 @@ impl<'a> Lowerer<'a> {
         }
         let mut names: Vec<&str> = vec!["bool", "int"];
         names.extend(self.enums.iter().map(|e| e.name.name.as_str()));
-        let mut d = Diagnostic::error("unknown-type", format!("unknown type `{}`", ty.name))
+        let mut d = Diagnostic::new(Code::UnknownType, format!("unknown type `{}`", ty.name))
             .primary(ty.span, "not `int`, `bool` or an enum");
         if let Some(s) = crate::diag::suggest::did_you_mean(&ty.name, names.iter().copied()) {
             d = d.help(format!("did you mean `{s}`?"));
@@ -187,7 +188,7 @@ impl<'a> Lowerer<'a> {
                 ),
             };
             self.error(
-                Diagnostic::error("type-mismatch", format!("{what} must be {expected}"))
+                Diagnostic::new(Code::TypeMismatch, format!("{what} must be {expected}"))
                     .primary(span, format!("this is {found}")),
             );
             return None;
@@ -239,8 +240,8 @@ impl<'a> Lowerer<'a> {
         )?;
         let Some(initial) = self.arena.as_const(value) else {
             self.error(
-                Diagnostic::error(
-                    "discrete-initial-not-constant",
+                Diagnostic::new(
+                    Code::DiscreteInitialNotConstant,
                     "the initial value of a discrete variable must be a constant",
                 )
                 .primary(discrete.initial.span, "this depends on other quantities")
@@ -252,7 +253,7 @@ impl<'a> Lowerer<'a> {
         };
         if ty == DiscreteType::Int && initial.abs() >= 9_007_199_254_740_992.0 {
             self.error(
-                Diagnostic::error("invalid-number", "an `int` this large is not exact").primary(
+                Diagnostic::new(Code::InvalidNumber, "an `int` this large is not exact").primary(
                     discrete.initial.span,
                     "integers are exact only below 2^53 = 9007199254740992",
                 ),
@@ -261,7 +262,7 @@ impl<'a> Lowerer<'a> {
         }
         if ty == DiscreteType::Int && initial.fract() != 0.0 {
             self.error(
-                Diagnostic::error("type-mismatch", "an `int` must start at a whole number")
+                Diagnostic::new(Code::TypeMismatch, "an `int` must start at a whole number")
                     .primary(discrete.initial.span, format!("this is {initial}")),
             );
             return None;
@@ -324,7 +325,7 @@ impl<'a> Lowerer<'a> {
             };
             let (found_a, found_b) = (describe(self, &a), describe(self, &b));
             self.error(
-                Diagnostic::error("type-mismatch", "compared values have different types")
+                Diagnostic::new(Code::TypeMismatch, "compared values have different types")
                     .primary(rhs.span, format!("this is {found_b}"))
                     .secondary(lhs.span, format!("this is {found_a}")),
             );
@@ -351,7 +352,7 @@ impl<'a> Lowerer<'a> {
         let matched = self.expr_expecting(scope, scrutinee, None)?;
         let Some(matched_id) = matched.as_scalar() else {
             self.error(
-                Diagnostic::error("type-mismatch", "`match` needs a single value")
+                Diagnostic::new(Code::TypeMismatch, "`match` needs a single value")
                     .primary(scrutinee.span, format!("this is {}", matched.shape_name())),
             );
             return None;
@@ -364,8 +365,8 @@ impl<'a> Lowerer<'a> {
             DiscreteType::Int
         } else {
             self.error(
-                Diagnostic::error(
-                    "type-mismatch",
+                Diagnostic::new(
+                    Code::TypeMismatch,
                     "`match` needs an enum value, an integer or a truth value",
                 )
                 .primary(
@@ -385,7 +386,7 @@ impl<'a> Lowerer<'a> {
         for arm in arms {
             if let Some(wildcard_span) = wildcard {
                 self.error(
-                    Diagnostic::error("unreachable-arm", "this arm can never be chosen")
+                    Diagnostic::new(Code::UnreachableArm, "this arm can never be chosen")
                         .primary(arm.span, "after the `_` arm")
                         .secondary(wildcard_span, "`_` matches every remaining value"),
                 );
@@ -403,8 +404,8 @@ impl<'a> Lowerer<'a> {
                 };
                 if covered.contains(&value) {
                     self.error(
-                        Diagnostic::error(
-                            "unreachable-arm",
+                        Diagnostic::new(
+                            Code::UnreachableArm,
                             "this pattern is already matched by an earlier arm",
                         )
                         .primary(pattern.span(), "repeated pattern"),
@@ -423,7 +424,7 @@ impl<'a> Lowerer<'a> {
             if is_wildcard {
                 if ty != DiscreteType::Int && self.missing_patterns(ty, &covered).is_empty() {
                     self.error(
-                        Diagnostic::error("unreachable-arm", "this arm can never be chosen")
+                        Diagnostic::new(Code::UnreachableArm, "this arm can never be chosen")
                             .primary(arm.span, "the arms before it cover every value"),
                     );
                     ok = false;
@@ -449,9 +450,12 @@ impl<'a> Lowerer<'a> {
             let missing = self.missing_patterns(ty, &covered);
             if !missing.is_empty() {
                 self.error(
-                    Diagnostic::error("non-exhaustive-match", "`match` does not cover every value")
-                        .primary(span, format!("not covered: {}", missing.join(", ")))
-                        .help("add arms for them, or a final `_ => ...` arm"),
+                    Diagnostic::new(
+                        Code::NonExhaustiveMatch,
+                        "`match` does not cover every value",
+                    )
+                    .primary(span, format!("not covered: {}", missing.join(", ")))
+                    .help("add arms for them, or a final `_ => ...` arm"),
                 );
                 ok = false;
             }
@@ -483,9 +487,12 @@ impl<'a> Lowerer<'a> {
     fn same_arm_kind(&mut self, first: &Typed, first_span: Span, arm: &Typed, span: Span) -> bool {
         if first.enumeration != arm.enumeration {
             self.error(
-                Diagnostic::error("type-mismatch", "the arms of `match` have different types")
-                    .primary(span, format!("this is {}", arm.shape_name()))
-                    .secondary(first_span, format!("this is {}", first.shape_name())),
+                Diagnostic::new(
+                    Code::TypeMismatch,
+                    "the arms of `match` have different types",
+                )
+                .primary(span, format!("this is {}", arm.shape_name()))
+                .secondary(first_span, format!("this is {}", first.shape_name())),
             );
             return false;
         }
@@ -506,8 +513,8 @@ impl<'a> Lowerer<'a> {
             ) => {
                 let Some(named) = self.enum_by_name(&enumeration.name) else {
                     self.error(
-                        Diagnostic::error(
-                            "unknown-type",
+                        Diagnostic::new(
+                            Code::UnknownType,
                             format!("unknown enum `{}`", enumeration.name),
                         )
                         .primary(enumeration.span, "not a declared enum"),
@@ -517,8 +524,8 @@ impl<'a> Lowerer<'a> {
                 if named != e {
                     let matched = self.enum_name(e).to_string();
                     self.error(
-                        Diagnostic::error(
-                            "type-mismatch",
+                        Diagnostic::new(
+                            Code::TypeMismatch,
                             format!("this pattern must be a variant of `{matched}`"),
                         )
                         .primary(
@@ -544,8 +551,8 @@ impl<'a> Lowerer<'a> {
                 // Integers are held as f64, which tells them apart only up to 2^53.
                 if value.unsigned_abs() >= 1 << 53 {
                     self.error(
-                        Diagnostic::error(
-                            "invalid-number",
+                        Diagnostic::new(
+                            Code::InvalidNumber,
                             format!("`{value}` is too large for an integer pattern"),
                         )
                         .primary(
@@ -567,8 +574,11 @@ impl<'a> Lowerer<'a> {
                     DiscreteType::Bool => "`true` or `false`".to_string(),
                 };
                 self.error(
-                    Diagnostic::error("type-mismatch", format!("this pattern must be {expected}"))
-                        .primary(pattern.span(), "does not fit the matched value"),
+                    Diagnostic::new(
+                        Code::TypeMismatch,
+                        format!("this pattern must be {expected}"),
+                    )
+                    .primary(pattern.span(), "does not fit the matched value"),
                 );
                 None
             }

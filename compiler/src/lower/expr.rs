@@ -1,6 +1,7 @@
 //! Lowering expressions: names to entities, operators to arena nodes, with dimension checks.
 
 use crate::ast::{self, BinOp, ExprKind, UnOp};
+use crate::diag::Code;
 use crate::diag::{Diagnostic, Span};
 use crate::lower::ir::Vec3;
 use crate::lower::scope::{DeclId, Entity, ScopeId};
@@ -44,7 +45,7 @@ impl<'a> Lowerer<'a> {
         let typed = self.expr(scope, expr)?;
         let Some(id) = typed.as_scalar() else {
             self.error(
-                Diagnostic::error("type-mismatch", format!("{what} must be a scalar"))
+                Diagnostic::new(Code::TypeMismatch, format!("{what} must be a scalar"))
                     .primary(expr.span, format!("this is {}", typed.shape_name())),
             );
             return None;
@@ -65,9 +66,12 @@ impl<'a> Lowerer<'a> {
         what: &str,
     ) {
         self.error(
-            Diagnostic::error("unit-mismatch", format!("{what} has the wrong dimension"))
-                .primary(span, format!("this has dimension {}", found.describe()))
-                .note(format!("expected {}", expected.describe())),
+            Diagnostic::new(
+                Code::UnitMismatch,
+                format!("{what} has the wrong dimension"),
+            )
+            .primary(span, format!("this has dimension {}", found.describe()))
+            .note(format!("expected {}", expected.describe())),
         );
     }
 
@@ -82,7 +86,7 @@ impl<'a> Lowerer<'a> {
         let typed = self.expr(scope, expr)?;
         let Some(v) = typed.as_vector() else {
             self.error(
-                Diagnostic::error("type-mismatch", format!("{what} must be a 3-vector"))
+                Diagnostic::new(Code::TypeMismatch, format!("{what} must be a 3-vector"))
                     .primary(expr.span, format!("this is {}", typed.shape_name())),
             );
             return None;
@@ -116,8 +120,8 @@ impl<'a> Lowerer<'a> {
                     && self.is_table_param(scope, &name.name)
                 {
                     self.error(
-                        Diagnostic::error(
-                            "not-a-value",
+                        Diagnostic::new(
+                            Code::NotAValue,
                             format!("`{}` is a table parameter, not a value", name.name),
                         )
                         .primary(path.span, "used as a value here")
@@ -138,7 +142,7 @@ impl<'a> Lowerer<'a> {
                     UnOp::Neg => {
                         if inner.boolean {
                             self.error(
-                                Diagnostic::error("type-mismatch", "cannot negate a truth value")
+                                Diagnostic::new(Code::TypeMismatch, "cannot negate a truth value")
                                     .primary(operand.span, "this is a comparison or logic result")
                                     .help("use `not` for logical negation"),
                             );
@@ -208,7 +212,7 @@ impl<'a> Lowerer<'a> {
     ) -> Option<Typed> {
         if elements.len() != 3 {
             self.error(
-                Diagnostic::error("type-mismatch", "vectors have exactly three components")
+                Diagnostic::new(Code::TypeMismatch, "vectors have exactly three components")
                     .primary(expr.span, format!("this has {}", elements.len()))
                     .help("write planar models with a zero component, e.g. `[x, 0, z]`"),
             );
@@ -224,8 +228,8 @@ impl<'a> Lowerer<'a> {
                     .position(|t| t.dim != Dimension::DIMENSIONLESS)
                 {
                     self.error(
-                        Diagnostic::error(
-                            "unit-mismatch",
+                        Diagnostic::new(
+                            Code::UnitMismatch,
                             "a vector with a unit must have plain numbers inside",
                         )
                         .primary(
@@ -255,8 +259,8 @@ impl<'a> Lowerer<'a> {
                 None => dim = Some((t.dim, e.span)),
                 Some((d, first)) if d != t.dim => {
                     self.error(
-                        Diagnostic::error(
-                            "unit-mismatch",
+                        Diagnostic::new(
+                            Code::UnitMismatch,
                             "vector components have different dimensions",
                         )
                         .primary(e.span, format!("this has dimension {}", t.dim.describe()))
@@ -287,8 +291,8 @@ impl<'a> Lowerer<'a> {
             }
             _ => {
                 self.error(
-                    Diagnostic::error(
-                        "type-mismatch",
+                    Diagnostic::new(
+                        Code::TypeMismatch,
                         "vector components must all be scalars (or all rows of a matrix)",
                     )
                     .primary(expr.span, "mixed shapes"),
@@ -308,8 +312,8 @@ impl<'a> Lowerer<'a> {
     ) -> Option<Typed> {
         if op == BinOp::Crosses {
             self.error(
-                Diagnostic::error(
-                    "syntax-error",
+                Diagnostic::new(
+                    Code::SyntaxError,
                     "`crosses` can only start a `when` condition",
                 )
                 .primary(span, "not at the top of an event trigger")
@@ -330,7 +334,7 @@ impl<'a> Lowerer<'a> {
             if let Some(e) = t.enumeration {
                 let name = self.enums[e as usize].name.name.clone();
                 self.error(
-                    Diagnostic::error("type-mismatch", "an enum value is not a number")
+                    Diagnostic::new(Code::TypeMismatch, "an enum value is not a number")
                         .primary(t_span, format!("this is a `{name}` value"))
                         .help("compare it with `==` or `!=`, or select on it with `match`"),
                 );
@@ -385,7 +389,7 @@ impl<'a> Lowerer<'a> {
                     (Value::Matrix(m), Value::Matrix(n)) => Value::Matrix(self.mat_mat(&m, &n)),
                     (Value::Vector(_), _) => {
                         self.error(
-                            Diagnostic::error("type-mismatch", "cannot multiply these shapes")
+                            Diagnostic::new(Code::TypeMismatch, "cannot multiply these shapes")
                                 .primary(
                                     span,
                                     format!("{} times {}", a.shape_name(), b.shape_name()),
@@ -406,7 +410,7 @@ impl<'a> Lowerer<'a> {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
                 let Some(d) = b.as_scalar() else {
                     self.error(
-                        Diagnostic::error("type-mismatch", "can only divide by a scalar")
+                        Diagnostic::new(Code::TypeMismatch, "can only divide by a scalar")
                             .primary(rhs.span, format!("this is {}", b.shape_name())),
                     );
                     return None;
@@ -421,10 +425,11 @@ impl<'a> Lowerer<'a> {
                 self.no_booleans(&a, lhs.span, &b, rhs.span)?;
                 let (Some(x), Some(y)) = (a.as_scalar(), b.as_scalar()) else {
                     self.error(
-                        Diagnostic::error("type-mismatch", "only scalars can be compared").primary(
-                            span,
-                            format!("{} compared with {}", a.shape_name(), b.shape_name()),
-                        ),
+                        Diagnostic::new(Code::TypeMismatch, "only scalars can be compared")
+                            .primary(
+                                span,
+                                format!("{} compared with {}", a.shape_name(), b.shape_name()),
+                            ),
                     );
                     return None;
                 };
@@ -470,8 +475,8 @@ impl<'a> Lowerer<'a> {
         };
         if dim.is_none() {
             self.error(
-                Diagnostic::error(
-                    "invalid-unit",
+                Diagnostic::new(
+                    Code::InvalidUnit,
                     "the dimension of this product is out of range",
                 )
                 .primary(
@@ -497,7 +502,7 @@ impl<'a> Lowerer<'a> {
         for (t, span) in [(a, a_span), (b, b_span)] {
             if t.boolean {
                 self.error(
-                    Diagnostic::error("type-mismatch", "a truth value is not a number")
+                    Diagnostic::new(Code::TypeMismatch, "a truth value is not a number")
                         .primary(span, "this is a comparison or logic result")
                         .help("use `if cond then 1 else 0` to turn a condition into a number"),
                 );
@@ -510,7 +515,7 @@ impl<'a> Lowerer<'a> {
     pub(super) fn expect_boolean(&mut self, t: &Typed, span: Span) -> Option<ExprId> {
         if !t.boolean {
             self.error(
-                Diagnostic::error("type-mismatch", "expected a condition")
+                Diagnostic::new(Code::TypeMismatch, "expected a condition")
                     .primary(
                         span,
                         format!(
@@ -538,7 +543,7 @@ impl<'a> Lowerer<'a> {
         let same_shape = std::mem::discriminant(&a.value) == std::mem::discriminant(&b.value);
         if !same_shape || a.boolean != b.boolean || a.enumeration != b.enumeration {
             self.error(
-                Diagnostic::error("type-mismatch", format!("{what} have different shapes"))
+                Diagnostic::new(Code::TypeMismatch, format!("{what} have different shapes"))
                     .primary(b_span, format!("this is {}", b.shape_name()))
                     .secondary(a_span, format!("this is {}", a.shape_name())),
             );
@@ -546,9 +551,12 @@ impl<'a> Lowerer<'a> {
         }
         if a.dim != b.dim {
             self.error(
-                Diagnostic::error("unit-mismatch", format!("{what} have different dimensions"))
-                    .primary(b_span, format!("this has dimension {}", b.dim.describe()))
-                    .secondary(a_span, format!("this has dimension {}", a.dim.describe())),
+                Diagnostic::new(
+                    Code::UnitMismatch,
+                    format!("{what} have different dimensions"),
+                )
+                .primary(b_span, format!("this has dimension {}", b.dim.describe()))
+                .secondary(a_span, format!("this has dimension {}", a.dim.describe())),
             );
             return None;
         }
@@ -623,8 +631,11 @@ impl<'a> Lowerer<'a> {
     fn field(&mut self, typed: Typed, field: &ast::Ident) -> Option<Typed> {
         let Some(v) = typed.as_vector() else {
             self.error(
-                Diagnostic::error("type-mismatch", format!("`.{}` needs a vector", field.name))
-                    .primary(field.span, format!("applied to {}", typed.shape_name())),
+                Diagnostic::new(
+                    Code::TypeMismatch,
+                    format!("`.{}` needs a vector", field.name),
+                )
+                .primary(field.span, format!("applied to {}", typed.shape_name())),
             );
             return None;
         };
@@ -634,8 +645,8 @@ impl<'a> Lowerer<'a> {
             "z" => 2,
             other => {
                 self.error(
-                    Diagnostic::error(
-                        "unknown-name",
+                    Diagnostic::new(
+                        Code::UnknownName,
                         format!("vectors have no component `{other}`"),
                     )
                     .primary(field.span, "expected `x`, `y` or `z`"),
@@ -661,8 +672,8 @@ impl<'a> Lowerer<'a> {
         {
             if index + 1 == segments.len() {
                 self.error(
-                    Diagnostic::error(
-                        "not-a-value",
+                    Diagnostic::new(
+                        Code::NotAValue,
                         format!("`{}` is a component instance", path.dotted()),
                     )
                     .primary(path.span, "name one of its members, e.g. `instance.member`"),
@@ -697,8 +708,8 @@ impl<'a> Lowerer<'a> {
                         Target::Point(PointRef::World(p?))
                     } else {
                         self.error(
-                            Diagnostic::error(
-                                "unknown-name",
+                            Diagnostic::new(
+                                Code::UnknownName,
                                 format!("the world has no marker `{}`", seg.name),
                             )
                             .primary(seg.span, "not declared in a `world { marker ... }` block"),
@@ -716,8 +727,8 @@ impl<'a> Lowerer<'a> {
                 Target::Value(v) => Target::Value(self.field(v, seg)?),
                 Target::Point(_) => {
                     self.error(
-                        Diagnostic::error(
-                            "unknown-name",
+                        Diagnostic::new(
+                            Code::UnknownName,
                             format!("a point has no member `{}`", seg.name),
                         )
                         .primary(seg.span, "use `pos(point).x` for a coordinate"),
@@ -744,8 +755,8 @@ impl<'a> Lowerer<'a> {
             Some(Entity::Decl(id)) => Some(Target::Decl(id)),
             Some(Entity::Instance(_)) => {
                 self.error(
-                    Diagnostic::error(
-                        "not-a-value",
+                    Diagnostic::new(
+                        Code::NotAValue,
                         format!("`{}` is a component instance", name.name),
                     )
                     .primary(name.span, "name one of its members, e.g. `instance.member`"),
@@ -788,7 +799,7 @@ impl<'a> Lowerer<'a> {
         // Sorted, so that a tie between equally close names is broken the same way every run.
         let mut candidates: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
         candidates.sort_unstable();
-        let mut d = Diagnostic::error("unknown-name", format!("unknown name `{}`", name.name))
+        let mut d = Diagnostic::new(Code::UnknownName, format!("unknown name `{}`", name.name))
             .primary(name.span, "not defined in this model");
         if let Some(note) = self.variant_elsewhere_note(&name.name) {
             d = d.note(note);
@@ -873,8 +884,8 @@ impl<'a> Lowerer<'a> {
             && t.dim != expected_dim
         {
             self.error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("argument `{}` has the wrong dimension", param.name.name),
                 )
                 .primary(
@@ -900,7 +911,7 @@ impl<'a> Lowerer<'a> {
             Some(Slot::Done(v)) => Entered::Done(*v),
             Some(Slot::InProgress) => {
                 self.cycle_error(
-                    Diagnostic::error("cyclic-definition", "this argument depends on itself")
+                    Diagnostic::new(Code::CyclicDefinition, "this argument depends on itself")
                         .primary(expr.span, "cycle through this argument"),
                 );
                 Entered::Cycle
@@ -998,8 +1009,8 @@ impl<'a> Lowerer<'a> {
         let info = self.table(id)?;
         if info.x_dim != x_dim || info.y_dim != y_dim {
             self.error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("argument `{}` has the wrong dimensions", param.name.name),
                 )
                 .primary(
@@ -1027,8 +1038,8 @@ impl<'a> Lowerer<'a> {
 
     /// An argument of a point, body, joint, node or table parameter that names no such thing.
     fn reference_mismatch(&mut self, param: &ast::ComponentParam, span: Span, label: String) {
-        let mut d = Diagnostic::error(
-            "type-mismatch",
+        let mut d = Diagnostic::new(
+            Code::TypeMismatch,
             format!(
                 "argument `{}` must name a {}",
                 param.name.name,
@@ -1052,14 +1063,14 @@ impl<'a> Lowerer<'a> {
             Target::Value(v) => Some(v),
             Target::World => {
                 self.error(
-                    Diagnostic::error("not-a-value", "`world` is a frame, not a value")
+                    Diagnostic::new(Code::NotAValue, "`world` is a frame, not a value")
                         .primary(span, "use `pos(world.marker)` for a point"),
                 );
                 None
             }
             Target::Point(_) => {
                 self.error(
-                    Diagnostic::error("not-a-value", "a point is not a value").primary(
+                    Diagnostic::new(Code::NotAValue, "a point is not a value").primary(
                         span,
                         "use `pos(...)` or `vel(...)` for its position or velocity",
                     ),
@@ -1098,7 +1109,7 @@ impl<'a> Lowerer<'a> {
                 let what = item_kind_name(other);
                 let name = self.qualified_name(id);
                 let mut d =
-                    Diagnostic::error("not-a-value", format!("`{name}` is {what}, not a value"))
+                    Diagnostic::new(Code::NotAValue, format!("`{name}` is {what}, not a value"))
                         .primary(span, "used as a value here");
                 if matches!(other, ast::Item::Table(_)) {
                     d = d.help("a table is called with its argument: `name(x)`");
@@ -1147,8 +1158,8 @@ impl<'a> Lowerer<'a> {
                     .map(|m| m.name.name.as_str())
                     .chain(["origin", "com"])
                     .collect();
-                let mut d = Diagnostic::error(
-                    "unknown-name",
+                let mut d = Diagnostic::new(
+                    Code::UnknownName,
                     format!("body `{}` has no marker `{}`", b.name.name, seg.name),
                 )
                 .primary(seg.span, "unknown marker")
@@ -1168,8 +1179,8 @@ impl<'a> Lowerer<'a> {
             Target::Point(p) => Some(p),
             _ => {
                 self.error(
-                    Diagnostic::error(
-                        "type-mismatch",
+                    Diagnostic::new(
+                        Code::TypeMismatch,
                         format!("`{}` is not a point", path.dotted()),
                     )
                     .primary(path.span, "expected `body.marker` or `world.marker`"),

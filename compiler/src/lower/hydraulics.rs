@@ -18,6 +18,7 @@
 //! `node` parameters, which name a node of the instantiating scope.
 
 use crate::ast;
+use crate::diag::Code;
 use crate::diag::{Diagnostic, Span};
 use crate::lower::expr::Target;
 use crate::lower::ir;
@@ -101,7 +102,7 @@ impl<'a> Lowerer<'a> {
             Some(Slot::InProgress) => {
                 let span = self.decl_span(id);
                 self.cycle_error(
-                    Diagnostic::error("cyclic-definition", format!("{what} depends on itself"))
+                    Diagnostic::new(Code::CyclicDefinition, format!("{what} depends on itself"))
                         .primary(span, "its value refers back to it"),
                 );
                 return None;
@@ -130,8 +131,8 @@ impl<'a> Lowerer<'a> {
                     Target::Value(_) => "a value",
                 };
                 self.error(
-                    Diagnostic::error(
-                        "type-mismatch",
+                    Diagnostic::new(
+                        Code::TypeMismatch,
                         format!("`{}` is not a node", path.dotted()),
                     )
                     .primary(path.span, format!("this is {what}; a flow runs between two nodes"))
@@ -161,8 +162,8 @@ impl<'a> Lowerer<'a> {
             if from == to {
                 let node = self.qualified_name(from);
                 self.error(
-                    Diagnostic::error(
-                        "invalid-node",
+                    Diagnostic::new(
+                        Code::InvalidNode,
                         format!(
                             "flow `{}` leaves and enters the same node `{node}`",
                             self.qualified_name(id)
@@ -224,8 +225,8 @@ impl<'a> Lowerer<'a> {
             .find(|p| COMPRESSIBLE.contains(&p.name.name.as_str()));
         match (pressure, compressible) {
             (Some(pressure), Some(other)) => self.error(
-                Diagnostic::error(
-                    "conflicting-properties",
+                Diagnostic::new(
+                    Code::ConflictingProperties,
                     format!(
                         "node `{name}` has either a given `pressure` or `volume`, `bulk_modulus` and `init`"
                     ),
@@ -237,8 +238,8 @@ impl<'a> Lowerer<'a> {
             (Some(pressure), None) => {
                 if let Some(atol) = Self::prop(&node.props, "atol") {
                     self.error(
-                        Diagnostic::error(
-                            "conflicting-properties",
+                        Diagnostic::new(
+                            Code::ConflictingProperties,
                             format!("node `{name}` has a given `pressure`, which has no tolerance"),
                         )
                         .primary(atol.name.span, "an absolute tolerance")
@@ -255,8 +256,8 @@ impl<'a> Lowerer<'a> {
                 if !missing.is_empty() {
                     let list: Vec<String> = missing.iter().map(|p| format!("`{p}`")).collect();
                     self.error(
-                        Diagnostic::error(
-                            "missing-property",
+                        Diagnostic::new(
+                            Code::MissingProperty,
                             format!("node `{name}` is missing {}", join_and(&list)),
                         )
                         .primary(
@@ -380,8 +381,8 @@ impl<'a> Lowerer<'a> {
         }
         if let Some(dependency) = refused {
             self.error(
-                Diagnostic::error(
-                    "invalid-node",
+                Diagnostic::new(
+                    Code::InvalidNode,
                     format!("the volume of node `{name}` depends on {dependency}"),
                 )
                 .primary(span, "its rate of change could not be computed")
@@ -418,7 +419,7 @@ impl<'a> Lowerer<'a> {
         match self.constant_value(e) {
             Some(v) if v.is_nan() || v <= 0.0 => {
                 self.error(
-                    Diagnostic::error("invalid-node", format!("{what} must be positive"))
+                    Diagnostic::new(Code::InvalidNode, format!("{what} must be positive"))
                         .primary(span, format!("this is {v} in SI units")),
                 );
                 None

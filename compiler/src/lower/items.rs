@@ -2,6 +2,7 @@
 //! outputs, the simulation block; and the driver that visits every declaration.
 
 use crate::ast;
+use crate::diag::Code;
 use crate::diag::Diagnostic;
 use crate::lower::ir;
 use crate::lower::scope::DeclId;
@@ -98,8 +99,8 @@ impl<'a> Lowerer<'a> {
                 let name = self.qualified_name(id);
                 let span = self.decl_span(id);
                 self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
+                    Diagnostic::new(
+                        Code::CyclicDefinition,
                         format!("parameter `{name}` depends on itself"),
                     )
                     .primary(span, "its value refers back to it"),
@@ -138,7 +139,7 @@ impl<'a> Lowerer<'a> {
                 let value = self.expr(decl.scope, value_expr)?;
                 let Some(expr) = value.as_scalar() else {
                     self.error(
-                        Diagnostic::error("type-mismatch", "parameters are scalars")
+                        Diagnostic::new(Code::TypeMismatch, "parameters are scalars")
                             .primary(value_expr.span, format!("this is {}", value.shape_name())),
                     );
                     return None;
@@ -155,8 +156,8 @@ impl<'a> Lowerer<'a> {
             && *law_dim != value_dim
         {
             self.error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("the distribution of `{name}` does not match its value"),
                 )
                 .primary(
@@ -174,8 +175,8 @@ impl<'a> Lowerer<'a> {
             Some(((_, dim), unit)) => {
                 if value_dim != dim {
                     self.error(
-                        Diagnostic::error(
-                            "unit-mismatch",
+                        Diagnostic::new(
+                            Code::UnitMismatch,
                             format!("the value of `{name}` does not match its unit"),
                         )
                         .primary(
@@ -195,8 +196,8 @@ impl<'a> Lowerer<'a> {
             .or_else(|| self.first_discrete(expr))
         {
             self.error(
-                Diagnostic::error(
-                    "param-not-constant",
+                Diagnostic::new(
+                    Code::ParamNotConstant,
                     format!("parameter `{name}` depends on {var}"),
                 )
                 .primary(
@@ -214,8 +215,8 @@ impl<'a> Lowerer<'a> {
             if *odim != dim {
                 let (v_dim, odim) = (dim, *odim);
                 self.error(
-                    Diagnostic::error(
-                        "unit-mismatch",
+                    Diagnostic::new(
+                        Code::UnitMismatch,
                         format!("`--set {name}` has the wrong dimension"),
                     )
                     .primary(
@@ -231,8 +232,8 @@ impl<'a> Lowerer<'a> {
         }
         if !si_value.is_finite() {
             self.error(
-                Diagnostic::error(
-                    "non-finite-value",
+                Diagnostic::new(
+                    Code::NonFiniteValue,
                     format!("parameter `{name}` evaluates to {si_value}"),
                 )
                 .primary(value_span, "this is not a finite number"),
@@ -383,8 +384,11 @@ impl<'a> Lowerer<'a> {
                 let name = self.qualified_name(id);
                 let span = self.decl_span(id);
                 self.cycle_error(
-                    Diagnostic::error("cyclic-definition", format!("`{name}` depends on itself"))
-                        .primary(span, "its value refers back to it"),
+                    Diagnostic::new(
+                        Code::CyclicDefinition,
+                        format!("`{name}` depends on itself"),
+                    )
+                    .primary(span, "its value refers back to it"),
                 );
                 return None;
             }
@@ -423,8 +427,8 @@ impl<'a> Lowerer<'a> {
             && dim != value.dim
         {
             self.cycle_error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("`{name}` does not have its declared unit"),
                 )
                 .primary(
@@ -448,8 +452,8 @@ impl<'a> Lowerer<'a> {
             Some(Slot::Done(dim)) => return *dim,
             Some(Slot::InProgress) => {
                 self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
+                    Diagnostic::new(
+                        Code::CyclicDefinition,
                         format!(
                             "the unit of state `{}` comes from its initial value, which depends on the state itself",
                             self.qualified_name(id)
@@ -489,8 +493,8 @@ impl<'a> Lowerer<'a> {
                             }
                             other => {
                                 let what = crate::lower::expr::item_kind_name(other);
-                                let mut d = Diagnostic::error(
-                                    "der-of-non-state",
+                                let mut d = Diagnostic::new(
+                                    Code::DerOfNonState,
                                     format!(
                                         "`der({})` needs a state, but `{}` is {what}",
                                         eq.target.dotted(),
@@ -511,8 +515,8 @@ impl<'a> Lowerer<'a> {
                     }
                     Some(_) => {
                         self.error(
-                            Diagnostic::error(
-                                "der-of-non-state",
+                            Diagnostic::new(
+                                Code::DerOfNonState,
                                 format!("`der({})` needs a state", eq.target.dotted()),
                             )
                             .primary(eq.target.span, "not declared with `state`"),
@@ -539,8 +543,8 @@ impl<'a> Lowerer<'a> {
             let eqs = &equations[k];
             if eqs.is_empty() {
                 self.error(
-                    Diagnostic::error(
-                        "missing-equation",
+                    Diagnostic::new(
+                        Code::MissingEquation,
                         format!("state `{name}` has no equation"),
                     )
                     .primary(s.name.span, "declared here")
@@ -551,8 +555,8 @@ impl<'a> Lowerer<'a> {
             }
             for extra in &eqs[1..] {
                 self.error(
-                    Diagnostic::error(
-                        "duplicate-equation",
+                    Diagnostic::new(
+                        Code::DuplicateEquation,
                         format!("state `{name}` has more than one equation"),
                     )
                     .primary(extra.1.span, "second equation")
@@ -607,8 +611,8 @@ impl<'a> Lowerer<'a> {
     ) -> Option<ExprId> {
         let Value::Scalar(id) = t.value else {
             self.error(
-                Diagnostic::error(
-                    "type-mismatch",
+                Diagnostic::new(
+                    Code::TypeMismatch,
                     format!("the initial value of `{name}` must be a scalar"),
                 )
                 .primary(expr.span, format!("this is {}", t.shape_name())),
@@ -617,8 +621,8 @@ impl<'a> Lowerer<'a> {
         };
         if let Some(var) = self.first_non_param(id) {
             self.error(
-                Diagnostic::error(
-                    "initial-not-constant",
+                Diagnostic::new(
+                    Code::InitialNotConstant,
                     format!("the initial value of `{name}` depends on {var}"),
                 )
                 .primary(
@@ -632,8 +636,8 @@ impl<'a> Lowerer<'a> {
         // from unless `--set` overrides them.
         if let Some(value) = self.constant_value(id).filter(|v| !v.is_finite()) {
             self.error(
-                Diagnostic::error(
-                    "non-finite-value",
+                Diagnostic::new(
+                    Code::NonFiniteValue,
                     format!("the initial value of `{name}` evaluates to {value}"),
                 )
                 .primary(expr.span, "this is not a finite number"),
@@ -658,7 +662,7 @@ impl<'a> Lowerer<'a> {
             };
             let Value::Scalar(expr) = value.value else {
                 self.error(
-                    Diagnostic::error("type-mismatch", "outputs are scalars")
+                    Diagnostic::new(Code::TypeMismatch, "outputs are scalars")
                         .primary(o.value.span, format!("this is {}", value.shape_name()))
                         .help("output one component, e.g. `pos(jib.tip).z`"),
                 );
@@ -691,8 +695,8 @@ impl<'a> Lowerer<'a> {
             };
             if let Some(first) = seen {
                 self.error(
-                    Diagnostic::error(
-                        "duplicate-definition",
+                    Diagnostic::new(
+                        Code::DuplicateDefinition,
                         "the simulation block is given twice",
                     )
                     .primary(block.span, "second block")
@@ -703,8 +707,8 @@ impl<'a> Lowerer<'a> {
             seen = Some(block.span);
             if decl.scope != crate::lower::scope::ROOT_SCOPE {
                 self.error(
-                    Diagnostic::error(
-                        "misplaced-item",
+                    Diagnostic::new(
+                        Code::MisplacedItem,
                         "the simulation block belongs to the model, not to a component",
                     )
                     .primary(block.span, "declared inside a component"),
@@ -740,8 +744,8 @@ impl<'a> Lowerer<'a> {
                             && !(MIN_RTOL..1.0).contains(&v) =>
                     {
                         self.error(
-                            Diagnostic::error(
-                                "invalid-setting",
+                            Diagnostic::new(
+                                Code::InvalidSetting,
                                 format!("`rtol` must be at least {MIN_RTOL:e} and less than 1"),
                             )
                             .primary(prop.value.span, format!("this is {v}")),
@@ -763,8 +767,8 @@ impl<'a> Lowerer<'a> {
                 let n_rows = (t_end / dt_out).floor() + 1.0;
                 if n_rows > MAX_OUTPUT_ROWS {
                     self.error(
-                        Diagnostic::error(
-                            "invalid-setting",
+                        Diagnostic::new(
+                            Code::InvalidSetting,
                             format!(
                                 "`dt_out` would write {n_rows:.0} rows over `t_end` (at most {MAX_OUTPUT_ROWS:.0})"
                             ),
@@ -782,8 +786,8 @@ impl<'a> Lowerer<'a> {
     /// constant.
     pub(super) fn not_a_positive_setting(&mut self, span: crate::diag::Span, what: &str) {
         self.error(
-            Diagnostic::error(
-                "invalid-setting",
+            Diagnostic::new(
+                Code::InvalidSetting,
                 format!("{what} must be a positive constant"),
             )
             .primary(span, "not a positive number known before the run"),
@@ -797,8 +801,8 @@ impl<'a> Lowerer<'a> {
         known: &[&str],
         block: &str,
     ) {
-        let mut d = Diagnostic::error(
-            "unknown-property",
+        let mut d = Diagnostic::new(
+            Code::UnknownProperty,
             format!("{block} has no property `{given}`"),
         )
         .primary(name.span, "unknown property")

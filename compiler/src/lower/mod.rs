@@ -22,6 +22,7 @@ mod timeline;
 mod tolerance;
 mod value;
 
+use crate::diag::Code;
 use std::collections::HashMap;
 
 use crate::ast;
@@ -77,8 +78,8 @@ pub fn lower_model<'a>(
     }
     if lowered.is_none() && !diags.has_errors() {
         diags.push(
-            Diagnostic::error(
-                "internal-error",
+            Diagnostic::new(
+                Code::InternalError,
                 format!(
                     "model `{}` could not be lowered, and no reason was recorded",
                     model.name.name
@@ -317,8 +318,8 @@ impl<'a> Lowerer<'a> {
             .map(|p| p.name.clone())
             .collect();
         for name in unused {
-            let mut d = Diagnostic::error(
-                "unknown-parameter",
+            let mut d = Diagnostic::new(
+                Code::UnknownParameter,
                 format!(
                     "`--set {name}`: model `{}` has no parameter `{name}`",
                     self.name

@@ -15,6 +15,7 @@
 //! Models whose chains are all short are lowered exactly as before: in declaration order.
 
 use crate::ast::{self, ExprKind};
+use crate::diag::Code;
 use crate::diag::Diagnostic;
 use crate::lower::scope::{DeclId, Entity, ScopeId};
 use crate::lower::{Lowerer, Slot};
@@ -127,7 +128,7 @@ impl<'a> Lowerer<'a> {
             _ => format!("`{name}` depends on itself"),
         };
         self.cycle_error(
-            Diagnostic::error("cyclic-definition", message)
+            Diagnostic::new(Code::CyclicDefinition, message)
                 .primary(span, "its value refers back to it")
                 .note(format!(
                     "through a cycle of {} definitions, among them `{}`",

@@ -8,6 +8,7 @@
 //! other constant is read from its value ([`units::exact_exponent`]).
 
 use crate::ast::{self, BinOp, ExprKind, UnOp};
+use crate::diag::Code;
 use crate::diag::{Diagnostic, Span};
 use crate::lower::Lowerer;
 use crate::lower::value::Typed;
@@ -30,14 +31,14 @@ impl Lowerer<'_> {
         self.no_booleans(a, a_span, b, b_span)?;
         let (Some(base), Some(exponent)) = (a.as_scalar(), b.as_scalar()) else {
             self.error(
-                Diagnostic::error("type-mismatch", "powers are defined for scalars only")
+                Diagnostic::new(Code::TypeMismatch, "powers are defined for scalars only")
                     .primary(a_span.to(b_span), "here"),
             );
             return None;
         };
         if b.dim != Dimension::DIMENSIONLESS {
             self.error(
-                Diagnostic::error("unit-mismatch", "an exponent must be dimensionless")
+                Diagnostic::new(Code::UnitMismatch, "an exponent must be dimensionless")
                     .primary(b_span, format!("this has dimension {}", b.dim.describe())),
             );
             return None;
@@ -52,8 +53,8 @@ impl Lowerer<'_> {
             .or(self.arena.as_const(exponent))
         else {
             self.error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     "a quantity with a dimension needs a constant exponent",
                 )
                 .primary(a_span, format!("the base has dimension {}", a.dim.describe()))
@@ -109,8 +110,8 @@ impl Lowerer<'_> {
 
     fn out_of_range(&mut self, base: &Typed, span: Span) {
         self.error(
-            Diagnostic::error(
-                "invalid-unit",
+            Diagnostic::new(
+                Code::InvalidUnit,
                 "the dimension of this power is out of range",
             )
             .primary(
@@ -132,8 +133,8 @@ impl Lowerer<'_> {
         exponent_span: Span,
         suggestion: Option<Rational>,
     ) {
-        let diagnostic = Diagnostic::error(
-            "unit-mismatch",
+        let diagnostic = Diagnostic::new(
+            Code::UnitMismatch,
             format!("the exponent {value} of a quantity with a dimension is not an exact fraction"),
         )
         .primary(

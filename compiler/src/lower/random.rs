@@ -5,6 +5,7 @@
 //! parameters), and the law itself is validated (a negative standard deviation, `lo > hi`),
 //! each problem a diagnostic at the argument. The runtime gets the law in SI.
 
+use crate::diag::Code;
 use emtm_runtime::monte_carlo::distribution::Distribution;
 
 use crate::ast::{self, ExprKind};
@@ -45,8 +46,8 @@ impl<'a> Lowerer<'a> {
     ) -> Option<(Distribution, Dimension)> {
         let ExprKind::Call { func, args } = &expr.kind else {
             self.error(
-                Diagnostic::error(
-                    "unknown-distribution",
+                Diagnostic::new(
+                    Code::UnknownDistribution,
                     "a distribution is written as a call",
                 )
                 .primary(expr.span, "not a distribution")
@@ -62,8 +63,8 @@ impl<'a> Lowerer<'a> {
             "empirical" => &[Arg::Quantity],
             "truncated" => &[Arg::Quantity, Arg::Quantity, Arg::Quantity],
             other => {
-                let mut d = Diagnostic::error(
-                    "unknown-distribution",
+                let mut d = Diagnostic::new(
+                    Code::UnknownDistribution,
                     format!("there is no distribution `{other}`"),
                 )
                 .primary(func.span, "unknown distribution")
@@ -83,8 +84,8 @@ impl<'a> Lowerer<'a> {
             .map_or("", |(_, usage)| usage);
         if args.len() != signature.len() {
             self.error(
-                Diagnostic::error(
-                    "wrong-argument-count",
+                Diagnostic::new(
+                    Code::WrongArgumentCount,
                     format!(
                         "`{}` takes {} arguments, {} given",
                         func.name,
@@ -117,8 +118,8 @@ impl<'a> Lowerer<'a> {
                     self.law_list(scope, &args[1], Some(Dimension::DIMENSIONLESS))?;
                 if weights.len() != values.len() {
                     self.error(
-                        Diagnostic::error(
-                            "invalid-distribution",
+                        Diagnostic::new(
+                            Code::InvalidDistribution,
                             format!("{} values but {} weights", values.len(), weights.len()),
                         )
                         .primary(args[1].span, "give one weight per value"),
@@ -172,8 +173,8 @@ impl<'a> Lowerer<'a> {
         let law = law.sorted();
         if let Err(problem) = law.validate() {
             self.error(
-                Diagnostic::error(
-                    "invalid-distribution",
+                Diagnostic::new(
+                    Code::InvalidDistribution,
                     format!("invalid `{}` distribution", func.name),
                 )
                 .primary(expr.span, problem.to_string())
@@ -194,7 +195,7 @@ impl<'a> Lowerer<'a> {
         let typed = self.expr(scope, arg)?;
         let Some(id) = typed.as_scalar() else {
             self.error(
-                Diagnostic::error("type-mismatch", "a distribution's arguments are scalars")
+                Diagnostic::new(Code::TypeMismatch, "a distribution's arguments are scalars")
                     .primary(arg.span, format!("this is {}", typed.shape_name())),
             );
             return None;
@@ -239,8 +240,8 @@ impl<'a> Lowerer<'a> {
     fn law_number(&mut self, id: ExprId, span: Span) -> Option<f64> {
         if let Some(random) = self.first_random(id) {
             self.error(
-                Diagnostic::error(
-                    "random-not-allowed",
+                Diagnostic::new(
+                    Code::RandomNotAllowed,
                     format!("a distribution's argument depends on {random}"),
                 )
                 .primary(span, "evaluated once, before sampling")
@@ -250,8 +251,8 @@ impl<'a> Lowerer<'a> {
         }
         let Some(value) = self.constant_value(id) else {
             self.error(
-                Diagnostic::error(
-                    "param-not-constant",
+                Diagnostic::new(
+                    Code::ParamNotConstant,
                     "a distribution's arguments must be known before the run",
                 )
                 .primary(span, "depends on a coordinate, state or time"),
@@ -260,8 +261,8 @@ impl<'a> Lowerer<'a> {
         };
         if !value.is_finite() {
             self.error(
-                Diagnostic::error(
-                    "non-finite-value",
+                Diagnostic::new(
+                    Code::NonFiniteValue,
                     format!("this argument evaluates to {value}"),
                 )
                 .primary(span, "not a finite number"),
@@ -291,8 +292,8 @@ impl<'a> Lowerer<'a> {
             return false;
         };
         self.error(
-            Diagnostic::error(
-                "random-not-allowed",
+            Diagnostic::new(
+                Code::RandomNotAllowed,
                 format!("{what} depends on {random}"),
             )
             .primary(span, "evaluated once, before the run")

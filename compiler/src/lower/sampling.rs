@@ -2,6 +2,7 @@
 //! count, correlations between random parameters, and what each sample is reduced to
 //! (`summary`) or counted into (`rainflow`).
 
+use crate::diag::Code;
 use emtm_runtime::monte_carlo::correlation::{CorrelatedNormals, CorrelationError};
 
 use crate::ast;
@@ -75,17 +76,20 @@ impl<'a> Lowerer<'a> {
             };
             if let Some(first) = seen {
                 self.error(
-                    Diagnostic::error("duplicate-definition", "the sampling block is given twice")
-                        .primary(block.span, "second block")
-                        .secondary(first, "first block"),
+                    Diagnostic::new(
+                        Code::DuplicateDefinition,
+                        "the sampling block is given twice",
+                    )
+                    .primary(block.span, "second block")
+                    .secondary(first, "first block"),
                 );
                 continue;
             }
             seen = Some(block.span);
             if decl.scope != ROOT_SCOPE {
                 self.error(
-                    Diagnostic::error(
-                        "misplaced-item",
+                    Diagnostic::new(
+                        Code::MisplacedItem,
                         "the sampling block belongs to the model, not to a component",
                     )
                     .primary(block.span, "declared inside a component"),
@@ -97,8 +101,8 @@ impl<'a> Lowerer<'a> {
                 if let ast::SamplingEntry::Summary(s) | ast::SamplingEntry::Rainflow(s) = entry {
                     if let Some((_, first)) = names.iter().find(|(n, _)| *n == s.name.name) {
                         self.error(
-                            Diagnostic::error(
-                                "duplicate-definition",
+                            Diagnostic::new(
+                                Code::DuplicateDefinition,
                                 format!("`{}` is summarized twice", s.name.name),
                             )
                             .primary(s.name.span, "second definition")
@@ -110,8 +114,8 @@ impl<'a> Lowerer<'a> {
                     let clashes_with_factor = sampling.random.iter().any(|r| r.name == s.name.name);
                     if clashes_with_factor || RESERVED_COLUMNS.contains(&s.name.name.as_str()) {
                         self.error(
-                            Diagnostic::error(
-                                "duplicate-definition",
+                            Diagnostic::new(
+                                Code::DuplicateDefinition,
                                 format!("`{}` names a column of samples.csv already", s.name.name),
                             )
                             .primary(s.name.span, "choose another name")
@@ -177,7 +181,7 @@ impl<'a> Lowerer<'a> {
             }
             if let Some(bad) = values.iter().find(|p| !(0.0..=1.0).contains(*p)) {
                 self.error(
-                    Diagnostic::error("invalid-setting", "quantiles are probabilities")
+                    Diagnostic::new(Code::InvalidSetting, "quantiles are probabilities")
                         .primary(property.value.span, format!("{bad} is not between 0 and 1")),
                 );
                 return;
@@ -204,7 +208,7 @@ impl<'a> Lowerer<'a> {
                 None => "not a number known before the run".to_string(),
             };
             self.error(
-                Diagnostic::error("invalid-setting", format!("{what} must be {kind}"))
+                Diagnostic::new(Code::InvalidSetting, format!("{what} must be {kind}"))
                     .primary(property.value.span, label),
             );
             return;
@@ -236,8 +240,8 @@ impl<'a> Lowerer<'a> {
                 .is_some_and(|(_, _, used)| *used)
         }) {
             self.error(
-                Diagnostic::warning(
-                    "correlation-ignored",
+                Diagnostic::new(
+                    Code::CorrelationIgnored,
                     format!(
                         "`{}` is fixed by `--set`, so this correlation is ignored",
                         fixed.dotted()
@@ -252,8 +256,8 @@ impl<'a> Lowerer<'a> {
         let (a, b) = (a?, b?);
         if a == b {
             self.error(
-                Diagnostic::error(
-                    "invalid-correlation",
+                Diagnostic::new(
+                    Code::InvalidCorrelation,
                     "a parameter is correlated with itself",
                 )
                 .primary(span, "name two different parameters"),
@@ -262,8 +266,8 @@ impl<'a> Lowerer<'a> {
         }
         if sampling.random[a].per_cycle != sampling.random[b].per_cycle {
             self.error(
-                Diagnostic::error(
-                    "invalid-correlation",
+                Diagnostic::new(
+                    Code::InvalidCorrelation,
                     "a per-cycle parameter is correlated with a per-sample one",
                 )
                 .primary(span, "both must be drawn as often")
@@ -277,8 +281,8 @@ impl<'a> Lowerer<'a> {
             Some(rho) if rho > -1.0 && rho < 1.0 => {}
             _ => {
                 self.error(
-                    Diagnostic::error(
-                        "invalid-correlation",
+                    Diagnostic::new(
+                        Code::InvalidCorrelation,
                         "a correlation is a number strictly between -1 and 1",
                     )
                     .primary(value.span, "not between -1 and 1"),
@@ -292,7 +296,7 @@ impl<'a> Lowerer<'a> {
             .find(|c| (c.first, c.second) == (a, b) || (c.first, c.second) == (b, a))
         {
             self.error(
-                Diagnostic::error("duplicate-definition", "this pair is correlated twice")
+                Diagnostic::new(Code::DuplicateDefinition, "this pair is correlated twice")
                     .primary(span, "second correlation")
                     .secondary(previous.span, "first correlation"),
             );
@@ -320,8 +324,8 @@ impl<'a> Lowerer<'a> {
         let Some(index) = param.and_then(|j| sampling.random.iter().position(|r| r.param == j))
         else {
             self.error(
-                Diagnostic::error(
-                    "invalid-correlation",
+                Diagnostic::new(
+                    Code::InvalidCorrelation,
                     format!("`{}` is not a random parameter", path.dotted()),
                 )
                 .primary(path.span, "correlations are between random parameters"),
@@ -330,8 +334,8 @@ impl<'a> Lowerer<'a> {
         };
         if !sampling.random[index].distribution.is_gaussian() {
             self.error(
-                Diagnostic::error(
-                    "invalid-correlation",
+                Diagnostic::new(
+                    Code::InvalidCorrelation,
                     format!("`{}` is neither normal nor lognormal", path.dotted()),
                 )
                 .primary(
@@ -370,8 +374,8 @@ impl<'a> Lowerer<'a> {
                 }
                 other => other.to_string(),
             };
-            let mut d = Diagnostic::error(
-                "invalid-correlation",
+            let mut d = Diagnostic::new(
+                Code::InvalidCorrelation,
                 "the correlations do not form a valid correlation matrix",
             )
             .primary(block, label);
@@ -398,8 +402,8 @@ impl<'a> Lowerer<'a> {
         };
         if args.len() != n_args {
             self.error(
-                Diagnostic::error(
-                    "wrong-argument-count",
+                Diagnostic::new(
+                    Code::WrongArgumentCount,
                     format!(
                         "`{}` takes {n_args} argument{}, {} given",
                         func.name,
@@ -416,7 +420,7 @@ impl<'a> Lowerer<'a> {
                 let typed = self.expr(ROOT_SCOPE, arg)?;
                 let Some(id) = typed.as_scalar() else {
                     self.error(
-                        Diagnostic::error("type-mismatch", "a summary reduces a scalar")
+                        Diagnostic::new(Code::TypeMismatch, "a summary reduces a scalar")
                             .primary(arg.span, format!("this is {}", typed.shape_name()))
                             .help("summarize one component, e.g. `max(pos(jib.tip).z)`"),
                     );
@@ -489,8 +493,8 @@ impl<'a> Lowerer<'a> {
     fn not_a_reducer(&mut self, value: &ast::Expr) -> Option<ir::Summary> {
         let usages: Vec<&str> = REDUCERS.iter().map(|(_, usage)| *usage).collect();
         self.error(
-            Diagnostic::error(
-                "invalid-summary",
+            Diagnostic::new(
+                Code::InvalidSummary,
                 "a summary reduces each sample to one number",
             )
             .primary(value.span, "not one of the reductions")
@@ -511,8 +515,8 @@ impl<'a> Lowerer<'a> {
         let (scale, declared) = self.unit(unit)?;
         if declared != dim {
             self.error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("`{}` does not have its declared unit", s.name.name),
                 )
                 .primary(
@@ -530,8 +534,11 @@ impl<'a> Lowerer<'a> {
         let typed = self.expr(ROOT_SCOPE, &s.value)?;
         let Some(value) = typed.as_scalar() else {
             self.error(
-                Diagnostic::error("type-mismatch", "rainflow counting needs a scalar history")
-                    .primary(s.value.span, format!("this is {}", typed.shape_name())),
+                Diagnostic::new(
+                    Code::TypeMismatch,
+                    "rainflow counting needs a scalar history",
+                )
+                .primary(s.value.span, format!("this is {}", typed.shape_name())),
             );
             return None;
         };
@@ -555,8 +562,8 @@ impl<'a> Lowerer<'a> {
         }
         let Some(range) = range else {
             self.error(
-                Diagnostic::error(
-                    "missing-property",
+                Diagnostic::new(
+                    Code::MissingProperty,
                     format!("rainflow count `{}` has no `range` classes", s.name.name),
                 )
                 .primary(s.name.span, "add `range = bins(0, max, count);`")
@@ -568,7 +575,7 @@ impl<'a> Lowerer<'a> {
         };
         if range.lo != 0.0 {
             self.error(
-                Diagnostic::error("invalid-bins", "range classes start at zero").primary(
+                Diagnostic::new(Code::InvalidBins, "range classes start at zero").primary(
                     s.span,
                     "a cycle's range is never negative: write `bins(0, max, count)`",
                 ),
@@ -602,15 +609,18 @@ impl<'a> Lowerer<'a> {
         let count = self.sampling_constant(&args[2], Dimension::DIMENSIONLESS, "the count")?;
         if hi <= lo || hi.is_nan() || lo.is_nan() {
             self.error(
-                Diagnostic::error("invalid-bins", "the upper bound must exceed the lower one")
-                    .primary(expr.span, format!("from {lo} to {hi} (SI)")),
+                Diagnostic::new(
+                    Code::InvalidBins,
+                    "the upper bound must exceed the lower one",
+                )
+                .primary(expr.span, format!("from {lo} to {hi} (SI)")),
             );
             return None;
         }
         if count.fract() != 0.0 || !(1.0..=100_000.0).contains(&count) {
             self.error(
-                Diagnostic::error(
-                    "invalid-bins",
+                Diagnostic::new(
+                    Code::InvalidBins,
                     "the count of classes is an integer from 1 to 100000",
                 )
                 .primary(args[2].span, format!("this is {count}")),
@@ -626,8 +636,11 @@ impl<'a> Lowerer<'a> {
 
     fn bad_bins(&mut self, span: Span) -> Option<ir::Bins> {
         self.error(
-            Diagnostic::error("invalid-bins", "classes are written `bins(lo, hi, count)`")
-                .primary(span, "not `bins(..)`"),
+            Diagnostic::new(
+                Code::InvalidBins,
+                "classes are written `bins(lo, hi, count)`",
+            )
+            .primary(span, "not `bins(..)`"),
         );
         None
     }
@@ -642,8 +655,8 @@ impl<'a> Lowerer<'a> {
             Some(v) if v.is_finite() => Some(v),
             _ => {
                 self.error(
-                    Diagnostic::error(
-                        "invalid-setting",
+                    Diagnostic::new(
+                        Code::InvalidSetting,
                         format!("{what} must be a number known before the run"),
                     )
                     .primary(expr.span, "depends on a coordinate, state or time"),

@@ -6,6 +6,7 @@
 //! instance with a dotted name (`lift.pressure`). Component parameters are [`Entity::Alias`]es:
 //! the argument expression, resolved in the scope that wrote it.
 
+use crate::diag::Code;
 use std::collections::HashMap;
 
 use crate::ast;
@@ -124,8 +125,8 @@ impl<'a> Flat<'a> {
                         && crate::lower::builtins::BUILTIN_NAMES.contains(&name.name.as_str()) =>
                 {
                     diags.push(
-                        Diagnostic::error(
-                            "reserved-name",
+                        Diagnostic::new(
+                            Code::ReservedName,
                             format!("a table cannot be named `{}`", name.name),
                         )
                         .primary(name.span, "this is a built-in function's name")
@@ -156,8 +157,8 @@ impl<'a> Flat<'a> {
     ) {
         let comp_name = instance.component.dotted();
         let Some(component) = components.get(&comp_name).copied() else {
-            let mut d = Diagnostic::error(
-                "unknown-component",
+            let mut d = Diagnostic::new(
+                Code::UnknownComponent,
                 format!("unknown component `{comp_name}`"),
             )
             .primary(instance.component.span, "not a component in scope");
@@ -174,8 +175,8 @@ impl<'a> Flat<'a> {
         };
         if self.expands(scope, &component.name.name) {
             diags.push(
-                Diagnostic::error(
-                    "recursive-component",
+                Diagnostic::new(
+                    Code::RecursiveComponent,
                     format!("component `{comp_name}` instantiates itself"),
                 )
                 .primary(
@@ -188,8 +189,8 @@ impl<'a> Flat<'a> {
         }
         if depth >= MAX_INSTANCE_DEPTH || self.scopes.len() >= MAX_SCOPES {
             diags.push(
-                Diagnostic::error(
-                    "too-many-instances",
+                Diagnostic::new(
+                    Code::TooManyInstances,
                     "components nest too deeply or expand to too many instances",
                 )
                 .primary(
@@ -222,8 +223,8 @@ impl<'a> Flat<'a> {
                     .iter()
                     .map(|p| p.name.name.as_str())
                     .collect();
-                let mut d = Diagnostic::error(
-                    "unknown-argument",
+                let mut d = Diagnostic::new(
+                    Code::UnknownArgument,
                     format!(
                         "component `{comp_name}` has no parameter `{}`",
                         arg.name.name
@@ -255,8 +256,8 @@ impl<'a> Flat<'a> {
                 },
                 (None, None) => {
                     diags.push(
-                        Diagnostic::error(
-                            "missing-argument",
+                        Diagnostic::new(
+                            Code::MissingArgument,
                             format!(
                                 "missing argument `{}` of component `{comp_name}`",
                                 param.name.name
@@ -270,8 +271,8 @@ impl<'a> Flat<'a> {
             };
             if let Some(extra) = args.next() {
                 diags.push(
-                    Diagnostic::error(
-                        "duplicate-definition",
+                    Diagnostic::new(
+                        Code::DuplicateDefinition,
                         format!("argument `{}` given twice", param.name.name),
                     )
                     .primary(extra.span, "second value")
@@ -283,8 +284,8 @@ impl<'a> Flat<'a> {
                 && crate::lower::builtins::BUILTIN_NAMES.contains(&param.name.name.as_str())
             {
                 diags.push(
-                    Diagnostic::error(
-                        "reserved-name",
+                    Diagnostic::new(
+                        Code::ReservedName,
                         format!("a table parameter cannot be named `{}`", param.name.name),
                     )
                     .primary(param.name.span, "this is a built-in function's name")
@@ -309,8 +310,8 @@ impl<'a> Flat<'a> {
     ) -> bool {
         if is_reserved(&name.name) {
             diags.push(
-                Diagnostic::error(
-                    "reserved-name",
+                Diagnostic::new(
+                    Code::ReservedName,
                     format!("`{}` is a reserved name", name.name),
                 )
                 .primary(name.span, "cannot be declared")

@@ -7,6 +7,7 @@
 //! (plus discrete conditions joined with `and`), assignments only to discrete variables and
 //! `reinit` only of continuous states.
 
+use crate::diag::Code;
 use std::collections::HashMap;
 use std::ops::Div as _;
 
@@ -127,8 +128,8 @@ impl<'a> Lowerer<'a> {
                         .or_else(|| self.first_discrete(at))
                         .unwrap_or_default();
                     self.error(
-                        Diagnostic::error(
-                            "event-time-not-constant",
+                        Diagnostic::new(
+                            Code::EventTimeNotConstant,
                             "an `at` time must be fixed for the whole run",
                         )
                         .primary(time.span, format!("this depends on {what}"))
@@ -150,8 +151,8 @@ impl<'a> Lowerer<'a> {
                         .map(|(_, n)| n.as_str())
                         .collect();
                     names.sort_unstable();
-                    let mut d = Diagnostic::error(
-                        "unknown-event",
+                    let mut d = Diagnostic::new(
+                        Code::UnknownEvent,
                         format!("no event `{}` in this timeline", earlier.name),
                     )
                     .primary(earlier.span, "not an event of this model or component");
@@ -213,8 +214,8 @@ impl<'a> Lowerer<'a> {
                     if continuous || *op == BinOp::Crosses {
                         if let Some((.., first_span)) = &crossing {
                             self.error(
-                                Diagnostic::error(
-                                    "several-crossings",
+                                Diagnostic::new(
+                                    Code::SeveralCrossings,
                                     "a `when` condition can watch one crossing",
                                 )
                                 .primary(conjunct.span, "second comparison that changes during the run")
@@ -247,8 +248,8 @@ impl<'a> Lowerer<'a> {
                         ..
                     }
                 );
-                let mut d = Diagnostic::error(
-                    "event-condition-not-crossing",
+                let mut d = Diagnostic::new(
+                    Code::EventConditionNotCrossing,
                     "this part of a `when` condition changes during the run but is not a crossing",
                 )
                 .primary(conjunct.span, format!("depends on {what}"));
@@ -277,8 +278,8 @@ impl<'a> Lowerer<'a> {
             }
             if let Some(band) = hysteresis {
                 self.error(
-                    Diagnostic::error(
-                        "invalid-hysteresis",
+                    Diagnostic::new(
+                        Code::InvalidHysteresis,
                         "a condition of discrete values has no band to keep",
                     )
                     .primary(
@@ -307,8 +308,8 @@ impl<'a> Lowerer<'a> {
                 if deps.continuous {
                     let what = self.first_non_param(value).unwrap_or_default();
                     self.error(
-                        Diagnostic::error(
-                            "invalid-hysteresis",
+                        Diagnostic::new(
+                            Code::InvalidHysteresis,
                             "a hysteresis band must not change during a segment",
                         )
                         .primary(band.span, format!("this depends on {what}")),
@@ -317,8 +318,8 @@ impl<'a> Lowerer<'a> {
                 }
                 if let Some(width) = self.arena.as_const(value).filter(|w| *w < 0.0) {
                     self.error(
-                        Diagnostic::error(
-                            "invalid-hysteresis",
+                        Diagnostic::new(
+                            Code::InvalidHysteresis,
                             "a hysteresis band cannot be negative",
                         )
                         .primary(band.span, format!("this is {width} in SI units")),
@@ -358,8 +359,8 @@ impl<'a> Lowerer<'a> {
         for (t, t_span) in [(&a, lhs.span), (&b, rhs.span)] {
             if t.boolean || t.enumeration.is_some() || t.as_scalar().is_none() {
                 self.error(
-                    Diagnostic::error(
-                        "event-condition-units",
+                    Diagnostic::new(
+                        Code::EventConditionUnits,
                         "a crossing compares two scalar quantities",
                     )
                     .primary(t_span, format!("this is {}", t.shape_name())),
@@ -369,8 +370,8 @@ impl<'a> Lowerer<'a> {
         }
         if a.dim != b.dim {
             self.error(
-                Diagnostic::error(
-                    "event-condition-units",
+                Diagnostic::new(
+                    Code::EventConditionUnits,
                     "the two sides of this condition have different dimensions",
                 )
                 .primary(rhs.span, format!("this has dimension {}", b.dim.describe()))
@@ -408,7 +409,7 @@ impl<'a> Lowerer<'a> {
 
     fn never_fires(&mut self, span: Span) {
         self.error(
-            Diagnostic::error("event-never-fires", "this condition can never change during a run")
+            Diagnostic::new(Code::EventNeverFires, "this condition can never change during a run")
                 .primary(span, "it involves only constants and parameters")
                 .help("compare something that moves: a coordinate, a state, `time`, or a discrete variable"),
         );
@@ -484,8 +485,8 @@ impl<'a> Lowerer<'a> {
             }
             ast::Item::State(_) | ast::Item::Node(_) => {
                 self.error(
-                    Diagnostic::error(
-                        "assign-continuous",
+                    Diagnostic::new(
+                        Code::AssignContinuous,
                         format!("`{}` is a continuous state", target.dotted()),
                     )
                     .primary(target.span, "only discrete variables can be assigned")
@@ -498,8 +499,8 @@ impl<'a> Lowerer<'a> {
             }
             ast::Item::Joint(joint) if joint.kind != ast::JointKind::Fixed => {
                 self.error(
-                    Diagnostic::error(
-                        "assign-continuous",
+                    Diagnostic::new(
+                        Code::AssignContinuous,
                         format!("`{}` is a joint coordinate", target.dotted()),
                     )
                     .primary(target.span, "only discrete variables can be assigned")
@@ -520,8 +521,8 @@ impl<'a> Lowerer<'a> {
 
     fn not_assignable(&mut self, target: &ast::Path, label: &str) {
         self.error(
-            Diagnostic::error(
-                "assign-continuous",
+            Diagnostic::new(
+                Code::AssignContinuous,
                 format!("`{}` cannot be assigned", target.dotted()),
             )
             .primary(target.span, label)
@@ -575,8 +576,8 @@ impl<'a> Lowerer<'a> {
             }
             ast::Item::Discrete(_) => {
                 self.error(
-                    Diagnostic::error(
-                        "reinit-discrete",
+                    Diagnostic::new(
+                        Code::ReinitDiscrete,
                         format!("`{}` is a discrete variable", target.dotted()),
                     )
                     .primary(target.span, "`reinit` sets continuous states")
@@ -599,8 +600,8 @@ impl<'a> Lowerer<'a> {
 
     fn not_reinitializable(&mut self, target: &ast::Path, label: &str) {
         self.error(
-            Diagnostic::error(
-                "reinit-target",
+            Diagnostic::new(
+                Code::ReinitTarget,
                 format!("`{}` cannot be reinitialized", target.dotted()),
             )
             .primary(target.span, label)

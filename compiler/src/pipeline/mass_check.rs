@@ -6,6 +6,7 @@
 //! coordinates involved, with the direction from the eigen-analysis, because the failing
 //! Cholesky pivot alone names only the last coordinate of a dependent set.
 
+use crate::diag::Code;
 use emtm_runtime::linalg::cholesky_in_place;
 use emtm_runtime::linalg::spectrum::{Spectrum, spectrum};
 
@@ -52,8 +53,8 @@ fn singular(system: &System, pivot_index: usize, analysis: Option<&Spectrum>) ->
     if involved.len() < 2 {
         let index = involved.first().map_or(pivot_index, |&(index, _)| index);
         let c = &system.coords[index];
-        return Diagnostic::error(
-            "singular-mass-matrix",
+        return Diagnostic::new(
+            Code::SingularMassMatrix,
             format!(
                 "the mass matrix is singular at the initial state: coordinate `{}` moves no inertia",
                 c.name
@@ -67,8 +68,8 @@ fn singular(system: &System, pivot_index: usize, analysis: Option<&Spectrum>) ->
         .iter()
         .map(|&(index, _)| format!("`{}`", system.coords[index].name))
         .collect();
-    let mut diagnostic = Diagnostic::error(
-        "singular-mass-matrix",
+    let mut diagnostic = Diagnostic::new(
+        Code::SingularMassMatrix,
         format!(
             "the mass matrix is singular at the initial state: coordinates {} together move no inertia",
             join_names(&names)
@@ -91,8 +92,8 @@ fn ill_conditioned(system: &System, analysis: &Spectrum) -> Diagnostic {
     let involved: Vec<(usize, f64)> = weakest.iter().collect();
     let index = involved.first().map_or(0, |&(index, _)| index);
     let condition = analysis.condition_number();
-    let mut diagnostic = Diagnostic::warning(
-        "ill-conditioned-mass-matrix",
+    let mut diagnostic = Diagnostic::new(
+        Code::IllConditionedMassMatrix,
         format!(
             "the mass matrix is badly conditioned at the initial state (condition number {condition:.1e})"
         ),

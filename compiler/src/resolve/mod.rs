@@ -6,6 +6,7 @@
 
 pub mod stdlib;
 
+use crate::diag::Code;
 use std::collections::HashMap;
 
 use crate::ast;
@@ -58,8 +59,8 @@ impl Files {
                         let name = path.dotted();
                         match stdlib::source(&name) {
                             Some(text) => Ok((format!("<{name}>"), text.to_string())),
-                            None => Err(Diagnostic::error(
-                                "unknown-library",
+                            None => Err(Diagnostic::new(
+                                Code::UnknownLibrary,
                                 format!("no library `{name}`"),
                             )
                             .primary(path.span, "not in the standard library")
@@ -68,8 +69,8 @@ impl Files {
                     }
                     ast::UseTarget::File { path, span } => {
                         loader.load(&importer, path).map_err(|e| {
-                            Diagnostic::error(
-                                "unreadable-import",
+                            Diagnostic::new(
+                                Code::UnreadableImport,
                                 format!("cannot import `{path}`"),
                             )
                             .primary(*span, e)
@@ -144,8 +145,8 @@ impl Files {
                 };
                 if matches!(decl.name.name.as_str(), "int" | "bool") {
                     diags.push(
-                        Diagnostic::error(
-                            "reserved-name",
+                        Diagnostic::new(
+                            Code::ReservedName,
                             format!("an enum cannot be named `{}`", decl.name.name),
                         )
                         .primary(
@@ -179,8 +180,8 @@ impl Files {
                 }
                 if decl.variants.is_empty() {
                     diags.push(
-                        Diagnostic::error(
-                            "empty-enum",
+                        Diagnostic::new(
+                            Code::EmptyEnum,
                             format!("enum `{}` has no variants", decl.name.name),
                         )
                         .primary(

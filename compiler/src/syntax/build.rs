@@ -6,6 +6,7 @@
 //! the grammar cannot express (see `expr.rs`) become diagnostics, and the item that holds them
 //! is kept whenever its shape is still sound.
 
+use crate::diag::Code;
 use pest::iterators::Pair;
 
 use super::parse::Rule;
@@ -362,7 +363,7 @@ impl Builder {
                 };
                 if value.is_none() && random.is_none() {
                     self.diagnostics.push(
-                        Diagnostic::error("missing-value", format!("parameter `{}` has no value", name.name))
+                        Diagnostic::new(Code::MissingValue, format!("parameter `{}` has no value", name.name))
                             .primary(name.span, "give it a value (`= 2 kg`) or a distribution (`~ normal(2 kg, 0.1 kg)`)"),
                     );
                     return None;

@@ -7,6 +7,7 @@
 //! common situations get extra help: an unclosed block comment, an unclosed bracket at the end
 //! of the file, a keyword used as a name, and a unit written with a space inside.
 
+use crate::diag::Code;
 use pest::error::{Error, ErrorVariant, InputLocation};
 
 use super::brackets;
@@ -101,7 +102,7 @@ pub(super) fn from_pest_at(
     let found_span = Span::new(file, offset, offset + found.len);
 
     if rest.starts_with("/*") {
-        return Diagnostic::error("syntax-error", "unclosed block comment")
+        return Diagnostic::new(Code::SyntaxError, "unclosed block comment")
             .primary(
                 Span::new(file, offset, offset + 2),
                 "this comment is never closed",
@@ -113,7 +114,7 @@ pub(super) fn from_pest_at(
         ErrorVariant::ParsingError { positives, .. } => positives,
         ErrorVariant::CustomError { .. } => {
             // pest's own guards: the call budget or the native stack ran out.
-            return Diagnostic::error("syntax-error", "the text is nested too deeply to parse")
+            return Diagnostic::new(Code::SyntaxError, "the text is nested too deeply to parse")
                 .primary(found_span, "parsing stopped here")
                 .help("split the expression with `let` bindings");
         }
@@ -135,7 +136,7 @@ pub(super) fn from_pest_at(
     } else {
         format!("found {}", found.description)
     };
-    let mut diagnostic = Diagnostic::error("syntax-error", message).primary(found_span, label);
+    let mut diagnostic = Diagnostic::new(Code::SyntaxError, message).primary(found_span, label);
 
     if found.is_end
         && expected

@@ -11,6 +11,7 @@
 //!   [`MAX_EXPR_HEIGHT`] levels high, so that this builder and every later recursive pass
 //!   stay within a normal thread stack on any input.
 
+use crate::diag::Code;
 use pest::iterators::Pair;
 
 use super::build::{Builder, Children};
@@ -280,8 +281,8 @@ impl Builder {
                 Ok(value) => ast::Pattern::Int { value, span },
                 Err(_) => {
                     self.diagnostics.push(
-                        Diagnostic::error(
-                            "invalid-number",
+                        Diagnostic::new(
+                            Code::InvalidNumber,
                             format!("`{}` is too large for an integer pattern", inner.as_str()),
                         )
                         .primary(span, "outside the range of a 64-bit signed integer"),
@@ -315,7 +316,7 @@ impl Builder {
             if single && n_operators == 2 {
                 let op_span = self.span(&op_pair);
                 self.diagnostics.push(
-                    Diagnostic::error("syntax-error", "comparison operators cannot be chained")
+                    Diagnostic::new(Code::SyntaxError, "comparison operators cannot be chained")
                         .primary(op_span, "second comparison")
                         .secondary(acc.expr.span, "this is already a comparison")
                         .help("combine two comparisons with `and`: `a < b and b < c`"),
@@ -356,7 +357,7 @@ impl Builder {
         }
         self.reported_too_deep = true;
         self.diagnostics.push(
-            Diagnostic::error("syntax-error", "expression is nested too deeply")
+            Diagnostic::new(Code::SyntaxError, "expression is nested too deeply")
                 .primary(span, "this expression")
                 .note(format!(
                     "expressions may nest {MAX_EXPR_DEPTH} levels deep and have at most \
@@ -374,7 +375,7 @@ impl Builder {
             Ok(value) => {
                 let span = self.span(pair);
                 self.diagnostics.push(
-                    Diagnostic::error("invalid-number", format!("number `{text}` is too large"))
+                    Diagnostic::new(Code::InvalidNumber, format!("number `{text}` is too large"))
                         .primary(span, "does not fit in a 64-bit float")
                         .note("the largest finite number is about 1.8e308"),
                 );
@@ -383,7 +384,7 @@ impl Builder {
             Err(_) => {
                 let span = self.span(pair);
                 self.diagnostics.push(
-                    Diagnostic::error("invalid-number", format!("`{text}` is not a number"))
+                    Diagnostic::new(Code::InvalidNumber, format!("`{text}` is not a number"))
                         .primary(span, "not a number"),
                 );
                 f64::NAN
@@ -469,8 +470,8 @@ impl Builder {
                     exponent_start + exponent_text.len(),
                 );
                 self.diagnostics.push(
-                    Diagnostic::error(
-                        "invalid-number",
+                    Diagnostic::new(
+                        Code::InvalidNumber,
                         format!("unit exponent `{exponent_text}` is out of range"),
                     )
                     .primary(exponent_span, "does not fit in a 32-bit integer"),

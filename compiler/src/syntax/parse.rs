@@ -11,6 +11,7 @@
 //! Parsing stops at the first syntax error. The top-level items before it are returned, so
 //! that tools still see the part of the file before the mistake.
 
+use crate::diag::Code;
 use pest::Parser;
 use pest::iterators::Pair;
 use pest_derive::Parser;
@@ -232,8 +233,8 @@ pub(super) fn nesting_diagnostic(file: FileId, source: &str) -> Option<Diagnosti
     let offset = brackets::first_too_deep(source, MAX_BRACKET_NESTING)?;
     let end = offset + 1;
     Some(
-        Diagnostic::error(
-            "syntax-error",
+        Diagnostic::new(
+            Code::SyntaxError,
             format!("brackets are nested more than {MAX_BRACKET_NESTING} levels deep"),
         )
         .primary(Span::new(file, offset, end), "too deeply nested")

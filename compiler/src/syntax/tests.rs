@@ -12,7 +12,7 @@ use super::errors::KEYWORDS;
 use super::print::{self, Spans};
 use super::{parse, parse_expression};
 use crate::ast::{self, ExprKind};
-use crate::diag::{Diagnostic, FileId};
+use crate::diag::{Code, Diagnostic, FileId};
 
 const FILE: FileId = FileId(7);
 
@@ -87,7 +87,7 @@ fn if_is_the_loosest_form_and_its_else_extends_right() {
 #[test]
 fn chained_comparisons_are_rejected() {
     let diagnostic = only_error("model M { let x = a < b < c; }");
-    assert_eq!(diagnostic.code, "syntax-error");
+    assert_eq!(diagnostic.code, Code::SyntaxError);
     assert_eq!(diagnostic.message, "comparison operators cannot be chained");
     let primary = &diagnostic.labels[0];
     assert!(primary.primary);
@@ -216,7 +216,7 @@ fn numbers_parse_exactly_and_overflow_is_reported() {
         "(num 1.7976931348623157e308)"
     );
     let diagnostic = only_error("model M { param p = 1.8e308; }");
-    assert_eq!(diagnostic.code, "invalid-number");
+    assert_eq!(diagnostic.code, Code::InvalidNumber);
     assert_eq!(
         (
             diagnostic.labels[0].span.start,
@@ -237,7 +237,7 @@ fn unit_exponents_must_fit_in_i32() {
         "model M { param p = 1 s^2147483648; }",
         "model M { param p: m^99999999999 = 1; }",
     ] {
-        assert_eq!(only_error(source).code, "invalid-number", "{source}");
+        assert_eq!(only_error(source).code, Code::InvalidNumber, "{source}");
     }
 }
 
@@ -289,13 +289,13 @@ fn node_and_flow_start_items_and_stay_names_elsewhere() {
         if p.name.name == "flow" && n.name.name == "n" && n.props.len() == 1)
     );
     // A node's block is braced: `;` alone is not an empty node.
-    assert_eq!(only_error("model M { node n; }").code, "syntax-error");
+    assert_eq!(only_error("model M { node n; }").code, Code::SyntaxError);
 }
 
 #[test]
 fn misspelled_joint_kind_lists_the_kinds() {
     let diagnostic = only_error("model M { joint j: revolut(a -> b); }");
-    assert_eq!(diagnostic.code, "syntax-error");
+    assert_eq!(diagnostic.code, Code::SyntaxError);
     assert_eq!(
         diagnostic.message,
         "expected `revolute`, `prismatic` or `fixed`"

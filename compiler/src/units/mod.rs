@@ -29,6 +29,7 @@ pub use power::{ExponentError, MAX_EXPONENT_DENOMINATOR, exact_exponent};
 pub use rational::Rational;
 
 use crate::ast;
+use crate::diag::Code;
 use crate::diag::Diagnostic;
 
 /// The unit a written unit expression denotes: the product of its factors, each raised to its
@@ -48,7 +49,7 @@ pub fn resolve_unit(unit: &ast::UnitExpr) -> Result<Unit, Diagnostic> {
             .checked_powi(factor.exponent)
             .and_then(|powered| product.checked_mul(powered))
             .ok_or_else(|| {
-                Diagnostic::error("invalid-unit", "unit is out of range")
+                Diagnostic::new(Code::InvalidUnit, "unit is out of range")
                     .primary(unit.span, "this unit's exponents or scale are too large")
                     .note("dimension exponents must stay within ±127")
             })?;
@@ -77,7 +78,7 @@ fn round_to_significant_digits(value: f64) -> f64 {
 }
 
 fn unknown_unit(name: &ast::Ident) -> Diagnostic {
-    let diagnostic = Diagnostic::error("unknown-unit", format!("unknown unit `{}`", name.name))
+    let diagnostic = Diagnostic::new(Code::UnknownUnit, format!("unknown unit `{}`", name.name))
         .primary(name.span, "not a known unit");
     match suggest_unit(&name.name) {
         Some(suggestion) => {

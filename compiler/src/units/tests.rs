@@ -13,7 +13,7 @@ use super::dimension::NAMED_DIMENSIONS;
 use super::mistakes::KNOWN_MISTAKES;
 use super::*;
 use crate::ast;
-use crate::diag::{FileId, Span};
+use crate::diag::{Code, FileId, Span};
 
 mod rational;
 
@@ -315,7 +315,7 @@ fn resolve_unit_reports_unknown_names_with_suggestions() {
         let Err(diagnostic) = resolve_unit(&expr) else {
             panic!("`{wrong}` should be rejected");
         };
-        assert_eq!(diagnostic.code, "unknown-unit");
+        assert_eq!(diagnostic.code, Code::UnknownUnit);
         assert_eq!(diagnostic.message, format!("unknown unit `{wrong}`"));
         assert_eq!(diagnostic.labels.len(), 1);
         assert!(diagnostic.labels[0].primary);
@@ -356,7 +356,7 @@ fn resolve_unit_reports_units_out_of_range() {
         let Err(diagnostic) = resolve_unit(&unit_expr(&factors)) else {
             panic!("{factors:?} should be out of range");
         };
-        assert_eq!(diagnostic.code, "invalid-unit");
+        assert_eq!(diagnostic.code, Code::InvalidUnit);
     }
 }
 

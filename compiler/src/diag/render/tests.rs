@@ -2,7 +2,7 @@
 //! counted by hand, and robustness against spans that do not fit their file.
 
 use super::{render, render_short};
-use crate::diag::{Diagnostic, FileId, SourceMap, Span};
+use crate::diag::{Code, Diagnostic, FileId, SourceMap, Span};
 
 const CRANE: &str = "model Crane {\n    param m: kg = 450 kg;\n    let f: N = m + 2 m;\n}\n";
 const HYDRAULICS: &str = "component Pump(flow: L/min) {\n}\n";
@@ -23,7 +23,7 @@ fn fixture() -> Fixture {
     let hydraulics = sources.add("std/hydraulics.emtm", HYDRAULICS);
     let mass_start = LINE_3_START + 15;
     let length_start = LINE_3_START + 19;
-    let mismatch = Diagnostic::error("unit-mismatch", "cannot add mass and length")
+    let mismatch = Diagnostic::new(Code::UnitMismatch, "cannot add mass and length")
         .primary(
             Span::new(crane, length_start, length_start + 3),
             "this has dimension length (m)",
@@ -35,8 +35,11 @@ fn fixture() -> Fixture {
         .note("both sides of `+` must have the same dimension")
         .help("did you mean `2 kg`?");
     // `flow` is the 16th character of the first line.
-    let unused = Diagnostic::warning("unused-param", "parameter `flow` is never used")
-        .primary(Span::new(hydraulics, 15, 19), "declared here");
+    let unused = Diagnostic::new(
+        Code::CorrelationIgnored,
+        "`flow` is fixed, so its correlation is ignored",
+    )
+    .primary(Span::new(hydraulics, 15, 19), "fixed here");
     Fixture {
         sources,
         mismatch,
@@ -63,11 +66,11 @@ error[unit-mismatch]: cannot add mass and length
   = both sides of `+` must have the same dimension
   = help: did you mean `2 kg`?
 
-warning[unused-param]: parameter `flow` is never used
+warning[correlation-ignored]: `flow` is fixed, so its correlation is ignored
   ┌─ std/hydraulics.emtm:1:16
   │
 1 │ component Pump(flow: L/min) {
-  │                ^^^^ declared here
+  │                ^^^^ fixed here
 
 ";
     assert_eq!(render(&[mismatch, unused], &sources, false), expected);
@@ -76,13 +79,13 @@ warning[unused-param]: parameter `flow` is never used
 #[test]
 fn render_handles_diagnostics_without_labels() {
     let sources = SourceMap::default();
-    let bare = Diagnostic::info("no-outputs", "the model declares no outputs")
-        .note("every state is written instead")
-        .help("add `output name = expr;`");
+    let bare = Diagnostic::new(Code::NoModel, "this file declares no model")
+        .note("the file holds only components")
+        .help("add `model Name { ... }`");
     let expected = "\
-note[no-outputs]: the model declares no outputs
- = every state is written instead
- = help: add `output name = expr;`
+error[no-model]: this file declares no model
+ = the file holds only components
+ = help: add `model Name { ... }`
 
 ";
     assert_eq!(render(&[bare], &sources, false), expected);
@@ -102,16 +105,16 @@ fn render_short_gives_one_line_per_diagnostic() {
     );
     assert_eq!(
         render_short(&unused, &sources),
-        "std/hydraulics.emtm:1:16: warning[unused-param]: parameter `flow` is never used"
+        "std/hydraulics.emtm:1:16: warning[correlation-ignored]: `flow` is fixed, so its correlation is ignored"
     );
     // Without a primary label the first label locates the diagnostic.
-    let secondary_only = Diagnostic::error("unit-mismatch", "mismatch")
+    let secondary_only = Diagnostic::new(Code::UnitMismatch, "mismatch")
         .secondary(Span::new(FileId(0), LINE_3_START, LINE_3_START + 1), "here");
     assert_eq!(
         render_short(&secondary_only, &sources),
         "crane.emtm:3:1: error[unit-mismatch]: mismatch"
     );
-    let bare = Diagnostic::error("no-model", "no model in the file");
+    let bare = Diagnostic::new(Code::NoModel, "no model in the file");
     assert_eq!(
         render_short(&bare, &sources),
         "error[no-model]: no model in the file"
@@ -140,7 +143,7 @@ fn spans_that_do_not_fit_their_file_still_render() {
     let file = sources.add("micro.emtm", "param d: µm = 5 µm;\n");
     // Offset 10 is inside the two-byte `µ`, and 400 is past the end of the file.
     let inside_a_character =
-        Diagnostic::error("unit-mismatch", "odd span").primary(Span::new(file, 10, 400), "here");
+        Diagnostic::new(Code::UnitMismatch, "odd span").primary(Span::new(file, 10, 400), "here");
     let rendered = render(std::slice::from_ref(&inside_a_character), &sources, false);
     assert!(rendered.starts_with("error[unit-mismatch]: odd span\n  ┌─ micro.emtm:1:10\n"));
     assert_eq!(
@@ -148,7 +151,7 @@ fn spans_that_do_not_fit_their_file_still_render() {
         "micro.emtm:1:10: error[unit-mismatch]: odd span"
     );
 
-    let unknown_file = Diagnostic::error("unknown-unit", "unknown unit `xyz`")
+    let unknown_file = Diagnostic::new(Code::UnknownUnit, "unknown unit `xyz`")
         .primary(Span::new(FileId(7), 0, 3), "not a known unit");
     let expected = "\
 error[unknown-unit]: unknown unit `xyz`
@@ -190,20 +193,21 @@ fn diagnostics_render_in_source_order_without_duplicates() {
     let mut sources = SourceMap::default();
     let file = sources.add("m.emtm", "a\nb c\nd\n");
     let at = |start: usize, message: &str| {
-        Diagnostic::error("test", message).primary(Span::new(file, start, start + 1), "here")
+        Diagnostic::new(Code::InternalError, message)
+            .primary(Span::new(file, start, start + 1), "here")
     };
     let found = [
         at(6, "line 3"),
         at(4, "line 2, found first"),
         at(2, "line 2, found second"),
-        Diagnostic::error("test", "no location"),
+        Diagnostic::new(Code::InternalError, "no location"),
         at(0, "line 1"),
         at(6, "line 3"),
     ];
     let text = render(&found, &sources, false);
     let order: Vec<&str> = text
         .lines()
-        .filter_map(|line| line.strip_prefix("error[test]: "))
+        .filter_map(|line| line.strip_prefix("error[internal-error]: "))
         .collect();
     assert_eq!(
         order,

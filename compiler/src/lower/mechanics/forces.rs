@@ -2,6 +2,7 @@
 //! their generalized forces by virtual work, `Q_k = F ∂L/∂q_k`; drives along coordinates;
 //! gravity and the elastic potential.
 
+use crate::diag::Code;
 use std::ops::{Div as _, Mul as _};
 
 use crate::ast;
@@ -24,8 +25,8 @@ impl<'a> Lowerer<'a> {
             Some(Slot::InProgress) => {
                 let span = self.decl_span(id);
                 self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
+                    Diagnostic::new(
+                        Code::CyclicDefinition,
                         "an element's end points depend on its own length",
                     )
                     .primary(span, "here"),
@@ -112,8 +113,8 @@ impl<'a> Lowerer<'a> {
                     };
                     let Some(p) = Self::prop(&a.props, "force") else {
                         self.error(
-                            Diagnostic::error(
-                                "missing-property",
+                            Diagnostic::new(
+                                Code::MissingProperty,
                                 format!("actuator `{}` has no force", a.name.name),
                             )
                             .primary(
@@ -147,8 +148,8 @@ impl<'a> Lowerer<'a> {
                     let Some(k) = coord else {
                         if target.is_some() {
                             self.error(
-                                Diagnostic::error(
-                                    "type-mismatch",
+                                Diagnostic::new(
+                                    Code::TypeMismatch,
                                     format!("`{}` is not a moving joint", d.joint.name),
                                 )
                                 .primary(
@@ -197,8 +198,8 @@ impl<'a> Lowerer<'a> {
                 .find_map(|n| Self::prop(&s.props, n))
             {
                 self.error(
-                    Diagnostic::error(
-                        "conflicting-properties",
+                    Diagnostic::new(
+                        Code::ConflictingProperties,
                         "a spring has either `tension` or `stiffness`/`damping`/`free_length`",
                     )
                     .primary(other.name.span, "not used when `tension` is given")
@@ -223,8 +224,8 @@ impl<'a> Lowerer<'a> {
             None if self.arena.is_const(k, 0.0) => self.arena.zero(),
             None => {
                 self.error(
-                    Diagnostic::error(
-                        "missing-property",
+                    Diagnostic::new(
+                        Code::MissingProperty,
                         format!(
                             "spring `{}` has a stiffness but no free length",
                             s.name.name
@@ -287,8 +288,8 @@ impl<'a> Lowerer<'a> {
             };
             if decl.scope != crate::lower::scope::ROOT_SCOPE {
                 self.error(
-                    Diagnostic::error(
-                        "misplaced-item",
+                    Diagnostic::new(
+                        Code::MisplacedItem,
                         "gravity belongs to the model, not to a component",
                     )
                     .primary(g.span, "declared inside a component"),
@@ -297,7 +298,7 @@ impl<'a> Lowerer<'a> {
             }
             if gravity.is_some() {
                 self.error(
-                    Diagnostic::error("duplicate-definition", "gravity is given twice")
+                    Diagnostic::new(Code::DuplicateDefinition, "gravity is given twice")
                         .primary(g.span, "second definition"),
                 );
                 continue;
@@ -308,8 +309,8 @@ impl<'a> Lowerer<'a> {
             // −Σ m g·r does not have.
             if let Some(dependency) = value.iter().find_map(|&c| self.first_non_param(c)) {
                 self.error(
-                    Diagnostic::error(
-                        "moving-geometry",
+                    Diagnostic::new(
+                        Code::MovingGeometry,
                         format!("gravity depends on {dependency}"),
                     )
                     .primary(g.value.span, "gravity may use only numbers and parameters"),

@@ -1,6 +1,7 @@
 //! The mass-carrying elements: bodies (mass, centre of mass, inertia tensor with its physical
 //! checks) and point masses, as the Lagrange derivation consumes them.
 
+use crate::diag::Code;
 use emtm_runtime::error::Number;
 use std::ops::Mul as _;
 
@@ -122,8 +123,11 @@ impl<'a> Lowerer<'a> {
             Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => b,
             _ => {
                 self.error(
-                    Diagnostic::error("type-mismatch", format!("`{}` is not a body", pm.body.name))
-                        .primary(pm.body.span, "a point mass rides on a body"),
+                    Diagnostic::new(
+                        Code::TypeMismatch,
+                        format!("`{}` is not a body", pm.body.name),
+                    )
+                    .primary(pm.body.span, "a point mass rides on a body"),
                 );
                 return None;
             }
@@ -200,7 +204,7 @@ impl<'a> Lowerer<'a> {
     ) -> Option<ExprId> {
         let Some(p) = Self::prop(props, "mass") else {
             self.error(
-                Diagnostic::error("missing-property", format!("`{name}` has no mass"))
+                Diagnostic::new(Code::MissingProperty, format!("`{name}` has no mass"))
                     .primary(span, "add `mass = ...;`"),
             );
             return None;
@@ -208,7 +212,7 @@ impl<'a> Lowerer<'a> {
         let mass = self.scalar_of(scope, &p.value, Dimension::MASS, "a mass")?;
         if let Some(dependency) = self.first_motion_dependency(mass) {
             self.error(
-                Diagnostic::error("initial-not-constant", format!("the mass of `{name}` changes during the run"))
+                Diagnostic::new(Code::InitialNotConstant, format!("the mass of `{name}` changes during the run"))
                     .primary(p.value.span, format!("depends on {dependency}"))
                     .note("a mass may depend on parameters, discrete variables and states: Lagrange's equations are written for T = 1/2 q'^T M(q, x) q', where a mass that changes with a coordinate, a rate or time has no place")
                     .help("make the changing mass a state (`state m: kg = ...; der(m) = ...;`) and use it here"),
@@ -239,8 +243,8 @@ impl<'a> Lowerer<'a> {
             v if v == 0.0 && depends_on_states => Some(mass),
             v if v > 0.0 && v.is_finite() => {
                 self.error(
-                    Diagnostic::error(
-                        "non-positive-mass",
+                    Diagnostic::new(
+                        Code::NonPositiveMass,
                         format!("the mass of `{name}` is{initially} {} kg, too small to compute with", Number(v)),
                     )
                     .primary(p.value.span, format!("masses must be at least {} kg", Number(MIN_MASS)))
@@ -255,8 +259,8 @@ impl<'a> Lowerer<'a> {
                     "masses must be positive"
                 };
                 self.error(
-                    Diagnostic::error(
-                        "non-positive-mass",
+                    Diagnostic::new(
+                        Code::NonPositiveMass,
                         format!("the mass of `{name}` is{initially} {} kg", Number(v)),
                     )
                     .primary(p.value.span, rule),
@@ -265,8 +269,8 @@ impl<'a> Lowerer<'a> {
             }
             v => {
                 self.error(
-                    Diagnostic::error(
-                        "non-finite-value",
+                    Diagnostic::new(
+                        Code::NonFiniteValue,
                         format!("the mass of `{name}` is{initially} {v}"),
                     )
                     .primary(p.value.span, "this is not a finite number"),
@@ -285,7 +289,7 @@ impl<'a> Lowerer<'a> {
         let t = self.expr(scope, &p.value)?;
         let crate::lower::value::Value::Matrix(m) = t.value else {
             self.error(
-                Diagnostic::error("type-mismatch", "an inertia tensor is a 3×3 matrix")
+                Diagnostic::new(Code::TypeMismatch, "an inertia tensor is a 3×3 matrix")
                     .primary(p.value.span, format!("this is {}", t.shape_name()))
                     .help("write `diag(Ixx, Iyy, Izz)` or `[[..], [..], [..]]`"),
             );
@@ -300,8 +304,8 @@ impl<'a> Lowerer<'a> {
             for j in 0..3 {
                 let Some(v) = self.constant_value(m[i][j]) else {
                     self.error(
-                        Diagnostic::error(
-                            "initial-not-constant",
+                        Diagnostic::new(
+                            Code::InitialNotConstant,
                             "an inertia tensor must be known before the run",
                         )
                         .primary(p.value.span, "depends on a coordinate, state or time"),
@@ -313,7 +317,7 @@ impl<'a> Lowerer<'a> {
         }
         if let Err(problem) = check_inertia(&values) {
             self.error(
-                Diagnostic::error("invalid-inertia", format!("the inertia tensor of `{name}` {problem}"))
+                Diagnostic::new(Code::InvalidInertia, format!("the inertia tensor of `{name}` {problem}"))
                     .primary(p.value.span, "not a physical inertia tensor")
                     .note("an inertia tensor about the centre of mass is symmetric, has no negative principal moment, and its principal moments satisfy I1 + I2 >= I3"),
             );

@@ -13,6 +13,7 @@ mod inertia;
 mod tree;
 
 use crate::ast;
+use crate::diag::Code;
 use crate::diag::Diagnostic;
 use crate::lower::expr::PointRef;
 use crate::lower::ir::{Mat3, Vec3};
@@ -90,8 +91,8 @@ impl<'a> Lowerer<'a> {
             for m in &block.markers {
                 if m.name.name == "origin" {
                     self.error(
-                        Diagnostic::error(
-                            "reserved-name",
+                        Diagnostic::new(
+                            Code::ReservedName,
                             "a world marker cannot be named `origin`",
                         )
                         .primary(m.name.span, "`world.origin` is the world frame's origin"),
@@ -128,8 +129,8 @@ impl<'a> Lowerer<'a> {
             for (index, m) in b.markers.iter().enumerate() {
                 if matches!(m.name.name.as_str(), "origin" | "com") {
                     self.error(
-                        Diagnostic::error(
-                            "reserved-name",
+                        Diagnostic::new(
+                            Code::ReservedName,
                             format!("a marker cannot be named `{}`", m.name.name),
                         )
                         .primary(m.name.span, "every body already has this point")
@@ -166,8 +167,8 @@ impl<'a> Lowerer<'a> {
             Some(Slot::Done(p)) => return *p,
             Some(Slot::InProgress) => {
                 self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
+                    Diagnostic::new(
+                        Code::CyclicDefinition,
                         format!("marker `{}` depends on itself", m.name.name),
                     )
                     .primary(m.name.span, "its position refers back to it"),
@@ -202,8 +203,8 @@ impl<'a> Lowerer<'a> {
                 self.unknown_property(&p.name, &p.name.name, known, block);
             } else if let Some(first) = seen.iter().find(|q| q.name.name == p.name.name) {
                 self.error(
-                    Diagnostic::error(
-                        "duplicate-definition",
+                    Diagnostic::new(
+                        Code::DuplicateDefinition,
                         format!("`{}` is given twice", p.name.name),
                     )
                     .primary(p.name.span, "given again here")
@@ -228,7 +229,7 @@ impl<'a> Lowerer<'a> {
         })?;
         if let Some(dependency) = v.iter().find_map(|&c| self.first_non_param(c)) {
             self.error(
-                Diagnostic::error("moving-geometry", format!("{what} depends on {dependency}"))
+                Diagnostic::new(Code::MovingGeometry, format!("{what} depends on {dependency}"))
                     .primary(expr.span, "positions inside a frame may use only numbers and parameters")
                     .help("move things with joints: a prismatic or revolute joint whose coordinate a drive or a force moves"),
             );

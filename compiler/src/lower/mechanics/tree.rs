@@ -1,6 +1,7 @@
 //! The joint tree: checking that bodies form a tree rooted at `world`, the pose of every body
 //! as expressions of the coordinates, and the coordinates with their initial values.
 
+use crate::diag::Code;
 use std::ops::Div as _;
 
 use crate::ast;
@@ -20,8 +21,8 @@ impl<'a> Lowerer<'a> {
         match &self.mechanics {
             Some(Slot::Done(k)) => return k.clone(),
             Some(Slot::InProgress) => {
-                self.cycle_error(Diagnostic::error(
-                    "cyclic-definition",
+                self.cycle_error(Diagnostic::new(
+                    Code::CyclicDefinition,
                     "the mechanism's geometry depends on a position it defines (a `pos()` or `length()` inside a body, marker or joint origin)",
                 ));
                 return None;
@@ -54,7 +55,7 @@ impl<'a> Lowerer<'a> {
                     continue;
                 };
                 self.error(
-                    Diagnostic::error("closed-loop", format!("body `{}` is the child of two joints", ast_joint.child.name))
+                    Diagnostic::new(Code::ClosedLoop, format!("body `{}` is the child of two joints", ast_joint.child.name))
                         .primary(ast_joint.child.span, "second parent joint")
                         .secondary(first.child.span, "first parent joint")
                         .note("bodies form a tree rooted at `world`; closed kinematic loops are not supported"),
@@ -79,8 +80,8 @@ impl<'a> Lowerer<'a> {
                         reported[current] = true;
                         let b = self.body_item(self.body_decls[current])?;
                         self.error(
-                            Diagnostic::error(
-                                "unconnected-body",
+                            Diagnostic::new(
+                                Code::UnconnectedBody,
                                 format!("body `{}` has no joint path to `world`", b.name.name),
                             )
                             .primary(b.name.span, "no joint has this body as its child")
@@ -120,8 +121,8 @@ impl<'a> Lowerer<'a> {
                                     break;
                                 };
                                 self.error(
-                                    Diagnostic::error(
-                                        "joint-cycle",
+                                    Diagnostic::new(
+                                        Code::JointCycle,
                                         format!("joints form a cycle: {}", names.join(" -> ")),
                                     )
                                     .primary(jj.span, "this joint closes the cycle")
@@ -408,7 +409,7 @@ impl<'a> Lowerer<'a> {
             Target::Decl(b) if matches!(self.flat.decl(b).item, ast::Item::Body(_)) => Some(b),
             Target::World => {
                 self.error(
-                    Diagnostic::error("type-mismatch", "the world cannot be a joint's child")
+                    Diagnostic::new(Code::TypeMismatch, "the world cannot be a joint's child")
                         .primary(
                             joint.child.span,
                             "write `parent -> child` with the world first",
@@ -418,8 +419,8 @@ impl<'a> Lowerer<'a> {
             }
             _ => {
                 self.error(
-                    Diagnostic::error(
-                        "type-mismatch",
+                    Diagnostic::new(
+                        Code::TypeMismatch,
                         format!("`{}` is not a body", joint.child.name),
                     )
                     .primary(joint.child.span, "a joint's child must be a body"),
@@ -442,8 +443,8 @@ impl<'a> Lowerer<'a> {
             }
             _ => {
                 self.error(
-                    Diagnostic::error(
-                        "type-mismatch",
+                    Diagnostic::new(
+                        Code::TypeMismatch,
                         format!("`{}` is not a body", joint.parent.name),
                     )
                     .primary(
@@ -532,15 +533,18 @@ impl<'a> Lowerer<'a> {
         let t = self.expr(scope, &p.value)?;
         let crate::lower::value::Value::Matrix(m) = t.value else {
             self.error(
-                Diagnostic::error("type-mismatch", "an orientation is a 3×3 rotation matrix")
-                    .primary(p.value.span, format!("this is {}", t.shape_name()))
-                    .help("write `rot([0, 1, 0], 30 deg)`, or a product of such rotations"),
+                Diagnostic::new(
+                    Code::TypeMismatch,
+                    "an orientation is a 3×3 rotation matrix",
+                )
+                .primary(p.value.span, format!("this is {}", t.shape_name()))
+                .help("write `rot([0, 1, 0], 30 deg)`, or a product of such rotations"),
             );
             return None;
         };
         if t.dim != Dimension::DIMENSIONLESS {
             self.error(
-                Diagnostic::error("unit-mismatch", "an orientation is dimensionless").primary(
+                Diagnostic::new(Code::UnitMismatch, "an orientation is dimensionless").primary(
                     p.value.span,
                     format!("this has dimension {}", t.dim.describe()),
                 ),
@@ -550,8 +554,8 @@ impl<'a> Lowerer<'a> {
         // The orientation is checked for a rotation once, so it cannot follow a mode.
         if let Some(discrete) = m.iter().flatten().find_map(|&c| self.first_discrete(c)) {
             self.error(
-                Diagnostic::error(
-                    "moving-geometry",
+                Diagnostic::new(
+                    Code::MovingGeometry,
                     format!("the orientation of joint `{joint}` depends on {discrete}"),
                 )
                 .primary(
@@ -566,8 +570,8 @@ impl<'a> Lowerer<'a> {
             for k in 0..3 {
                 let Some(v) = self.constant_value(m[i][k]) else {
                     self.error(
-                        Diagnostic::error(
-                            "moving-geometry",
+                        Diagnostic::new(
+                            Code::MovingGeometry,
                             format!("the orientation of joint `{joint}` changes during the run"),
                         )
                         .primary(
@@ -594,8 +598,8 @@ impl<'a> Lowerer<'a> {
         // Written so that NaN (a zero `rot` axis) fails too.
         if !(worst <= 1e-9 && det > 0.0) {
             self.error(
-                Diagnostic::error(
-                    "invalid-orientation",
+                Diagnostic::new(
+                    Code::InvalidOrientation,
                     format!("the orientation of joint `{joint}` is not a rotation"),
                 )
                 .primary(
@@ -620,8 +624,8 @@ impl<'a> Lowerer<'a> {
     fn joint_axis(&mut self, scope: ScopeId, j: &ast::Joint) -> Option<Vec3> {
         let Some(p) = Self::prop(&j.props, "axis") else {
             self.error(
-                Diagnostic::error(
-                    "missing-property",
+                Diagnostic::new(
+                    Code::MissingProperty,
                     format!("joint `{}` has no axis", j.name.name),
                 )
                 .primary(
@@ -637,8 +641,8 @@ impl<'a> Lowerer<'a> {
         // The axis is normalized and checked once, so it cannot follow a mode.
         if let Some(discrete) = axis.iter().find_map(|&c| self.first_discrete(c)) {
             self.error(
-                Diagnostic::error(
-                    "moving-geometry",
+                Diagnostic::new(
+                    Code::MovingGeometry,
                     format!("the axis of joint `{}` depends on {discrete}", j.name.name),
                 )
                 .primary(p.value.span, "an axis may use only numbers and parameters")
@@ -649,8 +653,8 @@ impl<'a> Lowerer<'a> {
         let values: Option<Vec<f64>> = axis.iter().map(|&c| self.constant_value(c)).collect();
         let Some(values) = values else {
             self.error(
-                Diagnostic::error(
-                    "initial-not-constant",
+                Diagnostic::new(
+                    Code::InitialNotConstant,
                     "a joint axis must be known before the run",
                 )
                 .primary(p.value.span, "depends on a coordinate, state or time"),
@@ -660,8 +664,8 @@ impl<'a> Lowerer<'a> {
         let norm = values.iter().map(|v| v * v).sum::<f64>().sqrt();
         if norm.is_nan() || norm <= 1e-12 || !norm.is_finite() {
             self.error(
-                Diagnostic::error(
-                    "zero-axis",
+                Diagnostic::new(
+                    Code::ZeroAxis,
                     format!("joint `{}` has a zero axis", j.name.name),
                 )
                 .primary(p.value.span, "this vector has no direction"),
@@ -702,8 +706,8 @@ impl<'a> Lowerer<'a> {
                     .and_then(|e| self.initial_id(e, &p.value, &name)),
                 None => {
                     self.error(
-                        Diagnostic::error(
-                            "missing-initial",
+                        Diagnostic::new(
+                            Code::MissingInitial,
                             format!("coordinate `{name}` has no initial value"),
                         )
                         .primary(j.name.span, "declared here")
