@@ -5,12 +5,11 @@
 
 mod mass_check;
 
-use crate::diag::Code;
 use std::time::Instant;
 
 use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowSpec, SummarySpec};
 
-use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
+use crate::diag::{Code, Diagnostic, Diagnostics, FileId, SourceMap};
 use crate::lower::{Override, ir};
 use crate::resolve::{FileLoader, Files};
 use crate::symbolic::eval::{Env, eval};

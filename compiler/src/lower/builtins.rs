@@ -1,12 +1,11 @@
 //! Built-in functions and interpolation tables in expressions.
 
 use crate::ast;
-use crate::diag::Code;
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::expr::Target;
 use crate::lower::scope::{DeclId, ScopeId};
 use crate::lower::value::{Typed, Value};
-use crate::lower::{Lowerer, Slot};
+use crate::lower::Lowerer;
 use crate::symbolic::expr::{Func1, Func2, TableData, TableId, TableMethod, Var};
 use std::ops::{Div as _, Mul as _};
 
@@ -455,26 +454,18 @@ impl<'a> Lowerer<'a> {
 
     /// Check a table declaration and add its data to the arena (once).
     pub(super) fn table(&mut self, id: DeclId) -> Option<TableInfo> {
-        match self.table_slots.get(&id) {
-            Some(Slot::Done(t)) => return *t,
-            Some(Slot::InProgress) => {
-                let name = self.qualified_name(id);
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::new(
-                        Code::CyclicDefinition,
-                        format!("table `{name}` depends on itself"),
-                    )
-                    .primary(span, "its data points call this table"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.table_slots.insert(id, Slot::InProgress);
-        let info = self.lower_table(id);
-        self.table_slots.insert(id, Slot::Done(info));
-        info
+        self.memoized(
+            |l| &mut l.table_slots,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!("table `{}` depends on itself", l.qualified_name(id)),
+                )
+                .primary(l.decl_span(id), "its data points call this table")
+            },
+            |l| l.lower_table(id),
+        )
     }
 
     fn lower_table(&mut self, id: DeclId) -> Option<TableInfo> {

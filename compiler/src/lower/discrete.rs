@@ -6,11 +6,10 @@
 //! are computed once per segment of the time diagram. An enum value is its variant's index;
 //! a truth value is 0 or 1; an integer is itself.
 
-use crate::diag::Code;
 use emtm_runtime::model::hybrid::DiscreteKind;
 
 use crate::ast;
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::scope::{DeclId, ScopeId};
 use crate::lower::value::{Typed, Value};
 use crate::lower::{Lowerer, ir};

@@ -1,12 +1,12 @@
 //! Lowering expressions: names to entities, operators to arena nodes, with dimension checks.
 
 use crate::ast::{self, BinOp, ExprKind, UnOp};
-use crate::diag::Code;
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::ir::Vec3;
 use crate::lower::scope::{DeclId, Entity, ScopeId};
 use crate::lower::value::{Typed, Value};
-use crate::lower::{Lowerer, Slot};
+use crate::lower::Lowerer;
+use crate::lower::memo::Entry;
 use crate::symbolic::expr::{CmpOp, ExprId, Var};
 use std::ops::Mul as _;
 
@@ -835,11 +835,11 @@ impl<'a> Lowerer<'a> {
                 // A default that names its own parameter (`b: body = b`), directly or through
                 // others, would resolve forever: guard it like a value argument.
                 let key = (scope, expr as *const ast::Expr as usize);
-                if !matches!(self.enter_alias(key, expr), Entered::New) {
+                if !matches!(self.enter_alias(key, expr), Entry::New) {
                     return None;
                 }
                 let target = self.resolve_path(scope, path);
-                self.alias_slots.remove(&key);
+                self.alias_slots.forget(&key);
                 let target = target?;
                 let fits = match (&param.kind, target) {
                     (Kind::Point, Target::Point(_)) => true,
@@ -875,9 +875,9 @@ impl<'a> Lowerer<'a> {
         };
         let key = (scope, expr as *const ast::Expr as usize);
         match self.enter_alias(key, expr) {
-            Entered::Done(v) => return v.map(Target::Value),
-            Entered::Cycle => return None,
-            Entered::New => {}
+            Entry::Done(v) => return v.map(Target::Value),
+            Entry::Cycle => return None,
+            Entry::New => {}
         }
         let mut v = self.expr(scope, expr);
         if let Some(t) = v
@@ -899,28 +899,22 @@ impl<'a> Lowerer<'a> {
             );
             v = None;
         }
-        self.alias_slots.insert(key, Slot::Done(v));
+        self.alias_slots.finish(key, v);
         v.map(Target::Value)
     }
 
     /// Start lowering the argument `expr` (slot `key`): its earlier result if it is done, a
     /// reported `cyclic-definition` if it is being lowered (it depends on itself), else marks
     /// it in progress.
-    fn enter_alias(&mut self, key: (ScopeId, usize), expr: &ast::Expr) -> Entered {
-        match self.alias_slots.get(&key) {
-            Some(Slot::Done(v)) => Entered::Done(*v),
-            Some(Slot::InProgress) => {
-                self.cycle_error(
-                    Diagnostic::new(Code::CyclicDefinition, "this argument depends on itself")
-                        .primary(expr.span, "cycle through this argument"),
-                );
-                Entered::Cycle
-            }
-            None => {
-                self.alias_slots.insert(key, Slot::InProgress);
-                Entered::New
-            }
+    fn enter_alias(&mut self, key: (ScopeId, usize), expr: &ast::Expr) -> Entry<Typed> {
+        let entry = self.alias_slots.enter(key);
+        if matches!(entry, Entry::Cycle) {
+            self.cycle_error(
+                Diagnostic::new(Code::CyclicDefinition, "this argument depends on itself")
+                    .primary(expr.span, "cycle through this argument"),
+            );
         }
+        entry
     }
 
     /// Whether `name` is a `table` parameter of the component that `scope` instantiates.
@@ -966,14 +960,14 @@ impl<'a> Lowerer<'a> {
         y: &ast::UnitExpr,
     ) -> Option<Target> {
         let key = (scope, expr as *const ast::Expr as usize);
-        if !matches!(self.enter_alias(key, expr), Entered::New) {
+        if !matches!(self.enter_alias(key, expr), Entry::New) {
             return None;
         }
         let table = self.table_argument_decl(scope, expr, param, x, y);
         if table.is_some() {
-            self.alias_slots.remove(&key);
+            self.alias_slots.forget(&key);
         } else {
-            self.alias_slots.insert(key, Slot::Done(None));
+            self.alias_slots.finish(key, None);
         }
         table.map(Target::Decl)
     }
@@ -1230,14 +1224,4 @@ fn kind_word(kind: &ast::ComponentParamKind) -> &'static str {
         ast::ComponentParamKind::Table { .. } => "table",
         ast::ComponentParamKind::Quantity(_) | ast::ComponentParamKind::Dimensionless => "quantity",
     }
-}
-
-/// Where lowering an argument stands when it is asked for ([`Lowerer::enter_alias`]).
-enum Entered {
-    /// Lowered before, with this result.
-    Done(Option<Typed>),
-    /// Being lowered: the argument depends on itself (reported).
-    Cycle,
-    /// Not yet lowered; now in progress.
-    New,
 }

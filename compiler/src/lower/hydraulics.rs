@@ -18,13 +18,12 @@
 //! `node` parameters, which name a node of the instantiating scope.
 
 use crate::ast;
-use crate::diag::Code;
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::expr::Target;
 use crate::lower::ir;
 use crate::lower::scope::{DeclId, ScopeId};
 use crate::lower::value::Typed;
-use crate::lower::{Lowerer, Slot};
+use crate::lower::Lowerer;
 use crate::symbolic::diff::{DirectionalCache, directional};
 use crate::symbolic::expr::{ExprId, Node, Var};
 use crate::units::Dimension;
@@ -97,25 +96,19 @@ impl<'a> Lowerer<'a> {
         dim: Dimension,
         what: &str,
     ) -> Option<Typed> {
-        match self.let_slots.get(&id) {
-            Some(Slot::Done(t)) => return *t,
-            Some(Slot::InProgress) => {
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::new(Code::CyclicDefinition, format!("{what} depends on itself"))
-                        .primary(span, "its value refers back to it"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.let_slots.insert(id, Slot::InProgress);
-        let scope = self.flat.decl(id).scope;
-        let result = self
-            .scalar_of(scope, expr, dim, what)
-            .map(|e| Typed::scalar(e, dim));
-        self.let_slots.insert(id, Slot::Done(result));
-        result
+        self.memoized(
+            |l| &mut l.let_slots,
+            id,
+            |l| {
+                Diagnostic::new(Code::CyclicDefinition, format!("{what} depends on itself"))
+                    .primary(l.decl_span(id), "its value refers back to it")
+            },
+            |l| {
+                let scope = l.flat.decl(id).scope;
+                l.scalar_of(scope, expr, dim, what)
+                    .map(|e| Typed::scalar(e, dim))
+            },
+        )
     }
 
     /// The node a flow endpoint names: a node of this scope, an instance's node, or a `node`

@@ -2,12 +2,11 @@
 //! outputs, the simulation block; and the driver that visits every declaration.
 
 use crate::ast;
-use crate::diag::Code;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::lower::ir;
 use crate::lower::scope::DeclId;
 use crate::lower::value::{Typed, Value};
-use crate::lower::{Lowerer, Slot};
+use crate::lower::Lowerer;
 use crate::symbolic::eval::{Env, eval_one};
 use crate::symbolic::expr::{ExprId, Node, Var};
 use std::ops::Div as _;
@@ -93,26 +92,18 @@ impl<'a> Lowerer<'a> {
     /// A parameter's symbolic value (its variable) with its dimension; lowers the declaration
     /// on first use.
     pub(super) fn param(&mut self, id: DeclId) -> Option<Typed> {
-        match self.param_slots.get(&id) {
-            Some(Slot::Done(t)) => return *t,
-            Some(Slot::InProgress) => {
-                let name = self.qualified_name(id);
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::new(
-                        Code::CyclicDefinition,
-                        format!("parameter `{name}` depends on itself"),
-                    )
-                    .primary(span, "its value refers back to it"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.param_slots.insert(id, Slot::InProgress);
-        let result = self.lower_param(id);
-        self.param_slots.insert(id, Slot::Done(result));
-        result
+        self.memoized(
+            |l| &mut l.param_slots,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!("parameter `{}` depends on itself", l.qualified_name(id)),
+                )
+                .primary(l.decl_span(id), "its value refers back to it")
+            },
+            |l| l.lower_param(id),
+        )
     }
 
     fn lower_param(&mut self, id: DeclId) -> Option<Typed> {
@@ -378,36 +369,30 @@ impl<'a> Lowerer<'a> {
     }
 
     pub(super) fn let_value(&mut self, id: DeclId) -> Option<Typed> {
-        match self.let_slots.get(&id) {
-            Some(Slot::Done(t)) => return *t,
-            Some(Slot::InProgress) => {
-                let name = self.qualified_name(id);
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::new(
-                        Code::CyclicDefinition,
-                        format!("`{name}` depends on itself"),
-                    )
-                    .primary(span, "its value refers back to it"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.let_slots.insert(id, Slot::InProgress);
-        let decl = self.flat.decl(id);
-        let result = match decl.item {
-            ast::Item::Let(l) => {
-                self.checked_expr(decl.scope, &l.value, l.unit.as_ref(), &l.name.name)
-            }
-            // An output is a named value too; other expressions may use it.
-            ast::Item::Output(o) => {
-                self.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &o.name.name)
-            }
-            _ => None,
-        };
-        self.let_slots.insert(id, Slot::Done(result));
-        result
+        self.memoized(
+            |l| &mut l.let_slots,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!("`{}` depends on itself", l.qualified_name(id)),
+                )
+                .primary(l.decl_span(id), "its value refers back to it")
+            },
+            |l| {
+                let decl = l.flat.decl(id);
+                match decl.item {
+                    ast::Item::Let(v) => {
+                        l.checked_expr(decl.scope, &v.value, v.unit.as_ref(), &v.name.name)
+                    }
+                    // An output is a named value too; other expressions may use it.
+                    ast::Item::Output(o) => {
+                        l.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &o.name.name)
+                    }
+                    _ => None,
+                }
+            },
+        )
     }
 
     /// Lower an expression and check it against an optional declared unit.
@@ -448,33 +433,29 @@ impl<'a> Lowerer<'a> {
         let ast::Item::State(s) = decl.item else {
             return None;
         };
-        match self.state_dims.get(&id) {
-            Some(Slot::Done(dim)) => return *dim,
-            Some(Slot::InProgress) => {
-                self.cycle_error(
-                    Diagnostic::new(
-                        Code::CyclicDefinition,
-                        format!(
-                            "the unit of state `{}` comes from its initial value, which depends on the state itself",
-                            self.qualified_name(id)
-                        ),
-                    )
-                    .primary(s.name.span, "no unit declared here")
-                    .help(format!("declare the unit: `state {}: <unit> = ...;`", s.name.name)),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.state_dims.insert(id, Slot::InProgress);
-        let mut probe = crate::diag::Diagnostics::default();
-        std::mem::swap(&mut probe, &mut self.diags);
-        let t = self.expr(decl.scope, &s.initial);
-        std::mem::swap(&mut probe, &mut self.diags);
-        // Errors in the initial value are reported once, where the state is lowered.
-        let dim = t.map(|t| t.dim);
-        self.state_dims.insert(id, Slot::Done(dim));
-        dim
+        self.memoized(
+            |l| &mut l.state_dims,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!(
+                        "the unit of state `{}` comes from its initial value, which depends on the state itself",
+                        l.qualified_name(id)
+                    ),
+                )
+                .primary(s.name.span, "no unit declared here")
+                .help(format!("declare the unit: `state {}: <unit> = ...;`", s.name.name))
+            },
+            |l| {
+                let mut probe = crate::diag::Diagnostics::default();
+                std::mem::swap(&mut probe, &mut l.diags);
+                let t = l.expr(decl.scope, &s.initial);
+                std::mem::swap(&mut probe, &mut l.diags);
+                // Errors in the initial value are reported once, where the state is lowered.
+                t.map(|t| t.dim)
+            },
+        )
     }
 
     fn states(&mut self, decls: &[DeclId]) -> Option<Vec<ir::StateVar>> {

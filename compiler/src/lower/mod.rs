@@ -12,6 +12,7 @@ mod expr;
 mod hydraulics;
 pub mod ir;
 mod items;
+mod memo;
 mod mechanics;
 mod order;
 mod powers;
@@ -22,14 +23,14 @@ mod timeline;
 mod tolerance;
 mod value;
 
-use crate::diag::Code;
 use std::collections::HashMap;
 
 use crate::ast;
-use crate::diag::{Diagnostic, Diagnostics, Span};
+use crate::diag::{Code, Diagnostic, Diagnostics, Span};
 use crate::symbolic::expr::{Arena, ExprId, Var};
 use crate::units::Dimension;
 use scope::{DeclId, Flat, ScopeId};
+use memo::Memo;
 use value::Typed;
 
 pub use scope::ComponentTable;
@@ -120,13 +121,6 @@ fn quote_source_texts(lowered: &mut ir::Lowered, sources: &crate::diag::SourceMa
     }
 }
 
-/// Progress of an on-demand declaration, for cycle detection.
-#[derive(Clone, Copy, Debug)]
-enum Slot<T> {
-    InProgress,
-    Done(Option<T>),
-}
-
 pub(crate) struct Lowerer<'a> {
     flat: Flat<'a>,
     /// Enumerations, indexed by `Typed::enumeration`.
@@ -145,13 +139,13 @@ pub(crate) struct Lowerer<'a> {
     /// Parameter index of each `param` declaration, assigned in declaration order.
     param_index: HashMap<DeclId, u32>,
     params: Vec<Option<ir::Param>>,
-    param_slots: HashMap<DeclId, Slot<Typed>>,
+    param_slots: Memo<DeclId, Typed>,
     param_values: Vec<f64>,
     /// Random parameters, in the order they were lowered (sorted by parameter at the end).
     random_params: Vec<ir::RandomParam>,
 
-    let_slots: HashMap<DeclId, Slot<Typed>>,
-    alias_slots: HashMap<(ScopeId, usize), Slot<Typed>>,
+    let_slots: Memo<DeclId, Typed>,
+    alias_slots: Memo<(ScopeId, usize), Typed>,
 
     state_index: HashMap<DeclId, u32>,
     coord_index: HashMap<DeclId, u32>,
@@ -160,16 +154,16 @@ pub(crate) struct Lowerer<'a> {
     body_decls: Vec<DeclId>,
 
     /// Shared: point positions read it for every element and marker they place.
-    mechanics: Option<Slot<std::rc::Rc<mechanics::Kinematics>>>,
-    element_slots: HashMap<DeclId, Slot<mechanics::ElementGeometry>>,
-    table_slots: HashMap<DeclId, Slot<builtins::TableInfo>>,
+    mechanics: Memo<(), std::rc::Rc<mechanics::Kinematics>>,
+    element_slots: Memo<DeclId, mechanics::ElementGeometry>,
+    table_slots: Memo<DeclId, builtins::TableInfo>,
     /// World markers by scope and name; `None` for one whose position was already reported
     /// as wrong, so that its uses stay silent.
     world_markers: HashMap<(ScopeId, String), (Option<ir::Vec3>, Span)>,
     /// Body-frame positions of body markers, checked once: `(body, marker index)`.
-    marker_positions: HashMap<(DeclId, usize), Slot<ir::Vec3>>,
+    marker_positions: Memo<(DeclId, usize), ir::Vec3>,
     /// Dimensions of states declared without a unit, inferred from their initial values.
-    state_dims: HashMap<DeclId, Slot<Dimension>>,
+    state_dims: Memo<DeclId, Dimension>,
     /// What frame geometry is being lowered (innermost last): inside it, `pos()`, `vel()`,
     /// `length()` and `rate()` are errors, since they would depend on that geometry.
     frame_geometry: Vec<String>,
@@ -200,22 +194,22 @@ impl<'a> Lowerer<'a> {
                 .collect(),
             param_index: HashMap::new(),
             params: Vec::new(),
-            param_slots: HashMap::new(),
+            param_slots: Memo::new(),
             param_values: Vec::new(),
             random_params: Vec::new(),
-            let_slots: HashMap::new(),
-            alias_slots: HashMap::new(),
+            let_slots: Memo::new(),
+            alias_slots: Memo::new(),
             state_index: HashMap::new(),
             coord_index: HashMap::new(),
             coord_dims: Vec::new(),
             body_index: HashMap::new(),
             body_decls: Vec::new(),
-            mechanics: None,
-            element_slots: HashMap::new(),
-            table_slots: HashMap::new(),
+            mechanics: Memo::new(),
+            element_slots: Memo::new(),
+            table_slots: Memo::new(),
             world_markers: HashMap::new(),
-            marker_positions: HashMap::new(),
-            state_dims: HashMap::new(),
+            marker_positions: Memo::new(),
+            state_dims: Memo::new(),
             frame_geometry: Vec::new(),
             cycles: Vec::new(),
         };

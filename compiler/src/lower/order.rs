@@ -15,10 +15,9 @@
 //! Models whose chains are all short are lowered exactly as before: in declaration order.
 
 use crate::ast::{self, ExprKind};
-use crate::diag::Code;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::lower::scope::{DeclId, Entity, ScopeId};
-use crate::lower::{Lowerer, Slot};
+use crate::lower::Lowerer;
 
 /// The longest chain of definitions lowered by plain recursion.
 const MAX_ON_DEMAND_DEPTH: usize = 64;
@@ -139,10 +138,10 @@ impl<'a> Lowerer<'a> {
         for id in members {
             match self.flat.decl(id).item {
                 ast::Item::Param(_) => {
-                    self.param_slots.insert(id, Slot::Done(None));
+                    self.param_slots.finish(id, None);
                 }
                 _ => {
-                    self.let_slots.insert(id, Slot::Done(None));
+                    self.let_slots.finish(id, None);
                 }
             }
         }

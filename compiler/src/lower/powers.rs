@@ -8,8 +8,7 @@
 //! other constant is read from its value ([`units::exact_exponent`]).
 
 use crate::ast::{self, BinOp, ExprKind, UnOp};
-use crate::diag::Code;
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::Lowerer;
 use crate::lower::value::Typed;
 use crate::symbolic::expr::Func1;

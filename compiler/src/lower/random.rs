@@ -5,11 +5,10 @@
 //! parameters), and the law itself is validated (a negative standard deviation, `lo > hi`),
 //! each problem a diagnostic at the argument. The runtime gets the law in SI.
 
-use crate::diag::Code;
 use emtm_runtime::monte_carlo::distribution::Distribution;
 
 use crate::ast::{self, ExprKind};
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::Lowerer;
 use crate::lower::builtins::ConstantList;
 use crate::lower::scope::ScopeId;

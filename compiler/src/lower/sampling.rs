@@ -2,11 +2,10 @@
 //! count, correlations between random parameters, and what each sample is reduced to
 //! (`summary`) or counted into (`rainflow`).
 
-use crate::diag::Code;
 use emtm_runtime::monte_carlo::correlation::{CorrelatedNormals, CorrelationError};
 
 use crate::ast;
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::Lowerer;
 use crate::lower::ir;
 use crate::lower::items::unit_text;

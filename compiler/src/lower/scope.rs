@@ -6,11 +6,10 @@
 //! instance with a dotted name (`lift.pressure`). Component parameters are [`Entity::Alias`]es:
 //! the argument expression, resolved in the scope that wrote it.
 
-use crate::diag::Code;
 use std::collections::HashMap;
 
 use crate::ast;
-use crate::diag::{Diagnostic, Diagnostics, Span};
+use crate::diag::{Code, Diagnostic, Diagnostics, Span};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ScopeId(pub u32);

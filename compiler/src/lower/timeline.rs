@@ -7,14 +7,13 @@
 //! (plus discrete conditions joined with `and`), assignments only to discrete variables and
 //! `reinit` only of continuous states.
 
-use crate::diag::Code;
 use std::collections::HashMap;
 use std::ops::Div as _;
 
 use emtm_runtime::model::hybrid::Direction;
 
 use crate::ast::{self, BinOp, ExprKind};
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::discrete::DiscreteType;
 use crate::lower::expr::Target;
 use crate::lower::scope::{DeclId, ScopeId};

@@ -6,12 +6,11 @@
 //! coordinates involved, with the direction from the eigen-analysis, because the failing
 //! Cholesky pivot alone names only the last coordinate of a dependent set.
 
-use crate::diag::Code;
 use emtm_runtime::linalg::cholesky_in_place;
 use emtm_runtime::linalg::spectrum::{Spectrum, spectrum};
 
 use super::System;
-use crate::diag::{Diagnostic, Diagnostics};
+use crate::diag::{Code, Diagnostic, Diagnostics};
 use crate::symbolic::eval::{Env, eval};
 
 /// Above this condition number `M q̈ = f` loses more than 12 of the 16 significant digits.

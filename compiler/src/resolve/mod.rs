@@ -6,11 +6,10 @@
 
 pub mod stdlib;
 
-use crate::diag::Code;
 use std::collections::HashMap;
 
 use crate::ast;
-use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
+use crate::diag::{Code, Diagnostic, Diagnostics, FileId, SourceMap};
 use crate::lower::ComponentTable;
 
 /// Reads files named by `use "path";`. Paths are resolved relative to the importing file's name

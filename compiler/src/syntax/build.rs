@@ -6,12 +6,11 @@
 //! the grammar cannot express (see `expr.rs`) become diagnostics, and the item that holds them
 //! is kept whenever its shape is still sound.
 
-use crate::diag::Code;
 use pest::iterators::Pair;
 
 use super::parse::Rule;
 use crate::ast;
-use crate::diag::{Diagnostic, FileId, Span};
+use crate::diag::{Code, Diagnostic, FileId, Span};
 
 pub(super) struct Builder {
     pub(super) file: FileId,

@@ -7,12 +7,11 @@
 //! common situations get extra help: an unclosed block comment, an unclosed bracket at the end
 //! of the file, a keyword used as a name, and a unit written with a space inside.
 
-use crate::diag::Code;
 use pest::error::{Error, ErrorVariant, InputLocation};
 
 use super::brackets;
 use super::parse::Rule;
-use crate::diag::{Diagnostic, FileId, Span};
+use crate::diag::{Code, Diagnostic, FileId, Span};
 
 /// Every keyword of the language, as `grammar.pest` lists them in its `keyword` rule.
 pub(super) const KEYWORDS: &[&str] = &[

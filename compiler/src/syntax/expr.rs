@@ -11,13 +11,12 @@
 //!   [`MAX_EXPR_HEIGHT`] levels high, so that this builder and every later recursive pass
 //!   stay within a normal thread stack on any input.
 
-use crate::diag::Code;
 use pest::iterators::Pair;
 
 use super::build::{Builder, Children};
 use super::parse::Rule;
 use crate::ast::{self, BinOp, ExprKind, UnOp};
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
 
 /// Deepest recursion of the expression builder, counted in nested nodes: brackets, call
 /// arguments, prefix operators, `^` and `if` branches.

@@ -11,7 +11,6 @@
 //! Parsing stops at the first syntax error. The top-level items before it are returned, so
 //! that tools still see the part of the file before the mistake.
 
-use crate::diag::Code;
 use pest::Parser;
 use pest::iterators::Pair;
 use pest_derive::Parser;
@@ -20,7 +19,7 @@ use super::brackets;
 use super::build::Builder;
 use super::errors;
 use crate::ast;
-use crate::diag::{Diagnostic, FileId, Span};
+use crate::diag::{Code, Diagnostic, FileId, Span};
 
 #[derive(Parser)]
 #[grammar = "syntax/grammar.pest"]

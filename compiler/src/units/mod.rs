@@ -29,8 +29,7 @@ pub use power::{ExponentError, MAX_EXPONENT_DENOMINATOR, exact_exponent};
 pub use rational::Rational;
 
 use crate::ast;
-use crate::diag::Code;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 
 /// The unit a written unit expression denotes: the product of its factors, each raised to its
 /// exponent. An empty expression is dimensionless.

@@ -2,15 +2,14 @@
 //! their generalized forces by virtual work, `Q_k = F ∂L/∂q_k`; drives along coordinates;
 //! gravity and the elastic potential.
 
-use crate::diag::Code;
 use std::ops::{Div as _, Mul as _};
 
 use crate::ast;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::lower::expr::{PointRef, Target};
 use crate::lower::ir::Vec3;
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::lower::{Lowerer, Slot};
+use crate::lower::Lowerer;
 use crate::symbolic::diff::{DiffCache, diff};
 use crate::symbolic::expr::{ExprId, Func1, Var};
 use crate::units::Dimension;
@@ -20,36 +19,28 @@ use super::ElementGeometry;
 impl<'a> Lowerer<'a> {
     /// Geometry of a spring or actuator, built once.
     pub(crate) fn element_geometry(&mut self, id: DeclId) -> Option<ElementGeometry> {
-        match self.element_slots.get(&id) {
-            Some(Slot::Done(g)) => return g.clone(),
-            Some(Slot::InProgress) => {
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::new(
-                        Code::CyclicDefinition,
-                        "an element's end points depend on its own length",
-                    )
-                    .primary(span, "here"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.element_slots.insert(id, Slot::InProgress);
-        let decl = self.flat.decl(id);
-        let (from, to) = match decl.item {
-            ast::Item::Spring(s) => (&s.from, &s.to),
-            ast::Item::Actuator(a) => (&a.from, &a.to),
-            _ => return None,
-        };
-        let a = self.point(decl.scope, from);
-        let b = self.point(decl.scope, to);
-        let geometry = match (a, b) {
-            (Some(a), Some(b)) => self.geometry_between(a, b),
-            _ => None,
-        };
-        self.element_slots.insert(id, Slot::Done(geometry.clone()));
-        geometry
+        self.memoized(
+            |l| &mut l.element_slots,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    "an element's end points depend on its own length",
+                )
+                .primary(l.decl_span(id), "here")
+            },
+            |l| {
+                let decl = l.flat.decl(id);
+                let (from, to) = match decl.item {
+                    ast::Item::Spring(s) => (&s.from, &s.to),
+                    ast::Item::Actuator(a) => (&a.from, &a.to),
+                    _ => return None,
+                };
+                let a = l.point(decl.scope, from);
+                let b = l.point(decl.scope, to);
+                l.geometry_between(a?, b?)
+            },
+        )
     }
 
     fn geometry_between(&mut self, a: PointRef, b: PointRef) -> Option<ElementGeometry> {

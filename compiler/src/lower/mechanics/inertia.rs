@@ -1,12 +1,11 @@
 //! The mass-carrying elements: bodies (mass, centre of mass, inertia tensor with its physical
 //! checks) and point masses, as the Lagrange derivation consumes them.
 
-use crate::diag::Code;
 use emtm_runtime::error::Number;
 use std::ops::Mul as _;
 
 use crate::ast;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::lower::Lowerer;
 use crate::lower::expr::{PointRef, Target};
 use crate::lower::ir::{self, Mat3, Vec3};

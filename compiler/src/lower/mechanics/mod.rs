@@ -13,12 +13,11 @@ mod inertia;
 mod tree;
 
 use crate::ast;
-use crate::diag::Code;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::lower::expr::PointRef;
 use crate::lower::ir::{Mat3, Vec3};
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::lower::{Lowerer, Slot};
+use crate::lower::Lowerer;
 use crate::symbolic::diff::{DiffCache, diff};
 use crate::symbolic::expr::{ExprId, Var};
 
@@ -163,26 +162,21 @@ impl<'a> Lowerer<'a> {
     pub(crate) fn marker_position(&mut self, body: DeclId, index: usize) -> Option<Vec3> {
         let b = self.body_item(body)?;
         let m = &b.markers[index];
-        match self.marker_positions.get(&(body, index)) {
-            Some(Slot::Done(p)) => return *p,
-            Some(Slot::InProgress) => {
-                self.cycle_error(
-                    Diagnostic::new(
-                        Code::CyclicDefinition,
-                        format!("marker `{}` depends on itself", m.name.name),
-                    )
-                    .primary(m.name.span, "its position refers back to it"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.marker_positions
-            .insert((body, index), Slot::InProgress);
-        let scope = self.flat.decl(body).scope;
-        let p = self.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name));
-        self.marker_positions.insert((body, index), Slot::Done(p));
-        p
+        self.memoized(
+            |l| &mut l.marker_positions,
+            (body, index),
+            |_| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!("marker `{}` depends on itself", m.name.name),
+                )
+                .primary(m.name.span, "its position refers back to it")
+            },
+            |l| {
+                let scope = l.flat.decl(body).scope;
+                l.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name))
+            },
+        )
     }
 
     pub(crate) fn body_item(&self, body: DeclId) -> Option<&'a ast::Body> {

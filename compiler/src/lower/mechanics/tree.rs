@@ -1,15 +1,14 @@
 //! The joint tree: checking that bodies form a tree rooted at `world`, the pose of every body
 //! as expressions of the coordinates, and the coordinates with their initial values.
 
-use crate::diag::Code;
 use std::ops::Div as _;
 
 use crate::ast;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
 use crate::lower::expr::Target;
 use crate::lower::ir::{self, Mat3, Vec3};
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::lower::{Lowerer, Slot};
+use crate::lower::Lowerer;
 use crate::symbolic::expr::{ExprId, Func1};
 use crate::units::Dimension;
 
@@ -18,21 +17,17 @@ use super::{AxisRun, BodyPose, JointInfo, Kinematics, kind_word, transpose};
 impl<'a> Lowerer<'a> {
     /// Build (once) the pose of every body.
     pub(crate) fn kinematics(&mut self) -> Option<std::rc::Rc<Kinematics>> {
-        match &self.mechanics {
-            Some(Slot::Done(k)) => return k.clone(),
-            Some(Slot::InProgress) => {
-                self.cycle_error(Diagnostic::new(
+        self.memoized(
+            |l| &mut l.mechanics,
+            (),
+            |_| {
+                Diagnostic::new(
                     Code::CyclicDefinition,
                     "the mechanism's geometry depends on a position it defines (a `pos()` or `length()` inside a body, marker or joint origin)",
-                ));
-                return None;
-            }
-            None => {}
-        }
-        self.mechanics = Some(Slot::InProgress);
-        let k = self.build_kinematics().map(std::rc::Rc::new);
-        self.mechanics = Some(Slot::Done(k.clone()));
-        k
+                )
+            },
+            |l| l.build_kinematics().map(std::rc::Rc::new),
+        )
     }
 
     fn build_kinematics(&mut self) -> Option<Kinematics> {
