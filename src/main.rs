@@ -4,8 +4,8 @@
 //! and writes results. Exit codes: 0 success, 1 diagnostics with errors, a failed run or a
 //! failure to write a result, 2 bad command-line usage.
 
+mod at_state;
 mod cli;
-mod emit;
 mod event_log;
 mod fmt;
 mod load;

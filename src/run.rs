@@ -8,6 +8,7 @@ use anyhow::{Context, Result, bail};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
+use emtm_compiler::emit;
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_runtime::model::Model;
 use emtm_runtime::solvers::{
@@ -117,11 +118,11 @@ pub fn compile(args: &CompileArgs) -> Result<ExitCode> {
     match args.emit {
         Emit::Summary => {
             let model = CompiledModel::build(&c.system, Backend::Jit)?;
-            crate::emit::summary(&mut text, &c.system, &c.timings, &model)?;
+            emit::summary(&mut text, &c.system, &c.timings, &model)?;
         }
-        Emit::Equations => crate::emit::equations(&mut text, &c.system)?,
-        Emit::Latex => crate::emit::latex(&mut text, &c.system)?,
-        Emit::Json => crate::emit::json(&mut text, &c.system)?,
+        Emit::Equations => emit::equations(&mut text, &c.system)?,
+        Emit::Latex => emit::latex(&mut text, &c.system)?,
+        Emit::Json => emit::json(&mut text, &c.system)?,
     }
     write_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
@@ -139,10 +140,10 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     model.initial_state(&p, &mut y);
     let mut t = 0.0;
     if let Some(at) = &args.at {
-        t = crate::emit::parse_state(at, &mut y, dims.n_coords, dims.n_states)?;
+        t = crate::at_state::parse_state(at, &mut y, dims.n_coords, dims.n_states)?;
     }
     let mut text = Vec::new();
-    crate::emit::eval_json(&mut text, &c.system, &model, t, &y, &p)?;
+    emit::evaluate(&c.system, &model, t, &y, &p).write_json(&mut text)?;
     write_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }

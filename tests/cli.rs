@@ -1,4 +1,4 @@
-//! The `emtm` binary end to end: exit codes, written files, golden emitted equations.
+//! The `emtm` binary end to end: exit codes, written files, emitted equations.
 
 mod common;
 
@@ -13,43 +13,28 @@ fn scratch(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// `emtm compile --emit equations` against `tests/equations/NAME.txt`
-/// (`EMTM_UPDATE_GOLDEN=1` rewrites it).
-fn golden_equations(example: &str, golden: &str) {
-    let out = emtm(&[
-        "compile",
-        &format!("examples/{example}"),
-        "--emit",
-        "equations",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).expect("utf-8");
-    common::check_golden(
-        &root().join("tests/equations").join(golden),
-        &text,
-        "emitted equations",
-    );
-}
-
+/// The CLI prints what the library emits (`tests/equations.rs` and `tests/latex` check that
+/// against the goldens), for a model with a time diagram too.
 #[test]
-fn pendulum_equations_are_stable() {
-    golden_equations("pendulum.emtm", "pendulum.txt");
-}
-
-#[test]
-fn double_pendulum_equations_are_stable() {
-    golden_equations("double_pendulum.emtm", "double_pendulum.txt");
-}
-
-/// The time diagram's listing: discrete variables, each event's root function (simplified
-/// like the dynamics), guard and actions.
-#[test]
-fn crane_cycle_equations_and_events_are_stable() {
-    golden_equations("crane_cycle.emtm", "crane_cycle.txt");
+fn compile_emit_equations_prints_the_golden_equations() {
+    for (example, emit, golden) in [
+        ("pendulum.emtm", "equations", "equations/pendulum.txt"),
+        ("crane_cycle.emtm", "equations", "equations/crane_cycle.txt"),
+        ("pendulum.emtm", "latex", "latex/pendulum.tex"),
+    ] {
+        let out = emtm(&["compile", &format!("examples/{example}"), "--emit", emit]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let golden = std::fs::read_to_string(root().join("tests").join(golden)).expect("golden");
+        assert_eq!(
+            String::from_utf8(out.stdout).expect("utf-8"),
+            golden,
+            "{example} {emit}"
+        );
+    }
 }
 
 #[test]

@@ -12,6 +12,7 @@ pub mod ast;
 pub mod codegen;
 pub mod compiled;
 pub mod diag;
+pub mod emit;
 pub mod format;
 pub mod ide;
 pub mod lower;

@@ -1,4 +1,4 @@
-//! `emtm compile --emit latex` and `--emit json` end to end: golden LaTeX of the pendulums
+//! The LaTeX and JSON emitters (`emtm compile --emit latex|json`): golden LaTeX of the pendulums
 //! (`tests/latex/NAME.tex`; `EMTM_UPDATE_GOLDEN=1` rewrites them), output that stays linear in
 //! the expression DAG, LaTeX that is structurally valid for every example, and — where
 //! `pdflatex` is installed — LaTeX that compiles.
@@ -24,23 +24,25 @@ fn emit(model: &Path, emit: &str) -> String {
     emit_model(model, None, emit)
 }
 
-/// [`emit`] for the model `name` of a file that declares several.
+/// [`emit`] for the model `name` of a file that declares several: the library's emitter,
+/// which `emtm compile --emit` prints (`tests/cli.rs` checks that).
 fn emit_model(model: &Path, name: Option<&str>, emit: &str) -> String {
-    let mut args = vec!["compile", model.to_str().expect("path"), "--emit", emit];
-    if let Some(name) = name {
-        args.extend(["--model", name]);
+    let source = std::fs::read_to_string(model)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", model.display()));
+    let file_name = model.to_str().expect("path");
+    let compilation = common::compile_source(file_name, &source, name.map(str::to_owned), None);
+    let rendered = compilation.rendered();
+    let system = compilation
+        .system
+        .unwrap_or_else(|| panic!("{file_name} does not compile:\n{rendered}"));
+    let mut text = Vec::new();
+    match emit {
+        "latex" => emtm_compiler::emit::latex(&mut text, &system),
+        "json" => emtm_compiler::emit::json(&mut text, &system),
+        other => panic!("no emitter `{other}`"),
     }
-    let out = Command::new(env!("CARGO_BIN_EXE_emtm"))
-        .args(&args)
-        .current_dir(root())
-        .output()
-        .expect("run emtm");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("utf-8")
+    .expect("writing to memory");
+    String::from_utf8(text).expect("utf-8")
 }
 
 fn example(name: &str) -> PathBuf {

@@ -2,10 +2,10 @@
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic, Span};
+use crate::lower::Lowerer;
 use crate::lower::expr::Target;
 use crate::lower::scope::{DeclId, ScopeId};
 use crate::lower::value::{Typed, Value};
-use crate::lower::Lowerer;
 use crate::symbolic::expr::{Func1, Func2, TableData, TableId, TableMethod, Var};
 use std::ops::{Div as _, Mul as _};
 

@@ -2,11 +2,11 @@
 
 use crate::ast::{self, BinOp, ExprKind, UnOp};
 use crate::diag::{Code, Diagnostic, Span};
+use crate::lower::Lowerer;
 use crate::lower::ir::Vec3;
+use crate::lower::memo::Entry;
 use crate::lower::scope::{DeclId, Entity, ScopeId};
 use crate::lower::value::{Typed, Value};
-use crate::lower::Lowerer;
-use crate::lower::memo::Entry;
 use crate::symbolic::expr::{CmpOp, ExprId, Var};
 use std::ops::Mul as _;
 

@@ -19,11 +19,11 @@
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic, Span};
+use crate::lower::Lowerer;
 use crate::lower::expr::Target;
 use crate::lower::ir;
 use crate::lower::scope::{DeclId, ScopeId};
 use crate::lower::value::Typed;
-use crate::lower::Lowerer;
 use crate::symbolic::diff::{DirectionalCache, directional};
 use crate::symbolic::expr::{ExprId, Node, Var};
 use crate::units::Dimension;

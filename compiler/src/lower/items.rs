@@ -3,10 +3,10 @@
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic};
+use crate::lower::Lowerer;
 use crate::lower::ir;
 use crate::lower::scope::DeclId;
 use crate::lower::value::{Typed, Value};
-use crate::lower::Lowerer;
 use crate::symbolic::eval::{Env, eval_one};
 use crate::symbolic::expr::{ExprId, Node, Var};
 use std::ops::Div as _;

@@ -12,8 +12,8 @@ mod expr;
 mod hydraulics;
 pub mod ir;
 mod items;
-mod memo;
 mod mechanics;
+mod memo;
 mod order;
 mod powers;
 mod random;
@@ -27,13 +27,12 @@ use std::collections::HashMap;
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic, Diagnostics, Span};
+use crate::resolve::ComponentTable;
 use crate::symbolic::expr::{Arena, ExprId, Var};
 use crate::units::Dimension;
-use scope::{DeclId, Flat, ScopeId};
 use memo::Memo;
+use scope::{DeclId, Flat, ScopeId};
 use value::Typed;
-
-pub use scope::ComponentTable;
 
 /// What a model is lowered against: the components and enumerations of every loaded file, and
 /// the sources (event triggers are quoted in event logs as written).

@@ -16,8 +16,8 @@
 
 use crate::ast::{self, ExprKind};
 use crate::diag::{Code, Diagnostic};
-use crate::lower::scope::{DeclId, Entity, ScopeId};
 use crate::lower::Lowerer;
+use crate::lower::scope::{DeclId, Entity, ScopeId};
 
 /// The longest chain of definitions lowered by plain recursion.
 const MAX_ON_DEMAND_DEPTH: usize = 64;

@@ -10,6 +10,7 @@ use std::collections::HashMap;
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic, Diagnostics, Span};
+use crate::resolve::ComponentTable;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ScopeId(pub u32);
@@ -60,9 +61,6 @@ pub struct Flat<'a> {
     pub decls: Vec<Decl<'a>>,
     pub scopes: Vec<Scope<'a>>,
 }
-
-/// Components visible to a model, by name, from its own file and its imports.
-pub type ComponentTable<'a> = HashMap<String, &'a ast::Component>;
 
 /// Deepest nesting of instances and largest number of instances in one model: bounds that keep
 /// a pathological component graph (each level instantiating the next twice) from exhausting

@@ -10,7 +10,9 @@ use std::collections::HashMap;
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic, Diagnostics, FileId, SourceMap};
-use crate::lower::ComponentTable;
+
+/// Components visible to a model, by name, from its own file and its imports.
+pub type ComponentTable<'a> = HashMap<String, &'a ast::Component>;
 
 /// Reads files named by `use "path";`. Paths are resolved relative to the importing file's name
 /// by the loader, which returns the name to file the source under and its text.

@@ -6,10 +6,10 @@ use std::ops::{Div as _, Mul as _};
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic};
+use crate::lower::Lowerer;
 use crate::lower::expr::{PointRef, Target};
 use crate::lower::ir::Vec3;
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::lower::Lowerer;
 use crate::symbolic::diff::{DiffCache, diff};
 use crate::symbolic::expr::{ExprId, Func1, Var};
 use crate::units::Dimension;

@@ -14,10 +14,10 @@ mod tree;
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic};
+use crate::lower::Lowerer;
 use crate::lower::expr::PointRef;
 use crate::lower::ir::{Mat3, Vec3};
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::lower::Lowerer;
 use crate::symbolic::diff::{DiffCache, diff};
 use crate::symbolic::expr::{ExprId, Var};
 

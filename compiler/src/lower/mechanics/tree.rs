@@ -5,10 +5,10 @@ use std::ops::Div as _;
 
 use crate::ast;
 use crate::diag::{Code, Diagnostic};
+use crate::lower::Lowerer;
 use crate::lower::expr::Target;
 use crate::lower::ir::{self, Mat3, Vec3};
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::lower::Lowerer;
 use crate::symbolic::expr::{ExprId, Func1};
 use crate::units::Dimension;
 
