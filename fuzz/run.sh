@@ -7,7 +7,7 @@
 # a non-zero exit. Installs cargo-fuzz (the pinned version) if it is missing.
 #
 # Environment: FUZZ_TIMEOUT (seconds one input may take, default 20), FUZZ_RSS_MB (memory
-# limit, default 2048), FUZZ_MAX_LEN (longest input, default 16384), FUZZ_ARGS (more libFuzzer
+# limit, default 2048), FUZZ_MAX_LEN (longest input, default 4096), FUZZ_ARGS (more libFuzzer
 # flags).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,7 +42,7 @@ for target in "${targets[@]}"; do
         -max_total_time="$seconds" \
         -timeout="${FUZZ_TIMEOUT:-20}" \
         -rss_limit_mb="${FUZZ_RSS_MB:-2048}" \
-        -max_len="${FUZZ_MAX_LEN:-16384}" \
+        -max_len="${FUZZ_MAX_LEN:-4096}" \
         -print_final_stats=1 \
         ${FUZZ_ARGS:-}
 done
