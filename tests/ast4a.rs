@@ -3,7 +3,7 @@
 //! flow, joint movement shortens the cycle as papers 000/001 report, and the explicit solver
 //! needs many times the steps on the same scenario.
 
-mod common;
+use crate::common;
 
 use common::{compile_source, config, example, model};
 use emtm_compiler::compiled::{Backend, CompiledModel};

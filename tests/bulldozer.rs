@@ -4,7 +4,7 @@
 //! as eq. 2 says, the energy books closing, the power-balance warning, and every transmission
 //! variant digging to the end.
 
-mod common;
+use crate::common;
 
 use common::{compiled_model, config, example, output_index, param_index, solve, y_index};
 use emtm_compiler::compiled::CompiledModel;

@@ -1,6 +1,6 @@
 //! The `emtm` binary end to end: exit codes, written files, emitted equations.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

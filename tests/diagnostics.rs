@@ -8,10 +8,10 @@
 //! `--model NAME` does on the command line, and `// set: NAME=VALUE` headers override
 //! parameters, as `--set` does.
 //!
-//! `EMTM_UPDATE_GOLDEN=1 cargo test --release --test diagnostics` rewrites the `.diag` files;
+//! `EMTM_UPDATE_GOLDEN=1 cargo test --release --test integration diagnostics::` rewrites the `.diag` files;
 //! review the diff before committing it.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 //! Both back ends implement the tape semantics with the same math functions, so any difference
 //! is a code generation bug, not rounding.
 
-mod common;
+use crate::common;
 
 use common::{Rng, example, model, systems};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel, MAX_SOLVED_COORDS};

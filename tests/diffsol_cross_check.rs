@@ -13,7 +13,7 @@
 //! value, diffsol's BDF ends 1.1e-6 off the reference in y1 and y2. At 1e-20 every component
 //! stays under relative control to the end, which six significant digits need.
 
-mod common;
+use crate::common;
 
 use diffsol::{DenseMatrix, NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};

@@ -7,7 +7,7 @@
 //! carries the twist over. Every model that is integrated runs under both the explicit
 //! (Dormand–Prince 5(4)) and the implicit (Radau IIA) solver.
 
-mod common;
+use crate::common;
 
 use common::{compiled_model, config, output_index, param_index, test_file, y_index};
 use emtm_compiler::compiled::CompiledModel;

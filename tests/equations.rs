@@ -2,7 +2,7 @@
 //! `tests/equations/NAME.txt` (`EMTM_UPDATE_GOLDEN=1` rewrites them). `tests/cli.rs` checks
 //! that `emtm compile --emit equations` prints exactly this text.
 
-mod common;
+use crate::common;
 
 use common::{compile_source, example, root};
 use emtm_compiler::emit;

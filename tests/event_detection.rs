@@ -2,7 +2,7 @@
 //! steps short, against the closed-form impact times, under every solver and tolerance; a
 //! root function that crosses zero twice inside one long step.
 
-mod common;
+use crate::common;
 
 use common::{compiled_model, config, param_index};
 use emtm_compiler::compiled::CompiledModel;

@@ -2,7 +2,7 @@
 //! `examples/crane_cycle.emtm`) compiled and run on both back ends, against closed-form event
 //! times and states.
 
-mod common;
+use crate::common;
 
 use common::{config, model, system};
 use emtm_compiler::compiled::{Backend, CompiledModel};

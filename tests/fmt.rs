@@ -3,7 +3,7 @@
 //! equations unchanged; the examples and the library are formatted; `--check`, in-place
 //! formatting, standard input and files with syntax errors behave as documented.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

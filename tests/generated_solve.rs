@@ -2,7 +2,7 @@
 //! runtime's checks pass, and otherwise hands over to the runtime's own factorization, so a
 //! singular mass matrix or a NaN force is reported exactly as before: same error, same place.
 
-mod common;
+use crate::common;
 
 use common::{config, model, system};
 use emtm_compiler::compiled::Backend;

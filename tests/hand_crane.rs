@@ -5,7 +5,7 @@
 //! The hand model is itself checked against the laws it must obey without reference to the
 //! compiler: `q̇ᵀ c = ½ q̇ᵀ Ṁ q̇` (the Coriolis terms do no work) and `g = ∂Π/∂q`.
 
-mod common;
+use crate::common;
 #[path = "hand_crane/mod.rs"]
 mod hand_crane;
 

@@ -5,7 +5,7 @@
 //! an oil column (which checks the chamber's `dV/dt`). A circuit built from components with
 //! node ports must give the flat model's trajectory to the bit.
 
-mod common;
+use crate::common;
 
 use common::{config, model, simulate, system};
 use emtm_compiler::compiled::{Backend, CompiledModel};

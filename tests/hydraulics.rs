@@ -2,7 +2,7 @@
 //! balance of a cylinder and a spring, the hydraulic-spring frequency, the volume balance of
 //! a whole circuit, and the flow divider's share.
 
-mod common;
+use crate::common;
 
 use common::{compiled_model, config, output_index, test_file, y_index};
 use emtm_compiler::compiled::CompiledModel;

@@ -16,7 +16,7 @@
 //! difference instead, each extrapolated to `O(h²)`. In smooth places the three agree, so the
 //! fallback cannot hide a wrong derivative; only the entries that need it use it.
 
-mod common;
+use crate::common;
 
 use common::{Rng, compile_source, example, systems};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};

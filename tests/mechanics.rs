@@ -1,7 +1,7 @@
 //! Physical checks of derived and integrated mechanisms, each against an independent reference:
 //! the exact pendulum period, energy conservation, a hand derivation of the double pendulum.
 
-mod common;
+use crate::common;
 
 use common::{Rng, config, example, model, simulate, system, system_with_form};
 use emtm_compiler::compiled::Backend;

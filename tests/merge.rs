@@ -4,7 +4,7 @@
 //! write is an error; and missing shards are named. Every refusal exits non-zero and leaves
 //! every file as it was.
 
-mod common;
+use crate::common;
 
 use std::os::unix::fs::FileTypeExt;
 use std::path::{Path, PathBuf};

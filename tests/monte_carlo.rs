@@ -3,7 +3,7 @@
 //! thread count and any split into shards, replay of one sample, failed samples, Ctrl-C, and
 //! rainflow counting of the ASTM E1049 history.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

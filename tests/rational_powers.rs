@@ -6,7 +6,7 @@
 //! The references are written out here from the physics, not from the compiler: the level
 //! solves dh/dt = -k sqrt(h), k = Cd A sqrt(2 g) / A_tank, so sqrt(h) = sqrt(h0) - k t / 2.
 
-mod common;
+use crate::common;
 
 use common::{compile_source, config, output_index, simulate, test_file, y_index};
 use emtm_compiler::compiled::{Backend, CompiledModel};

@@ -10,7 +10,7 @@
     reason = "the reference values are quoted with every digit the derivation printed"
 )]
 
-mod common;
+use crate::common;
 
 use common::{model, system_with_form};
 use emtm_compiler::compiled::Backend;

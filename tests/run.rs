@@ -9,7 +9,7 @@
 //! interpreter, and both must meet every expectation. The expected values are closed-form
 //! solutions, written next to the model with their derivation.
 
-mod common;
+use crate::common;
 
 use common::{config, system};
 use emtm_compiler::compiled::{Backend, CompiledModel};

@@ -2,7 +2,7 @@
 //! compiler: each compiles to the right numbers or ends in a clear diagnostic. Sizes are cut
 //! to keep the suite fast; `benches/scale.sh` measures the full sizes and how they grow.
 
-mod common;
+use crate::common;
 #[path = "scale/models.rs"]
 mod models;
 

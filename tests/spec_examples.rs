@@ -14,7 +14,7 @@
 //! (its own test, `spec_examples_parse`, checks that); here its blocks must parse and should
 //! compile, and the ones that parse but do not compile are listed rather than failed.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -3,7 +3,7 @@
 //! the reference solutions of the IVP test set (Mazzia and Magherini, University of Bari:
 //! problems ROBER, HIRES and VDPOL, computed by RADAU5 at 1.1e-18), to 6 significant digits.
 
-mod common;
+use crate::common;
 
 use common::{compile_source, config};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};

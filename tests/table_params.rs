@@ -3,7 +3,7 @@
 //! integrates bit for bit like the model that declares and calls the curve directly, on both
 //! back ends, through nested components and with a component's own default table.
 
-mod common;
+use crate::common;
 
 use common::{config, model, simulate, system};
 use emtm_compiler::compiled::Backend;

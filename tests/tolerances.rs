@@ -3,7 +3,7 @@
 //! tolerance swamps. The numbers are checked on Robertson's kinetics against the reference
 //! solution of the IVP test set (Mazzia and Magherini, problem ROBER) at t = 1e11 s.
 
-mod common;
+use crate::common;
 
 use common::{compile_source, emtm};
 use std::path::PathBuf;

@@ -6,7 +6,7 @@
 //! closed forms are exact, so the tolerance only has to cover the integrator's global error,
 //! about a hundred times its local tolerance over these runs.
 
-mod common;
+use crate::common;
 
 use common::{config, model, system_with_form, y_index};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};

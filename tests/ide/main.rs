@@ -2,8 +2,7 @@
 //! and completion lists, at the places `tests/ide/probes.txt` names, against
 //! `tests/ide/probes.golden` (`EMTM_UPDATE_GOLDEN=1` rewrites it).
 
-#[path = "../common/mod.rs"]
-mod common;
+use crate::common;
 
 use std::fmt::Write as _;
 use std::path::Path;

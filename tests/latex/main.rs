@@ -3,8 +3,7 @@
 //! the expression DAG, LaTeX that is structurally valid for every example, and — where
 //! `pdflatex` is installed — LaTeX that compiles.
 
-#[path = "../common/mod.rs"]
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
