@@ -214,3 +214,22 @@ fn warn_actions_are_printed_like_log_actions() {
     assert_eq!(format_source(&formatted).expect("formats again"), formatted);
     assert_eq!(tree(source), tree(&formatted));
 }
+
+/// Inputs the fuzzer (`fuzz/`, target `fmt_roundtrip`) found formatting differently on a
+/// second run, shrunk: each formats, to a text that keeps the tree and formats to itself.
+const FMT_FUZZ_FINDINGS: &[&str] = &[
+    // Two carriage returns ending a line comment: the first run kept one, which the second
+    // read as part of a CRLF line break.
+    "// a\r\r",
+    "model M { let x = 1; // a\r\r\n}\r\r\n",
+];
+
+#[test]
+fn fuzz_findings_format_idempotently() {
+    for source in FMT_FUZZ_FINDINGS {
+        let once = format_source(source).unwrap_or_else(|e| panic!("{source:?}: {e:?}"));
+        let twice = format_source(&once).unwrap_or_else(|e| panic!("{once:?}: {e:?}"));
+        assert_eq!(once, twice, "{source:?}: not idempotent");
+        assert_eq!(tree(source), tree(&once), "{source:?}: tree changed");
+    }
+}

@@ -38,12 +38,14 @@ pub fn scan(source: &str) -> Vec<Comment> {
                 while i < bytes.len() && bytes[i] != b'\n' {
                     i += 1;
                 }
-                // A `\r` before the newline belongs to the line break, not the comment.
-                let end = if i > start && bytes[i - 1] == b'\r' {
-                    i - 1
-                } else {
-                    i
-                };
+                // Carriage returns before the newline belong to the line break, not the
+                // comment: the formatter ends lines with `\n` alone, so a `\r` it kept would
+                // become part of the next run's line break (`// a\r\r` would format to
+                // `// a\r\n`, and that to `// a\n`).
+                let mut end = i;
+                while end > start && bytes[end - 1] == b'\r' {
+                    end -= 1;
+                }
                 comments.push(Comment { start, end });
             }
             b'/' if bytes.get(i + 1) == Some(&b'*') => {
@@ -88,5 +90,6 @@ mod tests {
     fn unterminated_comments_end_with_the_text() {
         assert_eq!(texts("x /* open"), ["/* open"]);
         assert_eq!(texts("x // a\r\n"), ["// a"]);
+        assert_eq!(texts("x // a\r\r\n// b\r\r"), ["// a", "// b"]);
     }
 }
