@@ -527,34 +527,6 @@ fn memory_stays_bounded_over_thousands_of_edits() {
     client.shut_down();
 }
 
-/// Every keyword of the pest grammar (the `keyword` rule and the `kw_*` / word `op_*` tokens).
-fn grammar_keywords() -> Vec<String> {
-    let grammar = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/compiler/src/syntax/grammar.pest"
-    ))
-    .expect("grammar");
-    let mut words = Vec::new();
-    for line in grammar.lines() {
-        let line = line.trim_start();
-        let rule = line.split_whitespace().next().unwrap_or("");
-        let keyword_rule = rule.starts_with("kw_") || matches!(rule, "op_or" | "op_and" | "op_not");
-        if keyword_rule || line.starts_with("( \"") || line.starts_with("| \"") {
-            for (i, part) in line.split('"').enumerate() {
-                if i % 2 == 1
-                    && part.chars().all(|c| c.is_ascii_alphabetic() || c == '_')
-                    && !part.is_empty()
-                {
-                    words.push(part.to_owned());
-                }
-            }
-        }
-    }
-    words.sort();
-    words.dedup();
-    words
-}
-
 #[test]
 fn the_editor_files_parse_and_highlight_every_keyword() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/editors/vscode");
@@ -584,14 +556,15 @@ fn the_editor_files_parse_and_highlight_every_keyword() {
                 .collect::<Vec<_>>()
         })
         .collect();
-    let keywords = grammar_keywords();
-    assert!(
-        keywords.len() > 40,
-        "only {keywords:?} found in the grammar"
-    );
-    let missing: Vec<&String> = keywords
+    // The compiler's table of keywords, which its own tests check against `grammar.pest`.
+    let keywords: Vec<&str> = emtm_compiler::lexicon::KEYWORDS
         .iter()
-        .filter(|k| !highlighted.contains(k))
+        .map(|k| k.word)
+        .collect();
+    assert!(keywords.len() > 40, "only {keywords:?} in the lexicon");
+    let missing: Vec<&&str> = keywords
+        .iter()
+        .filter(|k| !highlighted.iter().any(|h| h == **k))
         .collect();
     assert!(missing.is_empty(), "not highlighted: {missing:?}");
 }

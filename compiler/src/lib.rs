@@ -14,6 +14,7 @@ pub mod compiled;
 pub mod diag;
 pub mod format;
 pub mod ide;
+pub mod lexicon;
 pub mod lower;
 pub mod pipeline;
 pub mod resolve;

@@ -125,6 +125,7 @@ fn completion_kind(kind: CompletionKind) -> CompletionItemKind {
     match kind {
         CompletionKind::Unit => CompletionItemKind::UNIT,
         CompletionKind::Function => CompletionItemKind::FUNCTION,
+        CompletionKind::Constant => CompletionItemKind::CONSTANT,
         CompletionKind::Keyword => CompletionItemKind::KEYWORD,
         CompletionKind::Symbol(kind) => match kind {
             symbols::SymbolKind::Model | symbols::SymbolKind::Component => {

@@ -5,6 +5,7 @@
 use super::analysis::{Analysis, SymbolRef};
 use super::names::{in_comment_or_string, is_ident_char, name_at};
 use super::symbols::SymbolKind;
+use crate::lexicon::{self, Role};
 use crate::units::{CATALOGUE, COMMON_PREFIXED};
 
 /// What a candidate is.
@@ -13,6 +14,7 @@ pub enum CompletionKind {
     Symbol(SymbolKind),
     Unit,
     Function,
+    Constant,
     Keyword,
 }
 
@@ -25,69 +27,6 @@ pub struct Completion {
     /// Text to insert instead of the label (`k = ` for a component parameter).
     pub insert: Option<String>,
 }
-
-/// The built-in functions with their signatures.
-pub const BUILTINS: &[(&str, &str)] = &[
-    ("sin", "sin(x)"),
-    ("cos", "cos(x)"),
-    ("tan", "tan(x)"),
-    ("asin", "asin(x)"),
-    ("acos", "acos(x)"),
-    ("atan", "atan(x)"),
-    ("atan2", "atan2(y, x)"),
-    ("sinh", "sinh(x)"),
-    ("cosh", "cosh(x)"),
-    ("tanh", "tanh(x)"),
-    ("exp", "exp(x)"),
-    ("log", "log(x)"),
-    ("sqrt", "sqrt(x)"),
-    ("cbrt", "cbrt(x)"),
-    ("abs", "abs(x)"),
-    ("sign", "sign(x)"),
-    ("min", "min(a, b)"),
-    ("max", "max(a, b)"),
-    ("pos", "pos(body.marker): position in the world frame"),
-    ("vel", "vel(body.marker): velocity in the world frame"),
-    (
-        "length",
-        "length(element): distance between a spring's or actuator's ends",
-    ),
-    ("rate", "rate(element): how fast that distance changes"),
-    (
-        "der",
-        "der(q): time derivative of a joint coordinate or state",
-    ),
-    ("dot", "dot(a, b)"),
-    ("cross", "cross(a, b)"),
-    ("norm", "norm(v)"),
-    ("diag", "diag(a, b, c): diagonal inertia tensor"),
-    ("rot", "rot(axis, angle, v)"),
-];
-
-const ITEM_KEYWORDS: &[&str] = &[
-    "param",
-    "let",
-    "state",
-    "der",
-    "output",
-    "gravity",
-    "world",
-    "body",
-    "joint",
-    "point_mass",
-    "spring",
-    "actuator",
-    "drive",
-    "table",
-    "instance",
-    "simulation",
-    "discrete",
-    "timeline",
-    "node",
-    "flow",
-];
-const TOP_KEYWORDS: &[&str] = &["model", "component", "enum", "use"];
-const EXPRESSION_KEYWORDS: &[&str] = &["time", "true", "false", "if", "match", "not"];
 
 /// The candidates at byte `offset` of the root file.
 pub fn completions(analysis: &Analysis, offset: usize) -> Vec<Completion> {
@@ -123,12 +62,12 @@ pub fn completions(analysis: &Analysis, offset: usize) -> Vec<Completion> {
             Some("instance") if words.len() == 2 => return components(analysis),
             Some("discrete") if words.len() == 2 => return enums(analysis),
             Some("joint") if words.len() == 2 => {
-                return keywords(&["revolute", "prismatic", "fixed"]);
+                return keywords(lexicon::JOINT_KINDS.iter().copied());
             }
             Some("param" | "let" | "state" | "output") => return unit_candidates(prefix),
             Some("component") => {
                 let mut list = unit_candidates(prefix);
-                list.extend(keywords(&["point", "body", "joint", "node", "table"]));
+                list.extend(keywords(lexicon::COMPONENT_PARAM_KINDS.iter().copied()));
                 return list;
             }
             _ => {}
@@ -145,9 +84,9 @@ pub fn completions(analysis: &Analysis, offset: usize) -> Vec<Completion> {
     }
     if trimmed.is_empty() || trimmed.ends_with([';', '{', '}']) {
         let mut list = if container.is_some() {
-            keywords(ITEM_KEYWORDS)
+            keywords(lexicon::keywords(Role::Item))
         } else {
-            keywords(TOP_KEYWORDS)
+            keywords(lexicon::keywords(Role::TopItem))
         };
         if container.is_some() {
             list.extend(scope(analysis, container));
@@ -162,21 +101,27 @@ pub fn completions(analysis: &Analysis, offset: usize) -> Vec<Completion> {
             }
         }
     }
-    list.extend(BUILTINS.iter().map(|(name, signature)| Completion {
-        label: (*name).to_owned(),
+    list.extend(lexicon::FUNCTIONS.iter().map(|f| Completion {
+        label: f.name.to_owned(),
         kind: CompletionKind::Function,
-        detail: Some((*signature).to_owned()),
+        detail: Some(f.signature.to_owned()),
         insert: None,
     }));
-    list.extend(keywords(EXPRESSION_KEYWORDS));
+    list.extend(lexicon::CONSTANTS.iter().map(|(name, meaning)| Completion {
+        label: (*name).to_owned(),
+        kind: CompletionKind::Constant,
+        detail: Some((*meaning).to_owned()),
+        insert: None,
+    }));
+    list.extend(keywords(lexicon::keywords(Role::Expression)));
     list
 }
 
-fn keywords(words: &[&str]) -> Vec<Completion> {
+fn keywords<'w>(words: impl IntoIterator<Item = &'w str>) -> Vec<Completion> {
     words
-        .iter()
+        .into_iter()
         .map(|w| Completion {
-            label: (*w).to_owned(),
+            label: w.to_owned(),
             kind: CompletionKind::Keyword,
             detail: None,
             insert: None,
@@ -228,7 +173,7 @@ fn members(analysis: &Analysis, container: Option<usize>, dot: usize) -> Vec<Com
     let mut list: Vec<Completion> = refs.into_iter().map(|r| candidate(analysis, r)).collect();
     // `expr.x` picks a vector component.
     if list.is_empty() || names.get(at.index).is_some_and(|_| false) {
-        list.extend(keywords(&["x", "y", "z"]));
+        list.extend(keywords(["x", "y", "z"]));
     }
     list
 }
@@ -305,7 +250,7 @@ fn components(analysis: &Analysis) -> Vec<Completion> {
 
 fn enums(analysis: &Analysis) -> Vec<Completion> {
     let mut list = top_level(analysis, SymbolKind::Enum);
-    list.extend(keywords(&["int", "bool"]));
+    list.extend(keywords(lexicon::DISCRETE_TYPES.iter().copied()));
     list
 }
 

@@ -34,12 +34,6 @@ const TRANSCENDENTAL: &[(&str, Func1)] = &[
     ("log", Func1::Log),
 ];
 
-pub(crate) const BUILTIN_NAMES: &[&str] = &[
-    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "exp", "log",
-    "sqrt", "cbrt", "abs", "sign", "min", "max", "pos", "vel", "length", "rate", "der", "dot",
-    "cross", "norm", "diag", "rot",
-];
-
 impl<'a> Lowerer<'a> {
     pub(super) fn call(
         &mut self,
@@ -408,7 +402,9 @@ impl<'a> Lowerer<'a> {
             _ => (false, None),
         };
         if !is_table {
-            let mut candidates: Vec<String> = BUILTIN_NAMES.iter().map(|s| s.to_string()).collect();
+            let mut candidates: Vec<String> = crate::lexicon::function_names()
+                .map(str::to_owned)
+                .collect();
             let mut names: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
             names.sort_unstable();
             candidates.extend(names);

@@ -121,7 +121,7 @@ impl<'a> Flat<'a> {
                 // could never be used.
                 Some(name)
                     if matches!(item, ast::Item::Table(_))
-                        && crate::lower::builtins::BUILTIN_NAMES.contains(&name.name.as_str()) =>
+                        && crate::lexicon::is_function(&name.name) =>
                 {
                     diags.push(
                         Diagnostic::error(
@@ -280,7 +280,7 @@ impl<'a> Flat<'a> {
             }
             // As for a declared table: a call `abs(x)` always means the built-in function.
             if matches!(param.kind, ast::ComponentParamKind::Table { .. })
-                && crate::lower::builtins::BUILTIN_NAMES.contains(&param.name.name.as_str())
+                && crate::lexicon::is_function(&param.name.name)
             {
                 diags.push(
                     Diagnostic::error(
@@ -347,7 +347,7 @@ impl<'a> Flat<'a> {
 }
 
 pub fn is_reserved(name: &str) -> bool {
-    matches!(name, "world" | "time" | "pi")
+    crate::lexicon::is_reserved_name(name)
 }
 
 /// The name an item introduces, if any.

@@ -12,69 +12,7 @@ use pest::error::{Error, ErrorVariant, InputLocation};
 use super::brackets;
 use super::parse::Rule;
 use crate::diag::{Diagnostic, FileId, Span};
-
-/// Every keyword of the language, as `grammar.pest` lists them in its `keyword` rule.
-pub(super) const KEYWORDS: &[&str] = &[
-    "model",
-    "component",
-    "use",
-    "param",
-    "let",
-    "state",
-    "der",
-    "gravity",
-    "world",
-    "body",
-    "marker",
-    "joint",
-    "revolute",
-    "prismatic",
-    "fixed",
-    "point_mass",
-    "on",
-    "spring",
-    "actuator",
-    "drive",
-    "table",
-    "linear",
-    "cubic",
-    "output",
-    "instance",
-    "simulation",
-    "sampling",
-    "if",
-    "then",
-    "else",
-    "and",
-    "or",
-    "not",
-    "time",
-    "point",
-];
-
-/// The keywords that start an item inside a `model` or `component`.
-const ITEM_KEYWORDS: &[&str] = &[
-    "param",
-    "let",
-    "state",
-    "der",
-    "gravity",
-    "world",
-    "body",
-    "marker",
-    "joint",
-    "point_mass",
-    "spring",
-    "actuator",
-    "drive",
-    "table",
-    "output",
-    "instance",
-    "simulation",
-    "sampling",
-    "node",
-    "flow",
-];
+use crate::lexicon::{self, Role};
 
 /// The byte offset pest stopped at.
 pub(super) fn offset(error: &Error<Rule>) -> usize {
@@ -162,7 +100,7 @@ pub(super) fn from_pest_at(
     let word = rest.get(..found.len).unwrap_or_default();
     if found_keyword {
         diagnostic = diagnostic.help("choose another name; `spec/syntax.md` lists the keywords");
-    } else if ITEM_KEYWORDS.contains(&word) && expected.contains(&"`model`") {
+    } else if lexicon::has_role(word, Role::Item) && expected.contains(&"`model`") {
         diagnostic = diagnostic.help(format!(
             "`{word}` declares an item, which belongs inside a `model` or `component` block"
         ));
@@ -438,7 +376,7 @@ impl Found {
         if is_word_char(first) {
             let len = rest.find(|c: char| !is_word_char(c)).unwrap_or(rest.len());
             let word = rest.get(..len).unwrap_or_default();
-            let is_keyword = KEYWORDS.contains(&word);
+            let is_keyword = lexicon::is_reserved(word);
             return Found {
                 description: if is_keyword {
                     format!("`{word}`")

@@ -8,7 +8,6 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-use super::errors::KEYWORDS;
 use super::print::{self, Spans};
 use super::{parse, parse_expression};
 use crate::ast::{self, ExprKind};
@@ -243,7 +242,8 @@ fn unit_exponents_must_fit_in_i32() {
 
 #[test]
 fn every_keyword_is_reserved_but_may_begin_a_name() {
-    for keyword in KEYWORDS {
+    let reserved = crate::lexicon::KEYWORDS.iter().filter(|k| k.reserved);
+    for keyword in reserved.map(|k| k.word) {
         let diagnostic = only_error(&format!("model M {{ param {keyword} = 1; }}"));
         assert_eq!(diagnostic.message, "expected a name", "{keyword}");
         let file = parse_clean(&format!(
