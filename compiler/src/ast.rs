@@ -28,7 +28,13 @@ impl Path {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct File {
+    /// Every item that parsed, in order, also those after a syntax error.
     pub items: Vec<TopItem>,
+    /// The text skipped after each syntax error of the grammar, in order: an item that did
+    /// not parse, from its start to where parsing resumed. Empty when the file parsed. Later
+    /// stages run only on files without any, since a skipped item may declare what the
+    /// others use.
+    pub skipped: Vec<Span>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -37,6 +43,18 @@ pub enum TopItem {
     Component(Component),
     Model(Model),
     Enum(EnumDecl),
+}
+
+impl TopItem {
+    /// From its keyword to its final `}` or `;`.
+    pub fn span(&self) -> Span {
+        match self {
+            TopItem::Use(x) => x.span,
+            TopItem::Component(x) => x.span,
+            TopItem::Model(x) => x.span,
+            TopItem::Enum(x) => x.span,
+        }
+    }
 }
 
 /// `enum Valve { lock, extend, retract }` — the values of a discrete variable.
@@ -131,6 +149,35 @@ pub enum Item {
     Sampling(Sampling),
     Node(Node),
     Flow(Flow),
+}
+
+impl Item {
+    /// From its keyword to its final `}` or `;`.
+    pub fn span(&self) -> Span {
+        match self {
+            Item::Param(x) => x.span,
+            Item::Let(x) => x.span,
+            Item::State(x) => x.span,
+            Item::Der(x) => x.span,
+            Item::Gravity(x) => x.span,
+            Item::World(x) => x.span,
+            Item::Body(x) => x.span,
+            Item::Joint(x) => x.span,
+            Item::PointMass(x) => x.span,
+            Item::Spring(x) => x.span,
+            Item::Actuator(x) => x.span,
+            Item::Drive(x) => x.span,
+            Item::Table(x) => x.span,
+            Item::Output(x) => x.span,
+            Item::Instance(x) => x.span,
+            Item::Simulation(x) => x.span,
+            Item::Discrete(x) => x.span,
+            Item::Timeline(x) => x.span,
+            Item::Sampling(x) => x.span,
+            Item::Node(x) => x.span,
+            Item::Flow(x) => x.span,
+        }
+    }
 }
 
 /// `node supply { volume = 2 L; bulk_modulus = 1.4 GPa; init = 1 bar; }` (a compressible oil

@@ -237,6 +237,11 @@ pub fn compile(
     let start = Instant::now();
     let files = Files::load(sources, root, loader, diags);
     timings.parse = start.elapsed().as_secs_f64();
+    // An item skipped at a syntax error may declare what the others use: checking them would
+    // report its names as unknown. The syntax errors, all of them, are the report.
+    if files.has_syntax_errors() {
+        return None;
+    }
 
     let start = Instant::now();
     let components = files.components(sources, diags);

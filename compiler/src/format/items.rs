@@ -22,7 +22,7 @@ enum Line<'a> {
 impl Line<'_> {
     fn span(&self) -> Span {
         match self {
-            Line::Item(item) => item_span(item),
+            Line::Item(item) => item.span(),
             Line::Property(property) => property.span,
             Line::Marker(marker) => marker.span,
             Line::Event(event) => event.span,
@@ -32,47 +32,12 @@ impl Line<'_> {
     }
 }
 
-fn item_span(item: &ast::Item) -> Span {
-    match item {
-        ast::Item::Param(x) => x.span,
-        ast::Item::Let(x) => x.span,
-        ast::Item::State(x) => x.span,
-        ast::Item::Der(x) => x.span,
-        ast::Item::Gravity(x) => x.span,
-        ast::Item::World(x) => x.span,
-        ast::Item::Body(x) => x.span,
-        ast::Item::Joint(x) => x.span,
-        ast::Item::PointMass(x) => x.span,
-        ast::Item::Spring(x) => x.span,
-        ast::Item::Actuator(x) => x.span,
-        ast::Item::Drive(x) => x.span,
-        ast::Item::Table(x) => x.span,
-        ast::Item::Output(x) => x.span,
-        ast::Item::Instance(x) => x.span,
-        ast::Item::Simulation(x) => x.span,
-        ast::Item::Discrete(x) => x.span,
-        ast::Item::Timeline(x) => x.span,
-        ast::Item::Sampling(x) => x.span,
-        ast::Item::Node(x) => x.span,
-        ast::Item::Flow(x) => x.span,
-    }
-}
-
-fn top_item_span(item: &ast::TopItem) -> Span {
-    match item {
-        ast::TopItem::Use(x) => x.span,
-        ast::TopItem::Component(x) => x.span,
-        ast::TopItem::Model(x) => x.span,
-        ast::TopItem::Enum(x) => x.span,
-    }
-}
-
 impl Writer<'_> {
     pub(super) fn file(&mut self, file: &ast::File) {
         self.open_block();
         let mut previous: Option<&ast::TopItem> = None;
         for item in &file.items {
-            let span = top_item_span(item);
+            let span = item.span();
             let start = span.start as usize;
             // Top-level items other than consecutive `use`s are separated by a blank line.
             let both_uses = matches!(

@@ -95,6 +95,11 @@ impl Files {
         files
     }
 
+    /// Whether a file skipped text at a syntax error.
+    pub fn has_syntax_errors(&self) -> bool {
+        self.parsed.iter().any(|(_, file)| !file.skipped.is_empty())
+    }
+
     pub fn root(&self) -> &ast::File {
         &self.parsed[0].1
     }

@@ -75,11 +75,16 @@ pub(super) fn from_pest_at(
     };
     let mut diagnostic = Diagnostic::error("syntax-error", message).primary(found_span, label);
 
-    if found.is_end
+    // At the end of the file, or at a top-level item inside a block, a bracket before is
+    // still open.
+    let word = rest.get(..found.len).unwrap_or_default();
+    let unclosed_before = found.is_end || (found.is_word && lexicon::has_role(word, Role::TopItem));
+    if unclosed_before
         && expected
             .iter()
             .any(|text| matches!(*text, "`}`" | "`)`" | "`]`"))
-        && let Some((open_offset, open_char)) = brackets::innermost_unclosed(source)
+        && let Some((open_offset, open_char)) =
+            brackets::innermost_unclosed(source.get(..offset).unwrap_or(source))
     {
         diagnostic = diagnostic.secondary(
             Span::new(file, open_offset, open_offset + 1),
@@ -97,7 +102,6 @@ pub(super) fn from_pest_at(
         diagnostic = diagnostic.secondary(Span::new(file, start, end), "expected `;` after this");
     }
     let expects_operator = expected.contains(&OPERATOR);
-    let word = rest.get(..found.len).unwrap_or_default();
     if found_keyword {
         diagnostic = diagnostic.help("choose another name; `spec/syntax.md` lists the keywords");
     } else if lexicon::has_role(word, Role::Item) && expected.contains(&"`model`") {

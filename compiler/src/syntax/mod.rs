@@ -1,15 +1,17 @@
 //! Parsing: `grammar.pest` and its conversion into the owned [`crate::ast`].
 //!
-//! [`parse`] never fails and never panics: it always returns a [`ast::File`] (empty or partial
-//! when the text has a syntax error) together with the diagnostics found. pest stops at the
-//! first syntax error, so there is at most one `syntax-error` from the grammar; problems found
-//! while building the tree (a number that overflows, chained comparisons) are reported
-//! alongside. pest's types stay inside this module.
+//! [`parse`] never fails and never panics: it always returns a [`ast::File`] together with the
+//! diagnostics found. A syntax error costs the item it is in and nothing else: the item is
+//! skipped to a synchronisation point (the end of its statement, its closing `}`, or the
+//! next line that starts an item) and parsing goes on, so one file gives the tree of every
+//! item that parsed and every syntax error, each with its own span ([`ast::File::skipped`]
+//! lists what was skipped). Problems found while building the tree (a number that overflows,
+//! chained comparisons) are reported alongside. pest's types stay inside this module.
 //!
-//! The module is split by job: `parse` drives pest and recovers a partial file, `build` turns
-//! items into the AST, `expr` does expressions and units, `errors` turns pest errors into
-//! readable diagnostics, `brackets` pre-checks nesting, and [`print`](mod@print) writes the AST as text
-//! for golden tests.
+//! The module is split by job: `parse` drives pest piece by piece, `recover` finds where to
+//! resume after an error, `build` turns items into the AST, `expr` does expressions and
+//! units, `errors` turns pest errors into readable diagnostics, `brackets` pre-checks
+//! nesting, and [`print`](mod@print) writes the AST as text for golden tests.
 
 mod brackets;
 mod build;
@@ -17,9 +19,12 @@ mod errors;
 mod expr;
 mod parse;
 pub mod print;
+mod recover;
 
 #[cfg(test)]
 mod pieces_tests;
+#[cfg(test)]
+mod recovery_tests;
 #[cfg(test)]
 mod tests;
 

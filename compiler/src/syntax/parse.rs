@@ -5,11 +5,14 @@
 //! rule it matches until a parse ends, about a hundred times the text for expressions; pieces
 //! bound that by the largest item instead of the file (a 48 MB model needed 10 GB in one
 //! allocation as a single parse). Every piece starts where the last ended and the pieces'
-//! rules together accept exactly what the `file` rule does, so the tree and the diagnostics
-//! are those of a whole-file parse.
+//! rules together accept exactly what the `file` rule does, so on a valid file the tree and
+//! the diagnostics are those of a whole-file parse, and the first syntax error is the one a
+//! whole-file parse reports.
 //!
-//! Parsing stops at the first syntax error. The top-level items before it are returned, so
-//! that tools still see the part of the file before the mistake.
+//! Parsing never stops: a piece that fails is reported, skipped up to the synchronisation
+//! point [`recover`](super::recover) finds, and parsing goes on from there. The tree holds
+//! every item that parsed and the diagnostics every syntax error, each reported where pest
+//! met it.
 
 use pest::Parser;
 use pest::iterators::Pair;
@@ -18,6 +21,7 @@ use pest_derive::Parser;
 use super::brackets;
 use super::build::Builder;
 use super::errors;
+use super::recover::{self, Context, Resume};
 use crate::ast;
 use crate::diag::{Diagnostic, FileId, Span};
 
@@ -30,8 +34,12 @@ pub(super) struct EmtmParser;
 pub(super) const MAX_BRACKET_NESTING: usize = 64;
 
 pub(super) fn parse_file(file: FileId, source: &str) -> (ast::File, Vec<Diagnostic>) {
-    let empty = ast::File { items: Vec::new() };
     if let Some(diagnostic) = nesting_diagnostic(file, source) {
+        let whole = Span::new(file, 0, source.len());
+        let empty = ast::File {
+            items: Vec::new(),
+            skipped: vec![whole],
+        };
         return (empty, vec![diagnostic]);
     }
     let mut pieces = Pieces {
@@ -39,27 +47,14 @@ pub(super) fn parse_file(file: FileId, source: &str) -> (ast::File, Vec<Diagnost
         offset: 0,
         builder: Builder::new(file, 0),
         items: Vec::new(),
+        skipped: Vec::new(),
     };
-    match pieces.parse() {
-        Ok(()) => (
-            ast::File {
-                items: pieces.items,
-            },
-            pieces.builder.finish(),
-        ),
-        Err(error) => {
-            let (base, error) = *error;
-            let syntax_error = errors::from_pest_at(file, source, base, &error);
-            let mut diagnostics = pieces.builder.finish();
-            diagnostics.push(syntax_error);
-            (
-                ast::File {
-                    items: pieces.items,
-                },
-                diagnostics,
-            )
-        }
-    }
+    pieces.parse();
+    let file = ast::File {
+        items: pieces.items,
+        skipped: pieces.skipped,
+    };
+    (file, pieces.builder.finish())
 }
 
 /// A pest error and the offset of the text it is about (boxed: pest's error is large).
@@ -73,14 +68,14 @@ struct Pieces<'s> {
     builder: Builder,
     /// The top-level items complete so far.
     items: Vec<ast::TopItem>,
+    /// The text skipped after each syntax error.
+    skipped: Vec<Span>,
 }
 
 impl<'s> Pieces<'s> {
-    /// Parse up to the end or the first error. On an error, `items` and the builder's
-    /// diagnostics hold the top-level items before the one with the error.
-    fn parse(&mut self) -> Result<(), PieceError> {
+    /// Parse up to the end, past every syntax error.
+    fn parse(&mut self) {
         loop {
-            let kept = self.builder.diagnostics.len();
             let start = skip_trivia(self.source, self.offset);
             let rest = &self.source[start..];
             let item = if starts_with_word(rest, "model") {
@@ -88,30 +83,61 @@ impl<'s> Pieces<'s> {
             } else if starts_with_word(rest, "component") {
                 self.component()
             } else {
-                let entry = self.piece(Rule::top_entry)?;
-                let end = self.builder.base() + entry.as_span().end();
-                let Some(item) = only_child(entry).filter(|c| c.as_rule() != Rule::EOI) else {
-                    return Ok(());
-                };
-                self.offset = end;
-                Ok(self.builder.top_item(item))
+                match self.piece(Rule::top_entry) {
+                    Ok(entry) => {
+                        let end = self.builder.base() + entry.as_span().end();
+                        let Some(item) = only_child(entry).filter(|c| c.as_rule() != Rule::EOI)
+                        else {
+                            return;
+                        };
+                        self.offset = end;
+                        Ok(self.builder.top_item(item))
+                    }
+                    Err(error) => Err(error),
+                }
             };
             match item {
                 Ok(item) => self.items.extend(item),
                 Err(error) => {
-                    self.builder.diagnostics.truncate(kept);
-                    return Err(error);
+                    self.recover(start, &error, Context::Top);
                 }
             }
         }
+    }
+
+    /// Report a failed piece that starts at `start` and go on at the synchronisation point.
+    fn recover(
+        &mut self,
+        start: usize,
+        error: &(usize, pest::error::Error<Rule>),
+        context: Context,
+    ) -> Resume {
+        let (base, error) = error;
+        let at = base + errors::offset(error);
+        let diagnostic = errors::from_pest_at(self.builder.file, self.source, *base, error);
+        self.builder.diagnostics.push(diagnostic);
+        let mut resume = recover::resume(self.source, start, at, context);
+        // Every failed piece is skipped with at least its first character, so that parsing
+        // always moves on.
+        if resume.offset <= start && !resume.ends_block {
+            let step = self.source[start..]
+                .chars()
+                .next()
+                .map_or(0, char::len_utf8);
+            resume.offset = (start + step).min(self.source.len());
+        }
+        let end = resume.offset.max(start);
+        self.skipped.push(Span::new(self.builder.file, start, end));
+        self.offset = end;
+        resume
     }
 
     fn model(&mut self) -> Result<Option<ast::TopItem>, PieceError> {
         let head = self.piece(Rule::model_head)?;
         let (start, name) = self.builder.model_head(head.clone());
         self.offset = self.builder.base() + head.as_span().end();
-        let items = self.block(true)?;
-        let span = Span::new(self.builder.file, start, self.offset);
+        let (items, end) = self.block(true);
+        let span = Span::new(self.builder.file, start, end);
         Ok(Some(ast::TopItem::Model(ast::Model { name, items, span })))
     }
 
@@ -119,8 +145,8 @@ impl<'s> Pieces<'s> {
         let head = self.piece(Rule::component_head)?;
         let (start, name, params) = self.builder.component_head(head.clone());
         self.offset = self.builder.base() + head.as_span().end();
-        let items = self.block(params.is_some())?;
-        let span = Span::new(self.builder.file, start, self.offset);
+        let (items, end) = self.block(params.is_some());
+        let span = Span::new(self.builder.file, start, end);
         Ok(params.map(|params| {
             ast::TopItem::Component(ast::Component {
                 name,
@@ -131,19 +157,36 @@ impl<'s> Pieces<'s> {
         }))
     }
 
-    /// The items of a block up to and including its `}`; built only if `build`.
-    fn block(&mut self, build: bool) -> Result<Vec<ast::Item>, PieceError> {
+    /// The items of a block up to and including its `}`, built only if `build`, and where the
+    /// block ends: after its `}`, or after its last text when the `}` is missing.
+    fn block(&mut self, build: bool) -> (Vec<ast::Item>, usize) {
         let mut items = Vec::new();
         loop {
-            let entry = self.piece(Rule::block_entry)?;
-            self.offset = self.builder.base() + entry.as_span().end();
-            match only_child(entry) {
-                Some(child) if child.as_rule() == Rule::item => {
-                    if build {
-                        items.extend(self.builder.block_item(child));
+            let start = skip_trivia(self.source, self.offset);
+            match self.piece(Rule::block_entry) {
+                Ok(entry) => {
+                    self.offset = self.builder.base() + entry.as_span().end();
+                    match only_child(entry) {
+                        Some(child) if child.as_rule() == Rule::item => {
+                            if build {
+                                items.extend(self.builder.block_item(child));
+                            }
+                        }
+                        _ => return (items, self.offset),
                     }
                 }
-                _ => return Ok(items),
+                Err(error) => {
+                    if self.recover(start, &error, Context::Block).ends_block {
+                        // A block left open runs to the end of the text, where an editor's
+                        // cursor may be inside it, or up to the next top-level item.
+                        let end = if self.offset == self.source.len() {
+                            self.offset
+                        } else {
+                            self.source[..self.offset].trim_end().len()
+                        };
+                        return (items, end);
+                    }
+                }
             }
         }
     }

@@ -1,6 +1,7 @@
-//! The piecewise parse against the whole-file parse it replaces: the same tree and the same
-//! diagnostics, on every model file of the repository and on thousands of broken variants of
-//! them (truncations and seeded byte edits).
+//! The piecewise parse against a whole-file parse: the same tree and the same diagnostics on
+//! every model file of the repository, and on thousands of broken variants of them
+//! (truncations and seeded byte edits) the same first syntax error, with the same items and
+//! diagnostics in front of it; the piecewise parse then goes on past the error.
 //!
 //! The reference is the former implementation, kept here: one pest parse of the `file` rule;
 //! on an error, the top-level items ending before it re-parsed one at a time.
@@ -19,7 +20,12 @@ const FILE: FileId = FileId(3);
 
 fn whole_file(source: &str) -> (ast::File, Vec<Diagnostic>) {
     if let Some(diagnostic) = super::parse::nesting_diagnostic(FILE, source) {
-        return (ast::File { items: Vec::new() }, vec![diagnostic]);
+        let whole = crate::diag::Span::new(FILE, 0, source.len());
+        let file = ast::File {
+            items: Vec::new(),
+            skipped: vec![whole],
+        };
+        return (file, vec![diagnostic]);
     }
     match EmtmParser::parse(Rule::file, source) {
         Ok(mut pairs) => {
@@ -28,7 +34,11 @@ fn whole_file(source: &str) -> (ast::File, Vec<Diagnostic>) {
                 .next()
                 .map(|pair| builder.file(pair))
                 .unwrap_or_default();
-            (ast::File { items }, builder.finish())
+            let file = ast::File {
+                items,
+                skipped: Vec::new(),
+            };
+            (file, builder.finish())
         }
         Err(error) => {
             let syntax_error = errors::from_pest(FILE, source, &error);
@@ -56,12 +66,14 @@ fn whole_file(source: &str) -> (ast::File, Vec<Diagnostic>) {
                 offset = end;
             }
             diagnostics.push(syntax_error);
-            (ast::File { items }, diagnostics)
+            // What is skipped is the piecewise parse's business: only whether is compared.
+            let skipped = vec![crate::diag::Span::new(FILE, error_offset, error_offset)];
+            (ast::File { items, skipped }, diagnostics)
         }
     }
 }
 
-fn model_files() -> Vec<PathBuf> {
+pub(super) fn model_files() -> Vec<PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let mut files = Vec::new();
     let mut pending = vec![
@@ -90,9 +102,32 @@ fn model_files() -> Vec<PathBuf> {
 fn assert_same(source: &str, what: &str) {
     let expected = whole_file(source);
     let actual = super::parse(FILE, source);
+    let report = || {
+        format!(
+            "{what}: the piecewise parse differs\n--- source\n{source}\n--- whole file\n{expected:#?}\n--- pieces\n{actual:#?}"
+        )
+    };
+    if expected.0.skipped.is_empty() {
+        assert!(actual == expected, "{}", report());
+        return;
+    }
+    let (items, diagnostics) = (&actual.0.items, &actual.1);
+    assert!(!actual.0.skipped.is_empty(), "{}", report());
+    assert!(items.starts_with(&expected.0.items), "{}", report());
+    let Some((error, before)) = expected.1.split_last() else {
+        panic!("{}", report());
+    };
+    assert!(diagnostics.starts_with(before), "{}", report());
+    // The whole-file parse's error is the first syntax error the pieces report.
+    let first = diagnostics[before.len()..].iter().position(|d| d == error);
+    let Some(first) = first.map(|i| before.len() + i) else {
+        panic!("{}", report());
+    };
+    let at = |d: &Diagnostic| d.labels.iter().find(|l| l.primary).map(|l| l.span.start);
     assert!(
-        actual == expected,
-        "{what}: the piecewise parse differs\n--- source\n{source}\n--- whole file\n{expected:#?}\n--- pieces\n{actual:#?}"
+        diagnostics[..first].iter().all(|d| at(d) <= at(error)),
+        "{}",
+        report()
     );
 }
 

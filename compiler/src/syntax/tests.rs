@@ -352,19 +352,25 @@ fn trailing_trivia_is_not_part_of_a_span() {
 }
 
 #[test]
-fn items_before_a_syntax_error_are_returned() {
+fn items_around_a_syntax_error_are_returned() {
     let (file, diagnostics) = parse(
         FILE,
-        "use std.a;\nmodel Good { param a = 1; }\nmodel Bad { param b = ; }\n",
+        "use std.a;\nmodel Good { param a = 1; }\nmodel Bad { param b = ; param c = 2; }\n",
     );
     assert_eq!(diagnostics.len(), 1);
     assert_eq!(diagnostics[0].message, "expected an expression");
-    assert_eq!(file.items.len(), 2);
+    assert_eq!(file.items.len(), 3);
     let ast::TopItem::Model(good) = &file.items[1] else {
         panic!("expected the good model");
     };
     assert_eq!(good.name.name, "Good");
     assert_eq!(good.items.len(), 1);
+    // The model with the error keeps the item after it.
+    let ast::TopItem::Model(bad) = &file.items[2] else {
+        panic!("expected the model with the error");
+    };
+    assert_eq!(bad.items.len(), 1);
+    assert_eq!(file.skipped.len(), 1);
 }
 
 #[test]
