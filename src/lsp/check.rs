@@ -113,7 +113,7 @@ impl Converter<'_> {
         }
         let source = self.sources.get(file);
         let name = &source.name;
-        if let Some(module) = name.strip_prefix('<').and_then(|n| n.strip_suffix('>')) {
+        if let Some(module) = emtm_compiler::resolve::library_module(name) {
             let text = stdlib::source(module)?;
             return uri::from_path(&uri::library_file(module, text)?);
         }

@@ -64,8 +64,8 @@ fn location(analysis: &Analysis, root_uri: &Uri, target: SymbolRef) -> Option<Lo
     let file = &analysis.files[target.file];
     let uri = if target.file == 0 {
         root_uri.clone()
-    } else if file.is_library {
-        uri::from_path(&uri::library_file(&file.name, &file.source)?)?
+    } else if let Some(module) = &file.library {
+        uri::from_path(&uri::library_file(module, &file.source)?)?
     } else {
         uri::from_path(std::path::Path::new(&file.name))?
     };

@@ -1,30 +1,28 @@
-//! One file seen by an editor, with the files it imports: parsed tolerantly, its symbols
-//! collected, and names resolved to the declarations they mean.
+//! One file seen by an editor, with the files it imports: parsed (with recovery, so a file
+//! with syntax errors still has the items that parse), its symbols collected, and names
+//! resolved to the declarations they mean. Imports are followed by the compiler's own
+//! [`Files::load`], so the editor sees the files `emtm check` compiles, under the same names
+//! (`<std.mechanics>` for a library module).
 
-use super::recover::parse_tolerant;
 use super::symbols::{FileSymbols, Symbol, SymbolKind};
-use crate::ast;
-use crate::diag::FileId;
-use crate::resolve::{FileLoader, stdlib};
-
-/// At most this many files are followed through `use` (a guard against import cycles and
-/// very large trees; each file is read once anyway).
-const MAX_FILES: usize = 64;
+use crate::diag::{Diagnostics, SourceMap};
+use crate::resolve::{self, FileLoader, Files};
 
 /// One analysed file.
 #[derive(Debug)]
 pub struct AnalysedFile {
-    /// The name the file goes by: the path given for the root, the loader's name for an import,
-    /// `std.NAME` for a library module.
+    /// The name the file goes by: the path given for the root, the loader's name for an
+    /// import, `<std.NAME>` for a library module, as in the compiler's diagnostics.
     pub name: String,
-    /// Whether this is an embedded standard-library module.
-    pub is_library: bool,
+    /// The library module this file is (`std.mechanics`), if it is one.
+    pub library: Option<String>,
     pub source: String,
-    pub ast: ast::File,
+    pub ast: crate::ast::File,
     pub symbols: FileSymbols,
 }
 
-/// A root file and everything it imports; the root is `files[0]`.
+/// A root file and everything it imports; the root is `files[0]`, the others follow in the
+/// order they were found.
 #[derive(Debug)]
 pub struct Analysis {
     pub files: Vec<AnalysedFile>,
@@ -40,41 +38,27 @@ pub struct SymbolRef {
 impl Analysis {
     /// Analyse `source` (named `name`) and, through `loader`, the files it imports.
     pub fn new(name: &str, source: &str, loader: &dyn FileLoader) -> Analysis {
-        let mut files = vec![analyse(name, false, source.to_owned(), 0)];
-        let mut next = 0;
-        while next < files.len() && files.len() < MAX_FILES {
-            let imports: Vec<ast::UseTarget> = files[next]
-                .ast
-                .items
-                .iter()
-                .filter_map(|item| match item {
-                    ast::TopItem::Use(u) => Some(u.target.clone()),
-                    _ => None,
-                })
-                .collect();
-            let importer = files[next].name.clone();
-            for target in imports {
-                let loaded = match &target {
-                    ast::UseTarget::Library(path) => {
-                        let name = path.dotted();
-                        stdlib::source(&name).map(|text| (name, true, text.to_owned()))
-                    }
-                    ast::UseTarget::File { path, .. } => loader
-                        .load(&importer, path)
-                        .ok()
-                        .map(|(name, text)| (name, false, text)),
-                };
-                let Some((name, is_library, text)) = loaded else {
-                    continue;
-                };
-                if files.iter().any(|f| f.name == name) || files.len() >= MAX_FILES {
-                    continue;
+        let mut sources = SourceMap::default();
+        let root = sources.add(name, source);
+        // Problems with imports are the check's to report; here they only leave files out.
+        let mut parsed =
+            Files::load(&mut sources, root, loader, &mut Diagnostics::default()).parsed;
+        // By file id, so that `files[i]` is the file the spans tagged `FileId(i)` point into.
+        parsed.sort_by_key(|(id, _)| *id);
+        let files = parsed
+            .into_iter()
+            .map(|(id, ast)| {
+                let file = sources.get(id);
+                let symbols = FileSymbols::new(&ast, &file.text);
+                AnalysedFile {
+                    name: file.name.clone(),
+                    library: resolve::library_module(&file.name).map(str::to_owned),
+                    source: file.text.clone(),
+                    ast,
+                    symbols,
                 }
-                let id = files.len();
-                files.push(analyse(&name, is_library, text, id));
-            }
-            next += 1;
-        }
+            })
+            .collect();
         Analysis { files }
     }
 
@@ -97,10 +81,20 @@ impl Analysis {
     }
 
     /// The component an instance's component path names (`SpringDamper`,
-    /// `std.mechanics.SpringDamper`).
+    /// `std.mechanics.SpringDamper`): a qualified name in its library module, as the compiler
+    /// has it, else by its last segment in any file.
     pub fn component(&self, path: &str) -> Option<SymbolRef> {
-        let name = path.rsplit('.').next().unwrap_or(path);
-        self.top_level(name, &[SymbolKind::Component])
+        let (module, name) = path.rsplit_once('.').unwrap_or(("", path));
+        let in_module = self.files.iter().enumerate().find_map(|(file, f)| {
+            if f.library.as_deref() != Some(module) {
+                return None;
+            }
+            f.symbols
+                .children(None)
+                .find(|(_, s)| s.name == name && s.kind == SymbolKind::Component)
+                .map(|(symbol, _)| SymbolRef { file, symbol })
+        });
+        in_module.or_else(|| self.top_level(name, &[SymbolKind::Component]))
     }
 
     /// Every enum variant named `name`.
@@ -219,17 +213,5 @@ impl Analysis {
                 .find(|m| self.symbol(*m).name == *segment)?;
         }
         Some(current)
-    }
-}
-
-fn analyse(name: &str, is_library: bool, source: String, id: usize) -> AnalysedFile {
-    let ast = parse_tolerant(FileId(id as u32), &source);
-    let symbols = FileSymbols::new(&ast, &source);
-    AnalysedFile {
-        name: name.to_owned(),
-        is_library,
-        source,
-        ast,
-        symbols,
     }
 }

@@ -141,8 +141,8 @@ pub(super) fn symbol_hover(analysis: &Analysis, target: SymbolRef) -> String {
     {
         facts.push(format!("dimension: {}", unit.dim.describe()));
     }
-    if file.is_library {
-        facts.push(format!("from `{}`", file.name));
+    if let Some(module) = &file.library {
+        facts.push(format!("from `{module}`"));
     }
     text.push('\n');
     text.push_str(&facts.join(" · "));

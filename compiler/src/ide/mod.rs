@@ -1,7 +1,8 @@
 //! Language intelligence for editors: pure functions from source text to answers, used by
 //! `emtm lsp` and testable without a protocol.
 //!
-//! [`Analysis`] parses a file tolerantly ([`recover`]), follows its imports and collects its
+//! [`Analysis`] parses a file with the compiler's parser, which recovers from syntax errors and
+//! keeps every item that parses, follows its imports as the compiler does and collects its
 //! declarations ([`symbols`]); [`hover`], [`definition`], [`references`] and
 //! [`completion::completions`] answer questions at a byte offset of the root file. Positions in
 //! editor coordinates are converted by [`lines`].
@@ -12,10 +13,11 @@ pub mod docs;
 pub mod hover;
 pub mod lines;
 pub mod names;
-pub mod recover;
 pub mod symbols;
 pub mod walk;
 
+#[cfg(test)]
+mod broken_tests;
 #[cfg(test)]
 mod tests;
 

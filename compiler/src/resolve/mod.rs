@@ -28,6 +28,17 @@ impl FileLoader for NoFiles {
     }
 }
 
+/// The name a library module's file goes by: `<std.mechanics>`, in diagnostics and in the
+/// editor alike.
+pub fn library_file_name(module: &str) -> String {
+    format!("<{module}>")
+}
+
+/// The library module a file name stands for: `std.mechanics` for `<std.mechanics>`.
+pub fn library_module(file_name: &str) -> Option<&str> {
+    file_name.strip_prefix('<')?.strip_suffix('>')
+}
+
 /// Every parsed file of a compilation, root first.
 #[derive(Debug, Default)]
 pub struct Files {
@@ -57,7 +68,7 @@ impl Files {
                     ast::UseTarget::Library(path) => {
                         let name = path.dotted();
                         match stdlib::source(&name) {
-                            Some(text) => Ok((format!("<{name}>"), text.to_string())),
+                            Some(text) => Ok((library_file_name(&name), text.to_string())),
                             None => Err(Diagnostic::error(
                                 "unknown-library",
                                 format!("no library `{name}`"),
@@ -110,10 +121,7 @@ impl Files {
         let mut table: HashMap<String, &ast::Component> = HashMap::new();
         for (file_id, file) in &self.parsed {
             let file_name = &sources.get(*file_id).name;
-            if let Some(library) = file_name
-                .strip_prefix('<')
-                .and_then(|n| n.strip_suffix('>'))
-            {
+            if let Some(library) = library_module(file_name) {
                 for item in &file.items {
                     if let ast::TopItem::Component(c) = item {
                         table.insert(format!("{library}.{}", c.name.name), c);
