@@ -33,6 +33,21 @@ pub(crate) struct Compiled {
 pub(crate) fn compile_model(
     args: &ModelArgs,
 ) -> Result<(Option<Compiled>, SourceMap, Diagnostics)> {
+    let (compiled, sources, diags) = diagnose(args)?;
+    if !diags.items.is_empty() {
+        let color = match args.color {
+            Color::Always => true,
+            Color::Never => false,
+            Color::Auto => std::io::stderr().is_terminal(),
+        };
+        eprint!("{}", render(&diags.items, &sources, color));
+    }
+    Ok((compiled, sources, diags))
+}
+
+/// Compile without printing: the system if it compiled, the sources and the diagnostics in
+/// source order, from the function editors check with too.
+pub(crate) fn diagnose(args: &ModelArgs) -> Result<(Option<Compiled>, SourceMap, Diagnostics)> {
     let (mut sources, root) = load::read_root(&args.file)?;
     let options = CompileOptions {
         model: args.model.clone(),
@@ -45,29 +60,10 @@ pub(crate) fn compile_model(
             DerivationArg::Composite => Some(Form::Composite),
         },
     };
-    let mut diags = Diagnostics::default();
     let mut timings = Timings::default();
-    let system = pipeline::compile(
-        &mut sources,
-        root,
-        &load::FsLoader,
-        &options,
-        &mut diags,
-        &mut timings,
-    );
-    if !diags.items.is_empty() {
-        let color = match args.color {
-            Color::Always => true,
-            Color::Never => false,
-            Color::Auto => std::io::stderr().is_terminal(),
-        };
-        eprint!("{}", render(&diags.items, &sources, color));
-    }
-    Ok((
-        system.map(|system| Compiled { system, timings }),
-        sources,
-        diags,
-    ))
+    let checked = pipeline::check(&mut sources, root, &load::FsLoader, &options, &mut timings);
+    let compiled = checked.system.map(|system| Compiled { system, timings });
+    Ok((compiled, sources, checked.diagnostics))
 }
 
 pub fn check(args: &ModelArgs) -> Result<ExitCode> {

@@ -31,6 +31,19 @@ pub struct CompileOptions {
     pub form: Option<Form>,
 }
 
+impl Default for CompileOptions {
+    /// What `emtm check FILE` uses and what editors check with: the only model, no overrides,
+    /// simplified, the velocity terms in the smaller form.
+    fn default() -> CompileOptions {
+        CompileOptions {
+            model: None,
+            overrides: Vec::new(),
+            simplify: true,
+            form: None,
+        }
+    }
+}
+
 /// Wall time of each stage, in seconds.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Timings {
@@ -222,6 +235,44 @@ impl System {
             params: p,
         };
         eval(&self.arena, &self.initial, &env)
+    }
+}
+
+/// What [`check`] found: the system when the file compiled, and every diagnostic.
+#[derive(Debug)]
+pub struct Checked {
+    pub system: Option<System>,
+    /// In the order a reader wants them, each once ([`crate::diag::in_source_order`]).
+    pub diagnostics: Diagnostics,
+}
+
+/// Compile file `root` and report its diagnostics in source order: the one function behind
+/// `emtm check` (and `compile`, `run`) and behind the diagnostics an editor shows, so that
+/// the two cannot disagree.
+pub fn check(
+    sources: &mut SourceMap,
+    root: FileId,
+    loader: &dyn FileLoader,
+    options: &CompileOptions,
+    timings: &mut Timings,
+) -> Checked {
+    let mut diags = Diagnostics::default();
+    let system = compile(sources, root, loader, options, &mut diags, timings);
+    let n_files = sources.files().count();
+    let line_of = |span: crate::diag::Span| {
+        if (span.file.0 as usize) < n_files {
+            sources.line_col(span.file, span.start).0
+        } else {
+            0
+        }
+    };
+    let items = crate::diag::in_source_order(&diags.items, line_of)
+        .into_iter()
+        .cloned()
+        .collect();
+    Checked {
+        system,
+        diagnostics: Diagnostics { items },
     }
 }
 

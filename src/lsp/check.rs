@@ -1,7 +1,8 @@
 //! Diagnostics for an open document: the compiler run exactly as `emtm check` runs it
-//! (`pipeline::compile`), with open documents standing in for the files they show.
+//! (`pipeline::check`, the one function both report with), with open documents standing in
+//! for the files they show.
 
-use emtm_compiler::diag::{self, Diagnostics, FileId, SourceMap, Span};
+use emtm_compiler::diag::{self, FileId, SourceMap, Span};
 use emtm_compiler::ide::lines::LineIndex;
 use emtm_compiler::pipeline::{self, CompileOptions, Timings};
 use emtm_compiler::resolve::stdlib;
@@ -26,20 +27,13 @@ pub fn source_name(uri: &Uri) -> String {
 pub fn check(uri: &Uri, text: &str, documents: &Documents) -> (Vec<Diagnostic>, Vec<String>) {
     let mut sources = SourceMap::default();
     let root = sources.add(source_name(uri), text);
-    let options = CompileOptions {
-        model: None,
-        overrides: Vec::new(),
-        simplify: true,
-        form: None,
-    };
-    let mut diags = Diagnostics::default();
     let loader = OverlayLoader { documents };
-    let _system = pipeline::compile(
+    // The function `emtm check` reports with, with its default options.
+    let checked = pipeline::check(
         &mut sources,
         root,
         &loader,
-        &options,
-        &mut diags,
+        &CompileOptions::default(),
         &mut Timings::default(),
     );
     // Line starts of every file, once: finding a line by scanning the text from its start, for
@@ -54,26 +48,25 @@ pub fn check(uri: &Uri, text: &str, documents: &Documents) -> (Vec<Diagnostic>, 
         root_uri: uri,
         indexes: &indexes,
     };
-    let line_of = |span: Span| match indexes.get(span.file.0 as usize) {
-        Some(index) => {
-            index
-                .position(&sources.get(span.file).text, span.start as usize)
-                .line
-        }
-        None => 0,
-    } as usize;
-    let diagnostics = diag::in_source_order(&diags.items, line_of)
-        .into_iter()
-        // A file of components alone is a library, not a mistake, in an editor.
-        .filter(|d| d.code != "no-model")
+    let diagnostics = checked
+        .diagnostics
+        .items
+        .iter()
+        .filter(|d| shown_in_editor(d))
         .map(|d| converter.diagnostic(d))
         .collect();
     let reads = sources
         .files()
         .map(|(_, file)| file.name.clone())
-        .filter(|name| !name.starts_with('<'))
+        .filter(|name| emtm_compiler::resolve::library_module(name).is_none())
         .collect();
     (diagnostics, reads)
+}
+
+/// Whether an editor shows a diagnostic of `emtm check`: all but `no-model`, since a file of
+/// components alone is a library, not a mistake, in an editor.
+pub fn shown_in_editor(d: &diag::Diagnostic) -> bool {
+    d.code != "no-model"
 }
 
 /// One-based line and column of a span's start; an offset off a character boundary or past

@@ -24,6 +24,9 @@ mod protocol;
 mod requests;
 mod uri;
 
+#[cfg(test)]
+mod agreement_tests;
+
 use std::collections::HashMap;
 use std::io::BufReader;
 use std::panic::{AssertUnwindSafe, catch_unwind};
