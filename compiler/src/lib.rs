@@ -15,6 +15,7 @@ pub mod diag;
 pub mod emit;
 pub mod format;
 pub mod ide;
+pub mod lexicon;
 pub mod lower;
 pub mod pipeline;
 pub mod resolve;
