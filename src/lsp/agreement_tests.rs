@@ -108,7 +108,12 @@ fn compare(path: &Path) -> Result<usize, String> {
         let codes = |c: Vec<String>| c.join(", ");
         return Err(format!(
             "{what}: emtm check reports [{}], the editor [{}]",
-            codes(expected.iter().map(|d| d.code.to_owned()).collect()),
+            codes(
+                expected
+                    .iter()
+                    .map(|d| d.code.as_str().to_owned())
+                    .collect()
+            ),
             codes(
                 shown
                     .iter()
@@ -122,7 +127,7 @@ fn compare(path: &Path) -> Result<usize, String> {
     }
     let index = LineIndex::new(&text);
     for (d, e) in expected.iter().zip(&shown) {
-        let code = Some(NumberOrString::String(d.code.to_owned()));
+        let code = Some(NumberOrString::String(d.code.as_str().to_owned()));
         let severity = match d.severity {
             diag::Severity::Error => DiagnosticSeverity::ERROR,
             diag::Severity::Warning => DiagnosticSeverity::WARNING,

@@ -162,7 +162,10 @@ fn functions_are_listed_once_and_lowered() {
             &mut crate::pipeline::Timings::default(),
         );
         assert!(
-            diags.items.iter().all(|d| d.code != "unknown-function"),
+            diags
+                .items
+                .iter()
+                .all(|d| d.code != crate::diag::Code::UnknownFunction),
             "{name}: {:?}",
             diags.items
         );

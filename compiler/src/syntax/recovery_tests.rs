@@ -6,7 +6,7 @@ use super::parse;
 use super::pieces_tests::model_files;
 use super::print::{self, Spans};
 use crate::ast;
-use crate::diag::{Diagnostic, FileId};
+use crate::diag::{Code, Diagnostic, FileId};
 
 const FILE: FileId = FileId(5);
 
@@ -75,7 +75,7 @@ const FIVE_ERRORS: &str = include_str!("../../../tests/diagnostics/syntax-error-
 fn five_errors_in_five_items_are_all_reported() {
     let (file, diagnostics) = parse(FILE, FIVE_ERRORS);
     assert_eq!(diagnostics.len(), 5, "{diagnostics:#?}");
-    assert!(diagnostics.iter().all(|d| d.code == "syntax-error"));
+    assert!(diagnostics.iter().all(|d| d.code == Code::SyntaxError));
     let starts: Vec<u32> = diagnostics.iter().map(primary_start).collect();
     let mut sorted = starts.clone();
     sorted.sort_unstable();
@@ -165,7 +165,7 @@ fn a_broken_statement_costs_nothing_else() {
             let (again, diagnostics) = parse(FILE, &text);
             let what = format!("{} with `{}` at {at}", path.display(), broken.trim());
             assert_eq!(diagnostics.len(), 1, "{what}: {diagnostics:#?}");
-            assert_eq!(diagnostics[0].code, "syntax-error", "{what}");
+            assert_eq!(diagnostics[0].code, Code::SyntaxError, "{what}");
             assert_eq!(print::file(&again, Spans::Hide), expected, "{what}");
             variants += 1;
         }
