@@ -372,12 +372,14 @@ fn unmutated_seeds_never_panic_the_compiler() {
     }
     // The examples compile and evaluate (those that declare one model: a file with several
     // needs `--model`, which the fuzzed compilation does not give), and so do the golden
-    // sources that show a warning; every other golden source is rejected.
+    // sources that show a warning or whose diagnostic comes from a `// set:` override (which
+    // the fuzzed compilation does not give either); every other golden source is rejected.
     let n_accepted = seed_sources()
         .iter()
         .filter(|(name, text)| {
             (name.contains("examples") && common::model_names(text).len() == 1)
                 || golden_shows_only_warnings(name)
+                || text.lines().any(|line| line.starts_with("// set:"))
         })
         .count();
     assert_eq!(reached.evaluated.load(Ordering::Relaxed), n_accepted);
