@@ -7,12 +7,12 @@
 
 use crate::common;
 #[path = "hand_crane/mod.rs"]
-mod hand_crane;
+mod model;
 
 use common::{Rng, example, model, system};
 use emtm_compiler::compiled::Backend;
 use emtm_runtime::model::Model;
-use hand_crane::{HandCrane, N_COORDS, N_DYNAMICS, N_Y, PARAM_NAMES};
+use model::{HandCrane, N_COORDS, N_DYNAMICS, N_Y, PARAM_NAMES};
 
 /// Both derivations evaluate a few hundred roundings deep; agreement to this fraction of the
 /// size of each entry's terms leaves room for that and nothing else.
