@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Fuzz the compiler, the formatter and the language server, one target after the other, on the
 # stable toolchain: `fuzz/run.sh [SECONDS] [TARGET...]` runs each TARGET (default: all) for
-# SECONDS (default 600), starting from the committed corpus fuzz/corpus/TARGET and the seeds
-# made from the repository's models (seed.sh). New inputs go to fuzz/work/TARGET; a crash,
+# SECONDS (default 600), starting from the corpus of earlier runs (fuzz/work/TARGET, where new
+# inputs go) and the seeds made from the repository's models (seed.sh). A crash,
 # a timeout or running out of memory stops the run with the input in fuzz/artifacts/TARGET and
 # a non-zero exit. Installs cargo-fuzz (the pinned version) if it is missing.
 #
@@ -33,11 +33,11 @@ build=(-s none)
 cargo fuzz build "${build[@]}"
 
 for target in "${targets[@]}"; do
-    mkdir -p "fuzz/work/$target" "fuzz/corpus/$target"
+    mkdir -p "fuzz/work/$target"
     echo "=== fuzzing $target for ${seconds}s" >&2
     # shellcheck disable=SC2086 # FUZZ_ARGS is a list of flags
     cargo fuzz run "${build[@]}" "$target" \
-        "fuzz/work/$target" "fuzz/corpus/$target" "fuzz/seeds/$target" -- \
+        "fuzz/work/$target" "fuzz/seeds/$target" -- \
         -dict=fuzz/emtm.dict \
         -max_total_time="$seconds" \
         -timeout="${FUZZ_TIMEOUT:-20}" \
