@@ -340,6 +340,28 @@ impl Builder {
         (start, name, Some(params))
     }
 
+    // timeline_head, simulation_head, sampling_head = { SOI ~ kw_... ~ lbrace }
+    /// Where the keyword of a block item's head starts in the file.
+    pub(super) fn head_start(&self, pair: Pair<'_, Rule>) -> usize {
+        let mut children = Children::of(pair);
+        self.base + children.take("the item keyword").as_span().start()
+    }
+
+    // event_start = { kw_event ~ ident ~ trigger ~ lbrace }
+    /// An event's start in the file, its name and its trigger (`None` when the trigger is
+    /// unusable, which drops the event as a whole-file parse does).
+    pub(super) fn event_start(
+        &mut self,
+        pair: Pair<'_, Rule>,
+    ) -> (usize, ast::Ident, Option<ast::Trigger>) {
+        let start = self.base + pair.as_span().start();
+        let mut children = Children::of(pair);
+        children.skip(Rule::kw_event);
+        let name = self.ident(&children.take("the event name"));
+        let trigger = self.trigger(children.take("the trigger"));
+        (start, name, trigger)
+    }
+
     fn item(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Item> {
         let span = self.span(&pair);
         let rule = pair.as_rule();
@@ -701,7 +723,7 @@ impl Builder {
         Some(trigger)
     }
 
-    fn action(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Action> {
+    pub(super) fn action(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Action> {
         let span = self.span(&pair);
         let rule = pair.as_rule();
         let mut children = Children::of(pair);
@@ -804,7 +826,7 @@ impl Builder {
     }
 
     // sampling_entry = _{ correlation_entry | summary_entry | rainflow_entry | property }
-    fn sampling_entry(&mut self, pair: Pair<'_, Rule>) -> Option<ast::SamplingEntry> {
+    pub(super) fn sampling_entry(&mut self, pair: Pair<'_, Rule>) -> Option<ast::SamplingEntry> {
         let span = self.span(&pair);
         let rule = pair.as_rule();
         if rule == Rule::property {
@@ -860,7 +882,7 @@ impl Builder {
     }
 
     // property = { ident ~ assign ~ expr ~ semi }
-    fn property(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Property> {
+    pub(super) fn property(&mut self, pair: Pair<'_, Rule>) -> Option<ast::Property> {
         let span = self.span(&pair);
         let mut children = Children::of(pair);
         let name = self.ident(&children.take("the property name"));

@@ -217,7 +217,13 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         | Rule::top_entry
         | Rule::model_head
         | Rule::component_head => (Category, "`use`, `component` or `model`"),
-        Rule::block_entry => (Category, "an item"),
+        Rule::block_entry | Rule::timeline_head | Rule::simulation_head | Rule::sampling_head => {
+            (Category, "an item")
+        }
+        Rule::timeline_entry | Rule::event_start => (Token, "`event`"),
+        Rule::action_entry => (Category, "an action"),
+        Rule::property_entry => (Category, "a property"),
+        Rule::sampling_piece => (Category, "a sampling entry"),
         Rule::component_param => (Category, "a parameter"),
         Rule::table_kind => (Token, "`table`"),
         Rule::argument => (Category, "an argument"),

@@ -1,9 +1,9 @@
 //! Parsing: `grammar.pest` and its conversion into the owned [`crate::ast`].
 //!
 //! [`parse`] never fails and never panics: it always returns a [`ast::File`] together with the
-//! diagnostics found. A syntax error costs the item it is in and nothing else: the item is
-//! skipped to a synchronisation point (the end of its statement, its closing `}`, or the
-//! next line that starts an item) and parsing goes on, so one file gives the tree of every
+//! diagnostics found. A syntax error costs the item or statement it is in and nothing else:
+//! that piece is skipped to a synchronisation point (its `;`, its closing `}`, or the next
+//! line that starts an item or an event) and parsing goes on, so one file gives the tree of every
 //! item that parsed and every syntax error, each with its own span ([`ast::File::skipped`]
 //! lists what was skipped). Problems found while building the tree (a number that overflows,
 //! chained comparisons) are reported alongside. pest's types stay inside this module.

@@ -1,7 +1,8 @@
 //! The pest parser and the two entry points built on it.
 //!
 //! A file is parsed in pieces: each top-level item, except that a model or a component is
-//! parsed as its head and then one item at a time. pest keeps two tokens of 40 bytes for every
+//! parsed as its head and then one item at a time, and a `timeline`, an event, a
+//! `simulation` or a `sampling` block as its head and then one statement at a time. pest keeps two tokens of 40 bytes for every
 //! rule it matches until a parse ends, about a hundred times the text for expressions; pieces
 //! bound that by the largest item instead of the file (a 48 MB model needed 10 GB in one
 //! allocation as a single parse). Every piece starts where the last ended and the pieces'
@@ -21,7 +22,7 @@ use pest_derive::Parser;
 use super::brackets;
 use super::build::Builder;
 use super::errors;
-use super::recover::{self, Context, Resume};
+use super::recover::{self, Level, Resume};
 use crate::ast;
 use crate::diag::{Diagnostic, FileId, Span};
 
@@ -55,6 +56,40 @@ pub(super) fn parse_file(file: FileId, source: &str) -> (ast::File, Vec<Diagnost
         skipped: pieces.skipped,
     };
     (file, pieces.builder.finish())
+}
+
+/// The items parsed a statement at a time.
+#[derive(Clone, Copy)]
+enum Statements {
+    Timeline,
+    Simulation,
+    Sampling,
+}
+
+/// The blocks around a timeline's events, innermost first.
+const TIMELINE: &[Level] = &[Level::Events, Level::Items, Level::Top];
+
+/// How a block ended.
+#[derive(Clone, Copy, Debug)]
+struct BlockEnd {
+    /// After its `}`, or after its text when the `}` is missing.
+    end: usize,
+    /// How many of the blocks around it end with it, their `}` missing too.
+    outer: usize,
+}
+
+impl BlockEnd {
+    fn closed(end: usize) -> BlockEnd {
+        BlockEnd { end, outer: 0 }
+    }
+
+    /// How the enclosing block ends when this one ends it too.
+    fn enclosing(self) -> Option<BlockEnd> {
+        (self.outer > 0).then(|| BlockEnd {
+            end: self.end,
+            outer: self.outer - 1,
+        })
+    }
 }
 
 /// A pest error and the offset of the text it is about (boxed: pest's error is large).
@@ -99,27 +134,28 @@ impl<'s> Pieces<'s> {
             match item {
                 Ok(item) => self.items.extend(item),
                 Err(error) => {
-                    self.recover(start, &error, Context::Top);
+                    self.recover(start, &error, &[Level::Top]);
                 }
             }
         }
     }
 
-    /// Report a failed piece that starts at `start` and go on at the synchronisation point.
+    /// Report a failed piece that starts at `start`, in blocks of `levels` (innermost first),
+    /// and go on at the synchronisation point.
     fn recover(
         &mut self,
         start: usize,
         error: &(usize, pest::error::Error<Rule>),
-        context: Context,
+        levels: &[Level],
     ) -> Resume {
         let (base, error) = error;
         let at = base + errors::offset(error);
         let diagnostic = errors::from_pest_at(self.builder.file, self.source, *base, error);
         self.builder.diagnostics.push(diagnostic);
-        let mut resume = recover::resume(self.source, start, at, context);
+        let mut resume = recover::resume(self.source, start, at, levels);
         // Every failed piece is skipped with at least its first character, so that parsing
         // always moves on.
-        if resume.offset <= start && !resume.ends_block {
+        if resume.offset <= start && resume.closes == 0 {
             let step = self.source[start..]
                 .chars()
                 .next()
@@ -136,8 +172,8 @@ impl<'s> Pieces<'s> {
         let head = self.piece(Rule::model_head)?;
         let (start, name) = self.builder.model_head(head.clone());
         self.offset = self.builder.base() + head.as_span().end();
-        let (items, end) = self.block(true);
-        let span = Span::new(self.builder.file, start, end);
+        let (items, end) = self.items(true);
+        let span = Span::new(self.builder.file, start, end.end);
         Ok(Some(ast::TopItem::Model(ast::Model { name, items, span })))
     }
 
@@ -145,8 +181,8 @@ impl<'s> Pieces<'s> {
         let head = self.piece(Rule::component_head)?;
         let (start, name, params) = self.builder.component_head(head.clone());
         self.offset = self.builder.base() + head.as_span().end();
-        let (items, end) = self.block(params.is_some());
-        let span = Span::new(self.builder.file, start, end);
+        let (items, end) = self.items(params.is_some());
+        let span = Span::new(self.builder.file, start, end.end);
         Ok(params.map(|params| {
             ast::TopItem::Component(ast::Component {
                 name,
@@ -157,37 +193,200 @@ impl<'s> Pieces<'s> {
         }))
     }
 
-    /// The items of a block up to and including its `}`, built only if `build`, and where the
-    /// block ends: after its `}`, or after its last text when the `}` is missing.
-    fn block(&mut self, build: bool) -> (Vec<ast::Item>, usize) {
+    /// The items of a model's or a component's block up to and including its `}`, built only
+    /// if `build`. The items that hold statements are parsed a statement at a time.
+    fn items(&mut self, build: bool) -> (Vec<ast::Item>, BlockEnd) {
+        const LEVELS: &[Level] = &[Level::Items, Level::Top];
         let mut items = Vec::new();
         loop {
             let start = skip_trivia(self.source, self.offset);
-            match self.piece(Rule::block_entry) {
-                Ok(entry) => {
+            let rest = &self.source[start..];
+            let statements = [
+                ("timeline", Statements::Timeline),
+                ("simulation", Statements::Simulation),
+                ("sampling", Statements::Sampling),
+            ]
+            .into_iter()
+            .find(|(word, _)| starts_with_word(rest, word));
+            let parsed = match statements {
+                Some((_, kind)) => self.statement_item(kind, build),
+                None => self.piece(Rule::block_entry).map(|entry| {
                     self.offset = self.builder.base() + entry.as_span().end();
                     match only_child(entry) {
                         Some(child) if child.as_rule() == Rule::item => {
-                            if build {
-                                items.extend(self.builder.block_item(child));
-                            }
+                            let item = if build {
+                                self.builder.block_item(child)
+                            } else {
+                                None
+                            };
+                            (item, None)
                         }
-                        _ => return (items, self.offset),
+                        _ => (None, Some(BlockEnd::closed(self.offset))),
                     }
-                }
-                Err(error) => {
-                    if self.recover(start, &error, Context::Block).ends_block {
-                        // A block left open runs to the end of the text, where an editor's
-                        // cursor may be inside it, or up to the next top-level item.
-                        let end = if self.offset == self.source.len() {
-                            self.offset
-                        } else {
-                            self.source[..self.offset].trim_end().len()
-                        };
+                }),
+            };
+            match parsed {
+                Ok((item, end)) => {
+                    items.extend(item);
+                    if let Some(end) = end {
                         return (items, end);
                     }
                 }
+                Err(error) => {
+                    let resume = self.recover(start, &error, LEVELS);
+                    if resume.closes > 0 {
+                        return (items, self.open_end(resume.closes));
+                    }
+                }
             }
+        }
+    }
+
+    /// A `timeline`, `simulation` or `sampling` item: its head, then its statements one piece
+    /// at a time. Built only if `build`; as in a whole-file parse, a statement that cannot be
+    /// built drops the item and the statements after it are not built. The end is `Some` when
+    /// the model's block ends with the item, its `}` missing.
+    fn statement_item(
+        &mut self,
+        kind: Statements,
+        build: bool,
+    ) -> Result<(Option<ast::Item>, Option<BlockEnd>), PieceError> {
+        const STATEMENTS: &[Level] = &[Level::Statements, Level::Items, Level::Top];
+        let head_rule = match kind {
+            Statements::Timeline => Rule::timeline_head,
+            Statements::Simulation => Rule::simulation_head,
+            Statements::Sampling => Rule::sampling_head,
+        };
+        let head = self.piece(head_rule)?;
+        let start = self.builder.head_start(head.clone());
+        self.offset = self.builder.base() + head.as_span().end();
+        let mut complete = true;
+        let (item, end) = match kind {
+            Statements::Timeline => {
+                let mut events = Vec::new();
+                let end = self.entries(Rule::timeline_entry, TIMELINE, |pieces, child| {
+                    let building = build && complete;
+                    let (event, end) = pieces.event(child, building);
+                    match event {
+                        Some(event) => events.push(event),
+                        None => complete = false,
+                    }
+                    Some(end)
+                });
+                let span = Span::new(self.builder.file, start, end.end);
+                (ast::Item::Timeline(ast::Timeline { events, span }), end)
+            }
+            Statements::Simulation => {
+                let mut props = Vec::new();
+                let end = self.entries(Rule::property_entry, STATEMENTS, |pieces, child| {
+                    if build && complete {
+                        match pieces.builder.property(child) {
+                            Some(property) => props.push(property),
+                            None => complete = false,
+                        }
+                    }
+                    None
+                });
+                let span = Span::new(self.builder.file, start, end.end);
+                (ast::Item::Simulation(ast::Simulation { props, span }), end)
+            }
+            Statements::Sampling => {
+                let mut entries = Vec::new();
+                let end = self.entries(Rule::sampling_piece, STATEMENTS, |pieces, child| {
+                    if build && complete {
+                        match pieces.builder.sampling_entry(child) {
+                            Some(entry) => entries.push(entry),
+                            None => complete = false,
+                        }
+                    }
+                    None
+                });
+                let span = Span::new(self.builder.file, start, end.end);
+                (ast::Item::Sampling(ast::Sampling { entries, span }), end)
+            }
+        };
+        let item = (build && complete).then_some(item);
+        Ok((item, end.enclosing()))
+    }
+
+    /// An event of a timeline from its head `child`, then its actions one piece at a time;
+    /// `None` when it is not built or cannot be.
+    fn event(&mut self, child: Pair<'s, Rule>, build: bool) -> (Option<ast::Event>, BlockEnd) {
+        const ACTIONS: &[Level] = &[Level::Statements, Level::Events, Level::Items, Level::Top];
+        let (start, name, trigger) = if build {
+            let (start, name, trigger) = self.builder.event_start(child);
+            (start, Some(name), trigger)
+        } else {
+            (0, None, None)
+        };
+        let mut actions = Vec::new();
+        let mut complete = trigger.is_some();
+        let end = self.entries(Rule::action_entry, ACTIONS, |pieces, child| {
+            if build && complete {
+                match pieces.builder.action(child) {
+                    Some(action) => actions.push(action),
+                    None => complete = false,
+                }
+            }
+            None
+        });
+        let event = match (name, trigger) {
+            (Some(name), Some(trigger)) if complete => Some(ast::Event {
+                name,
+                trigger,
+                actions,
+                span: Span::new(self.builder.file, start, end.end),
+            }),
+            _ => None,
+        };
+        (event, end)
+    }
+
+    /// The entries of a block of `levels[0]`, one piece of `rule` each, up to its `}`. `each`
+    /// takes an entry's child (not the `}`); for an entry that is a block itself it returns
+    /// how that block ended, and when that block's end ends this one too, so does the loop.
+    fn entries(
+        &mut self,
+        rule: Rule,
+        levels: &[Level],
+        mut each: impl FnMut(&mut Pieces<'s>, Pair<'s, Rule>) -> Option<BlockEnd>,
+    ) -> BlockEnd {
+        loop {
+            let start = skip_trivia(self.source, self.offset);
+            match self.piece(rule) {
+                Ok(entry) => {
+                    self.offset = self.builder.base() + entry.as_span().end();
+                    match only_child(entry) {
+                        Some(child) if child.as_rule() != Rule::rbrace => {
+                            if let Some(inner) = each(self, child).and_then(BlockEnd::enclosing) {
+                                return inner;
+                            }
+                        }
+                        _ => return BlockEnd::closed(self.offset),
+                    }
+                }
+                Err(error) => {
+                    let resume = self.recover(start, &error, levels);
+                    if resume.closes > 0 {
+                        return self.open_end(resume.closes);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The end of a block whose `}` is missing, where `closes` blocks end (it the first of
+    /// them). A block left open runs to the end of the text, where an editor's cursor may be
+    /// inside it, or up to the item that follows it.
+    fn open_end(&self, closes: usize) -> BlockEnd {
+        let end = if self.offset == self.source.len() {
+            self.offset
+        } else {
+            self.source[..self.offset].trim_end().len()
+        };
+        BlockEnd {
+            end,
+            outer: closes - 1,
         }
     }
 

@@ -134,7 +134,7 @@ const BROKEN: &[&str] = &[
     "let x = 1 +;\n",
     "state s = (1;\n",
     "body b { mass = ; }\n",
-    "timeline { event e at { stop; } }\n",
+    "joint j: ball(a -> b) { axis = [0, 1, 0]; }\n",
     "output o = 2 kg m;\n",
 ];
 
@@ -171,6 +171,95 @@ fn a_broken_statement_costs_nothing_else() {
         }
     }
     assert!(variants > 500, "only {variants} variants");
+}
+
+/// The places in front of the statements of blocks, with a broken statement for each: the
+/// first event of a timeline and the first action of each event, the first setting of a
+/// `simulation`, the first entry of a `sampling` block.
+fn statement_places(file: &ast::File) -> Vec<(usize, &'static str)> {
+    let mut places = Vec::new();
+    for top in &file.items {
+        let items: &[ast::Item] = match top {
+            ast::TopItem::Model(m) => &m.items,
+            ast::TopItem::Component(c) => &c.items,
+            _ => continue,
+        };
+        for item in items {
+            match item {
+                ast::Item::Timeline(t) => {
+                    if let Some(event) = t.events.first() {
+                        places.push((event.span.start, "event broken at { stop; }\n"));
+                    }
+                    for event in &t.events {
+                        if let Some(action) = event.actions.first() {
+                            places.push((action.span().start, "reinit(x, );\n"));
+                        }
+                    }
+                }
+                ast::Item::Simulation(s) => {
+                    if let Some(p) = s.props.first() {
+                        places.push((p.span.start, "t_end = 2 s s;\n"));
+                    }
+                }
+                ast::Item::Sampling(s) => {
+                    if let Some(e) = s.entries.first() {
+                        places.push((e.span().start, "summary peak = ;\n"));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    places
+        .into_iter()
+        .map(|(at, broken)| (at as usize, broken))
+        .collect()
+}
+
+/// Every model file with a broken statement in front of statements of its timelines, events,
+/// `simulation` and `sampling` blocks: one error, and the same tree as before.
+#[test]
+fn a_broken_statement_inside_a_block_costs_nothing_else() {
+    let mut variants = 0;
+    for path in model_files() {
+        let source = std::fs::read_to_string(&path).expect("model file");
+        let (file, diagnostics) = parse(FILE, &source);
+        if !diagnostics.is_empty() {
+            continue;
+        }
+        let expected = print::file(&file, Spans::Hide);
+        for (at, broken) in statement_places(&file) {
+            let text = format!("{}{broken}{}", &source[..at], &source[at..]);
+            let (again, diagnostics) = parse(FILE, &text);
+            let what = format!("{} with `{}` at {at}", path.display(), broken.trim());
+            assert_eq!(diagnostics.len(), 1, "{what}: {diagnostics:#?}");
+            assert_eq!(diagnostics[0].code, "syntax-error", "{what}");
+            assert_eq!(print::file(&again, Spans::Hide), expected, "{what}");
+            variants += 1;
+        }
+    }
+    assert!(variants > 100, "only {variants} variants");
+}
+
+#[test]
+fn an_event_left_open_ends_at_the_next_event_or_item() {
+    let source = "model M {\n    state x = 0;\n    timeline {\n        event a at 1 s {\n            stop;\n        event b at 2 s { stop; }\n    }\n    param p = 1;\n}\n";
+    let (file, diagnostics) = parse(FILE, source);
+    assert_eq!(diagnostics.len(), 1, "{diagnostics:#?}");
+    let printed = print::file(&file, Spans::Hide);
+    assert!(
+        printed.contains("(event a") && printed.contains("(event b"),
+        "{printed}"
+    );
+    assert!(printed.contains("(param p"), "{printed}");
+    let source = "model M {\n    timeline {\n        event a at 1 s {\n            stop;\n    param p = 1;\n}\n";
+    let (file, diagnostics) = parse(FILE, source);
+    assert_eq!(diagnostics.len(), 1, "{diagnostics:#?}");
+    let printed = print::file(&file, Spans::Hide);
+    assert!(
+        printed.contains("(event a") && printed.contains("(param p"),
+        "{printed}"
+    );
 }
 
 /// Every model file with the `;` of one of its `param`, `let` or `output` items taken away:
