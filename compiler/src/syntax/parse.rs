@@ -30,6 +30,15 @@ use crate::diag::{Diagnostic, FileId, Span};
 #[grammar = "syntax/grammar.pest"]
 pub(super) struct EmtmParser;
 
+/// Parsing stops at this many syntax errors: more would not be read, and each costs pest a
+/// scan of the text after it (to find the line of the error), which for a file of nothing but
+/// errors would grow with the square of its length.
+pub(super) const MAX_SYNTAX_ERRORS: usize = 100;
+
+/// Parsing also stops once the failed pieces have handed pest this much text in all: in a
+/// large file, after the first few errors.
+const MAX_ERROR_TEXT: usize = 256 << 20;
+
 /// More nested brackets than this are rejected before pest sees the text: no real model comes
 /// close, and it keeps parser recursion (and the stack it needs) bounded on hostile input.
 pub(super) const MAX_BRACKET_NESTING: usize = 64;
@@ -49,6 +58,7 @@ pub(super) fn parse_file(file: FileId, source: &str) -> (ast::File, Vec<Diagnost
         builder: Builder::new(file, 0),
         items: Vec::new(),
         skipped: Vec::new(),
+        error_text: 0,
     };
     pieces.parse();
     let file = ast::File {
@@ -105,6 +115,8 @@ struct Pieces<'s> {
     items: Vec<ast::TopItem>,
     /// The text skipped after each syntax error.
     skipped: Vec<Span>,
+    /// The bytes of text handed to pest by the pieces that failed so far.
+    error_text: usize,
 }
 
 impl<'s> Pieces<'s> {
@@ -150,9 +162,23 @@ impl<'s> Pieces<'s> {
     ) -> Resume {
         let (base, error) = error;
         let at = base + errors::offset(error);
-        let diagnostic = errors::from_pest_at(self.builder.file, self.source, *base, error);
+        let mut diagnostic = errors::from_pest_at(self.builder.file, self.source, *base, error);
+        self.error_text += self.source.len() - self.offset;
+        let enough =
+            self.skipped.len() + 1 >= MAX_SYNTAX_ERRORS || self.error_text > MAX_ERROR_TEXT;
+        let mut resume = if enough {
+            diagnostic = diagnostic.note(format!(
+                "parsing stopped here after {} syntax errors",
+                self.skipped.len() + 1
+            ));
+            Resume {
+                offset: self.source.len(),
+                closes: levels.len() - 1,
+            }
+        } else {
+            recover::resume(self.source, start, at, levels)
+        };
         self.builder.diagnostics.push(diagnostic);
-        let mut resume = recover::resume(self.source, start, at, levels);
         // Every failed piece is skipped with at least its first character, so that parsing
         // always moves on.
         if resume.offset <= start && resume.closes == 0 {

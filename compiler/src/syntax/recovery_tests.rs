@@ -310,3 +310,26 @@ fn a_missing_semicolon_costs_its_own_item() {
     }
     assert!(variants > 300, "only {variants} variants");
 }
+
+#[test]
+fn parsing_stops_after_a_hundred_errors() {
+    let limit = super::parse::MAX_SYNTAX_ERRORS;
+    let lines: Vec<String> = (0..20_000).map(|i| format!("    param a{i} = ;")).collect();
+    let source = format!(
+        "model M {{\n{}\n    param last = 1;\n}}\n",
+        lines.join("\n")
+    );
+    let (file, diagnostics) = parse(FILE, &source);
+    assert_eq!(diagnostics.len(), limit);
+    let last = diagnostics.last().expect("the last error");
+    assert_eq!(
+        last.notes,
+        [format!("parsing stopped here after {limit} syntax errors")]
+    );
+    // The model is kept with what came before the last error; the rest is skipped.
+    assert_eq!(file.items.len(), 1);
+    assert_eq!(
+        file.skipped.last().map(|s| s.end as usize),
+        Some(source.len())
+    );
+}
