@@ -233,7 +233,7 @@ fn a_broken_statement_inside_a_block_costs_nothing_else() {
             let (again, diagnostics) = parse(FILE, &text);
             let what = format!("{} with `{}` at {at}", path.display(), broken.trim());
             assert_eq!(diagnostics.len(), 1, "{what}: {diagnostics:#?}");
-            assert_eq!(diagnostics[0].code, "syntax-error", "{what}");
+            assert_eq!(diagnostics[0].code, Code::SyntaxError, "{what}");
             assert_eq!(print::file(&again, Spans::Hide), expected, "{what}");
             variants += 1;
         }
