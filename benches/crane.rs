@@ -18,7 +18,7 @@ use criterion::Criterion;
 use emtm_compiler::codegen::jit::RawTapeFn;
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::pipeline::{System, Timings};
-use emtm_runtime::model::Model;
+use emtm_runtime::model::{Model, Prepared};
 use emtm_runtime::output::{Observer, Sample};
 use emtm_runtime::solvers::{
     AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Solver, Stats, StepSize,
@@ -98,7 +98,8 @@ fn run_trajectory_with(
     solver: &mut Dopri5,
     generated_solve: bool,
 ) -> (Stats, [f64; N_Y]) {
-    let mut system = MechanicalSystem::new(model, p).expect("parameter vector of the crane");
+    let mut system =
+        MechanicalSystem::new(model, &model.inputs(p)).expect("parameter vector of the crane");
     system.set_solved_dynamics(generated_solve);
     let y0 = system.initial_state();
     let mut last = LastSample { y: [0.0; N_Y] };
@@ -125,9 +126,9 @@ struct Cases {
     jit_entry: RawTapeFn,
     interpreter: CompiledModel,
     /// The prepared parameter vector the evaluation functions take.
-    p: Vec<f64>,
+    p: Prepared,
     /// The prepared parameters of `jit_jacobian` (its prelude has more slots).
-    jacobian_p: Vec<f64>,
+    jacobian_p: Prepared,
     /// The user's parameters, which `MechanicalSystem` prepares itself.
     user_p: Vec<f64>,
     t: f64,
@@ -140,9 +141,9 @@ impl Cases {
         let jit = build(&system, Backend::Jit);
         let jit_jacobian = build_with_jacobian(&system);
         let interpreter = build(&system, Backend::Interpreter);
-        let p = jit.default_params();
-        let jacobian_p = jit_jacobian.default_params();
-        let user_p = jit.param_values.clone();
+        let p = jit.default_prepared();
+        let jacobian_p = jit_jacobian.default_prepared();
+        let user_p = jit.default_inputs().params().to_vec();
         let (t, y) = moving_state(&p);
         let function = jit.dynamics_jit().expect("the JIT model has JIT code");
         assert!(
@@ -230,7 +231,8 @@ fn criterion_benches(criterion: &mut Criterion, cases: &Cases) {
     let mut group = criterion.benchmark_group("crane_qdd");
     let rhs_cases: [(&str, &dyn Model); 2] = [("jit", &cases.jit), ("hand_written", &HandCrane)];
     for (name, model) in rhs_cases {
-        let mut system = MechanicalSystem::new(model, &cases.user_p).expect("crane parameters");
+        let mut system =
+            MechanicalSystem::new(model, &model.inputs(&cases.user_p)).expect("crane parameters");
         let mut dy = [0.0; N_Y];
         group.bench_function(name, |b| {
             b.iter(|| {
@@ -387,7 +389,8 @@ fn print_summary(cases: &Cases) {
     let interpreter = eval(&cases.interpreter, N_CALLS / 10);
     let hand = eval(&HandCrane, N_CALLS);
     let qdd = |model: &dyn Model, generated_solve: bool| {
-        let mut system = MechanicalSystem::new(model, &cases.user_p).expect("crane parameters");
+        let mut system =
+            MechanicalSystem::new(model, &model.inputs(&cases.user_p)).expect("crane parameters");
         system.set_solved_dynamics(generated_solve);
         let mut dy = [0.0; N_Y];
         nanoseconds_per_call(N_CALLS, || {
@@ -528,12 +531,12 @@ fn print_passive_summary() {
         .iter()
         .position(|n| n == "m_cargo")
         .expect("m_cargo parameter");
-    let base = model.param_values.clone();
+    let base = model.default_inputs().params().to_vec();
     let n_y = model.dims().n_y();
     let mut solver = Dopri5::new();
     let config = trajectory_config();
     let mut run = |p: &[f64]| -> Stats {
-        let mut system = MechanicalSystem::new(&model, p).expect("parameters");
+        let mut system = MechanicalSystem::new(&model, &model.inputs(p)).expect("parameters");
         let y0 = system.initial_state();
         let mut last = vec![0.0; n_y];
         solver

@@ -9,6 +9,7 @@
 
 mod common;
 
+use emtm_runtime::model::Model;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -57,7 +58,7 @@ fn main() {
 
     // The baseline: the nominal cycle, integrated alone.
     let baseline = |model: &CompiledModel| {
-        let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+        let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
         let y0 = system.initial_state();
         let mut count = Count(0);
         Dopri5::new()
@@ -84,7 +85,7 @@ fn main() {
             batch: 64 * threads as u64,
         };
         let sampler =
-            Sampler::new(&model, &plan, model.param_values.clone(), settings).expect("sampler");
+            Sampler::new(&model, &plan, model.default_inputs(), settings).expect("sampler");
         let mut acc = Accumulators::new(&plan).expect("statistics");
         let cancel = AtomicBool::new(false);
         let make_solver = || -> Box<dyn Solver> { Box::new(Dopri5::new()) };

@@ -345,7 +345,7 @@ fn check_closures_match_the_model(problem: &Problem, model: &CompiledModel) {
     let (rhs, jacobian_times) = closures(problem.kind);
     let n = problem.y0.len();
     let y: Vec<f64> = (1..=n).map(|i| 0.1 * i as f64).collect();
-    let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+    let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
     let (mut ours, mut theirs) = (vec![0.0; n], vec![0.0; n]);
     system.rhs(0.0, &y, &mut ours).expect("a regular state");
     rhs(&y, &[], 0.0, &mut theirs);
@@ -414,7 +414,7 @@ fn solve_system(
 /// Radau5 on the compiled model, as `emtm run` integrates it.
 fn radau5_compiled(quick: bool, model: &CompiledModel, settings: Settings) -> Measured {
     measure(quick, || {
-        let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+        let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
         let y0 = system.initial_state();
         solve_system(&mut Radau5::new(), &mut system, &y0, settings)
     })
@@ -476,7 +476,7 @@ impl Observer for StepWatch {
 /// For Robertson that is a lower bound: the step sits at the stability limit, which keeps
 /// shrinking as y3 → 1 (the Jacobian's largest eigenvalue tends to about -k2 = -1e4).
 fn dopri5_compiled(model: &CompiledModel, settings: Settings, budget: u64) -> Explicit {
-    let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+    let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
     let y0 = system.initial_state();
     let config = settings.config(OutputGrid::Steps, budget);
     let mut watch = StepWatch {
@@ -642,7 +642,7 @@ fn compile(problem: &Problem) -> (System, CompiledModel) {
         "{}: the state order the closures and the reference assume",
         problem.name
     );
-    let initial = MechanicalSystem::new(&model, &model.param_values)
+    let initial = MechanicalSystem::new(&model, &model.default_inputs())
         .expect("parameters")
         .initial_state();
     assert_eq!(
@@ -781,7 +781,7 @@ fn scenario_run(
     config: &Config,
 ) -> Measured {
     measure(quick, || {
-        let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+        let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
         let y0 = system.initial_state();
         let mut last = LastSample(vec![0.0; y0.len()]);
         let outcome = make()

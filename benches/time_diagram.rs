@@ -8,6 +8,7 @@
 
 mod common;
 
+use emtm_runtime::model::Model;
 use std::time::Instant;
 
 use emtm_compiler::compiled::{Backend, CompiledModel};
@@ -32,7 +33,7 @@ impl Observer for Count {
 
 fn run(model: &CompiledModel, t_end: f64, rtol: f64, atol: f64, dt_out: f64) -> Outcome {
     let config = common::run_config(rtol, atol, dt_out);
-    let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+    let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
     let y0 = system.initial_state();
     let mut count = Count(0);
     Dopri5::new()

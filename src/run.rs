@@ -9,7 +9,7 @@ use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
-use emtm_runtime::model::Model;
+use emtm_runtime::model::{Inputs, Model};
 use emtm_runtime::solvers::{
     AbsoluteTolerance, Config, EventLimits, Failure, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid,
     SolverKind, StepSize, select,
@@ -133,7 +133,7 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from(1));
     };
     let model = CompiledModel::build(&c.system, backend(args.backend))?;
-    let p = model.default_params();
+    let p = model.default_prepared();
     let dims = model.dims();
     let mut y = vec![0.0; dims.n_y()];
     model.initial_state(&p, &mut y);
@@ -393,13 +393,13 @@ pub(crate) fn build_options(arg: SolverArg) -> BuildOptions {
 }
 
 /// The solver `arg` names. `auto` runs the stiffness test ([`select::auto`]) on `model` from
-/// its initial state with the parameters `p`, over the run `[0, t_end]` with `config`'s
+/// its initial state with the inputs `inputs`, over the run `[0, t_end]` with `config`'s
 /// tolerances, and says on standard error what it chose and why. A model that cannot be
 /// evaluated there gets dopri5; the run then reports the evaluation's error itself.
 pub(crate) fn resolve_solver(
     arg: SolverArg,
     model: &dyn Model,
-    p: &[f64],
+    inputs: &Inputs,
     (t_end, config): (f64, &Config),
 ) -> SolverKind {
     match arg {
@@ -408,7 +408,7 @@ pub(crate) fn resolve_solver(
         SolverArg::Radau5 => SolverKind::Radau5,
         SolverArg::Auto => {
             let y_names = model.y_names();
-            let choice = MechanicalSystem::new(model, p)
+            let choice = MechanicalSystem::new(model, inputs)
                 .map_err(|error| error.to_string())
                 .and_then(|mut system| {
                     let y0 = system.initial_state();
@@ -516,7 +516,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let target = destination.name();
     let model =
         CompiledModel::build_with(&c.system, backend(args.backend), build_options(args.solver))?;
-    let p = model.param_values.clone();
+    let inputs = model.default_inputs();
     let y_names = model.y_names();
     let mut output_names: Vec<String> = c
         .system
@@ -562,11 +562,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         stream = stream.with_event_log(log);
     }
 
-    let kind = resolve_solver(args.solver, &model, &p, (t_end, &config));
+    let kind = resolve_solver(args.solver, &model, &inputs, (t_end, &config));
     let mut solver = kind.make();
     let start = Instant::now();
     // What `simulate_model` does, with the rows streamed instead of recorded.
-    let result = match MechanicalSystem::new(&model, &p) {
+    let result = match MechanicalSystem::new(&model, &inputs) {
         Ok(mut system) => {
             let y0 = system.initial_state();
             solver.integrate(&mut system, 0.0, &y0, t_end, &config, &mut stream)

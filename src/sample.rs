@@ -92,7 +92,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         threads,
         batch: BATCH_PER_THREAD * threads as u64,
     };
-    let sampler = Sampler::new(&model, &plan, model.param_values.clone(), settings)
+    let sampler = Sampler::new(&model, &plan, model.default_inputs(), settings)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     if plan.factors.is_empty() {
         eprintln!(
@@ -105,7 +105,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let solver = crate::run::resolve_solver(
         args.solver,
         &model,
-        &model.param_values,
+        &model.default_inputs(),
         (setup.t_end, &setup.config),
     );
     if let Some(index) = args.replay_sample {

@@ -28,7 +28,7 @@ fn crane(scenario: &str) -> CompiledModel {
 
 fn run(model: &CompiledModel, solver: &mut dyn Solver) -> Solution {
     let cfg = config(1e-6, 1e-9, OutputGrid::Interval(0.01));
-    let p = model.param_values.clone();
+    let p = model.default_inputs().params().to_vec();
     let solution = simulate_model(solver, model, &p, 0.0, 80.0, &cfg);
     if let Some(failure) = &solution.failure {
         panic!("run failed: {failure}");
@@ -161,7 +161,7 @@ fn the_start_pose_is_held_by_the_initial_pressures() {
     // moves before the valves open at 0.5 s.
     let m = crane("Separate");
     let cfg = config(1e-8, 1e-11, OutputGrid::Times(vec![0.0, 0.45]));
-    let p = m.param_values.clone();
+    let p = m.default_inputs().params().to_vec();
     let solution = simulate_model(&mut Radau5::new(), &m, &p, 0.0, 0.45, &cfg);
     assert!(solution.failure.is_none(), "{:?}", solution.failure);
     let (start, end) = (solution.y(0).expect("start"), solution.y(1).expect("end"));

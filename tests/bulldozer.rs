@@ -44,7 +44,7 @@ fn compile(text: &str, variant: &str, jacobian: bool) -> CompiledModel {
 
 /// The parameter vector with `changes` (qualified names, SI values) applied.
 fn params(model: &CompiledModel, changes: &[(&str, f64)]) -> Vec<f64> {
-    let mut p = model.param_values.clone();
+    let mut p = model.default_inputs().params().to_vec();
     for (name, value) in changes {
         p[param_index(model, name)] = *value;
     }
@@ -262,7 +262,7 @@ fn steady_travel_matches_the_hand_calculation_through_the_ratios_and_characteris
 /// The reference machine's run (torque converter), stiff solver, rows every 5 ms.
 fn reference_run() -> (CompiledModel, Solution) {
     let model = compile(&example("bulldozer.emtm"), "TorqueConverterDrive", true);
-    let p = model.param_values.clone();
+    let p = model.default_inputs().params().to_vec();
     let solution = run(&model, &p, &mut Radau5::new(), 1e-8, 40.0, 0.005);
     (model, solution)
 }
@@ -451,7 +451,7 @@ model EnergyAudit {
 fn engine_work_equals_stored_energy_plus_every_loss() {
     let text = source(AUDIT);
     let model = compile(&text, "EnergyAudit", true);
-    let p = model.param_values.clone();
+    let p = model.default_inputs().params().to_vec();
     for (name, solver) in [
         ("radau5", &mut Radau5::new() as &mut dyn Solver),
         ("dopri5", &mut Dopri5::new()),
@@ -503,7 +503,7 @@ fn engine_work_equals_stored_energy_plus_every_loss() {
 #[test]
 fn the_power_balance_warns_when_the_consumers_ask_for_more_than_the_nominal_power() {
     let model = compile(&example("bulldozer.emtm"), "TorqueConverterDrive", true);
-    let nominal = model.param_values.clone();
+    let nominal = model.default_inputs().params().to_vec();
     let quiet = run(&model, &nominal, &mut Radau5::new(), 1e-6, 40.0, 0.02);
     assert!(firings(&quiet, "dozer.overloaded").is_empty());
     // The margin is the nominal power less the three consumers' powers, each of which is the
@@ -562,7 +562,7 @@ fn every_transmission_variant_digs_through_the_four_segments() {
         "HydrostaticDrive",
     ] {
         let model = compile(&text, variant, true);
-        let p = model.param_values.clone();
+        let p = model.default_inputs().params().to_vec();
         let solution = run(&model, &p, &mut Radau5::new(), 1e-6, 40.0, 0.02);
         let stop = solution.event_summary.stop.as_ref().expect("stopped");
         assert_eq!(stop.name, "dozer.full", "{variant}");

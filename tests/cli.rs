@@ -690,12 +690,12 @@ fn recorded_csv(file: &str, t_end: f64) -> Vec<u8> {
     let mut solution = emtm_runtime::simulate::simulate_model(
         &mut Dopri5::new(),
         &model,
-        &model.param_values,
+        model.default_inputs().params(),
         0.0,
         t_end,
         &config,
     );
-    let prepared = model.default_params();
+    let prepared = model.default_prepared();
     let n_out = solution.n_outputs;
     let mut outputs = Vec::new();
     for k in 0..solution.n_samples() {

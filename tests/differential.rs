@@ -33,7 +33,7 @@ fn check_source(file: &str, source: &str) {
 fn check_system(file: &str, sys: &System) {
     let jit = model(sys, Backend::Jit);
     let interp = model(sys, Backend::Interpreter);
-    let p = jit.default_params();
+    let p = jit.default_prepared();
     let dims = jit.dims();
     let (mut y0_jit, mut y0_interp) = (vec![0.0; dims.n_y()], vec![0.0; dims.n_y()]);
     jit.initial_state(&p, &mut y0_jit);
@@ -96,9 +96,9 @@ fn check_jacobian(file: &str, sys: &System, y0: &[f64], rng: &mut Rng) {
     };
     let (jit, interp) = (build(Backend::Jit), build(Backend::Interpreter));
     assert!(jit.has_jacobian() && interp.has_jacobian());
-    let p = jit.default_params();
+    let p = jit.default_prepared();
     assert!(
-        same_bits(&p, &interp.default_params()),
+        same_bits(&p, &interp.default_prepared()),
         "{file}: prepared parameters differ"
     );
     let n = jit.dims().n_jacobian();

@@ -117,7 +117,7 @@ fn emtm_robertson(times: &[f64]) -> (Vec<[f64; 3]>, Solution) {
     let solution = simulate_model(
         &mut Radau5::new(),
         &model,
-        &model.param_values,
+        model.default_inputs().params(),
         0.0,
         T_END,
         &config,
@@ -143,7 +143,7 @@ fn relative_difference(a: f64, b: f64) -> f64 {
 #[test]
 fn the_model_file_has_the_rates_state_order_and_jacobian_used_here() {
     let model = compiled_robertson();
-    assert_eq!(model.param_values, RATES);
+    assert_eq!(model.default_inputs().params(), RATES);
     assert_eq!(model.y_names(), ["y1", "y2", "y3"]);
     assert!(model.has_jacobian(), "Radau5 gets the compiled Jacobian");
 }

@@ -38,7 +38,7 @@ fn run(
     grid: OutputGrid,
 ) -> Solution {
     let cfg = config(rtol, rtol * 1e-3, grid);
-    let p = model.param_values.clone();
+    let p = model.default_inputs().params().to_vec();
     let solution = simulate_model(solver, model, &p, 0.0, t_end, &cfg);
     if let Some(failure) = &solution.failure {
         panic!("run failed: {failure}");
@@ -69,7 +69,7 @@ impl SlipLawProbe {
         let n_y = model.dims().n_y();
         let n_outputs = model.output_names().len();
         SlipLawProbe {
-            params: model.param_values.clone(),
+            params: model.default_inputs().params().to_vec(),
             model,
             slots,
             phi,
@@ -82,7 +82,7 @@ impl SlipLawProbe {
         for (slot, value) in self.slots.iter().zip([s, a, b, n]) {
             self.params[*slot] = value;
         }
-        let prepared = self.model.prepare_params(&self.model.inputs(&self.params));
+        let prepared = self.model.prepare(&self.model.inputs(&self.params));
         self.model
             .eval_outputs(0.0, &self.y, &prepared, &mut self.outputs);
         self.outputs[self.phi]
@@ -150,7 +150,7 @@ fn the_slip_law_derivative_is_that_of_the_implicit_function() {
     // [g, ∂g/∂y]: x's rate is φ(slip) / 1 s, the second state's row.
     let rate_of_x = x - dims.n_coords * 2;
     let sensitivity = dims.n_states + rate_of_x * n_y + slip;
-    let mut params = model.param_values.clone();
+    let mut params = model.default_inputs().params().to_vec();
     let mut jacobian = vec![0.0; dims.n_jacobian()];
     let mut dynamics = vec![0.0; dims.n_dynamics()];
     let laws = [
@@ -166,7 +166,7 @@ fn the_slip_law_derivative_is_that_of_the_implicit_function() {
         for (slot, value) in slots.iter().zip([a, b, n]) {
             params[*slot] = value;
         }
-        let p = model.prepare_params(&model.inputs(&params));
+        let p = model.prepare(&model.inputs(&params));
         let phi_at = |s: f64, out: &mut Vec<f64>| {
             let mut y = vec![0.0; n_y];
             y[slip] = s;
@@ -227,7 +227,7 @@ fn the_slip_law_derivative_is_that_of_the_implicit_function() {
 #[test]
 fn a_wheel_at_and_near_standstill_has_finite_forces_and_exact_derivatives() {
     let model = compiled("standstill.emtm", "Standstill");
-    let p = model.default_params();
+    let p = model.default_prepared();
     let dims = model.dims();
     let (n, n_y) = (dims.n_coords, dims.n_y());
     let (x, axle) = (y_index(&model, "x"), y_index(&model, "wheel.axle"));
@@ -361,7 +361,7 @@ struct Balance {
 /// of the stored energies (the output `elastic`) and the integral of the losses.
 fn energy_balance(model: &CompiledModel, solver: &mut dyn Solver) -> (Balance, Solution) {
     let solution = run(model, solver, 8.0, 1e-9, OutputGrid::Interval(0.05));
-    let p = model.default_params();
+    let p = model.default_prepared();
     let work = y_index(model, "engine_work");
     let dissipated = y_index(model, "dissipated");
     let charge = model.y_names().iter().position(|n| n == "charge_work");
@@ -567,7 +567,7 @@ fn a_gear_change_carries_the_twist_over() {
 #[test]
 fn the_engines_corners_are_rounded_by_a_quarter_of_the_rounding() {
     let model = compiled("engine.emtm", "Corners");
-    let p = model.default_params();
+    let p = model.default_prepared();
     let rate = y_index(&model, "der(engine.shaft)");
     let torque_index = output_index(&model, "engine.torque");
     let mut y = vec![0.0; model.dims().n_y()];
@@ -629,7 +629,7 @@ fn the_engines_corners_are_rounded_by_a_quarter_of_the_rounding() {
 #[test]
 fn the_default_converter_has_its_documented_shape() {
     let model = compiled("hydrodynamic.emtm", "Points");
-    let p = model.default_params();
+    let p = model.default_prepared();
     let (pump, turbine) = (
         y_index(&model, "der(coupled_pump.shaft)"),
         y_index(&model, "der(coupled_turbine.shaft)"),

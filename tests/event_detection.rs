@@ -6,6 +6,7 @@ mod common;
 
 use common::{compiled_model, config, param_index};
 use emtm_compiler::compiled::CompiledModel;
+use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{Dop853, Dopri5, OutputGrid, Radau5, Solver};
@@ -74,7 +75,7 @@ fn run_ball(
     t_end: f64,
     rtol: f64,
 ) -> Solution {
-    let mut params = model.param_values.clone();
+    let mut params = model.default_inputs().params().to_vec();
     params[param_index(model, "h0")] = h0;
     params[param_index(model, "e")] = e;
     let config = config(rtol, rtol * 1e-3, OutputGrid::Interval(t_end / 4.0));
@@ -206,7 +207,7 @@ model Dip {
 fn both_crossings_of_a_dip_inside_one_long_step_are_located() {
     let model = compiled_model("dip.emtm", TWO_CROSSINGS, "Dip", true);
     for (solver_name, mut solver) in solvers() {
-        let params = model.param_values.clone();
+        let params = model.default_inputs().params().to_vec();
         let config = config(1e-6, 1e-9, OutputGrid::Steps);
         let solution = simulate_model(solver.as_mut(), &model, &params, 0.0, 10.0, &config);
         assert!(

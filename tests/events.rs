@@ -19,7 +19,7 @@ fn source(name: &str) -> String {
 }
 
 fn run(compiled: &CompiledModel, t_end: f64, rtol: f64, atol: f64) -> Solution {
-    let p = compiled.param_values.clone();
+    let p = compiled.default_inputs().params().to_vec();
     let config = config(rtol, atol, OutputGrid::Interval(0.1));
     simulate_model(&mut Dopri5::new(), compiled, &p, 0.0, t_end, &config)
 }

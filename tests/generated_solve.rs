@@ -28,7 +28,7 @@ fn a_mass_matrix_singular_for_the_run_parameters_is_reported_with_its_direction(
     for backend in [Backend::Jit, Backend::Interpreter] {
         let compiled = model(&system(TWO_JOINTS_ONE_AXIS), backend);
         assert!(compiled.has_solved_dynamics());
-        let mut p = compiled.param_values.clone();
+        let mut p = compiled.default_inputs().params().to_vec();
         p[0] = 0.0;
         let cfg = config(1e-8, 1e-10, OutputGrid::Interval(0.1));
         let solution = simulate_model(&mut Dopri5::new(), &compiled, &p, 0.0, 1.0, &cfg);
@@ -81,7 +81,7 @@ fn a_nan_force_is_blamed_on_the_acceleration_it_makes() {
     for backend in [Backend::Jit, Backend::Interpreter] {
         let compiled = model(&system(NAN_TORQUE), backend);
         assert!(compiled.has_solved_dynamics());
-        let p = compiled.param_values.clone();
+        let p = compiled.default_inputs().params().to_vec();
         let cfg = config(1e-8, 1e-10, OutputGrid::Interval(0.1));
         let solution = simulate_model(&mut Dopri5::new(), &compiled, &p, 0.0, 1.0, &cfg);
         let Some(SolveError::Rhs {

@@ -12,7 +12,7 @@ mod hand_crane;
 use common::{Rng, example, model, system};
 use emtm_compiler::compiled::Backend;
 use emtm_runtime::model::Model;
-use hand_crane::{HandCrane, N_COORDS, N_DYNAMICS, N_Y, PARAM_NAMES};
+use hand_crane::{HandCrane, N_COORDS, N_DYNAMICS, N_Y, NOMINAL_PARAMS, PARAM_NAMES};
 
 /// Both derivations evaluate a few hundred roundings deep; agreement to this fraction of the
 /// size of each entry's terms leaves room for that and nothing else.
@@ -70,12 +70,25 @@ fn hand_crane_takes_the_compiled_parameters_in_order() {
     assert_eq!(compiled.dims(), HandCrane.dims());
     assert_eq!(compiled.y_names(), HandCrane.y_names());
     assert_eq!(compiled.output_names(), HandCrane.output_names());
+    // The hand-typed SI values of the example's parameters, against the compiler's unit
+    // conversions (rounding of the unit scales only).
+    let defaults = compiled.default_inputs();
+    for ((name, compiled), hand) in PARAM_NAMES
+        .iter()
+        .zip(defaults.params())
+        .zip(NOMINAL_PARAMS)
+    {
+        assert!(
+            (compiled - hand).abs() <= 1e-12 * hand.abs(),
+            "{name}: compiled {compiled}, hand {hand}"
+        );
+    }
 }
 
 #[test]
 fn jit_crane_matches_the_hand_derivation_at_random_states() {
     let compiled = model(&system(&example("crane.emtm")), Backend::Jit);
-    let p = compiled.default_params();
+    let p = compiled.default_prepared();
     let hand = HandCrane;
     let mut rng = Rng(0x0005_eedc_4a1e);
     let (mut jit_out, mut hand_out) = ([0.0; N_DYNAMICS], [0.0; N_DYNAMICS]);
@@ -118,7 +131,7 @@ fn jit_crane_matches_the_hand_derivation_at_random_states() {
 #[test]
 fn jit_crane_matches_the_hand_energies_outputs_and_initial_state() {
     let compiled = model(&system(&example("crane.emtm")), Backend::Jit);
-    let p = compiled.default_params();
+    let p = compiled.default_prepared();
     let hand = HandCrane;
     let (mut jit_y0, mut hand_y0) = ([0.0; N_Y], [0.0; N_Y]);
     compiled.initial_state(&p, &mut jit_y0);
@@ -170,7 +183,7 @@ fn directional_derivative(
 
 #[test]
 fn hand_inverse_dynamics_is_coriolis_plus_gravity_of_its_own_mass_matrix_and_potential() {
-    let p = common::model(&system(&example("crane.emtm")), Backend::Jit).default_params();
+    let p = common::model(&system(&example("crane.emtm")), Backend::Jit).default_prepared();
     let hand = HandCrane;
     let mut rng = Rng(0x000d_dba1);
     // Central differences with h = 1e-5 are accurate to about h² · |third derivative| plus

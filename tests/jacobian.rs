@@ -274,7 +274,7 @@ fn check_at(name: &str, model: &dyn Model, t: f64, y: &[f64], p: &[f64], tally: 
 fn check_system(name: &str, system: &System) -> Tally {
     let model = with_jacobian(system, Backend::Jit);
     assert!(model.has_jacobian(), "{name}: built with the Jacobian");
-    let p = model.default_params();
+    let p = model.default_prepared();
     let n_y = model.dims().n_y();
     let mut y0 = vec![0.0; n_y];
     model.initial_state(&p, &mut y0);
@@ -445,7 +445,7 @@ fn the_jacobian_is_built_only_when_asked_for() {
     assert_eq!(plain.dynamics_ops, full.dynamics_ops);
     assert_eq!(plain.solved_ops, full.solved_ops);
     // The same values from both, whatever the prepared parameter vectors' lengths.
-    let (p_plain, p_full) = (plain.default_params(), full.default_params());
+    let (p_plain, p_full) = (plain.default_prepared(), full.default_prepared());
     let n_y = plain.dims().n_y();
     let mut y = vec![0.0; n_y];
     plain.initial_state(&p_plain, &mut y);

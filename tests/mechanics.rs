@@ -52,7 +52,7 @@ fn energy_drift(source: &str, t_end: f64) -> f64 {
     let m = model(&sys, Backend::Jit);
     let cfg = config(1e-10, 1e-12, OutputGrid::Interval(0.01));
     let sol = simulate(&m, t_end, &cfg);
-    let p = m.default_params();
+    let p = m.default_prepared();
     let (t0, v0) = m.energy(0.0, sol.y(0).expect("first sample"), &p);
     let scale = t0.abs() + v0.abs();
     assert!(scale > 0.0);
@@ -106,7 +106,7 @@ fn double_pendulum_equations_match_the_hand_derivation() {
         let (m1, m2, l1, l2, g) = (2.0, 1.0, 1.0, 0.7, 9.81);
         let (c1, c2) = (l1 / 2.0, l2 / 2.0);
         let (i1, i2) = (m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0);
-        let p = m.default_params();
+        let p = m.default_prepared();
         let mut rng = Rng(0x5eed_0001);
         let mut out = vec![0.0; m.dims().n_dynamics()];
         for _ in 0..200 {
@@ -162,7 +162,7 @@ fn double_pendulum_equations_match_the_hand_derivation() {
 fn crane_mass_matrix_is_positive_definite_and_matches_the_kinetic_energy() {
     let sys = system(&example("crane.emtm"));
     let m = model(&sys, Backend::Jit);
-    let p = m.default_params();
+    let p = m.default_prepared();
     let dims = m.dims();
     let n = dims.n_coords;
     let mut rng = Rng(0x5eed_0002);
@@ -215,21 +215,21 @@ mod mass_matrix_properties {
 
     use emtm_compiler::compiled::{Backend, CompiledModel};
     use emtm_runtime::linalg::spectrum::spectrum;
-    use emtm_runtime::model::Model;
+    use emtm_runtime::model::{Model, Prepared};
     use proptest::prelude::*;
 
     use super::common::{example, model, system};
 
     const MECHANICAL_EXAMPLES: [&str; 3] = ["pendulum.emtm", "double_pendulum.emtm", "crane.emtm"];
 
-    fn models() -> &'static [(CompiledModel, Vec<f64>)] {
-        static MODELS: OnceLock<Vec<(CompiledModel, Vec<f64>)>> = OnceLock::new();
+    fn models() -> &'static [(CompiledModel, Prepared)] {
+        static MODELS: OnceLock<Vec<(CompiledModel, Prepared)>> = OnceLock::new();
         MODELS.get_or_init(|| {
             MECHANICAL_EXAMPLES
                 .iter()
                 .map(|file| {
                     let compiled = model(&system(&example(file)), Backend::Jit);
-                    let p = compiled.default_params();
+                    let p = compiled.default_prepared();
                     (compiled, p)
                 })
                 .collect()

@@ -281,7 +281,7 @@ fn run_whole_pipeline(source: &str, reached: &Reached) -> Result<(), String> {
 
     step("eval_dynamics", &mut || {
         let dims = model.dims();
-        let p = model.default_params();
+        let p = model.default_prepared();
         let mut y0 = vec![0.0; dims.n_y()];
         model.initial_state(&p, &mut y0);
         let mut out = vec![0.0; dims.n_dynamics()];

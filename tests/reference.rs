@@ -102,7 +102,7 @@ fn check(reference: &Reference) {
         (Form::Momentum, Backend::Interpreter),
     ] {
         let m = model(&system_with_form(&source, Some(form)), backend);
-        let p = m.default_params();
+        let p = m.default_prepared();
         let n = m.dims().n_coords;
         let mut out = vec![0.0; m.dims().n_dynamics()];
         m.eval_dynamics(0.0, reference.y, &p, &mut out);
@@ -180,7 +180,7 @@ fn christoffel_and_momentum_forms_agree_on_a_seven_link_chain() {
         &system_with_form(&source, Some(Form::Momentum)),
         Backend::Jit,
     );
-    let p = christoffel.default_params();
+    let p = christoffel.default_prepared();
     let n_dyn = christoffel.dims().n_dynamics();
     let (mut a, mut b) = (vec![0.0; n_dyn], vec![0.0; n_dyn]);
     let mut rng = common::Rng(0x7c4a_1000);
@@ -257,7 +257,7 @@ fn a_parameter_dependent_axis_gives_the_same_equations_as_a_constant_one() {
     assert_ne!(constant, with_param, "the axis was not replaced");
     let a = model(&system_with_form(&constant, None), Backend::Jit);
     let b = model(&system_with_form(&with_param, None), Backend::Jit);
-    let (pa, pb) = (a.default_params(), b.default_params());
+    let (pa, pb) = (a.default_prepared(), b.default_prepared());
     let n_dyn = a.dims().n_dynamics();
     let (mut out_a, mut out_b) = (vec![0.0; n_dyn], vec![0.0; n_dyn]);
     a.eval_dynamics(0.0, SLIDER_ARM.y, &pa, &mut out_a);

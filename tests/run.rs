@@ -66,7 +66,7 @@ fn check(file: &str, source: &str, backend: Backend) -> Vec<String> {
     let rtol = sys.simulation.rtol.unwrap_or(1e-10);
     let atol = sys.simulation.atol.unwrap_or(rtol * 1e-3);
     let cfg = config(rtol, atol, OutputGrid::Times(times.clone()));
-    let p = model.param_values.clone();
+    let p = model.default_inputs().params().to_vec();
     let solution = simulate_model(&mut Dopri5::new(), &model, &p, 0.0, t_end, &cfg);
     if let Some(f) = &solution.failure {
         return vec![format!("{file} ({backend:?}): run failed: {f}")];

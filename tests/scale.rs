@@ -29,7 +29,7 @@ fn values(system: &System, roots: &[ExprId], q: &[f64], qd: &[f64], states: &[f6
         coords: q,
         rates: qd,
         states,
-        params: &params,
+        params: params.as_slice(),
     };
     eval(&system.arena, roots, &env)
 }
@@ -258,7 +258,7 @@ fn a_large_table_interpolates() {
             coords: &[],
             rates: &[],
             states: &[0.0],
-            params: &params,
+            params: params.as_slice(),
         };
         let rate = eval(&system.arena, &system.state_rates, &env);
         let i = t.floor() as usize;
@@ -341,7 +341,7 @@ fn composite_form_matches_the_direct_derivation_on_the_examples() {
             };
             let (composite, direct) = (compiled(Form::Composite), compiled(Form::Momentum));
             let n = direct.n_coords();
-            let y0 = direct.initial_state(&direct.input_values());
+            let y0 = direct.initial_state(direct.input_values().as_slice());
             let q: Vec<f64> = (0..n)
                 .map(|k| y0[k] + 0.2 * (k as f64 + 0.7).sin())
                 .collect();

@@ -28,7 +28,7 @@ fn check(file: &str, reference: &[f64]) {
     let solution = simulate_model(
         &mut Radau5::new(),
         &model,
-        &model.param_values,
+        model.default_inputs().params(),
         0.0,
         t_end,
         &cfg,

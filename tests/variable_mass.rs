@@ -40,7 +40,14 @@ fn both_forms(name: &str) -> Vec<(Form, System)> {
 fn run(model: &CompiledModel, solver: &mut dyn Solver, times: &[f64]) -> Solution {
     let cfg = config(RTOL, ATOL, OutputGrid::Times(times.to_vec()));
     let t_end = *times.last().expect("at least one output time");
-    let solution = simulate_model(solver, model, &model.param_values, 0.0, t_end, &cfg);
+    let solution = simulate_model(
+        solver,
+        model,
+        model.default_inputs().params(),
+        0.0,
+        t_end,
+        &cfg,
+    );
     if let Some(failure) = &solution.failure {
         panic!("run failed: {failure}");
     }
@@ -113,7 +120,7 @@ fn accretion_from_rest_dissipates_half_the_mass_rate_times_the_speed_squared() {
     let system = system_with_form(&source("linear_accretion.emtm"), None);
     let m = model(&system, Backend::Jit);
     let solution = run(&m, &mut Dopri5::new(), &ACCRETION_TIMES);
-    let p = m.default_params();
+    let p = m.default_prepared();
     let (iw, il) = (y_index(&m, "work"), y_index(&m, "lost"));
     let kinetic_at_start = 0.5 * M0 * V0 * V0;
     let mut y0 = vec![0.0; m.dims().n_y()];
@@ -210,7 +217,7 @@ fn a_filling_bucket_weighs_its_current_mass() {
             );
         }
         // The potential uses the current mass too: Π = −Σ m(x) g·r.
-        let p = m.default_params();
+        let p = m.default_prepared();
         let y = solution.y(2).expect("sample");
         let (im, imh) = (y_index(&m, "m"), y_index(&m, "m_held"));
         let potential = g * (y[im] * y[iz] + y[imh] * y[ih]);
@@ -340,15 +347,15 @@ fn jit_and_interpreter_agree_on_variable_masses() {
 fn a_mass_that_starts_negative_is_refused_before_the_run() {
     let system = system_with_form(&source("linear_accretion.emtm"), None);
     let m = model(&system, Backend::Jit);
-    assert!(MechanicalSystem::new(&m, &m.param_values).is_ok());
+    assert!(MechanicalSystem::new(&m, &m.default_inputs()).is_ok());
     let index = m
         .param_names
         .iter()
         .position(|n| n == "m0")
         .expect("parameter m0");
-    let mut p = m.param_values.clone();
+    let mut p = m.default_inputs().params().to_vec();
     p[index] = -1.0;
-    match MechanicalSystem::new(&m, &p) {
+    match MechanicalSystem::new(&m, &m.inputs(&p)) {
         Err(InputError::NotPositive { what, value }) => {
             assert_eq!(what, "the mass of `cart`");
             assert_eq!(value, -1.0);
@@ -380,14 +387,14 @@ fn a_mass_that_grows_may_start_empty() {
         .replace("state sand: kg = 0 kg;", "state sand: kg = 2 kg - m_cart;");
     let system = system_with_form(&negative, None);
     let m = model(&system, Backend::Jit);
-    let mut p = m.param_values.clone();
+    let mut p = m.default_inputs().params().to_vec();
     let index = m
         .param_names
         .iter()
         .position(|n| n == "m_cart")
         .expect("m_cart");
     p[index] = 2.5;
-    match MechanicalSystem::new(&m, &p) {
+    match MechanicalSystem::new(&m, &m.inputs(&p)) {
         Err(InputError::NotPositive { what, value }) => {
             assert_eq!(what, "the mass of `load`");
             assert_eq!(value, -0.5);

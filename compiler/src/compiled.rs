@@ -10,7 +10,7 @@
 use std::time::Instant;
 
 use emtm_runtime::model::hybrid::{self, DiscreteVar, EventSpec};
-use emtm_runtime::model::{Dims, Model};
+use emtm_runtime::model::{Dims, InputLayout, Inputs, Model, Prepared};
 
 use crate::codegen::hoist::hoist_parameters;
 use crate::codegen::interp::Interpreter;
@@ -318,7 +318,9 @@ pub struct CompiledModel {
     /// Per output: divide the SI value by this to report it in its declared unit.
     pub output_scales: Vec<f64>,
     pub param_names: Vec<String>,
-    pub param_values: Vec<f64>,
+    /// The parameters' nominal values and the initial discrete values.
+    default_inputs: Inputs,
+    layout: InputLayout,
     dynamics: Code,
     solved: Option<Code>,
     outputs: Code,
@@ -335,7 +337,6 @@ pub struct CompiledModel {
     events: Vec<EventSpec>,
     n_roots: usize,
     n_event_values: usize,
-    n_prepared: usize,
     /// A state of zeros for the tapes that read none (prelude, initial state).
     zero_state: Vec<f64>,
     /// Seconds spent generating code, the Jacobian's included.
@@ -464,7 +465,12 @@ impl CompiledModel {
             output_names: system.outputs.iter().map(|o| o.name.clone()).collect(),
             output_scales: system.outputs.iter().map(|o| o.unit_scale).collect(),
             param_names: system.params.iter().map(|p| p.name.clone()).collect(),
-            param_values: system.param_values(),
+            default_inputs: system.input_values(),
+            layout: InputLayout {
+                n_params: system.params.len(),
+                n_discrete: system.discretes.len(),
+                n_derived: n_prepared - system.params.len() - system.discretes.len(),
+            },
             dynamics,
             solved,
             outputs,
@@ -489,7 +495,6 @@ impl CompiledModel {
             n_roots: event_tables.roots.len(),
             n_event_values: event_tables.values.len(),
             events: event_tables.specs,
-            n_prepared,
             zero_state: vec![0.0; 2 * system.n_coords() + system.states.len()],
             codegen_seconds: start.elapsed().as_secs_f64(),
             dynamics_ops,
@@ -498,18 +503,6 @@ impl CompiledModel {
             jacobian_ops,
             jacobian_seconds,
         })
-    }
-
-    /// The prepared parameter vector for the default parameter values and the initial modes.
-    pub fn default_params(&self) -> Vec<f64> {
-        self.prepare_params(&self.inputs(&self.param_values))
-    }
-
-    /// The input of [`Model::prepare_params`] for user parameters `p` at the initial modes.
-    pub fn inputs(&self, p: &[f64]) -> Vec<f64> {
-        let mut inputs = p.to_vec();
-        inputs.extend(self.discrete_vars.iter().map(|d| d.initial));
-        inputs
     }
 
     /// Kinetic and potential energy at `(t, y)` for the prepared parameter vector `p`.
@@ -541,30 +534,18 @@ impl Model for CompiledModel {
         self.output_names.clone()
     }
 
-    /// `p` is the parameters followed by the discrete values; the parameters alone stand for
-    /// the initial modes. The generated code reads every input, so any other length gets NaN
-    /// inputs rather than a read past the end.
-    fn prepare_params(&self, p: &[f64]) -> Vec<f64> {
-        let mut prepared = Vec::with_capacity(self.n_prepared);
-        self.prepare_params_into(p, &mut prepared);
-        prepared
+    fn input_layout(&self) -> InputLayout {
+        self.layout
     }
 
-    fn prepare_params_into(&self, p: &[f64], prepared: &mut Vec<f64>) {
-        let n_inputs = self.dims.n_params + self.discrete_vars.len();
-        prepared.clear();
-        prepared.resize(self.n_prepared, f64::NAN);
-        let given = p.len().min(n_inputs);
-        prepared[..given].copy_from_slice(&p[..given]);
-        if p.len() == self.dims.n_params {
-            for (slot, var) in prepared[p.len()..n_inputs]
-                .iter_mut()
-                .zip(&self.discrete_vars)
-            {
-                *slot = var.initial;
-            }
-        }
-        let (inputs, derived) = prepared.split_at_mut(n_inputs);
+    fn default_inputs(&self) -> Inputs {
+        self.default_inputs.clone()
+    }
+
+    /// The generated code reads every input, so inputs of another shape give NaN where they
+    /// lack values rather than a read past the end.
+    fn prepare_into(&self, inputs: &Inputs, prepared: &mut Prepared) {
+        let (inputs, derived) = prepared.write(&self.layout, inputs);
         self.prelude.call(0.0, &self.zero_state, inputs, derived);
     }
 

@@ -7,6 +7,7 @@ mod mass_check;
 
 use std::time::Instant;
 
+use emtm_runtime::model::Inputs;
 use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowSpec, SummarySpec};
 
 use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
@@ -94,10 +95,11 @@ impl System {
 
     /// The inputs of the generated code at the start of a run: the default parameter values
     /// followed by the initial discrete values.
-    pub fn input_values(&self) -> Vec<f64> {
-        let mut values = self.param_values();
-        values.extend(self.discretes.iter().map(|d| d.initial));
-        values
+    pub fn input_values(&self) -> Inputs {
+        Inputs::new(
+            &self.param_values(),
+            self.discretes.iter().map(|d| d.initial),
+        )
     }
 
     /// The name of input `j` (`Var::Param(j)`): a parameter or a discrete variable.

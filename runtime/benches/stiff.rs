@@ -2,6 +2,7 @@
 //! against the explicit one as stiffness grows. Run with `cargo bench -p emtm-runtime --bench
 //! stiff`; prints one line per case (median of repeated runs), asserts nothing.
 
+use emtm_runtime::model::Model;
 use std::time::Instant;
 
 use emtm_runtime::error::RhsError;
@@ -174,7 +175,8 @@ fn against_dopri5() {
         let params = CartPendulum::params(tau);
         let cart = config(1e-6, 1e-9, 10.0);
         let run = |solver: &mut dyn Solver| {
-            let mut system = MechanicalSystem::new(&CartPendulum, &params).expect("valid");
+            let mut system =
+                MechanicalSystem::new(&CartPendulum, &CartPendulum.inputs(&params)).expect("valid");
             let y0 = system.initial_state();
             integrate(solver, &mut system, &y0, 10.0, &cart)
         };

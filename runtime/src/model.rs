@@ -12,12 +12,18 @@
 //! The runtime never depends on the compiler; hand-written models (tests, benchmarks) implement
 //! the same trait. Evaluation must not allocate: the solvers call it in their inner loop.
 //!
+//! Its parameters and discrete values reach the code as one vector ([`inputs`]): the user's
+//! [`Inputs`], prepared once per parameter set into the [`Prepared`] vector every evaluation
+//! method reads as `p`.
+//!
 //! A model may also have discrete variables and events ([`hybrid`]); every method has a
 //! default for models without them.
 
 pub mod hybrid;
+pub mod inputs;
 
 use hybrid::{DiscreteVar, EventSpec};
+pub use inputs::{InputLayout, Inputs, Prepared};
 
 /// Sizes of a model's vectors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,26 +84,51 @@ pub trait Model: Send + Sync {
     /// Names of the outputs, in [`Model::eval_outputs`] order.
     fn output_names(&self) -> Vec<String>;
 
-    /// The parameter vector the other methods receive, for the user's parameters followed by
-    /// the current discrete values (length `n_params + discrete_vars().len()`): that input
-    /// followed by whatever the model computes from it alone. It is called once per parameter
-    /// set and again whenever an event changes a discrete value, so that work leaves the inner
-    /// loop.
-    fn prepare_params(&self, p: &[f64]) -> Vec<f64> {
-        p.to_vec()
+    /// Where the parameters, the discrete values and the derived values sit in the vectors of
+    /// [`Inputs`] and [`Prepared`]. Models that derive nothing keep the default.
+    fn input_layout(&self) -> InputLayout {
+        InputLayout {
+            n_params: self.dims().n_params,
+            n_discrete: self.discrete_vars().len(),
+            n_derived: 0,
+        }
     }
 
-    /// [`Model::prepare_params`] into `out` (resized as needed), so that re-preparing after a
-    /// mode change at an event reuses the buffer instead of allocating.
-    fn prepare_params_into(&self, p: &[f64], out: &mut Vec<f64>) {
-        *out = self.prepare_params(p);
+    /// The model's nominal parameters at the initial discrete values: what a run uses unless
+    /// told otherwise.
+    fn default_inputs(&self) -> Inputs;
+
+    /// The parameters `params` at the initial discrete values.
+    fn inputs(&self, params: &[f64]) -> Inputs {
+        Inputs::new(params, self.discrete_vars().iter().map(|var| var.initial))
     }
 
-    /// Write the initial state `y0` (length `n_y`) for the prepared parameter vector `p`.
+    /// Write the prepared vector for `inputs` into `out`: the inputs followed by whatever the
+    /// model computes from them alone. Called once per parameter set and again whenever an
+    /// event changes a discrete value, so that work leaves the inner loop; `out` keeps its
+    /// buffer, so re-preparing does not allocate.
+    fn prepare_into(&self, inputs: &Inputs, out: &mut Prepared) {
+        let _ = out.write(&self.input_layout(), inputs);
+    }
+
+    /// [`Model::prepare_into`] into a new vector.
+    fn prepare(&self, inputs: &Inputs) -> Prepared {
+        let mut prepared = Prepared::default();
+        self.prepare_into(inputs, &mut prepared);
+        prepared
+    }
+
+    /// The prepared vector of [`Model::default_inputs`].
+    fn default_prepared(&self) -> Prepared {
+        self.prepare(&self.default_inputs())
+    }
+
+    /// Write the initial state `y0` (length `n_y`) for the prepared vector `p` (see
+    /// [`Prepared`]; the same `p` in every method below).
     fn initial_state(&self, p: &[f64], y0: &mut [f64]);
 
     /// Write `[M (row-major), f, g]` (length `n_dynamics`) at `(t, y)` for the prepared
-    /// parameter vector `p` (see [`Model::prepare_params`]).
+    /// vector `p`.
     fn eval_dynamics(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);
 
     /// Whether the model implements [`Model::eval_solved_dynamics`].
@@ -146,11 +177,11 @@ pub trait Model: Send + Sync {
         let _ = (t, y, p, out);
     }
 
-    /// Write the outputs (length `n_outputs`) for the prepared parameter vector `p`.
+    /// Write the outputs (length `n_outputs`) for the prepared vector `p`.
     fn eval_outputs(&self, t: f64, y: &[f64], p: &[f64], out: &mut [f64]);
 
-    /// The discrete variables, in the order their values follow the parameters in the input
-    /// of [`Model::prepare_params`].
+    /// The discrete variables, in the order their values follow the parameters in
+    /// [`Inputs`].
     fn discrete_vars(&self) -> &[DiscreteVar] {
         &[]
     }

@@ -21,7 +21,7 @@ pub fn simulate_model(
     config: &Config,
 ) -> Solution {
     let mut recorder = Recorder::with_model_outputs(model);
-    let mut system = match MechanicalSystem::new(model, params) {
+    let mut system = match MechanicalSystem::new(model, &model.inputs(params)) {
         Ok(system) => system,
         Err(error) => {
             return recorder.finish(Err(Box::new(Failure::before_start(error.into()))));

@@ -17,7 +17,7 @@ use crate::linalg::{
     NotPositiveDefinite, RELATIVE_PIVOT_THRESHOLD, cholesky_in_place, cholesky_solve_in_place,
 };
 use crate::model::hybrid::{DiscreteVar, EventSpec};
-use crate::model::{Dims, Model};
+use crate::model::{Dims, Inputs, Model, Prepared};
 
 /// A first-order ODE system `y' = F(t, y)` of fixed dimension [`OdeSystem::n`].
 ///
@@ -104,15 +104,15 @@ pub trait OdeSystem {
 /// failing pivot or equation whichever path was tried first. Only the lower triangle of `M`
 /// is read (`M` is symmetric by contract).
 ///
-/// The system holds the model's discrete state: `raw` is the user's parameters followed by the
-/// current discrete values, and the model is evaluated with `raw` prepared
-/// ([`Model::prepare_params`]), again after every change of a discrete value.
+/// The system holds the model's discrete state: `inputs` are the user's parameters followed
+/// by the current discrete values, and the model is evaluated with them prepared
+/// ([`Model::prepare_into`]), again after every change of a discrete value.
 pub struct MechanicalSystem<'m> {
     model: &'m dyn Model,
-    /// The user's parameters followed by the discrete values.
-    raw: Vec<f64>,
-    /// `raw` prepared ([`Model::prepare_params`]).
-    params: Vec<f64>,
+    /// The user's parameters followed by the current discrete values.
+    inputs: Inputs,
+    /// `inputs` prepared ([`Model::prepare_into`]).
+    params: Prepared,
     dims: Dims,
     /// `[M (row-major), f, g]` as written by `eval_dynamics`; `M` is factored in place.
     dynamics: Vec<f64>,
@@ -125,29 +125,37 @@ pub struct MechanicalSystem<'m> {
 }
 
 impl<'m> MechanicalSystem<'m> {
-    /// The model with the user's parameters `params`, its discrete variables at their
-    /// initial values. Fails if `params` does not have the model's `n_params` entries or an
-    /// initial discrete value is not one its variable can hold.
-    pub fn new(model: &'m dyn Model, params: &[f64]) -> Result<Self, InputError> {
+    /// The model with the inputs `inputs` (its parameters and the discrete values to start
+    /// from, usually [`Model::inputs`] or [`Model::default_inputs`]). Fails if they do not
+    /// have the model's shape or a discrete value is not one its variable can hold.
+    pub fn new(model: &'m dyn Model, inputs: &Inputs) -> Result<Self, InputError> {
         let dims = model.dims();
-        if params.len() != dims.n_params {
+        if inputs.params().len() != dims.n_params {
             return Err(InputError::Length {
                 what: "parameters",
                 expected: dims.n_params,
-                found: params.len(),
+                found: inputs.params().len(),
             });
         }
-        let mut raw = params.to_vec();
-        for var in model.discrete_vars() {
-            if !var.accepts(var.initial) {
-                return Err(InputError::DiscreteValue {
-                    variable: var.name.clone(),
-                    value: var.initial,
-                });
-            }
-            raw.push(var.initial);
+        let vars = model.discrete_vars();
+        if inputs.discrete().len() != vars.len() {
+            return Err(InputError::Length {
+                what: "discrete values",
+                expected: vars.len(),
+                found: inputs.discrete().len(),
+            });
         }
-        let prepared = model.prepare_params(&raw);
+        if let Some((var, &value)) = vars
+            .iter()
+            .zip(inputs.discrete())
+            .find(|(var, value)| !var.accepts(**value))
+        {
+            return Err(InputError::DiscreteValue {
+                variable: var.name.clone(),
+                value,
+            });
+        }
+        let prepared = model.prepare(inputs);
         let names = model.positive_quantities();
         if !names.is_empty() {
             let mut values = vec![0.0; names.len()];
@@ -166,7 +174,7 @@ impl<'m> MechanicalSystem<'m> {
         Ok(MechanicalSystem {
             model,
             params: prepared,
-            raw,
+            inputs: inputs.clone(),
             dims,
             dynamics: vec![0.0; dims.n_dynamics()],
             solved: if model.has_solved_dynamics() {
@@ -201,18 +209,23 @@ impl<'m> MechanicalSystem<'m> {
 
     /// The current discrete values, in [`Model::discrete_vars`] order.
     pub fn discrete_values(&self) -> &[f64] {
-        &self.raw[self.dims.n_params..]
+        self.inputs.discrete()
     }
 
-    /// Set the discrete values and prepare the parameters for them
-    /// ([`Model::prepare_params`], one allocation per change). Values beyond the model's
-    /// variables are ignored; missing ones keep their value. The caller checks them
-    /// ([`crate::model::hybrid::DiscreteVar::accepts`]).
+    /// The inputs the model is evaluated with now: the user's parameters and the current
+    /// discrete values.
+    pub fn inputs(&self) -> &Inputs {
+        &self.inputs
+    }
+
+    /// Set the discrete values and prepare the parameters for them ([`Model::prepare_into`],
+    /// in place). Values beyond the model's variables are ignored; missing ones keep their
+    /// value. The caller checks them ([`crate::model::hybrid::DiscreteVar::accepts`]).
     pub fn set_discrete_values(&mut self, values: &[f64]) {
-        for (slot, value) in self.raw[self.dims.n_params..].iter_mut().zip(values) {
+        for (slot, value) in self.inputs.discrete_mut().iter_mut().zip(values) {
             *slot = *value;
         }
-        self.model.prepare_params_into(&self.raw, &mut self.params);
+        self.model.prepare_into(&self.inputs, &mut self.params);
     }
 
     pub fn dims(&self) -> Dims {

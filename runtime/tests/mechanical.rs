@@ -86,7 +86,9 @@ fn coupled_oscillators_match_the_modal_solution() {
 #[test]
 fn system_counts_the_same_evaluations_as_the_solver() {
     let params = [2.0, 1.0, 3.0, 0.5, 1.0, -0.2];
-    let mut system = MechanicalSystem::new(&CoupledOscillators, &params).expect("6 parameters");
+    let mut system =
+        MechanicalSystem::new(&CoupledOscillators, &CoupledOscillators.inputs(&params))
+            .expect("6 parameters");
     let y0 = system.initial_state();
     assert_eq!(y0, vec![1.0, -0.2, 0.0, 0.0]);
     let mut recorder = Recorder::new(4);

@@ -6,7 +6,7 @@ mod common;
 
 use common::adaptive_config;
 use emtm_runtime::error::RhsError;
-use emtm_runtime::model::{Dims, Model};
+use emtm_runtime::model::{Dims, Inputs, Model};
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{Dop853, OutputGrid, Radau5};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
@@ -35,7 +35,8 @@ fn central_differences(system: &mut dyn OdeSystem, t: f64, y: &[f64]) -> Vec<f64
 #[test]
 fn the_assembled_jacobian_matches_central_differences() {
     let params = CartPendulum::params(0.05);
-    let mut system = MechanicalSystem::new(&CartPendulum, &params).expect("valid parameters");
+    let mut system = MechanicalSystem::new(&CartPendulum, &CartPendulum.inputs(&params))
+        .expect("valid parameters");
     assert!(system.has_jacobian());
     let states = [
         [0.1, 1.0, 0.0, 0.0, 0.0],
@@ -69,7 +70,8 @@ fn the_assembled_jacobian_matches_central_differences() {
 
 #[test]
 fn a_model_without_derivatives_has_no_jacobian() {
-    let system = MechanicalSystem::new(&HarmonicOscillator, &[1.0, 1.0, 1.0, 0.0]).expect("ok");
+    let system = MechanicalSystem::new(&HarmonicOscillator, &HarmonicOscillator.default_inputs())
+        .expect("ok");
     assert!(!system.has_jacobian());
 }
 
@@ -79,6 +81,9 @@ struct NanDerivative;
 impl Model for NanDerivative {
     fn dims(&self) -> Dims {
         CartPendulum.dims()
+    }
+    fn default_inputs(&self) -> Inputs {
+        CartPendulum.default_inputs()
     }
     fn y_names(&self) -> Vec<String> {
         CartPendulum.y_names()
@@ -106,7 +111,8 @@ impl Model for NanDerivative {
 #[test]
 fn a_nan_derivative_is_reported_as_the_jacobian_entry_it_spoils() {
     let params = CartPendulum::params(0.05);
-    let mut system = MechanicalSystem::new(&NanDerivative, &params).expect("valid parameters");
+    let mut system = MechanicalSystem::new(&NanDerivative, &NanDerivative.inputs(&params))
+        .expect("valid parameters");
     let mut jac = vec![0.0; 25];
     let error = system
         .jacobian(0.5, &[0.1, 1.0, 0.0, 0.0, 0.0], &mut jac)

@@ -3,6 +3,7 @@
 //! mechanical model. Counted by a global allocator that tallies this thread's allocations;
 //! the only test in its binary, so no other test's allocations interfere.
 
+use emtm_runtime::model::Model;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -137,7 +138,9 @@ fn steps_do_not_allocate() {
             "cart pendulum, mechanical Jacobian",
             Box::new(|solver, t_end| {
                 let params = CartPendulum::params(1e-4);
-                let mut system = MechanicalSystem::new(&CartPendulum, &params).expect("ok");
+                let mut system =
+                    MechanicalSystem::new(&CartPendulum, &CartPendulum.inputs(&params))
+                        .expect("ok");
                 let y0 = system.initial_state();
                 measure(solver, &mut system, &y0, t_end, OutputGrid::Interval(0.01))
             }),

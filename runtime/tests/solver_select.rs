@@ -3,6 +3,7 @@
 mod common;
 
 use common::adaptive_config;
+use emtm_runtime::model::Model;
 use emtm_runtime::solvers::select::{auto, spectral_radius};
 use emtm_runtime::solvers::{OutputGrid, SolverKind};
 use emtm_runtime::system::MechanicalSystem;
@@ -56,7 +57,9 @@ fn mechanical_models_are_tested_with_their_jacobian() {
     let config = adaptive_config(1e-6, 1e-9, OutputGrid::Interval(0.1));
     // ω = 2 rad/s: the oscillator is not stiff (and has no exact Jacobian: differenced).
     let params = [2.0, 8.0, 1.0, 0.0];
-    let mut oscillator = MechanicalSystem::new(&HarmonicOscillator, &params).expect("ok");
+    let mut oscillator =
+        MechanicalSystem::new(&HarmonicOscillator, &HarmonicOscillator.inputs(&params))
+            .expect("ok");
     let y0 = oscillator.initial_state();
     let choice = auto(&mut oscillator, 0.0, &y0, 10.0, &config).expect("evaluates");
     assert_eq!(choice.kind, SolverKind::Dopri5);
@@ -64,7 +67,7 @@ fn mechanical_models_are_tested_with_their_jacobian() {
     // The cart pendulum with a 0.1 ms actuator lag: ρ = 1/τ = 1e4 (the mechanical modes are
     // near 5 rad/s), from the exact Jacobian.
     let params = CartPendulum::params(1e-4);
-    let mut cart = MechanicalSystem::new(&CartPendulum, &params).expect("ok");
+    let mut cart = MechanicalSystem::new(&CartPendulum, &CartPendulum.inputs(&params)).expect("ok");
     let y0 = cart.initial_state();
     let choice = auto(&mut cart, 0.0, &y0, 10.0, &config).expect("evaluates");
     assert_eq!(choice.kind, SolverKind::Radau5);

@@ -7,6 +7,7 @@ use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
 use emtm_compiler::symbolic::lagrange::Form;
+use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize};
@@ -148,7 +149,7 @@ pub fn config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
 }
 
 pub fn simulate(model: &CompiledModel, t_end: f64, config: &Config) -> Solution {
-    let p = model.param_values.clone();
+    let p = model.default_inputs().params().to_vec();
     let solution = simulate_model(&mut Dopri5::new(), model, &p, 0.0, t_end, config);
     if let Some(f) = &solution.failure {
         panic!("run failed: {f}");

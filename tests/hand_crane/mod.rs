@@ -23,7 +23,7 @@
 
 #![allow(dead_code, reason = "the test and the benchmark use different parts")]
 
-use emtm_runtime::model::{Dims, Model};
+use emtm_runtime::model::{Dims, Inputs, Model};
 
 /// The compiled crane's parameters, in its order. Indices below point into this.
 pub const PARAM_NAMES: [&str; 16] = [
@@ -43,6 +43,11 @@ pub const PARAM_NAMES: [&str; 16] = [
     "fold_stroke",
     "slew_torque",
     "c_slew",
+];
+/// The example's parameter values in SI, in [`PARAM_NAMES`] order.
+pub const NOMINAL_PARAMS: [f64; 16] = [
+    180.0, 120.0, 80.0, 250.0, 78.5e-4, 50.3e-4, 5e4, 0.05, 2.7e6, 8.3e6, 50e6, 200e6, 0.15, 0.10,
+    600.0, 2000.0,
 ];
 const M_COLUMN: usize = 0;
 const M_BOOM: usize = 1;
@@ -198,6 +203,10 @@ impl Model for HandCrane {
             n_outputs: 5,
             mass_depends_on_states: false,
         }
+    }
+
+    fn default_inputs(&self) -> Inputs {
+        self.inputs(&NOMINAL_PARAMS)
     }
 
     fn y_names(&self) -> Vec<String> {

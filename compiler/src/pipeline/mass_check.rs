@@ -21,14 +21,15 @@ pub fn check_mass_matrix(system: &System, diags: &mut Diagnostics) {
     if n == 0 {
         return;
     }
-    let p = system.input_values();
-    let y0 = system.initial_state(&p);
+    let inputs = system.input_values();
+    let p = inputs.as_slice();
+    let y0 = system.initial_state(p);
     let env = Env {
         time: 0.0,
         coords: &y0[..n],
         rates: &y0[n..2 * n],
         states: &y0[2 * n..],
-        params: &p,
+        params: p,
     };
     let mass = eval(&system.arena, &system.mass_matrix, &env);
     let analysis = spectrum(&mass, n);

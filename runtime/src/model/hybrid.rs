@@ -3,9 +3,9 @@
 //!
 //! A model's continuous equations may depend on its discrete variables; between two events
 //! the discrete values are constant, so each segment of the time diagram is a smooth ODE. The
-//! discrete values are inputs of the generated code like parameters: the vector handed to
-//! [`super::Model::prepare_params`] is the user's parameters followed by the discrete values,
-//! so everything that depends only on parameters and modes is computed once per segment.
+//! discrete values are inputs of the generated code like parameters: [`super::Inputs`] holds
+//! the user's parameters followed by the discrete values, so everything that depends only on
+//! parameters and modes is computed once per segment.
 //!
 //! Expressions an event needs (an `at` time, a delay, a guard, a hysteresis band, the value an
 //! action assigns) are slots of one vector the model writes in

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::events::{EventRecord, EventSummary};
-use crate::model::Model;
+use crate::model::{Inputs, Model};
 use crate::output::{Observer, Sample};
 use crate::solvers::{Config, Solver, Stats};
 use crate::system::MechanicalSystem;
@@ -382,8 +382,8 @@ fn trim_indices(indices: &mut Vec<u64>) {
 pub struct Sampler<'m> {
     model: &'m dyn Model,
     plan: &'m Plan,
-    /// The user's parameters the factors are written into.
-    base_params: Vec<f64>,
+    /// The inputs the factors are written into.
+    base_inputs: Inputs,
     correlation: Option<CorrelatedNormals>,
     settings: Settings,
     y_names: Vec<String>,
@@ -393,7 +393,8 @@ pub struct Sampler<'m> {
 struct Worker<'m> {
     solver: Box<dyn Solver>,
     watcher: SampleWatcher<'m>,
-    params: Vec<f64>,
+    /// The base inputs with the factors drawn last.
+    inputs: Inputs,
     /// Independent standard normals of the Gaussian factors, and the same correlated.
     normals: Vec<f64>,
     correlated: Vec<f64>,
@@ -405,7 +406,7 @@ impl<'m> Sampler<'m> {
     pub fn new(
         model: &'m dyn Model,
         plan: &'m Plan,
-        base_params: Vec<f64>,
+        base_inputs: Inputs,
         settings: Settings,
     ) -> Result<Sampler<'m>, String> {
         let correlation = if plan.correlations.is_empty() {
@@ -419,7 +420,7 @@ impl<'m> Sampler<'m> {
         Ok(Sampler {
             model,
             plan,
-            base_params,
+            base_inputs,
             correlation,
             settings,
             y_names: model.y_names(),
@@ -536,7 +537,7 @@ impl<'m> Sampler<'m> {
         Worker {
             solver,
             watcher: SampleWatcher::new(self.model, self.plan),
-            params: self.base_params.clone(),
+            inputs: self.base_inputs.clone(),
             normals: vec![0.0; self.plan.factors.len()],
             correlated: vec![0.0; self.plan.factors.len()],
             values: Vec::new(),
@@ -574,7 +575,7 @@ impl<'m> Sampler<'m> {
             } else {
                 stream.draw(&factor.distribution)
             };
-            worker.params[factor.param] = value;
+            worker.inputs.params_mut()[factor.param] = value;
             log.push(value);
         }
     }
@@ -596,7 +597,7 @@ impl<'m> Sampler<'m> {
         let mut warned = Vec::new();
         for cycle in 0..self.plan.cycles.max(1) {
             self.draw(worker, &mut stream, true, &mut factors);
-            let mut system = match MechanicalSystem::new(self.model, &worker.params) {
+            let mut system = match MechanicalSystem::new(self.model, &worker.inputs) {
                 Ok(system) => system,
                 Err(error) => {
                     failure = Some(FailedSample {

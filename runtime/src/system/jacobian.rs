@@ -122,6 +122,7 @@ mod tests {
     //! `g = c v²`. Without the state column of `∂M`, `∂q̈/∂m = −f / m²` would be missing.
 
     use super::*;
+    use crate::model::Inputs;
     use crate::system::{MechanicalSystem, OdeSystem};
 
     const FORCE: f64 = 2.0;
@@ -139,6 +140,9 @@ mod tests {
                 n_outputs: 0,
                 mass_depends_on_states: true,
             }
+        }
+        fn default_inputs(&self) -> Inputs {
+            self.inputs(&[])
         }
         fn y_names(&self) -> Vec<String> {
             ["q", "der(q)", "m"].map(String::from).to_vec()
@@ -176,7 +180,8 @@ mod tests {
     #[test]
     fn the_state_column_carries_the_change_of_the_mass() {
         assert_eq!(GrowingMass.dims().n_jacobian(), 3 + 3 + 3 + 2);
-        let mut system = MechanicalSystem::new(&GrowingMass, &[]).expect("no parameters");
+        let mut system = MechanicalSystem::new(&GrowingMass, &GrowingMass.default_inputs())
+            .expect("no parameters");
         let y = [0.3, -1.7, 2.5];
         let mut exact = [0.0; 9];
         system

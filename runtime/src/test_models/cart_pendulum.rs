@@ -2,7 +2,7 @@
 //! depends on the coordinates, velocity-dependent forces and a state, with the exact
 //! derivatives [`Model::eval_jacobian`] asks for — the test bed of the mechanical Jacobian.
 
-use crate::model::{Dims, Model};
+use crate::model::{Dims, Inputs, Model};
 
 /// Cart position `x`, pendulum angle `θ` (from hanging straight down), actuator force `s`:
 ///
@@ -33,6 +33,11 @@ impl Model for CartPendulum {
             n_outputs: 0,
             mass_depends_on_states: false,
         }
+    }
+
+    /// [`CartPendulum::params`] with an actuator lag of 0.1 s.
+    fn default_inputs(&self) -> Inputs {
+        self.inputs(&CartPendulum::params(0.1))
     }
 
     fn y_names(&self) -> Vec<String> {

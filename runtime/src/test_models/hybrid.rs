@@ -5,7 +5,7 @@
 use crate::model::hybrid::{
     Action, Direction, DiscreteKind, DiscreteVar, EventSpec, Shown, Trigger,
 };
-use crate::model::{Dims, Model};
+use crate::model::{Dims, Inputs, Model};
 
 fn names(list: &[&str]) -> Vec<String> {
     list.iter().map(|name| (*name).to_string()).collect()
@@ -90,6 +90,11 @@ impl Model for BouncingBall {
             n_outputs: 0,
             mass_depends_on_states: false,
         }
+    }
+
+    /// Earth's gravity, restitution 0.8, dropped from 1 m.
+    fn default_inputs(&self) -> Inputs {
+        self.inputs(&[9.81, 0.8, 1.0])
     }
 
     fn y_names(&self) -> Vec<String> {
@@ -230,6 +235,12 @@ impl Model for ScriptedModel {
             n_outputs: 0,
             mass_depends_on_states: false,
         }
+    }
+
+    /// A scripted model has no nominal parameters: they are NaN, so a run that does not give
+    /// its own fails at the first evaluation that reads one.
+    fn default_inputs(&self) -> Inputs {
+        self.inputs(&vec![f64::NAN; self.params])
     }
 
     fn y_names(&self) -> Vec<String> {

@@ -3,7 +3,7 @@
 //! Parameters travel through the parameter vector, as in compiled models, so the tests also
 //! exercise that plumbing.
 
-use crate::model::{Dims, Model};
+use crate::model::{Dims, Inputs, Model};
 
 fn names(list: &[&str]) -> Vec<String> {
     list.iter().map(|name| (*name).to_string()).collect()
@@ -35,6 +35,11 @@ impl Model for HarmonicOscillator {
             n_outputs: 1,
             mass_depends_on_states: false,
         }
+    }
+
+    /// Unit mass and stiffness (ω = 1), from `q = 1` at rest.
+    fn default_inputs(&self) -> Inputs {
+        self.inputs(&[1.0, 1.0, 1.0, 0.0])
     }
 
     fn y_names(&self) -> Vec<String> {
@@ -113,6 +118,11 @@ impl Model for CoupledOscillators {
         }
     }
 
+    /// `a = 2`, `c = 1`, `k1 = 3`, `k2 = 1`, from `q = (1, 0)`.
+    fn default_inputs(&self) -> Inputs {
+        self.inputs(&[2.0, 1.0, 3.0, 1.0, 1.0, 0.0])
+    }
+
     fn y_names(&self) -> Vec<String> {
         names(&["q1", "q2", "der(q1)", "der(q2)"])
     }
@@ -153,6 +163,11 @@ impl Model for DegeneratingMass {
         }
     }
 
+    /// Singular at `t_s = 1.5`.
+    fn default_inputs(&self) -> Inputs {
+        self.inputs(&[1.5])
+    }
+
     fn y_names(&self) -> Vec<String> {
         names(&["q1", "q2", "der(q1)", "der(q2)", "x"])
     }
@@ -189,6 +204,11 @@ impl Model for NanForceAfter {
             n_outputs: 0,
             mass_depends_on_states: false,
         }
+    }
+
+    /// NaN from `t_nan = 1.5`.
+    fn default_inputs(&self) -> Inputs {
+        self.inputs(&[1.5])
     }
 
     fn y_names(&self) -> Vec<String> {
