@@ -18,11 +18,10 @@ use criterion::Criterion;
 use emtm_compiler::codegen::jit::RawTapeFn;
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::pipeline::{System, Timings};
+use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::model::{Model, Prepared};
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Solver, Stats, StepSize,
-};
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use hand_crane::{HandCrane, N_DYNAMICS, N_Y};
 

@@ -9,6 +9,7 @@
 
 mod common;
 
+use emtm_runtime::integrate::Integrate;
 use emtm_runtime::model::Model;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;

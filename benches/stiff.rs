@@ -36,10 +36,11 @@ use diffsol::{
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::pipeline::{System, Timings};
 use emtm_runtime::error::SolveError;
+use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, Stats, StepSize,
+    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, StepSize,
 };
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{Hires, Robertson, VanDerPol};

@@ -8,13 +8,14 @@
 
 mod common;
 
+use emtm_runtime::integrate::{Integrate, Outcome};
 use emtm_runtime::model::Model;
 use std::time::Instant;
 
 use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_compiler::pipeline::Timings;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{Dopri5, Outcome, Solver};
+use emtm_runtime::solvers::Dopri5;
 use emtm_runtime::system::MechanicalSystem;
 
 fn compile(name: &str, source: &str) -> CompiledModel {

@@ -9,10 +9,11 @@ use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
+use emtm_runtime::integrate::{Failure, Integrate};
 use emtm_runtime::model::{Inputs, Model};
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, EventLimits, Failure, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid,
-    SolverKind, StepSize, select,
+    AbsoluteTolerance, Config, EventLimits, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid, SolverKind,
+    StepSize, select,
 };
 use emtm_runtime::system::MechanicalSystem;
 
@@ -431,7 +432,7 @@ pub(crate) fn resolve_solver(
 
 /// The work of an implicit solver for the run summary: `, 12 Jacobians, 40 LU
 /// decompositions` (nothing for explicit solvers, whose counters are 0).
-pub(crate) fn implicit_work(kind: SolverKind, stats: &emtm_runtime::solvers::Stats) -> String {
+pub(crate) fn implicit_work(kind: SolverKind, stats: &emtm_runtime::integrate::Stats) -> String {
     if !kind.is_implicit() {
         return String::new();
     }

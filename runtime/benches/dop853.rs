@@ -3,6 +3,7 @@
 //! per step; they are asserted in `tests/dop853.rs`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use emtm_runtime::integrate::Integrate;
 use emtm_runtime::output::Recorder;
 use emtm_runtime::solvers::{
     AbsoluteTolerance, Config, Dop853, Dopri5, EventLimits, OutputGrid, Solver, StepSize,

@@ -2,10 +2,9 @@
 //! here they are printed once so timings can be read per step.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use emtm_runtime::integrate::Integrate;
 use emtm_runtime::output::Recorder;
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Solver, StepSize,
-};
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize};
 use emtm_runtime::test_models::Arenstorf;
 
 fn arenstorf_config(tolerance: f64) -> Config {

@@ -2,13 +2,14 @@
 //! against the explicit one as stiffness grows. Run with `cargo bench -p emtm-runtime --bench
 //! stiff`; prints one line per case (median of repeated runs), asserts nothing.
 
+use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::model::Model;
 use std::time::Instant;
 
 use emtm_runtime::error::RhsError;
 use emtm_runtime::output::{Observer, Sample};
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, Stats, StepSize,
+    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, StepSize,
 };
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{CartPendulum, Hires, Robertson, VanDerPol};

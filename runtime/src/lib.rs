@@ -10,11 +10,12 @@
 //!   (the model's own solve of `M q̈ = f` when it has one and it checks out, else a Cholesky
 //!   solve, [`linalg`]).
 //! - [`solvers`]: steppers (the explicit [`solvers::Dopri5`] and [`solvers::Dop853`], the
-//!   implicit [`solvers::Radau5`] for stiff systems, which uses the system's Jacobian) under
-//!   one driver that integrates any `OdeSystem` and hands samples on the output grid to an
-//!   [`output::Observer`]; [`solvers::select`] picks one by name or by a stiffness test.
+//!   implicit [`solvers::Radau5`] for stiff systems, which uses the system's Jacobian);
+//!   [`solvers::select`] picks one by name or by a stiffness test.
 //! - [`events`]: the model's time diagram — time, after and state events, their detection,
 //!   location and firing, with the semantics spelled out.
+//! - [`integrate`]: the one driver above both, which integrates any `OdeSystem` with any
+//!   stepper and hands samples on the output grid to an [`integrate::Observer`].
 //! - [`output::Recorder`] collects them (with the model's outputs) into an
 //!   [`output::Solution`]; [`output::csv`] writes it.
 //! - [`simulate::simulate_model`] runs that whole chain for one model and parameter vector.
@@ -47,6 +48,7 @@
 
 pub mod error;
 pub mod events;
+pub mod integrate;
 pub mod linalg;
 pub mod model;
 pub mod monte_carlo;

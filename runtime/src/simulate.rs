@@ -4,9 +4,10 @@
 //! Every failure, including bad parameters, ends up in [`Solution::failure`], so callers have a
 //! single place to look and always get the samples that were computed.
 
+use crate::integrate::{Failure, Integrate};
 use crate::model::Model;
 use crate::output::{Recorder, Solution};
-use crate::solvers::{Config, Failure, Solver};
+use crate::solvers::{Config, Solver};
 use crate::system::MechanicalSystem;
 
 /// Integrate `model` with parameters `params` from its initial state at `t0` to `t_end`,

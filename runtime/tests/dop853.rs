@@ -7,9 +7,10 @@ mod common;
 
 use common::{adaptive_config, fixed_step_config, nan_force_run, singular_mass_run, solve_with};
 use emtm_runtime::error::{RhsError, SolveError};
+use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::output::{Recorder, Solution};
 use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{Config, Dop853, Dopri5, OutputGrid, Solver, Stats, StepSize};
+use emtm_runtime::solvers::{Config, Dop853, Dopri5, OutputGrid, Solver, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{Arenstorf, ExponentialDecay, HarmonicOscillator};
 

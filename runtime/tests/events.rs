@@ -8,12 +8,11 @@ mod common;
 use common::adaptive_config;
 use emtm_runtime::error::{EventValueKind, InputError, SolveError};
 use emtm_runtime::events::Cause;
+use emtm_runtime::integrate::Stats;
 use emtm_runtime::model::hybrid::{Action, Direction, DiscreteKind, Trigger};
 use emtm_runtime::output::Solution;
 use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{
-    ChatterWindow, Config, Dop853, Dopri5, OutputGrid, Radau5, Solver, Stats,
-};
+use emtm_runtime::solvers::{ChatterWindow, Config, Dop853, Dopri5, OutputGrid, Radau5, Solver};
 use emtm_runtime::test_models::hybrid::{ping_pong, sliding_mode, two_mode_decay, when};
 use emtm_runtime::test_models::{BouncingBall, ScriptedModel};
 

@@ -5,6 +5,7 @@ mod common;
 
 use common::{adaptive_config, nan_force_run, singular_mass_run};
 use emtm_runtime::error::{InputError, RhsError, SolveError};
+use emtm_runtime::integrate::Integrate;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Recorder;
 use emtm_runtime::simulate::simulate_model;

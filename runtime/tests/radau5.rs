@@ -6,8 +6,9 @@ mod common;
 
 use common::{adaptive_config, fixed_step_config, nan_force_run, singular_mass_run, solve_with};
 use emtm_runtime::error::{RhsError, SolveError};
+use emtm_runtime::integrate::Integrate;
 use emtm_runtime::output::{Recorder, Solution};
-use emtm_runtime::solvers::{Config, Dopri5, OutputGrid, Radau5, Solver, StepSize};
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid, Radau5, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::stiff::ProtheroRobinson;
 use emtm_runtime::test_models::{ExponentialDecay, Hires, StiffLinear, VanDerPol};

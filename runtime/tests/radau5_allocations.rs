@@ -3,15 +3,14 @@
 //! mechanical model. Counted by a global allocator that tallies this thread's allocations;
 //! the only test in its binary, so no other test's allocations interfere.
 
+use emtm_runtime::integrate::Integrate;
 use emtm_runtime::model::Model;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use emtm_runtime::error::RhsError;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, EventLimits, OutputGrid, Radau5, Solver, StepSize,
-};
+use emtm_runtime::solvers::{AbsoluteTolerance, Config, EventLimits, OutputGrid, Radau5, StepSize};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{CartPendulum, Hires, VanDerPol};
 

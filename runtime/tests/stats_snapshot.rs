@@ -4,8 +4,9 @@
 mod common;
 
 use common::adaptive_config;
+use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::output::Recorder;
-use emtm_runtime::solvers::{Dopri5, OutputGrid, Solver, Stats};
+use emtm_runtime::solvers::{Dopri5, OutputGrid};
 use emtm_runtime::test_models::{Arenstorf, ExponentialDecay};
 
 #[test]

@@ -7,8 +7,9 @@
 mod common;
 
 use common::adaptive_config;
+use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::output::Recorder;
-use emtm_runtime::solvers::{AbsoluteTolerance, OutputGrid, Radau5, Solver, Stats, StepSize};
+use emtm_runtime::solvers::{AbsoluteTolerance, OutputGrid, Radau5, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{Hires, Robertson, VanDerPol};
 

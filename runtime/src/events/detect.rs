@@ -3,10 +3,11 @@
 //! location of the earliest crossing on the stepper's dense output. The guarantee this gives
 //! is stated in the docs of [`super`].
 
+use super::EventCounts;
 use super::engine::{Detection, Events, check_roots, eval_roots_into};
 use super::locate::{locate, locate_within};
 use crate::error::SolveError;
-use crate::solvers::{Solver, Stats};
+use crate::solvers::Solver;
 use crate::system::OdeSystem;
 
 /// The interior points of a step at which the roots are checked, as fractions of the step.
@@ -51,7 +52,7 @@ impl Events {
         &mut self,
         stepper: &mut S,
         system: &mut dyn OdeSystem,
-        stats: &mut Stats,
+        counts: &mut EventCounts,
     ) -> Result<Detection, SolveError> {
         if self.when.is_empty() {
             return Ok(Detection::Nothing);
@@ -61,7 +62,7 @@ impl Events {
         let span = (t_prev, t_new);
         // The rates at the start of the step. This first interpolation builds the dense
         // output, which may withdraw the step; nothing has changed yet then.
-        if !self.rates_at(stepper, system, t_prev, span, stats, RatesInto::Seen)? {
+        if !self.rates_at(stepper, system, t_prev, span, counts, RatesInto::Seen)? {
             return Ok(Detection::Withdrawn);
         }
         let mut t_seen = t_prev;
@@ -70,14 +71,14 @@ impl Events {
                 Some(fraction) => t_prev + fraction * (t_new - t_prev),
                 None => t_new,
             };
-            if !stepper.interpolate(system, t_point, &mut self.y_probe, stats)? {
+            if !stepper.interpolate(system, t_point, &mut self.y_probe)? {
                 return Ok(Detection::Withdrawn);
             }
-            eval_roots_into(system, t_point, &self.y_probe, &mut self.roots, stats);
-            if !self.rates_at(stepper, system, t_point, span, stats, RatesInto::Point)? {
+            eval_roots_into(system, t_point, &self.y_probe, &mut self.roots, counts);
+            if !self.rates_at(stepper, system, t_point, span, counts, RatesInto::Point)? {
                 return Ok(Detection::Withdrawn);
             }
-            if !self.find_turning_points(stepper, system, (t_seen, t_point), span, stats)? {
+            if !self.find_turning_points(stepper, system, (t_seen, t_point), span, counts)? {
                 return Ok(Detection::Withdrawn);
             }
             if !self.turning.is_empty() {
@@ -86,13 +87,13 @@ impl Events {
                 self.roots_point.copy_from_slice(&self.roots);
                 let turning = std::mem::take(&mut self.turning);
                 for &t_turn in &turning {
-                    if !stepper.interpolate(system, t_turn, &mut self.y_probe, stats)? {
+                    if !stepper.interpolate(system, t_turn, &mut self.y_probe)? {
                         self.turning = turning;
                         return Ok(Detection::Withdrawn);
                     }
-                    eval_roots_into(system, t_turn, &self.y_probe, &mut self.roots, stats);
+                    eval_roots_into(system, t_turn, &self.y_probe, &mut self.roots, counts);
                     if let Examined::Found(detection) =
-                        self.examine(stepper, system, (t_seen, t_turn), stats)?
+                        self.examine(stepper, system, (t_seen, t_turn), counts)?
                     {
                         self.turning = turning;
                         return Ok(detection);
@@ -104,7 +105,7 @@ impl Events {
                 self.roots.copy_from_slice(&self.roots_point);
             }
             if let Examined::Found(detection) =
-                self.examine(stepper, system, (t_seen, t_point), stats)?
+                self.examine(stepper, system, (t_seen, t_point), counts)?
             {
                 return Ok(detection);
             }
@@ -122,23 +123,23 @@ impl Events {
         stepper: &mut S,
         system: &mut dyn OdeSystem,
         (t_seen, t_point): (f64, f64),
-        stats: &mut Stats,
+        counts: &mut EventCounts,
     ) -> Result<Examined, SolveError> {
         let mut t_point = t_point;
         if self.roots.iter().any(|g| g.is_nan()) {
             // A root is undefined here. A crossing may still come first, before the point
             // where it stops being defined: look there before reporting the NaN.
-            match self.last_defined(stepper, system, (t_seen, t_point), stats)? {
+            match self.last_defined(stepper, system, (t_seen, t_point), counts)? {
                 LastDefined::Withdrawn => return Ok(Examined::Found(Detection::Withdrawn)),
                 LastDefined::At(t_defined) if self.any_fires() => {
                     t_point = t_defined;
                 }
                 LastDefined::At(_) | LastDefined::Nowhere => {
                     let t_undefined = self.t_undefined;
-                    if !stepper.interpolate(system, t_undefined, &mut self.y_probe, stats)? {
+                    if !stepper.interpolate(system, t_undefined, &mut self.y_probe)? {
                         return Ok(Examined::Found(Detection::Withdrawn));
                     }
-                    eval_roots_into(system, t_undefined, &self.y_probe, &mut self.roots, stats);
+                    eval_roots_into(system, t_undefined, &self.y_probe, &mut self.roots, counts);
                     check_roots(
                         &self.when,
                         &self.specs,
@@ -151,7 +152,7 @@ impl Events {
         }
         check_roots(&self.when, &self.specs, &self.roots, t_point, &self.y_probe)?;
         if self.any_fires() {
-            let detection = self.locate_in(stepper, system, (t_seen, t_point), stats)?;
+            let detection = self.locate_in(stepper, system, (t_seen, t_point), counts)?;
             return Ok(Examined::Found(detection));
         }
         for when in &mut self.when {
@@ -176,11 +177,11 @@ impl Events {
         system: &mut dyn OdeSystem,
         t: f64,
         span: (f64, f64),
-        stats: &mut Stats,
+        counts: &mut EventCounts,
         into: RatesInto,
     ) -> Result<bool, SolveError> {
         let (t_probe, sign) = rate_probe(t, span);
-        if !stepper.interpolate(system, t_probe, &mut self.y_rate, stats)? {
+        if !stepper.interpolate(system, t_probe, &mut self.y_rate)? {
             return Ok(false);
         }
         eval_roots_into(
@@ -188,7 +189,7 @@ impl Events {
             t_probe,
             &self.y_rate,
             &mut self.roots_rate_probe,
-            stats,
+            counts,
         );
         let (base, rates) = match into {
             RatesInto::Seen => (&self.roots_seen, &mut self.rates_seen),
@@ -213,7 +214,7 @@ impl Events {
         system: &mut dyn OdeSystem,
         (t_a, t_b): (f64, f64),
         span: (f64, f64),
-        stats: &mut Stats,
+        counts: &mut EventCounts,
     ) -> Result<bool, SolveError> {
         self.turning.clear();
         for when_idx in 0..self.when.len() {
@@ -238,13 +239,13 @@ impl Events {
                 TURNING_WIDTH * (span.1 - span.0),
                 |t| -> Result<f64, SolveError> {
                     let (t_probe, direction) = rate_probe(t, span);
-                    if !stepper.interpolate(system, t, y_rate, stats)? {
+                    if !stepper.interpolate(system, t, y_rate)? {
                         is_withdrawn = true;
                         return Ok(1.0);
                     }
-                    eval_roots_into(system, t, y_rate, base, stats);
-                    stepper.interpolate(system, t_probe, y_rate, stats)?;
-                    eval_roots_into(system, t_probe, y_rate, probe, stats);
+                    eval_roots_into(system, t, y_rate, base, counts);
+                    stepper.interpolate(system, t_probe, y_rate)?;
+                    eval_roots_into(system, t_probe, y_rate, probe, counts);
                     let rate = direction * (probe[root] - base[root]);
                     // Where the root is undefined, bisect towards the defined side.
                     Ok(if rate.is_nan() { 1.0 } else { sign * rate })
@@ -271,7 +272,7 @@ impl Events {
         stepper: &mut S,
         system: &mut dyn OdeSystem,
         (mut t_defined, mut t_undefined): (f64, f64),
-        stats: &mut Stats,
+        counts: &mut EventCounts,
     ) -> Result<LastDefined, SolveError> {
         let t_start = t_defined;
         for _ in 0..MAX_BISECTIONS {
@@ -279,10 +280,10 @@ impl Events {
             if t_mid <= t_defined || t_mid >= t_undefined {
                 break;
             }
-            if !stepper.interpolate(system, t_mid, &mut self.y_probe, stats)? {
+            if !stepper.interpolate(system, t_mid, &mut self.y_probe)? {
                 return Ok(LastDefined::Withdrawn);
             }
-            eval_roots_into(system, t_mid, &self.y_probe, &mut self.roots, stats);
+            eval_roots_into(system, t_mid, &self.y_probe, &mut self.roots, counts);
             if self.roots.iter().any(|g| g.is_nan()) {
                 t_undefined = t_mid;
             } else {
@@ -293,10 +294,10 @@ impl Events {
         if t_defined == t_start {
             return Ok(LastDefined::Nowhere);
         }
-        if !stepper.interpolate(system, t_defined, &mut self.y_probe, stats)? {
+        if !stepper.interpolate(system, t_defined, &mut self.y_probe)? {
             return Ok(LastDefined::Withdrawn);
         }
-        eval_roots_into(system, t_defined, &self.y_probe, &mut self.roots, stats);
+        eval_roots_into(system, t_defined, &self.y_probe, &mut self.roots, counts);
         Ok(LastDefined::At(t_defined))
     }
 
@@ -307,7 +308,7 @@ impl Events {
         stepper: &mut S,
         system: &mut dyn OdeSystem,
         (t_left, mut t_right): (f64, f64),
-        stats: &mut Stats,
+        counts: &mut EventCounts,
     ) -> Result<Detection, SolveError> {
         self.roots_right.copy_from_slice(&self.roots);
         for when_idx in 0..self.when.len() {
@@ -344,11 +345,11 @@ impl Events {
             }
             let mut is_withdrawn = false;
             let located = locate(left, right, |t| -> Result<f64, SolveError> {
-                if !stepper.interpolate(system, t, &mut self.y_probe, stats)? {
+                if !stepper.interpolate(system, t, &mut self.y_probe)? {
                     is_withdrawn = true;
                     return Ok(1.0);
                 }
-                eval_roots_into(system, t, &self.y_probe, &mut self.roots, stats);
+                eval_roots_into(system, t, &self.y_probe, &mut self.roots, counts);
                 check_roots(&self.when, &self.specs, &self.roots, t, &self.y_probe)?;
                 let located_value = state.locate_value(self.roots[root]);
                 if located_value > 0.0 {

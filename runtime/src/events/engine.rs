@@ -1,18 +1,19 @@
 //! The event engine of one run: validation of the model's event tables, the state of every
 //! event, detection and location of state events on a stepper's dense output, and the
-//! rounds of an event instant. The driver ([`crate::solvers::Solver::integrate`]) decides when
-//! to call it; the semantics are in the docs of [`super`].
+//! rounds of an event instant. The driver (the `integrate` module) decides when to call it;
+//! the semantics are in the docs of [`super`].
 
 use std::collections::VecDeque;
 
 use super::locate::width_at;
 use super::queue::{Occurrence, TimedQueue};
 use super::trigger::WhenState;
-use super::{Cause, EventCount, EventRecord, EventSummary, ReinitChange, ShownValue, StopInfo};
+use super::{
+    Cause, EventCount, EventCounts, EventRecord, EventSummary, ReinitChange, ShownValue, StopInfo,
+};
 use crate::error::{EventValueKind, InputError, SolveError};
 use crate::model::hybrid::{Action, Direction, DiscreteVar, EventSpec, Trigger};
-use crate::output::Observer;
-use crate::solvers::{ResolvedEventLimits, Stats};
+use crate::solvers::ResolvedEventLimits;
 use crate::system::OdeSystem;
 
 /// How far past an instant, in location widths, the state after its actions is first
@@ -332,7 +333,7 @@ impl Events {
         system: &mut dyn OdeSystem,
         t0: f64,
         y0: &[f64],
-        stats: &mut Stats,
+        counts: &mut EventCounts,
     ) -> Result<bool, SolveError> {
         if self.is_empty() {
             return Ok(false);
@@ -356,7 +357,7 @@ impl Events {
             }
         }
         self.update_guards(t0, y0)?;
-        self.eval_roots(system, t0, y0, stats)?;
+        self.eval_roots(system, t0, y0, counts)?;
         for when in &mut self.when {
             when.state = WhenState::start(when.direction, self.roots[when.root], when.guard);
             self.counts[when.event].held_at_start = when.state.condition();
@@ -404,9 +405,9 @@ impl Events {
         system: &mut dyn OdeSystem,
         t: f64,
         y: &[f64],
-        stats: &mut Stats,
+        counts: &mut EventCounts,
     ) -> Result<(), SolveError> {
-        eval_roots_into(system, t, y, &mut self.roots, stats);
+        eval_roots_into(system, t, y, &mut self.roots, counts);
         check_roots(&self.when, &self.specs, &self.roots, t, y)
     }
 
@@ -421,19 +422,19 @@ impl Events {
     }
 
     /// Fire everything due at the instant `t` with state `y` (updated in place by `reinit`s):
-    /// round after round until a round fires nothing or a `stop` fired. Records go to
-    /// `observer`.
+    /// round after round until a round fires nothing or a `stop` fired. Each firing's record
+    /// goes to `on_record`.
     pub(crate) fn instant(
         &mut self,
         system: &mut dyn OdeSystem,
         t: f64,
         y: &mut [f64],
-        observer: &mut dyn Observer,
-        stats: &mut Stats,
+        on_record: &mut dyn FnMut(&EventRecord),
+        counts: &mut EventCounts,
     ) -> Result<(), SolveError> {
-        stats.n_event_instants += 1;
+        counts.n_event_instants += 1;
         self.fired_at_instant.clear();
-        self.eval_roots(system, t, y, stats)?;
+        self.eval_roots(system, t, y, counts)?;
         self.collect_state_firings();
         let mut round = 0;
         loop {
@@ -445,7 +446,7 @@ impl Events {
                 return Err(self.iteration_error(t, y, round));
             }
             round += 1;
-            stats.n_event_rounds += 1;
+            counts.n_event_rounds += 1;
             let due_timed = std::mem::take(&mut self.due_timed);
             for occurrence in &due_timed {
                 let cause = match self.specs[occurrence.event].trigger {
@@ -457,14 +458,14 @@ impl Events {
                     (t, round),
                     y,
                     (occurrence.event, cause),
-                    observer,
-                    stats,
+                    on_record,
+                    counts,
                 )?;
             }
             self.due_timed = due_timed;
             let due_state = std::mem::take(&mut self.due_state);
             for &(event, cause) in &due_state {
-                self.fire(system, (t, round), y, (event, cause), observer, stats)?;
+                self.fire(system, (t, round), y, (event, cause), on_record, counts)?;
             }
             self.due_state = due_state;
             self.due_state.clear();
@@ -473,10 +474,10 @@ impl Events {
             }
             system.eval_event_values(t, y, &mut self.values);
             self.update_guards(t, y)?;
-            self.eval_roots(system, t, y, stats)?;
+            self.eval_roots(system, t, y, counts)?;
             self.collect_state_firings();
         }
-        self.rearm_leaving(system, t, y, stats)?;
+        self.rearm_leaving(system, t, y, counts)?;
         for when in &mut self.when {
             when.is_located_here = false;
         }
@@ -497,7 +498,7 @@ impl Events {
         system: &mut dyn OdeSystem,
         t: f64,
         y: &[f64],
-        stats: &mut Stats,
+        counts: &mut EventCounts,
     ) -> Result<(), SolveError> {
         let is_candidate = |when: &When, roots: &[f64]| {
             let inside = when.state.inside_value(roots[when.root]);
@@ -507,7 +508,7 @@ impl Events {
             return Ok(());
         }
         // A derivative that cannot be evaluated here is the restart's error to report.
-        stats.n_rhs_evals += 1;
+        counts.n_rhs_evals += 1;
         if system.rhs(t, y, &mut self.dy_probe).is_err() {
             return Ok(());
         }
@@ -524,7 +525,7 @@ impl Events {
                 t + ahead,
                 &self.y_probe,
                 &mut self.roots_rate_probe,
-                stats,
+                counts,
             );
             let is_unresolved = self.when.iter().any(|when| {
                 is_candidate(when, &self.roots)
@@ -591,10 +592,10 @@ impl Events {
         (t, round): (f64, u32),
         y: &mut [f64],
         (event, cause): (usize, Cause),
-        observer: &mut dyn Observer,
-        stats: &mut Stats,
+        on_record: &mut dyn FnMut(&EventRecord),
+        counts: &mut EventCounts,
     ) -> Result<(), SolveError> {
-        stats.n_events += 1;
+        counts.n_events += 1;
         // Every value of this firing comes from the state before its actions.
         system.eval_event_values(t, y, &mut self.values);
         let spec = &self.specs[event];
@@ -710,7 +711,7 @@ impl Events {
         };
         self.n_fired += 1;
         self.fired_at_instant.push((round, event));
-        observer.event(&record);
+        on_record(&record);
 
         self.check_chattering(event, t, y)?;
         if self.n_fired > self.limits.max_firings {
@@ -778,9 +779,9 @@ pub(super) fn eval_roots_into(
     t: f64,
     y: &[f64],
     roots: &mut [f64],
-    stats: &mut Stats,
+    counts: &mut EventCounts,
 ) {
-    stats.n_root_evals += 1;
+    counts.n_root_evals += 1;
     system.eval_roots(t, y, roots);
 }
 

@@ -1,8 +1,9 @@
 //! Events of a model's time diagram: how the driver detects, locates and fires them.
 //!
 //! A model ([`crate::model::Model`]) declares discrete variables (modes) and events
-//! ([`crate::model::hybrid`]); the driver of [`crate::solvers::Solver::integrate`] runs them
-//! with these semantics.
+//! ([`crate::model::hybrid`]); the driver (the `integrate` module) runs them with these
+//! semantics. This module sits between the steppers, whose dense output it reads
+//! ([`crate::solvers::Solver`]), and the driver: it knows neither the driver nor the output.
 //!
 //! # Segments and instants
 //!
@@ -140,8 +141,9 @@
 //!
 //! # Records
 //!
-//! Every firing produces an [`EventRecord`] for [`crate::output::Observer::event`]; the run's
-//! result carries an [`EventSummary`]. A run that fails keeps everything recorded before.
+//! Every firing produces an [`EventRecord`], which the driver hands to
+//! its observer (`Observer::event`); the run's result carries an [`EventSummary`]. A
+//! run that fails keeps everything recorded before.
 
 mod detect;
 mod engine;
@@ -150,6 +152,21 @@ mod queue;
 mod trigger;
 
 pub(crate) use engine::{Detection, Events};
+
+/// The work of the events of one run, part of the run's `Stats`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct EventCounts {
+    /// Event firings.
+    pub(crate) n_events: u64,
+    /// Instants at which at least one event fired.
+    pub(crate) n_event_instants: u64,
+    /// Rounds of event iteration, over all instants.
+    pub(crate) n_event_rounds: u64,
+    /// Calls of [`crate::system::OdeSystem::eval_roots`].
+    pub(crate) n_root_evals: u64,
+    /// Calls of [`crate::system::OdeSystem::rhs`] (the re-arming test after an instant).
+    pub(crate) n_rhs_evals: u64,
+}
 
 use crate::model::hybrid::Direction;
 

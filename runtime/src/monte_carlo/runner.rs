@@ -14,9 +14,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::events::{EventRecord, EventSummary};
+use crate::integrate::{Integrate, Stats};
 use crate::model::{Inputs, Model};
 use crate::output::{Observer, Sample};
-use crate::solvers::{Config, Solver, Stats};
+use crate::solvers::{Config, Solver};
 use crate::system::MechanicalSystem;
 
 use super::correlation::CorrelatedNormals;

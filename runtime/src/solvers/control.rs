@@ -1,56 +1,111 @@
-//! Step-size control shared by explicit embedded Runge–Kutta methods: the scaled error norm,
-//! the PI ("Lund-stabilised") controller and Hairer's starting-step heuristic.
+//! Step-size control: one controller for every stepper, configured per method by its
+//! [`Gains`]; the scaled error norm; Hairer's starting-step heuristic; and the guard that keeps
+//! dense output finite.
 //!
 //! The formulas and constants follow Hairer, Nørsett & Wanner, *Solving Ordinary Differential
 //! Equations I*, 2nd ed., §II.4 (starting step, error norm) and the PI controller of their
-//! DOPRI5 code (Gustafsson's stabilisation, §IV.2), so step counts are comparable with that
-//! well-studied code.
+//! DOPRI5 code (Gustafsson's stabilisation, §IV.2), and Hairer & Wanner, *Solving ODEs II*,
+//! §IV.8 for the predictive controller of RADAU5, so step counts are comparable with those
+//! well-studied codes.
 
-use super::Stats;
-use super::config::{Config, StepSize};
-use crate::error::{RhsError, SolveError};
+use crate::error::RhsError;
 use crate::system::OdeSystem;
 
-/// Safety factor: aim for 90 % of the step the error estimate would allow.
-const SAFETY: f64 = 0.9;
-/// A step may shrink at most to 1/5 of the previous one …
-const MIN_FACTOR: f64 = 0.2;
-/// … and grow at most tenfold.
-const MAX_FACTOR: f64 = 10.0;
-/// Weight of the previous error in the PI controller (Hairer's `beta`; 0.04 for DOPRI5).
-/// Zero would give the classical I-controller; larger values damp step-size oscillations at the
-/// cost of slower reaction.
-const PI_BETA: f64 = 0.04;
-/// Floor for the remembered previous error, so one nearly exact step cannot blow up the next.
+/// Floor for the remembered previous error of the PI term, so one nearly exact step cannot
+/// blow up the next.
 const MIN_PREVIOUS_ERROR: f64 = 1e-4;
+/// Floor for the error the predictive controller remembers (RADAU5's).
+const MIN_PREDICTIVE_ERROR: f64 = 1e-2;
 
-/// The PI step-size controller for a method whose error estimate has order `error_order`
-/// (the local error of the lower-order solution is `O(h^(error_order + 1))`: 4 for DOPRI5).
-pub(crate) struct PiController {
-    /// Exponent of the current error: `1/(q+1) - 0.75 β`.
-    current_exponent: f64,
-    /// `err` of the last accepted step.
-    previous_error: f64,
-    /// Set after a rejection: the next accepted step may not grow.
-    was_rejected: bool,
+/// How a method turns its error estimates into steps.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Gains {
+    /// Aim for this fraction of the step the error estimate would allow.
+    pub(crate) safety: f64,
+    /// Exponent of the current error in the quotient `h / h_new` (for a pure I-controller
+    /// `1/(q+1)` with `q` the order of the error estimate).
+    pub(crate) exponent: f64,
+    /// Exponent of the previous accepted error (Hairer's `beta`, the PI term). Zero gives the
+    /// classical I-controller; larger values damp step-size oscillations at the cost of slower
+    /// reaction.
+    pub(crate) beta: f64,
+    /// A step grows at most by this factor …
+    pub(crate) max_growth: f64,
+    /// … and shrinks at most to this fraction, which is also the shrink after an attempt that
+    /// failed for another reason than its error estimate.
+    pub(crate) min_factor: f64,
 }
 
-impl PiController {
-    pub(crate) fn new(error_order: u32) -> Self {
-        PiController {
-            current_exponent: 1.0 / f64::from(error_order + 1) - 0.75 * PI_BETA,
+/// The step-size controller of the steppers: PI control (`beta > 0`), the I-controller
+/// (`beta = 0`), and Gustafsson's predictive control on top ([`StepController::predictive`]).
+/// A step after a rejection may not grow.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct StepController {
+    gains: Gains,
+    /// The error of the last accepted step (floored), for the PI term.
+    previous_error: f64,
+    /// The last accepted step and its error (floored), for the predictive controller.
+    previous_step: Option<(f64, f64)>,
+    /// The last attempt failed: the next accepted step may not grow.
+    was_rejected: bool,
+    /// No step of the run has been accepted yet (a method may then shrink harder: its
+    /// starting step is only a guess).
+    is_first_step: bool,
+}
+
+impl StepController {
+    /// A controller with no memory, as at every start.
+    pub(crate) fn new(gains: Gains) -> Self {
+        StepController {
+            gains,
             previous_error: MIN_PREVIOUS_ERROR,
+            previous_step: None,
             was_rejected: false,
+            is_first_step: false,
         }
+    }
+
+    /// [`StepController::new`] for the first start of a run.
+    pub(crate) fn first(gains: Gains) -> Self {
+        StepController {
+            is_first_step: true,
+            ..StepController::new(gains)
+        }
+    }
+
+    pub(crate) fn was_rejected(&self) -> bool {
+        self.was_rejected
+    }
+
+    pub(crate) fn is_first_step(&self) -> bool {
+        self.is_first_step
+    }
+
+    /// The quotient `h / h_new` for the scaled error `error` of the last attempt with the
+    /// safety factor `safety` (the method's, or one it adapts), bounded by the growth and
+    /// shrink limits.
+    pub(crate) fn quotient(&self, error: f64, safety: f64) -> f64 {
+        let Gains {
+            exponent,
+            beta,
+            max_growth,
+            min_factor,
+            ..
+        } = self.gains;
+        let factor = error.powf(exponent) / self.previous_error.powf(beta);
+        (factor / safety).clamp(1.0 / max_growth, 1.0 / min_factor)
     }
 
     /// Next step after accepting a step `h` with scaled error `error <= 1`.
     pub(crate) fn accept(&mut self, h: f64, error: f64, h_max: f64) -> f64 {
-        let current_factor = error.powf(self.current_exponent);
-        let factor = current_factor / self.previous_error.powf(PI_BETA);
-        // `factor` divides h; clamping it to [1/MAX_FACTOR, 1/MIN_FACTOR] bounds h_new / h.
-        let factor = (factor / SAFETY).clamp(1.0 / MAX_FACTOR, 1.0 / MIN_FACTOR);
-        let mut h_new = (h / factor).min(h_max);
+        let quotient = self.quotient(error, self.gains.safety);
+        self.accept_quotient(h, quotient, error, h_max)
+    }
+
+    /// Next step after accepting a step `h` with scaled error `error`, from the quotient
+    /// `h / h_new` the method settled on.
+    pub(crate) fn accept_quotient(&mut self, h: f64, quotient: f64, error: f64, h_max: f64) -> f64 {
+        let mut h_new = (h / quotient).min(h_max);
         if self.was_rejected {
             h_new = h_new.min(h);
         }
@@ -59,18 +114,57 @@ impl PiController {
         h_new
     }
 
-    /// Retry step after rejecting a step `h` with scaled error `error > 1` (finite).
-    pub(crate) fn reject(&mut self, h: f64, error: f64) -> f64 {
-        let current_factor = error.powf(self.current_exponent);
-        self.was_rejected = true;
-        h / (current_factor / SAFETY).min(1.0 / MIN_FACTOR)
+    /// Gustafsson's predictive quotient after accepting `h` with error `error`: the larger of
+    /// the classical `quotient` and the one from the trend of the last two errors (Hairer &
+    /// Wanner II, (IV.8.21)), which shrinks earlier when errors grow. Remembers the step.
+    pub(crate) fn predictive(&mut self, h: f64, error: f64, quotient: f64) -> f64 {
+        let Gains {
+            safety,
+            exponent,
+            max_growth,
+            min_factor,
+            ..
+        } = self.gains;
+        let quotient = match self.previous_step {
+            Some((h_previous, error_previous)) => {
+                let predictive =
+                    (h_previous / h) * (error * error / error_previous).powf(exponent) / safety;
+                quotient.max(predictive.clamp(1.0 / max_growth, 1.0 / min_factor))
+            }
+            None => quotient,
+        };
+        self.previous_step = Some((h, error.max(MIN_PREDICTIVE_ERROR)));
+        quotient
     }
 
-    /// Retry step after a step whose solution or error estimate was not finite: shrink as
-    /// much as a rejection ever does.
-    pub(crate) fn reject_non_finite(&mut self, h: f64) -> f64 {
+    /// An accepted step ends the run's first step.
+    pub(crate) fn note_accepted(&mut self) {
+        self.was_rejected = false;
+        self.is_first_step = false;
+    }
+
+    /// An attempt failed; the method chooses the retry itself.
+    pub(crate) fn note_rejected(&mut self) {
         self.was_rejected = true;
-        h * MIN_FACTOR
+    }
+
+    /// Retry step after rejecting a step `h` with scaled error `error > 1` (finite).
+    pub(crate) fn reject(&mut self, h: f64, error: f64) -> f64 {
+        self.was_rejected = true;
+        let Gains {
+            safety,
+            exponent,
+            min_factor,
+            ..
+        } = self.gains;
+        h / (error.powf(exponent) / safety).min(1.0 / min_factor)
+    }
+
+    /// Retry step after an attempt that failed otherwise (the model refused a stage, a value
+    /// was not finite): shrink as much as a rejection ever does.
+    pub(crate) fn reject_bad(&mut self, h: f64) -> f64 {
+        self.was_rejected = true;
+        h * self.gains.min_factor
     }
 }
 
@@ -163,180 +257,6 @@ pub(crate) fn initial_step(
     } else {
         1e-6_f64.min(inputs.h_max)
     })
-}
-
-/// The step-size options of a run, checked, and what its first start decided from them.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct StepSettings {
-    /// Absolute tolerance per component.
-    pub(crate) atol: Vec<f64>,
-    pub(crate) rtol: f64,
-    /// The configured first step (`None`: the starting-step heuristic).
-    initial: Option<f64>,
-    /// The configured fixed step, if steps are fixed.
-    fixed: Option<f64>,
-    /// Upper bound on any step (the step itself when steps are fixed).
-    pub(crate) h_max: f64,
-    pub(crate) is_fixed: bool,
-    pub(crate) max_steps: u64,
-    /// The first step of the run has been chosen; later starts are restarts.
-    pub(crate) is_started: bool,
-}
-
-impl StepSettings {
-    /// The tolerances and step-size options of `config` for `n` components, checked in that
-    /// order.
-    pub(crate) fn new(config: &Config, n: usize) -> Result<Self, SolveError> {
-        let atol = config.atol_per_component(n)?;
-        config.check_step_size()?;
-        let (initial, fixed, h_max) = match config.step_size {
-            StepSize::Adaptive { initial, max } => (initial, None, max),
-            StepSize::Fixed(h) => (None, Some(h), h),
-        };
-        Ok(StepSettings {
-            atol,
-            rtol: config.rtol,
-            initial,
-            fixed,
-            h_max,
-            is_fixed: fixed.is_some(),
-            max_steps: config.max_steps,
-            is_started: false,
-        })
-    }
-
-    /// The proposal for the step after an accepted step: the fixed step, or the controller's
-    /// `proposal`. A step shortened to land on a limit (`lands`) does not shrink the
-    /// proposal below the step that was planned (`h_planned`): the shortening was the
-    /// caller's, not the error estimate's.
-    pub(crate) fn next_step(&self, h_planned: f64, lands: bool, proposal: f64) -> f64 {
-        match self.fixed {
-            Some(h) => h,
-            None if lands => proposal.max(h_planned),
-            None => proposal,
-        }
-    }
-}
-
-/// Evaluates `f0 = F(t0, y0)` (the method's first stage), then chooses the first step of an
-/// explicit method: the configured step, or Hairer's starting step of the given `order` (one
-/// more evaluation). Marks `settings` as started. Evaluations are counted in `n_rhs_evals`;
-/// `y_scratch` and `f_scratch` are work space, and on failure `y_scratch` holds the state
-/// the system refused.
-pub(crate) fn first_step(
-    system: &mut dyn OdeSystem,
-    settings: &mut StepSettings,
-    (t0, y0, f0): (f64, &[f64], &mut [f64]),
-    order: u32,
-    y_scratch: &mut [f64],
-    f_scratch: &mut [f64],
-    n_rhs_evals: &mut u64,
-) -> Result<f64, SolveError> {
-    *n_rhs_evals += 1;
-    system.rhs(t0, y0, f0).map_err(|error| SolveError::Rhs {
-        error,
-        state: y0.to_vec(),
-    })?;
-    let f0: &[f64] = f0;
-    settings.is_started = true;
-    if let Some(h) = settings.fixed {
-        return Ok(h);
-    }
-    let h = match settings.initial {
-        Some(h) => h,
-        None => {
-            let inputs = InitialStepInputs {
-                t0,
-                y0,
-                f0,
-                atol: &settings.atol,
-                rtol: settings.rtol,
-                h_max: settings.h_max,
-                order,
-            };
-            *n_rhs_evals += 1;
-            initial_step(system, &inputs, y_scratch, f_scratch).map_err(|error| {
-                SolveError::Rhs {
-                    error,
-                    state: y_scratch.to_vec(),
-                }
-            })?
-        }
-    };
-    Ok(h.min(settings.h_max))
-}
-
-/// `f0 = F(t, y)` at a restart, counted in `stats`.
-pub(crate) fn restart_derivative(
-    system: &mut dyn OdeSystem,
-    (t, y, f0): (f64, &[f64], &mut [f64]),
-    stats: &mut Stats,
-) -> Result<(), SolveError> {
-    stats.n_rhs_evals += 1;
-    system.rhs(t, y, f0).map_err(|error| SolveError::Rhs {
-        error,
-        state: y.to_vec(),
-    })
-}
-
-/// Why the last attempt was rejected, when the reason was not the error estimate: the model
-/// refused a stage, or a value came out NaN or infinite. If the step then shrinks to nothing,
-/// this is the error reported.
-#[derive(Clone, Copy)]
-pub(crate) enum BadStep {
-    NonFinite,
-    Rhs(RhsError),
-}
-
-impl BadStep {
-    /// The error for this reason at time `t`: a refused stage reports the stage state
-    /// `y_stage`, a non-finite value the last accepted state `y`.
-    pub(crate) fn into_error(self, t: f64, y: &[f64], y_stage: &[f64]) -> SolveError {
-        match self {
-            // A stage state that is itself NaN or infinite means the step's stages overflowed
-            // from a finite state: that is the state's overflow, not the model's refusal.
-            BadStep::Rhs(error) if y_stage.iter().all(|value| value.is_finite()) => {
-                SolveError::Rhs {
-                    error,
-                    state: y_stage.to_vec(),
-                }
-            }
-            BadStep::Rhs(_) | BadStep::NonFinite => SolveError::NonFinite {
-                time: t,
-                state: y.to_vec(),
-            },
-        }
-    }
-}
-
-/// The checks before every step attempt of an explicit method: the step budget, and a step
-/// still resolvable at `t` (else the last reason a step failed, or `StepSizeTooSmall`).
-pub(crate) fn check_attempt(
-    (t, h): (f64, f64),
-    n_attempts: u64,
-    max_steps: u64,
-    bad_step: &mut Option<BadStep>,
-    (y, y_stage): (&[f64], &[f64]),
-) -> Result<(), SolveError> {
-    if n_attempts >= max_steps {
-        return Err(SolveError::TooManySteps {
-            time: t,
-            max_steps,
-            state: y.to_vec(),
-        });
-    }
-    // Below this, t + h rounds to within a tenth of h of t: the step is not resolvable.
-    if 0.1 * h <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
-        return Err(match bad_step.take() {
-            Some(bad) => bad.into_error(t, y, y_stage),
-            None => SolveError::StepSizeTooSmall {
-                time: t,
-                step: h,
-                state: y.to_vec(),
-            },
-        });
-    }
-    Ok(())
 }
 
 /// Where a dense-output polynomial overflows although both ends of the step are finite (a

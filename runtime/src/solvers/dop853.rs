@@ -15,11 +15,10 @@
 //! heuristic with order 8. Coefficients are in [`super::dop853_tableau`]. All buffers live in
 //! [`Dop853`] and are sized once per integration; steps do not allocate.
 
-use super::control::{
-    BadStep, StepSettings, check_attempt, first_step, keep_finite, restart_derivative,
-};
+use super::control::{Gains, StepController, keep_finite};
 use super::dop853_tableau::{A, B, B3, C, D, E5, N_DENSE_ROWS, N_EXTENDED_STAGES, N_STAGES};
-use super::{Config, Solver, Stats};
+use super::state::{BadStep, StepCounts, StepState};
+use super::{Config, Solver};
 use crate::error::{RhsError, SolveError};
 use crate::system::OdeSystem;
 
@@ -28,37 +27,39 @@ const SOLUTION_ORDER: u32 = 8;
 /// Index of the stage evaluated at the accepted point (the next step's first stage).
 const NEW_POINT_STAGE: usize = N_STAGES;
 
-/// Aim for 90 % of the step the error estimate would allow.
-const SAFETY: f64 = 0.9;
-/// Hairer's `fac1`: a step shrinks at most to this fraction of the previous one …
-const MIN_FACTOR: f64 = 0.333;
-/// … and Hairer's `fac2`: grows at most by this factor.
-const MAX_FACTOR: f64 = 6.0;
-/// `1/8 - 0.2 β` with `β = 0`: the combined estimate behaves like `h^8`.
-const ERROR_EXPONENT: f64 = 1.0 / 8.0;
+/// Hairer's controller for DOP853, an I-controller: safety 0.9, a step shrinks at most to
+/// `fac1 = 0.333` and grows at most by `fac2 = 6`, and the exponent is `1/8 - 0.2 β` with
+/// `β = 0` (the combined estimate behaves like `h^8`).
+const GAINS: Gains = Gains {
+    safety: 0.9,
+    exponent: 1.0 / 8.0,
+    beta: 0.0,
+    max_growth: 6.0,
+    min_factor: 0.333,
+};
 /// Weight of the 3rd-order estimate in the denominator of the combined error.
 const THIRD_ORDER_WEIGHT: f64 = 0.01;
 
 /// The DOP853 stepper. Keeps its buffers between integrations, so reusing one value for many
 /// runs of the same model allocates nothing after the first.
-#[derive(Default)]
 pub struct Dop853 {
     workspace: Workspace,
-    settings: StepSettings,
+    /// The current step; while it has one, `workspace.y` holds its start, `workspace.y_new`
+    /// its end and `workspace.stages[12]` the derivative there.
+    state: StepState,
     controller: StepController,
-    /// Why the last attempt failed, if not by its error estimate.
-    bad_step: Option<BadStep>,
-    t_prev: f64,
-    t: f64,
-    /// The proposal for the next step.
-    h: f64,
-    /// Length of the last accepted step (the dense output's unit of `θ`).
-    h_step: f64,
-    /// A step has been accepted since the last start: `workspace.y` holds its start,
-    /// `workspace.y_new` its end and `workspace.stages[12]` the derivative there. The next
-    /// step first moves the end to the start.
-    has_step: bool,
     is_dense_ready: bool,
+}
+
+impl Default for Dop853 {
+    fn default() -> Self {
+        Dop853 {
+            workspace: Workspace::default(),
+            state: StepState::default(),
+            controller: StepController::new(GAINS),
+            is_dense_ready: false,
+        }
+    }
 }
 
 impl Dop853 {
@@ -128,28 +129,21 @@ fn dense_polynomial(theta: f64, first: f64, terms: &[f64; 7]) -> f64 {
 impl Dop853 {
     /// Make the end of the last accepted step the start of the next.
     fn advance(&mut self) {
-        if self.has_step {
+        if self.state.has_step {
             self.workspace.stages.swap(0, NEW_POINT_STAGE);
             std::mem::swap(&mut self.workspace.y, &mut self.workspace.y_new);
-            self.has_step = false;
+            self.state.has_step = false;
         }
     }
 
     /// A failed attempt: in fixed-step mode it ends the integration, otherwise the step
     /// shrinks, so a failure inside it is either avoided or pinned down to within rounding of
     /// its time. `t` is the attempt's start.
-    fn reject_bad(
-        &mut self,
-        bad: BadStep,
-        t: f64,
-        h: f64,
-        stats: &mut Stats,
-    ) -> Result<f64, SolveError> {
-        if self.settings.is_fixed {
+    fn reject_bad(&mut self, bad: BadStep, t: f64, h: f64) -> Result<f64, SolveError> {
+        if self.state.is_fixed() {
             return Err(bad.into_error(t, &self.workspace.y, &self.workspace.y_stage));
         }
-        self.bad_step = Some(bad);
-        stats.n_rejected_steps += 1;
+        self.state.reject(Some(bad));
         Ok(self.controller.reject_bad(h))
     }
 }
@@ -160,80 +154,50 @@ impl Solver for Dop853 {
     }
 
     fn reset(&mut self, config: &Config, n: usize) -> Result<(), SolveError> {
-        self.settings = StepSettings::new(config, n)?;
+        self.state.reset(config, n)?;
         self.workspace.resize(n);
-        self.has_step = false;
         Ok(())
     }
 
-    fn start(
-        &mut self,
-        system: &mut dyn OdeSystem,
-        t: f64,
-        y: &[f64],
-        stats: &mut Stats,
-    ) -> Result<(), SolveError> {
+    fn start(&mut self, system: &mut dyn OdeSystem, t: f64, y: &[f64]) -> Result<(), SolveError> {
         let ws = &mut self.workspace;
         ws.y.copy_from_slice(y);
-        self.has_step = false;
         self.is_dense_ready = false;
-        self.bad_step = None;
-        self.t_prev = t;
-        self.t = t;
-        self.controller = StepController::default();
+        self.controller = StepController::new(GAINS);
         let [f0, f_trial, ..] = &mut ws.stages;
-        if self.settings.is_started {
-            restart_derivative(system, (t, &ws.y, f0), stats)?;
-        } else {
-            self.h = first_step(
-                system,
-                &mut self.settings,
-                (t, &ws.y, f0),
-                SOLUTION_ORDER,
-                &mut ws.y_stage,
-                f_trial,
-                &mut stats.n_rhs_evals,
-            )?;
-        }
-        Ok(())
+        self.state.start(
+            system,
+            (t, &ws.y, f0),
+            SOLUTION_ORDER,
+            (&mut ws.y_stage, f_trial),
+        )
     }
 
-    fn step(
-        &mut self,
-        system: &mut dyn OdeSystem,
-        t_limit: f64,
-        stats: &mut Stats,
-    ) -> Result<(), SolveError> {
-        debug_assert!(t_limit > self.t, "step to {t_limit} from {}", self.t);
+    fn step(&mut self, system: &mut dyn OdeSystem, t_limit: f64) -> Result<(), SolveError> {
+        debug_assert!(
+            t_limit > self.state.t,
+            "step to {t_limit} from {}",
+            self.state.t
+        );
         self.advance();
-        let t = self.t;
-        let is_fixed = self.settings.is_fixed;
-        let mut h = self.h;
+        let t = self.state.t;
+        let is_fixed = self.state.is_fixed();
+        let mut h = self.state.h;
         loop {
-            check_attempt(
-                (t, h),
-                stats.n_step_attempts(),
-                self.settings.max_steps,
-                &mut self.bad_step,
-                (&self.workspace.y, &self.workspace.y_stage),
-            )?;
-            let h_planned = h;
-            // Stretch a step that would stop just short of t_limit, so no sliver step follows.
-            let lands = t + 1.01 * h >= t_limit;
-            if lands {
-                h = t_limit - t;
-            }
-            // A landing step ends on t_limit bitwise, whatever t + h rounds to.
-            let t_new = if lands { t_limit } else { t + h };
+            let ws = &self.workspace;
+            let attempt = self.state.attempt(h, t_limit, (&ws.y, &ws.y_stage))?;
+            h = attempt.h;
 
             let ws = &mut self.workspace;
-            let attempt = match take_step(ws, system, t, h, stats) {
+            let counts = &mut self.state.counts;
+            let outcome = match take_step(ws, system, t, h, counts) {
                 Err(error) => Err(BadStep::Rhs(error)),
                 Ok(()) => {
+                    let settings = &self.state.settings;
                     let error_norm = if is_fixed {
                         0.0
                     } else {
-                        combined_error_norm(ws, h, &self.settings.atol, self.settings.rtol)
+                        combined_error_norm(ws, h, &settings.atol, settings.rtol)
                     };
                     if error_norm.is_finite() && ws.y_new.iter().all(|value| value.is_finite()) {
                         Ok(error_norm)
@@ -242,54 +206,50 @@ impl Solver for Dop853 {
                     }
                 }
             };
-            let error_norm = match attempt {
+            let error_norm = match outcome {
                 Ok(error_norm) => error_norm,
                 Err(bad) => {
-                    h = self.reject_bad(bad, t, h, stats)?;
+                    h = self.reject_bad(bad, t, h)?;
                     continue;
                 }
             };
             if error_norm > 1.0 {
-                self.bad_step = None;
-                stats.n_rejected_steps += 1;
+                self.state.reject(None);
                 h = self.controller.reject(h, error_norm);
                 continue;
             }
 
             // The derivative at the accepted point: the next step's first stage and part of
             // the dense output.
-            if let Err(bad) = evaluate_new_point(&mut self.workspace, system, t_new, stats) {
-                h = self.reject_bad(bad, t, h, stats)?;
+            let counts = &mut self.state.counts;
+            if let Err(bad) = evaluate_new_point(&mut self.workspace, system, attempt.t_end, counts)
+            {
+                h = self.reject_bad(bad, t, h)?;
                 continue;
             }
 
-            self.bad_step = None;
-            stats.n_accepted_steps += 1;
-            self.t_prev = t;
-            self.t = t_new;
-            self.h_step = h;
-            self.has_step = true;
             self.is_dense_ready = false;
             let proposal = if is_fixed {
                 h
             } else {
-                self.controller.accept(h, error_norm, self.settings.h_max)
+                self.controller
+                    .accept(h, error_norm, self.state.settings.h_max)
             };
-            self.h = self.settings.next_step(h_planned, lands, proposal);
+            self.state.accept(&attempt, proposal);
             return Ok(());
         }
     }
 
     fn t_prev(&self) -> f64 {
-        self.t_prev
+        self.state.t_prev
     }
 
     fn t(&self) -> f64 {
-        self.t
+        self.state.t
     }
 
     fn y(&self) -> &[f64] {
-        if self.has_step {
+        if self.state.has_step {
             &self.workspace.y_new
         } else {
             &self.workspace.y
@@ -301,31 +261,34 @@ impl Solver for Dop853 {
         system: &mut dyn OdeSystem,
         t: f64,
         out: &mut [f64],
-        stats: &mut Stats,
     ) -> Result<bool, SolveError> {
-        if !self.has_step || t == self.t {
+        if !self.state.has_step || t == self.state.t {
             out.copy_from_slice(self.y());
             return Ok(true);
         }
+        let (t_prev, h_step) = (self.state.t_prev, self.state.h_step);
         if !self.is_dense_ready {
+            let counts = &mut self.state.counts;
             if let Err(bad) =
-                prepare_dense_output(&mut self.workspace, system, self.t_prev, self.h_step, stats)
+                prepare_dense_output(&mut self.workspace, system, t_prev, h_step, counts)
             {
                 // The three extra stages failed: the step is withdrawn as if it had been
                 // rejected, so the retry is shorter (the controller's memory of the
                 // acceptance is overwritten by the rejection, as if it had never happened).
-                stats.n_accepted_steps -= 1;
-                self.has_step = false;
-                self.t = self.t_prev;
-                self.h = self.reject_bad(bad, self.t_prev, self.h_step, stats)?;
+                self.state.withdraw();
+                self.state.h = self.reject_bad(bad, t_prev, h_step)?;
                 return Ok(false);
             }
             self.is_dense_ready = true;
         }
-        let theta = (t - self.t_prev) / self.h_step;
+        let theta = (t - t_prev) / h_step;
         interpolate(&self.workspace, theta, out);
         keep_finite(theta, (&self.workspace.y, &self.workspace.y_new), out);
         Ok(true)
+    }
+
+    fn counts(&self) -> StepCounts {
+        self.state.counts
     }
 }
 
@@ -363,38 +326,6 @@ impl Workspace {
     }
 }
 
-/// Hairer's step-size controller for DOP853 (an I-controller, `beta = 0`).
-#[derive(Default)]
-struct StepController {
-    /// Set after a rejection: the next accepted step may not grow.
-    was_rejected: bool,
-}
-
-impl StepController {
-    fn accept(&mut self, h: f64, error: f64, h_max: f64) -> f64 {
-        // `factor` divides h; clamping it to [1/MAX_FACTOR, 1/MIN_FACTOR] bounds h_new / h.
-        let factor =
-            (error.powf(ERROR_EXPONENT) / SAFETY).clamp(1.0 / MAX_FACTOR, 1.0 / MIN_FACTOR);
-        let mut h_new = (h / factor).min(h_max);
-        if self.was_rejected {
-            h_new = h_new.min(h);
-        }
-        self.was_rejected = false;
-        h_new
-    }
-
-    fn reject(&mut self, h: f64, error: f64) -> f64 {
-        self.was_rejected = true;
-        h / (error.powf(ERROR_EXPONENT) / SAFETY).min(1.0 / MIN_FACTOR)
-    }
-
-    /// After a model error or a non-finite value: shrink as much as a rejection ever does.
-    fn reject_bad(&mut self, h: f64) -> f64 {
-        self.was_rejected = true;
-        h * MIN_FACTOR
-    }
-}
-
 /// `y_stage = y + h Σ_j row[j] k_j` over the stages already evaluated. The sum is formed
 /// before adding `y`, so the large cancelling coefficients round against the increment, not
 /// against `y`.
@@ -426,12 +357,12 @@ fn take_step(
     system: &mut dyn OdeSystem,
     t: f64,
     h: f64,
-    stats: &mut Stats,
+    counts: &mut StepCounts,
 ) -> Result<(), RhsError> {
     for stage_idx in 1..N_STAGES {
         let (done, rest) = ws.stages.split_at_mut(stage_idx);
         stage_argument(&ws.y, h, &A[stage_idx], done, &mut ws.y_stage);
-        stats.n_rhs_evals += 1;
+        counts.n_rhs_evals += 1;
         // The 12th node is exactly 1.
         let t_stage = if stage_idx == N_STAGES - 1 {
             t + h
@@ -492,9 +423,9 @@ fn evaluate_new_point(
     ws: &mut Workspace,
     system: &mut dyn OdeSystem,
     t_new: f64,
-    stats: &mut Stats,
+    counts: &mut StepCounts,
 ) -> Result<(), BadStep> {
-    stats.n_rhs_evals += 1;
+    counts.n_rhs_evals += 1;
     let derivative = &mut ws.stages[NEW_POINT_STAGE];
     if let Err(error) = system.rhs(t_new, &ws.y_new, derivative) {
         ws.y_stage.copy_from_slice(&ws.y_new);
@@ -515,12 +446,12 @@ fn prepare_dense_output(
     system: &mut dyn OdeSystem,
     t: f64,
     h: f64,
-    stats: &mut Stats,
+    counts: &mut StepCounts,
 ) -> Result<(), BadStep> {
     for stage_idx in NEW_POINT_STAGE + 1..N_EXTENDED_STAGES {
         let (done, rest) = ws.stages.split_at_mut(stage_idx);
         stage_argument(&ws.y, h, &A[stage_idx], done, &mut ws.y_stage);
-        stats.n_rhs_evals += 1;
+        counts.n_rhs_evals += 1;
         system
             .rhs(t + C[stage_idx] * h, &ws.y_stage, &mut rest[0])
             .map_err(BadStep::Rhs)?;

@@ -10,11 +10,9 @@
 //! Nørsett & Wanner, *Solving ODEs I*, §II.6. All buffers live in [`Dopri5`] and are sized once
 //! per integration; steps do not allocate.
 
-use super::control::{
-    BadStep, PiController, StepSettings, check_attempt, first_step, keep_finite,
-    restart_derivative, scaled_rms_norm,
-};
-use super::{Config, Solver, Stats};
+use super::control::{Gains, StepController, keep_finite, scaled_rms_norm};
+use super::state::{BadStep, StepCounts, StepState};
+use super::{Config, Solver};
 use crate::error::{RhsError, SolveError};
 use crate::system::OdeSystem;
 
@@ -63,28 +61,28 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-/// Order of the error estimate (the embedded solution is 4th order).
-const ERROR_ORDER: u32 = 4;
 /// Order of the propagated solution, used by the starting-step heuristic.
 const SOLUTION_ORDER: u32 = 5;
+
+/// The PI controller of Hairer's DOPRI5: safety 0.9, steps between a fifth and ten times the
+/// previous one, `beta = 0.04`, and the exponent `1/(q+1) - 0.75 β` for the error estimate of
+/// order `q = 4` (the embedded solution).
+const GAINS: Gains = Gains {
+    safety: 0.9,
+    exponent: 1.0 / 5.0 - 0.75 * 0.04,
+    beta: 0.04,
+    max_growth: 10.0,
+    min_factor: 0.2,
+};
 
 /// The Dormand–Prince 5(4) stepper. Keeps its buffers between integrations, so reusing one
 /// value for many runs of the same model (Monte Carlo) allocates nothing after the first.
 pub struct Dopri5 {
     workspace: Workspace,
-    settings: StepSettings,
-    controller: PiController,
-    /// Why the last attempt failed, if not by its error estimate.
-    bad_step: Option<BadStep>,
-    t_prev: f64,
-    t: f64,
-    /// The proposal for the next step.
-    h: f64,
-    /// Length of the last accepted step (the dense output's unit of `θ`).
-    h_step: f64,
-    /// A step has been accepted since the last start: `workspace.y` holds its start and
-    /// `workspace.y_new` its end. The next step first moves the end to the start.
-    has_step: bool,
+    /// The current step; while it has one, `workspace.y` holds its start and
+    /// `workspace.y_new` its end.
+    state: StepState,
+    controller: StepController,
     is_dense_ready: bool,
 }
 
@@ -92,14 +90,8 @@ impl Default for Dopri5 {
     fn default() -> Self {
         Dopri5 {
             workspace: Workspace::default(),
-            settings: StepSettings::default(),
-            controller: PiController::new(ERROR_ORDER),
-            bad_step: None,
-            t_prev: 0.0,
-            t: 0.0,
-            h: 0.0,
-            h_step: 0.0,
-            has_step: false,
+            state: StepState::default(),
+            controller: StepController::new(GAINS),
             is_dense_ready: false,
         }
     }
@@ -112,11 +104,11 @@ impl Dopri5 {
 
     /// Make the end of the last accepted step the start of the next.
     fn advance(&mut self) {
-        if self.has_step {
+        if self.state.has_step {
             // First same as last: k7 at the new point is the next step's k1.
             self.workspace.stages.swap(0, 6);
             std::mem::swap(&mut self.workspace.y, &mut self.workspace.y_new);
-            self.has_step = false;
+            self.state.has_step = false;
         }
     }
 }
@@ -127,72 +119,41 @@ impl Solver for Dopri5 {
     }
 
     fn reset(&mut self, config: &Config, n: usize) -> Result<(), SolveError> {
-        self.settings = StepSettings::new(config, n)?;
+        self.state.reset(config, n)?;
         self.workspace.resize(n);
-        self.has_step = false;
         Ok(())
     }
 
-    fn start(
-        &mut self,
-        system: &mut dyn OdeSystem,
-        t: f64,
-        y: &[f64],
-        stats: &mut Stats,
-    ) -> Result<(), SolveError> {
+    fn start(&mut self, system: &mut dyn OdeSystem, t: f64, y: &[f64]) -> Result<(), SolveError> {
         let ws = &mut self.workspace;
         ws.y.copy_from_slice(y);
-        self.has_step = false;
         self.is_dense_ready = false;
-        self.bad_step = None;
-        self.t_prev = t;
-        self.t = t;
-        self.controller = PiController::new(ERROR_ORDER);
+        self.controller = StepController::new(GAINS);
         let [f0, f_trial, ..] = &mut ws.stages;
-        if self.settings.is_started {
-            restart_derivative(system, (t, &ws.y, f0), stats)?;
-        } else {
-            self.h = first_step(
-                system,
-                &mut self.settings,
-                (t, &ws.y, f0),
-                SOLUTION_ORDER,
-                &mut ws.y_stage,
-                f_trial,
-                &mut stats.n_rhs_evals,
-            )?;
-        }
-        Ok(())
+        self.state.start(
+            system,
+            (t, &ws.y, f0),
+            SOLUTION_ORDER,
+            (&mut ws.y_stage, f_trial),
+        )
     }
 
-    fn step(
-        &mut self,
-        system: &mut dyn OdeSystem,
-        t_limit: f64,
-        stats: &mut Stats,
-    ) -> Result<(), SolveError> {
-        debug_assert!(t_limit > self.t, "step to {t_limit} from {}", self.t);
+    fn step(&mut self, system: &mut dyn OdeSystem, t_limit: f64) -> Result<(), SolveError> {
+        debug_assert!(
+            t_limit > self.state.t,
+            "step to {t_limit} from {}",
+            self.state.t
+        );
         self.advance();
-        let t = self.t;
-        let is_fixed = self.settings.is_fixed;
-        let mut h = self.h;
+        let t = self.state.t;
+        let is_fixed = self.state.is_fixed();
+        let mut h = self.state.h;
         loop {
             let ws = &mut self.workspace;
-            check_attempt(
-                (t, h),
-                stats.n_step_attempts(),
-                self.settings.max_steps,
-                &mut self.bad_step,
-                (&ws.y, &ws.y_stage),
-            )?;
-            let h_planned = h;
-            // Stretch a step that would stop just short of t_limit, so no sliver step follows.
-            let lands = t + 1.01 * h >= t_limit;
-            if lands {
-                h = t_limit - t;
-            }
+            let attempt = self.state.attempt(h, t_limit, (&ws.y, &ws.y_stage))?;
+            h = attempt.h;
 
-            if let Err(error) = take_step(ws, system, t, h, stats) {
+            if let Err(error) = take_step(ws, system, t, h, &mut self.state.counts) {
                 if is_fixed {
                     return Err(SolveError::Rhs {
                         error,
@@ -202,9 +163,8 @@ impl Solver for Dopri5 {
                 // The failing stage lay beyond the accepted state; a shorter step may avoid it,
                 // and if it never does, the failure is pinned down to within rounding of its
                 // time.
-                self.bad_step = Some(BadStep::Rhs(error));
-                stats.n_rejected_steps += 1;
-                h = self.controller.reject_non_finite(h);
+                self.state.reject(Some(BadStep::Rhs(error)));
+                h = self.controller.reject_bad(h);
                 continue;
             }
 
@@ -215,8 +175,8 @@ impl Solver for Dopri5 {
                     &ws.error_estimate,
                     &ws.y,
                     &ws.y_new,
-                    &self.settings.atol,
-                    self.settings.rtol,
+                    &self.state.settings.atol,
+                    self.state.settings.rtol,
                 )
             };
             let is_finite =
@@ -228,46 +188,38 @@ impl Solver for Dopri5 {
                         state: ws.y.clone(),
                     });
                 }
-                self.bad_step = Some(BadStep::NonFinite);
-                stats.n_rejected_steps += 1;
-                h = self.controller.reject_non_finite(h);
+                self.state.reject(Some(BadStep::NonFinite));
+                h = self.controller.reject_bad(h);
                 continue;
             }
             if error_norm > 1.0 {
-                self.bad_step = None;
-                stats.n_rejected_steps += 1;
+                self.state.reject(None);
                 h = self.controller.reject(h, error_norm);
                 continue;
             }
 
-            self.bad_step = None;
-            stats.n_accepted_steps += 1;
-            self.t_prev = t;
-            // A landing step ends on t_limit bitwise, whatever t + h rounds to.
-            self.t = if lands { t_limit } else { t + h };
-            self.h_step = h;
-            self.has_step = true;
             self.is_dense_ready = false;
             let proposal = if is_fixed {
                 h
             } else {
-                self.controller.accept(h, error_norm, self.settings.h_max)
+                self.controller
+                    .accept(h, error_norm, self.state.settings.h_max)
             };
-            self.h = self.settings.next_step(h_planned, lands, proposal);
+            self.state.accept(&attempt, proposal);
             return Ok(());
         }
     }
 
     fn t_prev(&self) -> f64 {
-        self.t_prev
+        self.state.t_prev
     }
 
     fn t(&self) -> f64 {
-        self.t
+        self.state.t
     }
 
     fn y(&self) -> &[f64] {
-        if self.has_step {
+        if self.state.has_step {
             &self.workspace.y_new
         } else {
             &self.workspace.y
@@ -279,20 +231,24 @@ impl Solver for Dopri5 {
         _system: &mut dyn OdeSystem,
         t: f64,
         out: &mut [f64],
-        _stats: &mut Stats,
     ) -> Result<bool, SolveError> {
-        if !self.has_step || t == self.t {
+        let state = &self.state;
+        if !state.has_step || t == state.t {
             out.copy_from_slice(self.y());
             return Ok(true);
         }
         if !self.is_dense_ready {
-            prepare_dense_output(&mut self.workspace, self.h_step);
+            prepare_dense_output(&mut self.workspace, state.h_step);
             self.is_dense_ready = true;
         }
-        let theta = (t - self.t_prev) / self.h_step;
+        let theta = (t - state.t_prev) / state.h_step;
         interpolate(&self.workspace, theta, out);
         keep_finite(theta, (&self.workspace.y, &self.workspace.y_new), out);
         Ok(true)
+    }
+
+    fn counts(&self) -> StepCounts {
+        self.state.counts
     }
 }
 
@@ -334,7 +290,7 @@ fn take_step(
     system: &mut dyn OdeSystem,
     t: f64,
     h: f64,
-    stats: &mut Stats,
+    counts: &mut StepCounts,
 ) -> Result<(), RhsError> {
     let n = ws.y.len();
     let [k1, k2, k3, k4, k5, k6, k7] = &mut ws.stages;
@@ -344,32 +300,32 @@ fn take_step(
     for idx in 0..n {
         y_stage[idx] = y[idx] + h * A21 * k1[idx];
     }
-    stats.n_rhs_evals += 1;
+    counts.n_rhs_evals += 1;
     system.rhs(t + C2 * h, y_stage, k2)?;
 
     for idx in 0..n {
         y_stage[idx] = y[idx] + h * (A31 * k1[idx] + A32 * k2[idx]);
     }
-    stats.n_rhs_evals += 1;
+    counts.n_rhs_evals += 1;
     system.rhs(t + C3 * h, y_stage, k3)?;
 
     for idx in 0..n {
         y_stage[idx] = y[idx] + h * (A41 * k1[idx] + A42 * k2[idx] + A43 * k3[idx]);
     }
-    stats.n_rhs_evals += 1;
+    counts.n_rhs_evals += 1;
     system.rhs(t + C4 * h, y_stage, k4)?;
 
     for idx in 0..n {
         y_stage[idx] = y[idx] + h * (A51 * k1[idx] + A52 * k2[idx] + A53 * k3[idx] + A54 * k4[idx]);
     }
-    stats.n_rhs_evals += 1;
+    counts.n_rhs_evals += 1;
     system.rhs(t + C5 * h, y_stage, k5)?;
 
     for idx in 0..n {
         y_stage[idx] = y[idx]
             + h * (A61 * k1[idx] + A62 * k2[idx] + A63 * k3[idx] + A64 * k4[idx] + A65 * k5[idx]);
     }
-    stats.n_rhs_evals += 1;
+    counts.n_rhs_evals += 1;
     system.rhs(t + h, y_stage, k6)?;
 
     let y_new = &mut ws.y_new;
@@ -377,7 +333,7 @@ fn take_step(
         y_new[idx] =
             y[idx] + h * (B1 * k1[idx] + B3 * k3[idx] + B4 * k4[idx] + B5 * k5[idx] + B6 * k6[idx]);
     }
-    stats.n_rhs_evals += 1;
+    counts.n_rhs_evals += 1;
     if let Err(error) = system.rhs(t + h, y_new, k7) {
         y_stage.copy_from_slice(y_new);
         return Err(error);

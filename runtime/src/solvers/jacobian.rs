@@ -5,7 +5,7 @@
 //! entry it is ([`RhsError::NonFiniteJacobian`]) instead of surfacing later as a singular
 //! iteration matrix.
 
-use super::Stats;
+use super::state::StepCounts;
 use crate::error::{RhsError, SolveError};
 use crate::system::OdeSystem;
 
@@ -35,11 +35,11 @@ impl JacobianEvaluator {
         system: &mut dyn OdeSystem,
         (t, y, f0): (f64, &[f64], &[f64]),
         jac: &mut [f64],
-        stats: &mut Stats,
+        counts: &mut StepCounts,
     ) -> Result<(), SolveError> {
         let n = y.len();
         debug_assert_eq!(jac.len(), n * n);
-        stats.n_jacobian_evals += 1;
+        counts.n_jacobian_evals += 1;
         if system.has_jacobian() {
             system
                 .jacobian(t, y, jac)
@@ -48,7 +48,7 @@ impl JacobianEvaluator {
                     state: y.to_vec(),
                 })?;
         } else {
-            self.differences(system, (t, y, f0), jac, stats)?;
+            self.differences(system, (t, y, f0), jac, counts)?;
         }
         match jac.iter().position(|value| !value.is_finite()) {
             Some(position) => Err(SolveError::Rhs {
@@ -72,7 +72,7 @@ impl JacobianEvaluator {
         system: &mut dyn OdeSystem,
         (t, y, f0): (f64, &[f64], &[f64]),
         jac: &mut [f64],
-        stats: &mut Stats,
+        counts: &mut StepCounts,
     ) -> Result<(), SolveError> {
         let n = y.len();
         self.y_perturbed.copy_from_slice(y);
@@ -83,7 +83,7 @@ impl JacobianEvaluator {
             // quotient.
             let delta = perturbed - original;
             self.y_perturbed[col] = perturbed;
-            stats.n_rhs_evals += 1;
+            counts.n_rhs_evals += 1;
             system
                 .rhs(t, &self.y_perturbed, &mut self.f_perturbed)
                 .map_err(|error| SolveError::Rhs {

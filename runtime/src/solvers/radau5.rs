@@ -25,17 +25,15 @@
 //! ([`super::jacobian`]). Steps never allocate: every buffer, the LU storage and faer's
 //! scratch are sized in [`Solver::reset`].
 
-use super::control::{
-    BadStep, StepSettings, check_attempt, first_step, keep_finite, restart_derivative,
-    scaled_rms_norm,
-};
+use super::control::{Gains, StepController, keep_finite, scaled_rms_norm};
 use super::jacobian::JacobianEvaluator;
 use super::radau5_matrices::IterationMatrices;
 use super::radau5_newton::{
     MAX_ITERATIONS, NewtonControl, NewtonOutcome, iterate, starting_values,
 };
 use super::radau5_tableau::{C1, C1_MINUS_1, C1_MINUS_C2, C2, C2_MINUS_1, DD1, DD2, DD3};
-use super::{Config, Solver, Stats};
+use super::state::{BadStep, StepCounts, StepState};
+use super::{Config, Solver};
 use crate::error::SolveError;
 use crate::system::OdeSystem;
 
@@ -50,12 +48,19 @@ pub const JACOBIAN_REUSE_RATE: f64 = 0.01;
 /// Keep the step (and so the factorizations) when the controller's proposal is within this
 /// range of it (RADAU5's `QUOT1`, `QUOT2`): a refactorization costs more than the gain.
 const KEEP_STEP_RANGE: (f64, f64) = (1.0, 1.2);
-/// Safety factor of the step-size formula.
+/// Safety factor of the step-size formula (RADAU5 lowers it when Newton needed many
+/// iterations).
 const SAFETY: f64 = 0.9;
-/// The step may grow at most 8-fold …
-const MAX_GROWTH: f64 = 8.0;
-/// … and shrink at most 5-fold per step.
-const MAX_SHRINK: f64 = 5.0;
+/// RADAU5's step-size control: exponent 1/4 (the error estimate is of order 3), the step
+/// grows at most 8-fold and shrinks at most 5-fold per step, and Gustafsson's predictive
+/// controller on top ([`StepController::predictive`]).
+const GAINS: Gains = Gains {
+    safety: SAFETY,
+    exponent: 0.25,
+    beta: 0.0,
+    max_growth: 8.0,
+    min_factor: 0.2,
+};
 /// Consecutive singular iteration matrices (each followed by halving the step) before giving up.
 const MAX_SINGULAR: u32 = 5;
 /// Order of the propagated solution, for the starting-step heuristic.
@@ -81,23 +86,15 @@ pub struct Radau5 {
     jacobian_age: JacobianAge,
     /// Newton rates up to which the Jacobian is kept ([`JACOBIAN_REUSE_RATE`] by default).
     jacobian_reuse_rate: f64,
-    settings: StepSettings,
+    /// The current step; while it has one, `ws.y`/`ws.f0` hold its start and
+    /// `ws.y_new`/`ws.f_new` its end.
+    state: StepState,
     /// The internal tolerances (see the module doc).
     rtol: f64,
     atol: Vec<f64>,
     newton: NewtonControl,
-    controller: Controller,
-    bad_step: Option<BadStep>,
+    controller: StepController,
     n_singular: u32,
-    t_prev: f64,
-    t: f64,
-    /// The proposal for the next step.
-    h: f64,
-    /// Length of the last accepted step (the dense output's unit).
-    h_step: f64,
-    /// A step has been accepted since the last start: `ws.y`/`ws.f0` hold its start and
-    /// `ws.y_new`/`ws.f_new` its end. The next step first moves the end to the start.
-    has_step: bool,
     /// `ws.dense` holds the collocation polynomial of a step accepted since the last start.
     has_polynomial: bool,
 }
@@ -110,18 +107,12 @@ impl Default for Radau5 {
             jacobian: JacobianEvaluator::default(),
             jacobian_age: JacobianAge::Stale,
             jacobian_reuse_rate: JACOBIAN_REUSE_RATE,
-            settings: StepSettings::default(),
+            state: StepState::default(),
             rtol: 0.0,
             atol: Vec::new(),
             newton: NewtonControl::new(1e-3),
-            controller: Controller::default(),
-            bad_step: None,
+            controller: StepController::new(GAINS),
             n_singular: 0,
-            t_prev: 0.0,
-            t: 0.0,
-            h: 0.0,
-            h_step: 0.0,
-            has_step: false,
             has_polynomial: false,
         }
     }
@@ -142,11 +133,11 @@ impl Radau5 {
 
     /// Make the end of the last accepted step the start of the next.
     fn advance(&mut self) {
-        if self.has_step {
+        if self.state.has_step {
             let ws = &mut self.ws;
             std::mem::swap(&mut ws.y, &mut ws.y_new);
             std::mem::swap(&mut ws.f0, &mut ws.f_new);
-            self.has_step = false;
+            self.state.has_step = false;
             self.update_scale();
         }
     }
@@ -158,10 +149,11 @@ impl Radau5 {
         }
     }
 
-    /// After a failed attempt: the Jacobian is recomputed unless it is the current point's.
-    fn after_failed_attempt(&mut self, stats: &mut Stats) {
-        stats.n_rejected_steps += 1;
-        self.controller.was_rejected = true;
+    /// After a failed attempt (for `bad`, or by its error test or Newton): the Jacobian is
+    /// recomputed unless it is the current point's.
+    fn after_failed_attempt(&mut self, bad: Option<BadStep>) {
+        self.state.reject(bad);
+        self.controller.note_rejected();
         if self.jacobian_age != JacobianAge::Fresh {
             self.jacobian_age = JacobianAge::Stale;
         }
@@ -193,22 +185,19 @@ impl Solver for Radau5 {
     }
 
     fn reset(&mut self, config: &Config, n: usize) -> Result<(), SolveError> {
-        self.settings = StepSettings::new(config, n)?;
-        let reference = if self.settings.rtol > 0.0 {
-            self.settings.rtol
+        self.state.reset(config, n)?;
+        let settings = &self.state.settings;
+        let reference = if settings.rtol > 0.0 {
+            settings.rtol
         } else {
             // Absolute tolerances only: calibrate with the tightest of them.
-            self.settings
-                .atol
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min)
+            settings.atol.iter().copied().fold(f64::INFINITY, f64::min)
         };
         let factor = 0.1 * reference.powf(-1.0 / 3.0);
-        self.rtol = self.settings.rtol * factor;
+        self.rtol = settings.rtol * factor;
         self.atol.clear();
         self.atol
-            .extend(self.settings.atol.iter().map(|atol| atol * factor));
+            .extend(settings.atol.iter().map(|atol| atol * factor));
         self.newton = NewtonControl::new(if self.rtol > 0.0 {
             self.rtol
         } else {
@@ -221,88 +210,61 @@ impl Solver for Radau5 {
         }
         self.matrices.invalidate();
         self.jacobian_age = JacobianAge::Stale;
-        self.has_step = false;
         self.has_polynomial = false;
-        self.controller = Controller::default();
+        self.controller = StepController::new(GAINS);
         Ok(())
     }
 
-    fn start(
-        &mut self,
-        system: &mut dyn OdeSystem,
-        t: f64,
-        y: &[f64],
-        stats: &mut Stats,
-    ) -> Result<(), SolveError> {
+    fn start(&mut self, system: &mut dyn OdeSystem, t: f64, y: &[f64]) -> Result<(), SolveError> {
         let ws = &mut self.ws;
         ws.y.copy_from_slice(y);
-        self.has_step = false;
         self.has_polynomial = false;
-        self.bad_step = None;
         self.n_singular = 0;
-        self.t_prev = t;
-        self.t = t;
         // The system may have changed (modes): nothing about the old Jacobian carries over.
         self.jacobian_age = JacobianAge::Stale;
         self.matrices.invalidate();
-        let is_first_start = !self.settings.is_started;
-        self.controller = Controller {
-            is_first_step: is_first_start,
-            ..Controller::default()
-        };
-        if is_first_start {
-            self.h = first_step(
-                system,
-                &mut self.settings,
-                (t, &ws.y, &mut ws.f0),
-                SOLUTION_ORDER,
-                &mut ws.stage,
-                &mut ws.f_new,
-                &mut stats.n_rhs_evals,
-            )?;
+        self.controller = if self.state.settings.is_started {
+            StepController::new(GAINS)
         } else {
-            restart_derivative(system, (t, &ws.y, &mut ws.f0), stats)?;
-        }
+            StepController::first(GAINS)
+        };
+        self.state.start(
+            system,
+            (t, &ws.y, &mut ws.f0),
+            SOLUTION_ORDER,
+            (&mut ws.stage, &mut ws.f_new),
+        )?;
         self.update_scale();
         Ok(())
     }
 
-    fn step(
-        &mut self,
-        system: &mut dyn OdeSystem,
-        t_limit: f64,
-        stats: &mut Stats,
-    ) -> Result<(), SolveError> {
-        debug_assert!(t_limit > self.t, "step to {t_limit} from {}", self.t);
+    fn step(&mut self, system: &mut dyn OdeSystem, t_limit: f64) -> Result<(), SolveError> {
+        debug_assert!(
+            t_limit > self.state.t,
+            "step to {t_limit} from {}",
+            self.state.t
+        );
         self.advance();
-        let t = self.t;
-        let is_fixed = self.settings.is_fixed;
-        let mut h = self.h;
+        let t = self.state.t;
+        let is_fixed = self.state.is_fixed();
+        let mut h = self.state.h;
         loop {
-            check_attempt(
-                (t, h),
-                stats.n_step_attempts(),
-                self.settings.max_steps,
-                &mut self.bad_step,
-                (&self.ws.y, &self.ws.stage),
-            )?;
-            let h_planned = h;
-            // Stretch a step that would stop just short of t_limit, so no sliver step follows.
-            let lands = t + 1.01 * h >= t_limit;
-            if lands {
-                h = t_limit - t;
-            }
-            let t_end = if lands { t_limit } else { t + h };
+            let attempt = self
+                .state
+                .attempt(h, t_limit, (&self.ws.y, &self.ws.stage))?;
+            h = attempt.h;
+            let t_end = attempt.t_end;
 
             if self.jacobian_age == JacobianAge::Stale {
                 let ws = &mut self.ws;
+                let counts = &mut self.state.counts;
                 self.jacobian
-                    .evaluate(system, (t, &ws.y, &ws.f0), &mut ws.jac, stats)?;
+                    .evaluate(system, (t, &ws.y, &ws.f0), &mut ws.jac, counts)?;
                 self.jacobian_age = JacobianAge::Fresh;
                 self.matrices.invalidate();
             }
             if self.matrices.h() != Some(h) {
-                stats.n_lu_decompositions += 1;
+                self.state.counts.n_lu_decompositions += 1;
                 if self.matrices.factor(&self.ws.jac, h).is_err() {
                     self.n_singular += 1;
                     if self.n_singular >= MAX_SINGULAR || is_fixed {
@@ -312,15 +274,14 @@ impl Solver for Radau5 {
                             state: self.ws.y.clone(),
                         });
                     }
-                    self.bad_step = None;
-                    self.after_failed_attempt(stats);
+                    self.after_failed_attempt(None);
                     h *= 0.5;
                     continue;
                 }
                 self.n_singular = 0;
             }
 
-            let extrapolate = self.has_polynomial.then(|| h / self.h_step);
+            let extrapolate = self.has_polynomial.then(|| h / self.state.h_step);
             starting_values(&mut self.ws, extrapolate);
             let outcome = iterate(
                 &mut self.ws,
@@ -329,26 +290,23 @@ impl Solver for Radau5 {
                 (t, t_end, h),
                 &mut self.newton,
                 !is_fixed,
-                stats,
+                &mut self.state.counts,
             );
             let (iterations, theta) = match outcome {
                 NewtonOutcome::Converged { iterations, theta } => (iterations, theta),
                 failed if is_fixed => return Err(self.fixed_step_error(t, h, failed)),
                 NewtonOutcome::TooSlow { factor } => {
-                    self.bad_step = None;
-                    self.after_failed_attempt(stats);
+                    self.after_failed_attempt(None);
                     h *= factor;
                     continue;
                 }
                 NewtonOutcome::Diverged => {
-                    self.bad_step = None;
-                    self.after_failed_attempt(stats);
+                    self.after_failed_attempt(None);
                     h *= 0.5;
                     continue;
                 }
                 NewtonOutcome::NonFinite => {
-                    self.bad_step = Some(BadStep::NonFinite);
-                    self.after_failed_attempt(stats);
+                    self.after_failed_attempt(Some(BadStep::NonFinite));
                     h *= 0.5;
                     continue;
                 }
@@ -356,8 +314,7 @@ impl Solver for Radau5 {
                     // The failing stage lay beyond the accepted state; a shorter step may
                     // avoid it, and if it never does, the failure is pinned down to within
                     // rounding of its time.
-                    self.bad_step = Some(BadStep::Rhs(error));
-                    self.after_failed_attempt(stats);
+                    self.after_failed_attempt(Some(BadStep::Rhs(error)));
                     h *= 0.5;
                     continue;
                 }
@@ -370,7 +327,7 @@ impl Solver for Radau5 {
             let error_norm = if is_fixed {
                 0.0
             } else {
-                let is_refined = !self.has_polynomial || self.controller.was_rejected;
+                let is_refined = !self.has_polynomial || self.controller.was_rejected();
                 estimate_error(
                     ws,
                     &mut self.matrices,
@@ -378,7 +335,7 @@ impl Solver for Radau5 {
                     (t, h),
                     (&self.atol, self.rtol),
                     is_refined,
-                    stats,
+                    &mut self.state.counts,
                 )
             };
             if !(error_norm.is_finite() && ws.y_new.iter().all(|value| value.is_finite())) {
@@ -388,9 +345,8 @@ impl Solver for Radau5 {
                         state: ws.y.clone(),
                     });
                 }
-                self.bad_step = Some(BadStep::NonFinite);
-                self.after_failed_attempt(stats);
-                h *= 1.0 / MAX_SHRINK;
+                self.after_failed_attempt(Some(BadStep::NonFinite));
+                h = self.controller.reject_bad(h);
                 continue;
             }
 
@@ -399,18 +355,17 @@ impl Solver for Radau5 {
                 SAFETY * f64::from(1 + 2 * MAX_ITERATIONS)
                     / f64::from(iterations + 2 * MAX_ITERATIONS),
             );
-            let mut quotient = (error_norm.powf(0.25) / safety).clamp(1.0 / MAX_GROWTH, MAX_SHRINK);
+            let mut quotient = self.controller.quotient(error_norm, safety);
 
             if error_norm >= 1.0 {
-                self.bad_step = None;
-                let is_first_step = self.controller.is_first_step;
-                self.after_failed_attempt(stats);
+                let is_first_step = self.controller.is_first_step();
+                self.after_failed_attempt(None);
                 h = if is_first_step { 0.1 * h } else { h / quotient };
                 continue;
             }
 
             // Accepted by the error test; the derivative at the end is the next step's f0.
-            stats.n_rhs_evals += 1;
+            self.state.counts.n_rhs_evals += 1;
             if let Err(error) = system.rhs(t_end, &ws.y_new, &mut ws.f_new) {
                 if is_fixed {
                     return Err(SolveError::Rhs {
@@ -419,8 +374,7 @@ impl Solver for Radau5 {
                     });
                 }
                 ws.stage.copy_from_slice(&ws.y_new);
-                self.bad_step = Some(BadStep::Rhs(error));
-                self.after_failed_attempt(stats);
+                self.after_failed_attempt(Some(BadStep::Rhs(error)));
                 h *= 0.5;
                 continue;
             }
@@ -428,14 +382,6 @@ impl Solver for Radau5 {
                 quotient = self.controller.predictive(h, error_norm, quotient);
             }
             prepare_dense_output(ws);
-
-            self.bad_step = None;
-            stats.n_accepted_steps += 1;
-            self.t_prev = t;
-            // A landing step ends on t_limit bitwise, whatever t + h rounds to.
-            self.t = t_end;
-            self.h_step = h;
-            self.has_step = true;
             self.has_polynomial = true;
 
             let is_jacobian_kept = theta <= self.jacobian_reuse_rate;
@@ -447,32 +393,31 @@ impl Solver for Radau5 {
             let proposal = if is_fixed {
                 h
             } else {
-                let mut h_new = (h / quotient).min(self.settings.h_max);
-                if self.controller.was_rejected {
-                    h_new = h_new.min(h);
-                }
+                let h_max = self.state.settings.h_max;
+                let h_new = self
+                    .controller
+                    .accept_quotient(h, quotient, error_norm, h_max);
                 let ratio = h_new / h;
                 let keeps_factors =
                     is_jacobian_kept && ratio >= KEEP_STEP_RANGE.0 && ratio <= KEEP_STEP_RANGE.1;
                 if keeps_factors { h } else { h_new }
             };
-            self.controller.was_rejected = false;
-            self.controller.is_first_step = false;
-            self.h = self.settings.next_step(h_planned, lands, proposal);
+            self.controller.note_accepted();
+            self.state.accept(&attempt, proposal);
             return Ok(());
         }
     }
 
     fn t_prev(&self) -> f64 {
-        self.t_prev
+        self.state.t_prev
     }
 
     fn t(&self) -> f64 {
-        self.t
+        self.state.t
     }
 
     fn y(&self) -> &[f64] {
-        if self.has_step {
+        if self.state.has_step {
             &self.ws.y_new
         } else {
             &self.ws.y
@@ -484,18 +429,18 @@ impl Solver for Radau5 {
         _system: &mut dyn OdeSystem,
         t: f64,
         out: &mut [f64],
-        _stats: &mut Stats,
     ) -> Result<bool, SolveError> {
-        if !self.has_step || t == self.t {
+        let state = &self.state;
+        if !state.has_step || t == state.t {
             out.copy_from_slice(self.y());
             return Ok(true);
         }
-        if t == self.t_prev {
+        if t == state.t_prev {
             out.copy_from_slice(&self.ws.y);
             return Ok(true);
         }
         // s ∈ [-1, 0]: the collocation polynomial is written around the step's end.
-        let s = (t - self.t) / self.h_step;
+        let s = (t - state.t) / state.h_step;
         let [d1, d2, d3] = &self.ws.dense;
         for (idx, value) in out.iter_mut().enumerate() {
             *value = self.ws.y_new[idx]
@@ -504,35 +449,9 @@ impl Solver for Radau5 {
         keep_finite(1.0 + s, (&self.ws.y, &self.ws.y_new), out);
         Ok(true)
     }
-}
 
-/// Gustafsson's predictive step control, and the flags the step formula depends on.
-#[derive(Clone, Copy, Debug, Default)]
-struct Controller {
-    /// The last accepted step and its error (floored at 1e-2), since the last start.
-    previous: Option<(f64, f64)>,
-    /// The last attempt failed (error test, Newton, or evaluation).
-    was_rejected: bool,
-    /// No step of the run has been accepted yet: a rejection then shrinks tenfold, since
-    /// the starting step is only a guess.
-    is_first_step: bool,
-}
-
-impl Controller {
-    /// The step quotient `h / h_new` after accepting `h` with error `error`: the larger of the
-    /// classical `quotient` and the predictive one, which uses the trend of the last two
-    /// errors (Hairer & Wanner II, (IV.8.21)) and so shrinks earlier when errors grow.
-    fn predictive(&mut self, h: f64, error: f64, quotient: f64) -> f64 {
-        let quotient = match self.previous {
-            Some((h_previous, error_previous)) => {
-                let predictive =
-                    (h_previous / h) * (error * error / error_previous).powf(0.25) / SAFETY;
-                quotient.max(predictive.clamp(1.0 / MAX_GROWTH, MAX_SHRINK))
-            }
-            None => quotient,
-        };
-        self.previous = Some((h, error.max(1e-2)));
-        quotient
+    fn counts(&self) -> StepCounts {
+        self.state.counts
     }
 }
 
@@ -548,7 +467,7 @@ fn estimate_error(
     (t, h): (f64, f64),
     (atol, rtol): (&[f64], f64),
     is_refined: bool,
-    stats: &mut Stats,
+    counts: &mut StepCounts,
 ) -> f64 {
     let n = ws.y.len();
     let (e1, e2, e3) = (DD1 / h, DD2 / h, DD3 / h);
@@ -565,7 +484,7 @@ fn estimate_error(
     for idx in 0..n {
         ws.stage[idx] = ws.y[idx] + ws.error[idx];
     }
-    stats.n_rhs_evals += 1;
+    counts.n_rhs_evals += 1;
     // If the system refuses that point, the first estimate stands (and rejects the step).
     if system.rhs(t, &ws.stage, &mut ws.dz[0]).is_err() {
         return norm;

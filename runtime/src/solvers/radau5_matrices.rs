@@ -3,7 +3,7 @@
 //! In the eigenbasis of `A⁻¹` (see [`super::radau5_tableau`]) the `3n × 3n` Newton matrix
 //! `I ⊗ I/h·A⁻¹ - I ⊗ J` splits into `E1 = (1/(γh)) I - J` (real) and
 //! `E2 = ((α + iβ)/h) I - J` (complex). Both are factored together whenever `J` or `h`
-//! changes, which [`super::Stats::n_lu_decompositions`] counts as one decomposition.
+//! changes, which [`super::StepCounts::n_lu_decompositions`] counts as one decomposition.
 
 use super::radau5_tableau::{ALPHA, BETA, U1};
 use crate::linalg::lu::{Lu, SingularMatrix};

@@ -6,13 +6,13 @@
 //!
 //! Notation: `z_i = Y_i - y0` are the stage increments, `w = T⁻¹ z` the transformed ones.
 
-use super::Stats;
 use super::radau5::Workspace;
 use super::radau5_matrices::IterationMatrices;
 use super::radau5_tableau::{
     C1, C1_MINUS_1, C2, C2_MINUS_1, T11, T12, T13, T21, T22, T23, T31, TI11, TI12, TI13, TI21,
     TI22, TI23, TI31, TI32, TI33,
 };
+use super::state::StepCounts;
 use crate::error::RhsError;
 use crate::system::OdeSystem;
 
@@ -103,7 +103,7 @@ pub(super) fn iterate(
     (t, t_end, h): (f64, f64, f64),
     control: &mut NewtonControl,
     may_shorten: bool,
-    stats: &mut Stats,
+    counts: &mut StepCounts,
 ) -> NewtonOutcome {
     let n = ws.y.len();
     let n_terms = (3 * n).max(1) as f64;
@@ -122,12 +122,12 @@ pub(super) fn iterate(
             for idx in 0..n {
                 ws.stage[idx] = ws.y[idx] + ws.z[stage][idx];
             }
-            stats.n_rhs_evals += 1;
+            counts.n_rhs_evals += 1;
             if let Err(error) = system.rhs(time, &ws.stage, &mut ws.dz[stage]) {
                 return NewtonOutcome::Rhs(error);
             }
         }
-        stats.n_newton_iterations += 1;
+        counts.n_newton_iterations += 1;
         {
             let [dz1, dz2, dz3] = &mut ws.dz;
             for idx in 0..n {

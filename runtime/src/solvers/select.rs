@@ -28,7 +28,8 @@ use faer::Mat;
 
 use super::control::{InitialStepInputs, initial_step};
 use super::jacobian::JacobianEvaluator;
-use super::{Config, Dop853, Dopri5, Radau5, Solver, Stats};
+use super::state::StepCounts;
+use super::{Config, Dop853, Dopri5, Radau5, Solver};
 use crate::error::{Compact, SolveError};
 use crate::system::OdeSystem;
 
@@ -168,7 +169,7 @@ pub fn auto(
     let n = y0.len();
     let atol = config.atol_per_component(n)?;
     let span = t_end - t0;
-    let mut stats = Stats::default();
+    let mut counts = StepCounts::default();
     let mut f0 = vec![0.0; n];
     system
         .rhs(t0, y0, &mut f0)
@@ -179,7 +180,7 @@ pub fn auto(
     let mut jac = vec![0.0; n * n];
     let mut evaluator = JacobianEvaluator::default();
     evaluator.resize(n);
-    evaluator.evaluate(system, (t0, y0, &f0), &mut jac, &mut stats)?;
+    evaluator.evaluate(system, (t0, y0, &f0), &mut jac, &mut counts)?;
     let initial_spectral_radius = spectral_radius(&jac, n);
     let probe = probe_along_trial(
         system,
@@ -253,10 +254,8 @@ fn probe_along_trial(
     let mut trial_config = config.clone();
     trial_config.max_steps = 4 * TRIAL_STEPS;
     let mut stepper = Dopri5::new();
-    let mut stats = Stats::default();
-    if stepper.reset(&trial_config, n).is_err()
-        || stepper.start(system, t0, y0, &mut stats).is_err()
-    {
+    let mut counts = StepCounts::default();
+    if stepper.reset(&trial_config, n).is_err() || stepper.start(system, t0, y0).is_err() {
         return probe;
     }
     let n_roots = system.n_roots();
@@ -266,7 +265,7 @@ fn probe_along_trial(
     let mut y = vec![0.0; n];
     let mut f = vec![0.0; n];
     for step in 1..=TRIAL_STEPS {
-        if stepper.t() >= t_end || stepper.step(system, t_end, &mut stats).is_err() {
+        if stepper.t() >= t_end || stepper.step(system, t_end).is_err() {
             break;
         }
         let t = stepper.t();
@@ -285,7 +284,7 @@ fn probe_along_trial(
         }
         let evaluated = system.rhs(t, &y, &mut f).is_ok()
             && evaluator
-                .evaluate(system, (t, &y, &f), jac, &mut stats)
+                .evaluate(system, (t, &y, &f), jac, &mut counts)
                 .is_ok();
         if !evaluated {
             break;

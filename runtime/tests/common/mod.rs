@@ -3,6 +3,7 @@
 #![allow(dead_code, reason = "each test file uses a different subset")]
 
 use emtm_runtime::error::{RhsError, SolveError};
+use emtm_runtime::integrate::Integrate;
 use emtm_runtime::output::{Recorder, Solution};
 use emtm_runtime::simulate::simulate_model;
 use emtm_runtime::solvers::{AbsoluteTolerance, Config, EventLimits, OutputGrid, Solver, StepSize};

@@ -7,14 +7,25 @@
 //! repeat — no root evaluation and no extra interpolation, so event-free runs do exactly the
 //! work they did before events existed.
 
-use super::config::GridCursor;
-use super::{Config, Failure, Outcome, RunResult, Solver, Stats, check_problem};
+use super::grid::GridCursor;
+use super::stats::DriverCounts;
+use super::{Failure, Observer, Outcome, RunResult, Sample, Stats};
 use crate::error::SolveError;
-use crate::events::{Detection, Events};
-use crate::output::{Observer, Sample};
+use crate::events::{Detection, EventCounts, Events};
+use crate::solvers::{Config, Solver, StepCounts, check_problem};
 use crate::system::OdeSystem;
 
-/// Integrate with `stepper`; see [`Solver::integrate`].
+/// The counters of a run as it goes: the events' and the driver's (the stepper keeps its
+/// own, from its reset on).
+#[derive(Default)]
+struct Counts {
+    events: EventCounts,
+    driver: DriverCounts,
+    /// The stepper was reset for this run, so its counts are this run's.
+    is_stepper_reset: bool,
+}
+
+/// Integrate with `stepper`; see [`super::Integrate::integrate`].
 pub(super) fn run<S: Solver + ?Sized>(
     stepper: &mut S,
     system: &mut dyn OdeSystem,
@@ -23,7 +34,7 @@ pub(super) fn run<S: Solver + ?Sized>(
     config: &Config,
     observer: &mut dyn Observer,
 ) -> RunResult {
-    let mut stats = Stats::default();
+    let mut counts = Counts::default();
     let mut events = None;
     let result = drive(
         stepper,
@@ -32,8 +43,14 @@ pub(super) fn run<S: Solver + ?Sized>(
         y0,
         config,
         observer,
-        (&mut stats, &mut events),
+        (&mut counts, &mut events),
     );
+    let steps = if counts.is_stepper_reset {
+        stepper.counts()
+    } else {
+        StepCounts::default()
+    };
+    let stats = Stats::of(&steps, &counts.events, &counts.driver);
     let events = events.map(|events| events.summary()).unwrap_or_default();
     match result {
         Ok(()) => Ok(Outcome { stats, events }),
@@ -55,7 +72,7 @@ struct Output<'g, 'o> {
 }
 
 impl Output<'_, '_> {
-    fn record(&mut self, system: &dyn OdeSystem, t: f64, y: &[f64], stats: &mut Stats) {
+    fn record(&mut self, system: &dyn OdeSystem, t: f64, y: &[f64], counts: &mut Counts) {
         self.observer.record(&Sample {
             t,
             y,
@@ -63,13 +80,13 @@ impl Output<'_, '_> {
             discrete: system.discrete_values(),
             segment: self.segment,
         });
-        stats.n_output_points += 1;
+        counts.driver.n_output_points += 1;
     }
 
     /// Deliver the grid times of the start, `t0`, with the state `y0`.
-    fn start_rows(&mut self, system: &dyn OdeSystem, t0: f64, y0: &[f64], stats: &mut Stats) {
+    fn start_rows(&mut self, system: &dyn OdeSystem, t0: f64, y0: &[f64], counts: &mut Counts) {
         while let Some(t_out) = self.grid.peek(t0) {
-            self.record(system, t_out, y0, stats);
+            self.record(system, t_out, y0, counts);
             self.grid.advance(t_out);
         }
     }
@@ -83,19 +100,19 @@ impl Output<'_, '_> {
         stepper: &mut S,
         system: &mut dyn OdeSystem,
         (bound, is_instant): (f64, bool),
-        stats: &mut Stats,
+        counts: &mut Counts,
     ) -> Result<bool, SolveError> {
         while let Some(t_out) = self.grid.peek(bound) {
             if t_out == bound {
                 if !is_instant {
-                    self.record(system, t_out, stepper.y(), stats);
+                    self.record(system, t_out, stepper.y(), counts);
                 }
             } else {
-                if !stepper.interpolate(system, t_out, &mut self.y_grid, stats)? {
+                if !stepper.interpolate(system, t_out, &mut self.y_grid)? {
                     return Ok(false);
                 }
                 let y_grid = std::mem::take(&mut self.y_grid);
-                self.record(system, t_out, &y_grid, stats);
+                self.record(system, t_out, &y_grid, counts);
                 self.y_grid = y_grid;
             }
             self.grid.advance(t_out);
@@ -110,12 +127,19 @@ impl Output<'_, '_> {
         system: &mut dyn OdeSystem,
         events: &mut Events,
         (t, y): (f64, &mut [f64]),
-        stats: &mut Stats,
+        counts: &mut Counts,
     ) -> Result<(), SolveError> {
-        self.record(system, t, y, stats);
-        events.instant(system, t, y, self.observer, stats)?;
+        self.record(system, t, y, counts);
+        let observer = &mut *self.observer;
+        events.instant(
+            system,
+            t,
+            y,
+            &mut |record| observer.event(record),
+            &mut counts.events,
+        )?;
         self.segment += 1;
-        self.record(system, t, y, stats);
+        self.record(system, t, y, counts);
         Ok(())
     }
 }
@@ -127,11 +151,12 @@ fn drive<S: Solver + ?Sized>(
     y0: &[f64],
     config: &Config,
     observer: &mut dyn Observer,
-    (stats, events_slot): (&mut Stats, &mut Option<Events>),
+    (counts, events_slot): (&mut Counts, &mut Option<Events>),
 ) -> Result<(), SolveError> {
     // The order of the checks is part of the contract: the first problem found is reported.
     check_problem(system, t0, y0, t_end)?;
     let n = y0.len();
+    counts.is_stepper_reset = true;
     stepper.reset(config, n)?;
     if y0.iter().any(|value| !value.is_finite()) {
         return Err(SolveError::NonFinite {
@@ -151,10 +176,10 @@ fn drive<S: Solver + ?Sized>(
 
     // The state at event instants (changed by reinits), and the restart state.
     let mut y_instant = y0.to_vec();
-    let is_instant_at_start = match events.init(system, t0, y0, stats) {
+    let is_instant_at_start = match events.init(system, t0, y0, &mut counts.events) {
         Ok(is_due) => is_due,
         Err(error) => {
-            output.start_rows(system, t0, y0, stats);
+            output.start_rows(system, t0, y0, counts);
             return Err(error);
         }
     };
@@ -162,27 +187,27 @@ fn drive<S: Solver + ?Sized>(
         while let Some(t_out) = output.grid.peek(t0) {
             output.grid.advance(t_out);
         }
-        output.instant(system, events, (t0, &mut y_instant), stats)?;
+        output.instant(system, events, (t0, &mut y_instant), counts)?;
         if events.stop().is_some() {
             return Ok(());
         }
     } else {
-        output.start_rows(system, t0, y0, stats);
+        output.start_rows(system, t0, y0, counts);
     }
     if t_end == t0 {
         return Ok(());
     }
 
-    stepper.start(system, t0, &y_instant, stats)?;
+    stepper.start(system, t0, &y_instant)?;
     loop {
         let t_limit = match events.next_time() {
             Some(time) if time < t_end => time,
             _ => t_end,
         };
-        stepper.step(system, t_limit, stats)?;
+        stepper.step(system, t_limit)?;
         let t_new = stepper.t();
         if !has_events {
-            if !output.step_rows(stepper, system, (t_new, false), stats)? {
+            if !output.step_rows(stepper, system, (t_new, false), counts)? {
                 continue;
             }
             output.observer.step_end(t_new, stepper.y());
@@ -192,7 +217,7 @@ fn drive<S: Solver + ?Sized>(
             continue;
         }
 
-        let crossing = match events.detect(stepper, system, stats)? {
+        let crossing = match events.detect(stepper, system, &mut counts.events)? {
             Detection::Withdrawn => continue,
             Detection::Crossing(time) => Some(time),
             Detection::Nothing => None,
@@ -200,7 +225,7 @@ fn drive<S: Solver + ?Sized>(
         let is_time_event_due = t_new == t_limit && events.next_time() == Some(t_new);
         let instant = crossing.or(is_time_event_due.then_some(t_new));
         let bound = instant.unwrap_or(t_new);
-        if !output.step_rows(stepper, system, (bound, instant.is_some()), stats)? {
+        if !output.step_rows(stepper, system, (bound, instant.is_some()), counts)? {
             continue;
         }
         let Some(t_event) = instant else {
@@ -212,16 +237,16 @@ fn drive<S: Solver + ?Sized>(
         };
 
         // The step is cut at the instant: its state there comes from the dense output.
-        if !stepper.interpolate(system, t_event, &mut y_instant, stats)? {
+        if !stepper.interpolate(system, t_event, &mut y_instant)? {
             // Cannot happen (detection or the grid built the dense output already); taking
             // the step again is the safe reading.
             continue;
         }
-        output.instant(system, events, (t_event, &mut y_instant), stats)?;
+        output.instant(system, events, (t_event, &mut y_instant), counts)?;
         if events.stop().is_some() || t_event == t_end {
             return Ok(());
         }
-        stats.n_restarts += 1;
-        stepper.start(system, t_event, &y_instant, stats)?;
+        counts.driver.n_restarts += 1;
+        stepper.start(system, t_event, &y_instant)?;
     }
 }
