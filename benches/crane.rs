@@ -21,7 +21,8 @@ use emtm_compiler::pipeline::{System, Timings};
 use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::model::{Model, Prepared};
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize};
+use emtm_runtime::run::RunPlan;
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use hand_crane::{HandCrane, N_DYNAMICS, N_Y};
 
@@ -61,17 +62,7 @@ fn moving_state(p: &[f64]) -> (f64, [f64; N_Y]) {
 }
 
 fn trajectory_config() -> Config {
-    Config {
-        rtol: RTOL,
-        atol: AbsoluteTolerance::Scalar(ATOL),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 1_000_000,
-        output: OutputGrid::Interval(DT_OUT),
-        events: EventLimits::default(),
-    }
+    Config::adaptive(RTOL, ATOL, OutputGrid::Interval(DT_OUT))
 }
 
 /// Keeps only the last sample, so the timing is the solver's and not a recorder's.
@@ -530,29 +521,18 @@ fn print_passive_summary() {
         .iter()
         .position(|n| n == "m_cargo")
         .expect("m_cargo parameter");
-    let base = model.default_inputs().params().to_vec();
+    let nominal = RunPlan::new(&model, T_END, trajectory_config());
     let n_y = model.dims().n_y();
     let mut solver = Dopri5::new();
-    let config = trajectory_config();
-    let mut run = |p: &[f64]| -> Stats {
-        let mut system = MechanicalSystem::new(&model, &model.inputs(p)).expect("parameters");
-        let y0 = system.initial_state();
+    let mut run = |plan: &RunPlan<'_>| -> Stats {
         let mut last = vec![0.0; n_y];
-        solver
-            .integrate(
-                &mut system,
-                0.0,
-                &y0,
-                T_END,
-                &config,
-                &mut LastAny(&mut last),
-            )
+        plan.run(&mut solver, &mut LastAny(&mut last))
             .unwrap_or_else(|failure| panic!("the passive crane run failed: {}", failure.error))
             .stats
     };
-    let stats = run(&base);
+    let stats = run(&nominal);
     let ms = nanoseconds_per_call(20, || {
-        black_box(run(&base));
+        black_box(run(&nominal));
     }) * 1e-6;
     println!(
         "
@@ -568,10 +548,10 @@ passive crane (springs for cylinders, no hydraulics), {T_END} s, Dopri5, rtol {R
     );
     let n_samples = 200;
     let start = Instant::now();
+    let mut sample = nominal.clone();
     for k in 0..n_samples {
-        let mut p = base.clone();
-        p[cargo_idx] = 150.0 + 200.0 * f64::from(k) / f64::from(n_samples);
-        black_box(run(&p));
+        sample.inputs.params_mut()[cargo_idx] = 150.0 + 200.0 * f64::from(k) / f64::from(n_samples);
+        black_box(run(&sample));
     }
     let per_second = f64::from(n_samples) / start.elapsed().as_secs_f64();
     println!(

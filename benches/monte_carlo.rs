@@ -9,8 +9,6 @@
 
 mod common;
 
-use emtm_runtime::integrate::Integrate;
-use emtm_runtime::model::Model;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -18,8 +16,8 @@ use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_compiler::pipeline::Timings;
 use emtm_runtime::monte_carlo::runner::{Accumulators, Sampler, Settings};
 use emtm_runtime::output::{Observer, Sample};
+use emtm_runtime::run::{RunPlan, RunSettings};
 use emtm_runtime::solvers::{Config, Dopri5, Solver};
-use emtm_runtime::system::MechanicalSystem;
 
 /// Counts samples only, so the baseline is the solver's and the events' time.
 struct Count(u64);
@@ -30,9 +28,14 @@ impl Observer for Count {
     }
 }
 
-/// The configuration of `emtm run`'s defaults here: rtol 1e-6, atol 1e-9.
+/// The configuration of `emtm run`'s defaults here (rtol 1e-6, atol 1e-9) with rows every
+/// `dt_out`.
 fn config(dt_out: f64) -> Config {
-    common::run_config(1e-6, 1e-9, dt_out)
+    RunSettings {
+        dt_out: Some(dt_out),
+        ..RunSettings::default()
+    }
+    .config()
 }
 
 /// The resident set of this process in MiB (Linux), for the memory check.
@@ -58,20 +61,19 @@ fn main() {
     let dt_out = system.simulation.dt_out.unwrap_or(0.01);
 
     // The baseline: the nominal cycle, integrated alone.
-    let baseline = |model: &CompiledModel| {
-        let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
-        let y0 = system.initial_state();
+    let cycle = RunPlan::new(&model, t_end, config(dt_out));
+    let baseline = || {
         let mut count = Count(0);
-        Dopri5::new()
-            .integrate(&mut system, 0.0, &y0, t_end, &config(dt_out), &mut count)
+        cycle
+            .run(&mut Dopri5::new(), &mut count)
             .unwrap_or_else(|failure| panic!("nominal cycle failed: {}", failure.error))
     };
-    let nominal = baseline(&model);
+    let nominal = baseline();
     let repeats = if quick { 1 } else { 20 };
     let nominal_s = (0..repeats)
         .map(|_| {
             let start = Instant::now();
-            baseline(&model);
+            baseline();
             start.elapsed().as_secs_f64()
         })
         .fold(f64::INFINITY, f64::min);
@@ -80,13 +82,10 @@ fn main() {
     let run = |threads: usize, n: u64| {
         let settings = Settings {
             seed: 2026,
-            t_end,
-            config: config(dt_out),
             threads,
             batch: 64 * threads as u64,
         };
-        let sampler =
-            Sampler::new(&model, &plan, model.default_inputs(), settings).expect("sampler");
+        let sampler = Sampler::new(cycle.clone(), &plan, settings).expect("sampler");
         let mut acc = Accumulators::new(&plan).expect("statistics");
         let cancel = AtomicBool::new(false);
         let make_solver = || -> Box<dyn Solver> { Box::new(Dopri5::new()) };

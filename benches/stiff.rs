@@ -39,9 +39,7 @@ use emtm_runtime::error::SolveError;
 use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, StepSize,
-};
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid, Radau5, Solver};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{Hires, Robertson, VanDerPol};
 
@@ -130,15 +128,8 @@ impl Settings {
     /// A run to `t_end` recording `output`, with at most `max_steps` attempts.
     fn config(&self, output: OutputGrid, max_steps: u64) -> Config {
         Config {
-            rtol: self.rtol,
-            atol: AbsoluteTolerance::Scalar(self.atol),
-            step_size: StepSize::Adaptive {
-                initial: None,
-                max: f64::INFINITY,
-            },
             max_steps,
-            output,
-            events: EventLimits::default(),
+            ..Config::adaptive(self.rtol, self.atol, output)
         }
     }
 }
@@ -746,7 +737,7 @@ fn ast4a(quick: bool) {
         let (with_jacobian, seconds_with) = compile(true);
         let (without_jacobian, seconds_without) = compile(false);
         let t_end = system.simulation.t_end.expect("t_end");
-        let config = common::run_config(1e-6, 1e-9, 0.01);
+        let config = Config::adaptive(1e-6, 1e-9, OutputGrid::Interval(0.01));
         let run = |model: &CompiledModel, make: fn() -> Box<dyn Solver>| {
             scenario_run(quick, scenario, model, make, t_end, &config)
         };
@@ -869,7 +860,7 @@ fn bulldozer(quick: bool) {
         }
         let without_jacobian = compile(false, &mut Timings::default()).1;
         let t_end = system.simulation.t_end.expect("t_end");
-        let config = common::run_config(1e-6, 1e-9, 0.02);
+        let config = Config::adaptive(1e-6, 1e-9, OutputGrid::Interval(0.02));
         let run = |model: &CompiledModel, make: fn() -> Box<dyn Solver>| {
             scenario_run(quick, variant, model, make, t_end, &config)
         };

@@ -8,15 +8,14 @@
 
 mod common;
 
-use emtm_runtime::integrate::{Integrate, Outcome};
-use emtm_runtime::model::Model;
 use std::time::Instant;
 
 use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_compiler::pipeline::Timings;
+use emtm_runtime::integrate::Outcome;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::Dopri5;
-use emtm_runtime::system::MechanicalSystem;
+use emtm_runtime::run::RunPlan;
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid};
 
 fn compile(name: &str, source: &str) -> CompiledModel {
     let system = common::compile_system(name, source, &mut Timings::default());
@@ -33,12 +32,10 @@ impl Observer for Count {
 }
 
 fn run(model: &CompiledModel, t_end: f64, rtol: f64, atol: f64, dt_out: f64) -> Outcome {
-    let config = common::run_config(rtol, atol, dt_out);
-    let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
-    let y0 = system.initial_state();
+    let config = Config::adaptive(rtol, atol, OutputGrid::Interval(dt_out));
     let mut count = Count(0);
-    Dopri5::new()
-        .integrate(&mut system, 0.0, &y0, t_end, &config, &mut count)
+    RunPlan::new(model, t_end, config)
+        .run(&mut Dopri5::new(), &mut count)
         .unwrap_or_else(|failure| panic!("run failed: {}", failure.error))
 }
 

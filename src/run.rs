@@ -9,13 +9,11 @@ use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
-use emtm_runtime::integrate::{Failure, Integrate};
-use emtm_runtime::model::{Inputs, Model};
+use emtm_runtime::model::Model;
+use emtm_runtime::run::{RunPlan, RunSettings};
 use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, EventLimits, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid, SolverKind,
-    StepSize, select,
+    AbsoluteTolerance, Config, MAX_OUTPUT_ROWS, MIN_RTOL, SolverKind, select,
 };
-use emtm_runtime::system::MechanicalSystem;
 
 use emtm_compiler::symbolic::lagrange::Form;
 
@@ -201,26 +199,28 @@ impl Destination {
     }
 }
 
-/// The relative tolerance and each state's absolute tolerance: the command line's, else the
-/// model's, else defaults. A state's own `atol` (in the model, or `--atol NAME=VALUE`) takes
-/// the place of the model-wide one.
-fn tolerances(args: &RunArgs, system: &System) -> Result<(f64, AbsoluteTolerance)> {
-    let sim = &system.simulation;
+/// The tolerances the command line gives, checked, and the model's where it gives none, also
+/// checked (`--rtol` and the model-wide `--atol`; the per-state ones are [`state_tolerances`]).
+fn tolerances(args: &RunArgs, model: &RunSettings) -> Result<RunSettings> {
     let rtol = match &args.rtol {
         Some(text) => {
             let rtol = load::number(text, "--rtol")?;
             check_rtol(rtol).map_err(|e| anyhow::anyhow!("`--rtol {text}`: {e}"))?;
-            rtol
+            Some(rtol)
         }
         None => {
-            let rtol = sim.rtol.unwrap_or(1e-6);
-            check_rtol(rtol)
-                .map_err(|e| anyhow::anyhow!("the model's `rtol = {}`: {e}", Number(rtol)))?;
-            rtol
+            if let Some(rtol) = model.rtol {
+                check_rtol(rtol)
+                    .map_err(|e| anyhow::anyhow!("the model's `rtol = {}`: {e}", Number(rtol)))?;
+            }
+            None
         }
     };
-    let (per_state, scalars): (Vec<&String>, Vec<&String>) =
-        args.atol.iter().partition(|text| text.contains('='));
+    let scalars: Vec<&String> = args
+        .atol
+        .iter()
+        .filter(|text| !text.contains('='))
+        .collect();
     if scalars.len() > 1 {
         bail!("`--atol` gives the model-wide tolerance more than once");
     }
@@ -228,15 +228,27 @@ fn tolerances(args: &RunArgs, system: &System) -> Result<(f64, AbsoluteTolerance
         Some(text) => {
             let atol = load::number(text, "--atol")?;
             check_atol(atol).map_err(|e| anyhow::anyhow!("`--atol {text}`: {e}"))?;
-            atol
+            Some(atol)
         }
         None => {
-            let atol = sim.atol.unwrap_or(rtol * 1e-3);
-            check_atol(atol)
-                .map_err(|e| anyhow::anyhow!("the model's `atol = {}`: {e}", Number(atol)))?;
-            atol
+            if let Some(atol) = model.atol {
+                check_atol(atol)
+                    .map_err(|e| anyhow::anyhow!("the model's `atol = {}`: {e}", Number(atol)))?;
+            }
+            None
         }
     };
+    Ok(RunSettings {
+        rtol,
+        atol,
+        ..RunSettings::default()
+    })
+}
+
+/// Each state's absolute tolerance: a state's own `atol` (in the model, or `--atol
+/// NAME=VALUE`) takes the place of the model-wide `atol`.
+fn state_tolerances(args: &RunArgs, system: &System, atol: f64) -> Result<AbsoluteTolerance> {
+    let per_state = args.atol.iter().filter(|text| text.contains('='));
     let mut own = system.y_atol();
     let (names, dims) = (system.y_names(), system.y_dims());
     for text in per_state {
@@ -254,11 +266,10 @@ fn tolerances(args: &RunArgs, system: &System) -> Result<(f64, AbsoluteTolerance
         );
     }
     if own.iter().all(Option::is_none) {
-        return Ok((rtol, AbsoluteTolerance::Scalar(atol)));
+        return Ok(AbsoluteTolerance::Scalar(atol));
     }
-    Ok((
-        rtol,
-        AbsoluteTolerance::PerComponent(own.into_iter().map(|a| a.unwrap_or(atol)).collect()),
+    Ok(AbsoluteTolerance::PerComponent(
+        own.into_iter().map(|a| a.unwrap_or(atol)).collect(),
     ))
 }
 
@@ -338,7 +349,7 @@ fn check_atol(atol: f64) -> Result<(), String> {
 }
 
 /// The time span and solver settings of a run: the command line's, else the model's
-/// `simulation` block's, else defaults.
+/// `simulation` block's, else `emtm run`'s defaults ([`RunSettings`]).
 pub(crate) struct Setup {
     pub t_end: f64,
     pub dt_out: f64,
@@ -346,15 +357,17 @@ pub(crate) struct Setup {
 }
 
 pub(crate) fn setup(args: &RunArgs, system: &System) -> Result<Setup> {
-    let sim = &system.simulation;
-    let t_end = match &args.t_end {
-        Some(t) => load::time(t, "--t-end")?,
-        None => sim.t_end.unwrap_or(10.0),
+    let model = system.run_settings();
+    let parse_time = |text: &Option<String>, option: &str| {
+        text.as_ref().map(|t| load::time(t, option)).transpose()
     };
-    let dt_out = match &args.dt_out {
-        Some(t) => load::time(t, "--dt-out")?,
-        None => sim.dt_out.unwrap_or(t_end / 1000.0),
-    };
+    let span = RunSettings {
+        t_end: parse_time(&args.t_end, "--t-end")?,
+        dt_out: parse_time(&args.dt_out, "--dt-out")?,
+        ..RunSettings::default()
+    }
+    .or(model);
+    let (t_end, dt_out) = (span.t_end(), span.dt_out());
     // Rows are streamed to the output, but an absurd grid would still fill the disk (and the
     // solver's grid), so it is refused up front.
     let n_rows = (t_end / dt_out).ceil() + 1.0;
@@ -365,22 +378,12 @@ pub(crate) fn setup(args: &RunArgs, system: &System) -> Result<Setup> {
             Number(t_end)
         );
     }
-    let (rtol, atol) = tolerances(args, system)?;
-    let config = Config {
-        rtol,
-        atol,
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 50_000_000,
-        output: OutputGrid::Interval(dt_out),
-        events: EventLimits::default(),
-    };
+    let settings = tolerances(args, &model)?.or(span);
+    let atol = state_tolerances(args, system, settings.atol())?;
     Ok(Setup {
         t_end,
         dt_out,
-        config,
+        config: settings.config_with(atol),
     })
 }
 
@@ -393,27 +396,23 @@ pub(crate) fn build_options(arg: SolverArg) -> BuildOptions {
     }
 }
 
-/// The solver `arg` names. `auto` runs the stiffness test ([`select::auto`]) on `model` from
-/// its initial state with the inputs `inputs`, over the run `[0, t_end]` with `config`'s
-/// tolerances, and says on standard error what it chose and why. A model that cannot be
+/// The solver `arg` names. `auto` runs the stiffness test ([`select::auto`]) on the run
+/// `plan` (its model from the initial state with its inputs, over `[0, t_end]` with its
+/// tolerances), and says on standard error what it chose and why. A model that cannot be
 /// evaluated there gets dopri5; the run then reports the evaluation's error itself.
-pub(crate) fn resolve_solver(
-    arg: SolverArg,
-    model: &dyn Model,
-    inputs: &Inputs,
-    (t_end, config): (f64, &Config),
-) -> SolverKind {
+pub(crate) fn resolve_solver(arg: SolverArg, plan: &RunPlan<'_>) -> SolverKind {
     match arg {
         SolverArg::Explicit | SolverArg::Dopri5 => SolverKind::Dopri5,
         SolverArg::Dop853 => SolverKind::Dop853,
         SolverArg::Radau5 => SolverKind::Radau5,
         SolverArg::Auto => {
-            let y_names = model.y_names();
-            let choice = MechanicalSystem::new(model, inputs)
+            let y_names = plan.model.y_names();
+            let choice = plan
+                .system()
                 .map_err(|error| error.to_string())
                 .and_then(|mut system| {
                     let y0 = system.initial_state();
-                    select::auto(&mut system, 0.0, &y0, t_end, config)
+                    select::auto(&mut system, 0.0, &y0, plan.t_end, &plan.config)
                         .map_err(|error| error.describe(&y_names))
                 });
             match choice {
@@ -517,7 +516,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let target = destination.name();
     let model =
         CompiledModel::build_with(&c.system, backend(args.backend), build_options(args.solver))?;
-    let inputs = model.default_inputs();
+    let plan = RunPlan::new(&model, t_end, config);
     let y_names = model.y_names();
     let mut output_names: Vec<String> = c
         .system
@@ -563,17 +562,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         stream = stream.with_event_log(log);
     }
 
-    let kind = resolve_solver(args.solver, &model, &inputs, (t_end, &config));
+    let kind = resolve_solver(args.solver, &plan);
     let mut solver = kind.make();
     let start = Instant::now();
-    // What `simulate_model` does, with the rows streamed instead of recorded.
-    let result = match MechanicalSystem::new(&model, &inputs) {
-        Ok(mut system) => {
-            let y0 = system.initial_state();
-            solver.integrate(&mut system, 0.0, &y0, t_end, &config, &mut stream)
-        }
-        Err(error) => Err(Box::new(Failure::before_start(error.into()))),
-    };
+    // The rows are streamed instead of recorded.
+    let result = plan.run(solver.as_mut(), &mut stream);
     let wall = start.elapsed().as_secs_f64();
     let (stats, events, failure) = match result {
         Ok(outcome) => (outcome.stats, outcome.events, None),
@@ -591,7 +584,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         .filter(|t| t.is_finite())
         .or(stream.last_time())
         .unwrap_or(0.0);
-    let tolerance_warnings = tolerance_warnings(&config, stream.state_peaks(), &y_names);
+    let tolerance_warnings = tolerance_warnings(&plan.config, stream.state_peaks(), &y_names);
     // A NaN output is written like any value; say so (after the summary), since nothing else
     // would.
     let warnings: Vec<String> = stream

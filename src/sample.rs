@@ -19,6 +19,7 @@ use emtm_runtime::model::Model;
 use emtm_runtime::monte_carlo::plan::{Factor, Plan};
 use emtm_runtime::monte_carlo::random::stream_description;
 use emtm_runtime::monte_carlo::runner::{Accumulators, SampleResult, Sampler, Settings};
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::SolverKind;
 use sha2::{Digest, Sha256};
 
@@ -87,13 +88,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let threads = (threads as u64).min(n_samples.max(1)) as usize;
     let settings = Settings {
         seed,
-        t_end: setup.t_end,
-        config: setup.config.clone(),
         threads,
         batch: BATCH_PER_THREAD * threads as u64,
     };
-    let sampler = Sampler::new(&model, &plan, model.default_inputs(), settings)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    // One work cycle at the nominal inputs; the samples draw their factors into them.
+    let run = RunPlan::new(&model, setup.t_end, setup.config.clone());
+    let sampler = Sampler::new(run.clone(), &plan, settings).map_err(|e| anyhow::anyhow!("{e}"))?;
     if plan.factors.is_empty() {
         eprintln!(
             "warning: model `{}` has no random parameters: every sample is the same (declare one with `param m: kg ~ normal(300 kg, 30 kg);`)",
@@ -102,12 +102,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
     // One solver for every sample, chosen at the nominal parameters, so that `auto` cannot
     // make the results depend on which samples a shard holds.
-    let solver = crate::run::resolve_solver(
-        args.solver,
-        &model,
-        &model.default_inputs(),
-        (setup.t_end, &setup.config),
-    );
+    let solver = crate::run::resolve_solver(args.solver, &run);
     if let Some(index) = args.replay_sample {
         return replay(
             (args, solver),

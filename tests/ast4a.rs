@@ -9,7 +9,7 @@ use common::{compile_source, config, example, model};
 use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dopri5, OutputGrid, Radau5, Solver};
 
 fn crane(scenario: &str) -> CompiledModel {
@@ -28,8 +28,7 @@ fn crane(scenario: &str) -> CompiledModel {
 
 fn run(model: &CompiledModel, solver: &mut dyn Solver) -> Solution {
     let cfg = config(1e-6, 1e-9, OutputGrid::Interval(0.01));
-    let p = model.default_inputs().params().to_vec();
-    let solution = simulate_model(solver, model, &p, 0.0, 80.0, &cfg);
+    let solution = RunPlan::new(model, 80.0, cfg).simulate(solver);
     if let Some(failure) = &solution.failure {
         panic!("run failed: {failure}");
     }
@@ -161,8 +160,7 @@ fn the_start_pose_is_held_by_the_initial_pressures() {
     // moves before the valves open at 0.5 s.
     let m = crane("Separate");
     let cfg = config(1e-8, 1e-11, OutputGrid::Times(vec![0.0, 0.45]));
-    let p = m.default_inputs().params().to_vec();
-    let solution = simulate_model(&mut Radau5::new(), &m, &p, 0.0, 0.45, &cfg);
+    let solution = RunPlan::new(&m, 0.45, cfg).simulate(&mut Radau5::new());
     assert!(solution.failure.is_none(), "{:?}", solution.failure);
     let (start, end) = (solution.y(0).expect("start"), solution.y(1).expect("end"));
     let names = m.y_names();

@@ -652,9 +652,8 @@ fn recorded_csv(file: &str, t_end: f64) -> Vec<u8> {
     use emtm_compiler::pipeline::{self, CompileOptions, Timings};
     use emtm_compiler::resolve::NoFiles;
     use emtm_runtime::model::Model;
-    use emtm_runtime::solvers::{
-        AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize,
-    };
+    use emtm_runtime::run::{RunPlan, RunSettings};
+    use emtm_runtime::solvers::Dopri5;
 
     let text = std::fs::read_to_string(root().join(file)).expect("model");
     let mut sources = SourceMap::default();
@@ -675,26 +674,13 @@ fn recorded_csv(file: &str, t_end: f64) -> Vec<u8> {
     )
     .expect("compiles");
     let model = CompiledModel::build(&system, Backend::Jit).expect("codegen");
-    let rtol = system.simulation.rtol.unwrap_or(1e-6);
-    let config = Config {
-        rtol,
-        atol: AbsoluteTolerance::Scalar(system.simulation.atol.unwrap_or(rtol * 1e-3)),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 50_000_000,
-        output: OutputGrid::Interval(system.simulation.dt_out.unwrap_or(t_end / 1000.0)),
-        events: EventLimits::default(),
-    };
-    let mut solution = emtm_runtime::simulate::simulate_model(
-        &mut Dopri5::new(),
-        &model,
-        model.default_inputs().params(),
-        0.0,
-        t_end,
-        &config,
-    );
+    // `--t-end` over the model's `simulation` block, with `emtm run`'s defaults.
+    let settings = RunSettings {
+        t_end: Some(t_end),
+        ..RunSettings::default()
+    }
+    .or(system.run_settings());
+    let mut solution = RunPlan::from_settings(&model, &settings).simulate(&mut Dopri5::new());
     let prepared = model.default_prepared();
     let n_out = solution.n_outputs;
     let mut outputs = Vec::new();

@@ -19,7 +19,7 @@ use diffsol::{DenseMatrix, NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod}
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{OutputGrid, Radau5};
 
 const ROBERTSON_SOURCE: &str = include_str!("stiff/robertson.emtm");
@@ -114,14 +114,7 @@ fn compiled_robertson() -> CompiledModel {
 fn emtm_robertson(times: &[f64]) -> (Vec<[f64; 3]>, Solution) {
     let model = compiled_robertson();
     let config = common::config(RTOL, ATOL, OutputGrid::Times(times.to_vec()));
-    let solution = simulate_model(
-        &mut Radau5::new(),
-        &model,
-        model.default_inputs().params(),
-        0.0,
-        T_END,
-        &config,
-    );
+    let solution = RunPlan::new(&model, T_END, config).simulate(&mut Radau5::new());
     if let Some(failure) = &solution.failure {
         panic!("Radau5 failed on Robertson: {failure}");
     }

@@ -13,7 +13,7 @@ use common::{compiled_model, config, output_index, param_index, test_file, y_ind
 use emtm_compiler::compiled::CompiledModel;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dopri5, OutputGrid, Radau5, Solver};
 
 /// `model_name` of `tests/driveline/file`, on the JIT, with the Jacobian the implicit solver
@@ -38,8 +38,7 @@ fn run(
     grid: OutputGrid,
 ) -> Solution {
     let cfg = config(rtol, rtol * 1e-3, grid);
-    let p = model.default_inputs().params().to_vec();
-    let solution = simulate_model(solver, model, &p, 0.0, t_end, &cfg);
+    let solution = RunPlan::new(model, t_end, cfg).simulate(solver);
     if let Some(failure) = &solution.failure {
         panic!("run failed: {failure}");
     }

@@ -8,7 +8,7 @@ use common::{compiled_model, config, param_index};
 use emtm_compiler::compiled::CompiledModel;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dop853, Dopri5, OutputGrid, Radau5, Solver};
 use proptest::prelude::*;
 
@@ -79,7 +79,9 @@ fn run_ball(
     params[param_index(model, "h0")] = h0;
     params[param_index(model, "e")] = e;
     let config = config(rtol, rtol * 1e-3, OutputGrid::Interval(t_end / 4.0));
-    simulate_model(solver, model, &params, 0.0, t_end, &config)
+    RunPlan::new(model, t_end, config)
+        .with_params(&params)
+        .simulate(solver)
 }
 
 /// Every impact up to `t_end` fired, none more, the first 20 within `tolerance` s of the
@@ -207,9 +209,8 @@ model Dip {
 fn both_crossings_of_a_dip_inside_one_long_step_are_located() {
     let model = compiled_model("dip.emtm", TWO_CROSSINGS, "Dip", true);
     for (solver_name, mut solver) in solvers() {
-        let params = model.default_inputs().params().to_vec();
         let config = config(1e-6, 1e-9, OutputGrid::Steps);
-        let solution = simulate_model(solver.as_mut(), &model, &params, 0.0, 10.0, &config);
+        let solution = RunPlan::new(&model, 10.0, config).simulate(solver.as_mut());
         assert!(
             solution.is_complete(),
             "{solver_name}: {:?}",

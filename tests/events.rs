@@ -10,7 +10,7 @@ use emtm_runtime::error::SolveError;
 use emtm_runtime::events::EventRecord;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dopri5, OutputGrid};
 
 fn source(name: &str) -> String {
@@ -19,9 +19,8 @@ fn source(name: &str) -> String {
 }
 
 fn run(compiled: &CompiledModel, t_end: f64, rtol: f64, atol: f64) -> Solution {
-    let p = compiled.default_inputs().params().to_vec();
     let config = config(rtol, atol, OutputGrid::Interval(0.1));
-    simulate_model(&mut Dopri5::new(), compiled, &p, 0.0, t_end, &config)
+    RunPlan::new(compiled, t_end, config).simulate(&mut Dopri5::new())
 }
 
 fn firings<'s>(solution: &'s Solution, name: &str) -> Vec<&'s EventRecord> {

@@ -8,7 +8,7 @@ use common::{config, model, system};
 use emtm_compiler::compiled::Backend;
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::model::Model;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dopri5, OutputGrid};
 
 /// Two joints turn an arm about one axis; the hub between them has inertia `i_hub`, so M is
@@ -31,7 +31,9 @@ fn a_mass_matrix_singular_for_the_run_parameters_is_reported_with_its_direction(
         let mut p = compiled.default_inputs().params().to_vec();
         p[0] = 0.0;
         let cfg = config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-        let solution = simulate_model(&mut Dopri5::new(), &compiled, &p, 0.0, 1.0, &cfg);
+        let solution = RunPlan::new(&compiled, 1.0, cfg)
+            .with_params(&p)
+            .simulate(&mut Dopri5::new());
         let Some(SolveError::Rhs {
             error:
                 error @ RhsError::SingularMass {
@@ -81,9 +83,8 @@ fn a_nan_force_is_blamed_on_the_acceleration_it_makes() {
     for backend in [Backend::Jit, Backend::Interpreter] {
         let compiled = model(&system(NAN_TORQUE), backend);
         assert!(compiled.has_solved_dynamics());
-        let p = compiled.default_inputs().params().to_vec();
         let cfg = config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-        let solution = simulate_model(&mut Dopri5::new(), &compiled, &p, 0.0, 1.0, &cfg);
+        let solution = RunPlan::new(&compiled, 1.0, cfg).simulate(&mut Dopri5::new());
         let Some(SolveError::Rhs {
             error: RhsError::NonFinite { time, index, value },
             ..

@@ -6,9 +6,8 @@ mod common;
 
 use common::{compiled_model, config, output_index, test_file, y_index};
 use emtm_compiler::compiled::CompiledModel;
-use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Config, OutputGrid, Radau5};
 
 fn compiled(file: &str, model_name: &str) -> CompiledModel {
@@ -16,8 +15,7 @@ fn compiled(file: &str, model_name: &str) -> CompiledModel {
 }
 
 fn run(model: &CompiledModel, t_end: f64, config: &Config) -> Solution {
-    let p = model.default_inputs().params().to_vec();
-    let solution = simulate_model(&mut Radau5::new(), model, &p, 0.0, t_end, config);
+    let solution = RunPlan::new(model, t_end, config.clone()).simulate(&mut Radau5::new());
     if let Some(failure) = &solution.failure {
         panic!("run failed: {failure}");
     }

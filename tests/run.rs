@@ -14,7 +14,7 @@ mod common;
 use common::{config, system};
 use emtm_compiler::compiled::{Backend, CompiledModel};
 use emtm_runtime::model::Model;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dopri5, OutputGrid};
 
 struct Expectation {
@@ -66,8 +66,7 @@ fn check(file: &str, source: &str, backend: Backend) -> Vec<String> {
     let rtol = sys.simulation.rtol.unwrap_or(1e-10);
     let atol = sys.simulation.atol.unwrap_or(rtol * 1e-3);
     let cfg = config(rtol, atol, OutputGrid::Times(times.clone()));
-    let p = model.default_inputs().params().to_vec();
-    let solution = simulate_model(&mut Dopri5::new(), &model, &p, 0.0, t_end, &cfg);
+    let solution = RunPlan::new(&model, t_end, cfg).simulate(&mut Dopri5::new());
     if let Some(f) = &solution.failure {
         return vec![format!("{file} ({backend:?}): run failed: {f}")];
     }

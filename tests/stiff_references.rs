@@ -8,7 +8,7 @@ mod common;
 use common::{compile_source, config};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_runtime::model::Model;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{OutputGrid, Radau5};
 
 fn check(file: &str, reference: &[f64]) {
@@ -25,14 +25,7 @@ fn check(file: &str, reference: &[f64]) {
     let atol = system.simulation.atol.expect("atol");
     assert_eq!(rtol, 1e-8, "{file}: the check is stated at rtol 1e-8");
     let cfg = config(rtol, atol, OutputGrid::Times(vec![t_end]));
-    let solution = simulate_model(
-        &mut Radau5::new(),
-        &model,
-        model.default_inputs().params(),
-        0.0,
-        t_end,
-        &cfg,
-    );
+    let solution = RunPlan::new(&model, t_end, cfg).simulate(&mut Radau5::new());
     assert!(solution.failure.is_none(), "{file}: {:?}", solution.failure);
     let y = solution.last_y().expect("end state");
     let worst = y

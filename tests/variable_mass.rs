@@ -15,7 +15,7 @@ use emtm_compiler::symbolic::lagrange::Form;
 use emtm_runtime::error::InputError;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dopri5, OutputGrid, Radau5, Solver};
 use emtm_runtime::system::MechanicalSystem;
 
@@ -40,14 +40,7 @@ fn both_forms(name: &str) -> Vec<(Form, System)> {
 fn run(model: &CompiledModel, solver: &mut dyn Solver, times: &[f64]) -> Solution {
     let cfg = config(RTOL, ATOL, OutputGrid::Times(times.to_vec()));
     let t_end = *times.last().expect("at least one output time");
-    let solution = simulate_model(
-        solver,
-        model,
-        model.default_inputs().params(),
-        0.0,
-        t_end,
-        &cfg,
-    );
+    let solution = RunPlan::new(model, t_end, cfg).simulate(solver);
     if let Some(failure) = &solution.failure {
         panic!("run failed: {failure}");
     }

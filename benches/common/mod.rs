@@ -1,12 +1,12 @@
-//! What the benchmark binaries share: compiling an in-memory model the way `emtm` does, and
-//! the adaptive run configuration.
+//! What the benchmark binaries share: compiling an in-memory model the way `emtm` does. Runs
+//! are configured as `emtm run` configures them by the runtime's `Config::adaptive` and
+//! `RunSettings`.
 
 #![allow(dead_code, reason = "each benchmark uses a different subset")]
 
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, EventLimits, OutputGrid, StepSize};
 
 /// Compile `source` as the root file `name` (imports: the standard library only), recording
 /// the stage times in `timings`; panics with the rendered diagnostics if it does not compile.
@@ -37,20 +37,4 @@ pub fn compile_model(
             emtm_compiler::diag::render::render(&diags.items, &sources, false)
         )
     })
-}
-
-/// An adaptive run with tolerances `rtol` and `atol` and rows every `dt_out`, as `emtm run`
-/// configures it.
-pub fn run_config(rtol: f64, atol: f64, dt_out: f64) -> Config {
-    Config {
-        rtol,
-        atol: AbsoluteTolerance::Scalar(atol),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 10_000_000,
-        output: OutputGrid::Interval(dt_out),
-        events: EventLimits::default(),
-    }
 }

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use emtm_runtime::model::Inputs;
 use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowSpec, SummarySpec};
+use emtm_runtime::run::RunSettings;
 
 use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
 use crate::lower::{Override, ir};
@@ -100,6 +101,18 @@ impl System {
             &self.param_values(),
             self.discretes.iter().map(|d| d.initial),
         )
+    }
+
+    /// The settings of the model's `simulation` block; `emtm run`'s defaults fill in what it
+    /// leaves out ([`RunSettings`]).
+    pub fn run_settings(&self) -> RunSettings {
+        let simulation = &self.simulation;
+        RunSettings {
+            t_end: simulation.t_end,
+            dt_out: simulation.dt_out,
+            rtol: simulation.rtol,
+            atol: simulation.atol,
+        }
     }
 
     /// The name of input `j` (`Var::Param(j)`): a parameter or a discrete variable.

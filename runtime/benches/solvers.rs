@@ -4,21 +4,11 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use emtm_runtime::integrate::Integrate;
 use emtm_runtime::output::Recorder;
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize};
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid};
 use emtm_runtime::test_models::Arenstorf;
 
 fn arenstorf_config(tolerance: f64) -> Config {
-    Config {
-        rtol: tolerance,
-        atol: AbsoluteTolerance::Scalar(tolerance),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 1_000_000,
-        output: OutputGrid::Interval(0.1),
-        events: EventLimits::default(),
-    }
+    Config::adaptive(tolerance, tolerance, OutputGrid::Interval(0.1))
 }
 
 fn arenstorf(criterion: &mut Criterion) {

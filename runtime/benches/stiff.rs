@@ -2,15 +2,13 @@
 //! against the explicit one as stiffness grows. Run with `cargo bench -p emtm-runtime --bench
 //! stiff`; prints one line per case (median of repeated runs), asserts nothing.
 
-use emtm_runtime::integrate::{Integrate, Stats};
-use emtm_runtime::model::Model;
 use std::time::Instant;
 
 use emtm_runtime::error::RhsError;
+use emtm_runtime::integrate::{Integrate, Stats};
+use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, StepSize,
-};
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid, Radau5, Solver};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{CartPendulum, Hires, Robertson, VanDerPol};
 
@@ -33,17 +31,7 @@ impl<S: OdeSystem> OdeSystem for WithoutJacobian<S> {
 }
 
 fn config(rtol: f64, atol: f64, t_end: f64) -> Config {
-    Config {
-        rtol,
-        atol: AbsoluteTolerance::Scalar(atol),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 50_000_000,
-        output: OutputGrid::Times(vec![t_end]),
-        events: EventLimits::default(),
-    }
+    Config::adaptive(rtol, atol, OutputGrid::Times(vec![t_end]))
 }
 
 /// Median wall time in seconds of `repeats` runs of `run`, and the work of one.

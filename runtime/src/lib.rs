@@ -18,29 +18,21 @@
 //!   stepper and hands samples on the output grid to an [`integrate::Observer`].
 //! - [`output::Recorder`] collects them (with the model's outputs) into an
 //!   [`output::Solution`]; [`output::csv`] writes it.
-//! - [`simulate::simulate_model`] runs that whole chain for one model and parameter vector.
+//! - [`run::RunPlan`] runs that whole chain for one model, its inputs, a span and solver
+//!   settings; [`run::RunSettings`] fills in `emtm run`'s defaults for the settings not given.
 //!
 //! Failures are values ([`error`]): a failed run still returns the samples computed before it,
 //! with a [`error::SolveError`] that names the time and state.
 //!
 //! ```
-//! use emtm_runtime::simulate::simulate_model;
-//! use emtm_runtime::solvers::{
-//!     AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize,
-//! };
+//! use emtm_runtime::run::RunPlan;
+//! use emtm_runtime::solvers::{Config, Dopri5, OutputGrid};
 //! use emtm_runtime::test_models::HarmonicOscillator;
 //!
 //! // mass 2, stiffness 8 (so ω = 2), q0 = 1, v0 = 0
-//! let params = [2.0, 8.0, 1.0, 0.0];
-//! let config = Config {
-//!     rtol: 1e-8,
-//!     atol: AbsoluteTolerance::Scalar(1e-10),
-//!     step_size: StepSize::Adaptive { initial: None, max: f64::INFINITY },
-//!     max_steps: 100_000,
-//!     output: OutputGrid::Interval(0.5),
-//!     events: EventLimits::default(),
-//! };
-//! let solution = simulate_model(&mut Dopri5::new(), &HarmonicOscillator, &params, 0.0, 3.0, &config);
+//! let config = Config::adaptive(1e-8, 1e-10, OutputGrid::Interval(0.5));
+//! let plan = RunPlan::new(&HarmonicOscillator, 3.0, config).with_params(&[2.0, 8.0, 1.0, 0.0]);
+//! let solution = plan.simulate(&mut Dopri5::new());
 //! assert!(solution.is_complete());
 //! let q_end = solution.last_y().expect("samples were recorded")[0];
 //! assert!((q_end - (2.0 * 3.0_f64).cos()).abs() < 1e-6);
@@ -53,7 +45,7 @@ pub mod linalg;
 pub mod model;
 pub mod monte_carlo;
 pub mod output;
-pub mod simulate;
+pub mod run;
 pub mod solvers;
 pub mod system;
 pub mod test_models;

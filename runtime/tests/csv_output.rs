@@ -6,7 +6,7 @@ mod common;
 use common::adaptive_config;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::csv::{write_row, write_solution};
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dopri5, OutputGrid};
 use emtm_runtime::test_models::HarmonicOscillator;
 
@@ -14,14 +14,9 @@ use emtm_runtime::test_models::HarmonicOscillator;
 fn solution_round_trips_bit_exactly() {
     let params = [2.0, 8.0, 1.0, 0.5];
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.25));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &HarmonicOscillator,
-        &params,
-        0.0,
-        2.0,
-        &config,
-    );
+    let solution = RunPlan::new(&HarmonicOscillator, 2.0, config)
+        .with_params(&params)
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete());
     let model = HarmonicOscillator;
     let mut bytes = Vec::new();
@@ -72,14 +67,9 @@ fn extreme_magnitudes_use_exponents_and_round_trip() {
 fn names_are_quoted_only_when_needed_and_counts_are_checked() {
     let params = [1.0, 1.0, 1.0, 0.0];
     let config = adaptive_config(1e-6, 1e-9, OutputGrid::Times(vec![0.0]));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &HarmonicOscillator,
-        &params,
-        0.0,
-        1.0,
-        &config,
-    );
+    let solution = RunPlan::new(&HarmonicOscillator, 1.0, config)
+        .with_params(&params)
+        .simulate(&mut Dopri5::new());
     let y_names = vec!["q,1".to_string(), "say \"v\"".to_string()];
     let mut bytes = Vec::new();
     write_solution(&mut bytes, &y_names, &["energy".to_string()], &solution)

@@ -9,7 +9,7 @@ use common::{adaptive_config, fixed_step_config, nan_force_run, singular_mass_ru
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::output::{Recorder, Solution};
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Config, Dop853, Dopri5, OutputGrid, Solver, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{Arenstorf, ExponentialDecay, HarmonicOscillator};
@@ -329,14 +329,9 @@ fn harmonic_oscillator_error_is_proportional_to_rtol() {
     let t_end = 10.0 * std::f64::consts::PI;
     for rtol in [1e-6, 1e-8, 1e-10, 1e-12] {
         let config = adaptive_config(rtol, rtol * 1e-2, OutputGrid::Interval(0.1));
-        let solution = simulate_model(
-            &mut Dop853::new(),
-            &HarmonicOscillator,
-            &params,
-            0.0,
-            t_end,
-            &config,
-        );
+        let solution = RunPlan::new(&HarmonicOscillator, t_end, config)
+            .with_params(&params)
+            .simulate(&mut Dop853::new());
         assert!(solution.is_complete(), "{:?}", solution.failure);
         let mut max_error: f64 = 0.0;
         for idx in 0..solution.n_samples() {

@@ -11,7 +11,7 @@ use emtm_runtime::events::Cause;
 use emtm_runtime::integrate::Stats;
 use emtm_runtime::model::hybrid::{Action, Direction, DiscreteKind, Trigger};
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{ChatterWindow, Config, Dop853, Dopri5, OutputGrid, Radau5, Solver};
 use emtm_runtime::test_models::hybrid::{ping_pong, sliding_mode, two_mode_decay, when};
 use emtm_runtime::test_models::{BouncingBall, ScriptedModel};
@@ -45,14 +45,9 @@ fn bouncing_ball_matches_the_closed_form_impact_times_and_apex_heights() {
     let params = [9.81, 0.8, 10.0];
     for mut solver in solvers() {
         let config = tight(OutputGrid::Interval(0.05));
-        let solution = simulate_model(
-            solver.as_mut(),
-            &BouncingBall::default(),
-            &params,
-            0.0,
-            12.5,
-            &config,
-        );
+        let solution = RunPlan::new(&BouncingBall::default(), 12.5, config)
+            .with_params(&params)
+            .simulate(solver.as_mut());
         assert!(solution.is_complete(), "{:?}", solution.failure);
         let impacts = firing_times(&solution, "impact");
         assert!(impacts.len() >= 10, "{} impacts", impacts.len());
@@ -104,14 +99,9 @@ fn bouncing_ball_matches_the_closed_form_impact_times_and_apex_heights() {
 fn every_instant_has_a_row_before_and_after_and_starts_a_segment() {
     let params = [9.81, 0.8, 10.0];
     let config = tight(OutputGrid::Interval(0.05));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &BouncingBall::default(),
-        &params,
-        0.0,
-        5.0,
-        &config,
-    );
+    let solution = RunPlan::new(&BouncingBall::default(), 5.0, config)
+        .with_params(&params)
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete(), "{:?}", solution.failure);
     let impact = solution
         .events
@@ -150,14 +140,9 @@ fn two_mode_decay_switches_at_tau_ln_of_the_threshold() {
     let t_switch = tau * (1.0 / threshold).ln();
     for mut solver in solvers() {
         let config = tight(OutputGrid::Interval(0.1));
-        let solution = simulate_model(
-            solver.as_mut(),
-            &two_mode_decay(),
-            &[tau, c, threshold],
-            0.0,
-            2.0,
-            &config,
-        );
+        let solution = RunPlan::new(&two_mode_decay(), 2.0, config)
+            .with_params(&[tau, c, threshold])
+            .simulate(solver.as_mut());
         assert!(solution.is_complete(), "{:?}", solution.failure);
         let [switch] = firing_times(&solution, "switch")[..] else {
             panic!("one switch: {:?}", solution.events);
@@ -232,7 +217,9 @@ fn time_and_after_events_land_bitwise() {
     let params = [2.0, 0.1 + 0.2, 0.7];
     for mut solver in solvers() {
         let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.25));
-        let solution = simulate_model(solver.as_mut(), &timers(), &params, 0.0, 3.0, &config);
+        let solution = RunPlan::new(&timers(), 3.0, config)
+            .with_params(&params)
+            .simulate(solver.as_mut());
         assert!(solution.is_complete(), "{:?}", solution.failure);
         assert_eq!(firing_times(&solution, "at_two"), [2.0]);
         assert_eq!(firing_times(&solution, "later"), [2.0 + (0.1 + 0.2)]);
@@ -278,7 +265,9 @@ fn chained_after_events_accumulate_their_delays_as_computed() {
         .with_event("b", Trigger::After { event: 1, delay: 1 }, Vec::new())
         .with_event("c", Trigger::After { event: 2, delay: 1 }, Vec::new());
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Steps);
-    let solution = simulate_model(&mut Dopri5::new(), &model, &[], 0.0, 1.0, &config);
+    let solution = RunPlan::new(&model, 1.0, config)
+        .with_params(&[])
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete(), "{:?}", solution.failure);
     let times: Vec<f64> = solution.events.iter().map(|record| record.time).collect();
     assert_eq!(
@@ -314,7 +303,9 @@ fn an_after_event_with_zero_delay_fires_in_the_next_round_of_the_same_instant() 
         .with_event("start", Trigger::At { time: 0 }, Vec::new())
         .with_event("echo", Trigger::After { event: 0, delay: 1 }, Vec::new());
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.5));
-    let solution = simulate_model(&mut Dopri5::new(), &model, &[], 0.0, 1.0, &config);
+    let solution = RunPlan::new(&model, 1.0, config)
+        .with_params(&[])
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete(), "{:?}", solution.failure);
     let fired: Vec<(&str, f64, u32)> = solution
         .events
@@ -359,7 +350,9 @@ fn events_at_one_instant_fire_time_events_first_then_state_events_in_rounds() {
         );
     for mut solver in solvers() {
         let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.5));
-        let solution = simulate_model(solver.as_mut(), &model, &[], 0.0, 2.0, &config);
+        let solution = RunPlan::new(&model, 2.0, config)
+            .with_params(&[])
+            .simulate(solver.as_mut());
         assert!(solution.is_complete(), "{:?}", solution.failure);
         let order: Vec<(&str, f64, u32)> = solution
             .events
@@ -435,7 +428,9 @@ fn a_guard_blocks_a_crossing_and_fires_when_it_turns_true_while_the_comparison_h
         );
     for mut solver in solvers() {
         let config = adaptive_config(1e-10, 1e-12, OutputGrid::Interval(0.5));
-        let solution = simulate_model(solver.as_mut(), &model, &[], 0.0, 5.0, &config);
+        let solution = RunPlan::new(&model, 5.0, config)
+            .with_params(&[])
+            .simulate(solver.as_mut());
         assert!(solution.is_complete(), "{:?}", solution.failure);
         let watch: Vec<_> = solution
             .events
@@ -482,7 +477,9 @@ fn hysteresis_rearms_only_after_leaving_the_band() {
         .with_event("narrow", band(0), Vec::new())
         .with_event("wide", band(1), Vec::new());
     let config = tight(OutputGrid::Interval(0.5));
-    let solution = simulate_model(&mut Dopri5::new(), &model, &[], 0.0, 15.0, &config);
+    let solution = RunPlan::new(&model, 15.0, config)
+        .with_params(&[])
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete(), "{:?}", solution.failure);
     let narrow = firing_times(&solution, "narrow");
     let expected: Vec<f64> = (0..3)
@@ -511,7 +508,9 @@ fn a_condition_true_at_the_start_is_reported_and_does_not_fire() {
         .with_event("positive", when(0, Direction::Rising), Vec::new())
         .with_event("half", when(1, Direction::Falling), Vec::new());
     let config = adaptive_config(1e-10, 1e-12, OutputGrid::Interval(0.5));
-    let solution = simulate_model(&mut Dopri5::new(), &model, &[], 0.0, 2.0, &config);
+    let solution = RunPlan::new(&model, 2.0, config)
+        .with_params(&[])
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete(), "{:?}", solution.failure);
     let summary = &solution.event_summary;
     let held: Vec<&str> = summary
@@ -549,7 +548,9 @@ fn stop_ends_the_run_at_its_instant_with_a_final_row() {
             }],
         );
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.5));
-    let solution = simulate_model(&mut Dopri5::new(), &model, &[], 0.0, 3.0, &config);
+    let solution = RunPlan::new(&model, 3.0, config)
+        .with_params(&[])
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete(), "{:?}", solution.failure);
     let stop = solution.event_summary.stop.as_ref().expect("stopped");
     assert_eq!(
@@ -565,7 +566,9 @@ fn stop_ends_the_run_at_its_instant_with_a_final_row() {
 fn a_sliding_mode_fails_as_chattering_after_k_firings() {
     for mut solver in solvers() {
         let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-        let solution = simulate_model(solver.as_mut(), &sliding_mode(), &[], 0.0, 2.0, &config);
+        let solution = RunPlan::new(&sliding_mode(), 2.0, config)
+            .with_params(&[])
+            .simulate(solver.as_mut());
         let Some(SolveError::Chattering {
             event,
             time,
@@ -609,7 +612,9 @@ fn a_chattering_window_in_seconds_and_the_firing_cap_are_honoured() {
     let mut config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
     config.events.chatter_window = ChatterWindow::Seconds(0.0);
     config.events.max_firings = 500;
-    let solution = simulate_model(&mut Dopri5::new(), &sliding_mode(), &[], 0.0, 2.0, &config);
+    let solution = RunPlan::new(&sliding_mode(), 2.0, config)
+        .with_params(&[])
+        .simulate(&mut Dopri5::new());
     let Some(SolveError::TooManyEvents {
         limit,
         event,
@@ -626,7 +631,9 @@ fn a_chattering_window_in_seconds_and_the_firing_cap_are_honoured() {
 #[test]
 fn events_that_retrigger_each_other_fail_with_the_iteration_limit_naming_both() {
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.5));
-    let solution = simulate_model(&mut Dopri5::new(), &ping_pong(), &[], 0.0, 2.0, &config);
+    let solution = RunPlan::new(&ping_pong(), 2.0, config)
+        .with_params(&[])
+        .simulate(&mut Dopri5::new());
     let Some(SolveError::EventIteration {
         time,
         rounds,
@@ -658,14 +665,9 @@ fn runs_with_events_are_bit_for_bit_reproducible() {
     let params = [9.81, 0.8, 10.0];
     let run = || {
         let config = tight(OutputGrid::Interval(0.01));
-        simulate_model(
-            &mut Dop853::new(),
-            &BouncingBall::default(),
-            &params,
-            0.0,
-            10.0,
-            &config,
-        )
+        RunPlan::new(&BouncingBall::default(), 10.0, config)
+            .with_params(&params)
+            .simulate(&mut Dop853::new())
     };
     let (first, second) = (run(), run());
     let bits = |values: &[f64]| {
@@ -703,14 +705,9 @@ fn event_free_models_keep_their_statistics() {
     // evaluations, restarts or event rows.
     use emtm_runtime::test_models::HarmonicOscillator;
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.5));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &HarmonicOscillator,
-        &[2.0, 8.0, 1.0, 0.0],
-        0.0,
-        3.0,
-        &config,
-    );
+    let solution = RunPlan::new(&HarmonicOscillator, 3.0, config)
+        .with_params(&[2.0, 8.0, 1.0, 0.0])
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete());
     let stats = solution.stats;
     assert_eq!(
@@ -750,7 +747,9 @@ fn faulty(trigger: Trigger, actions: Vec<Action>) -> ScriptedModel {
 
 fn failure_of(model: &ScriptedModel) -> SolveError {
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.5));
-    simulate_model(&mut Dopri5::new(), model, &[], 0.0, 2.0, &config)
+    RunPlan::new(model, 2.0, config)
+        .with_params(&[])
+        .simulate(&mut Dopri5::new())
         .failure
         .expect("the run fails")
 }

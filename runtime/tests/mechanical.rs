@@ -8,7 +8,7 @@ use emtm_runtime::error::{InputError, RhsError, SolveError};
 use emtm_runtime::integrate::Integrate;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Recorder;
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dopri5, OutputGrid, Solver};
 use emtm_runtime::system::MechanicalSystem;
 use emtm_runtime::test_models::{
@@ -31,14 +31,9 @@ fn harmonic_oscillator_matches_cos_and_sin_after_ten_periods() {
     let params = [2.0, 8.0, 1.0, 0.5];
     let t_end = 10.0 * std::f64::consts::PI;
     let config = adaptive_config(1e-10, 1e-12, OutputGrid::Interval(0.1));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &HarmonicOscillator,
-        &params,
-        0.0,
-        t_end,
-        &config,
-    );
+    let solution = RunPlan::new(&HarmonicOscillator, t_end, config)
+        .with_params(&params)
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete(), "{:?}", solution.failure);
 
     let mut max_error: f64 = 0.0;
@@ -61,14 +56,9 @@ fn coupled_oscillators_match_the_modal_solution() {
     // a = 2, c = 1 (strongly coupled mass), k1 = 3, k2 = 0.5; released from rest.
     let params = [2.0, 1.0, 3.0, 0.5, 1.0, -0.2];
     let config = adaptive_config(1e-10, 1e-12, OutputGrid::Interval(0.05));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &CoupledOscillators,
-        &params,
-        0.0,
-        20.0,
-        &config,
-    );
+    let solution = RunPlan::new(&CoupledOscillators, 20.0, config)
+        .with_params(&params)
+        .simulate(&mut Dopri5::new());
     assert!(solution.is_complete(), "{:?}", solution.failure);
 
     let mut max_error: f64 = 0.0;
@@ -122,14 +112,9 @@ fn degenerating_mass_matrix_fails_at_the_singular_time() {
 fn singular_mass_matrix_at_the_start_fails_immediately() {
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
     // t_s = -1: the mass matrix is already indefinite at t = 0.
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &DegeneratingMass,
-        &[-1.0],
-        0.0,
-        3.0,
-        &config,
-    );
+    let solution = RunPlan::new(&DegeneratingMass, 3.0, config)
+        .with_params(&[-1.0])
+        .simulate(&mut Dopri5::new());
     let Some(SolveError::Rhs {
         error: RhsError::SingularMass {
             time, pivot_index, ..
@@ -162,14 +147,9 @@ fn nan_force_fails_near_its_onset_with_the_trajectory_before_it() {
 #[test]
 fn wrong_parameter_count_is_an_input_failure() {
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-    let solution = simulate_model(
-        &mut Dopri5::new(),
-        &HarmonicOscillator,
-        &[1.0],
-        0.0,
-        1.0,
-        &config,
-    );
+    let solution = RunPlan::new(&HarmonicOscillator, 1.0, config)
+        .with_params(&[1.0])
+        .simulate(&mut Dopri5::new());
     assert_eq!(
         solution.failure,
         Some(SolveError::Input(InputError::Length {
@@ -193,14 +173,9 @@ fn an_interval_longer_than_the_run_records_start_and_end() {
             Box::new(emtm_runtime::solvers::Dop853::new()),
         ];
         for mut solver in solvers {
-            let solution = simulate_model(
-                solver.as_mut(),
-                &HarmonicOscillator,
-                &params,
-                0.0,
-                t_end,
-                &config,
-            );
+            let solution = RunPlan::new(&HarmonicOscillator, t_end, config.clone())
+                .with_params(&params)
+                .simulate(solver.as_mut());
             let expected: &[f64] = if interval == 0.6 {
                 &[0.0, 0.6, 1.0]
             } else {

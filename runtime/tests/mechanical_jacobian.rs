@@ -7,7 +7,7 @@ mod common;
 use common::adaptive_config;
 use emtm_runtime::error::RhsError;
 use emtm_runtime::model::{Dims, Inputs, Model};
-use emtm_runtime::simulate::simulate_model;
+use emtm_runtime::run::RunPlan;
 use emtm_runtime::solvers::{Dop853, OutputGrid, Radau5};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{CartPendulum, HarmonicOscillator};
@@ -143,22 +143,12 @@ fn radau5_on_the_cart_pendulum_matches_dop853() {
     // 2 Jacobians, Dop853 in 6070 steps at its stability limit.
     let params = CartPendulum::params(1e-4);
     let config = adaptive_config(1e-10, 1e-12, OutputGrid::Times(vec![3.0]));
-    let radau = simulate_model(
-        &mut Radau5::new(),
-        &CartPendulum,
-        &params,
-        0.0,
-        3.0,
-        &config,
-    );
-    let explicit = simulate_model(
-        &mut Dop853::new(),
-        &CartPendulum,
-        &params,
-        0.0,
-        3.0,
-        &config,
-    );
+    let radau = RunPlan::new(&CartPendulum, 3.0, config.clone())
+        .with_params(&params)
+        .simulate(&mut Radau5::new());
+    let explicit = RunPlan::new(&CartPendulum, 3.0, config)
+        .with_params(&params)
+        .simulate(&mut Dop853::new());
     assert!(radau.is_complete(), "{:?}", radau.failure);
     assert!(explicit.is_complete(), "{:?}", explicit.failure);
     let (a, b) = (

@@ -3,14 +3,14 @@
 //! mechanical model. Counted by a global allocator that tallies this thread's allocations;
 //! the only test in its binary, so no other test's allocations interfere.
 
-use emtm_runtime::integrate::Integrate;
-use emtm_runtime::model::Model;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use emtm_runtime::error::RhsError;
+use emtm_runtime::integrate::Integrate;
+use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, EventLimits, OutputGrid, Radau5, StepSize};
+use emtm_runtime::solvers::{Config, OutputGrid, Radau5};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{CartPendulum, Hires, VanDerPol};
 
@@ -69,17 +69,7 @@ impl<S: OdeSystem> OdeSystem for WithoutJacobian<S> {
 }
 
 fn config(output: OutputGrid) -> Config {
-    Config {
-        rtol: 1e-8,
-        atol: AbsoluteTolerance::Scalar(1e-10),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 1_000_000,
-        output,
-        events: EventLimits::default(),
-    }
+    Config::adaptive(1e-8, 1e-10, output)
 }
 
 /// Allocations of one run with an already used solver, and its step count.

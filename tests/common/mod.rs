@@ -7,10 +7,9 @@ use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
 use emtm_compiler::symbolic::lagrange::Form;
-use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
-use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, StepSize};
+use emtm_runtime::run::RunPlan;
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid};
 
 pub fn example(name: &str) -> String {
     let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -134,23 +133,13 @@ pub fn model(system: &System, backend: Backend) -> CompiledModel {
     CompiledModel::build(system, backend).expect("code generation")
 }
 
+/// Adaptive steps as `emtm run` takes them ([`Config::adaptive`]).
 pub fn config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
-    Config {
-        rtol,
-        atol: AbsoluteTolerance::Scalar(atol),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 10_000_000,
-        output,
-        events: EventLimits::default(),
-    }
+    Config::adaptive(rtol, atol, output)
 }
 
 pub fn simulate(model: &CompiledModel, t_end: f64, config: &Config) -> Solution {
-    let p = model.default_inputs().params().to_vec();
-    let solution = simulate_model(&mut Dopri5::new(), model, &p, 0.0, t_end, config);
+    let solution = RunPlan::new(model, t_end, config.clone()).simulate(&mut Dopri5::new());
     if let Some(f) = &solution.failure {
         panic!("run failed: {f}");
     }
@@ -192,7 +181,9 @@ pub fn solve(
     t_end: f64,
     config: &Config,
 ) -> Solution {
-    let solution = simulate_model(solver, model, params, 0.0, t_end, config);
+    let solution = RunPlan::new(model, t_end, config.clone())
+        .with_params(params)
+        .simulate(solver);
     if let Some(failure) = &solution.failure {
         panic!("run failed: {failure}");
     }

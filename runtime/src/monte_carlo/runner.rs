@@ -15,9 +15,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::events::{EventRecord, EventSummary};
 use crate::integrate::{Integrate, Stats};
-use crate::model::{Inputs, Model};
+use crate::model::Inputs;
 use crate::output::{Observer, Sample};
-use crate::solvers::{Config, Solver};
+use crate::run::RunPlan;
+use crate::solvers::Solver;
 use crate::system::MechanicalSystem;
 
 use super::correlation::CorrelatedNormals;
@@ -33,13 +34,11 @@ pub const MAX_FAILURES_LISTED: usize = 1000;
 /// How many samples with a cycle that ran to `t_end` a summary lists (all are counted).
 pub const MAX_SAMPLES_AT_T_END_LISTED: usize = 1000;
 
-/// Everything about a run that is not the model or its plan.
+/// How samples are drawn and run, apart from the run of one cycle ([`RunPlan`]) and what is
+/// drawn ([`Plan`]).
 #[derive(Clone, Debug)]
 pub struct Settings {
     pub seed: u64,
-    /// Simulated time of one work cycle (a `stop` may end it earlier).
-    pub t_end: f64,
-    pub config: Config,
     /// Worker threads (at least 1).
     pub threads: usize,
     /// Samples run between two folds of the results (and rows handed out): bounds the
@@ -381,10 +380,10 @@ fn trim_indices(indices: &mut Vec<u64>) {
 
 /// Runs samples of one model and plan.
 pub struct Sampler<'m> {
-    model: &'m dyn Model,
+    /// One work cycle: the model, the inputs the factors are written into, its `t_end`
+    /// (a `stop` may end a cycle earlier) and the solver settings.
+    run: RunPlan<'m>,
     plan: &'m Plan,
-    /// The inputs the factors are written into.
-    base_inputs: Inputs,
     correlation: Option<CorrelatedNormals>,
     settings: Settings,
     y_names: Vec<String>,
@@ -403,11 +402,11 @@ struct Worker<'m> {
 }
 
 impl<'m> Sampler<'m> {
+    /// Samples of the work cycle `run` with the factors of `plan` drawn into its inputs.
     /// Fails if the correlations do not form a positive definite matrix.
     pub fn new(
-        model: &'m dyn Model,
+        run: RunPlan<'m>,
         plan: &'m Plan,
-        base_inputs: Inputs,
         settings: Settings,
     ) -> Result<Sampler<'m>, String> {
         let correlation = if plan.correlations.is_empty() {
@@ -419,12 +418,11 @@ impl<'m> Sampler<'m> {
             )
         };
         Ok(Sampler {
-            model,
+            y_names: run.model.y_names(),
+            run,
             plan,
-            base_inputs,
             correlation,
             settings,
-            y_names: model.y_names(),
         })
     }
 
@@ -537,8 +535,8 @@ impl<'m> Sampler<'m> {
     fn worker(&self, solver: Box<dyn Solver>) -> Worker<'m> {
         Worker {
             solver,
-            watcher: SampleWatcher::new(self.model, self.plan),
-            inputs: self.base_inputs.clone(),
+            watcher: SampleWatcher::new(self.run.model, self.plan),
+            inputs: self.run.inputs.clone(),
             normals: vec![0.0; self.plan.factors.len()],
             correlated: vec![0.0; self.plan.factors.len()],
             values: Vec::new(),
@@ -598,7 +596,7 @@ impl<'m> Sampler<'m> {
         let mut warned = Vec::new();
         for cycle in 0..self.plan.cycles.max(1) {
             self.draw(worker, &mut stream, true, &mut factors);
-            let mut system = match MechanicalSystem::new(self.model, &worker.inputs) {
+            let mut system = match MechanicalSystem::new(self.run.model, &worker.inputs) {
                 Ok(system) => system,
                 Err(error) => {
                     failure = Some(FailedSample {
@@ -628,8 +626,8 @@ impl<'m> Sampler<'m> {
                         &mut system,
                         0.0,
                         &y0,
-                        self.settings.t_end,
-                        &self.settings.config,
+                        self.run.t_end,
+                        &self.run.config,
                         &mut tee,
                     )
                 }
@@ -637,8 +635,8 @@ impl<'m> Sampler<'m> {
                     &mut system,
                     0.0,
                     &y0,
-                    self.settings.t_end,
-                    &self.settings.config,
+                    self.run.t_end,
+                    &self.run.config,
                     &mut worker.watcher,
                 ),
             };

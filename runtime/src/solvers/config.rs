@@ -1,7 +1,8 @@
 //! Solver options and their validation.
 //!
 //! There is deliberately no `Default`: tolerances and output spacing depend on the model's
-//! units, so every caller states them.
+//! units, so every caller states them. [`Config::adaptive`] fills in the rest as `emtm run`
+//! does (and `run::RunSettings` also the tolerances and the grid).
 
 use crate::error::InputError;
 
@@ -12,6 +13,10 @@ pub const MIN_RTOL: f64 = 1e-14;
 /// The most output rows one run writes: beyond it a `dt_out` is almost surely a mistake (and
 /// the file would be gigabytes).
 pub const MAX_OUTPUT_ROWS: f64 = 20_000_000.0;
+
+/// The step budget of [`Config::adaptive`]: attempts, accepted and rejected together, before a
+/// run fails with [`crate::error::SolveError::TooManySteps`].
+pub const DEFAULT_MAX_STEPS: u64 = 50_000_000;
 
 /// Options shared by all solvers.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,6 +127,18 @@ pub enum AbsoluteTolerance {
     PerComponent(Vec<f64>),
 }
 
+impl From<f64> for AbsoluteTolerance {
+    fn from(atol: f64) -> Self {
+        AbsoluteTolerance::Scalar(atol)
+    }
+}
+
+impl From<Vec<f64>> for AbsoluteTolerance {
+    fn from(atol: Vec<f64>) -> Self {
+        AbsoluteTolerance::PerComponent(atol)
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepSize {
     /// Error-controlled steps.
@@ -149,6 +166,24 @@ pub enum OutputGrid {
 }
 
 impl Config {
+    /// Error-controlled steps with the tolerances `rtol` and `atol` and output on `output`,
+    /// the rest as `emtm run` configures a run: the first step from Hairer's heuristic, no
+    /// bound on the step, [`DEFAULT_MAX_STEPS`] and the default [`EventLimits`]. Change a
+    /// field with struct update syntax (`Config { max_steps: 1000, ..Config::adaptive(...) }`).
+    pub fn adaptive(rtol: f64, atol: impl Into<AbsoluteTolerance>, output: OutputGrid) -> Config {
+        Config {
+            rtol,
+            atol: atol.into(),
+            step_size: StepSize::Adaptive {
+                initial: None,
+                max: f64::INFINITY,
+            },
+            max_steps: DEFAULT_MAX_STEPS,
+            output,
+            events: EventLimits::default(),
+        }
+    }
+
     /// The absolute tolerance of each of the `n` components, checked.
     pub(crate) fn atol_per_component(&self, n: usize) -> Result<Vec<f64>, InputError> {
         if !(self.rtol >= 0.0 && self.rtol.is_finite()) {

@@ -32,8 +32,8 @@ pub mod select;
 mod state;
 
 pub use config::{
-    AbsoluteTolerance, ChatterWindow, Config, EventLimits, MAX_OUTPUT_ROWS, MIN_RTOL, OutputGrid,
-    StepSize,
+    AbsoluteTolerance, ChatterWindow, Config, DEFAULT_MAX_STEPS, EventLimits, MAX_OUTPUT_ROWS,
+    MIN_RTOL, OutputGrid, StepSize,
 };
 pub use dop853::Dop853;
 pub use dopri5::Dopri5;

@@ -5,35 +5,21 @@
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::integrate::Integrate;
 use emtm_runtime::output::{Recorder, Solution};
-use emtm_runtime::simulate::simulate_model;
-use emtm_runtime::solvers::{AbsoluteTolerance, Config, EventLimits, OutputGrid, Solver, StepSize};
+use emtm_runtime::run::RunPlan;
+use emtm_runtime::solvers::{Config, OutputGrid, Solver, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{DegeneratingMass, NanForceAfter};
 
-/// Adaptive steps from Hairer's starting step, no step limit, generous step budget.
+/// Adaptive steps as `emtm run` takes them ([`Config::adaptive`]).
 pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
-    Config {
-        rtol,
-        atol: AbsoluteTolerance::Scalar(atol),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 1_000_000,
-        output,
-        events: EventLimits::default(),
-    }
+    Config::adaptive(rtol, atol, output)
 }
 
 /// Constant steps of size `step` (no error control).
 pub fn fixed_step_config(step: f64, output: OutputGrid) -> Config {
     Config {
-        rtol: 1e-6,
-        atol: AbsoluteTolerance::Scalar(1e-6),
         step_size: StepSize::Fixed(step),
-        max_steps: 1_000_000,
-        output,
-        events: EventLimits::default(),
+        ..Config::adaptive(1e-6, 1e-6, output)
     }
 }
 
@@ -57,7 +43,9 @@ pub fn solve_with(
 pub fn nan_force_run(solver: &mut dyn Solver) -> Solution {
     let t_nan = 1.5;
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-    let solution = simulate_model(solver, &NanForceAfter, &[t_nan], 0.0, 3.0, &config);
+    let solution = RunPlan::new(&NanForceAfter, 3.0, config)
+        .with_params(&[t_nan])
+        .simulate(solver);
     let Some(SolveError::Rhs {
         error: RhsError::NonFinite { time, index, value },
         ..
@@ -88,7 +76,9 @@ pub fn nan_force_run(solver: &mut dyn Solver) -> Solution {
 pub fn singular_mass_run(solver: &mut dyn Solver) -> Solution {
     let t_singular = 1.5;
     let config = adaptive_config(1e-8, 1e-10, OutputGrid::Interval(0.1));
-    let solution = simulate_model(solver, &DegeneratingMass, &[t_singular], 0.0, 3.0, &config);
+    let solution = RunPlan::new(&DegeneratingMass, 3.0, config)
+        .with_params(&[t_singular])
+        .simulate(solver);
     let Some(SolveError::Rhs { error, state }) = &solution.failure else {
         panic!(
             "expected a right-hand-side failure, got {:?}",
