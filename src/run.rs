@@ -8,6 +8,7 @@ use anyhow::{Context, Result, bail};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::render::render;
 use emtm_compiler::diag::{Diagnostics, SourceMap};
+use emtm_compiler::emit;
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_runtime::model::Model;
 use emtm_runtime::run::{RunPlan, RunSettings};
@@ -32,6 +33,21 @@ pub(crate) struct Compiled {
 pub(crate) fn compile_model(
     args: &ModelArgs,
 ) -> Result<(Option<Compiled>, SourceMap, Diagnostics)> {
+    let (compiled, sources, diags) = diagnose(args)?;
+    if !diags.items.is_empty() {
+        let color = match args.color {
+            Color::Always => true,
+            Color::Never => false,
+            Color::Auto => std::io::stderr().is_terminal(),
+        };
+        eprint!("{}", render(&diags.items, &sources, color));
+    }
+    Ok((compiled, sources, diags))
+}
+
+/// Compile without printing: the system if it compiled, the sources and the diagnostics in
+/// source order, from the function editors check with too.
+pub(crate) fn diagnose(args: &ModelArgs) -> Result<(Option<Compiled>, SourceMap, Diagnostics)> {
     let (mut sources, root) = load::read_root(&args.file)?;
     let options = CompileOptions {
         model: args.model.clone(),
@@ -44,29 +60,10 @@ pub(crate) fn compile_model(
             DerivationArg::Composite => Some(Form::Composite),
         },
     };
-    let mut diags = Diagnostics::default();
     let mut timings = Timings::default();
-    let system = pipeline::compile(
-        &mut sources,
-        root,
-        &load::FsLoader,
-        &options,
-        &mut diags,
-        &mut timings,
-    );
-    if !diags.items.is_empty() {
-        let color = match args.color {
-            Color::Always => true,
-            Color::Never => false,
-            Color::Auto => std::io::stderr().is_terminal(),
-        };
-        eprint!("{}", render(&diags.items, &sources, color));
-    }
-    Ok((
-        system.map(|system| Compiled { system, timings }),
-        sources,
-        diags,
-    ))
+    let checked = pipeline::check(&mut sources, root, &load::FsLoader, &options, &mut timings);
+    let compiled = checked.system.map(|system| Compiled { system, timings });
+    Ok((compiled, sources, checked.diagnostics))
 }
 
 pub fn check(args: &ModelArgs) -> Result<ExitCode> {
@@ -116,11 +113,11 @@ pub fn compile(args: &CompileArgs) -> Result<ExitCode> {
     match args.emit {
         Emit::Summary => {
             let model = CompiledModel::build(&c.system, Backend::Jit)?;
-            crate::emit::summary(&mut text, &c.system, &c.timings, &model)?;
+            emit::summary(&mut text, &c.system, &c.timings, &model)?;
         }
-        Emit::Equations => crate::emit::equations(&mut text, &c.system)?,
-        Emit::Latex => crate::emit::latex(&mut text, &c.system)?,
-        Emit::Json => crate::emit::json(&mut text, &c.system)?,
+        Emit::Equations => emit::equations(&mut text, &c.system)?,
+        Emit::Latex => emit::latex(&mut text, &c.system)?,
+        Emit::Json => emit::json(&mut text, &c.system)?,
     }
     write_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
@@ -138,10 +135,10 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     model.initial_state(&p, &mut y);
     let mut t = 0.0;
     if let Some(at) = &args.at {
-        t = crate::emit::parse_state(at, &mut y, dims.n_coords, dims.n_states)?;
+        t = crate::at_state::parse_state(at, &mut y, dims.n_coords, dims.n_states)?;
     }
     let mut text = Vec::new();
-    crate::emit::eval_json(&mut text, &c.system, &model, t, &y, &p)?;
+    emit::evaluate(&c.system, &model, t, &y, &p).write_json(&mut text)?;
     write_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -5,14 +5,14 @@
 //! The hand model is itself checked against the laws it must obey without reference to the
 //! compiler: `q̇ᵀ c = ½ q̇ᵀ Ṁ q̇` (the Coriolis terms do no work) and `g = ∂Π/∂q`.
 
-mod common;
+use crate::common;
 #[path = "hand_crane/mod.rs"]
-mod hand_crane;
+mod model;
 
 use common::{Rng, example, model, system};
 use emtm_compiler::compiled::Backend;
 use emtm_runtime::model::Model;
-use hand_crane::{HandCrane, N_COORDS, N_DYNAMICS, N_Y, NOMINAL_PARAMS, PARAM_NAMES};
+use model::{HandCrane, N_COORDS, N_DYNAMICS, N_Y, NOMINAL_PARAMS, PARAM_NAMES};
 
 /// Both derivations evaluate a few hundred roundings deep; agreement to this fraction of the
 /// size of each entry's terms leaves room for that and nothing else.

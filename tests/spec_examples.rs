@@ -14,7 +14,7 @@
 //! (its own test, `spec_examples_parse`, checks that); here its blocks must parse and should
 //! compile, and the ones that parse but do not compile are listed rather than failed.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 
@@ -149,7 +149,10 @@ fn check_block(file_name: &str, block: &Block) -> Option<String> {
             }
         }
         Expectation::FailsWith(code) => {
-            let found = diags.items.iter().any(|d| d.is_error() && d.code == code);
+            let found = diags
+                .items
+                .iter()
+                .any(|d| d.is_error() && d.code.as_str() == code);
             if !found {
                 return Some(format!(
                     "spec/{file_name}, block at line {} should fail with `{code}`; diagnostics were:\n{}",

@@ -6,7 +6,7 @@
 //! closed forms are exact, so the tolerance only has to cover the integrator's global error,
 //! about a hundred times its local tolerance over these runs.
 
-mod common;
+use crate::common;
 
 use common::{config, model, system_with_form, y_index};
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
@@ -412,7 +412,12 @@ fn an_empty_mass_alone_on_its_coordinate_is_a_singular_mass_matrix() {
         None,
         None,
     );
-    let codes: Vec<&str> = compilation.diags.items.iter().map(|d| d.code).collect();
+    let codes: Vec<&str> = compilation
+        .diags
+        .items
+        .iter()
+        .map(|d| d.code.as_str())
+        .collect();
     assert_eq!(
         codes,
         ["singular-mass-matrix"],

@@ -11,7 +11,7 @@ use emtm_runtime::model::Inputs;
 use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowSpec, SummarySpec};
 use emtm_runtime::run::RunSettings;
 
-use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
+use crate::diag::{Code, Diagnostic, Diagnostics, FileId, SourceMap};
 use crate::lower::{Override, ir};
 use crate::resolve::{FileLoader, Files};
 use crate::symbolic::eval::{Env, eval};
@@ -31,6 +31,19 @@ pub struct CompileOptions {
     pub simplify: bool,
     /// The form of the velocity terms; `None` derives both and keeps the smaller.
     pub form: Option<Form>,
+}
+
+impl Default for CompileOptions {
+    /// What `emtm check FILE` uses and what editors check with: the only model, no overrides,
+    /// simplified, the velocity terms in the smaller form.
+    fn default() -> CompileOptions {
+        CompileOptions {
+            model: None,
+            overrides: Vec::new(),
+            simplify: true,
+            form: None,
+        }
+    }
 }
 
 /// Wall time of each stage, in seconds.
@@ -240,6 +253,44 @@ impl System {
     }
 }
 
+/// What [`check`] found: the system when the file compiled, and every diagnostic.
+#[derive(Debug)]
+pub struct Checked {
+    pub system: Option<System>,
+    /// In the order a reader wants them, each once ([`crate::diag::in_source_order`]).
+    pub diagnostics: Diagnostics,
+}
+
+/// Compile file `root` and report its diagnostics in source order: the one function behind
+/// `emtm check` (and `compile`, `run`) and behind the diagnostics an editor shows, so that
+/// the two cannot disagree.
+pub fn check(
+    sources: &mut SourceMap,
+    root: FileId,
+    loader: &dyn FileLoader,
+    options: &CompileOptions,
+    timings: &mut Timings,
+) -> Checked {
+    let mut diags = Diagnostics::default();
+    let system = compile(sources, root, loader, options, &mut diags, timings);
+    let n_files = sources.files().count();
+    let line_of = |span: crate::diag::Span| {
+        if (span.file.0 as usize) < n_files {
+            sources.line_col(span.file, span.start).0
+        } else {
+            0
+        }
+    };
+    let items = crate::diag::in_source_order(&diags.items, line_of)
+        .into_iter()
+        .cloned()
+        .collect();
+    Checked {
+        system,
+        diagnostics: Diagnostics { items },
+    }
+}
+
 /// Load, parse and lower; report every problem. `None` when there were errors.
 pub fn compile(
     sources: &mut SourceMap,
@@ -252,6 +303,11 @@ pub fn compile(
     let start = Instant::now();
     let files = Files::load(sources, root, loader, diags);
     timings.parse = start.elapsed().as_secs_f64();
+    // An item skipped at a syntax error may declare what the others use: checking them would
+    // report its names as unknown. The syntax errors, all of them, are the report.
+    if files.has_syntax_errors() {
+        return None;
+    }
 
     let start = Instant::now();
     let components = files.components(sources, diags);
@@ -279,7 +335,7 @@ pub fn compile(
         (_, []) => {
             if !diags.has_errors() {
                 diags.push(
-                    Diagnostic::error("no-model", "this file declares no model")
+                    Diagnostic::new(Code::NoModel, "this file declares no model")
                         .note("write `model Name { ... }`"),
                 );
             }
@@ -289,7 +345,7 @@ pub fn compile(
         (None, several) => {
             let names: Vec<&str> = several.iter().map(|m| m.name.name.as_str()).collect();
             diags.push(
-                Diagnostic::error("ambiguous-model", "this file declares several models")
+                Diagnostic::new(Code::AmbiguousModel, "this file declares several models")
                     .primary(several[1].name.span, "second model")
                     .help(format!(
                         "choose one with `--model NAME`: {}",
@@ -303,8 +359,11 @@ pub fn compile(
             None => {
                 let names: Vec<&str> = all.iter().map(|m| m.name.name.as_str()).collect();
                 diags.push(
-                    Diagnostic::error("unknown-model", format!("no model `{name}` in this file"))
-                        .note(format!("models: {}", names.join(", "))),
+                    Diagnostic::new(
+                        Code::UnknownModel,
+                        format!("no model `{name}` in this file"),
+                    )
+                    .note(format!("models: {}", names.join(", "))),
                 );
                 return None;
             }
@@ -376,8 +435,8 @@ fn size_check(model: &crate::ast::Model, lowered: &ir::Lowered) -> Option<Diagno
     };
     let deepest = (0..axes.len()).max_by_key(|&j| depth(j))?;
     Some(
-        Diagnostic::error(
-            "model-too-large",
+        Diagnostic::new(
+            Code::ModelTooLarge,
             format!(
                 "the mechanism of model `{}` is too large to derive: its mass matrix couples {pairs} pairs of joints",
                 model.name.name

@@ -18,12 +18,12 @@
 //! `node` parameters, which name a node of the instantiating scope.
 
 use crate::ast;
-use crate::diag::{Diagnostic, Span};
+use crate::diag::{Code, Diagnostic, Span};
+use crate::lower::Lowerer;
 use crate::lower::expr::Target;
 use crate::lower::ir;
 use crate::lower::scope::{DeclId, ScopeId};
 use crate::lower::value::Typed;
-use crate::lower::{Lowerer, Slot};
 use crate::symbolic::diff::{DirectionalCache, directional};
 use crate::symbolic::expr::{ExprId, Node, Var};
 use crate::units::Dimension;
@@ -96,25 +96,19 @@ impl<'a> Lowerer<'a> {
         dim: Dimension,
         what: &str,
     ) -> Option<Typed> {
-        match self.let_slots.get(&id) {
-            Some(Slot::Done(t)) => return *t,
-            Some(Slot::InProgress) => {
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::error("cyclic-definition", format!("{what} depends on itself"))
-                        .primary(span, "its value refers back to it"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.let_slots.insert(id, Slot::InProgress);
-        let scope = self.flat.decl(id).scope;
-        let result = self
-            .scalar_of(scope, expr, dim, what)
-            .map(|e| Typed::scalar(e, dim));
-        self.let_slots.insert(id, Slot::Done(result));
-        result
+        self.memoized(
+            |l| &mut l.let_slots,
+            id,
+            |l| {
+                Diagnostic::new(Code::CyclicDefinition, format!("{what} depends on itself"))
+                    .primary(l.decl_span(id), "its value refers back to it")
+            },
+            |l| {
+                let scope = l.flat.decl(id).scope;
+                l.scalar_of(scope, expr, dim, what)
+                    .map(|e| Typed::scalar(e, dim))
+            },
+        )
     }
 
     /// The node a flow endpoint names: a node of this scope, an instance's node, or a `node`
@@ -130,8 +124,8 @@ impl<'a> Lowerer<'a> {
                     Target::Value(_) => "a value",
                 };
                 self.error(
-                    Diagnostic::error(
-                        "type-mismatch",
+                    Diagnostic::new(
+                        Code::TypeMismatch,
                         format!("`{}` is not a node", path.dotted()),
                     )
                     .primary(path.span, format!("this is {what}; a flow runs between two nodes"))
@@ -161,8 +155,8 @@ impl<'a> Lowerer<'a> {
             if from == to {
                 let node = self.qualified_name(from);
                 self.error(
-                    Diagnostic::error(
-                        "invalid-node",
+                    Diagnostic::new(
+                        Code::InvalidNode,
                         format!(
                             "flow `{}` leaves and enters the same node `{node}`",
                             self.qualified_name(id)
@@ -224,8 +218,8 @@ impl<'a> Lowerer<'a> {
             .find(|p| COMPRESSIBLE.contains(&p.name.name.as_str()));
         match (pressure, compressible) {
             (Some(pressure), Some(other)) => self.error(
-                Diagnostic::error(
-                    "conflicting-properties",
+                Diagnostic::new(
+                    Code::ConflictingProperties,
                     format!(
                         "node `{name}` has either a given `pressure` or `volume`, `bulk_modulus` and `init`"
                     ),
@@ -237,8 +231,8 @@ impl<'a> Lowerer<'a> {
             (Some(pressure), None) => {
                 if let Some(atol) = Self::prop(&node.props, "atol") {
                     self.error(
-                        Diagnostic::error(
-                            "conflicting-properties",
+                        Diagnostic::new(
+                            Code::ConflictingProperties,
                             format!("node `{name}` has a given `pressure`, which has no tolerance"),
                         )
                         .primary(atol.name.span, "an absolute tolerance")
@@ -255,8 +249,8 @@ impl<'a> Lowerer<'a> {
                 if !missing.is_empty() {
                     let list: Vec<String> = missing.iter().map(|p| format!("`{p}`")).collect();
                     self.error(
-                        Diagnostic::error(
-                            "missing-property",
+                        Diagnostic::new(
+                            Code::MissingProperty,
                             format!("node `{name}` is missing {}", join_and(&list)),
                         )
                         .primary(
@@ -380,8 +374,8 @@ impl<'a> Lowerer<'a> {
         }
         if let Some(dependency) = refused {
             self.error(
-                Diagnostic::error(
-                    "invalid-node",
+                Diagnostic::new(
+                    Code::InvalidNode,
                     format!("the volume of node `{name}` depends on {dependency}"),
                 )
                 .primary(span, "its rate of change could not be computed")
@@ -418,7 +412,7 @@ impl<'a> Lowerer<'a> {
         match self.constant_value(e) {
             Some(v) if v.is_nan() || v <= 0.0 => {
                 self.error(
-                    Diagnostic::error("invalid-node", format!("{what} must be positive"))
+                    Diagnostic::new(Code::InvalidNode, format!("{what} must be positive"))
                         .primary(span, format!("this is {v} in SI units")),
                 );
                 None

@@ -2,11 +2,11 @@
 //! outputs, the simulation block; and the driver that visits every declaration.
 
 use crate::ast;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
+use crate::lower::Lowerer;
 use crate::lower::ir;
 use crate::lower::scope::DeclId;
 use crate::lower::value::{Typed, Value};
-use crate::lower::{Lowerer, Slot};
 use crate::symbolic::eval::{Env, eval_one};
 use crate::symbolic::expr::{ExprId, Node, Var};
 use std::ops::Div as _;
@@ -92,26 +92,18 @@ impl<'a> Lowerer<'a> {
     /// A parameter's symbolic value (its variable) with its dimension; lowers the declaration
     /// on first use.
     pub(super) fn param(&mut self, id: DeclId) -> Option<Typed> {
-        match self.param_slots.get(&id) {
-            Some(Slot::Done(t)) => return *t,
-            Some(Slot::InProgress) => {
-                let name = self.qualified_name(id);
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
-                        format!("parameter `{name}` depends on itself"),
-                    )
-                    .primary(span, "its value refers back to it"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.param_slots.insert(id, Slot::InProgress);
-        let result = self.lower_param(id);
-        self.param_slots.insert(id, Slot::Done(result));
-        result
+        self.memoized(
+            |l| &mut l.param_slots,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!("parameter `{}` depends on itself", l.qualified_name(id)),
+                )
+                .primary(l.decl_span(id), "its value refers back to it")
+            },
+            |l| l.lower_param(id),
+        )
     }
 
     fn lower_param(&mut self, id: DeclId) -> Option<Typed> {
@@ -138,7 +130,7 @@ impl<'a> Lowerer<'a> {
                 let value = self.expr(decl.scope, value_expr)?;
                 let Some(expr) = value.as_scalar() else {
                     self.error(
-                        Diagnostic::error("type-mismatch", "parameters are scalars")
+                        Diagnostic::new(Code::TypeMismatch, "parameters are scalars")
                             .primary(value_expr.span, format!("this is {}", value.shape_name())),
                     );
                     return None;
@@ -155,8 +147,8 @@ impl<'a> Lowerer<'a> {
             && *law_dim != value_dim
         {
             self.error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("the distribution of `{name}` does not match its value"),
                 )
                 .primary(
@@ -174,8 +166,8 @@ impl<'a> Lowerer<'a> {
             Some(((_, dim), unit)) => {
                 if value_dim != dim {
                     self.error(
-                        Diagnostic::error(
-                            "unit-mismatch",
+                        Diagnostic::new(
+                            Code::UnitMismatch,
                             format!("the value of `{name}` does not match its unit"),
                         )
                         .primary(
@@ -195,8 +187,8 @@ impl<'a> Lowerer<'a> {
             .or_else(|| self.first_discrete(expr))
         {
             self.error(
-                Diagnostic::error(
-                    "param-not-constant",
+                Diagnostic::new(
+                    Code::ParamNotConstant,
                     format!("parameter `{name}` depends on {var}"),
                 )
                 .primary(
@@ -214,8 +206,8 @@ impl<'a> Lowerer<'a> {
             if *odim != dim {
                 let (v_dim, odim) = (dim, *odim);
                 self.error(
-                    Diagnostic::error(
-                        "unit-mismatch",
+                    Diagnostic::new(
+                        Code::UnitMismatch,
                         format!("`--set {name}` has the wrong dimension"),
                     )
                     .primary(
@@ -231,8 +223,8 @@ impl<'a> Lowerer<'a> {
         }
         if !si_value.is_finite() {
             self.error(
-                Diagnostic::error(
-                    "non-finite-value",
+                Diagnostic::new(
+                    Code::NonFiniteValue,
                     format!("parameter `{name}` evaluates to {si_value}"),
                 )
                 .primary(value_span, "this is not a finite number"),
@@ -377,33 +369,30 @@ impl<'a> Lowerer<'a> {
     }
 
     pub(super) fn let_value(&mut self, id: DeclId) -> Option<Typed> {
-        match self.let_slots.get(&id) {
-            Some(Slot::Done(t)) => return *t,
-            Some(Slot::InProgress) => {
-                let name = self.qualified_name(id);
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::error("cyclic-definition", format!("`{name}` depends on itself"))
-                        .primary(span, "its value refers back to it"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.let_slots.insert(id, Slot::InProgress);
-        let decl = self.flat.decl(id);
-        let result = match decl.item {
-            ast::Item::Let(l) => {
-                self.checked_expr(decl.scope, &l.value, l.unit.as_ref(), &l.name.name)
-            }
-            // An output is a named value too; other expressions may use it.
-            ast::Item::Output(o) => {
-                self.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &o.name.name)
-            }
-            _ => None,
-        };
-        self.let_slots.insert(id, Slot::Done(result));
-        result
+        self.memoized(
+            |l| &mut l.let_slots,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!("`{}` depends on itself", l.qualified_name(id)),
+                )
+                .primary(l.decl_span(id), "its value refers back to it")
+            },
+            |l| {
+                let decl = l.flat.decl(id);
+                match decl.item {
+                    ast::Item::Let(v) => {
+                        l.checked_expr(decl.scope, &v.value, v.unit.as_ref(), &v.name.name)
+                    }
+                    // An output is a named value too; other expressions may use it.
+                    ast::Item::Output(o) => {
+                        l.checked_expr(decl.scope, &o.value, o.unit.as_ref(), &o.name.name)
+                    }
+                    _ => None,
+                }
+            },
+        )
     }
 
     /// Lower an expression and check it against an optional declared unit.
@@ -423,8 +412,8 @@ impl<'a> Lowerer<'a> {
             && dim != value.dim
         {
             self.cycle_error(
-                Diagnostic::error(
-                    "unit-mismatch",
+                Diagnostic::new(
+                    Code::UnitMismatch,
                     format!("`{name}` does not have its declared unit"),
                 )
                 .primary(
@@ -444,33 +433,29 @@ impl<'a> Lowerer<'a> {
         let ast::Item::State(s) = decl.item else {
             return None;
         };
-        match self.state_dims.get(&id) {
-            Some(Slot::Done(dim)) => return *dim,
-            Some(Slot::InProgress) => {
-                self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
-                        format!(
-                            "the unit of state `{}` comes from its initial value, which depends on the state itself",
-                            self.qualified_name(id)
-                        ),
-                    )
-                    .primary(s.name.span, "no unit declared here")
-                    .help(format!("declare the unit: `state {}: <unit> = ...;`", s.name.name)),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.state_dims.insert(id, Slot::InProgress);
-        let mut probe = crate::diag::Diagnostics::default();
-        std::mem::swap(&mut probe, &mut self.diags);
-        let t = self.expr(decl.scope, &s.initial);
-        std::mem::swap(&mut probe, &mut self.diags);
-        // Errors in the initial value are reported once, where the state is lowered.
-        let dim = t.map(|t| t.dim);
-        self.state_dims.insert(id, Slot::Done(dim));
-        dim
+        self.memoized(
+            |l| &mut l.state_dims,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!(
+                        "the unit of state `{}` comes from its initial value, which depends on the state itself",
+                        l.qualified_name(id)
+                    ),
+                )
+                .primary(s.name.span, "no unit declared here")
+                .help(format!("declare the unit: `state {}: <unit> = ...;`", s.name.name))
+            },
+            |l| {
+                let mut probe = crate::diag::Diagnostics::default();
+                std::mem::swap(&mut probe, &mut l.diags);
+                let t = l.expr(decl.scope, &s.initial);
+                std::mem::swap(&mut probe, &mut l.diags);
+                // Errors in the initial value are reported once, where the state is lowered.
+                t.map(|t| t.dim)
+            },
+        )
     }
 
     fn states(&mut self, decls: &[DeclId]) -> Option<Vec<ir::StateVar>> {
@@ -489,8 +474,8 @@ impl<'a> Lowerer<'a> {
                             }
                             other => {
                                 let what = crate::lower::expr::item_kind_name(other);
-                                let mut d = Diagnostic::error(
-                                    "der-of-non-state",
+                                let mut d = Diagnostic::new(
+                                    Code::DerOfNonState,
                                     format!(
                                         "`der({})` needs a state, but `{}` is {what}",
                                         eq.target.dotted(),
@@ -511,8 +496,8 @@ impl<'a> Lowerer<'a> {
                     }
                     Some(_) => {
                         self.error(
-                            Diagnostic::error(
-                                "der-of-non-state",
+                            Diagnostic::new(
+                                Code::DerOfNonState,
                                 format!("`der({})` needs a state", eq.target.dotted()),
                             )
                             .primary(eq.target.span, "not declared with `state`"),
@@ -539,8 +524,8 @@ impl<'a> Lowerer<'a> {
             let eqs = &equations[k];
             if eqs.is_empty() {
                 self.error(
-                    Diagnostic::error(
-                        "missing-equation",
+                    Diagnostic::new(
+                        Code::MissingEquation,
                         format!("state `{name}` has no equation"),
                     )
                     .primary(s.name.span, "declared here")
@@ -551,8 +536,8 @@ impl<'a> Lowerer<'a> {
             }
             for extra in &eqs[1..] {
                 self.error(
-                    Diagnostic::error(
-                        "duplicate-equation",
+                    Diagnostic::new(
+                        Code::DuplicateEquation,
                         format!("state `{name}` has more than one equation"),
                     )
                     .primary(extra.1.span, "second equation")
@@ -607,8 +592,8 @@ impl<'a> Lowerer<'a> {
     ) -> Option<ExprId> {
         let Value::Scalar(id) = t.value else {
             self.error(
-                Diagnostic::error(
-                    "type-mismatch",
+                Diagnostic::new(
+                    Code::TypeMismatch,
                     format!("the initial value of `{name}` must be a scalar"),
                 )
                 .primary(expr.span, format!("this is {}", t.shape_name())),
@@ -617,8 +602,8 @@ impl<'a> Lowerer<'a> {
         };
         if let Some(var) = self.first_non_param(id) {
             self.error(
-                Diagnostic::error(
-                    "initial-not-constant",
+                Diagnostic::new(
+                    Code::InitialNotConstant,
                     format!("the initial value of `{name}` depends on {var}"),
                 )
                 .primary(
@@ -632,8 +617,8 @@ impl<'a> Lowerer<'a> {
         // from unless `--set` overrides them.
         if let Some(value) = self.constant_value(id).filter(|v| !v.is_finite()) {
             self.error(
-                Diagnostic::error(
-                    "non-finite-value",
+                Diagnostic::new(
+                    Code::NonFiniteValue,
                     format!("the initial value of `{name}` evaluates to {value}"),
                 )
                 .primary(expr.span, "this is not a finite number"),
@@ -658,7 +643,7 @@ impl<'a> Lowerer<'a> {
             };
             let Value::Scalar(expr) = value.value else {
                 self.error(
-                    Diagnostic::error("type-mismatch", "outputs are scalars")
+                    Diagnostic::new(Code::TypeMismatch, "outputs are scalars")
                         .primary(o.value.span, format!("this is {}", value.shape_name()))
                         .help("output one component, e.g. `pos(jib.tip).z`"),
                 );
@@ -691,8 +676,8 @@ impl<'a> Lowerer<'a> {
             };
             if let Some(first) = seen {
                 self.error(
-                    Diagnostic::error(
-                        "duplicate-definition",
+                    Diagnostic::new(
+                        Code::DuplicateDefinition,
                         "the simulation block is given twice",
                     )
                     .primary(block.span, "second block")
@@ -703,8 +688,8 @@ impl<'a> Lowerer<'a> {
             seen = Some(block.span);
             if decl.scope != crate::lower::scope::ROOT_SCOPE {
                 self.error(
-                    Diagnostic::error(
-                        "misplaced-item",
+                    Diagnostic::new(
+                        Code::MisplacedItem,
                         "the simulation block belongs to the model, not to a component",
                     )
                     .primary(block.span, "declared inside a component"),
@@ -740,8 +725,8 @@ impl<'a> Lowerer<'a> {
                             && !(MIN_RTOL..1.0).contains(&v) =>
                     {
                         self.error(
-                            Diagnostic::error(
-                                "invalid-setting",
+                            Diagnostic::new(
+                                Code::InvalidSetting,
                                 format!("`rtol` must be at least {MIN_RTOL:e} and less than 1"),
                             )
                             .primary(prop.value.span, format!("this is {v}")),
@@ -763,8 +748,8 @@ impl<'a> Lowerer<'a> {
                 let n_rows = (t_end / dt_out).floor() + 1.0;
                 if n_rows > MAX_OUTPUT_ROWS {
                     self.error(
-                        Diagnostic::error(
-                            "invalid-setting",
+                        Diagnostic::new(
+                            Code::InvalidSetting,
                             format!(
                                 "`dt_out` would write {n_rows:.0} rows over `t_end` (at most {MAX_OUTPUT_ROWS:.0})"
                             ),
@@ -782,8 +767,8 @@ impl<'a> Lowerer<'a> {
     /// constant.
     pub(super) fn not_a_positive_setting(&mut self, span: crate::diag::Span, what: &str) {
         self.error(
-            Diagnostic::error(
-                "invalid-setting",
+            Diagnostic::new(
+                Code::InvalidSetting,
                 format!("{what} must be a positive constant"),
             )
             .primary(span, "not a positive number known before the run"),
@@ -797,8 +782,8 @@ impl<'a> Lowerer<'a> {
         known: &[&str],
         block: &str,
     ) {
-        let mut d = Diagnostic::error(
-            "unknown-property",
+        let mut d = Diagnostic::new(
+            Code::UnknownProperty,
             format!("{block} has no property `{given}`"),
         )
         .primary(name.span, "unknown property")

@@ -15,9 +15,9 @@
 //! Models whose chains are all short are lowered exactly as before: in declaration order.
 
 use crate::ast::{self, ExprKind};
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
+use crate::lower::Lowerer;
 use crate::lower::scope::{DeclId, Entity, ScopeId};
-use crate::lower::{Lowerer, Slot};
 
 /// The longest chain of definitions lowered by plain recursion.
 const MAX_ON_DEMAND_DEPTH: usize = 64;
@@ -127,7 +127,7 @@ impl<'a> Lowerer<'a> {
             _ => format!("`{name}` depends on itself"),
         };
         self.cycle_error(
-            Diagnostic::error("cyclic-definition", message)
+            Diagnostic::new(Code::CyclicDefinition, message)
                 .primary(span, "its value refers back to it")
                 .note(format!(
                     "through a cycle of {} definitions, among them `{}`",
@@ -138,10 +138,10 @@ impl<'a> Lowerer<'a> {
         for id in members {
             match self.flat.decl(id).item {
                 ast::Item::Param(_) => {
-                    self.param_slots.insert(id, Slot::Done(None));
+                    self.param_slots.finish(id, None);
                 }
                 _ => {
-                    self.let_slots.insert(id, Slot::Done(None));
+                    self.let_slots.finish(id, None);
                 }
             }
         }

@@ -9,7 +9,8 @@
 use std::collections::HashMap;
 
 use crate::ast;
-use crate::diag::{Diagnostic, Diagnostics, Span};
+use crate::diag::{Code, Diagnostic, Diagnostics, Span};
+use crate::resolve::ComponentTable;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ScopeId(pub u32);
@@ -60,9 +61,6 @@ pub struct Flat<'a> {
     pub decls: Vec<Decl<'a>>,
     pub scopes: Vec<Scope<'a>>,
 }
-
-/// Components visible to a model, by name, from its own file and its imports.
-pub type ComponentTable<'a> = HashMap<String, &'a ast::Component>;
 
 /// Deepest nesting of instances and largest number of instances in one model: bounds that keep
 /// a pathological component graph (each level instantiating the next twice) from exhausting
@@ -121,11 +119,11 @@ impl<'a> Flat<'a> {
                 // could never be used.
                 Some(name)
                     if matches!(item, ast::Item::Table(_))
-                        && crate::lower::builtins::BUILTIN_NAMES.contains(&name.name.as_str()) =>
+                        && crate::lexicon::is_function(&name.name) =>
                 {
                     diags.push(
-                        Diagnostic::error(
-                            "reserved-name",
+                        Diagnostic::new(
+                            Code::ReservedName,
                             format!("a table cannot be named `{}`", name.name),
                         )
                         .primary(name.span, "this is a built-in function's name")
@@ -156,8 +154,8 @@ impl<'a> Flat<'a> {
     ) {
         let comp_name = instance.component.dotted();
         let Some(component) = components.get(&comp_name).copied() else {
-            let mut d = Diagnostic::error(
-                "unknown-component",
+            let mut d = Diagnostic::new(
+                Code::UnknownComponent,
                 format!("unknown component `{comp_name}`"),
             )
             .primary(instance.component.span, "not a component in scope");
@@ -174,8 +172,8 @@ impl<'a> Flat<'a> {
         };
         if self.expands(scope, &component.name.name) {
             diags.push(
-                Diagnostic::error(
-                    "recursive-component",
+                Diagnostic::new(
+                    Code::RecursiveComponent,
                     format!("component `{comp_name}` instantiates itself"),
                 )
                 .primary(
@@ -188,8 +186,8 @@ impl<'a> Flat<'a> {
         }
         if depth >= MAX_INSTANCE_DEPTH || self.scopes.len() >= MAX_SCOPES {
             diags.push(
-                Diagnostic::error(
-                    "too-many-instances",
+                Diagnostic::new(
+                    Code::TooManyInstances,
                     "components nest too deeply or expand to too many instances",
                 )
                 .primary(
@@ -222,8 +220,8 @@ impl<'a> Flat<'a> {
                     .iter()
                     .map(|p| p.name.name.as_str())
                     .collect();
-                let mut d = Diagnostic::error(
-                    "unknown-argument",
+                let mut d = Diagnostic::new(
+                    Code::UnknownArgument,
                     format!(
                         "component `{comp_name}` has no parameter `{}`",
                         arg.name.name
@@ -255,8 +253,8 @@ impl<'a> Flat<'a> {
                 },
                 (None, None) => {
                     diags.push(
-                        Diagnostic::error(
-                            "missing-argument",
+                        Diagnostic::new(
+                            Code::MissingArgument,
                             format!(
                                 "missing argument `{}` of component `{comp_name}`",
                                 param.name.name
@@ -270,8 +268,8 @@ impl<'a> Flat<'a> {
             };
             if let Some(extra) = args.next() {
                 diags.push(
-                    Diagnostic::error(
-                        "duplicate-definition",
+                    Diagnostic::new(
+                        Code::DuplicateDefinition,
                         format!("argument `{}` given twice", param.name.name),
                     )
                     .primary(extra.span, "second value")
@@ -280,11 +278,11 @@ impl<'a> Flat<'a> {
             }
             // As for a declared table: a call `abs(x)` always means the built-in function.
             if matches!(param.kind, ast::ComponentParamKind::Table { .. })
-                && crate::lower::builtins::BUILTIN_NAMES.contains(&param.name.name.as_str())
+                && crate::lexicon::is_function(&param.name.name)
             {
                 diags.push(
-                    Diagnostic::error(
-                        "reserved-name",
+                    Diagnostic::new(
+                        Code::ReservedName,
                         format!("a table parameter cannot be named `{}`", param.name.name),
                     )
                     .primary(param.name.span, "this is a built-in function's name")
@@ -309,8 +307,8 @@ impl<'a> Flat<'a> {
     ) -> bool {
         if is_reserved(&name.name) {
             diags.push(
-                Diagnostic::error(
-                    "reserved-name",
+                Diagnostic::new(
+                    Code::ReservedName,
                     format!("`{}` is a reserved name", name.name),
                 )
                 .primary(name.span, "cannot be declared")
@@ -347,7 +345,7 @@ impl<'a> Flat<'a> {
 }
 
 pub fn is_reserved(name: &str) -> bool {
-    matches!(name, "world" | "time" | "pi")
+    crate::lexicon::is_reserved_name(name)
 }
 
 /// The name an item introduces, if any.

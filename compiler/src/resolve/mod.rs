@@ -9,8 +9,10 @@ pub mod stdlib;
 use std::collections::HashMap;
 
 use crate::ast;
-use crate::diag::{Diagnostic, Diagnostics, FileId, SourceMap};
-use crate::lower::ComponentTable;
+use crate::diag::{Code, Diagnostic, Diagnostics, FileId, SourceMap};
+
+/// Components visible to a model, by name, from its own file and its imports.
+pub type ComponentTable<'a> = HashMap<String, &'a ast::Component>;
 
 /// Reads files named by `use "path";`. Paths are resolved relative to the importing file's name
 /// by the loader, which returns the name to file the source under and its text.
@@ -26,6 +28,17 @@ impl FileLoader for NoFiles {
     fn load(&self, _importer: &str, path: &str) -> Result<(String, String), String> {
         Err(format!("cannot read `{path}` here"))
     }
+}
+
+/// The name a library module's file goes by: `<std.mechanics>`, in diagnostics and in the
+/// editor alike.
+pub fn library_file_name(module: &str) -> String {
+    format!("<{module}>")
+}
+
+/// The library module a file name stands for: `std.mechanics` for `<std.mechanics>`.
+pub fn library_module(file_name: &str) -> Option<&str> {
+    file_name.strip_prefix('<')?.strip_suffix('>')
 }
 
 /// Every parsed file of a compilation, root first.
@@ -57,9 +70,9 @@ impl Files {
                     ast::UseTarget::Library(path) => {
                         let name = path.dotted();
                         match stdlib::source(&name) {
-                            Some(text) => Ok((format!("<{name}>"), text.to_string())),
-                            None => Err(Diagnostic::error(
-                                "unknown-library",
+                            Some(text) => Ok((library_file_name(&name), text.to_string())),
+                            None => Err(Diagnostic::new(
+                                Code::UnknownLibrary,
                                 format!("no library `{name}`"),
                             )
                             .primary(path.span, "not in the standard library")
@@ -68,8 +81,8 @@ impl Files {
                     }
                     ast::UseTarget::File { path, span } => {
                         loader.load(&importer, path).map_err(|e| {
-                            Diagnostic::error(
-                                "unreadable-import",
+                            Diagnostic::new(
+                                Code::UnreadableImport,
                                 format!("cannot import `{path}`"),
                             )
                             .primary(*span, e)
@@ -95,6 +108,11 @@ impl Files {
         files
     }
 
+    /// Whether a file skipped text at a syntax error.
+    pub fn has_syntax_errors(&self) -> bool {
+        self.parsed.iter().any(|(_, file)| !file.skipped.is_empty())
+    }
+
     pub fn root(&self) -> &ast::File {
         &self.parsed[0].1
     }
@@ -105,10 +123,7 @@ impl Files {
         let mut table: HashMap<String, &ast::Component> = HashMap::new();
         for (file_id, file) in &self.parsed {
             let file_name = &sources.get(*file_id).name;
-            if let Some(library) = file_name
-                .strip_prefix('<')
-                .and_then(|n| n.strip_suffix('>'))
-            {
+            if let Some(library) = library_module(file_name) {
                 for item in &file.items {
                     if let ast::TopItem::Component(c) = item {
                         table.insert(format!("{library}.{}", c.name.name), c);
@@ -144,8 +159,8 @@ impl Files {
                 };
                 if matches!(decl.name.name.as_str(), "int" | "bool") {
                     diags.push(
-                        Diagnostic::error(
-                            "reserved-name",
+                        Diagnostic::new(
+                            Code::ReservedName,
                             format!("an enum cannot be named `{}`", decl.name.name),
                         )
                         .primary(
@@ -179,8 +194,8 @@ impl Files {
                 }
                 if decl.variants.is_empty() {
                     diags.push(
-                        Diagnostic::error(
-                            "empty-enum",
+                        Diagnostic::new(
+                            Code::EmptyEnum,
                             format!("enum `{}` has no variants", decl.name.name),
                         )
                         .primary(

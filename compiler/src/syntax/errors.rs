@@ -11,70 +11,8 @@ use pest::error::{Error, ErrorVariant, InputLocation};
 
 use super::brackets;
 use super::parse::Rule;
-use crate::diag::{Diagnostic, FileId, Span};
-
-/// Every keyword of the language, as `grammar.pest` lists them in its `keyword` rule.
-pub(super) const KEYWORDS: &[&str] = &[
-    "model",
-    "component",
-    "use",
-    "param",
-    "let",
-    "state",
-    "der",
-    "gravity",
-    "world",
-    "body",
-    "marker",
-    "joint",
-    "revolute",
-    "prismatic",
-    "fixed",
-    "point_mass",
-    "on",
-    "spring",
-    "actuator",
-    "drive",
-    "table",
-    "linear",
-    "cubic",
-    "output",
-    "instance",
-    "simulation",
-    "sampling",
-    "if",
-    "then",
-    "else",
-    "and",
-    "or",
-    "not",
-    "time",
-    "point",
-];
-
-/// The keywords that start an item inside a `model` or `component`.
-const ITEM_KEYWORDS: &[&str] = &[
-    "param",
-    "let",
-    "state",
-    "der",
-    "gravity",
-    "world",
-    "body",
-    "marker",
-    "joint",
-    "point_mass",
-    "spring",
-    "actuator",
-    "drive",
-    "table",
-    "output",
-    "instance",
-    "simulation",
-    "sampling",
-    "node",
-    "flow",
-];
+use crate::diag::{Code, Diagnostic, FileId, Span};
+use crate::lexicon::{self, Role};
 
 /// The byte offset pest stopped at.
 pub(super) fn offset(error: &Error<Rule>) -> usize {
@@ -101,7 +39,7 @@ pub(super) fn from_pest_at(
     let found_span = Span::new(file, offset, offset + found.len);
 
     if rest.starts_with("/*") {
-        return Diagnostic::error("syntax-error", "unclosed block comment")
+        return Diagnostic::new(Code::SyntaxError, "unclosed block comment")
             .primary(
                 Span::new(file, offset, offset + 2),
                 "this comment is never closed",
@@ -113,7 +51,7 @@ pub(super) fn from_pest_at(
         ErrorVariant::ParsingError { positives, .. } => positives,
         ErrorVariant::CustomError { .. } => {
             // pest's own guards: the call budget or the native stack ran out.
-            return Diagnostic::error("syntax-error", "the text is nested too deeply to parse")
+            return Diagnostic::new(Code::SyntaxError, "the text is nested too deeply to parse")
                 .primary(found_span, "parsing stopped here")
                 .help("split the expression with `let` bindings");
         }
@@ -135,13 +73,18 @@ pub(super) fn from_pest_at(
     } else {
         format!("found {}", found.description)
     };
-    let mut diagnostic = Diagnostic::error("syntax-error", message).primary(found_span, label);
+    let mut diagnostic = Diagnostic::new(Code::SyntaxError, message).primary(found_span, label);
 
-    if found.is_end
+    // At the end of the file, or at a top-level item inside a block, a bracket before is
+    // still open.
+    let word = rest.get(..found.len).unwrap_or_default();
+    let unclosed_before = found.is_end || (found.is_word && lexicon::has_role(word, Role::TopItem));
+    if unclosed_before
         && expected
             .iter()
             .any(|text| matches!(*text, "`}`" | "`)`" | "`]`"))
-        && let Some((open_offset, open_char)) = brackets::innermost_unclosed(source)
+        && let Some((open_offset, open_char)) =
+            brackets::innermost_unclosed(source.get(..offset).unwrap_or(source))
     {
         diagnostic = diagnostic.secondary(
             Span::new(file, open_offset, open_offset + 1),
@@ -159,10 +102,9 @@ pub(super) fn from_pest_at(
         diagnostic = diagnostic.secondary(Span::new(file, start, end), "expected `;` after this");
     }
     let expects_operator = expected.contains(&OPERATOR);
-    let word = rest.get(..found.len).unwrap_or_default();
     if found_keyword {
         diagnostic = diagnostic.help("choose another name; `spec/syntax.md` lists the keywords");
-    } else if ITEM_KEYWORDS.contains(&word) && expected.contains(&"`model`") {
+    } else if lexicon::has_role(word, Role::Item) && expected.contains(&"`model`") {
         diagnostic = diagnostic.help(format!(
             "`{word}` declares an item, which belongs inside a `model` or `component` block"
         ));
@@ -275,7 +217,13 @@ fn describe(rule: Rule) -> Option<(Class, &'static str)> {
         | Rule::top_entry
         | Rule::model_head
         | Rule::component_head => (Category, "`use`, `component` or `model`"),
-        Rule::block_entry => (Category, "an item"),
+        Rule::block_entry | Rule::timeline_head | Rule::simulation_head | Rule::sampling_head => {
+            (Category, "an item")
+        }
+        Rule::timeline_entry | Rule::event_start => (Token, "`event`"),
+        Rule::action_entry => (Category, "an action"),
+        Rule::property_entry => (Category, "a property"),
+        Rule::sampling_piece => (Category, "a sampling entry"),
         Rule::component_param => (Category, "a parameter"),
         Rule::table_kind => (Token, "`table`"),
         Rule::argument => (Category, "an argument"),
@@ -438,7 +386,7 @@ impl Found {
         if is_word_char(first) {
             let len = rest.find(|c: char| !is_word_char(c)).unwrap_or(rest.len());
             let word = rest.get(..len).unwrap_or_default();
-            let is_keyword = KEYWORDS.contains(&word);
+            let is_keyword = lexicon::is_reserved(word);
             return Found {
                 description: if is_keyword {
                     format!("`{word}`")

@@ -8,11 +8,10 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-use super::errors::KEYWORDS;
 use super::print::{self, Spans};
 use super::{parse, parse_expression};
 use crate::ast::{self, ExprKind};
-use crate::diag::{Diagnostic, FileId};
+use crate::diag::{Code, Diagnostic, FileId};
 
 const FILE: FileId = FileId(7);
 
@@ -87,7 +86,7 @@ fn if_is_the_loosest_form_and_its_else_extends_right() {
 #[test]
 fn chained_comparisons_are_rejected() {
     let diagnostic = only_error("model M { let x = a < b < c; }");
-    assert_eq!(diagnostic.code, "syntax-error");
+    assert_eq!(diagnostic.code, Code::SyntaxError);
     assert_eq!(diagnostic.message, "comparison operators cannot be chained");
     let primary = &diagnostic.labels[0];
     assert!(primary.primary);
@@ -216,7 +215,7 @@ fn numbers_parse_exactly_and_overflow_is_reported() {
         "(num 1.7976931348623157e308)"
     );
     let diagnostic = only_error("model M { param p = 1.8e308; }");
-    assert_eq!(diagnostic.code, "invalid-number");
+    assert_eq!(diagnostic.code, Code::InvalidNumber);
     assert_eq!(
         (
             diagnostic.labels[0].span.start,
@@ -237,13 +236,14 @@ fn unit_exponents_must_fit_in_i32() {
         "model M { param p = 1 s^2147483648; }",
         "model M { param p: m^99999999999 = 1; }",
     ] {
-        assert_eq!(only_error(source).code, "invalid-number", "{source}");
+        assert_eq!(only_error(source).code, Code::InvalidNumber, "{source}");
     }
 }
 
 #[test]
 fn every_keyword_is_reserved_but_may_begin_a_name() {
-    for keyword in KEYWORDS {
+    let reserved = crate::lexicon::KEYWORDS.iter().filter(|k| k.reserved);
+    for keyword in reserved.map(|k| k.word) {
         let diagnostic = only_error(&format!("model M {{ param {keyword} = 1; }}"));
         assert_eq!(diagnostic.message, "expected a name", "{keyword}");
         let file = parse_clean(&format!(
@@ -289,13 +289,13 @@ fn node_and_flow_start_items_and_stay_names_elsewhere() {
         if p.name.name == "flow" && n.name.name == "n" && n.props.len() == 1)
     );
     // A node's block is braced: `;` alone is not an empty node.
-    assert_eq!(only_error("model M { node n; }").code, "syntax-error");
+    assert_eq!(only_error("model M { node n; }").code, Code::SyntaxError);
 }
 
 #[test]
 fn misspelled_joint_kind_lists_the_kinds() {
     let diagnostic = only_error("model M { joint j: revolut(a -> b); }");
-    assert_eq!(diagnostic.code, "syntax-error");
+    assert_eq!(diagnostic.code, Code::SyntaxError);
     assert_eq!(
         diagnostic.message,
         "expected `revolute`, `prismatic` or `fixed`"
@@ -352,19 +352,25 @@ fn trailing_trivia_is_not_part_of_a_span() {
 }
 
 #[test]
-fn items_before_a_syntax_error_are_returned() {
+fn items_around_a_syntax_error_are_returned() {
     let (file, diagnostics) = parse(
         FILE,
-        "use std.a;\nmodel Good { param a = 1; }\nmodel Bad { param b = ; }\n",
+        "use std.a;\nmodel Good { param a = 1; }\nmodel Bad { param b = ; param c = 2; }\n",
     );
     assert_eq!(diagnostics.len(), 1);
     assert_eq!(diagnostics[0].message, "expected an expression");
-    assert_eq!(file.items.len(), 2);
+    assert_eq!(file.items.len(), 3);
     let ast::TopItem::Model(good) = &file.items[1] else {
         panic!("expected the good model");
     };
     assert_eq!(good.name.name, "Good");
     assert_eq!(good.items.len(), 1);
+    // The model with the error keeps the item after it.
+    let ast::TopItem::Model(bad) = &file.items[2] else {
+        panic!("expected the model with the error");
+    };
+    assert_eq!(bad.items.len(), 1);
+    assert_eq!(file.skipped.len(), 1);
 }
 
 #[test]

@@ -5,11 +5,11 @@
 use std::ops::{Div as _, Mul as _};
 
 use crate::ast;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
+use crate::lower::Lowerer;
 use crate::lower::expr::{PointRef, Target};
 use crate::lower::ir::Vec3;
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::lower::{Lowerer, Slot};
 use crate::symbolic::diff::{DiffCache, diff};
 use crate::symbolic::expr::{ExprId, Func1, Var};
 use crate::units::Dimension;
@@ -19,36 +19,28 @@ use super::ElementGeometry;
 impl<'a> Lowerer<'a> {
     /// Geometry of a spring or actuator, built once.
     pub(crate) fn element_geometry(&mut self, id: DeclId) -> Option<ElementGeometry> {
-        match self.element_slots.get(&id) {
-            Some(Slot::Done(g)) => return g.clone(),
-            Some(Slot::InProgress) => {
-                let span = self.decl_span(id);
-                self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
-                        "an element's end points depend on its own length",
-                    )
-                    .primary(span, "here"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.element_slots.insert(id, Slot::InProgress);
-        let decl = self.flat.decl(id);
-        let (from, to) = match decl.item {
-            ast::Item::Spring(s) => (&s.from, &s.to),
-            ast::Item::Actuator(a) => (&a.from, &a.to),
-            _ => return None,
-        };
-        let a = self.point(decl.scope, from);
-        let b = self.point(decl.scope, to);
-        let geometry = match (a, b) {
-            (Some(a), Some(b)) => self.geometry_between(a, b),
-            _ => None,
-        };
-        self.element_slots.insert(id, Slot::Done(geometry.clone()));
-        geometry
+        self.memoized(
+            |l| &mut l.element_slots,
+            id,
+            |l| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    "an element's end points depend on its own length",
+                )
+                .primary(l.decl_span(id), "here")
+            },
+            |l| {
+                let decl = l.flat.decl(id);
+                let (from, to) = match decl.item {
+                    ast::Item::Spring(s) => (&s.from, &s.to),
+                    ast::Item::Actuator(a) => (&a.from, &a.to),
+                    _ => return None,
+                };
+                let a = l.point(decl.scope, from);
+                let b = l.point(decl.scope, to);
+                l.geometry_between(a?, b?)
+            },
+        )
     }
 
     fn geometry_between(&mut self, a: PointRef, b: PointRef) -> Option<ElementGeometry> {
@@ -112,8 +104,8 @@ impl<'a> Lowerer<'a> {
                     };
                     let Some(p) = Self::prop(&a.props, "force") else {
                         self.error(
-                            Diagnostic::error(
-                                "missing-property",
+                            Diagnostic::new(
+                                Code::MissingProperty,
                                 format!("actuator `{}` has no force", a.name.name),
                             )
                             .primary(
@@ -147,8 +139,8 @@ impl<'a> Lowerer<'a> {
                     let Some(k) = coord else {
                         if target.is_some() {
                             self.error(
-                                Diagnostic::error(
-                                    "type-mismatch",
+                                Diagnostic::new(
+                                    Code::TypeMismatch,
                                     format!("`{}` is not a moving joint", d.joint.name),
                                 )
                                 .primary(
@@ -197,8 +189,8 @@ impl<'a> Lowerer<'a> {
                 .find_map(|n| Self::prop(&s.props, n))
             {
                 self.error(
-                    Diagnostic::error(
-                        "conflicting-properties",
+                    Diagnostic::new(
+                        Code::ConflictingProperties,
                         "a spring has either `tension` or `stiffness`/`damping`/`free_length`",
                     )
                     .primary(other.name.span, "not used when `tension` is given")
@@ -223,8 +215,8 @@ impl<'a> Lowerer<'a> {
             None if self.arena.is_const(k, 0.0) => self.arena.zero(),
             None => {
                 self.error(
-                    Diagnostic::error(
-                        "missing-property",
+                    Diagnostic::new(
+                        Code::MissingProperty,
                         format!(
                             "spring `{}` has a stiffness but no free length",
                             s.name.name
@@ -287,8 +279,8 @@ impl<'a> Lowerer<'a> {
             };
             if decl.scope != crate::lower::scope::ROOT_SCOPE {
                 self.error(
-                    Diagnostic::error(
-                        "misplaced-item",
+                    Diagnostic::new(
+                        Code::MisplacedItem,
                         "gravity belongs to the model, not to a component",
                     )
                     .primary(g.span, "declared inside a component"),
@@ -297,7 +289,7 @@ impl<'a> Lowerer<'a> {
             }
             if gravity.is_some() {
                 self.error(
-                    Diagnostic::error("duplicate-definition", "gravity is given twice")
+                    Diagnostic::new(Code::DuplicateDefinition, "gravity is given twice")
                         .primary(g.span, "second definition"),
                 );
                 continue;
@@ -308,8 +300,8 @@ impl<'a> Lowerer<'a> {
             // −Σ m g·r does not have.
             if let Some(dependency) = value.iter().find_map(|&c| self.first_non_param(c)) {
                 self.error(
-                    Diagnostic::error(
-                        "moving-geometry",
+                    Diagnostic::new(
+                        Code::MovingGeometry,
                         format!("gravity depends on {dependency}"),
                     )
                     .primary(g.value.span, "gravity may use only numbers and parameters"),

@@ -13,11 +13,11 @@ mod inertia;
 mod tree;
 
 use crate::ast;
-use crate::diag::Diagnostic;
+use crate::diag::{Code, Diagnostic};
+use crate::lower::Lowerer;
 use crate::lower::expr::PointRef;
 use crate::lower::ir::{Mat3, Vec3};
 use crate::lower::scope::{DeclId, ScopeId};
-use crate::lower::{Lowerer, Slot};
 use crate::symbolic::diff::{DiffCache, diff};
 use crate::symbolic::expr::{ExprId, Var};
 
@@ -90,8 +90,8 @@ impl<'a> Lowerer<'a> {
             for m in &block.markers {
                 if m.name.name == "origin" {
                     self.error(
-                        Diagnostic::error(
-                            "reserved-name",
+                        Diagnostic::new(
+                            Code::ReservedName,
                             "a world marker cannot be named `origin`",
                         )
                         .primary(m.name.span, "`world.origin` is the world frame's origin"),
@@ -128,8 +128,8 @@ impl<'a> Lowerer<'a> {
             for (index, m) in b.markers.iter().enumerate() {
                 if matches!(m.name.name.as_str(), "origin" | "com") {
                     self.error(
-                        Diagnostic::error(
-                            "reserved-name",
+                        Diagnostic::new(
+                            Code::ReservedName,
                             format!("a marker cannot be named `{}`", m.name.name),
                         )
                         .primary(m.name.span, "every body already has this point")
@@ -162,26 +162,21 @@ impl<'a> Lowerer<'a> {
     pub(crate) fn marker_position(&mut self, body: DeclId, index: usize) -> Option<Vec3> {
         let b = self.body_item(body)?;
         let m = &b.markers[index];
-        match self.marker_positions.get(&(body, index)) {
-            Some(Slot::Done(p)) => return *p,
-            Some(Slot::InProgress) => {
-                self.cycle_error(
-                    Diagnostic::error(
-                        "cyclic-definition",
-                        format!("marker `{}` depends on itself", m.name.name),
-                    )
-                    .primary(m.name.span, "its position refers back to it"),
-                );
-                return None;
-            }
-            None => {}
-        }
-        self.marker_positions
-            .insert((body, index), Slot::InProgress);
-        let scope = self.flat.decl(body).scope;
-        let p = self.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name));
-        self.marker_positions.insert((body, index), Slot::Done(p));
-        p
+        self.memoized(
+            |l| &mut l.marker_positions,
+            (body, index),
+            |_| {
+                Diagnostic::new(
+                    Code::CyclicDefinition,
+                    format!("marker `{}` depends on itself", m.name.name),
+                )
+                .primary(m.name.span, "its position refers back to it")
+            },
+            |l| {
+                let scope = l.flat.decl(body).scope;
+                l.geometry_of(scope, &m.position, &format!("marker `{}`", m.name.name))
+            },
+        )
     }
 
     pub(crate) fn body_item(&self, body: DeclId) -> Option<&'a ast::Body> {
@@ -202,8 +197,8 @@ impl<'a> Lowerer<'a> {
                 self.unknown_property(&p.name, &p.name.name, known, block);
             } else if let Some(first) = seen.iter().find(|q| q.name.name == p.name.name) {
                 self.error(
-                    Diagnostic::error(
-                        "duplicate-definition",
+                    Diagnostic::new(
+                        Code::DuplicateDefinition,
                         format!("`{}` is given twice", p.name.name),
                     )
                     .primary(p.name.span, "given again here")
@@ -228,7 +223,7 @@ impl<'a> Lowerer<'a> {
         })?;
         if let Some(dependency) = v.iter().find_map(|&c| self.first_non_param(c)) {
             self.error(
-                Diagnostic::error("moving-geometry", format!("{what} depends on {dependency}"))
+                Diagnostic::new(Code::MovingGeometry, format!("{what} depends on {dependency}"))
                     .primary(expr.span, "positions inside a frame may use only numbers and parameters")
                     .help("move things with joints: a prismatic or revolute joint whose coordinate a drive or a force moves"),
             );
