@@ -3,7 +3,7 @@
 //! Parameters are runtime inputs, so `m_boom * l^2` or `sqrt(a·a)` of a parameter-dependent
 //! axis would otherwise be recomputed at every right-hand-side evaluation. The largest
 //! subexpressions that depend on parameters alone become extra parameter slots: a prelude
-//! computes them once per parameter set (`Model::prepare_params`), and the evaluation code
+//! computes them once per parameter set (`Model::prepare_into`), and the evaluation code
 //! reads them like parameters.
 
 use crate::symbolic::expr::{Arena, ExprId, Node, Var};
