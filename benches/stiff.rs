@@ -36,11 +36,10 @@ use diffsol::{
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::pipeline::{System, Timings};
 use emtm_runtime::error::SolveError;
+use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, Stats, StepSize,
-};
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid, Radau5, Solver};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{Hires, Robertson, VanDerPol};
 
@@ -129,15 +128,8 @@ impl Settings {
     /// A run to `t_end` recording `output`, with at most `max_steps` attempts.
     fn config(&self, output: OutputGrid, max_steps: u64) -> Config {
         Config {
-            rtol: self.rtol,
-            atol: AbsoluteTolerance::Scalar(self.atol),
-            step_size: StepSize::Adaptive {
-                initial: None,
-                max: f64::INFINITY,
-            },
             max_steps,
-            output,
-            events: EventLimits::default(),
+            ..Config::adaptive(self.rtol, self.atol, output)
         }
     }
 }
@@ -345,7 +337,7 @@ fn check_closures_match_the_model(problem: &Problem, model: &CompiledModel) {
     let (rhs, jacobian_times) = closures(problem.kind);
     let n = problem.y0.len();
     let y: Vec<f64> = (1..=n).map(|i| 0.1 * i as f64).collect();
-    let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+    let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
     let (mut ours, mut theirs) = (vec![0.0; n], vec![0.0; n]);
     system.rhs(0.0, &y, &mut ours).expect("a regular state");
     rhs(&y, &[], 0.0, &mut theirs);
@@ -414,7 +406,7 @@ fn solve_system(
 /// Radau5 on the compiled model, as `emtm run` integrates it.
 fn radau5_compiled(quick: bool, model: &CompiledModel, settings: Settings) -> Measured {
     measure(quick, || {
-        let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+        let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
         let y0 = system.initial_state();
         solve_system(&mut Radau5::new(), &mut system, &y0, settings)
     })
@@ -476,7 +468,7 @@ impl Observer for StepWatch {
 /// For Robertson that is a lower bound: the step sits at the stability limit, which keeps
 /// shrinking as y3 → 1 (the Jacobian's largest eigenvalue tends to about -k2 = -1e4).
 fn dopri5_compiled(model: &CompiledModel, settings: Settings, budget: u64) -> Explicit {
-    let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+    let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
     let y0 = system.initial_state();
     let config = settings.config(OutputGrid::Steps, budget);
     let mut watch = StepWatch {
@@ -642,7 +634,7 @@ fn compile(problem: &Problem) -> (System, CompiledModel) {
         "{}: the state order the closures and the reference assume",
         problem.name
     );
-    let initial = MechanicalSystem::new(&model, &model.param_values)
+    let initial = MechanicalSystem::new(&model, &model.default_inputs())
         .expect("parameters")
         .initial_state();
     assert_eq!(
@@ -745,7 +737,7 @@ fn ast4a(quick: bool) {
         let (with_jacobian, seconds_with) = compile(true);
         let (without_jacobian, seconds_without) = compile(false);
         let t_end = system.simulation.t_end.expect("t_end");
-        let config = common::run_config(1e-6, 1e-9, 0.01);
+        let config = Config::adaptive(1e-6, 1e-9, OutputGrid::Interval(0.01));
         let run = |model: &CompiledModel, make: fn() -> Box<dyn Solver>| {
             scenario_run(quick, scenario, model, make, t_end, &config)
         };
@@ -781,7 +773,7 @@ fn scenario_run(
     config: &Config,
 ) -> Measured {
     measure(quick, || {
-        let mut system = MechanicalSystem::new(model, &model.param_values).expect("parameters");
+        let mut system = MechanicalSystem::new(model, &model.default_inputs()).expect("parameters");
         let y0 = system.initial_state();
         let mut last = LastSample(vec![0.0; y0.len()]);
         let outcome = make()
@@ -868,7 +860,7 @@ fn bulldozer(quick: bool) {
         }
         let without_jacobian = compile(false, &mut Timings::default()).1;
         let t_end = system.simulation.t_end.expect("t_end");
-        let config = common::run_config(1e-6, 1e-9, 0.02);
+        let config = Config::adaptive(1e-6, 1e-9, OutputGrid::Interval(0.02));
         let run = |model: &CompiledModel, make: fn() -> Box<dyn Solver>| {
             scenario_run(quick, variant, model, make, t_end, &config)
         };

@@ -7,7 +7,9 @@ mod mass_check;
 
 use std::time::Instant;
 
+use emtm_runtime::model::Inputs;
 use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowSpec, SummarySpec};
+use emtm_runtime::run::RunSettings;
 
 use crate::diag::{Code, Diagnostic, Diagnostics, FileId, SourceMap};
 use crate::lower::{Override, ir};
@@ -107,10 +109,23 @@ impl System {
 
     /// The inputs of the generated code at the start of a run: the default parameter values
     /// followed by the initial discrete values.
-    pub fn input_values(&self) -> Vec<f64> {
-        let mut values = self.param_values();
-        values.extend(self.discretes.iter().map(|d| d.initial));
-        values
+    pub fn input_values(&self) -> Inputs {
+        Inputs::new(
+            &self.param_values(),
+            self.discretes.iter().map(|d| d.initial),
+        )
+    }
+
+    /// The settings of the model's `simulation` block; `emtm run`'s defaults fill in what it
+    /// leaves out ([`RunSettings`]).
+    pub fn run_settings(&self) -> RunSettings {
+        let simulation = &self.simulation;
+        RunSettings {
+            t_end: simulation.t_end,
+            dt_out: simulation.dt_out,
+            rtol: simulation.rtol,
+            atol: simulation.atol,
+        }
     }
 
     /// The name of input `j` (`Var::Param(j)`): a parameter or a discrete variable.

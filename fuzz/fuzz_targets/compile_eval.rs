@@ -22,7 +22,7 @@ const SMALL_MODEL_NODES: usize = 4_000;
 /// Every value the runtime reads from a model at `(t, y0)`, in one list.
 fn evaluate(model: &CompiledModel) -> Vec<f64> {
     let dims = model.dims();
-    let p = model.default_params();
+    let p = model.prepare(&model.default_inputs());
     let mut values = Vec::new();
     let mut y0 = vec![0.0; dims.n_y()];
     model.initial_state(&p, &mut y0);
@@ -63,7 +63,7 @@ fn evaluate(model: &CompiledModel) -> Vec<f64> {
 
 /// The first-order right-hand side (and its Jacobian) as a solver sees it; errors are results.
 fn solver_view(model: &CompiledModel) {
-    let Ok(mut system) = MechanicalSystem::new(model, &model.param_values) else {
+    let Ok(mut system) = MechanicalSystem::new(model, &model.default_inputs()) else {
         return;
     };
     let y0 = system.initial_state();

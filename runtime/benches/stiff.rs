@@ -5,10 +5,10 @@
 use std::time::Instant;
 
 use emtm_runtime::error::RhsError;
+use emtm_runtime::integrate::{Integrate, Stats};
+use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, Dopri5, EventLimits, OutputGrid, Radau5, Solver, Stats, StepSize,
-};
+use emtm_runtime::solvers::{Config, Dopri5, OutputGrid, Radau5, Solver};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{CartPendulum, Hires, Robertson, VanDerPol};
 
@@ -31,17 +31,7 @@ impl<S: OdeSystem> OdeSystem for WithoutJacobian<S> {
 }
 
 fn config(rtol: f64, atol: f64, t_end: f64) -> Config {
-    Config {
-        rtol,
-        atol: AbsoluteTolerance::Scalar(atol),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 50_000_000,
-        output: OutputGrid::Times(vec![t_end]),
-        events: EventLimits::default(),
-    }
+    Config::adaptive(rtol, atol, OutputGrid::Times(vec![t_end]))
 }
 
 /// Median wall time in seconds of `repeats` runs of `run`, and the work of one.
@@ -174,7 +164,8 @@ fn against_dopri5() {
         let params = CartPendulum::params(tau);
         let cart = config(1e-6, 1e-9, 10.0);
         let run = |solver: &mut dyn Solver| {
-            let mut system = MechanicalSystem::new(&CartPendulum, &params).expect("valid");
+            let mut system =
+                MechanicalSystem::new(&CartPendulum, &CartPendulum.inputs(&params)).expect("valid");
             let y0 = system.initial_state();
             integrate(solver, &mut system, &y0, 10.0, &cart)
         };

@@ -7,10 +7,10 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use emtm_runtime::error::RhsError;
+use emtm_runtime::integrate::Integrate;
+use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{
-    AbsoluteTolerance, Config, EventLimits, OutputGrid, Radau5, Solver, StepSize,
-};
+use emtm_runtime::solvers::{Config, OutputGrid, Radau5};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{CartPendulum, Hires, VanDerPol};
 
@@ -69,17 +69,7 @@ impl<S: OdeSystem> OdeSystem for WithoutJacobian<S> {
 }
 
 fn config(output: OutputGrid) -> Config {
-    Config {
-        rtol: 1e-8,
-        atol: AbsoluteTolerance::Scalar(1e-10),
-        step_size: StepSize::Adaptive {
-            initial: None,
-            max: f64::INFINITY,
-        },
-        max_steps: 1_000_000,
-        output,
-        events: EventLimits::default(),
-    }
+    Config::adaptive(1e-8, 1e-10, output)
 }
 
 /// Allocations of one run with an already used solver, and its step count.
@@ -137,7 +127,9 @@ fn steps_do_not_allocate() {
             "cart pendulum, mechanical Jacobian",
             Box::new(|solver, t_end| {
                 let params = CartPendulum::params(1e-4);
-                let mut system = MechanicalSystem::new(&CartPendulum, &params).expect("ok");
+                let mut system =
+                    MechanicalSystem::new(&CartPendulum, &CartPendulum.inputs(&params))
+                        .expect("ok");
                 let y0 = system.initial_state();
                 measure(solver, &mut system, &y0, t_end, OutputGrid::Interval(0.01))
             }),

@@ -1,7 +1,8 @@
 //! Solver options and their validation.
 //!
 //! There is deliberately no `Default`: tolerances and output spacing depend on the model's
-//! units, so every caller states them.
+//! units, so every caller states them. [`Config::adaptive`] fills in the rest as `emtm run`
+//! does (and `run::RunSettings` also the tolerances and the grid).
 
 use crate::error::InputError;
 
@@ -12,6 +13,10 @@ pub const MIN_RTOL: f64 = 1e-14;
 /// The most output rows one run writes: beyond it a `dt_out` is almost surely a mistake (and
 /// the file would be gigabytes).
 pub const MAX_OUTPUT_ROWS: f64 = 20_000_000.0;
+
+/// The step budget of [`Config::adaptive`]: attempts, accepted and rejected together, before a
+/// run fails with [`crate::error::SolveError::TooManySteps`].
+pub const DEFAULT_MAX_STEPS: u64 = 50_000_000;
 
 /// Options shared by all solvers.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,6 +127,18 @@ pub enum AbsoluteTolerance {
     PerComponent(Vec<f64>),
 }
 
+impl From<f64> for AbsoluteTolerance {
+    fn from(atol: f64) -> Self {
+        AbsoluteTolerance::Scalar(atol)
+    }
+}
+
+impl From<Vec<f64>> for AbsoluteTolerance {
+    fn from(atol: Vec<f64>) -> Self {
+        AbsoluteTolerance::PerComponent(atol)
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepSize {
     /// Error-controlled steps.
@@ -149,6 +166,24 @@ pub enum OutputGrid {
 }
 
 impl Config {
+    /// Error-controlled steps with the tolerances `rtol` and `atol` and output on `output`,
+    /// the rest as `emtm run` configures a run: the first step from Hairer's heuristic, no
+    /// bound on the step, [`DEFAULT_MAX_STEPS`] and the default [`EventLimits`]. Change a
+    /// field with struct update syntax (`Config { max_steps: 1000, ..Config::adaptive(...) }`).
+    pub fn adaptive(rtol: f64, atol: impl Into<AbsoluteTolerance>, output: OutputGrid) -> Config {
+        Config {
+            rtol,
+            atol: atol.into(),
+            step_size: StepSize::Adaptive {
+                initial: None,
+                max: f64::INFINITY,
+            },
+            max_steps: DEFAULT_MAX_STEPS,
+            output,
+            events: EventLimits::default(),
+        }
+    }
+
     /// The absolute tolerance of each of the `n` components, checked.
     pub(crate) fn atol_per_component(&self, n: usize) -> Result<Vec<f64>, InputError> {
         if !(self.rtol >= 0.0 && self.rtol.is_finite()) {
@@ -212,91 +247,5 @@ impl Config {
             }
         }
         Ok(())
-    }
-}
-
-/// Walks the output grid in order. The driver looks at the next grid time ([`GridCursor::peek`])
-/// and consumes it ([`GridCursor::advance`]) once it has been delivered (or, at an event
-/// instant, replaced by the event's two rows), so a step that is withdrawn after the look
-/// loses nothing.
-pub(crate) struct GridCursor<'g> {
-    grid: &'g OutputGrid,
-    t0: f64,
-    t_end: f64,
-    /// Index of the next grid time: `k` in `t0 + k dt`, or the position in `Times`.
-    next_idx: usize,
-    /// The last time consumed (`Interval` uses it to stop after `t_end`, `Steps` to hand out
-    /// each step end once).
-    last_taken: f64,
-}
-
-impl<'g> GridCursor<'g> {
-    pub(crate) fn new(grid: &'g OutputGrid, t0: f64, t_end: f64) -> Result<Self, InputError> {
-        match grid {
-            OutputGrid::Interval(dt) => {
-                if !(*dt > 0.0 && dt.is_finite()) {
-                    return Err(InputError::OutputGrid {
-                        reason: "interval must be a positive number",
-                    });
-                }
-            }
-            OutputGrid::Times(times) => {
-                if times.iter().any(|time| !(*time >= t0 && *time <= t_end)) {
-                    return Err(InputError::OutputGrid {
-                        reason: "times must lie within [t0, t_end]",
-                    });
-                }
-                if times.windows(2).any(|pair| pair[1] < pair[0]) {
-                    return Err(InputError::OutputGrid {
-                        reason: "times must be sorted",
-                    });
-                }
-            }
-            OutputGrid::Steps => {}
-        }
-        Ok(GridCursor {
-            grid,
-            t0,
-            t_end,
-            next_idx: 0,
-            last_taken: f64::NEG_INFINITY,
-        })
-    }
-
-    /// The next grid time if it is `<= t_step_end`, without consuming it. Call with `t0`
-    /// before the first step and with the end of every accepted step (for
-    /// [`OutputGrid::Steps`] the step end is the grid time).
-    pub(crate) fn peek(&self, t_step_end: f64) -> Option<f64> {
-        let time = match self.grid {
-            OutputGrid::Interval(dt) => {
-                if self.last_taken == self.t_end {
-                    return None;
-                }
-                let regular = self.t0 + self.next_idx as f64 * dt;
-                // A last grid time within rounding of t_end becomes t_end; "rounding" is
-                // relative to the smaller of the interval and the span, so that an interval
-                // longer than the whole run still gives its first time, t0.
-                let snap = 1e-9 * dt.min(self.t_end - self.t0);
-                if self.next_idx == 0 || regular < self.t_end - snap {
-                    regular
-                } else {
-                    self.t_end
-                }
-            }
-            OutputGrid::Times(times) => *times.get(self.next_idx)?,
-            OutputGrid::Steps => {
-                if t_step_end <= self.last_taken {
-                    return None;
-                }
-                t_step_end
-            }
-        };
-        (time <= t_step_end).then_some(time)
-    }
-
-    /// Consume `time`, the value [`GridCursor::peek`] just returned.
-    pub(crate) fn advance(&mut self, time: f64) {
-        self.next_idx += 1;
-        self.last_taken = time;
     }
 }
