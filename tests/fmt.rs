@@ -222,6 +222,10 @@ const FMT_FUZZ_FINDINGS: &[&str] = &[
     // read as part of a CRLF line break.
     "// a\r\r",
     "model M { let x = 1; // a\r\r\n}\r\r\n",
+    // Carriage returns, then blanks, ending the file's last line comment: the first run
+    // trimmed the blanks and left the carriage returns, which the second dropped.
+    "//\u{ff}modu\r\r\r'\r\r\r  ",
+    "model M { let x = 1; // a\r \r\t\n}",
 ];
 
 #[test]

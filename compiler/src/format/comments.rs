@@ -38,12 +38,13 @@ pub fn scan(source: &str) -> Vec<Comment> {
                 while i < bytes.len() && bytes[i] != b'\n' {
                     i += 1;
                 }
-                // Carriage returns before the newline belong to the line break, not the
+                // Trailing blanks and carriage returns belong to the line break, not the
                 // comment: the formatter ends lines with `\n` alone, so a `\r` it kept would
                 // become part of the next run's line break (`// a\r\r` would format to
-                // `// a\r\n`, and that to `// a\n`).
+                // `// a\r\n`, and that to `// a\n`), and one behind a trailing blank would
+                // be bared when the blank is trimmed (`// a\r ` to `// a\r\n`).
                 let mut end = i;
-                while end > start && bytes[end - 1] == b'\r' {
+                while end > start && matches!(bytes[end - 1], b'\r' | b' ' | b'\t') {
                     end -= 1;
                 }
                 comments.push(Comment { start, end });
@@ -91,5 +92,6 @@ mod tests {
         assert_eq!(texts("x /* open"), ["/* open"]);
         assert_eq!(texts("x // a\r\n"), ["// a"]);
         assert_eq!(texts("x // a\r\r\n// b\r\r"), ["// a", "// b"]);
+        assert_eq!(texts("// a\r\r' \r\t\r  "), ["// a\r\r'"]);
     }
 }
