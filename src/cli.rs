@@ -217,9 +217,10 @@ pub struct RunArgs {
 
 #[derive(Args, Debug)]
 pub struct PlotArgs {
-    /// `summary.json` files (histograms with fitted densities, rainflow matrices) and
+    /// `summary.json` files (histograms with fitted densities, rainflow matrices),
     /// trajectory CSV files or directories of them (time series; with several trajectories
-    /// also the median and 5–95 % band across them).
+    /// also the median and 5–95 % band across them), and `samples.csv` files (each summary
+    /// scattered against each drawn factor).
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
     /// The directory the plots are written to.
@@ -228,9 +229,24 @@ pub struct PlotArgs {
     /// Image format.
     #[arg(long, value_enum, default_value_t = PlotFormat::Svg)]
     pub format: PlotFormat,
-    /// Trajectory columns to plot (default: every output column).
+    /// Trajectory columns to plot, one plot each (default: every output column).
     #[arg(long, value_delimiter = ',')]
     pub columns: Vec<String>,
+    /// Signals in one figure: against time (one unit per panel, panels stacked), against
+    /// `--x`, or, for `samples.csv`, summaries scattered against the factor `--x`.
+    #[arg(long, value_delimiter = ',', conflicts_with = "columns")]
+    pub y: Vec<String>,
+    /// The x axis of an x–y plot (to scale when it and `--y` are lengths), or the factor a
+    /// `samples.csv` scatter is drawn against.
+    #[arg(long, requires = "y", conflicts_with = "columns")]
+    pub x: Option<String>,
+    /// The run's event log (`emtm run --events FILE`): its events marked on the time series.
+    #[arg(long, value_name = "FILE")]
+    pub events: Option<PathBuf>,
+    /// Also plot each summary's exceedance probability P(X > x) on a log axis, with 95 %
+    /// Wilson intervals.
+    #[arg(long)]
+    pub exceedance: bool,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]

@@ -117,6 +117,31 @@ pub fn band(trajectories: &[(&[f64], &[f64])], grid: &[f64]) -> Band {
     result
 }
 
+/// A grid time at which fewer trajectories count than at the one before: some ended (or
+/// became NaN) in between.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CountDrop {
+    /// The first grid time with the lower count.
+    pub time: f64,
+    pub before: usize,
+    pub after: usize,
+}
+
+/// Every drop of `spread`'s counts, in time order.
+pub fn count_drops(spread: &Band) -> Vec<CountDrop> {
+    spread
+        .counts
+        .windows(2)
+        .zip(&spread.times[1..])
+        .filter(|(pair, _)| pair[1] < pair[0])
+        .map(|(pair, &time)| CountDrop {
+            time,
+            before: pair[0],
+            after: pair[1],
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -201,6 +226,14 @@ mod tests {
         let result = band(&trajectories, &grid);
         assert_eq!(result.times, vec![0.0, 0.5, 1.0, 1.5, 2.0]);
         assert_eq!(result.counts, vec![3, 3, 3, 1, 1]);
+        assert_eq!(
+            count_drops(&result),
+            vec![CountDrop {
+                time: 1.5,
+                before: 3,
+                after: 1
+            }]
+        );
         assert!(close(result.median[1], 1.0));
         assert!(close(result.low[1], 0.55));
         assert!(close(result.high[1], 1.45));

@@ -188,6 +188,20 @@ pub fn drawable_fits(fits: &[FitReport]) -> (Vec<(FittedLaw, Option<f64>)>, Vec<
     (drawable, skipped)
 }
 
+/// The one class that holds every value of a quantity whose values are all `value` (or its
+/// single sample), which the summary gives no histogram: centred on the value, a fifth as
+/// wide as the axis [`point_axis`] puts around it.
+pub fn point_class(value: f64) -> (f64, f64) {
+    let axis = point_axis(value);
+    let half_width = 0.1 * (axis.end - axis.start);
+    (value - half_width, value + half_width)
+}
+
+/// The x axis around a single value: ± 5 % of it (± 1 at 0).
+pub fn point_axis(value: f64) -> std::ops::Range<f64> {
+    super::figure::padded_range(value, value, 0.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,7 +6,9 @@ use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::density::{DensityBar, FittedLaw, drawable_fits, histogram_density};
+use super::density::{
+    DensityBar, FittedLaw, drawable_fits, histogram_density, point_axis, point_class,
+};
 use super::figure::{
     BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error,
     padded_range,
@@ -45,6 +47,8 @@ pub struct QuantityFigure {
     pub skipped_fits: Vec<String>,
     /// The smallest and largest value, so that values outside declared classes stay in view.
     pub extent: Option<(f64, f64)>,
+    /// The one value of a quantity whose values are all equal: the axis is around it.
+    pub point: Option<f64>,
 }
 
 /// What a quantity is in the summary: decides the file name prefix and the title.
@@ -56,18 +60,29 @@ pub enum QuantityRole {
     Factor,
 }
 
-/// Why `quantity` has no histogram to draw (no finite values, or all of them equal), or
-/// `None` when it has one.
-pub fn missing_histogram(quantity: &QuantityReport) -> Option<String> {
-    if quantity.histogram.is_some() || quantity.sketch_histogram.is_some() {
+/// The value of a quantity whose finite values are all equal (one sample, or a constant),
+/// for which the summary has no histogram; `None` otherwise.
+pub fn single_value(quantity: &QuantityReport) -> Option<f64> {
+    if quantity.histogram.is_some() || quantity.sketch_histogram.is_some() || quantity.n == 0 {
         return None;
     }
-    let all_equal = match (quantity.min, quantity.max) {
-        (Some(min), Some(max)) if min == max => format!(", all {}", format_number(min)),
-        _ => String::new(),
-    };
+    match (quantity.min, quantity.max) {
+        (Some(min), Some(max)) if min == max && min.is_finite() => Some(min),
+        _ => None,
+    }
+}
+
+/// Why `quantity` has no histogram to draw (no finite values), or `None` when it has one or
+/// all its values are one (drawn as a single class around it).
+pub fn missing_histogram(quantity: &QuantityReport) -> Option<String> {
+    if quantity.histogram.is_some()
+        || quantity.sketch_histogram.is_some()
+        || single_value(quantity).is_some()
+    {
+        return None;
+    }
     Some(format!(
-        "`{}` has no histogram ({} finite values{all_equal})",
+        "`{}` has no histogram ({} finite values)",
         quantity.name, quantity.n
     ))
 }
@@ -79,27 +94,32 @@ pub fn quantity_figure(
     quantity: &QuantityReport,
     role: QuantityRole,
 ) -> Result<QuantityFigure> {
-    let (histogram, histogram_kind) = match (&quantity.histogram, &quantity.sketch_histogram) {
-        (Some(declared), _) => (declared, "declared classes"),
-        (None, Some(sketch)) => (sketch, "from the quantile sketch"),
-        (None, None) => bail!(
+    let unit = quantity.unit.as_str();
+    let point = single_value(quantity);
+    let (bars, bars_label) = match (&quantity.histogram, &quantity.sketch_histogram, point) {
+        (Some(declared), _, _) => declared_bars(quantity, declared, "declared classes")?,
+        (None, Some(sketch), _) => declared_bars(quantity, sketch, "from the quantile sketch")?,
+        (None, None, Some(value)) => {
+            let (lo, hi) = point_class(value);
+            let label = if quantity.n == 1 {
+                format!("the single value, {}", with_unit(value, unit))
+            } else {
+                format!("all {} values {}", quantity.n, with_unit(value, unit))
+            };
+            (
+                vec![DensityBar {
+                    lo,
+                    hi,
+                    density: 1.0 / (hi - lo),
+                }],
+                label,
+            )
+        }
+        (None, None, None) => bail!(
             "{}",
             missing_histogram(quantity).unwrap_or_else(|| "no histogram".to_string())
         ),
     };
-    let bars = histogram_density(histogram, quantity.n, &quantity.name)?;
-    let inside: u64 = histogram.counts.iter().sum();
-    let mut bars_label = format!("histogram, {histogram_kind}");
-    if histogram.below + histogram.above > 0 {
-        bars_label.push_str(&format!(
-            " ({} below, {} above)",
-            histogram.below, histogram.above
-        ));
-    } else if inside < quantity.n {
-        bars_label.push_str(&format!(" ({inside} of {})", quantity.n));
-    }
-
-    let unit = quantity.unit.as_str();
     let (drawable, skipped_fits) = drawable_fits(&quantity.fits);
     let fits = drawable
         .into_iter()
@@ -170,13 +190,37 @@ pub fn quantity_figure(
         thresholds,
         skipped_fits,
         extent: quantity.min.zip(quantity.max),
+        point,
     })
+}
+
+/// The bars of `histogram` and their legend text.
+fn declared_bars(
+    quantity: &QuantityReport,
+    histogram: &super::summary_file::HistogramReport,
+    kind: &str,
+) -> Result<(Vec<DensityBar>, String)> {
+    let bars = histogram_density(histogram, quantity.n, &quantity.name)?;
+    let inside: u64 = histogram.counts.iter().sum();
+    let mut label = format!("histogram, {kind}");
+    if histogram.below + histogram.above > 0 {
+        label.push_str(&format!(
+            " ({} below, {} above)",
+            histogram.below, histogram.above
+        ));
+    } else if inside < quantity.n {
+        label.push_str(&format!(" ({inside} of {})", quantity.n));
+    }
+    Ok((bars, label))
 }
 
 impl QuantityFigure {
     /// The x range: the classes, the values' extent, the mean and the thresholds, with a
     /// small margin.
-    fn x_range(&self) -> std::ops::Range<f64> {
+    pub fn x_range(&self) -> std::ops::Range<f64> {
+        if let Some(value) = self.point {
+            return point_axis(value);
+        }
         let edges = self.bars.iter().flat_map(|bar| [bar.lo, bar.hi]);
         let extent = self.extent.iter().flat_map(|(lo, hi)| [*lo, *hi]);
         let marks = self.mean.iter().map(|(mean, _)| *mean);
@@ -352,23 +396,49 @@ mod tests {
     }
 
     #[test]
-    fn a_quantity_without_a_histogram_is_an_error() {
+    fn a_quantity_without_values_is_an_error() {
         let mut summary = crane();
         let mut quantity = summary.summaries[0].clone();
         quantity.histogram = None;
         quantity.sketch_histogram = None;
-        quantity.min = Some(3.0);
-        quantity.max = Some(3.0);
+        quantity.n = 0;
+        quantity.min = None;
+        quantity.max = None;
         summary.summaries = vec![quantity.clone()];
         let message = format!(
             "{:#}",
             quantity_figure(&summary, &quantity, QuantityRole::Summary).expect_err("none")
         );
-        assert_eq!(
-            message,
-            "`peak_lift` has no histogram (1000 finite values, all 3)"
-        );
+        assert_eq!(message, "`peak_lift` has no histogram (0 finite values)");
         assert_eq!(missing_histogram(&quantity), Some(message));
         assert_eq!(missing_histogram(&crane().summaries[0]), None);
+    }
+
+    /// All 1000 values 3 kN (the summary then has no histogram): the axis is 3 ± 5 %,
+    /// 2.85..3.15, and one class a fifth of it wide, 2.97..3.03, holds them all: density
+    /// 1/0.06 = 16.67 per kN, area 1.
+    #[test]
+    fn a_constant_quantity_is_one_class_around_its_value() {
+        let summary = crane();
+        let mut quantity = summary.summaries[0].clone();
+        quantity.histogram = None;
+        quantity.sketch_histogram = None;
+        quantity.min = Some(3.0);
+        quantity.max = Some(3.0);
+        quantity.mean = Some(3.0);
+        assert_eq!(missing_histogram(&quantity), None);
+        let figure = quantity_figure(&summary, &quantity, QuantityRole::Summary).expect("figure");
+        let range = figure.x_range();
+        assert!((range.start - 2.85).abs() < 1e-12 && (range.end - 3.15).abs() < 1e-12);
+        assert_eq!(figure.bars.len(), 1);
+        let bar = figure.bars[0];
+        assert!((bar.lo - 2.97).abs() < 1e-12 && (bar.hi - 3.03).abs() < 1e-12);
+        assert!((bar.density - 1.0 / 0.06).abs() < 1e-9);
+        assert_eq!(figure.bars_label, "all 1000 values 3 kN");
+
+        quantity.n = 1;
+        let figure = quantity_figure(&summary, &quantity, QuantityRole::Summary).expect("figure");
+        assert_eq!(figure.bars_label, "the single value, 3 kN");
+        assert!(figure.title.ends_with("n = 1, 2 NaN"), "{}", figure.title);
     }
 }

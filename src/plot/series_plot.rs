@@ -2,13 +2,19 @@
 //! (at most [`MAX_THIN_LINES`]) under their median and 5 %–95 % band across trajectories.
 //!
 //! Lines break where a value is NaN or infinite rather than joining across the gap, so a
-//! column that stops being defined shows where it did.
+//! column that stops being defined shows where it did. The band at each time is over the
+//! trajectories that reach it (see `band`); where trajectories end and fewer count, a
+//! dotted line says how many remain, so that a change of the band there reads as what it is.
+//! A run's events (`--events`) are drawn as dashed lines with their names.
 
 use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::band::{BAND_HIGH, BAND_LOW, Band, band, common_grid};
+use std::ops::Range;
+
+use super::band::{BAND_HIGH, BAND_LOW, Band, CountDrop, band, common_grid, count_drops};
+use super::event_marks::{EventMark, draw_event_marks};
 use super::figure::{
     BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error,
     finite_extent, padded_range,
@@ -39,6 +45,10 @@ pub struct SeriesFigure {
     pub band: Option<Band>,
     /// Legend text of the thin lines, with several trajectories.
     pub lines_label: Option<String>,
+    /// Where fewer trajectories count towards the band than before.
+    pub count_drops: Vec<CountDrop>,
+    /// Event firings of the run, drawn across the plot.
+    pub events: Vec<EventMark>,
 }
 
 /// The runs of consecutive samples whose value is finite.
@@ -59,7 +69,7 @@ pub fn finite_runs(times: &[f64], values: &[f64]) -> Vec<Vec<(f64, f64)>> {
 }
 
 /// The time axis label: the header's when it carries a unit, else seconds (emtm's time unit).
-fn time_label(trajectory: &Trajectory) -> String {
+pub fn time_label(trajectory: &Trajectory) -> String {
     if strip_unit(&trajectory.time_label) == trajectory.time_label {
         "time [s]".to_string()
     } else {
@@ -67,7 +77,7 @@ fn time_label(trajectory: &Trajectory) -> String {
     }
 }
 
-fn file_name(trajectory: &Trajectory) -> String {
+pub fn file_name(trajectory: &Trajectory) -> String {
     trajectory.source.file_name().map_or_else(
         || trajectory.source.display().to_string(),
         |name| name.to_string_lossy().into_owned(),
@@ -93,6 +103,8 @@ pub fn single_series_figure(trajectory: &Trajectory, column: usize) -> Result<Se
         lines,
         band: None,
         lines_label: None,
+        count_drops: Vec::new(),
+        events: Vec::new(),
     })
 }
 
@@ -162,8 +174,10 @@ pub fn ensemble_series_figure(trajectories: &[Trajectory], column: usize) -> Res
         x_label: time_label(first),
         y_label: name,
         lines,
+        count_drops: count_drops(&spread),
         band: Some(spread),
         lines_label: Some(lines_label),
+        events: Vec::new(),
     })
 }
 
@@ -192,8 +206,10 @@ fn band_polygons(spread: &Band) -> Vec<Vec<(f64, f64)>> {
     polygons
 }
 
-impl Figure for SeriesFigure {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+impl SeriesFigure {
+    /// The axis ranges: the times' extent, and the values' with 5 % of their width on each
+    /// side (a constant column gets a range around its value).
+    pub fn ranges(&self) -> (Range<f64>, Range<f64>) {
         let line_points = self.lines.iter().flatten().flatten();
         let band_values = self
             .band
@@ -209,15 +225,23 @@ impl Figure for SeriesFigure {
             .flat_map(|spread| spread.times.iter().copied());
         let (x_lo, x_hi) =
             finite_extent(line_points.map(|point| point.0).chain(band_times)).unwrap_or((0.0, 1.0));
-        let y_range = padded_range(y_lo, y_hi, 0.05);
-        let x_range = padded_range(x_lo, x_hi, 0.0);
+        (
+            padded_range(x_lo, x_hi, 0.0),
+            padded_range(y_lo, y_hi, 0.05),
+        )
+    }
+}
+
+impl Figure for SeriesFigure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let (x_range, y_range) = self.ranges();
 
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, (FONT_FAMILY, TITLE_SIZE))
             .margin(16)
             .x_label_area_size(48)
             .y_label_area_size(80)
-            .build_cartesian_2d(x_range, y_range)
+            .build_cartesian_2d(x_range, y_range.clone())
             .map_err(drawing_error)?;
         chart
             .configure_mesh()
@@ -231,6 +255,7 @@ impl Figure for SeriesFigure {
             .draw()
             .map_err(drawing_error)?;
 
+        draw_event_marks(&mut chart, &self.events, &y_range)?;
         let Some(spread) = &self.band else {
             for run in self.lines.iter().flatten() {
                 chart
@@ -286,6 +311,36 @@ impl Figure for SeriesFigure {
                 });
             }
         }
+        let drop_style = RGBColor(90, 90, 90).stroke_width(1);
+        let drop_text =
+            TextStyle::from((FONT_FAMILY, TICK_SIZE).into_font()).color(&RGBColor(70, 70, 70));
+        let mut drop_legend = true;
+        for drop in &self.count_drops {
+            let annotation = chart
+                .draw_series(DashedLineSeries::new(
+                    [(drop.time, y_range.start), (drop.time, y_range.end)],
+                    2,
+                    3,
+                    drop_style,
+                ))
+                .map_err(drawing_error)?;
+            if std::mem::take(&mut drop_legend) {
+                annotation
+                    .label("fewer trajectories from here on")
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], drop_style));
+            }
+            let y = y_range.start + 0.04 * (y_range.end - y_range.start);
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((drop.time, y))
+                        + Text::new(
+                            format!("{} → {}", drop.before, drop.after),
+                            (4, -14),
+                            drop_text.clone(),
+                        ),
+                ))
+                .map_err(drawing_error)?;
+        }
         draw_legend(&mut chart)?;
         Ok(())
     }
@@ -336,6 +391,45 @@ mod tests {
             "{message}"
         );
         assert!(single_series_figure(&empty, 1).is_err());
+    }
+
+    /// A constant column: the y axis is the value ± 5 % (2700 kN → 2565..2835), not empty.
+    #[test]
+    fn a_constant_column_gets_a_range_around_its_value() {
+        let figure = single_series_figure(
+            &trajectory("c.csv", &[0.0, 1.0, 2.0], &[2700.0, 2700.0, 2700.0]),
+            0,
+        )
+        .expect("figure");
+        let (x_range, y_range) = figure.ranges();
+        assert_eq!(x_range, 0.0..2.0);
+        assert!((y_range.start - 2565.0).abs() < 1e-9 && (y_range.end - 2835.0).abs() < 1e-9);
+    }
+
+    /// Three trajectories on 0..1, one of them on to 2 (11 rows each, so an 11-point grid
+    /// 0, 0.2, ..., 2): 3 count up to t = 1, 1 from t = 1.2, and the drop is marked there.
+    #[test]
+    fn where_trajectories_end_the_count_drop_is_marked() {
+        let trajectories: Vec<Trajectory> = (0..3)
+            .map(|index| {
+                let end = if index == 1 { 2.0 } else { 1.0 };
+                let times: Vec<f64> = (0..=10).map(|step| end * f64::from(step) / 10.0).collect();
+                let values: Vec<f64> = times.iter().map(|t| f64::from(index + 1) * t).collect();
+                trajectory(&format!("sample-{index}.csv"), &times, &values)
+            })
+            .collect();
+        let figure = ensemble_series_figure(&trajectories, 0).expect("figure");
+        let spread = figure.band.as_ref().expect("band");
+        assert_eq!(spread.counts, vec![3, 3, 3, 3, 3, 3, 1, 1, 1, 1, 1]);
+        let drops: Vec<(usize, usize)> = figure
+            .count_drops
+            .iter()
+            .map(|d| (d.before, d.after))
+            .collect();
+        assert_eq!(drops, vec![(3, 1)]);
+        assert!((figure.count_drops[0].time - 1.2).abs() < 1e-12);
+        // Past the drop the band is y = 2t alone: median = low = high.
+        assert!((spread.median[6] - 2.4).abs() < 1e-12 && (spread.low[6] - 2.4).abs() < 1e-12);
     }
 
     /// The band of the ensemble is the band module's, on a grid as long as the longest

@@ -23,6 +23,10 @@ fn args(inputs: &[&Path], output: &Path, format: PlotFormat, columns: &[&str]) -
         output: output.to_path_buf(),
         format,
         columns: columns.iter().map(|column| column.to_string()).collect(),
+        y: Vec::new(),
+        x: None,
+        events: None,
+        exceedance: false,
     }
 }
 

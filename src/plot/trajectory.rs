@@ -17,6 +17,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use emtm_compiler::diag::suggest::did_you_mean;
 
 use super::names::strip_unit;
 
@@ -122,23 +123,34 @@ pub fn select_columns(
         return Ok(selected);
     }
     for wanted in requested {
-        let wanted = wanted.trim();
-        let found = plottable
-            .iter()
-            .find(|name| name.as_str() == wanted)
-            .or_else(|| plottable.iter().find(|name| strip_unit(name) == wanted));
-        let Some(found) = found else {
-            bail!(
-                "{} has no column `{wanted}` (its columns: {})",
-                source.display(),
-                plottable.join(", ")
-            );
-        };
+        let found = find_column(plottable, wanted, source)?;
         if !selected.contains(found) {
             selected.push(found.clone());
         }
     }
     Ok(selected)
+}
+
+/// The column of `columns` (full header names) that `wanted` names, in full or without its
+/// unit; an error naming `source`, the columns, and the closest name when one is close.
+pub fn find_column<'a>(columns: &'a [String], wanted: &str, source: &Path) -> Result<&'a String> {
+    let wanted = wanted.trim();
+    let found = columns
+        .iter()
+        .find(|name| name.as_str() == wanted)
+        .or_else(|| columns.iter().find(|name| strip_unit(name) == wanted));
+    if let Some(found) = found {
+        return Ok(found);
+    }
+    let suggestion = did_you_mean(wanted, columns.iter().map(|name| strip_unit(name)))
+        .or_else(|| did_you_mean(wanted, columns.iter().map(String::as_str)))
+        .map(|name| format!("; did you mean `{name}`?"))
+        .unwrap_or_default();
+    bail!(
+        "{} has no column `{wanted}` (its columns: {}){suggestion}",
+        source.display(),
+        columns.join(", ")
+    )
 }
 
 /// Parse a trajectory CSV, keeping the time and the columns named in `wanted` (full header
@@ -318,6 +330,13 @@ p_lift,tip_height [m],lift_force [kN],segment,lift_spool [lock=0 extend=1 retrac
             "{message}"
         );
         assert!(message.contains("lift_force [kN]"), "{message}");
+        assert!(
+            message.ends_with("; did you mean `lift_force`?"),
+            "{message}"
+        );
+        let far = select_columns(&header, &["hook".to_string()], Path::new("a.csv"))
+            .expect_err("unknown");
+        assert!(!format!("{far:#}").contains("did you mean"), "{far:#}");
 
         let wanted = vec!["reach [m]".to_string()];
         let error = parse_trajectory(CRANE_CSV, Path::new("b.csv"), &wanted).expect_err("absent");
