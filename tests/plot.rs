@@ -339,7 +339,12 @@ fn bad_inputs_are_clear_errors() {
     let directory = scratch("errors");
     std::fs::write(directory.join("settings.json"), r#"{"solver": "dopri5"}"#).expect("write");
     std::fs::write(directory.join("run.csv"), "time,x [m]\n0,1\n1,2\n").expect("write");
-    let cases: [(&[&str], &[&str]); 4] = [
+    std::fs::write(
+        directory.join("events.csv"),
+        "seq,time,round,event,cause\n0,0.5,1,go,time\n",
+    )
+    .expect("write");
+    let cases: [(&[&str], &[&str]); 7] = [
         (
             &["plot", "missing.json", "-o", "plots"],
             &["missing.json", "cannot read"],
@@ -353,6 +358,27 @@ fn bad_inputs_are_clear_errors() {
             &["run.csv has no column `hook_load`", "x [m]"],
         ),
         (&["plot", "no_such_dir/", "-o", "plots"], &["no_such_dir"]),
+        (
+            &["plot", "run.csv", "--y", "xx", "-o", "plots"],
+            &["run.csv has no column `xx`"],
+        ),
+        (
+            &[
+                "plot",
+                "run.csv",
+                "--y",
+                "x",
+                "--events",
+                "missing.csv",
+                "-o",
+                "plots",
+            ],
+            &["cannot read missing.csv"],
+        ),
+        (
+            &["plot", "events.csv", "-o", "plots"],
+            &["events.csv is an event log: give it with --events"],
+        ),
     ];
     for (args, expected) in cases {
         let output = emtm_in(&directory, args);
@@ -368,5 +394,256 @@ fn bad_inputs_are_clear_errors() {
             "{args:?} created the output"
         );
     }
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
+
+/// The texts of the SVG's `<text>` elements (plotters writes each on a line of its own).
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text ")
+        .skip(1)
+        .filter_map(|tag| {
+            let body = &tag[tag.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim().to_string())
+        })
+        .collect()
+}
+
+/// The rows of a CSV written by emtm whose fields hold no quoted commas in the columns read.
+fn csv_rows(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .filter(|line| !line.trim().is_empty())
+        .map(|line| line.split(',').map(str::to_string).collect())
+        .collect();
+    (header, rows)
+}
+
+/// A real run with its event log: several signals in stacked panels (forces in kN share one,
+/// the height in m has its own) with every event of the log named, and the jib tip's path
+/// (tip_height against reach, both in m) to scale with the events on it.
+#[test]
+fn a_run_with_its_event_log_plots_signals_and_its_path() {
+    let directory = scratch("events");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/crane_cycle.emtm");
+    let run = emtm_in(
+        &directory,
+        &[
+            "run",
+            model.to_str().expect("path"),
+            "-o",
+            "crane.csv",
+            "--events",
+            "events.csv",
+        ],
+    );
+    assert!(run.status.success(), "{}", stderr_of(&run));
+    let (header, rows) = csv_rows(&read(&directory.join("events.csv")));
+    let event_column = header.iter().position(|c| c == "event").expect("event");
+    let mut names: Vec<String> = rows.iter().map(|row| row[event_column].clone()).collect();
+    names.dedup();
+    assert!(names.len() >= 3, "{names:?}");
+
+    let output = emtm_in(
+        &directory,
+        &[
+            "plot",
+            "crane.csv",
+            "--events",
+            "events.csv",
+            "--y",
+            "lift_force,tip_height,fold_force",
+            "-o",
+            "plots",
+        ],
+    );
+    assert_success(&output);
+    assert_eq!(
+        written_files(&output),
+        vec!["plots/series-lift_force-tip_height-fold_force.svg"]
+    );
+    let svg = read(&directory.join("plots/series-lift_force-tip_height-fold_force.svg"));
+    assert_well_formed_svg(&svg);
+    let texts = svg_texts(&svg);
+    for expected in [
+        "crane.csv: lift_force, tip_height, fold_force",
+        "lift_force, fold_force [kN]",
+        "tip_height [m]",
+        "time [s]",
+    ] {
+        assert!(
+            texts.iter().any(|t| t == expected),
+            "{expected} not in {texts:?}"
+        );
+    }
+    // Every event of the log is named in both panels.
+    for name in &names {
+        assert!(
+            texts.iter().filter(|t| *t == name).count() >= 2,
+            "event {name} not marked in both panels"
+        );
+    }
+
+    let output = emtm_in(
+        &directory,
+        &[
+            "plot",
+            "crane.csv",
+            "--events",
+            "events.csv",
+            "--x",
+            "reach",
+            "--y",
+            "tip_height",
+            "-o",
+            "plots",
+        ],
+    );
+    assert_success(&output);
+    assert_eq!(
+        written_files(&output),
+        vec!["plots/xy-tip_height-vs-reach.svg"]
+    );
+    let svg = read(&directory.join("plots/xy-tip_height-vs-reach.svg"));
+    assert_well_formed_svg(&svg);
+    let texts = svg_texts(&svg);
+    assert!(
+        texts
+            .iter()
+            .any(|t| t == "crane.csv: tip_height against reach, to scale"),
+        "{texts:?}"
+    );
+    for name in &names {
+        assert!(
+            texts.iter().any(|t| t == name),
+            "event {name} not on the path"
+        );
+    }
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
+
+/// The Pearson correlation of two columns, by the textbook formula about the means.
+fn pearson(xs: &[f64], ys: &[f64]) -> f64 {
+    let n = xs.len() as f64;
+    let mean_x = xs.iter().sum::<f64>() / n;
+    let mean_y = ys.iter().sum::<f64>() / n;
+    let covariance: f64 = xs
+        .iter()
+        .zip(ys)
+        .map(|(x, y)| (x - mean_x) * (y - mean_y))
+        .sum();
+    let var_x: f64 = xs.iter().map(|x| (x - mean_x).powi(2)).sum();
+    let var_y: f64 = ys.iter().map(|y| (y - mean_y).powi(2)).sum();
+    covariance / (var_x * var_y).sqrt()
+}
+
+/// A real Monte-Carlo run: exceedance plots of its summaries, and scatters of a summary
+/// against a factor whose title's r agrees with r computed here from `samples.csv` (to the
+/// 4 significant digits the title shows).
+#[test]
+fn a_monte_carlo_run_plots_exceedance_and_scatters() {
+    let directory = scratch("monte-carlo");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/crane_loading.emtm");
+    let run = emtm_in(
+        &directory,
+        &[
+            "run",
+            model.to_str().expect("path"),
+            "--samples",
+            "12",
+            "--results",
+            "mc",
+            "--quiet",
+        ],
+    );
+    assert!(run.status.success(), "{}", stderr_of(&run));
+
+    let output = emtm_in(
+        &directory,
+        &["plot", "mc/summary.json", "--exceedance", "-o", "plots"],
+    );
+    assert_success(&output);
+    let files = written_files(&output);
+    assert!(
+        files.iter().any(|f| f == "plots/exceedance-peak_lift.svg"),
+        "{files:?}"
+    );
+    let svg = read(&directory.join("plots/exceedance-peak_lift.svg"));
+    assert_well_formed_svg(&svg);
+    let texts = svg_texts(&svg);
+    assert!(
+        texts
+            .iter()
+            .any(|t| t.contains("P(peak_lift &gt; x), n = 12")),
+        "{texts:?}"
+    );
+
+    let (header, rows) = csv_rows(&read(&directory.join("mc/samples.csv")));
+    let column = |name: &str| -> Vec<f64> {
+        let index = header
+            .iter()
+            .position(|c| c.starts_with(name))
+            .unwrap_or_else(|| panic!("{name} not in {header:?}"));
+        rows.iter()
+            .filter(|row| row[1] == "ok")
+            .map(|row| row[index].parse().expect("number"))
+            .collect()
+    };
+    let expected = pearson(&column("c_cyl ["), &column("peak_lift ["));
+    let output = emtm_in(
+        &directory,
+        &[
+            "plot",
+            "mc/samples.csv",
+            "--x",
+            "c_cyl",
+            "--y",
+            "peak_lift",
+            "-o",
+            "scatter",
+        ],
+    );
+    assert_success(&output);
+    assert_eq!(
+        written_files(&output),
+        vec!["scatter/scatter-peak_lift-vs-c_cyl.svg"]
+    );
+    let svg = read(&directory.join("scatter/scatter-peak_lift-vs-c_cyl.svg"));
+    assert_well_formed_svg(&svg);
+    let title = svg_texts(&svg)
+        .into_iter()
+        .find(|t| t.starts_with("peak_lift against c_cyl: r = "))
+        .expect("title with r");
+    let shown: f64 = title["peak_lift against c_cyl: r = ".len()..]
+        .split(',')
+        .next()
+        .expect("r")
+        .parse()
+        .expect("r is a number");
+    assert!(
+        (shown - expected).abs() <= 5e-4 * expected.abs().max(1e-3),
+        "{title}: r = {expected} by hand"
+    );
+    assert!(title.ends_with("n = 12"), "{title}");
+    // One point per sample.
+    assert_eq!(svg.matches("<circle ").count(), 12);
+
+    // By default every summary against every factor column the summary beside it names.
+    let output = emtm_in(&directory, &["plot", "mc/samples.csv", "-o", "all"]);
+    assert_success(&output);
+    let n_factor_columns = header
+        .iter()
+        .filter(|c| {
+            ["m_cargo", "c_cyl", "v_lift", "v_fold"]
+                .iter()
+                .any(|f| c.starts_with(f))
+        })
+        .count();
+    assert_eq!(written_files(&output).len(), 4 * n_factor_columns);
     std::fs::remove_dir_all(&directory).expect("cleanup");
 }

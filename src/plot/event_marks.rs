@@ -12,6 +12,7 @@ use std::path::Path;
 use anyhow::{Result, bail};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::csv_records::records;
 use super::figure::{PALETTE, TICK_SIZE, drawing_error};
@@ -122,15 +123,13 @@ pub fn marks_in_span(marks: &[EventMark], span: (f64, f64)) -> (Vec<EventMark>, 
     (inside, n_outside)
 }
 
-/// Draw `marks` over the whole height `y_range` of `chart`; names near the top, stepped down
-/// in three rows so that neighbours do not overwrite each other.
+/// Draw `marks` as dashed lines over the whole height `y_range` of `chart`, under the data.
 pub fn draw_event_marks<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     marks: &[EventMark],
     y_range: &Range<f64>,
 ) -> Result<()> {
-    let height = y_range.end - y_range.start;
-    for (index, mark) in marks.iter().enumerate() {
+    for mark in marks {
         let colour = PALETTE[mark.colour % PALETTE.len()];
         chart
             .draw_series(DashedLineSeries::new(
@@ -140,16 +139,37 @@ pub fn draw_event_marks<DB: DrawingBackend>(
                 colour.mix(0.8).stroke_width(1),
             ))
             .map_err(drawing_error)?;
-        if mark.labelled {
-            let row = (index % 3) as f64;
-            let y = y_range.end - height * (0.02 + 0.05 * row);
-            let style = TextStyle::from((FONT_FAMILY, TICK_SIZE).into_font()).color(&colour);
-            chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at((mark.time, y)) + Text::new(mark.name.clone(), (4, 0), style),
-                ))
-                .map_err(drawing_error)?;
+    }
+    Ok(())
+}
+
+/// Write the names of the labelled `marks` near the top of `chart`, stepped down in three
+/// rows so that neighbours do not overwrite each other; drawn last, over the legend, since
+/// an event's name matters more than the legend box it may fall on.
+pub fn draw_event_names<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    marks: &[EventMark],
+    x_range: &Range<f64>,
+    y_range: &Range<f64>,
+) -> Result<()> {
+    let height = y_range.end - y_range.start;
+    // Names of events in the last fifth of the axis go left of their line, so they stay in.
+    let right_side = x_range.start + 0.8 * (x_range.end - x_range.start);
+    for (index, mark) in marks.iter().enumerate().filter(|(_, mark)| mark.labelled) {
+        let colour = PALETTE[mark.colour % PALETTE.len()];
+        let row = (index % 3) as f64;
+        let y = y_range.end - height * (0.02 + 0.05 * row);
+        let mut style = TextStyle::from((FONT_FAMILY, TICK_SIZE).into_font()).color(&colour);
+        let mut offset = (4, 0);
+        if mark.time > right_side {
+            style = style.pos(Pos::new(HPos::Right, VPos::Top));
+            offset = (-4, 0);
         }
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((mark.time, y)) + Text::new(mark.name.clone(), offset, style),
+            ))
+            .map_err(drawing_error)?;
     }
     Ok(())
 }

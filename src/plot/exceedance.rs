@@ -76,8 +76,14 @@ fn edge_points(histogram: &HistogramReport, name: &str) -> Result<Vec<Exceedance
     if !(lo.is_finite() && hi.is_finite() && lo < hi) || n_classes == 0 {
         bail!("the histogram of `{name}` runs from {lo} to {hi} in {n_classes} classes");
     }
-    let inside: u64 = histogram.counts.iter().sum();
-    let n = histogram.below + inside + histogram.above;
+    let total = [histogram.below, histogram.above]
+        .iter()
+        .chain(&histogram.counts)
+        .try_fold(0_u64, |sum, &count| sum.checked_add(count));
+    let Some(n) = total else {
+        bail!("the histogram of `{name}` counts more values than fit a 64-bit count");
+    };
+    let inside = n - histogram.below - histogram.above;
     if n == 0 {
         bail!("`{name}` has no values");
     }

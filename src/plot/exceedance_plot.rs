@@ -168,7 +168,11 @@ impl Figure for ExceedanceFigure {
                     }))
                     .map_err(drawing_error)?
             };
-            if !points.is_empty() {
+            if !points.is_empty() && crosses {
+                annotation.label(label).legend(move |(x, y)| {
+                    EmptyElement::at((x + 9, y)) + Cross::new((0, 0), 5, style)
+                });
+            } else if !points.is_empty() {
                 annotation.label(label).legend(move |(x, y)| {
                     EmptyElement::at((x + 9, y)) + Circle::new((0, 0), 4, colour.filled())
                 });

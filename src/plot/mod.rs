@@ -403,7 +403,7 @@ pub fn plot(args: &PlotArgs) -> Result<ExitCode> {
         _ => args.x.iter().chain(&args.y).cloned().collect(),
     };
     let (trajectories, columns) = read_trajectories(&inputs.trajectory_files, &requested)?;
-    if layout == SeriesLayout::AgainstX && columns.len() < 2 {
+    if layout == SeriesLayout::AgainstX && !trajectories.is_empty() && columns.len() < 2 {
         bail!(
             "--x `{}` is also the only --y column: an x–y plot needs another",
             args.x.as_deref().unwrap_or_default()

@@ -201,9 +201,13 @@ fn declared_bars(
     kind: &str,
 ) -> Result<(Vec<DensityBar>, String)> {
     let bars = histogram_density(histogram, quantity.n, &quantity.name)?;
-    let inside: u64 = histogram.counts.iter().sum();
+    // Saturating: the counts come from a file, and must not overflow into a panic.
+    let inside = histogram
+        .counts
+        .iter()
+        .fold(0_u64, |sum, &count| sum.saturating_add(count));
     let mut label = format!("histogram, {kind}");
-    if histogram.below + histogram.above > 0 {
+    if histogram.below.saturating_add(histogram.above) > 0 {
         label.push_str(&format!(
             " ({} below, {} above)",
             histogram.below, histogram.above

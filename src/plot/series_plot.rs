@@ -3,8 +3,9 @@
 //!
 //! Lines break where a value is NaN or infinite rather than joining across the gap, so a
 //! column that stops being defined shows where it did. The band at each time is over the
-//! trajectories that reach it (see `band`); where trajectories end and fewer count, a
-//! dotted line says how many remain, so that a change of the band there reads as what it is.
+//! trajectories that reach it (see `band`); where trajectories end and fewer count, a strip
+//! under the plot shows how many count at each time, so that a change of the band there
+//! reads as what it is.
 //! A run's events (`--events`) are drawn as dashed lines with their names.
 
 use anyhow::{Result, bail};
@@ -14,7 +15,7 @@ use plotters::prelude::*;
 use std::ops::Range;
 
 use super::band::{BAND_HIGH, BAND_LOW, Band, CountDrop, band, common_grid, count_drops};
-use super::event_marks::{EventMark, draw_event_marks};
+use super::event_marks::{EventMark, draw_event_marks, draw_event_names};
 use super::figure::{
     BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error,
     finite_extent, padded_range,
@@ -235,8 +236,16 @@ impl SeriesFigure {
 impl Figure for SeriesFigure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let (x_range, y_range) = self.ranges();
+        let x_range_copy = x_range.clone();
+        // With trajectories of unequal length, a strip underneath shows how many count.
+        let (main, strip) = if self.count_drops.is_empty() {
+            (root.clone(), None)
+        } else {
+            let (main, strip) = root.split_vertically(root.dim_in_pixel().1 - COUNT_STRIP_HEIGHT);
+            (main, Some(strip))
+        };
 
-        let mut chart = ChartBuilder::on(root)
+        let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, (FONT_FAMILY, TITLE_SIZE))
             .margin(16)
             .x_label_area_size(48)
@@ -265,7 +274,7 @@ impl Figure for SeriesFigure {
                     ))
                     .map_err(drawing_error)?;
             }
-            return Ok(());
+            return draw_event_names(&mut chart, &self.events, &x_range_copy, &y_range);
         };
 
         let thin = BAR_BLUE.mix(0.4).stroke_width(1);
@@ -311,39 +320,68 @@ impl Figure for SeriesFigure {
                 });
             }
         }
-        let drop_style = RGBColor(90, 90, 90).stroke_width(1);
-        let drop_text =
-            TextStyle::from((FONT_FAMILY, TICK_SIZE).into_font()).color(&RGBColor(70, 70, 70));
-        let mut drop_legend = true;
-        for drop in &self.count_drops {
-            let annotation = chart
-                .draw_series(DashedLineSeries::new(
-                    [(drop.time, y_range.start), (drop.time, y_range.end)],
-                    2,
-                    3,
-                    drop_style,
-                ))
-                .map_err(drawing_error)?;
-            if std::mem::take(&mut drop_legend) {
-                annotation
-                    .label("fewer trajectories from here on")
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], drop_style));
-            }
-            let y = y_range.start + 0.04 * (y_range.end - y_range.start);
-            chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at((drop.time, y))
-                        + Text::new(
-                            format!("{} → {}", drop.before, drop.after),
-                            (4, -14),
-                            drop_text.clone(),
-                        ),
-                ))
-                .map_err(drawing_error)?;
-        }
         draw_legend(&mut chart)?;
+        if let Some(strip) = strip {
+            draw_count_strip(&strip, spread, x_range_copy)?;
+        }
         Ok(())
     }
+}
+
+/// Height of the strip under an ensemble plot that shows how many trajectories count.
+const COUNT_STRIP_HEIGHT: u32 = 130;
+
+/// The counts of `spread` as a step line: each count holds from its grid time to the next.
+pub fn count_steps(spread: &Band) -> Vec<(f64, f64)> {
+    let mut steps = Vec::with_capacity(2 * spread.counts.len());
+    for (index, (&time, &count)) in spread.times.iter().zip(&spread.counts).enumerate() {
+        if index > 0 {
+            steps.push((time, spread.counts[index - 1] as f64));
+        }
+        steps.push((time, count as f64));
+    }
+    steps
+}
+
+fn draw_count_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    spread: &Band,
+    x_range: Range<f64>,
+) -> Result<()> {
+    let most = spread.counts.iter().copied().max().unwrap_or(1).max(1) as f64;
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(16)
+        .margin_right(16)
+        .margin_bottom(8)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x_range, 0.0..1.15 * most)
+        .map_err(drawing_error)?;
+    chart
+        .configure_mesh()
+        .y_desc("trajectories")
+        .axis_desc_style((FONT_FAMILY, LABEL_SIZE))
+        .label_style((FONT_FAMILY, TICK_SIZE))
+        .x_label_formatter(&|x| format_number(*x))
+        .y_label_formatter(&|y| format_number(*y))
+        .y_labels(4)
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(drawing_error)?;
+    let style = RGBColor(70, 70, 70).stroke_width(2);
+    chart
+        .draw_series(LineSeries::new(count_steps(spread), style))
+        .map_err(drawing_error)?
+        .label("trajectories counted in the band")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font((FONT_FAMILY, TICK_SIZE))
+        .draw()
+        .map_err(drawing_error)
 }
 
 #[cfg(test)]
@@ -428,6 +466,14 @@ mod tests {
             .collect();
         assert_eq!(drops, vec![(3, 1)]);
         assert!((figure.count_drops[0].time - 1.2).abs() < 1e-12);
+        // The strip's step line: 3 from 0 to 1.2, then 1.
+        let steps = count_steps(spread);
+        assert_eq!(steps.len(), 2 * 11 - 1);
+        assert_eq!(
+            (steps[10], steps[11].1, steps[12].1),
+            ((1.0, 3.0), 3.0, 1.0)
+        );
+        assert!((steps[11].0 - 1.2).abs() < 1e-12);
         // Past the drop the band is y = 2t alone: median = low = high.
         assert!((spread.median[6] - 2.4).abs() < 1e-12 && (spread.low[6] - 2.4).abs() < 1e-12);
     }

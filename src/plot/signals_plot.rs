@@ -13,7 +13,7 @@ use anyhow::{Result, bail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::event_marks::{EventMark, draw_event_marks};
+use super::event_marks::{EventMark, draw_event_marks, draw_event_names};
 use super::figure::{
     Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error, finite_extent,
     padded_range,
@@ -238,6 +238,7 @@ impl Figure for SignalsFigure {
             draw_event_marks(&mut chart, &self.events, &panel.y_range)?;
             draw_signals(&mut chart, &panel.signals)?;
             draw_legend(&mut chart)?;
+            draw_event_names(&mut chart, &self.events, &self.x_range, &panel.y_range)?;
         }
         Ok(())
     }

@@ -293,3 +293,277 @@ fn a_summary_without_the_json_extension_is_sniffed() {
     assert!(output.join("peak_lift.svg").exists());
     std::fs::remove_dir_all(&directory).expect("cleanup");
 }
+
+fn plot_args(inputs: &[&Path], output: &Path) -> PlotArgs {
+    args(inputs, output, PlotFormat::Svg, &[])
+}
+
+/// The point counts of the SVG's polylines drawn in `colour` (`#RRGGBB`) at full opacity
+/// and width 2: the data lines of a signal, and its legend sample (2 points).
+fn polyline_lengths(svg: &str, colour: &str) -> Vec<usize> {
+    let marker = format!("opacity=\"1\" stroke=\"{colour}\" stroke-width=\"2\" points=\"");
+    svg.match_indices(&marker)
+        .map(|(at, _)| {
+            let points = &svg[at + marker.len()..];
+            let end = points.find('"').expect("points closed");
+            points[..end].split_whitespace().count()
+        })
+        .collect()
+}
+
+/// The `points` of the longest polyline in `colour`, as pixel pairs.
+fn longest_polyline(svg: &str, colour: &str) -> Vec<(f64, f64)> {
+    let marker = format!("stroke=\"{colour}\" stroke-width=\"2\" points=\"");
+    svg.match_indices(&marker)
+        .map(|(at, _)| {
+            let points = &svg[at + marker.len()..];
+            let end = points.find('"').expect("points closed");
+            points[..end]
+                .split_whitespace()
+                .map(|pair| {
+                    let (x, y) = pair.split_once(',').expect("x,y");
+                    (x.parse().expect("x"), y.parse().expect("y"))
+                })
+                .collect::<Vec<(f64, f64)>>()
+        })
+        .max_by_key(Vec::len)
+        .unwrap_or_default()
+}
+
+/// How many `<circle` elements are filled with `colour`.
+fn filled_circles(svg: &str, colour: &str) -> usize {
+    svg.split("<circle ")
+        .skip(1)
+        .filter(|tag| {
+            tag[..tag.find('>').unwrap_or(tag.len())].contains(&format!("fill=\"{colour}\""))
+        })
+        .count()
+}
+
+fn text_count(svg: &str, text: &str) -> usize {
+    svg.matches(&format!(">\n{text}\n</text>")).count()
+}
+
+const RED: &str = "#D62728";
+const GREEN: &str = "#2CA02C";
+const PURPLE: &str = "#9467BD";
+const BLUE: &str = "#1F77B4";
+
+/// Two forces in kN and a height in m, five rows: a panel for the forces (two lines) and
+/// one for the height; the run's events at t = 1 and 3 are named in both panels, the one at
+/// t = 10 lies past the run and is left out.
+#[test]
+fn several_signals_are_panels_by_unit_with_the_events() {
+    let directory = scratch("signals");
+    let csv = directory.join("run.csv");
+    std::fs::write(
+        &csv,
+        "time,a [kN],b [kN],h [m],segment\n0,0,1,5,0\n1,1,2,5,0\n2,2,1,5,0\n3,3,0,5,1\n4,4,1,5,1\n",
+    )
+    .expect("csv");
+    let events = directory.join("events.csv");
+    std::fs::write(
+        &events,
+        "seq,time,round,event,cause,values,before,after,reinit,log,stop,warning\n\
+0,1,1,lift_up,time,,,,,\"a, b\",,\n1,3,1,release,time,,,,,,,\n2,10,1,late,time,,,,,,,\n",
+    )
+    .expect("events");
+    let output = directory.join("plots");
+    let mut request = plot_args(&[&csv], &output);
+    request.y = vec!["a".to_string(), "b".to_string(), "h".to_string()];
+    request.events = Some(events);
+    plot(&request).expect("plots");
+    assert_eq!(listing(&output), vec!["series-a-b-h.svg"]);
+    let svg = std::fs::read_to_string(output.join("series-a-b-h.svg")).expect("svg");
+    assert_well_formed_svg(&svg);
+    for expected in ["run.csv: a, b, h", "a, b [kN]", "h [m]", "time [s]"] {
+        assert_eq!(text_count(&svg, expected), 1, "{expected}");
+    }
+    // Each signal: its line through the 5 rows, and its legend sample.
+    assert_eq!(polyline_lengths(&svg, RED), vec![5, 2]);
+    assert_eq!(polyline_lengths(&svg, GREEN), vec![5, 2]);
+    assert_eq!(polyline_lengths(&svg, PURPLE), vec![5, 2]);
+    // Event names in each of the two panels; the late one not at all.
+    assert_eq!(text_count(&svg, "lift_up"), 2);
+    assert_eq!(text_count(&svg, "release"), 2);
+    assert_eq!(text_count(&svg, "late"), 0);
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
+
+/// A 10 m × 5 m rectangle drawn to scale: its pixel width is twice its pixel height.
+#[test]
+fn an_xy_path_of_lengths_is_drawn_to_scale() {
+    let directory = scratch("xy");
+    let csv = directory.join("path.csv");
+    std::fs::write(
+        &csv,
+        "time,cargo_x [m],cargo_z [m]\n0,0,0\n1,10,0\n2,10,5\n3,0,5\n4,0,0\n",
+    )
+    .expect("csv");
+    let output = directory.join("plots");
+    let mut request = plot_args(&[&csv], &output);
+    request.x = Some("cargo_x".to_string());
+    request.y = vec!["cargo_z".to_string()];
+    plot(&request).expect("plots");
+    assert_eq!(listing(&output), vec!["xy-cargo_z-vs-cargo_x.svg"]);
+    let svg = std::fs::read_to_string(output.join("xy-cargo_z-vs-cargo_x.svg")).expect("svg");
+    assert_well_formed_svg(&svg);
+    assert_eq!(
+        text_count(&svg, "path.csv: cargo_z against cargo_x, to scale"),
+        1
+    );
+    assert_eq!(text_count(&svg, "cargo_x [m]"), 1);
+    assert_eq!(text_count(&svg, "cargo_z [m]"), 1);
+    let corners = longest_polyline(&svg, RED);
+    assert_eq!(corners.len(), 5);
+    let width = (corners[1].0 - corners[0].0).abs();
+    let height = (corners[2].1 - corners[1].1).abs();
+    assert!(width > 100.0, "{corners:?}");
+    // Each corner is rounded to a pixel, so width and height are each within 1 px.
+    assert!(
+        (width / height - 2.0).abs() < 3.0 / height,
+        "{width} × {height}"
+    );
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
+
+/// The crane's peak_lift: 7 class edges, all with values above (1000 … 5 of 1000), drawn as
+/// 7 points plus the legend's; the threshold 14 kN as a cross; no plot for the factor.
+#[test]
+fn exceedance_plots_show_every_edge_with_its_interval() {
+    let directory = scratch("exceedance");
+    let summary = write_summary(&directory);
+    let output = directory.join("plots");
+    let mut request = plot_args(&[&summary], &output);
+    request.exceedance = true;
+    plot(&request).expect("plots");
+    let names = listing(&output);
+    assert!(
+        names.contains(&"exceedance-peak_lift.svg".to_string()),
+        "{names:?}"
+    );
+    assert!(
+        !names.iter().any(|name| name.contains("exceedance-payload")),
+        "{names:?}"
+    );
+    let svg = std::fs::read_to_string(output.join("exceedance-peak_lift.svg")).expect("svg");
+    assert_well_formed_svg(&svg);
+    for expected in [
+        "CraneLoading: P(peak_lift &gt; x), n = 1000",
+        "P(peak_lift &gt; x)",
+        "peak_lift [kN]",
+        "at the class edges, 95 % Wilson interval",
+        "model thresholds (exact counts), 95 % Wilson interval",
+    ] {
+        assert_eq!(text_count(&svg, expected), 1, "{expected}");
+    }
+    assert_eq!(filled_circles(&svg, BLUE), 7 + 1);
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
+
+/// `samples.csv` beside its `summary.json`: the summary peak_lift against the factor
+/// payload, one point per completed sample, r in the title.
+#[test]
+fn a_samples_table_scatters_summaries_against_factors() {
+    let directory = scratch("scatter");
+    write_summary(&directory);
+    let samples = directory.join("samples.csv");
+    std::fs::write(&samples, super::samples_file::tests::SAMPLES).expect("samples");
+    let output = directory.join("plots");
+    plot(&plot_args(&[&samples], &output)).expect("plots");
+    assert_eq!(listing(&output), vec!["scatter-peak_lift-vs-payload.svg"]);
+    let svg =
+        std::fs::read_to_string(output.join("scatter-peak_lift-vs-payload.svg")).expect("svg");
+    assert_well_formed_svg(&svg);
+    assert_eq!(
+        text_count(
+            &svg,
+            "peak_lift against payload: r = 0.7182, n = 4, 1 failed"
+        ),
+        1
+    );
+    assert_eq!(text_count(&svg, "payload [t]"), 1);
+    assert_eq!(filled_circles(&svg, BLUE), 4);
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
+
+/// A summary of one sample has no histogram; it is drawn as one class around the value.
+#[test]
+fn a_single_sample_summary_is_drawn() {
+    let directory = scratch("single-sample");
+    let summary = directory.join("summary.json");
+    std::fs::write(
+        &summary,
+        r#"{"format": "emtm-summary-1", "model": "M", "samples": 1, "completed": 1,
+            "summaries": [{"name": "peak", "unit": "kN", "kind": "max", "n": 1, "n_nan": 0,
+                           "mean": 3.0, "min": 3.0, "max": 3.0}]}"#,
+    )
+    .expect("write");
+    let output = directory.join("plots");
+    let mut request = plot_args(&[&summary], &output);
+    request.exceedance = true;
+    plot(&request).expect("plots");
+    assert_eq!(listing(&output), vec!["exceedance-peak.svg", "peak.svg"]);
+    let svg = std::fs::read_to_string(output.join("peak.svg")).expect("svg");
+    assert_well_formed_svg(&svg);
+    assert_eq!(text_count(&svg, "the single value, 3 kN"), 1);
+    assert_eq!(text_count(&svg, "M: peak (max), n = 1"), 1);
+    let svg = std::fs::read_to_string(output.join("exceedance-peak.svg")).expect("svg");
+    assert_eq!(text_count(&svg, "no value above: 95 % upper bound"), 1);
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
+
+/// Options that ask for what the inputs do not hold, and names that do not exist, are
+/// errors naming the file, before anything is written.
+#[test]
+fn new_options_refuse_what_the_inputs_do_not_hold() {
+    let directory = scratch("option-errors");
+    let output = directory.join("plots");
+    let csv = directory.join("crane.csv");
+    std::fs::write(&csv, CRANE_CSV).expect("csv");
+    let other = directory.join("other.csv");
+    std::fs::write(&other, CRANE_CSV).expect("csv");
+    let events = directory.join("events.csv");
+    std::fs::write(&events, "seq,time,round,event\n0,0.2,1,go\n").expect("events");
+    let summary = write_summary(&directory);
+    let samples = directory.join("samples.csv");
+    std::fs::write(&samples, super::samples_file::tests::SAMPLES).expect("samples");
+    let lonely = directory.join("lonely");
+    std::fs::create_dir_all(&lonely).expect("dir");
+    let lonely_samples = lonely.join("samples.csv");
+    std::fs::write(&lonely_samples, super::samples_file::tests::SAMPLES).expect("samples");
+
+    let message = |request: PlotArgs| format!("{:#}", plot(&request).expect_err("refused"));
+    let mut request = plot_args(&[&events], &output);
+    assert!(message(request).contains("events.csv is an event log: give it with --events"));
+    request = plot_args(&[&csv, &other], &output);
+    request.events = Some(events.clone());
+    assert!(message(request).contains("is the log of one run, and 2 trajectories are given"));
+    request = plot_args(&[&csv], &output);
+    request.exceedance = true;
+    assert!(message(request).contains("--exceedance plots the summaries of summary.json"));
+    request = plot_args(&[&csv], &output);
+    request.y = vec!["lift_forse".to_string()];
+    let text = message(request);
+    assert!(
+        text.contains("crane.csv has no column `lift_forse`")
+            && text.ends_with("did you mean `lift_force`?"),
+        "{text}"
+    );
+    request = plot_args(&[&summary], &output);
+    request.y = vec!["peak_lift".to_string()];
+    assert!(message(request).contains("--x and --y name columns of trajectory CSV"));
+    request = plot_args(&[&lonely_samples], &output);
+    assert!(message(request).contains("no summary.json beside it tells factors from summaries"));
+    request = plot_args(&[&samples], &output);
+    request.x = Some("payload".to_string());
+    request.y = vec!["peak_lfit".to_string()];
+    let text = message(request);
+    assert!(text.contains("did you mean `peak_lift`?"), "{text}");
+    request = plot_args(&[&csv], &output);
+    request.x = Some("lift_force".to_string());
+    request.y = vec!["lift_force".to_string()];
+    assert!(message(request).contains("is also the only --y column"));
+    assert!(!output.exists());
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
