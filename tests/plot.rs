@@ -633,6 +633,37 @@ fn a_monte_carlo_run_plots_exceedance_and_scatters() {
     // One point per sample.
     assert_eq!(svg.matches("<circle ").count(), 12);
 
+    // The bitmap backend draws the log axis and the markers too.
+    let output = emtm_in(
+        &directory,
+        &[
+            "plot",
+            "mc/summary.json",
+            "mc/samples.csv",
+            "--x",
+            "c_cyl",
+            "--y",
+            "peak_lift",
+            "--exceedance",
+            "--format",
+            "png",
+            "-o",
+            "png",
+        ],
+    );
+    assert_success(&output);
+    let files = written_files(&output);
+    for expected in [
+        "png/exceedance-peak_lift.png",
+        "png/scatter-peak_lift-vs-c_cyl.png",
+    ] {
+        assert!(
+            files.iter().any(|f| f == expected),
+            "{expected} not in {files:?}"
+        );
+        assert_png_of_size(&std::fs::read(directory.join(expected)).expect("png"));
+    }
+
     // By default every summary against every factor column the summary beside it names.
     let output = emtm_in(&directory, &["plot", "mc/samples.csv", "-o", "all"]);
     assert_success(&output);

@@ -239,7 +239,10 @@ impl Figure for XyFigure {
             .draw()
             .map_err(drawing_error)?;
         draw_signals(&mut chart, &self.curves)?;
-        for ((x, y), mark) in &self.event_points {
+        // Events at one place (a stop right after the event that ended the motion) would
+        // write their names over each other; names step down in three rows.
+        for (index, ((x, y), mark)) in self.event_points.iter().enumerate() {
+            let row = (index % 3) as i32;
             let colour = PALETTE[mark.colour % PALETTE.len()];
             let style = TextStyle::from((FONT_FAMILY, TICK_SIZE).into_font()).color(&colour);
             let marker = EmptyElement::at((*x, *y))
@@ -250,7 +253,7 @@ impl Figure for XyFigure {
                     } else {
                         String::new()
                     },
-                    (6, -6),
+                    (6, -6 + 14 * row),
                     style,
                 );
             chart
