@@ -273,6 +273,12 @@ impl Figure for SeriesFigure {
                         BAR_BLUE.stroke_width(2),
                     ))
                     .map_err(drawing_error)?;
+                // A line through one point draws nothing: a lone sample is a dot.
+                if let [point] = run.as_slice() {
+                    chart
+                        .draw_series(std::iter::once(Circle::new(*point, 3, BAR_BLUE.filled())))
+                        .map_err(drawing_error)?;
+                }
             }
             return draw_event_names(&mut chart, &self.events, &x_range_copy, &y_range);
         };

@@ -194,6 +194,12 @@ pub fn draw_signals<DB: DrawingBackend>(
         };
         let legend_style = colour.stroke_width(2);
         for (index, run) in signal.lines.iter().flatten().enumerate() {
+            // A line through one point draws nothing: a lone sample is a dot.
+            if let [point] = run.as_slice() {
+                chart
+                    .draw_series(std::iter::once(Circle::new(*point, 3, colour.filled())))
+                    .map_err(drawing_error)?;
+            }
             let annotation = chart
                 .draw_series(LineSeries::new(run.iter().copied(), style))
                 .map_err(drawing_error)?;

@@ -567,3 +567,27 @@ fn new_options_refuse_what_the_inputs_do_not_hold() {
     assert!(!output.exists());
     std::fs::remove_dir_all(&directory).expect("cleanup");
 }
+
+/// A trajectory of one row: its point is drawn as a dot (a line through one point would draw
+/// nothing), on axes around it.
+#[test]
+fn a_single_row_is_drawn_as_a_dot() {
+    let directory = scratch("single-row");
+    let csv = directory.join("one.csv");
+    std::fs::write(&csv, "time,x [m],y [m]\n0,1,2\n").expect("csv");
+    let output = directory.join("plots");
+    plot(&plot_args(&[&csv], &output)).expect("plots");
+    let mut request = plot_args(&[&csv], &output);
+    request.x = Some("x".to_string());
+    request.y = vec!["y".to_string()];
+    plot(&request).expect("plots");
+    assert_eq!(
+        listing(&output),
+        vec!["series-x.svg", "series-y.svg", "xy-y-vs-x.svg"]
+    );
+    let series = std::fs::read_to_string(output.join("series-y.svg")).expect("svg");
+    assert_eq!(filled_circles(&series, BLUE), 1);
+    let path = std::fs::read_to_string(output.join("xy-y-vs-x.svg")).expect("svg");
+    assert_eq!(filled_circles(&path, RED), 1);
+    std::fs::remove_dir_all(&directory).expect("cleanup");
+}
