@@ -12,12 +12,12 @@ use plotters::prelude::*;
 
 use super::exceedance::{EdgeSource, Exceedance, ExceedancePoint, exceedance};
 use super::figure::{
-    BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error,
-    finite_extent, padded_range,
+    BAR_BLUE, Figure, PALETTE, TITLE_SIZE, draw_axes, draw_legend, drawing_error, finite_extent,
+    padded_range,
 };
 use super::font::FONT_FAMILY;
 use super::summary_file::{QuantityReport, SummaryFile};
-use super::text::{axis_label, format_number};
+use super::text::axis_label;
 
 /// Everything an exceedance plot shows.
 #[derive(Clone, Debug, PartialEq)]
@@ -107,17 +107,7 @@ impl Figure for ExceedanceFigure {
             .y_label_area_size(80)
             .build_cartesian_2d(self.x_range.clone(), self.y_range.clone().log_scale())
             .map_err(drawing_error)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .axis_desc_style((FONT_FAMILY, LABEL_SIZE))
-            .label_style((FONT_FAMILY, TICK_SIZE))
-            .x_label_formatter(&|x| format_number(*x))
-            .y_label_formatter(&|y| format_number(*y))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(drawing_error)?;
+        draw_axes(&mut chart, &self.x_label, &self.y_label)?;
 
         let bottom = self.y_range.start;
         let groups = [

@@ -52,6 +52,31 @@ pub fn drawing_error<E: std::error::Error + Send + Sync>(
     anyhow!("cannot draw: {error}")
 }
 
+/// The axes of a figure, the same on every plot: described, numbers as
+/// [`super::text::format_number`] writes them, a light grid.
+pub fn draw_axes<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    x_label: &str,
+    y_label: &str,
+) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .axis_desc_style((super::font::FONT_FAMILY, LABEL_SIZE))
+        .label_style((super::font::FONT_FAMILY, TICK_SIZE))
+        .x_label_formatter(&|x| super::text::format_number(*x))
+        .y_label_formatter(&|y| super::text::format_number(*y))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(drawing_error)
+}
+
 /// Draw the legend of `chart`'s labelled series, in the upper right corner, as every plot
 /// does.
 pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(

@@ -10,8 +10,7 @@ use super::density::{
     DensityBar, FittedLaw, drawable_fits, histogram_density, point_axis, point_class,
 };
 use super::figure::{
-    BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error,
-    padded_range,
+    BAR_BLUE, Figure, PALETTE, TITLE_SIZE, draw_axes, draw_legend, drawing_error, padded_range,
 };
 use super::font::FONT_FAMILY;
 use super::summary_file::{QuantityReport, SummaryFile};
@@ -268,17 +267,7 @@ impl Figure for QuantityFigure {
             .y_label_area_size(80)
             .build_cartesian_2d(x_range.clone(), 0.0..y_top)
             .map_err(drawing_error)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .axis_desc_style((FONT_FAMILY, LABEL_SIZE))
-            .label_style((FONT_FAMILY, TICK_SIZE))
-            .x_label_formatter(&|x| format_number(*x))
-            .y_label_formatter(&|y| format_number(*y))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(drawing_error)?;
+        draw_axes(&mut chart, &self.x_label, &self.y_label)?;
 
         let bar_fill = BAR_BLUE.mix(0.35).filled();
         chart

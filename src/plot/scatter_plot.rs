@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::figure::{
-    BAR_BLUE, Figure, LABEL_SIZE, TICK_SIZE, TITLE_SIZE, drawing_error, finite_extent, padded_range,
+    BAR_BLUE, Figure, TITLE_SIZE, draw_axes, drawing_error, finite_extent, padded_range,
 };
 use super::font::FONT_FAMILY;
 use super::names::strip_unit;
@@ -122,17 +122,7 @@ impl Figure for ScatterFigure {
             .y_label_area_size(80)
             .build_cartesian_2d(self.x_range.clone(), self.y_range.clone())
             .map_err(drawing_error)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .axis_desc_style((FONT_FAMILY, LABEL_SIZE))
-            .label_style((FONT_FAMILY, TICK_SIZE))
-            .x_label_formatter(&|x| format_number(*x))
-            .y_label_formatter(&|y| format_number(*y))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(drawing_error)?;
+        draw_axes(&mut chart, &self.x_label, &self.y_label)?;
         let opacity = if self.points.len() > OPAQUE_POINTS {
             0.35
         } else {

@@ -17,8 +17,8 @@ use std::ops::Range;
 use super::band::{BAND_HIGH, BAND_LOW, Band, CountDrop, band, common_grid, count_drops};
 use super::event_marks::{EventMark, draw_event_marks, draw_event_names};
 use super::figure::{
-    BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error,
-    finite_extent, padded_range,
+    BAR_BLUE, Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_axes, draw_legend,
+    drawing_error, finite_extent, padded_range,
 };
 use super::font::FONT_FAMILY;
 use super::names::strip_unit;
@@ -252,17 +252,7 @@ impl Figure for SeriesFigure {
             .y_label_area_size(80)
             .build_cartesian_2d(x_range, y_range.clone())
             .map_err(drawing_error)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .axis_desc_style((FONT_FAMILY, LABEL_SIZE))
-            .label_style((FONT_FAMILY, TICK_SIZE))
-            .x_label_formatter(&|x| format_number(*x))
-            .y_label_formatter(&|y| format_number(*y))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(drawing_error)?;
+        draw_axes(&mut chart, &self.x_label, &self.y_label)?;
 
         draw_event_marks(&mut chart, &self.events, &y_range)?;
         let Some(spread) = &self.band else {

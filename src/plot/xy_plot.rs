@@ -14,14 +14,14 @@ use plotters::prelude::*;
 use super::band::interpolate;
 use super::event_marks::EventMark;
 use super::figure::{
-    Figure, LABEL_SIZE, PALETTE, TICK_SIZE, TITLE_SIZE, draw_legend, drawing_error, finite_extent,
+    Figure, PALETTE, TICK_SIZE, TITLE_SIZE, draw_axes, draw_legend, drawing_error, finite_extent,
     padded_range,
 };
 use super::font::FONT_FAMILY;
 use super::names::strip_unit;
 use super::series_plot::{MAX_THIN_LINES, file_name};
 use super::signals_plot::{Signal, draw_signals};
-use super::text::{axis_label, format_number};
+use super::text::axis_label;
 use super::trajectory::Trajectory;
 use super::units::{metres_per, unit_of};
 
@@ -227,17 +227,7 @@ impl Figure for XyFigure {
         let mut chart = builder()
             .build_cartesian_2d(x_range, y_range)
             .map_err(drawing_error)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .axis_desc_style((FONT_FAMILY, LABEL_SIZE))
-            .label_style((FONT_FAMILY, TICK_SIZE))
-            .x_label_formatter(&|x| format_number(*x))
-            .y_label_formatter(&|y| format_number(*y))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(drawing_error)?;
+        draw_axes(&mut chart, &self.x_label, &self.y_label)?;
         draw_signals(&mut chart, &self.curves)?;
         // Events at one place (a stop right after the event that ended the motion) would
         // write their names over each other; names step down in three rows.
