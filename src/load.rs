@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 use emtm_compiler::diag::{FileId, SourceMap};
-use emtm_compiler::lower::Override;
+use emtm_compiler::pipeline::Override;
 use emtm_compiler::resolve::FileLoader;
 use emtm_compiler::units;
 

@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use emtm_compiler::diag::{Code, Severity};
-use emtm_compiler::lower::Override;
+use emtm_compiler::pipeline::Override;
 use emtm_compiler::units;
 
 /// What a golden source declares about itself in its header comments.

@@ -9,6 +9,8 @@ mod common;
 
 #[path = "ast4a.rs"]
 mod ast4a;
+#[path = "bind.rs"]
+mod bind;
 #[path = "bulldozer.rs"]
 mod bulldozer;
 #[path = "cli.rs"]

@@ -3,7 +3,10 @@
 //!
 //! Each stage's time is recorded, because compile speed is a feature (`emtm compile` prints it).
 
+mod bind;
 mod mass_check;
+
+pub use bind::Override;
 
 use std::time::Instant;
 
@@ -12,7 +15,7 @@ use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowS
 use emtm_runtime::run::RunSettings;
 
 use crate::diag::{Code, Diagnostic, Diagnostics, FileId, SourceMap};
-use crate::lower::{Override, ir};
+use crate::lower::ir;
 use crate::resolve::{FileLoader, Files};
 use crate::symbolic::eval::{Env, eval};
 use crate::symbolic::expr::{Arena, CmpOp, ExprId, Node, Var};
@@ -25,7 +28,8 @@ use crate::symbolic::simplify::simplify_smallest;
 pub struct CompileOptions {
     /// The model to compile when the file declares several.
     pub model: Option<String>,
-    /// Parameter values given from outside the model.
+    /// Parameter values given from outside the model, bound after lowering
+    /// ([`System::bind`]).
     pub overrides: Vec<Override>,
     /// Run the simplifier over the derived equations.
     pub simplify: bool,
@@ -96,6 +100,8 @@ pub struct System {
     pub nodes: NodeCounts,
     /// The form of the Lagrange velocity terms that was kept.
     pub form: Form,
+    /// Values lowering computed from parameters, computed again by [`System::bind`].
+    pub folds: Vec<ir::Fold>,
 }
 
 impl System {
@@ -374,7 +380,7 @@ pub fn compile(
         enums: &enums,
         sources,
     };
-    let lowered = crate::lower::lower_model(model, &context, &options.overrides, diags);
+    let lowered = crate::lower::lower_model(model, &context, diags);
     timings.lower = start.elapsed().as_secs_f64();
     let lowered = lowered?;
     if diags.has_errors() {
@@ -384,7 +390,11 @@ pub fn compile(
         diags.push(too_large);
         return None;
     }
-    let system = derive(lowered, options, timings);
+    let mut system = derive(lowered, options, timings);
+    diags.extend(system.bind(&options.overrides));
+    if diags.has_errors() {
+        return None;
+    }
     mass_check::check_mass_matrix(&system, diags);
     if diags.has_errors() {
         None
@@ -534,6 +544,7 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         positive,
         nodes: best.nodes,
         form: best.form,
+        folds: lowered.folds,
     }
 }
 

@@ -4,7 +4,7 @@
 
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::lower::Override;
+use emtm_compiler::pipeline::Override;
 use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
 use emtm_compiler::resolve::NoFiles;
 use emtm_compiler::symbolic::lagrange::Form;

@@ -81,6 +81,7 @@ pub enum Code {
     RecursiveComponent,
     TooManyInstances,
     UnknownParameter,
+    ParameterNotSettable,
     InternalError,
     CorrelationIgnored,
 }
@@ -528,6 +529,12 @@ impl Code {
             text: "unknown-parameter",
             severity: Severity::Error,
             meaning: "A parameter override (`--set name=value`) names no parameter of the model (with a did-you-mean)",
+        },
+        CodeInfo {
+            code: Code::ParameterNotSettable,
+            text: "parameter-not-settable",
+            severity: Severity::Error,
+            meaning: "A `--set` names a parameter computed from others, or changes a value the compiled model fixes (a `sampling` setting, a table entry, a distribution's argument, a class bound)",
         },
         CodeInfo {
             code: Code::InternalError,

@@ -4,6 +4,7 @@ use crate::ast;
 use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::Lowerer;
 use crate::lower::expr::Target;
+use crate::lower::ir;
 use crate::lower::scope::{DeclId, ScopeId};
 use crate::lower::value::{Typed, Value};
 use crate::symbolic::expr::{Func1, Func2, TableData, TableId, TableMethod, Var};
@@ -609,7 +610,10 @@ impl<'a> Lowerer<'a> {
             {
                 return None;
             }
-            let Some(v) = t.as_scalar().and_then(|id| self.constant_value(id)) else {
+            let Some(v) = t
+                .as_scalar()
+                .and_then(|id| self.folded_value(id, e.span, ir::FoldSlot::Fixed))
+            else {
                 self.error(
                     Diagnostic::new(
                         Code::InitialNotConstant,

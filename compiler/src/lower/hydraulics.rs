@@ -335,6 +335,7 @@ impl<'a> Lowerer<'a> {
             "atol",
             Dimension::PRESSURE,
             &format!("node `{name}`"),
+            ir::FoldSlot::StateAtol(self.state_index[&id]),
         );
         Some(ir::StateVar {
             name,

@@ -18,7 +18,8 @@ pub struct BodyIdx(pub u32);
 pub struct Param {
     pub name: String,
     pub dim: Dimension,
-    /// Default value in SI, after evaluating the declaration (and any override).
+    /// Value in SI: the declaration's, until a `--set` binds another
+    /// ([`crate::pipeline::System::bind`]).
     pub value: f64,
     /// The declared unit, for printing values the way the user wrote them.
     pub unit_text: Option<String>,
@@ -29,6 +30,8 @@ pub struct Param {
     /// the entry of the parameter vector is informative only.
     pub derived: bool,
     pub span: Span,
+    /// The declared name, where a `--set` of the wrong dimension points.
+    pub name_span: Span,
 }
 
 #[derive(Clone, Debug)]
@@ -277,4 +280,45 @@ pub struct Lowered {
     pub events: Vec<Event>,
     pub simulation: Simulation,
     pub sampling: Sampling,
+    /// Values computed from parameters at compile time.
+    pub folds: Vec<Fold>,
+}
+
+/// A value computed from parameters when the model is compiled (a setting, a tolerance, a
+/// list entry, a distribution's argument): binding other parameter values (`--set`) computes
+/// it again.
+#[derive(Clone, Debug)]
+pub struct Fold {
+    pub expr: ExprId,
+    /// The value with the declared parameter values.
+    pub value: f64,
+    /// The expression in the source.
+    pub span: Span,
+    /// Where the value went.
+    pub slot: FoldSlot,
+}
+
+/// What a [`Fold`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FoldSlot {
+    /// `t_end`, `dt_out`, `rtol` or `atol` of the `simulation` block.
+    Simulation(Setting),
+    /// `atol` of state `k` (declared or a node's pressure).
+    StateAtol(u32),
+    /// `atol` of coordinate `k`.
+    CoordAtol(u32),
+    /// `rate_atol` of coordinate `k`.
+    CoordRateAtol(u32),
+    /// Fixed in the compiled model (a `sampling` setting, a table's entry, a distribution's
+    /// argument, a class bound): a `--set` that changes it is refused.
+    Fixed,
+}
+
+/// A solver setting of the `simulation` block.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Setting {
+    TEnd,
+    DtOut,
+    Rtol,
+    Atol,
 }

@@ -86,6 +86,7 @@ impl<'a> Lowerer<'a> {
             events: events?,
             simulation,
             sampling,
+            folds: std::mem::take(&mut self.folds),
         })
     }
 
@@ -199,28 +200,8 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         }
-        let mut si_value = eval_one(&self.arena, expr, &self.param_env());
+        let si_value = eval_one(&self.arena, expr, &self.param_env());
         let mut param_expr = expr;
-        if let Some((v, odim, used)) = self.overrides.get_mut(&name) {
-            *used = true;
-            if *odim != dim {
-                let (v_dim, odim) = (dim, *odim);
-                self.error(
-                    Diagnostic::new(
-                        Code::UnitMismatch,
-                        format!("`--set {name}` has the wrong dimension"),
-                    )
-                    .primary(
-                        p.name.span,
-                        format!("`{name}` has dimension {}", v_dim.describe()),
-                    )
-                    .note(format!("the value given has dimension {}", odim.describe())),
-                );
-                return None;
-            }
-            si_value = *v;
-            param_expr = self.arena.constant(si_value);
-        }
         if !si_value.is_finite() {
             self.error(
                 Diagnostic::new(
@@ -232,12 +213,9 @@ impl<'a> Lowerer<'a> {
             return None;
         }
         self.param_values[index as usize] = si_value;
-        // A `--set` fixes a random parameter; otherwise Monte-Carlo runs draw it.
-        let overridden = self.overrides.get(&name).is_some_and(|(_, _, used)| *used);
+        // Monte-Carlo runs draw a random parameter, unless a `--set` binds it.
         let mut is_random = false;
-        if let Some((spec, law, _)) = random
-            && !overridden
-        {
+        if let Some((spec, law, _)) = random {
             is_random = true;
             self.random_params.push(ir::RandomParam {
                 param: index,
@@ -269,6 +247,7 @@ impl<'a> Lowerer<'a> {
             unit_scale,
             expr: param_expr,
             span: p.span,
+            name_span: p.name.span,
         });
         if derived {
             // A parameter computed from others stays their function, so that changing an
@@ -557,6 +536,7 @@ impl<'a> Lowerer<'a> {
                 "atol",
                 dim,
                 &format!("state `{name}`"),
+                ir::FoldSlot::StateAtol(k as u32),
             );
             let eq_scope = self.flat.decl(eq_id).scope;
             let rate_dim = dim.div(Dimension::TIME);
@@ -613,8 +593,7 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         }
-        // Evaluated with the parameter values the model is compiled with, which a run starts
-        // from unless `--set` overrides them.
+        // Evaluated with the declared parameter values; binding others (`--set`) checks again.
         if let Some(value) = self.constant_value(id).filter(|v| !v.is_finite()) {
             self.error(
                 Diagnostic::new(
@@ -718,7 +697,13 @@ impl<'a> Lowerer<'a> {
                 if self.frozen_random(e, prop.value.span, &what) {
                     continue;
                 }
-                match self.constant_value(e) {
+                let setting = match prop.name.name.as_str() {
+                    "t_end" => ir::Setting::TEnd,
+                    "dt_out" => ir::Setting::DtOut,
+                    "rtol" => ir::Setting::Rtol,
+                    _ => ir::Setting::Atol,
+                };
+                match self.folded_value(e, prop.value.span, ir::FoldSlot::Simulation(setting)) {
                     Some(v)
                         if prop.name.name == "rtol"
                             && v.is_finite()

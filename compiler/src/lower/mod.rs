@@ -9,6 +9,7 @@
 mod builtins;
 mod discrete;
 mod expr;
+mod folds;
 mod hydraulics;
 pub mod ir;
 mod items;
@@ -42,29 +43,19 @@ pub struct Context<'c, 'a> {
     pub sources: &'c crate::diag::SourceMap,
 }
 
-/// A parameter value given from outside the model (`--set m_cargo=450kg`), already in SI.
-#[derive(Clone, Debug)]
-pub struct Override {
-    pub name: String,
-    pub value: f64,
-    pub dim: Dimension,
-}
-
 /// Lower one model. Returns `None` only when errors make the result meaningless; the
 /// diagnostics say why.
 pub fn lower_model<'a>(
     model: &'a ast::Model,
     context: &Context<'_, 'a>,
-    overrides: &[Override],
     diags: &mut Diagnostics,
 ) -> Option<ir::Lowered> {
     let flat = Flat::build(model, context.components, diags);
-    let mut lowerer = Lowerer::new(flat, model.name.name.clone(), overrides, context);
+    let mut lowerer = Lowerer::new(flat, model.name.name.clone(), context);
     let lowered = lowerer.run().map(|mut lowered| {
         quote_source_texts(&mut lowered, context.sources);
         lowered
     });
-    lowerer.check_overrides_used();
     diags.extend(std::mem::take(&mut lowerer.diags));
     for cycle in std::mem::take(&mut lowerer.cycles) {
         // A cycle found twice (through a probe and again for real) is reported once.
@@ -133,7 +124,8 @@ pub(crate) struct Lowerer<'a> {
     name: String,
     arena: Arena,
     diags: Diagnostics,
-    overrides: HashMap<String, (f64, Dimension, bool)>,
+    /// Values computed from parameters that the lowered model keeps.
+    folds: Vec<ir::Fold>,
 
     /// Parameter index of each `param` declaration, assigned in declaration order.
     param_index: HashMap<DeclId, u32>,
@@ -172,12 +164,7 @@ pub(crate) struct Lowerer<'a> {
 }
 
 impl<'a> Lowerer<'a> {
-    fn new(
-        flat: Flat<'a>,
-        name: String,
-        overrides: &[Override],
-        context: &Context<'_, 'a>,
-    ) -> Lowerer<'a> {
+    fn new(flat: Flat<'a>, name: String, context: &Context<'_, 'a>) -> Lowerer<'a> {
         let mut lowerer = Lowerer {
             flat,
             enums: context.enums.to_vec(),
@@ -187,10 +174,7 @@ impl<'a> Lowerer<'a> {
             name,
             arena: Arena::new(),
             diags: Diagnostics::default(),
-            overrides: overrides
-                .iter()
-                .map(|o| (o.name.clone(), (o.value, o.dim, false)))
-                .collect(),
+            folds: Vec::new(),
             param_index: HashMap::new(),
             params: Vec::new(),
             param_slots: Memo::new(),
@@ -294,36 +278,5 @@ impl<'a> Lowerer<'a> {
 
     fn coord_var(&mut self, coord: u32) -> ExprId {
         self.arena.var(Var::Coord(coord))
-    }
-
-    fn check_overrides_used(&mut self) {
-        let mut unused: Vec<&String> = self
-            .overrides
-            .iter()
-            .filter(|(_, (_, _, used))| !used)
-            .map(|(name, _)| name)
-            .collect();
-        unused.sort();
-        let known: Vec<String> = self
-            .params
-            .iter()
-            .flatten()
-            .map(|p| p.name.clone())
-            .collect();
-        for name in unused {
-            let mut d = Diagnostic::new(
-                Code::UnknownParameter,
-                format!(
-                    "`--set {name}`: model `{}` has no parameter `{name}`",
-                    self.name
-                ),
-            );
-            if let Some(s) =
-                crate::diag::suggest::did_you_mean(name, known.iter().map(String::as_str))
-            {
-                d = d.help(format!("did you mean `{s}`?"));
-            }
-            self.diags.push(d);
-        }
     }
 }

@@ -11,6 +11,7 @@ use crate::ast::{self, ExprKind};
 use crate::diag::{Code, Diagnostic, Span};
 use crate::lower::Lowerer;
 use crate::lower::builtins::ConstantList;
+use crate::lower::ir;
 use crate::lower::scope::ScopeId;
 use crate::symbolic::expr::{ExprId, Node, Var};
 use crate::units::Dimension;
@@ -248,7 +249,7 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         }
-        let Some(value) = self.constant_value(id) else {
+        let Some(value) = self.folded_value(id, span, ir::FoldSlot::Fixed) else {
             self.error(
                 Diagnostic::new(
                     Code::ParamNotConstant,

@@ -194,7 +194,9 @@ impl<'a> Lowerer<'a> {
             return;
         };
         let smallest = if name == "seed" { 0.0 } else { 1.0 };
-        let known = self.constant_value(e).filter(|_| !self.has_random(e));
+        let known = self
+            .folded_value(e, property.value.span, ir::FoldSlot::Fixed)
+            .filter(|_| !self.has_random(e));
         let value = known.filter(|v| v.fract() == 0.0 && *v >= smallest && *v < MAX_EXACT_INTEGER);
         let Some(value) = value else {
             let kind = if name == "seed" {
@@ -232,24 +234,6 @@ impl<'a> Lowerer<'a> {
         span: Span,
         sampling: &ir::Sampling,
     ) -> Option<ir::Correlation> {
-        // A parameter fixed with `--set` is no longer random: its correlations go with it.
-        if let Some(fixed) = [first, second].into_iter().find(|p| {
-            self.overrides
-                .get(&p.dotted())
-                .is_some_and(|(_, _, used)| *used)
-        }) {
-            self.error(
-                Diagnostic::new(
-                    Code::CorrelationIgnored,
-                    format!(
-                        "`{}` is fixed by `--set`, so this correlation is ignored",
-                        fixed.dotted()
-                    ),
-                )
-                .primary(span, "ignored in this run"),
-            );
-            return None;
-        }
         let a = self.correlated(first, sampling);
         let b = self.correlated(second, sampling);
         let (a, b) = (a?, b?);
@@ -275,7 +259,9 @@ impl<'a> Lowerer<'a> {
             return None;
         }
         let e = self.scalar_of(ROOT_SCOPE, value, Dimension::DIMENSIONLESS, "a correlation")?;
-        let rho = self.constant_value(e).filter(|_| !self.has_random(e));
+        let rho = self
+            .folded_value(e, value.span, ir::FoldSlot::Fixed)
+            .filter(|_| !self.has_random(e));
         match rho {
             Some(rho) if rho > -1.0 && rho < 1.0 => {}
             _ => {
@@ -650,7 +636,7 @@ impl<'a> Lowerer<'a> {
         if self.frozen_random(e, expr.span, what) {
             return None;
         }
-        match self.constant_value(e) {
+        match self.folded_value(e, expr.span, ir::FoldSlot::Fixed) {
             Some(v) if v.is_finite() => Some(v),
             _ => {
                 self.error(

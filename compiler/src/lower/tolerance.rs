@@ -4,6 +4,7 @@
 //! the model-wide absolute tolerance needs one of its own.
 
 use super::Lowerer;
+use super::ir;
 use super::scope::ScopeId;
 use crate::ast;
 use crate::units::Dimension;
@@ -19,6 +20,7 @@ impl Lowerer<'_> {
         name: &str,
         dim: Dimension,
         owner: &str,
+        slot: ir::FoldSlot,
     ) -> Option<f64> {
         let prop = props.iter().find(|p| p.name.name == name)?;
         let what = format!("the absolute tolerance `{name}` of {owner}");
@@ -26,7 +28,7 @@ impl Lowerer<'_> {
         if self.frozen_random(value, prop.value.span, &what) {
             return None;
         }
-        match self.constant_value(value) {
+        match self.folded_value(value, prop.value.span, slot) {
             Some(v) if v.is_finite() && v > 0.0 => Some(v),
             _ => {
                 self.not_a_positive_setting(prop.value.span, &what);

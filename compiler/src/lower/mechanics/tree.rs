@@ -727,9 +727,22 @@ impl<'a> Lowerer<'a> {
                 None => Some(self.arena.zero()),
             };
             let owner = format!("coordinate `{name}`");
-            let atol = self.absolute_tolerance(decl.scope, &j.props, "atol", dim, &owner);
-            let rate_atol =
-                self.absolute_tolerance(decl.scope, &j.props, "rate_atol", rate_dim, &owner);
+            let atol = self.absolute_tolerance(
+                decl.scope,
+                &j.props,
+                "atol",
+                dim,
+                &owner,
+                ir::FoldSlot::CoordAtol(k),
+            );
+            let rate_atol = self.absolute_tolerance(
+                decl.scope,
+                &j.props,
+                "rate_atol",
+                rate_dim,
+                &owner,
+                ir::FoldSlot::CoordRateAtol(k),
+            );
             match (initial, initial_rate) {
                 (Some(initial), Some(initial_rate)) => {
                     coords[k as usize] = Some(ir::Coord {
