@@ -32,6 +32,16 @@ use crate::summary::{self, Header, Shard, Summary, Unit, WarningEvent};
 /// Set by Ctrl-C: no new sample starts.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
+/// Whether Monte-Carlo runs take over Ctrl-C and SIGTERM: the `emtm` process's choice
+/// ([`catch_interrupts`]), not that of a program calling the library, whose signals stay its
+/// own.
+static CATCH_INTERRUPTS: AtomicBool = AtomicBool::new(false);
+
+/// Let Monte-Carlo runs catch Ctrl-C and SIGTERM (the binary does, before running a command).
+pub fn catch_interrupts() {
+    CATCH_INTERRUPTS.store(true, Ordering::Relaxed);
+}
+
 /// The samples file being written, removed if a second Ctrl-C ends the process.
 static TEMPORARY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
 
@@ -175,15 +185,17 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 
     // Ctrl-C, or SIGTERM from a batch system's time limit: stop starting samples and write
     // what is done. A second one ends the process at once.
-    let _ = TEMPORARY.set(samples_temp.clone());
-    let _ = ctrlc::set_handler(|| {
-        if INTERRUPTED.swap(true, Ordering::Relaxed) {
-            if let Some(temp) = TEMPORARY.get() {
-                let _ = std::fs::remove_file(temp);
+    if CATCH_INTERRUPTS.load(Ordering::Relaxed) {
+        let _ = TEMPORARY.set(samples_temp.clone());
+        let _ = ctrlc::set_handler(|| {
+            if INTERRUPTED.swap(true, Ordering::Relaxed) {
+                if let Some(temp) = TEMPORARY.get() {
+                    let _ = std::fs::remove_file(temp);
+                }
+                std::process::exit(130);
             }
-            std::process::exit(130);
-        }
-    });
+        });
+    }
     let progress = progress_bar(range.end - range.start, args.quiet);
     let bar = progress.clone();
     let make_solver = move || solver.make();

@@ -155,13 +155,15 @@ fn eval_prints_the_mass_matrix_as_json() {
 
 #[test]
 fn a_local_import_is_resolved_relative_to_the_importing_file() {
-    let out = emtm(&["run", "tests/cli/imports.emtm", "-o", "-"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let csv = scratch("imports.csv");
+    let code = common::emtm_in_process(&[
+        "run",
+        "tests/cli/imports.emtm",
+        "-o",
+        csv.to_str().expect("path"),
+    ]);
+    assert_eq!(code, std::process::ExitCode::SUCCESS);
+    let text = std::fs::read_to_string(&csv).expect("trajectory written");
     let header = text.lines().next().expect("header");
     assert_eq!(header, "time,arm.swing,der(arm.swing),arm.tip_z [m]");
     // At rest at 0.1 rad the tip of a 1 m rod hangs at z = -cos(0.1).
@@ -178,7 +180,8 @@ fn a_local_import_is_resolved_relative_to_the_importing_file() {
 #[test]
 fn both_solvers_close_the_arenstorf_orbit() {
     for solver in ["dopri5", "dop853"] {
-        let out = emtm(&[
+        let csv = scratch(&format!("arenstorf-{solver}.csv"));
+        let code = common::emtm_in_process(&[
             "run",
             "examples/arenstorf.emtm",
             "--solver",
@@ -188,15 +191,10 @@ fn both_solvers_close_the_arenstorf_orbit() {
             "--atol",
             "1e-14",
             "-o",
-            "-",
+            csv.to_str().expect("path"),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(String::from_utf8_lossy(&out.stderr).contains(solver));
-        let text = String::from_utf8(out.stdout).expect("utf-8");
+        assert_eq!(code, std::process::ExitCode::SUCCESS, "{solver}");
+        let text = std::fs::read_to_string(&csv).expect("trajectory written");
         let last: Vec<f64> = text
             .lines()
             .last()
@@ -415,8 +413,9 @@ fn import_pair(folder: &str, main_prefix: &[u8], part_prefix: &[u8]) -> PathBuf 
 #[test]
 fn a_byte_order_mark_is_ignored_in_the_root_file_and_in_imports() {
     let main = import_pair("bom", b"\xEF\xBB\xBF", b"\xEF\xBB\xBF");
-    let out = emtm(&["check", main.to_str().expect("path"), "--color", "never"]);
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    let code =
+        common::emtm_in_process(&["check", main.to_str().expect("path"), "--color", "never"]);
+    assert_eq!(code, std::process::ExitCode::SUCCESS);
 }
 
 #[test]
@@ -1084,7 +1083,11 @@ fn warning_events_count_the_samples_they_fired_in() {
 
     let other = scratch("warn-samples-3");
     let other_text = other.display().to_string();
-    let out = emtm(&[
+    let succeeds = |args: &[&str]| {
+        let code = common::emtm_in_process(args);
+        assert_eq!(code, std::process::ExitCode::SUCCESS, "emtm {args:?}");
+    };
+    succeeds(&[
         "run",
         "tests/cli/warn_samples.emtm",
         "--results",
@@ -1093,13 +1096,12 @@ fn warning_events_count_the_samples_they_fired_in() {
         "3",
         "--quiet",
     ]);
-    assert!(out.status.success(), "{}", stderr_of(&out));
     assert_eq!(warned_samples(&other, "summary.json"), below);
 
     let shards = scratch("warn-samples-shards");
     let shards_text = shards.display().to_string();
     for shard in ["0/2", "1/2"] {
-        let out = emtm(&[
+        succeeds(&[
             "run",
             "tests/cli/warn_samples.emtm",
             "--results",
@@ -1108,10 +1110,9 @@ fn warning_events_count_the_samples_they_fired_in() {
             shard,
             "--quiet",
         ]);
-        assert!(out.status.success(), "{}", stderr_of(&out));
     }
     let merged = shards.join("summary.json");
-    let out = emtm(&[
+    succeeds(&[
         "merge",
         shards
             .join("summary-shard-0-of-2.json")
@@ -1124,7 +1125,6 @@ fn warning_events_count_the_samples_they_fired_in() {
         "-o",
         merged.to_str().expect("path"),
     ]);
-    assert!(out.status.success(), "{}", stderr_of(&out));
     assert_eq!(warned_samples(&shards, "summary.json"), below);
 }
 

@@ -25,11 +25,12 @@ fn text(path: &Path) -> String {
     path.display().to_string()
 }
 
-/// The four shards of a 40-sample run of the oscillator, in `dir`.
+/// The four shards of a 40-sample run of the oscillator, in `dir` (run in this process: they
+/// are the inputs of the `emtm merge` processes under test).
 fn shards(dir: &Path) -> Vec<PathBuf> {
     (0..4)
         .map(|k| {
-            let out = common::emtm(&[
+            let code = common::emtm_in_process(&[
                 "run",
                 OSCILLATOR,
                 "--samples",
@@ -40,7 +41,7 @@ fn shards(dir: &Path) -> Vec<PathBuf> {
                 &text(dir),
                 "--quiet",
             ]);
-            assert!(out.status.success(), "{}", stderr(&out));
+            assert_eq!(code, std::process::ExitCode::SUCCESS, "shard {k}");
             dir.join(format!("summary-shard-{k}-of-4.json"))
         })
         .collect()

@@ -6,6 +6,7 @@
 use crate::common;
 
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 use serde_json::Value;
 
@@ -18,7 +19,14 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn run_ok(args: &[&str]) -> std::process::Output {
+/// `emtm args` in this process; it must succeed.
+fn run_ok(args: &[&str]) {
+    let code = common::emtm_in_process(args);
+    assert_eq!(code, ExitCode::SUCCESS, "emtm {args:?} failed");
+}
+
+/// `emtm args` as a process, for its messages; it must succeed.
+fn run_ok_spawned(args: &[&str]) -> std::process::Output {
     let out = common::emtm(args);
     assert!(
         out.status.success(),
@@ -362,7 +370,7 @@ fn a_replayed_sample_reproduces_its_row() {
         .split(',')
         .collect();
     let trajectory = dir.join("sample-13.csv");
-    let out = run_ok(&[
+    let out = run_ok_spawned(&[
         "run",
         OSCILLATOR,
         "--samples",
@@ -398,7 +406,7 @@ fn a_replayed_sample_reproduces_its_row() {
 fn failed_samples_are_recorded_and_the_run_goes_on() {
     let dir = scratch("fragile");
     let dir_text = dir.display().to_string();
-    let out = common::emtm(&[
+    let code = common::emtm_in_process(&[
         "run",
         "tests/monte_carlo/fragile.emtm",
         "--results",
@@ -408,7 +416,7 @@ fn failed_samples_are_recorded_and_the_run_goes_on() {
         "--quiet",
     ]);
     // Exit 1: some samples failed, but every result was written.
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(code, ExitCode::from(1));
     let s = summary(&dir, "summary.json");
     assert_eq!(s["completed"], 100);
     let failed = s["failed"].as_u64().expect("count");
@@ -533,7 +541,7 @@ fn interrupt_with(signal: &str) {
 fn impossible_and_nan_samples_fail_and_the_discrete_law_keeps_its_weights() {
     let dir = scratch("odd");
     let dir_text = dir.display().to_string();
-    let out = common::emtm(&[
+    let code = common::emtm_in_process(&[
         "run",
         "tests/monte_carlo/odd_samples.emtm",
         "--results",
@@ -542,7 +550,7 @@ fn impossible_and_nan_samples_fail_and_the_discrete_law_keeps_its_weights() {
         "800",
         "--quiet",
     ]);
-    assert_eq!(out.status.code(), Some(1), "some samples fail");
+    assert_eq!(code, ExitCode::from(1), "some samples fail");
     let csv = std::fs::read_to_string(dir.join("samples.csv")).expect("samples.csv");
     let mut lifts = [0u32; 3];
     for line in csv.lines().skip(1) {
@@ -692,7 +700,7 @@ fn normal_cdf(z: f64) -> f64 {
 fn the_terminal_summary_says_what_was_found_and_where() {
     let dir = scratch("report");
     let dir_text = dir.display().to_string();
-    let out = run_ok(&[
+    let out = run_ok_spawned(&[
         "run",
         "tests/monte_carlo/report.emtm",
         "--results",

@@ -239,6 +239,13 @@ pub fn root() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// `emtm args` in this process, through the library's entry point the binary calls: for tests
+/// of what a run computes and writes rather than of the command's own messages. Relative
+/// paths are taken from the repository's root, where cargo runs the tests.
+pub fn emtm_in_process(args: &[&str]) -> std::process::ExitCode {
+    emtm::main_with_args(std::iter::once("emtm").chain(args.iter().copied()))
+}
+
 /// Run the built `emtm` binary with `args` in the repository's root, to completion.
 pub fn emtm(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_emtm"))
