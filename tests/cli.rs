@@ -594,19 +594,16 @@ fn an_interrupted_run_keeps_the_rows_computed_so_far() {
         .spawn()
         .expect("start emtm");
     let mut child = KillOnDrop(child);
-    let start = std::time::Instant::now();
-    loop {
-        let text = std::fs::read(&csv).unwrap_or_default();
-        if text.iter().filter(|&&b| b == b'\n').count() >= 3 {
-            break;
-        }
-        assert!(
-            start.elapsed().as_secs() < 10,
-            "no rows after 10 s: {} bytes",
-            text.len()
-        );
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let directory = csv.parent().expect("the scratch directory");
+    common::wait::until_changed(
+        directory,
+        std::time::Duration::from_secs(60),
+        "two rows of the trajectory",
+        || {
+            let text = std::fs::read(&csv).unwrap_or_default();
+            text.iter().filter(|&&b| b == b'\n').count() >= 3
+        },
+    );
     child.0.kill().expect("kill");
     child.0.wait().expect("wait");
     let text = std::fs::read_to_string(&csv).expect("csv");

@@ -12,6 +12,9 @@ use serde_json::Value;
 
 const OSCILLATOR: &str = "tests/monte_carlo/oscillator.emtm";
 
+/// How long a run may take to start writing samples before the test fails.
+const GUARD: std::time::Duration = std::time::Duration::from_secs(60);
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("emtm-mc-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -505,20 +508,13 @@ fn interrupt_with(signal: &str) {
         .spawn()
         .expect("start emtm");
     // Wait until samples are being written (the temporary samples file grows), then Ctrl-C.
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    loop {
-        let started = std::fs::read_dir(&dir)
-            .map(|entries| {
-                entries
-                    .flatten()
-                    .any(|e| e.metadata().map(|m| m.len() > 10_000).unwrap_or(false))
-            })
-            .unwrap_or(false);
-        if started || std::time::Instant::now() > deadline {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
+    common::wait::until_changed(&dir, GUARD, "samples written", || {
+        std::fs::read_dir(&dir).is_ok_and(|entries| {
+            entries
+                .flatten()
+                .any(|e| e.metadata().is_ok_and(|m| m.len() > 10_000))
+        })
+    });
     let status = std::process::Command::new("kill")
         .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
@@ -646,12 +642,9 @@ fn a_killed_run_leaves_temporaries_that_the_next_run_removes() {
         .spawn()
         .expect("start emtm");
     let temporary = dir.join(format!(".samples.csv.{}.tmp", child.id()));
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    while !std::fs::metadata(&temporary).is_ok_and(|m| m.len() > 10_000)
-        && std::time::Instant::now() < deadline
-    {
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
+    common::wait::until_changed(&dir, GUARD, "samples written", || {
+        std::fs::metadata(&temporary).is_ok_and(|m| m.len() > 10_000)
+    });
     child.kill().expect("SIGKILL");
     let _ = child.wait();
     assert!(temporary.exists(), "the killed run's temporary");

@@ -8,7 +8,9 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use crate::common;
 
 const DEADLINE: Duration = Duration::from_secs(30);
 
@@ -30,7 +32,7 @@ fn mkfifo(path: &Path) {
 
 /// `emtm check FILE`, killed (and the test failed) if it has not ended by the deadline.
 fn check_with_deadline(file: &Path) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_emtm"))
+    let child = Command::new(env!("CARGO_BIN_EXE_emtm"))
         .arg("check")
         .arg(file)
         .stdin(Stdio::null())
@@ -38,19 +40,8 @@ fn check_with_deadline(file: &Path) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("run emtm");
-    let start = Instant::now();
-    while child.try_wait().expect("wait").is_none() {
-        if start.elapsed() > DEADLINE {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!(
-                "`emtm check {}` still runs after {DEADLINE:?}",
-                file.display()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().expect("output")
+    let what = format!("`emtm check {}`", file.display());
+    common::wait::exit_within(child, DEADLINE, &what)
 }
 
 fn stderr(output: &Output) -> String {
@@ -132,16 +123,10 @@ fn standard_input_as_an_import_is_refused() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("run emtm");
-    let start = Instant::now();
-    while child.try_wait().expect("wait").is_none() {
-        if start.elapsed() > DEADLINE {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("`emtm check` on `use \"/dev/stdin\"` still runs after {DEADLINE:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let output = child.wait_with_output().expect("output");
+    // Standard input stays open and silent: reading it would block until the deadline.
+    let stdin = child.stdin.take();
+    let output = common::wait::exit_within(child, DEADLINE, "`emtm check` on `use \"/dev/stdin\"`");
+    drop(stdin);
     assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
     assert!(
         stderr(&output).contains("not a regular file"),

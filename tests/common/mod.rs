@@ -2,6 +2,8 @@
 
 #![allow(dead_code, reason = "each test file uses a different subset")]
 
+pub mod wait;
+
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
 use emtm_compiler::diag::{Diagnostics, SourceMap};
 use emtm_compiler::pipeline::Override;
