@@ -297,6 +297,42 @@ pub fn check(
     }
 }
 
+/// An in-memory file compiled ([`compile_text`]): the system if it compiled, every
+/// diagnostic, and the sources the diagnostics point into.
+pub struct Compilation {
+    pub system: Option<System>,
+    pub diags: Diagnostics,
+    pub sources: SourceMap,
+}
+
+impl Compilation {
+    /// The diagnostics rendered without colour, as `emtm check --color never` prints them.
+    pub fn rendered(&self) -> String {
+        crate::diag::render::render(&self.diags.items, &self.sources, false)
+    }
+}
+
+/// Compile the text `source` as the root file `name`, whose imports can only be the standard
+/// library: what tests and fuzz targets compile.
+pub fn compile_text(name: &str, source: &str, options: &CompileOptions) -> Compilation {
+    let mut sources = SourceMap::default();
+    let root = sources.add(name, source);
+    let mut diags = Diagnostics::default();
+    let system = compile(
+        &mut sources,
+        root,
+        &crate::resolve::NoFiles,
+        options,
+        &mut diags,
+        &mut Timings::default(),
+    );
+    Compilation {
+        system,
+        diags,
+        sources,
+    }
+}
+
 /// Load, parse and lower; report every problem. `None` when there were errors.
 pub fn compile(
     sources: &mut SourceMap,

@@ -3,8 +3,7 @@
 
 use emtm_compiler::ast;
 use emtm_compiler::diag::{Diagnostics, FileId, SourceMap, render};
-use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
-use emtm_compiler::resolve::NoFiles;
+use emtm_compiler::pipeline::{self, CompileOptions, System};
 use emtm_compiler::syntax;
 
 /// Inputs longer than this are not compiled: a model this large is not what the fuzzer looks
@@ -37,27 +36,15 @@ impl Compilation {
 
 /// Compile `source` as `emtm check` does (`model`: `--model`).
 pub fn compile(source: &str, model: Option<String>) -> Compilation {
-    let mut sources = SourceMap::default();
-    let root = sources.add("fuzz.emtm", source);
     let options = CompileOptions {
         model,
-        overrides: Vec::new(),
-        simplify: true,
-        form: None,
+        ..CompileOptions::default()
     };
-    let mut diags = Diagnostics::default();
-    let system = pipeline::compile(
-        &mut sources,
-        root,
-        &NoFiles,
-        &options,
-        &mut diags,
-        &mut Timings::default(),
-    );
+    let compiled = pipeline::compile_text("fuzz.emtm", source, &options);
     Compilation {
-        system,
-        diags,
-        sources,
+        system: compiled.system,
+        diags: compiled.diags,
+        sources: compiled.sources,
     }
 }
 

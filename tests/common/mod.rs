@@ -5,10 +5,7 @@
 pub mod wait;
 
 use emtm_compiler::compiled::{Backend, BuildOptions, CompiledModel};
-use emtm_compiler::diag::{Diagnostics, SourceMap};
-use emtm_compiler::pipeline::Override;
-use emtm_compiler::pipeline::{self, CompileOptions, System, Timings};
-use emtm_compiler::resolve::NoFiles;
+use emtm_compiler::pipeline::{self, CompileOptions, Override, System};
 use emtm_compiler::symbolic::lagrange::Form;
 use emtm_runtime::output::Solution;
 use emtm_runtime::run::RunPlan;
@@ -43,19 +40,8 @@ pub fn system(source: &str) -> System {
     system_with_form(source, None)
 }
 
-/// What compiling an in-memory file gives: the system if it compiled, every diagnostic, and
-/// the sources the diagnostics point into (for rendering).
-pub struct Compilation {
-    pub system: Option<System>,
-    pub diags: Diagnostics,
-    pub sources: SourceMap,
-}
-
-impl Compilation {
-    pub fn rendered(&self) -> String {
-        emtm_compiler::diag::render::render(&self.diags.items, &self.sources, false)
-    }
-}
+/// What compiling an in-memory file gives ([`pipeline::compile_text`]).
+pub use emtm_compiler::pipeline::Compilation;
 
 /// Compile `source` as the root file `file_name` (imports: the standard library only).
 pub fn compile_source(
@@ -75,28 +61,13 @@ pub fn compile_source_with(
     form: Option<Form>,
     overrides: Vec<Override>,
 ) -> Compilation {
-    let mut sources = SourceMap::default();
-    let root = sources.add(file_name, source);
     let options = CompileOptions {
         model,
         overrides,
         simplify: true,
         form,
     };
-    let mut diags = Diagnostics::default();
-    let system = pipeline::compile(
-        &mut sources,
-        root,
-        &NoFiles,
-        &options,
-        &mut diags,
-        &mut Timings::default(),
-    );
-    Compilation {
-        system,
-        diags,
-        sources,
-    }
+    pipeline::compile_text(file_name, source, &options)
 }
 
 /// The names of the models `source` declares, in order (a line starting `model NAME`).
