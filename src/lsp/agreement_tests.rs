@@ -21,28 +21,11 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+#[path = "../../compiler/src/syntax/model_files.rs"]
+mod model_files;
+
 fn model_files() -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    let mut pending = vec![
-        root().join("examples"),
-        root().join("stdlib"),
-        root().join("tests"),
-    ];
-    while let Some(dir) = pending.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                pending.push(path);
-            } else if path.extension().is_some_and(|e| e == "emtm") {
-                files.push(path);
-            }
-        }
-    }
-    files.sort();
-    files
+    model_files::model_files(&root())
 }
 
 /// Every ```` ```emtm ```` block of the spec chapters, written to files of their own under

@@ -22,6 +22,8 @@ pub mod print;
 mod recover;
 
 #[cfg(test)]
+mod model_files;
+#[cfg(test)]
 mod pieces_tests;
 #[cfg(test)]
 mod recovery_tests;

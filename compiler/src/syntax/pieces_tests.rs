@@ -74,29 +74,7 @@ fn whole_file(source: &str) -> (ast::File, Vec<Diagnostic>) {
 }
 
 pub(super) fn model_files() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let mut files = Vec::new();
-    let mut pending = vec![
-        root.join("examples"),
-        root.join("tests"),
-        root.join("stdlib"),
-        root.join("compiler/src/resolve"),
-    ];
-    while let Some(dir) = pending.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                pending.push(path);
-            } else if path.extension().is_some_and(|e| e == "emtm") {
-                files.push(path);
-            }
-        }
-    }
-    files.sort();
-    files
+    super::model_files::model_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
 }
 
 fn assert_same(source: &str, what: &str) {
