@@ -203,7 +203,6 @@ fn every_code_is_documented_with_its_severity_and_has_a_golden_file() {
         };
         let severity = match after.trim_start().split('|').next().map(str::trim) {
             Some("(warning)") => Severity::Warning,
-            Some("(info)") => Severity::Info,
             _ => Severity::Error,
         };
         documented.insert(code.to_owned(), severity);

@@ -114,7 +114,6 @@ fn compare(path: &Path) -> Result<usize, String> {
         let severity = match d.severity {
             diag::Severity::Error => DiagnosticSeverity::ERROR,
             diag::Severity::Warning => DiagnosticSeverity::WARNING,
-            diag::Severity::Info => DiagnosticSeverity::INFORMATION,
         };
         let primary = d.labels.iter().find(|l| l.primary).or(d.labels.first());
         let in_root =

@@ -172,7 +172,6 @@ impl Converter<'_> {
             severity: Some(match d.severity {
                 diag::Severity::Error => DiagnosticSeverity::ERROR,
                 diag::Severity::Warning => DiagnosticSeverity::WARNING,
-                diag::Severity::Info => DiagnosticSeverity::INFORMATION,
             }),
             code: Some(NumberOrString::String(d.code.as_str().to_owned())),
             source: Some("emtm".to_owned()),

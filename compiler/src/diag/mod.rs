@@ -46,7 +46,6 @@ impl Span {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Severity {
-    Info,
     Warning,
     Error,
 }
@@ -270,7 +269,6 @@ impl SourceMap {
 impl fmt::Display for Severity {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            Severity::Info => "info",
             Severity::Warning => "warning",
             Severity::Error => "error",
         })

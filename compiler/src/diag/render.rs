@@ -97,8 +97,6 @@ fn to_codespan(diagnostic: &Diagnostic, sources: &SourceMap) -> codespan::Diagno
     let severity = match diagnostic.severity {
         Severity::Error => codespan::Severity::Error,
         Severity::Warning => codespan::Severity::Warning,
-        // codespan-reporting calls this level "note".
-        Severity::Info => codespan::Severity::Note,
     };
     let mut labels = Vec::with_capacity(diagnostic.labels.len());
     let mut notes = Vec::with_capacity(diagnostic.notes.len() + 1);
