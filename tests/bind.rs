@@ -269,3 +269,27 @@ fn bindings_the_compiled_model_cannot_take_are_refused() {
     let same = compile(fixed, vec![set("n=20"), set("level=5cm")]);
     assert!(same.system.is_some(), "{}", same.rendered());
 }
+
+/// A bound mass is checked as a declared one is.
+#[test]
+fn a_bound_mass_is_checked_like_a_declared_one() {
+    let pendulum = common::example("pendulum.emtm");
+    let labels = |compilation: &common::Compilation| -> Vec<String> {
+        compilation
+            .diags
+            .items
+            .iter()
+            .map(|d| {
+                let labels: Vec<&str> = d.labels.iter().map(|l| l.message.as_str()).collect();
+                format!("{}: {} {labels:?}", d.code.as_str(), d.message)
+            })
+            .collect()
+    };
+    for (setting, value) in [("m=-1kg", "-1 kg"), ("m=1e-20kg", "1e-20 kg")] {
+        let bound = compile(&pendulum, vec![set(setting)]);
+        let edited = pendulum.replace("param m: kg = 1 kg;", &format!("param m: kg = {value};"));
+        let edited = compile(&edited, Vec::new());
+        assert_eq!(codes(&bound), ["non-positive-mass"], "{setting}");
+        assert_eq!(labels(&bound), labels(&edited), "{setting}");
+    }
+}

@@ -299,7 +299,7 @@ pub struct Fold {
 }
 
 /// What a [`Fold`] is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum FoldSlot {
     /// `t_end`, `dt_out`, `rtol` or `atol` of the `simulation` block.
     Simulation(Setting),
@@ -309,6 +309,8 @@ pub enum FoldSlot {
     CoordAtol(u32),
     /// `rate_atol` of coordinate `k`.
     CoordRateAtol(u32),
+    /// The mass of the named body or point mass, which must be positive (checked only).
+    Mass(String),
     /// Fixed in the compiled model (a `sampling` setting, a table's entry, a distribution's
     /// argument, a class bound): a `--set` that changes it is refused.
     Fixed,

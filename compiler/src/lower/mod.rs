@@ -24,6 +24,8 @@ mod timeline;
 mod tolerance;
 mod value;
 
+pub(crate) use mechanics::mass_problem;
+
 use std::collections::HashMap;
 
 use crate::ast;

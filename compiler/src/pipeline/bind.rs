@@ -2,7 +2,8 @@
 //! system. Parameters are inputs of the equations, so binding sets values and leaves the
 //! equations alone: the parameters computed from the bound ones, the initial state and the
 //! mass-matrix check follow by evaluation. What lowering computed from parameters (the
-//! `simulation` settings, absolute tolerances, [`ir::Fold`]) is computed again; a value fixed
+//! `simulation` settings, absolute tolerances, [`ir::Fold`]) is computed again, and masses
+//! known before the run are checked again; a value fixed
 //! in the compiled model (a `sampling` setting, a table, a distribution's argument) that a
 //! binding would change is refused, as is a binding of a parameter computed from others, which
 //! the equations do not read.
@@ -224,8 +225,8 @@ impl System {
             if value.to_bits() == fold.value.to_bits() {
                 continue;
             }
-            match fold.slot {
-                ir::FoldSlot::Simulation(setting) => {
+            match &fold.slot {
+                &ir::FoldSlot::Simulation(setting) => {
                     let (what, slot) = match setting {
                         ir::Setting::TEnd => ("`t_end`", &mut self.simulation.t_end),
                         ir::Setting::DtOut => ("`dt_out`", &mut self.simulation.dt_out),
@@ -252,12 +253,12 @@ impl System {
                         not_a_positive_setting(diags, fold.span, what);
                     }
                 }
-                ir::FoldSlot::StateAtol(k) => {
+                &ir::FoldSlot::StateAtol(k) => {
                     let state = &mut self.states[k as usize];
                     let what = format!("the absolute tolerance `atol` of state `{}`", state.name);
                     set_tolerance(&mut state.atol, value, fold.span, &what, diags);
                 }
-                ir::FoldSlot::CoordAtol(k) | ir::FoldSlot::CoordRateAtol(k) => {
+                &(ir::FoldSlot::CoordAtol(k) | ir::FoldSlot::CoordRateAtol(k)) => {
                     let coord = &mut self.coords[k as usize];
                     let (name, slot) = match fold.slot {
                         ir::FoldSlot::CoordAtol(_) => ("atol", &mut coord.atol),
@@ -268,6 +269,12 @@ impl System {
                         coord.name
                     );
                     set_tolerance(slot, value, fold.span, &what, diags);
+                }
+                ir::FoldSlot::Mass(name) => {
+                    if let Some(problem) = crate::lower::mass_problem(name, value, false, fold.span)
+                    {
+                        diags.push(problem);
+                    }
                 }
                 ir::FoldSlot::Fixed => {
                     let name = &self.params[cause].name;

@@ -232,50 +232,15 @@ impl<'a> Lowerer<'a> {
             };
             eval_one(&self.arena, mass, &env)
         } else {
-            self.constant_value(mass)?
+            let slot = ir::FoldSlot::Mass(name.to_string());
+            self.folded_value(mass, p.value.span, slot)?
         };
-        let initially = if depends_on_states { " initially" } else { "" };
-        match at_start {
-            v if v >= MIN_MASS && v.is_finite() => Some(mass),
-            // A mass that grows may start empty (no soil in front of the blade yet): the
-            // carrier keeps `M` positive definite, which the mass-matrix check confirms.
-            v if v == 0.0 && depends_on_states => Some(mass),
-            v if v > 0.0 && v.is_finite() => {
-                self.error(
-                    Diagnostic::new(
-                        Code::NonPositiveMass,
-                        format!("the mass of `{name}` is{initially} {} kg, too small to compute with", Number(v)),
-                    )
-                    .primary(p.value.span, format!("masses must be at least {} kg", Number(MIN_MASS)))
-                    .note("products of such a mass with lengths and speeds underflow double precision"),
-                );
+        match mass_problem(name, at_start, depends_on_states, p.value.span) {
+            Some(problem) => {
+                self.error(problem);
                 None
             }
-            v if v.is_finite() => {
-                let rule = if depends_on_states {
-                    "a mass that changes may start at zero, not below"
-                } else {
-                    "masses must be positive"
-                };
-                self.error(
-                    Diagnostic::new(
-                        Code::NonPositiveMass,
-                        format!("the mass of `{name}` is{initially} {} kg", Number(v)),
-                    )
-                    .primary(p.value.span, rule),
-                );
-                None
-            }
-            v => {
-                self.error(
-                    Diagnostic::new(
-                        Code::NonFiniteValue,
-                        format!("the mass of `{name}` is{initially} {v}"),
-                    )
-                    .primary(p.value.span, "this is not a finite number"),
-                );
-                None
-            }
+            None => Some(mass),
         }
     }
 
@@ -369,4 +334,57 @@ fn check_inertia(m: &[[f64; 3]; 3]) -> Result<(), String> {
 /// does not reach a message.
 fn four_digits(value: f64) -> f64 {
     format!("{value:.3e}").parse().unwrap_or(value)
+}
+
+/// What is wrong with the mass of `name` (`value` at the start, of the expression at `span`):
+/// too small, negative or not finite. Lowering checks the declared values; binding other
+/// parameter values (`--set`) checks again.
+pub(crate) fn mass_problem(
+    name: &str,
+    value: f64,
+    depends_on_states: bool,
+    span: crate::diag::Span,
+) -> Option<Diagnostic> {
+    let initially = if depends_on_states { " initially" } else { "" };
+    match value {
+        v if v >= MIN_MASS && v.is_finite() => None,
+        // A mass that grows may start empty (no soil in front of the blade yet): the
+        // carrier keeps `M` positive definite, which the mass-matrix check confirms.
+        v if v == 0.0 && depends_on_states => None,
+        v if v > 0.0 && v.is_finite() => Some(
+            Diagnostic::new(
+                Code::NonPositiveMass,
+                format!(
+                    "the mass of `{name}` is{initially} {} kg, too small to compute with",
+                    Number(v)
+                ),
+            )
+            .primary(
+                span,
+                format!("masses must be at least {} kg", Number(MIN_MASS)),
+            )
+            .note("products of such a mass with lengths and speeds underflow double precision"),
+        ),
+        v if v.is_finite() => {
+            let rule = if depends_on_states {
+                "a mass that changes may start at zero, not below"
+            } else {
+                "masses must be positive"
+            };
+            Some(
+                Diagnostic::new(
+                    Code::NonPositiveMass,
+                    format!("the mass of `{name}` is{initially} {} kg", Number(v)),
+                )
+                .primary(span, rule),
+            )
+        }
+        v => Some(
+            Diagnostic::new(
+                Code::NonFiniteValue,
+                format!("the mass of `{name}` is{initially} {v}"),
+            )
+            .primary(span, "this is not a finite number"),
+        ),
+    }
 }

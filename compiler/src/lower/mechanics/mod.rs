@@ -12,6 +12,8 @@ mod forces;
 mod inertia;
 mod tree;
 
+pub(crate) use inertia::mass_problem;
+
 use crate::ast;
 use crate::diag::{Code, Diagnostic};
 use crate::lower::Lowerer;
