@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use emtm_compiler::diag::{Code, Severity};
-use emtm_compiler::lower::Override;
+use emtm_compiler::pipeline::Override;
 use emtm_compiler::units;
 
 /// What a golden source declares about itself in its header comments.
@@ -203,7 +203,6 @@ fn every_code_is_documented_with_its_severity_and_has_a_golden_file() {
         };
         let severity = match after.trim_start().split('|').next().map(str::trim) {
             Some("(warning)") => Severity::Warning,
-            Some("(info)") => Severity::Info,
             _ => Severity::Error,
         };
         documented.insert(code.to_owned(), severity);
