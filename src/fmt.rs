@@ -38,8 +38,8 @@ pub fn fmt(args: &FmtArgs) -> Result<ExitCode> {
             }
             continue;
         }
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        // Only a regular file is read, and without waiting on a named pipe or a terminal.
+        let text = crate::load::read_text(&path).map_err(|e| anyhow::anyhow!(e))?;
         let Some(formatted) = format_text(&path.display().to_string(), &text) else {
             failed = true;
             continue;

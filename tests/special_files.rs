@@ -1,6 +1,7 @@
 //! `emtm check` on files that are not regular files: a named pipe, a directory, a device. Each
 //! is refused at once with a message naming what it is, as the root file (exit 2) and through
-//! `use` (the diagnostic `unreadable-import` at the import, exit 1). Opening a named pipe
+//! `use` (the diagnostic `unreadable-import` at the import, exit 1); so are `emtm fmt` and
+//! `emtm plot` given a named pipe. Opening a named pipe
 //! blocks until a writer comes, so every run here has a deadline: a regression fails the test
 //! instead of hanging it.
 
@@ -30,9 +31,13 @@ fn mkfifo(path: &Path) {
 
 /// `emtm check FILE`, killed (and the test failed) if it has not ended by the deadline.
 fn check_with_deadline(file: &Path) -> Output {
+    emtm_with_deadline(&["check".as_ref(), file.as_os_str()])
+}
+
+/// `emtm ARGS...`, killed (and the test failed) if it has not ended by the deadline.
+fn emtm_with_deadline(args: &[&std::ffi::OsStr]) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_emtm"))
-        .arg("check")
-        .arg(file)
+        .args(args)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -43,10 +48,7 @@ fn check_with_deadline(file: &Path) -> Output {
         if start.elapsed() > DEADLINE {
             let _ = child.kill();
             let _ = child.wait();
-            panic!(
-                "`emtm check {}` still runs after {DEADLINE:?}",
-                file.display()
-            );
+            panic!("`emtm {args:?}` still runs after {DEADLINE:?}");
         }
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -145,6 +147,43 @@ fn standard_input_as_an_import_is_refused() {
     assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
     assert!(
         stderr(&output).contains("not a regular file"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn fmt_and_plot_refuse_a_named_pipe_at_once() {
+    let dir = scratch_dir("fmt-plot");
+    let pipe = dir.join("model.emtm");
+    mkfifo(&pipe);
+    for check in [false, true] {
+        let mut args = vec!["fmt".as_ref()];
+        if check {
+            args.push("--check".as_ref());
+        }
+        args.push(pipe.as_os_str());
+        let output = emtm_with_deadline(&args);
+        assert_ne!(output.status.code(), Some(0), "{}", stderr(&output));
+        assert!(
+            stderr(&output).contains("is a named pipe (FIFO), not a regular file"),
+            "{}",
+            stderr(&output)
+        );
+    }
+
+    let summary = dir.join("summary.json");
+    mkfifo(&summary);
+    let plots = dir.join("plots");
+    let output = emtm_with_deadline(&[
+        "plot".as_ref(),
+        summary.as_os_str(),
+        "-o".as_ref(),
+        plots.as_os_str(),
+    ]);
+    assert_ne!(output.status.code(), Some(0), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("is not a regular file"),
         "{}",
         stderr(&output)
     );

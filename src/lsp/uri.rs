@@ -83,14 +83,23 @@ pub fn library_file(module: &str, text: &str) -> Option<PathBuf> {
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("HOME").map(|home| PathBuf::from(home).join(".cache")))
         .unwrap_or_else(std::env::temp_dir);
+    library_file_in(&base, module, text)
+}
+
+/// [`library_file`] under the cache directory `base`. What is there already is read only if it
+/// is a regular file (a named pipe would block the server) and replaced only through a
+/// temporary file renamed over it, never through a symbolic link or into a special file: the
+/// fallback, the temporary directory, is shared with other users.
+fn library_file_in(base: &Path, module: &str, text: &str) -> Option<PathBuf> {
     let dir = base.join(format!("emtm-stdlib-{}", env!("CARGO_PKG_VERSION")));
     let name = module.strip_prefix("std.").unwrap_or(module);
     let path = dir.join(format!("{name}.emtm"));
-    let current = std::fs::read_to_string(&path).ok();
-    if current.as_deref() != Some(text) {
-        std::fs::create_dir_all(&dir).ok()?;
-        std::fs::write(&path, text).ok()?;
+    let is_regular = std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file());
+    if is_regular && crate::load::read_text(&path).ok().as_deref() == Some(text) {
+        return Some(path);
     }
+    std::fs::create_dir_all(&dir).ok()?;
+    crate::result_files::write_atomically(&path, text.as_bytes()).ok()?;
     Some(path)
 }
 
@@ -112,6 +121,35 @@ mod tests {
         let uri = from_path(path).expect("a uri");
         assert_eq!(uri.as_str(), "file:///tmp/a%20b/%C2%B5m%20%231.emtm");
         assert_eq!(to_path(&uri).as_deref(), Some(path));
+    }
+
+    #[test]
+    fn library_files_are_written_and_kept_and_special_files_refused() {
+        let base = std::env::temp_dir().join(format!("emtm-uri-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&base);
+        let path = library_file_in(&base, "std.mechanics", "model A {}\n").expect("written");
+        assert_eq!(std::fs::read_to_string(&path).ok().as_deref(), Some("model A {}\n"));
+        // A stale copy is replaced.
+        let again = library_file_in(&base, "std.mechanics", "model B {}\n").expect("written");
+        assert_eq!(again, path);
+        assert_eq!(std::fs::read_to_string(&path).ok().as_deref(), Some("model B {}\n"));
+        #[cfg(unix)]
+        {
+            // A link planted at the file's place is neither followed nor replaced.
+            let target = base.join("elsewhere.txt");
+            std::fs::write(&target, "keep").expect("target");
+            let linked = path.with_file_name("hydraulics.emtm");
+            std::os::unix::fs::symlink(&target, &linked).expect("link");
+            assert_eq!(library_file_in(&base, "std.hydraulics", "x"), None);
+            assert_eq!(std::fs::read_to_string(&target).ok().as_deref(), Some("keep"));
+            // A named pipe there is refused at once instead of blocking the server.
+            let pipe = path.with_file_name("soil.emtm");
+            let made = std::process::Command::new("mkfifo").arg(&pipe).status();
+            if made.is_ok_and(|s| s.success()) {
+                assert_eq!(library_file_in(&base, "std.soil", "x"), None);
+            }
+        }
+        let _ = std::fs::remove_dir_all(&base);
     }
 
     #[test]

@@ -202,7 +202,7 @@ pub fn looks_like_json(bytes: &[u8]) -> bool {
 
 /// Read and check the summary at `path`.
 pub fn read_summary(path: &Path) -> Result<SummaryFile> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = crate::result_files::read_capped(path, crate::result_files::MAX_SUMMARY_BYTES)?;
     parse_summary(&bytes, path)
 }
 
