@@ -293,3 +293,46 @@ fn a_bound_mass_is_checked_like_a_declared_one() {
         assert_eq!(labels(&bound), labels(&edited), "{setting}");
     }
 }
+
+/// A bound node volume or bulk modulus is checked as a declared one is: a negative volume
+/// would otherwise turn the pressure's equation around without a word.
+#[test]
+fn a_bound_node_volume_is_checked_like_a_declared_one() {
+    const TANK: &str = "model Tank {
+    param v0: m^3 = 2 L;
+    param beta: Pa = 1.4 GPa;
+    node tank { pressure = 0 bar; }
+    node cap { volume = v0; bulk_modulus = beta; init = 10 bar; }
+    flow drain(cap -> tank) = cap / 1e11 Pa*s/m^3;
+    simulation { t_end = 1 s; dt_out = 0.1 s; }
+}
+";
+    let messages = |compilation: &common::Compilation| -> Vec<String> {
+        compilation
+            .diags
+            .items
+            .iter()
+            .map(|d| {
+                let labels: Vec<String> = d
+                    .labels
+                    .iter()
+                    .map(|l| format!("{}..{} {}", l.span.start, l.span.end, l.message))
+                    .collect();
+                format!("{}: {} {labels:?}", d.code.as_str(), d.message)
+            })
+            .collect()
+    };
+    assert!(compile(TANK, Vec::new()).system.is_some());
+    for (setting, declaration, edited) in [
+        ("v0=-1L", "param v0: m^3 = 2 L;", "param v0: m^3 = -1 L;"),
+        ("beta=0Pa", "param beta: Pa = 1.4 GPa;", "param beta: Pa = 0 Pa;"),
+    ] {
+        let bound = compile(TANK, vec![set(setting)]);
+        let edited = compile(&TANK.replace(declaration, edited), Vec::new());
+        assert_eq!(codes(&bound), ["invalid-node"], "{setting}");
+        assert_eq!(messages(&bound), messages(&edited), "{setting}");
+        assert!(bound.system.is_none(), "{setting}: a system despite the error");
+    }
+    // A positive value binds.
+    assert!(compile(TANK, vec![set("v0=3L")]).system.is_some());
+}

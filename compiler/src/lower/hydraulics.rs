@@ -409,18 +409,29 @@ impl<'a> Lowerer<'a> {
     }
 
     /// A volume or a bulk modulus known before the run must be positive.
+    /// One that depends on parameters is checked again when other values are bound to them.
     fn positive_if_constant(&mut self, e: ExprId, span: Span, what: &str) -> Option<()> {
-        match self.constant_value(e) {
-            Some(v) if v.is_nan() || v <= 0.0 => {
-                self.error(
-                    Diagnostic::new(Code::InvalidNode, format!("{what} must be positive"))
-                        .primary(span, format!("this is {v} in SI units")),
-                );
-                None
-            }
-            _ => Some(()),
+        let slot = ir::FoldSlot::NodePositive(what.to_string());
+        match self.folded_value(e, span, slot) {
+            Some(v) => match node_value_problem(what, v, span) {
+                Some(problem) => {
+                    self.error(problem);
+                    None
+                }
+                None => Some(()),
+            },
+            None => Some(()),
         }
     }
+}
+
+/// The diagnostic for a node's volume or bulk modulus (`what`) of `value` at `span`, if it is
+/// not positive.
+pub(crate) fn node_value_problem(what: &str, value: f64, span: Span) -> Option<Diagnostic> {
+    (value.is_nan() || value <= 0.0).then(|| {
+        Diagnostic::new(Code::InvalidNode, format!("{what} must be positive"))
+            .primary(span, format!("this is {value} in SI units"))
+    })
 }
 
 /// `a`, `a and b`, `a, b and c`.

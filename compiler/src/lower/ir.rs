@@ -311,6 +311,9 @@ pub enum FoldSlot {
     CoordRateAtol(u32),
     /// The mass of the named body or point mass, which must be positive (checked only).
     Mass(String),
+    /// A node's volume or bulk modulus (`what` names it), which must be positive (checked
+    /// only).
+    NodePositive(String),
     /// Fixed in the compiled model (a `sampling` setting, a table's entry, a distribution's
     /// argument, a class bound): a `--set` that changes it is refused.
     Fixed,

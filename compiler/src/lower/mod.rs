@@ -25,6 +25,7 @@ mod tolerance;
 mod value;
 
 pub(crate) use mechanics::mass_problem;
+pub(crate) use hydraulics::node_value_problem;
 
 use std::collections::HashMap;
 

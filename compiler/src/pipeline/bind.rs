@@ -276,6 +276,13 @@ impl System {
                         diags.push(problem);
                     }
                 }
+                ir::FoldSlot::NodePositive(what) => {
+                    if let Some(problem) =
+                        crate::lower::node_value_problem(what, value, fold.span)
+                    {
+                        diags.push(problem);
+                    }
+                }
                 ir::FoldSlot::Fixed => {
                     let name = &self.params[cause].name;
                     diags.push(
