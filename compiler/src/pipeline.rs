@@ -96,6 +96,8 @@ pub struct System {
     pub nodes: NodeCounts,
     /// The form of the Lagrange velocity terms that was kept.
     pub form: Form,
+    /// What `emtm view` draws: the bodies' poses and points as expressions of the coordinates.
+    pub figure: ir::Figure,
 }
 
 impl System {
@@ -534,6 +536,7 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         positive,
         nodes: best.nodes,
         form: best.form,
+        figure: lowered.figure,
     }
 }
 

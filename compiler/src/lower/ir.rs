@@ -277,4 +277,58 @@ pub struct Lowered {
     pub events: Vec<Event>,
     pub simulation: Simulation,
     pub sampling: Sampling,
+    /// What `emtm view` draws.
+    pub figure: Figure,
+}
+
+/// What `emtm view` draws, as expressions of the coordinates and parameters: every body's
+/// pose and the world positions of its points, and the point masses. Derived from the same
+/// [poses](crate::lower::mechanics) the Lagrange derivation uses, so the picture is the model.
+#[derive(Clone, Debug, Default)]
+pub struct Figure {
+    /// In declaration order, as [`BodyIdx`] numbers them.
+    pub bodies: Vec<BodyFigure>,
+    pub point_masses: Vec<PointMassFigure>,
+}
+
+#[derive(Clone, Debug)]
+pub struct BodyFigure {
+    pub name: String,
+    /// The joint that carries the body.
+    pub joint: String,
+    /// The parent body (an index into [`Figure::bodies`]; `None`: the world).
+    pub parent: Option<usize>,
+    /// Rotation body → world.
+    pub rotation: Mat3,
+    /// World position of the body frame origin (its joint's origin).
+    pub origin: Vec3,
+    /// The points the body's link reaches, in the world frame: the origins of the joints that
+    /// carry its children, its markers, its centre of mass.
+    pub points: Vec<FigurePoint>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FigurePointKind {
+    /// The origin of a joint whose child is another body.
+    ChildJoint,
+    Marker,
+    CentreOfMass,
+}
+
+#[derive(Clone, Debug)]
+pub struct FigurePoint {
+    /// `joint lift`, a marker's name, or `com`.
+    pub name: String,
+    pub kind: FigurePointKind,
+    pub position: Vec3,
+}
+
+#[derive(Clone, Debug)]
+pub struct PointMassFigure {
+    pub name: String,
+    /// The carrying body, an index into [`Figure::bodies`].
+    pub body: usize,
+    pub position: Vec3,
+    /// Its mass (may depend on states: a filling bucket).
+    pub mass: ExprId,
 }

@@ -64,6 +64,8 @@ impl<'a> Lowerer<'a> {
         if params.len() != self.params.len() || self.diags.has_errors() {
             return None;
         }
+        let inertials = inertials?;
+        let figure = self.figure(&decls, &inertials)?;
         // Every coordinate's joint carries a body, so every axis is known.
         let axes = kinematics?
             .axes
@@ -76,7 +78,7 @@ impl<'a> Lowerer<'a> {
             params,
             coords: coords?,
             states: states?,
-            inertials: inertials?,
+            inertials,
             axes,
             gravity: gravity?,
             generalized_forces: generalized_forces?,
@@ -86,6 +88,7 @@ impl<'a> Lowerer<'a> {
             events: events?,
             simulation,
             sampling,
+            figure,
         })
     }
 

@@ -112,7 +112,11 @@ impl<'a> Lowerer<'a> {
         ok.then_some(out)
     }
 
-    fn point_mass_position(&mut self, id: DeclId, pm: &ast::PointMass) -> Option<PointRef> {
+    pub(super) fn point_mass_position(
+        &mut self,
+        id: DeclId,
+        pm: &ast::PointMass,
+    ) -> Option<PointRef> {
         let scope = self.flat.decl(id).scope;
         let path = ast::Path {
             segments: vec![pm.body.clone()],

@@ -8,6 +8,9 @@
 //! (in the parent frame) by q; a prismatic joint moves it along `axis` by q. Positions are world-frame expressions; angular velocities are kept in the
 //! body frame, where the inertia tensor is constant.
 
+mod figure;
+#[cfg(test)]
+mod figure_tests;
 mod forces;
 mod inertia;
 mod tree;
@@ -29,6 +32,8 @@ pub(crate) struct Kinematics {
     pub bodies: Vec<BodyPose>,
     /// The joint axis of each coordinate (`None` only if its joint carries no body).
     pub axes: Vec<Option<crate::lower::ir::JointAxis>>,
+    /// The parent body of each body (`None`: the world) and the joint that carries it.
+    pub carriers: Vec<(Option<usize>, DeclId)>,
 }
 
 #[derive(Clone, Debug)]

@@ -170,9 +170,17 @@ impl<'a> Lowerer<'a> {
                 return None;
             }
         }
+        let carriers = carrier
+            .iter()
+            .map(|ji| {
+                let j = &joints[ji.expect("invariant: every body has a carrier joint")];
+                (j.parent.map(|p| self.body_index[&p].0 as usize), j.decl)
+            })
+            .collect();
         Some(Kinematics {
             bodies: poses.into_iter().collect::<Option<Vec<_>>>()?,
             axes,
+            carriers,
         })
     }
 
