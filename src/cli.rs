@@ -33,6 +33,27 @@ pub enum Command {
     Merge(MergeArgs),
     /// Draw SVG or PNG plots of Monte-Carlo results and trajectories.
     Plot(PlotArgs),
+    /// Write an HTML page animating a run's trajectory in 3D (`emtm view FILE run.csv -o
+    /// machine.html`).
+    View(Box<ViewArgs>),
+}
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The trajectory CSV that `emtm run -o` wrote for the same model (and `--set`s).
+    pub trajectory: PathBuf,
+    /// The HTML file to write.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// The event log that `emtm run --events` wrote, shown as marks on the timeline.
+    #[arg(long, value_name = "FILE")]
+    pub events: Option<PathBuf>,
+    /// Columns of the trajectory to plot beside the animation (full header names or names
+    /// without unit), e.g. `--plot tip_height,lift_force`.
+    #[arg(long, value_delimiter = ',')]
+    pub plot: Vec<String>,
 }
 
 #[derive(Args, Debug)]

@@ -19,6 +19,7 @@ mod sample;
 mod stream;
 mod summary;
 mod summary_check;
+mod view;
 
 use std::process::ExitCode;
 
@@ -35,6 +36,7 @@ fn main() -> ExitCode {
         cli::Command::Lsp => lsp::run(),
         cli::Command::Merge(a) => merge::merge(&a),
         cli::Command::Plot(a) => plot::plot(&a),
+        cli::Command::View(a) => view::view(&a),
     };
     match result {
         Ok(code) => code,

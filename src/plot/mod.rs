@@ -23,13 +23,13 @@ mod band;
 mod density;
 mod figure;
 mod font;
-mod names;
+pub(crate) mod names;
 mod quantity_plot;
 mod rainflow_plot;
 mod series_plot;
 mod summary_file;
 mod text;
-mod trajectory;
+pub(crate) mod trajectory;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

@@ -36,7 +36,7 @@ pub struct Trajectory {
 }
 
 /// The fields of one CSV record (RFC 4180 quoting, within a single line).
-fn split_record(line: &str) -> std::result::Result<Vec<String>, String> {
+pub(crate) fn split_record(line: &str) -> std::result::Result<Vec<String>, String> {
     let mut fields = Vec::new();
     let mut field = String::new();
     let mut chars = line.chars().peekable();
