@@ -73,3 +73,5 @@ mod table_params;
 mod tolerances;
 #[path = "variable_mass.rs"]
 mod variable_mass;
+#[path = "view.rs"]
+mod view;

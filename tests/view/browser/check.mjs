@@ -1,0 +1,64 @@
+// Drives an `emtm view` page in headless Chromium and prints what it finds as JSON:
+// console errors, network requests, the scene's objects, positions after moving the time
+// slider to its end with the keyboard, and screenshots at the first and last frame.
+// Usage: node check.mjs PAGE.html OUT_DIR [CHROMIUM]
+import { chromium } from "playwright-core";
+import { pathToFileURL } from "node:url";
+import path from "node:path";
+
+const [page_path, out_dir, executable = "/usr/bin/chromium"] = process.argv.slice(2);
+const browser = await chromium.launch({
+  executablePath: executable,
+  headless: true,
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+});
+const result = { errors: [], requests: [] };
+try {
+  const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
+  page.on("console", (message) => {
+    if (message.type() === "error" || message.type() === "warning") result.errors.push(message.text());
+  });
+  page.on("pageerror", (error) => result.errors.push(String(error)));
+  page.on("request", (request) => {
+    if (!request.url().startsWith("file:")) result.requests.push(request.url());
+  });
+  await page.goto(pathToFileURL(path.resolve(page_path)).href);
+  await page.waitForFunction(() => window.emtmView !== undefined, null, { timeout: 10000 });
+  const scene = page.locator("#scene");
+  const state = () => page.evaluate(() => ({
+    frame: emtmView.frame(),
+    time: emtmView.time(),
+    cargo: emtmView.positionOf("cargo"),
+    jib: emtmView.positionOf("jib"),
+    tip: emtmView.pointOf("jib", "tip"),
+    slider: Number(document.getElementById("slider").value),
+  }));
+  result.bodyCount = await page.evaluate(() => emtmView.bodyCount());
+  result.pointMassCount = await page.evaluate(() => emtmView.pointMassCount());
+  result.names = await page.evaluate(() => emtmView.names());
+  result.frameCount = await page.evaluate(() => emtmView.frameCount());
+  result.marks = await page.locator("#marks span").count();
+  result.start = await state();
+  await scene.screenshot({ path: path.join(out_dir, "start.png") });
+  await page.focus("#slider");
+  await page.keyboard.press("End");
+  result.end = await state();
+  await scene.screenshot({ path: path.join(out_dir, "end.png") });
+  // Orbit: a drag across the scene turns the camera.
+  const box = await scene.boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2 + 40, { steps: 5 });
+  await page.mouse.up();
+  await scene.screenshot({ path: path.join(out_dir, "orbit.png") });
+  // Play from the start for a moment.
+  await page.evaluate(() => emtmView.seek(0));
+  await page.click("#play");
+  await page.waitForTimeout(400);
+  result.playing = await state();
+  await page.click("#play");
+} finally {
+  await browser.close();
+}
+console.log(JSON.stringify(result));
