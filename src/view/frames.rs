@@ -102,7 +102,7 @@ pub fn check_header(system: &System, header: &[String], source: &Path) -> Result
             "{shown} lacks the state column{} {} of model `{model}` (its columns: {}); write it with `emtm run` of the same model",
             if missing.len() == 1 { "" } else { "s" },
             quoted(&missing),
-            columns.join(", ")
+            listed(columns)
         );
     }
     let expected: Vec<String> = y_names
@@ -122,12 +122,19 @@ pub fn check_header(system: &System, header: &[String], source: &Path) -> Result
     Ok(())
 }
 
+/// The first columns of a file, enough to recognise it, and how many more there are.
+fn listed(columns: &[String]) -> String {
+    const SHOWN: usize = 12;
+    let mut text = columns[..columns.len().min(SHOWN)].join(", ");
+    if columns.len() > SHOWN {
+        text.push_str(&format!(", … ({} more)", columns.len() - SHOWN));
+    }
+    text
+}
+
 fn quoted(names: &[&str]) -> String {
-    names
-        .iter()
-        .map(|n| format!("`{n}`"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    let backticked: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    listed(&backticked)
 }
 
 /// Evaluate the figure of `system` at every row of the trajectory `text` read from `source`.

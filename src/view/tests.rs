@@ -213,6 +213,13 @@ fn view_refuses_bad_trajectories_naming_the_file_and_what_is_missing() {
         message.contains("pendulum.csv lacks the state columns `slew`"),
         "{message}"
     );
+    // A file of many columns is named by its first ones.
+    let wide = dir.join("wide.csv");
+    let names: Vec<String> = (0..40).map(|i| format!("c{i}")).collect();
+    std::fs::write(&wide, format!("time,{}\n", names.join(","))).expect("write");
+    let message = view_error(crane, &wide, &[]);
+    assert!(message.contains("c11, … (28 more)"), "{message}");
+    assert!(!message.contains("c12"), "{message}");
     // A missing file.
     let message = view_error(crane, &dir.join("absent.csv"), &[]);
     assert!(message.contains("absent.csv"), "{message}");
