@@ -21,6 +21,7 @@ pub mod sample;
 mod stream;
 pub mod summary;
 mod summary_check;
+pub mod view;
 
 use std::ffi::OsString;
 use std::process::ExitCode;
@@ -55,6 +56,7 @@ pub fn execute(command: cli::Command) -> ExitCode {
         cli::Command::Lsp => lsp::run(),
         cli::Command::Merge(a) => merge::merge(&a),
         cli::Command::Plot(a) => plot::plot(&a),
+        cli::Command::View(a) => view::view(&a),
     };
     match result {
         Ok(code) => code,

@@ -102,6 +102,8 @@ pub struct System {
     pub form: Form,
     /// Values lowering computed from parameters, computed again by [`System::bind`].
     pub folds: Vec<ir::Fold>,
+    /// What `emtm view` draws: the bodies' poses and points as expressions of the coordinates.
+    pub figure: ir::Figure,
 }
 
 impl System {
@@ -581,6 +583,7 @@ pub fn derive(mut lowered: ir::Lowered, options: &CompileOptions, timings: &mut 
         nodes: best.nodes,
         form: best.form,
         folds: lowered.folds,
+        figure: lowered.figure,
     }
 }
 

@@ -35,7 +35,7 @@ mod exceedance;
 mod exceedance_plot;
 mod figure;
 mod font;
-mod names;
+pub(crate) mod names;
 mod quantity_plot;
 mod rainflow_plot;
 mod samples_file;
@@ -44,7 +44,7 @@ mod series_plot;
 mod signals_plot;
 mod summary_file;
 mod text;
-mod trajectory;
+pub(crate) mod trajectory;
 mod units;
 mod xy_plot;
 
