@@ -9,6 +9,7 @@
 //! `Model`. Every stage reports problems as [`diag::Diagnostic`]s and keeps going.
 
 pub mod ast;
+pub mod check;
 pub mod codegen;
 pub mod compiled;
 pub mod diag;
