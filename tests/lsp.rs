@@ -287,6 +287,70 @@ fn a_session_answers_every_request() {
     client.shut_down();
 }
 
+/// A library file and a model that imports it, both open: the references of a component's
+/// item, asked for in the library, include its use in the model.
+#[test]
+fn references_reach_the_open_documents_that_import_the_declaration() {
+    const LIB_URI: &str = "file:///nonexistent/emtm-lsp-test/parts.emtm";
+    const MAIN_URI: &str = "file:///nonexistent/emtm-lsp-test/main.emtm";
+    const LIB: &str = "component Restrictor(a: node, b: node, r: Pa*s/m^3) {
+    flow through(a -> b) = (a - b) / r;
+}
+";
+    const MAIN: &str = "use \"parts.emtm\";
+model M {
+    node tank { pressure = 0 bar; }
+    node supply { volume = 1 L; bulk_modulus = 1.4 GPa; init = 0 bar; }
+    instance leak: Restrictor(a = supply, b = tank, r = 1e11 Pa*s/m^3);
+    flow back(supply -> tank) = leak.through;
+}
+";
+    let mut client = Client::start();
+    client.open(LIB_URI, LIB);
+    client.open(MAIN_URI, MAIN);
+    let diagnostics = client.diagnostics(MAIN_URI, 1);
+    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    let (line, column) = position(LIB, "through(a", 2);
+    let references = client.at("textDocument/references", LIB_URI, line, column);
+    let found: Vec<(String, Value)> = references
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|l| {
+            (
+                l["uri"].as_str().unwrap_or("").to_owned(),
+                l["range"]["start"].clone(),
+            )
+        })
+        .collect();
+    let (use_line, use_column) = position(MAIN, "leak.through", 5);
+    assert_eq!(
+        found,
+        [
+            (
+                LIB_URI.to_owned(),
+                json!({ "line": line, "character": column - 2 })
+            ),
+            (
+                MAIN_URI.to_owned(),
+                json!({ "line": use_line, "character": use_column })
+            ),
+        ],
+        "{references}"
+    );
+    // The declaration's parameter is used in the library, and given in the model.
+    let (line, column) = position(LIB, "r: Pa", 0);
+    let references = client.at("textDocument/references", LIB_URI, line, column);
+    let uris: Vec<&str> = references
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|l| l["uri"].as_str())
+        .collect();
+    assert_eq!(uris, [LIB_URI, LIB_URI, MAIN_URI], "{references}");
+    client.shut_down();
+}
+
 #[test]
 fn truncated_and_garbage_edits_never_end_the_session() {
     let example =

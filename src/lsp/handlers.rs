@@ -59,22 +59,38 @@ pub fn hover(cx: &Context<'_>, position: Position) -> Option<Hover> {
     })
 }
 
-/// Where a declaration is, as an editor location.
-fn location(analysis: &Analysis, root_uri: &Uri, target: SymbolRef) -> Option<Location> {
-    let file = &analysis.files[target.file];
-    let uri = if target.file == 0 {
-        root_uri.clone()
-    } else if let Some(module) = &file.library {
-        uri::from_path(&uri::library_file(module, &file.source)?)?
+/// The editor's address of file `file` of an analysis whose root is `root_uri`.
+fn file_uri(analysis: &Analysis, root_uri: &Uri, file: usize) -> Option<Uri> {
+    let f = analysis.files.get(file)?;
+    if file == 0 {
+        Some(root_uri.clone())
+    } else if let Some(module) = &f.library {
+        uri::from_path(&uri::library_file(module, &f.source)?)
     } else {
-        uri::from_path(std::path::Path::new(&file.name))?
-    };
-    let span = analysis.symbol(target).name_span;
-    let index = LineIndex::new(&file.source);
+        uri::from_path(std::path::Path::new(&f.name))
+    }
+}
+
+/// A name's place as an editor location.
+fn place_location(analysis: &Analysis, root_uri: &Uri, place: ide::Place) -> Option<Location> {
+    let uri = file_uri(analysis, root_uri, place.file)?;
+    let source = &analysis.files[place.file].source;
+    let index = LineIndex::new(source);
     Some(Location::new(
         uri,
-        range(&file.source, &index, span.start as usize, span.end as usize),
+        range(source, &index, place.start, place.end),
     ))
+}
+
+/// Where a declaration is, as an editor location.
+fn location(analysis: &Analysis, root_uri: &Uri, target: SymbolRef) -> Option<Location> {
+    let span = analysis.symbol(target).name_span;
+    let place = ide::Place {
+        file: target.file,
+        start: span.start as usize,
+        end: span.end as usize,
+    };
+    place_location(analysis, root_uri, place)
 }
 
 pub fn definition(cx: &Context<'_>, position: Position) -> Option<Location> {
@@ -83,6 +99,9 @@ pub fn definition(cx: &Context<'_>, position: Position) -> Option<Location> {
     location(&analysis, cx.uri, target)
 }
 
+/// The uses of the declaration at `position` in the document and the files it imports, and
+/// in every other open document that imports the declaration's file; the declaration first
+/// when `include_declaration` is set.
 pub fn references(
     cx: &Context<'_>,
     position: Position,
@@ -90,19 +109,39 @@ pub fn references(
 ) -> Vec<Location> {
     let analysis = cx.analysis();
     let offset = cx.offset(position);
-    let text = &cx.document.text;
-    let index = LineIndex::new(text);
-    let mut locations: Vec<Location> = ide::references(&analysis, offset, include_declaration)
+    let places = ide::references(&analysis, offset, include_declaration);
+    let mut locations: Vec<Location> = places
         .into_iter()
-        .map(|(start, end)| Location::new(cx.uri.clone(), range(text, &index, start, end)))
+        .filter_map(|place| place_location(&analysis, cx.uri, place))
         .collect();
-    // A declaration in another file is not among the root file's names.
-    if include_declaration
-        && let Some(target) = ide::definition(&analysis, offset)
-        && target.file != 0
-        && let Some(declaration) = location(&analysis, cx.uri, target)
-    {
-        locations.insert(0, declaration);
+    let Some(target) = ide::definition(&analysis, offset) else {
+        return locations;
+    };
+    let file = &analysis.files[target.file].name;
+    let start = analysis.symbol(target).name_span.start;
+    for other_uri in cx.documents.uris() {
+        if &other_uri == cx.uri {
+            continue;
+        }
+        let Some(document) = cx.documents.get(&other_uri) else {
+            continue;
+        };
+        let other = Context {
+            documents: cx.documents,
+            uri: &other_uri,
+            document,
+        };
+        let analysis = other.analysis();
+        let Some(decl) = ide::declaration_in(&analysis, file, start) else {
+            continue;
+        };
+        for place in ide::references_to(&analysis, decl, false) {
+            if let Some(location) = place_location(&analysis, &other_uri, place)
+                && !locations.contains(&location)
+            {
+                locations.push(location);
+            }
+        }
     }
     locations
 }

@@ -114,9 +114,14 @@ impl Binder<'_> {
                     out.push((seg.span, marker));
                 }
             }
+            // A variant alone; or an enumeration's name, which is no value (lowering says
+            // so) but is what the editor shows for `Valve` while `Valve.` is being typed.
             None if segments.len() == index + 1 => {
-                if let Some(variant) = self.variant(expect, &first.name) {
-                    out.push((first.span, variant));
+                let found = self
+                    .variant(expect, &first.name)
+                    .or_else(|| self.tables.enums.get(&first.name).copied());
+                if let Some(decl) = found {
+                    out.push((first.span, decl));
                 }
             }
             None => {}

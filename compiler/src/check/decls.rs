@@ -142,7 +142,6 @@ impl Decl {
                 Some(Dimension::PRESSURE)
             }
             (DeclKind::Flow, _) => Some(Dimension::FLOW),
-            (DeclKind::ComponentParam, Some(Port::Quantity)) => Some(Dimension::DIMENSIONLESS),
             _ => None,
         }
     }

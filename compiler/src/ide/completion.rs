@@ -5,6 +5,9 @@
 use super::analysis::{Analysis, SymbolRef};
 use super::names::{in_comment_or_string, is_ident_char, name_at};
 use super::symbols::SymbolKind;
+use crate::ast;
+use crate::check::{DeclId, Port};
+use crate::diag::{FileId, Span};
 use crate::lexicon::{self, Role};
 use crate::units::{CATALOGUE, COMMON_PREFIXED};
 
@@ -43,7 +46,7 @@ pub fn completions(analysis: &Analysis, offset: usize) -> Vec<Completion> {
         .map_or(offset, |(i, _)| i);
     let prefix = &source[prefix_start..offset];
     let before = &source[..prefix_start];
-    let container = analysis.root().symbols.container_at(offset);
+    let container = analysis.container_at(offset);
 
     if before.ends_with('.') {
         return members(analysis, container, prefix_start - 1);
@@ -94,13 +97,9 @@ pub fn completions(analysis: &Analysis, offset: usize) -> Vec<Completion> {
         return list;
     }
     let mut list = scope(analysis, container);
-    for (file, f) in analysis.files.iter().enumerate() {
-        for (symbol, s) in f.symbols.symbols.iter().enumerate() {
-            if s.kind == SymbolKind::Variant {
-                list.push(candidate(analysis, SymbolRef { file, symbol }));
-            }
-        }
-    }
+    list.extend(
+        declarations(analysis, |d| d.kind == SymbolKind::Variant).map(|r| candidate(analysis, r)),
+    );
     list.extend(lexicon::FUNCTIONS.iter().map(|f| Completion {
         label: f.name.to_owned(),
         kind: CompletionKind::Function,
@@ -144,35 +143,62 @@ fn candidate(analysis: &Analysis, r: SymbolRef) -> Completion {
     }
 }
 
-fn scope(analysis: &Analysis, container: Option<usize>) -> Vec<Completion> {
+/// The declarations of every file, by file and in source order, that `keep` accepts.
+fn declarations<'a>(
+    analysis: &'a Analysis,
+    keep: impl Fn(&crate::check::Decl) -> bool + 'a,
+) -> impl Iterator<Item = SymbolRef> + 'a {
+    let checked = &analysis.checked;
+    (0..analysis.files.len())
+        .flat_map(move |file| checked.file_decls(FileId(file as u32)).map(DeclId))
+        .filter(move |&d| keep(checked.decl(d)))
+        .filter_map(|d| analysis.symbol_of(d))
+}
+
+fn scope(analysis: &Analysis, container: Option<DeclId>) -> Vec<Completion> {
     let Some(container) = container else {
         return Vec::new();
     };
     analysis
-        .root()
-        .symbols
         .scope(container)
-        .map(|(symbol, _)| candidate(analysis, SymbolRef { file: 0, symbol }))
+        .into_iter()
+        .map(|r| candidate(analysis, r))
         .collect()
 }
 
-fn members(analysis: &Analysis, container: Option<usize>, dot: usize) -> Vec<Completion> {
+/// After `NAME.`: what the name, bound as the check binds a name written there, has as
+/// members.
+fn members(analysis: &Analysis, container: Option<DeclId>, dot: usize) -> Vec<Completion> {
     let source = &analysis.root().source;
     let Some(at) = name_at(source, dot) else {
         return Vec::new();
     };
-    let names = at.names();
-    let refs = if names.get(..=at.index) == Some(&["world"][..]) {
-        container.map_or_else(Vec::new, |c| analysis.world_markers(0, c))
-    } else {
-        match analysis.resolve_path(0, container, &names, at.index) {
-            Some(target) => analysis.members(target),
-            None => Vec::new(),
+    let refs = match container {
+        Some(c) if at.index == 0 && at.segments[0].0 == "world" => analysis.world_markers(c),
+        Some(c) => {
+            // The text being typed may not have parsed: the name is read from the text.
+            let segments: Vec<ast::Ident> = at.segments[..=at.index]
+                .iter()
+                .map(|(name, start, end)| ast::Ident {
+                    name: name.clone(),
+                    span: Span::new(FileId(0), *start, *end),
+                })
+                .collect();
+            let path = ast::Path {
+                span: segments[0].span.to(segments[at.index].span),
+                segments,
+            };
+            let bound = analysis.checked.resolve(c, &path);
+            match bound.last() {
+                Some((_, decl)) if bound.len() == at.index + 1 => analysis.members(*decl),
+                _ => Vec::new(),
+            }
         }
+        None => Vec::new(),
     };
     let mut list: Vec<Completion> = refs.into_iter().map(|r| candidate(analysis, r)).collect();
     // `expr.x` picks a vector component.
-    if list.is_empty() || names.get(at.index).is_some_and(|_| false) {
+    if list.is_empty() {
         list.extend(keywords(["x", "y", "z"]));
     }
     list
@@ -255,15 +281,9 @@ fn enums(analysis: &Analysis) -> Vec<Completion> {
 }
 
 fn top_level(analysis: &Analysis, kind: SymbolKind) -> Vec<Completion> {
-    let mut list = Vec::new();
-    for (file, f) in analysis.files.iter().enumerate() {
-        for (symbol, s) in f.symbols.children(None) {
-            if s.kind == kind {
-                list.push(candidate(analysis, SymbolRef { file, symbol }));
-            }
-        }
-    }
-    list
+    declarations(analysis, |d| d.kind == kind && d.parent.is_none())
+        .map(|r| candidate(analysis, r))
+        .collect()
 }
 
 /// The text of the statement `before` ends in: after the last `;`, `{` or `}`.
@@ -288,7 +308,7 @@ fn in_table_kind(statement: &str, trimmed: &str) -> bool {
 /// instances whose nodes `inst.node` names.
 fn flow_endpoints(
     analysis: &Analysis,
-    container: Option<usize>,
+    container: Option<DeclId>,
     statement: &str,
     trimmed: &str,
 ) -> Option<Vec<Completion>> {
@@ -298,15 +318,17 @@ fn flow_endpoints(
     }
     let container = container?;
     let list = analysis
-        .root()
-        .symbols
         .scope(container)
-        .filter(|(_, s)| match s.kind {
-            SymbolKind::Node | SymbolKind::Instance => true,
-            SymbolKind::ComponentParam => s.unit.as_deref() == Some("node"),
-            _ => false,
+        .into_iter()
+        .filter(|&r| {
+            let decl = analysis.checked.decl(analysis.decl_of(r));
+            match decl.kind {
+                SymbolKind::Node | SymbolKind::Instance => true,
+                SymbolKind::ComponentParam => decl.port == Some(Port::Node),
+                _ => false,
+            }
         })
-        .map(|(symbol, _)| candidate(analysis, SymbolRef { file: 0, symbol }))
+        .map(|r| candidate(analysis, r))
         .collect();
     Some(list)
 }
@@ -325,24 +347,22 @@ fn instance_arguments(
     let component = statement[..open]
         .rsplit([':', ' '])
         .find(|w| !w.is_empty())?;
-    let component = analysis.component(component.trim())?;
+    let checked = &analysis.checked;
+    let component = checked.component(component.trim())?;
     let given: Vec<&str> = statement[open + 1..]
         .split(',')
         .filter_map(|arg| arg.split_once('=').map(|(name, _)| name.trim()))
         .collect();
-    let list = analysis.files[component.file]
-        .symbols
-        .children(Some(component.symbol))
-        .filter(|(_, s)| s.kind == SymbolKind::ComponentParam && !given.contains(&s.name.as_str()))
-        .map(|(symbol, s)| Completion {
-            insert: Some(format!("{} = ", s.name)),
-            ..candidate(
-                analysis,
-                SymbolRef {
-                    file: component.file,
-                    symbol,
-                },
-            )
+    let list = checked
+        .children(component)
+        .filter(|&d| {
+            let decl = checked.decl(d);
+            decl.kind == SymbolKind::ComponentParam && !given.contains(&decl.name.as_str())
+        })
+        .filter_map(|d| analysis.symbol_of(d))
+        .map(|r| Completion {
+            insert: Some(format!("{} = ", analysis.symbol(r).name)),
+            ..candidate(analysis, r)
         })
         .collect();
     Some(list)

@@ -3,6 +3,7 @@
 use super::analysis::{Analysis, SymbolRef};
 use super::symbols::{Symbol, SymbolKind};
 use super::walk::{WrittenUnit, units};
+use crate::check::Port;
 use crate::units::{self, Dimension, Unit};
 
 /// The hover text for the root file at byte `offset`.
@@ -126,13 +127,20 @@ pub(super) fn symbol_hover(analysis: &Analysis, target: SymbolRef) -> String {
         ),
         None => kind_word(symbol).to_owned(),
     });
-    if let Some((x, y)) = symbol.unit.as_deref().and_then(table_dimensions) {
+    // The dimensions the check found; else those of a unit the outline shows (a joint's) or
+    // of a value written as one literal.
+    let decl = analysis.checked.decl(analysis.decl_of(target));
+    if let Some(Port::Table {
+        x: Some(x),
+        y: Some(y),
+    }) = decl.port
+    {
         facts.push(format!(
             "argument: {} · result: {}",
-            x.dim.describe(),
-            y.dim.describe()
+            x.describe(),
+            y.describe()
         ));
-    } else if let Some(dim) = implied_dimension(symbol) {
+    } else if let Some(dim) = decl.dimension() {
         facts.push(format!("dimension: {}", dim.describe()));
     } else if let Some(unit) = symbol.unit.as_deref().and_then(dimension_of) {
         facts.push(format!("dimension: {}", unit.dim.describe()));
@@ -153,27 +161,6 @@ pub(super) fn symbol_hover(analysis: &Analysis, target: SymbolRef) -> String {
         text.push('\n');
     }
     text
-}
-
-/// The units of a table parameter's kind as the outline writes it, `table(1/s -> N*m)`.
-fn table_dimensions(kind: &str) -> Option<(Unit, Unit)> {
-    let inner = kind.strip_prefix("table(")?.strip_suffix(')')?;
-    let (x, y) = inner.split_once("->")?;
-    let unit = |text: &str| units::parse_unit_str(text.trim()).ok();
-    Some((unit(x)?, unit(y)?))
-}
-
-/// The dimension a name has by what it declares rather than by a written unit: a node (or a
-/// node port) is its pressure, a flow its volume flow rate.
-fn implied_dimension(symbol: &Symbol) -> Option<Dimension> {
-    match symbol.kind {
-        SymbolKind::Node => Some(Dimension::PRESSURE),
-        SymbolKind::Flow => Some(Dimension::FLOW),
-        SymbolKind::ComponentParam if symbol.unit.as_deref() == Some("node") => {
-            Some(Dimension::PRESSURE)
-        }
-        _ => None,
-    }
 }
 
 /// The unit of a value that is a single literal with a unit (`450 kg`).

@@ -2,10 +2,12 @@
 //! `emtm lsp` and testable without a protocol.
 //!
 //! [`Analysis`] parses a file with the compiler's parser, which recovers from syntax errors and
-//! keeps every item that parses, follows its imports as the compiler does and collects its
-//! declarations ([`symbols`]); [`hover`], [`definition`], [`references`] and
-//! [`completion::completions`] answer questions at a byte offset of the root file. Positions in
-//! editor coordinates are converted by [`lines`].
+//! keeps every item that parses, follows its imports as the compiler does and runs the
+//! compiler's [`check`](crate::check) stage over them: names are bound once, as the compiler
+//! binds them, and every answer reads that binding. [`hover`], [`definition`],
+//! [`references`] and [`completion::completions`] answer questions at a byte offset of the
+//! root file; [`symbols`] adds the text the outline and the hover show. Positions in editor
+//! coordinates are converted by [`lines`].
 
 pub mod analysis;
 pub mod completion;
@@ -17,6 +19,8 @@ pub mod symbols;
 pub mod walk;
 
 #[cfg(test)]
+mod bound_tests;
+#[cfg(test)]
 mod broken_tests;
 #[cfg(test)]
 mod tests;
@@ -25,91 +29,76 @@ pub use analysis::{Analysis, SymbolRef};
 pub use completion::{Completion, CompletionKind, completions};
 pub use hover::hover;
 
-use crate::ast;
+use crate::check::Occurrence;
+use crate::diag::FileId;
 use symbols::SymbolKind;
 
-/// The declaration the name at byte `offset` of the root file refers to (a declaration's own
-/// name refers to itself).
-pub fn definition(analysis: &Analysis, offset: usize) -> Option<SymbolRef> {
-    let root = analysis.root();
+/// The checked name at byte `offset` of the root file: a declaration's own name, or a use
+/// bound to one. Not the keyword of a `world` block or a timeline, and not inside a unit.
+fn occurrence_at(analysis: &Analysis, offset: usize) -> Option<Occurrence> {
     if hover::unit_at(analysis, offset)
         .is_some_and(|w| w.unit.start as usize <= offset && offset <= w.unit.end as usize)
     {
         return None;
     }
-    let at = names::name_at(&root.source, offset)?;
-    if let Some(target) = instance_context(analysis, offset) {
-        return Some(target);
-    }
-    let (start, end) = at.range();
-    let own = root.symbols.symbols.iter().position(|s| {
-        s.name_span.start as usize == start
-            && s.name_span.end as usize == end
-            && !matches!(s.kind, SymbolKind::World | SymbolKind::Timeline)
-    });
-    if let Some(symbol) = own {
-        return Some(SymbolRef { file: 0, symbol });
-    }
-    let container = root.symbols.container_at(offset);
-    analysis.resolve_path(0, container, &at.names(), at.index)
+    let offset = u32::try_from(offset).ok()?;
+    let at = analysis.checked.at(FileId(0), offset)?;
+    let kind = analysis.checked.decl(at.decl).kind;
+    let keyword = matches!(kind, SymbolKind::World | SymbolKind::Timeline);
+    (!keyword).then_some(at)
 }
 
-/// In an instance: its component's name, or an argument's name (the component's parameter).
-fn instance_context(analysis: &Analysis, offset: usize) -> Option<SymbolRef> {
-    let offset = offset as u32;
-    let inside = |span: crate::diag::Span| span.start <= offset && offset <= span.end;
-    for item in &analysis.root().ast.items {
-        let items = match item {
-            ast::TopItem::Model(m) => &m.items,
-            ast::TopItem::Component(c) => &c.items,
-            _ => continue,
-        };
-        for item in items {
-            let ast::Item::Instance(instance) = item else {
-                continue;
-            };
-            if !inside(instance.span) {
-                continue;
-            }
-            let component = analysis.component(&instance.component.dotted());
-            if inside(instance.component.span) {
-                return component;
-            }
-            let argument = instance.args.iter().find(|a| inside(a.name.span))?;
-            let component = component?;
-            return analysis.files[component.file]
-                .symbols
-                .children(Some(component.symbol))
-                .find(|(_, s)| s.kind == SymbolKind::ComponentParam && s.name == argument.name.name)
-                .map(|(symbol, _)| SymbolRef {
-                    file: component.file,
-                    symbol,
-                });
-        }
-    }
-    None
+/// The declaration the name at byte `offset` of the root file refers to (a declaration's own
+/// name refers to itself).
+pub fn definition(analysis: &Analysis, offset: usize) -> Option<SymbolRef> {
+    let at = occurrence_at(analysis, offset)?;
+    analysis.symbol_of(at.decl)
 }
 
-/// Every place in the root file that names the same declaration as the name at `offset`,
-/// as byte ranges, in order; the declaration itself when it is in the root file and
+/// A name's place: the file (an index into [`Analysis::files`]) and its byte range there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Place {
+    pub file: usize,
+    pub start: usize,
+    pub end: usize,
+}
+
+/// Every place in the root file and the files it imports that names the same declaration
+/// as the name at `offset`, by file and position; the declaration's own name first when
 /// `include_declaration` is set.
-pub fn references(
-    analysis: &Analysis,
-    offset: usize,
-    include_declaration: bool,
-) -> Vec<(usize, usize)> {
-    let Some(target) = definition(analysis, offset) else {
+pub fn references(analysis: &Analysis, offset: usize, include_declaration: bool) -> Vec<Place> {
+    let Some(at) = occurrence_at(analysis, offset) else {
         return Vec::new();
     };
-    let declaration = analysis.symbol(target).name_span;
-    let name = &analysis.symbol(target).name;
-    let root = analysis.root();
-    names::identifiers(&root.source)
-        .into_iter()
-        .filter(|(start, end)| &root.source[*start..*end] == name)
-        .filter(|(start, _)| definition(analysis, *start) == Some(target))
-        .filter(|(start, _)| {
-            include_declaration || target.file != 0 || *start != declaration.start as usize
-        })
-        .collect()
+    references_to(analysis, at.decl, include_declaration)
+}
+
+/// Every use of declaration `decl`, and its own name when `include_declaration` is set.
+pub fn references_to(
+    analysis: &Analysis,
+    decl: crate::check::DeclId,
+    include_declaration: bool,
+) -> Vec<Place> {
+    let place = |span: crate::diag::Span| Place {
+        file: span.file.0 as usize,
+        start: span.start as usize,
+        end: span.end as usize,
+    };
+    let mut places = Vec::new();
+    if include_declaration {
+        places.push(place(analysis.checked.decl(decl).name_span));
+    }
+    places.extend(analysis.checked.uses_of(decl).into_iter().map(place));
+    places
+}
+
+/// The declaration of `analysis` in the file named `file` whose name starts at byte `start`:
+/// the same declaration seen from another root file.
+pub fn declaration_in(analysis: &Analysis, file: &str, start: u32) -> Option<crate::check::DeclId> {
+    let index = analysis.files.iter().position(|f| f.name == file)?;
+    let checked = &analysis.checked;
+    checked
+        .file_decls(FileId(index as u32))
+        .map(crate::check::DeclId)
+        .find(|&d| checked.decl(d).name_span.start == start)
 }

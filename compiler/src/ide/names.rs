@@ -107,40 +107,6 @@ pub fn name_at(source: &str, offset: usize) -> Option<NameAt> {
     Some(NameAt { segments, index })
 }
 
-/// Every identifier of `source` outside comments and strings, with its byte range.
-pub fn identifiers(source: &str) -> Vec<(usize, usize)> {
-    let mut mask = vec![true; source.len()];
-    for comment in comments::scan(source) {
-        for flag in &mut mask[comment.start..comment.end.min(source.len())] {
-            *flag = false;
-        }
-    }
-    let mut in_string = false;
-    let mut words = Vec::new();
-    let mut start: Option<usize> = None;
-    for (i, c) in source.char_indices() {
-        if mask[i] && c == '"' {
-            in_string = !in_string;
-        }
-        if c == '\n' {
-            in_string = false;
-        }
-        let code = mask[i] && !in_string;
-        if code && is_ident_char(c) {
-            if start.is_none() {
-                start = Some(i);
-            }
-        } else if let Some(s) = start.take() {
-            words.push((s, i));
-        }
-    }
-    if let Some(s) = start {
-        words.push((s, source.len()));
-    }
-    words.retain(|(s, _)| !source[*s..].starts_with(|c: char| c.is_ascii_digit()));
-    words
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,6 +127,5 @@ mod tests {
         let source = "log \"text\"; // note";
         assert_eq!(name_at(source, 6), None);
         assert_eq!(name_at(source, 16), None);
-        assert_eq!(identifiers(source).len(), 1);
     }
 }

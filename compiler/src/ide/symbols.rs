@@ -1,76 +1,16 @@
-//! The declarations of one file, as editors show and look them up.
+//! The declarations of one file, as editors show them.
 //!
-//! A flat list in source order: each symbol knows its parent (a model's items, a body's
-//! markers, an enum's variants, a timeline's events), the name's span for navigation, and the
-//! text the hover shows (unit and value as written, and the doc comment above it).
+//! One symbol per declaration the check found in the file ([`crate::check::decls`]), in the
+//! same order: its name, kind, spans and parent are the check's; this adds the text the
+//! outline and the hover show (unit and value as written, details, the doc comment above it).
 
 use super::docs::doc_comment;
 use crate::ast;
+use crate::check::Decl;
 use crate::diag::Span;
 
-/// What a name declares.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SymbolKind {
-    Model,
-    Component,
-    Enum,
-    Variant,
-    /// A component's parameter or port (`k: N/m`, `a: point`).
-    ComponentParam,
-    Param,
-    Let,
-    State,
-    Output,
-    Body,
-    Marker,
-    World,
-    Joint,
-    PointMass,
-    Spring,
-    Actuator,
-    Drive,
-    Table,
-    Instance,
-    Discrete,
-    Timeline,
-    Event,
-    /// A hydraulic node: its name is its pressure.
-    Node,
-    /// A volume flow between two nodes.
-    Flow,
-}
-
-impl SymbolKind {
-    /// The word the language uses for it.
-    pub fn keyword(self) -> &'static str {
-        match self {
-            SymbolKind::Model => "model",
-            SymbolKind::Component => "component",
-            SymbolKind::Enum => "enum",
-            SymbolKind::Variant => "variant",
-            SymbolKind::ComponentParam => "component parameter",
-            SymbolKind::Param => "param",
-            SymbolKind::Let => "let",
-            SymbolKind::State => "state",
-            SymbolKind::Output => "output",
-            SymbolKind::Body => "body",
-            SymbolKind::Marker => "marker",
-            SymbolKind::World => "world",
-            SymbolKind::Joint => "joint",
-            SymbolKind::PointMass => "point_mass",
-            SymbolKind::Spring => "spring",
-            SymbolKind::Actuator => "actuator",
-            SymbolKind::Drive => "drive",
-            SymbolKind::Table => "table",
-            SymbolKind::Instance => "instance",
-            SymbolKind::Discrete => "discrete",
-            SymbolKind::Timeline => "timeline",
-            SymbolKind::Event => "event",
-            SymbolKind::Node => "node",
-            SymbolKind::Flow => "flow",
-        }
-    }
-}
+/// What a name declares: the check's kinds.
+pub use crate::check::DeclKind as SymbolKind;
 
 /// One declaration.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,11 +41,14 @@ pub struct FileSymbols {
 }
 
 impl FileSymbols {
-    /// Collect the declarations of `file`, parsed from `source`.
-    pub fn new(file: &ast::File, source: &str) -> FileSymbols {
+    /// The symbols of `file`, parsed from `source`, whose declarations the check found as
+    /// `decls` (the file's range of them), the first of them with id `first`.
+    pub fn new(file: &ast::File, source: &str, decls: &[Decl], first: u32) -> FileSymbols {
         let mut collector = Collector {
             source,
             symbols: Vec::new(),
+            decls,
+            first,
         };
         for item in &file.items {
             collector.top_item(item);
@@ -122,33 +65,13 @@ impl FileSymbols {
             .enumerate()
             .filter(move |(_, s)| s.parent == parent)
     }
-
-    /// The names visible inside the model or component `container`: its items, its
-    /// parameters and its events.
-    pub fn scope(&self, container: usize) -> impl Iterator<Item = (usize, &Symbol)> {
-        self.symbols.iter().enumerate().filter(move |(_, s)| {
-            s.parent == Some(container)
-                && !matches!(s.kind, SymbolKind::Timeline | SymbolKind::World)
-                || s.kind == SymbolKind::Event
-                    && s.parent.and_then(|p| self.symbols[p].parent) == Some(container)
-        })
-    }
-
-    /// The top-level model or component whose text holds `offset`.
-    pub fn container_at(&self, offset: usize) -> Option<usize> {
-        self.children(None)
-            .find(|(_, s)| {
-                matches!(s.kind, SymbolKind::Model | SymbolKind::Component)
-                    && (s.span.start as usize) <= offset
-                    && offset <= s.span.end as usize
-            })
-            .map(|(i, _)| i)
-    }
 }
 
 struct Collector<'s> {
     source: &'s str,
     symbols: Vec<Symbol>,
+    decls: &'s [Decl],
+    first: u32,
 }
 
 impl Collector<'_> {
@@ -168,11 +91,24 @@ impl Collector<'_> {
         span: Span,
         parent: Option<usize>,
     ) -> usize {
+        // The check walked the file in the same order: its declaration is this symbol's.
+        let (name, kind, span, name_span, parent) = match self.decls.get(self.symbols.len()) {
+            Some(decl) if decl.name_span == name.span && decl.kind == kind => (
+                decl.name.clone(),
+                decl.kind,
+                decl.span,
+                decl.name_span,
+                decl.parent
+                    .and_then(|p| p.0.checked_sub(self.first))
+                    .map(|p| p as usize),
+            ),
+            _ => (name.name.clone(), kind, span, name.span, parent),
+        };
         self.symbols.push(Symbol {
-            name: name.name.clone(),
+            name,
             kind,
             span,
-            name_span: name.span,
+            name_span,
             parent,
             unit: None,
             value: None,
