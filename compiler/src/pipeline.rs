@@ -312,6 +312,7 @@ pub fn compile(
     let start = Instant::now();
     let components = files.components(sources, diags);
     let enums = files.enums(diags);
+    let checked = crate::check::check(&files, &components);
     let models = files.models();
     // Two models of one name would make `--model NAME` pick one silently.
     let mut is_duplicate = false;
@@ -372,6 +373,7 @@ pub fn compile(
     let context = crate::lower::Context {
         components: &components,
         enums: &enums,
+        checked: &checked,
         sources,
     };
     let lowered = crate::lower::lower_model(model, &context, &options.overrides, diags);

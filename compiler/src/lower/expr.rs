@@ -129,7 +129,10 @@ impl<'a> Lowerer<'a> {
                     );
                     return None;
                 }
-                let target = self.resolve_path(scope, path)?;
+                let target = match self.bound_decl(scope, path) {
+                    Some(id) => Target::Decl(id),
+                    None => self.resolve_path(scope, path)?,
+                };
                 self.target_value(target, path.span)
             }
             ExprKind::Time => {

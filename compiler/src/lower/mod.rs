@@ -6,6 +6,7 @@
 //! `param`s may be written in any order; a definition that depends on itself is reported.
 //! Every problem becomes a diagnostic and lowering carries on with the rest of the model.
 
+mod bound;
 mod builtins;
 mod discrete;
 mod expr;
@@ -34,11 +35,13 @@ use memo::Memo;
 use scope::{DeclId, Flat, ScopeId};
 use value::Typed;
 
-/// What a model is lowered against: the components and enumerations of every loaded file, and
-/// the sources (event triggers are quoted in event logs as written).
+/// What a model is lowered against: the components and enumerations of every loaded file, the
+/// names the check bound in them, and the sources (event triggers are quoted in event logs as
+/// written).
 pub struct Context<'c, 'a> {
     pub components: &'c ComponentTable<'a>,
     pub enums: &'c [&'a ast::EnumDecl],
+    pub checked: &'a crate::check::Checked,
     pub sources: &'c crate::diag::SourceMap,
 }
 
@@ -122,6 +125,8 @@ fn quote_source_texts(lowered: &mut ir::Lowered, sources: &crate::diag::SourceMa
 
 pub(crate) struct Lowerer<'a> {
     flat: Flat<'a>,
+    /// The names the check bound: plain names are read from it (`bound.rs`).
+    checked: &'a crate::check::Checked,
     /// Enumerations, indexed by `Typed::enumeration`.
     enums: Vec<&'a ast::EnumDecl>,
     /// Discrete variable index of each `discrete` declaration, in declaration order.
@@ -180,6 +185,7 @@ impl<'a> Lowerer<'a> {
     ) -> Lowerer<'a> {
         let mut lowerer = Lowerer {
             flat,
+            checked: context.checked,
             enums: context.enums.to_vec(),
             discrete_index: HashMap::new(),
             discretes: Vec::new(),

@@ -60,6 +60,9 @@ pub enum Entity<'a> {
 pub struct Flat<'a> {
     pub decls: Vec<Decl<'a>>,
     pub scopes: Vec<Scope<'a>>,
+    /// Each declaration by its scope and the span of its name as written: how a name the
+    /// check bound to a declaration of the text finds that declaration in one instance.
+    pub by_name_span: HashMap<(ScopeId, Span), DeclId>,
 }
 
 /// Deepest nesting of instances and largest number of instances in one model: bounds that keep
@@ -139,6 +142,9 @@ impl<'a> Flat<'a> {
                 None => true,
             };
             if defined {
+                if let Some(name) = declared_name(item) {
+                    self.by_name_span.insert((scope, name.span), id);
+                }
                 self.decls.push(Decl { scope, item });
             }
         }

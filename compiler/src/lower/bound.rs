@@ -1,0 +1,135 @@
+//! Plain names as the check bound them.
+//!
+//! The check ([`crate::check`]) bound every name use of the text to a declaration of the text;
+//! a model's flattened scopes hold one copy of a component's declarations per instance. A
+//! plain name (one segment) written in scope `s` and bound to declaration `d` means the copy
+//! of `d` declared in `s`, since components are closed. Names the check left unbound, and
+//! those that need more than a declaration (instances, paths, component parameters, markers,
+//! variants), are resolved by [`Lowerer::resolve_path`], which reports what does not bind.
+
+use crate::ast;
+use crate::check::DeclKind;
+use crate::lower::Lowerer;
+use crate::lower::scope::{DeclId, ScopeId};
+
+impl Lowerer<'_> {
+    /// The declaration of scope `scope` that the plain name `path` means: a parameter,
+    /// `let`, state, output or discrete variable, read from the check's binding.
+    pub(super) fn bound_decl(&self, scope: ScopeId, path: &ast::Path) -> Option<DeclId> {
+        let [name] = path.segments.as_slice() else {
+            return None;
+        };
+        let bound = self.checked.at(name.span.file, name.span.start)?;
+        if bound.definition || bound.span != name.span {
+            return None;
+        }
+        let decl = self.checked.decl(bound.decl);
+        let plain = matches!(
+            decl.kind,
+            DeclKind::Param
+                | DeclKind::Let
+                | DeclKind::State
+                | DeclKind::Output
+                | DeclKind::Discrete
+        );
+        if !plain {
+            return None;
+        }
+        self.flat
+            .by_name_span
+            .get(&(scope, decl.name_span))
+            .copied()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::ast;
+    use crate::diag::{Diagnostics, SourceMap};
+    use crate::lower::scope::{Entity, Flat, ROOT_SCOPE, ScopeId};
+    use crate::lower::{Context, Lowerer};
+    use crate::resolve::{Files, NoFiles};
+
+    const SOURCE: &str = "component C(k: N/m) {
+    param m: kg = 1 kg;
+    let w: kg = m * 2;
+    let s: N/m = k;
+}
+model M {
+    param m: kg = 3 kg;
+    instance a: C(k = 1 N/m);
+    instance b: C(k = 2 N/m);
+    output total: kg = m + a.w + b.w;
+}
+";
+
+    /// The `let` of component `C` that reads a name, and the name it reads.
+    fn first_name(expr: &ast::Expr) -> &ast::Path {
+        match &expr.kind {
+            ast::ExprKind::Binary { lhs, .. } => first_name(lhs),
+            ast::ExprKind::Path(path) => path,
+            other => panic!("no name in {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_plain_name_means_the_copy_of_its_declaration_in_each_instance() {
+        let mut sources = SourceMap::default();
+        let root = sources.add("m.emtm", SOURCE);
+        let mut diags = Diagnostics::default();
+        let files = Files::load(&mut sources, root, &NoFiles, &mut diags);
+        let components = files.components(&sources, &mut diags);
+        let enums = files.enums(&mut diags);
+        let checked = crate::check::check(&files, &components);
+        let models = files.models();
+        let model = models[0];
+        let flat = Flat::build(model, &components, &mut diags);
+        assert!(diags.items.is_empty(), "{:?}", diags.items);
+        let context = Context {
+            components: &components,
+            enums: &enums,
+            checked: &checked,
+            sources: &sources,
+        };
+        let lowerer = Lowerer::new(flat, "M".to_owned(), &[], &context);
+        let ast::TopItem::Component(component) = &files.root().items[0] else {
+            panic!("the component comes first");
+        };
+        let value_of = |index: usize| match &component.items[index] {
+            ast::Item::Let(l) => &l.value,
+            other => panic!("not a let: {other:?}"),
+        };
+        let m_in_w = first_name(value_of(1));
+        let k_in_s = first_name(value_of(2));
+        let instance = |name: &str| match lowerer.flat.scope(ROOT_SCOPE).names.get(name) {
+            Some((Entity::Instance(scope), _)) => *scope,
+            _ => panic!("no instance `{name}`"),
+        };
+        let param_m = |scope: ScopeId| match lowerer.flat.scope(scope).names.get("m") {
+            Some((Entity::Decl(id), _)) => *id,
+            _ => panic!("no `m` in scope {scope:?}"),
+        };
+        let (a, b) = (instance("a"), instance("b"));
+        assert_eq!(lowerer.bound_decl(a, m_in_w), Some(param_m(a)));
+        assert_eq!(lowerer.bound_decl(b, m_in_w), Some(param_m(b)));
+        assert_ne!(param_m(a), param_m(b));
+        // The model's own `m` is another declaration; a component parameter is an alias,
+        // resolved the long way.
+        let ast::TopItem::Model(model) = &files.root().items[1] else {
+            panic!("the model comes second");
+        };
+        let ast::Item::Output(total) = &model.items[3] else {
+            panic!("the output comes fourth");
+        };
+        let m_in_total = first_name(&total.value);
+        let m_in_total = match &m_in_total.segments[..] {
+            [_] => m_in_total,
+            _ => panic!("a plain name"),
+        };
+        assert_eq!(
+            lowerer.bound_decl(ROOT_SCOPE, m_in_total),
+            Some(param_m(ROOT_SCOPE))
+        );
+        assert_eq!(lowerer.bound_decl(a, k_in_s), None);
+    }
+}
