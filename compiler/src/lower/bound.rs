@@ -1,29 +1,37 @@
-//! Plain names as the check bound them.
+//! Names as the check bound them.
 //!
 //! The check ([`crate::check`]) bound every name use of the text to a declaration of the text;
 //! a model's flattened scopes hold one copy of a component's declarations per instance. A
-//! plain name (one segment) written in scope `s` and bound to declaration `d` means the copy
-//! of `d` declared in `s`, since components are closed. Names the check left unbound, and
-//! those that need more than a declaration (instances, paths, component parameters, markers,
-//! variants), are resolved by [`Lowerer::resolve_path`], which reports what does not bind.
+//! name written in scope `s` and bound to declaration `d` means the copy of `d` declared in
+//! `s`, since components are closed; through instances (`lift.rod.area`), each segment but
+//! the last is bound to an instance, whose scope the next is in. Names the check left
+//! unbound, and those that mean more than a declaration (component parameters, markers,
+//! variants, fields), are resolved by [`Lowerer::resolve_path`], which also reports what does
+//! not bind.
 
 use crate::ast;
-use crate::check::DeclKind;
+use crate::check::{Decl, DeclKind};
 use crate::lower::Lowerer;
 use crate::lower::scope::{DeclId, ScopeId};
 
 impl Lowerer<'_> {
-    /// The declaration of scope `scope` that the plain name `path` means: a parameter,
-    /// `let`, state, output or discrete variable, read from the check's binding.
+    /// The declaration the name `path`, written in scope `scope`, means, read from the
+    /// check's binding: a parameter, `let`, state, output or discrete variable, of this scope
+    /// or of an instance reached through it.
     pub(super) fn bound_decl(&self, scope: ScopeId, path: &ast::Path) -> Option<DeclId> {
-        let [name] = path.segments.as_slice() else {
-            return None;
-        };
-        let bound = self.checked.at(name.span.file, name.span.start)?;
-        if bound.definition || bound.span != name.span {
-            return None;
+        let (last, hops) = path.segments.split_last()?;
+        let mut scope = scope;
+        for hop in hops {
+            let instance = self.bound(hop)?;
+            if instance.kind != DeclKind::Instance {
+                return None;
+            }
+            scope = *self
+                .flat
+                .instance_scopes
+                .get(&(scope, instance.name_span))?;
         }
-        let decl = self.checked.decl(bound.decl);
+        let decl = self.bound(last)?;
         let plain = matches!(
             decl.kind,
             DeclKind::Param
@@ -39,6 +47,15 @@ impl Lowerer<'_> {
             .by_name_span
             .get(&(scope, decl.name_span))
             .copied()
+    }
+
+    /// The declaration the check bound the use `name` to.
+    fn bound(&self, name: &ast::Ident) -> Option<&Decl> {
+        let bound = self.checked.at(name.span.file, name.span.start)?;
+        if bound.definition || bound.span != name.span {
+            return None;
+        }
+        Some(self.checked.decl(bound.decl))
     }
 }
 
@@ -131,5 +148,22 @@ model M {
             Some(param_m(ROOT_SCOPE))
         );
         assert_eq!(lowerer.bound_decl(a, k_in_s), None);
+        // Through an instance: the copy in that instance's scope.
+        let ast::ExprKind::Binary { lhs, rhs: b_w, .. } = &total.value.kind else {
+            panic!("a sum");
+        };
+        let ast::ExprKind::Binary { rhs: a_w, .. } = &lhs.kind else {
+            panic!("a sum");
+        };
+        let let_w = |scope: ScopeId| match lowerer.flat.scope(scope).names.get("w") {
+            Some((Entity::Decl(id), _)) => *id,
+            _ => panic!("no `w` in scope {scope:?}"),
+        };
+        let path = |e: &ast::Expr| match &e.kind {
+            ast::ExprKind::Path(p) => p.clone(),
+            other => panic!("not a name: {other:?}"),
+        };
+        assert_eq!(lowerer.bound_decl(ROOT_SCOPE, &path(a_w)), Some(let_w(a)));
+        assert_eq!(lowerer.bound_decl(ROOT_SCOPE, &path(b_w)), Some(let_w(b)));
     }
 }

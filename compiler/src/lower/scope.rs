@@ -63,6 +63,8 @@ pub struct Flat<'a> {
     /// Each declaration by its scope and the span of its name as written: how a name the
     /// check bound to a declaration of the text finds that declaration in one instance.
     pub by_name_span: HashMap<(ScopeId, Span), DeclId>,
+    /// Each instance's scope by the scope it is declared in and the span of its name.
+    pub instance_scopes: HashMap<(ScopeId, Span), ScopeId>,
 }
 
 /// Deepest nesting of instances and largest number of instances in one model: bounds that keep
@@ -212,7 +214,10 @@ impl<'a> Flat<'a> {
             origin: Some((component, instance)),
             names: HashMap::new(),
         });
-        let _ = self.define(scope, &instance.name, Entity::Instance(child), diags);
+        if self.define(scope, &instance.name, Entity::Instance(child), diags) {
+            self.instance_scopes
+                .insert((scope, instance.name.span), child);
+        }
 
         // Arguments bind component parameters; missing ones fall back to defaults.
         for arg in &instance.args {
