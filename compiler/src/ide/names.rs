@@ -15,12 +15,6 @@ impl NameAt {
     pub fn names(&self) -> Vec<&str> {
         self.segments.iter().map(|(s, _, _)| s.as_str()).collect()
     }
-
-    /// The range of the segment under the cursor.
-    pub fn range(&self) -> (usize, usize) {
-        let (_, start, end) = &self.segments[self.index];
-        (*start, *end)
-    }
 }
 
 pub(super) fn is_ident_char(c: char) -> bool {

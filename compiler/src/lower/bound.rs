@@ -4,10 +4,10 @@
 //! a model's flattened scopes hold one copy of a component's declarations per instance. A
 //! name written in scope `s` and bound to declaration `d` means the copy of `d` declared in
 //! `s`, since components are closed; through instances (`lift.rod.area`), each segment but
-//! the last is bound to an instance, whose scope the next is in. Names the check left
-//! unbound, and those that mean more than a declaration (component parameters, markers,
-//! variants, fields), are resolved by [`Lowerer::resolve_path`], which also reports what does
-//! not bind.
+//! the last is bound to an instance, whose scope the next is in. [`Lowerer::resolve_path`]
+//! reads this first; names the check left unbound, and those that mean more than a
+//! declaration (component parameters, markers, variants, fields, `world`), it resolves
+//! itself, and it reports what does not bind.
 
 use crate::ast;
 use crate::check::{Decl, DeclKind};
@@ -15,9 +15,9 @@ use crate::lower::Lowerer;
 use crate::lower::scope::{DeclId, ScopeId};
 
 impl Lowerer<'_> {
-    /// The declaration the name `path`, written in scope `scope`, means, read from the
-    /// check's binding: a parameter, `let`, state, output or discrete variable, of this scope
-    /// or of an instance reached through it.
+    /// The declaration of the flattened model the name `path`, written in scope `scope`,
+    /// means, read from the check's binding: a declaration of this scope or of an instance
+    /// reached through it.
     pub(super) fn bound_decl(&self, scope: ScopeId, path: &ast::Path) -> Option<DeclId> {
         let (last, hops) = path.segments.split_last()?;
         let mut scope = scope;
@@ -32,15 +32,7 @@ impl Lowerer<'_> {
                 .get(&(scope, instance.name_span))?;
         }
         let decl = self.bound(last)?;
-        let plain = matches!(
-            decl.kind,
-            DeclKind::Param
-                | DeclKind::Let
-                | DeclKind::State
-                | DeclKind::Output
-                | DeclKind::Discrete
-        );
-        if !plain {
+        if !is_flat_declaration(decl.kind) {
             return None;
         }
         self.flat
@@ -49,7 +41,7 @@ impl Lowerer<'_> {
             .copied()
     }
 
-    /// The declaration the check bound the use `name` to.
+    /// The declaration the check bound the use `name` to (not a declaration's own name).
     fn bound(&self, name: &ast::Ident) -> Option<&Decl> {
         let bound = self.checked.at(name.span.file, name.span.start)?;
         if bound.definition || bound.span != name.span {
@@ -57,6 +49,29 @@ impl Lowerer<'_> {
         }
         Some(self.checked.decl(bound.decl))
     }
+}
+
+/// Whether declarations of this kind are declarations of the flattened model (an item with a
+/// name, [`crate::lower::scope::declared_name`]), not instances, component parameters,
+/// markers, variants or events.
+fn is_flat_declaration(kind: DeclKind) -> bool {
+    matches!(
+        kind,
+        DeclKind::Param
+            | DeclKind::Let
+            | DeclKind::State
+            | DeclKind::Output
+            | DeclKind::Discrete
+            | DeclKind::Body
+            | DeclKind::Joint
+            | DeclKind::PointMass
+            | DeclKind::Spring
+            | DeclKind::Actuator
+            | DeclKind::Drive
+            | DeclKind::Table
+            | DeclKind::Node
+            | DeclKind::Flow
+    )
 }
 
 #[cfg(test)]

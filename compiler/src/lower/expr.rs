@@ -129,10 +129,7 @@ impl<'a> Lowerer<'a> {
                     );
                     return None;
                 }
-                let target = match self.bound_decl(scope, path) {
-                    Some(id) => Target::Decl(id),
-                    None => self.resolve_path(scope, path)?,
-                };
+                let target = self.resolve_path(scope, path)?;
                 self.target_value(target, path.span)
             }
             ExprKind::Time => {
@@ -663,6 +660,10 @@ impl<'a> Lowerer<'a> {
     /// Resolve a dotted name written in `scope`: instances are entered (`lift.pressure`), then
     /// bodies give markers (`jib.tip`) and vectors give components (`v.x`).
     pub(super) fn resolve_path(&mut self, scope: ScopeId, path: &ast::Path) -> Option<Target> {
+        // A declaration, of this scope or through instances, as the check bound it.
+        if let Some(id) = self.bound_decl(scope, path) {
+            return Some(Target::Decl(id));
+        }
         let segments = &path.segments;
         let mut current_scope = scope;
         let mut index = 0;
