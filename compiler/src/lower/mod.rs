@@ -1,8 +1,9 @@
 //! Lowering: a resolved model's declarations become SI expressions in the symbolic arena.
 //!
-//! Names are resolved, physical dimensions are checked on every expression, and the mechanism
-//! (bodies, joints, force elements) is turned into the [`ir::Lowered`] form the Lagrange
-//! derivation consumes. Declarations are lowered on demand, in dependency order, so `let`s and
+//! Names are resolved (declarations as the check stage bound them, `bound.rs`; the rest, and
+//! the reports of what does not bind, in `expr.rs`), physical dimensions are checked on every
+//! expression, and the mechanism (bodies, joints, force elements) is turned into the
+//! [`ir::Lowered`] form the Lagrange derivation consumes. Declarations are lowered on demand, in dependency order, so `let`s and
 //! `param`s may be written in any order; a definition that depends on itself is reported.
 //! Every problem becomes a diagnostic and lowering carries on with the rest of the model.
 
