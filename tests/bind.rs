@@ -299,7 +299,7 @@ fn a_bound_mass_is_checked_like_a_declared_one() {
 #[test]
 fn a_bound_node_volume_is_checked_like_a_declared_one() {
     const TANK: &str = "model Tank {
-    param v0: m^3 = 2 L;
+    param v0: m^3 = 20 L;
     param beta: Pa = 1.4 GPa;
     node tank { pressure = 0 bar; }
     node cap { volume = v0; bulk_modulus = beta; init = 10 bar; }
@@ -324,8 +324,9 @@ fn a_bound_node_volume_is_checked_like_a_declared_one() {
     };
     assert!(compile(TANK, Vec::new()).system.is_some());
     for (setting, declaration, edited) in [
-        ("v0=-1L", "param v0: m^3 = 2 L;", "param v0: m^3 = -1 L;"),
-        ("beta=0Pa", "param beta: Pa = 1.4 GPa;", "param beta: Pa = 0 Pa;"),
+        // Edited to values of the same length, so that the labels' byte ranges agree.
+        ("v0=-1L", "param v0: m^3 = 20 L;", "param v0: m^3 = -1 L;"),
+        ("beta=0Pa", "param beta: Pa = 1.4 GPa;", "param beta: Pa = 0.0 GPa;"),
     ] {
         let bound = compile(TANK, vec![set(setting)]);
         let edited = compile(&TANK.replace(declaration, edited), Vec::new());
