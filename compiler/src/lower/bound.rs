@@ -123,7 +123,7 @@ model M {
             checked: &checked,
             sources: &sources,
         };
-        let lowerer = Lowerer::new(flat, "M".to_owned(), &[], &context);
+        let lowerer = Lowerer::new(flat, "M".to_owned(), &context);
         let ast::TopItem::Component(component) = &files.root().items[0] else {
             panic!("the component comes first");
         };
