@@ -326,13 +326,20 @@ fn a_bound_node_volume_is_checked_like_a_declared_one() {
     for (setting, declaration, edited) in [
         // Edited to values of the same length, so that the labels' byte ranges agree.
         ("v0=-1L", "param v0: m^3 = 20 L;", "param v0: m^3 = -1 L;"),
-        ("beta=0Pa", "param beta: Pa = 1.4 GPa;", "param beta: Pa = 0.0 GPa;"),
+        (
+            "beta=0Pa",
+            "param beta: Pa = 1.4 GPa;",
+            "param beta: Pa = 0.0 GPa;",
+        ),
     ] {
         let bound = compile(TANK, vec![set(setting)]);
         let edited = compile(&TANK.replace(declaration, edited), Vec::new());
         assert_eq!(codes(&bound), ["invalid-node"], "{setting}");
         assert_eq!(messages(&bound), messages(&edited), "{setting}");
-        assert!(bound.system.is_none(), "{setting}: a system despite the error");
+        assert!(
+            bound.system.is_none(),
+            "{setting}: a system despite the error"
+        );
     }
     // A positive value binds.
     assert!(compile(TANK, vec![set("v0=3L")]).system.is_some());

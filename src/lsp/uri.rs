@@ -94,12 +94,26 @@ fn library_file_in(base: &Path, module: &str, text: &str) -> Option<PathBuf> {
     let dir = base.join(format!("emtm-stdlib-{}", env!("CARGO_PKG_VERSION")));
     let name = module.strip_prefix("std.").unwrap_or(module);
     let path = dir.join(format!("{name}.emtm"));
-    let is_regular = std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file());
-    if is_regular && crate::load::read_text(&path).ok().as_deref() == Some(text) {
-        return Some(path);
+    match std::fs::symlink_metadata(&path) {
+        Ok(metadata) if !metadata.is_file() => return None,
+        Ok(_) if crate::load::read_text(&path).ok().as_deref() == Some(text) => return Some(path),
+        _ => {}
     }
     std::fs::create_dir_all(&dir).ok()?;
-    crate::result_files::write_atomically(&path, text.as_bytes()).ok()?;
+    // `create_new`: never through a link or into a file planted under the temporary's name;
+    // the rename replaces the directory entry, never what it points to.
+    let temp = dir.join(format!(".{name}.emtm.{}.tmp", std::process::id()));
+    let _ = std::fs::remove_file(&temp);
+    let written = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&temp)
+        .and_then(|mut file| std::io::Write::write_all(&mut file, text.as_bytes()))
+        .and_then(|()| std::fs::rename(&temp, &path));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temp);
+        return None;
+    }
     Some(path)
 }
 
@@ -128,11 +142,17 @@ mod tests {
         let base = std::env::temp_dir().join(format!("emtm-uri-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&base);
         let path = library_file_in(&base, "std.mechanics", "model A {}\n").expect("written");
-        assert_eq!(std::fs::read_to_string(&path).ok().as_deref(), Some("model A {}\n"));
+        assert_eq!(
+            std::fs::read_to_string(&path).ok().as_deref(),
+            Some("model A {}\n")
+        );
         // A stale copy is replaced.
         let again = library_file_in(&base, "std.mechanics", "model B {}\n").expect("written");
         assert_eq!(again, path);
-        assert_eq!(std::fs::read_to_string(&path).ok().as_deref(), Some("model B {}\n"));
+        assert_eq!(
+            std::fs::read_to_string(&path).ok().as_deref(),
+            Some("model B {}\n")
+        );
         #[cfg(unix)]
         {
             // A link planted at the file's place is neither followed nor replaced.
@@ -141,7 +161,10 @@ mod tests {
             let linked = path.with_file_name("hydraulics.emtm");
             std::os::unix::fs::symlink(&target, &linked).expect("link");
             assert_eq!(library_file_in(&base, "std.hydraulics", "x"), None);
-            assert_eq!(std::fs::read_to_string(&target).ok().as_deref(), Some("keep"));
+            assert_eq!(
+                std::fs::read_to_string(&target).ok().as_deref(),
+                Some("keep")
+            );
             // A named pipe there is refused at once instead of blocking the server.
             let pipe = path.with_file_name("soil.emtm");
             let made = std::process::Command::new("mkfifo").arg(&pipe).status();

@@ -26,8 +26,8 @@ mod timeline;
 mod tolerance;
 mod value;
 
-pub(crate) use mechanics::mass_problem;
 pub(crate) use hydraulics::node_value_problem;
+pub(crate) use mechanics::mass_problem;
 
 use std::collections::HashMap;
 

@@ -277,8 +277,7 @@ impl System {
                     }
                 }
                 ir::FoldSlot::NodePositive(what) => {
-                    if let Some(problem) =
-                        crate::lower::node_value_problem(what, value, fold.span)
+                    if let Some(problem) = crate::lower::node_value_problem(what, value, fold.span)
                     {
                         diags.push(problem);
                     }
