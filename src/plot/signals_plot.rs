@@ -252,18 +252,10 @@ impl Figure for SignalsFigure {
 
 #[cfg(test)]
 mod tests {
-    use std::path::PathBuf;
-
     use super::*;
 
     fn trajectory(columns: &[&str], times: &[f64], values: &[Vec<f64>]) -> Trajectory {
-        Trajectory {
-            source: PathBuf::from("runs/run.csv"),
-            time_label: "time".to_string(),
-            times: times.to_vec(),
-            column_names: columns.iter().map(|c| c.to_string()).collect(),
-            values: values.to_vec(),
-        }
+        Trajectory::of_columns(columns, times, values)
     }
 
     fn names(columns: &[&str]) -> Vec<String> {

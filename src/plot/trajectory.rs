@@ -36,6 +36,20 @@ pub struct Trajectory {
     pub values: Vec<Vec<f64>>,
 }
 
+#[cfg(test)]
+impl Trajectory {
+    /// A trajectory of `runs/run.csv` with the named columns, for tests.
+    pub fn of_columns(columns: &[&str], times: &[f64], values: &[Vec<f64>]) -> Trajectory {
+        Trajectory {
+            source: PathBuf::from("runs/run.csv"),
+            time_label: "time".to_string(),
+            times: times.to_vec(),
+            column_names: columns.iter().map(|c| c.to_string()).collect(),
+            values: values.to_vec(),
+        }
+    }
+}
+
 /// The fields of one CSV record (RFC 4180 quoting, within a single line).
 pub(crate) fn split_record(line: &str) -> std::result::Result<Vec<String>, String> {
     let mut fields = Vec::new();

@@ -257,18 +257,10 @@ impl Figure for XyFigure {
 
 #[cfg(test)]
 mod tests {
-    use std::path::PathBuf;
-
     use super::*;
 
     fn trajectory(columns: &[&str], times: &[f64], values: &[Vec<f64>]) -> Trajectory {
-        Trajectory {
-            source: PathBuf::from("runs/run.csv"),
-            time_label: "time".to_string(),
-            times: times.to_vec(),
-            column_names: columns.iter().map(|c| c.to_string()).collect(),
-            values: values.to_vec(),
-        }
+        Trajectory::of_columns(columns, times, values)
     }
 
     /// x 0..10 m, y 0..1 m on 800 × 400 px. With the 5 % margins x spans −0.5..10.5 (11 m,
