@@ -16,7 +16,7 @@
 //!   derivatives of tables only enter Jacobians, which steer Newton iterations but do not change
 //!   the solution they converge to.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use super::expr::{Arena, CmpOp, ExprId, Func1, Func2, Node, Var};
 
@@ -26,7 +26,7 @@ use super::expr::{Arena, CmpOp, ExprId, Func1, Func2, Node, Var};
 /// to one arena: ids from another arena would look up unrelated entries.
 #[derive(Clone, Debug, Default)]
 pub struct DiffCache {
-    derivatives: HashMap<(ExprId, Var), ExprId>,
+    derivatives: FxHashMap<(ExprId, Var), ExprId>,
 }
 
 impl DiffCache {
@@ -86,7 +86,7 @@ pub fn diff(arena: &mut Arena, expr: ExprId, var: Var, cache: &mut DiffCache) ->
 /// Memo for [`directional`]: one derivative per node.
 #[derive(Clone, Debug, Default)]
 pub struct DirectionalCache {
-    derivatives: HashMap<ExprId, ExprId>,
+    derivatives: FxHashMap<ExprId, ExprId>,
 }
 
 /// The directional derivative `Σ_v seed(v) ∂e/∂v`, for all leaves `v` with a seed (others

@@ -8,8 +8,7 @@
 //! The constructors fold constants and apply the identities that are always exact in real
 //! arithmetic (`x + 0`, `x * 1`, `x * 0`, `--x`, `x - x`); deeper rewrites live in `simplify`.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use rustc_hash::{FxHashMap, FxHashSet};
 
 /// An expression node's identity in its [`Arena`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -163,7 +162,7 @@ pub struct TableData {
 #[derive(Clone, Debug, Default)]
 pub struct Arena {
     nodes: Vec<Node>,
-    dedup: HashMap<Node, ExprId, BuildHasherDefault<NodeHasher>>,
+    dedup: FxHashMap<Node, ExprId>,
     pub tables: Vec<TableData>,
 }
 
@@ -565,10 +564,10 @@ impl Arena {
         // Below this arena size the bitmap is always cheaper than hashing.
         const SMALL_ARENA: usize = 1024;
         if self.nodes.len() <= SMALL_ARENA {
-            return self.reachable_dense(std::collections::HashSet::new(), roots.to_vec());
+            return self.reachable_dense(FxHashSet::default(), roots.to_vec());
         }
         let dense_from = self.nodes.len() / 8;
-        let mut seen = std::collections::HashSet::new();
+        let mut seen = FxHashSet::default();
         let mut stack: Vec<ExprId> = roots.to_vec();
         while let Some(id) = stack.pop() {
             if !seen.insert(id.0) {
@@ -587,11 +586,7 @@ impl Arena {
 
     /// [`Arena::reachable`] continued with a bitmap, from the nodes `seen` so far (whose
     /// children are all on `stack` or seen) and the pending `stack`.
-    fn reachable_dense(
-        &self,
-        seen: std::collections::HashSet<u32>,
-        mut stack: Vec<ExprId>,
-    ) -> Vec<ExprId> {
+    fn reachable_dense(&self, seen: FxHashSet<u32>, mut stack: Vec<ExprId>) -> Vec<ExprId> {
         let mut dense = vec![false; self.nodes.len()];
         for &index in &seen {
             dense[index as usize] = true;
@@ -626,51 +621,6 @@ impl Arena {
         self.reachable(&[id])
             .iter()
             .any(|&n| self.node(n) == Node::Var(var))
-    }
-}
-
-/// Multiply-rotate hashing (the FxHash scheme) for the dedup table: every constructor call
-/// hashes a node, and SipHash's protection against adversarial keys buys nothing for ids the
-/// compiler makes itself, at several times the cost.
-#[derive(Clone, Copy, Debug, Default)]
-struct NodeHasher {
-    hash: u64,
-}
-
-impl Hasher for NodeHasher {
-    fn finish(&self) -> u64 {
-        // The multiplication leaves its best bits at the top, while the table picks buckets
-        // with the low ones (and constants such as 2.0 have all-zero low bits).
-        self.hash.rotate_left(26)
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-
-    fn write_u8(&mut self, value: u8) {
-        self.write_u64(u64::from(value));
-    }
-
-    fn write_u32(&mut self, value: u32) {
-        self.write_u64(u64::from(value));
-    }
-
-    fn write_i32(&mut self, value: i32) {
-        self.write_u64(u64::from(value as u32));
-    }
-
-    fn write_isize(&mut self, value: isize) {
-        self.write_u64(value as u64);
-    }
-
-    fn write_u64(&mut self, value: u64) {
-        const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
-        self.hash = (self.hash.rotate_left(5) ^ value).wrapping_mul(SEED);
     }
 }
 

@@ -34,8 +34,7 @@
 
 pub mod composite;
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use rustc_hash::FxHashMap;
 
 use crate::symbolic::diff::{DiffCache, DirectionalCache, diff, directional};
 use crate::symbolic::expr::{Arena, ExprId, Node, Var};
@@ -479,7 +478,7 @@ struct Partials {
     sets: CoordinateSets,
     /// Derivatives of the sums walked here (and of the nodes handed to [`diff`]), by node and
     /// coordinate.
-    derivatives: HashMap<(ExprId, u32), ExprId, BuildHasherDefault<PairHasher>>,
+    derivatives: FxHashMap<(ExprId, u32), ExprId>,
 }
 
 impl Partials {
@@ -487,7 +486,7 @@ impl Partials {
         Partials {
             cache: DiffCache::default(),
             sets: CoordinateSets::new(n_coords),
-            derivatives: HashMap::default(),
+            derivatives: FxHashMap::default(),
         }
     }
 
@@ -613,33 +612,6 @@ impl CoordinateSets {
             }
         }
         self.len = arena.len();
-    }
-}
-
-/// Multiply-rotate hashing for the `(node, coordinate)` keys of [`Partials`].
-#[derive(Default)]
-struct PairHasher {
-    hash: u64,
-}
-
-impl Hasher for PairHasher {
-    fn finish(&self) -> u64 {
-        self.hash.rotate_left(26)
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for &byte in bytes {
-            self.write_u64(u64::from(byte));
-        }
-    }
-
-    fn write_u32(&mut self, value: u32) {
-        self.write_u64(u64::from(value));
-    }
-
-    fn write_u64(&mut self, value: u64) {
-        const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
-        self.hash = (self.hash.rotate_left(5) ^ value).wrapping_mul(SEED);
     }
 }
 

@@ -30,7 +30,7 @@
 //! 0.7 ms; a random 4155-node DAG, 4155 → 3222 nodes in about 3.5 ms (three passes of 1.8, 0.9
 //! and 0.85 ms).
 
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::expr::{Arena, ExprId, Func1, Func2, Node, eval_powi};
 
@@ -166,7 +166,7 @@ struct Pass<'a> {
     uses_left: Vec<u32>,
     shared: Vec<bool>,
     /// The primitive polynomial of every sum [`Pass::atomize`] built, by its id.
-    atomized: HashMap<ExprId, Poly>,
+    atomized: FxHashMap<ExprId, Poly>,
     /// A coefficient overflowed or an exponent left `i32`: the pass is abandoned, because such
     /// folding would hide the place that produced the non-finite value.
     poisoned: bool,
@@ -198,7 +198,7 @@ impl<'a> Pass<'a> {
             built: vec![None; order.len()],
             shared: uses.iter().map(|&n| n > 1).collect(),
             uses_left: uses,
-            atomized: HashMap::new(),
+            atomized: FxHashMap::default(),
             poisoned: false,
         };
         for &id in &order {
@@ -575,7 +575,7 @@ impl<'a> Pass<'a> {
         if !terms.iter().any(is_sum_term) {
             return;
         }
-        let present: HashSet<&[(ExprId, i32)]> = terms
+        let present: FxHashSet<&[(ExprId, i32)]> = terms
             .iter()
             .filter(|term| term.coeff != 0.0 && !is_sum_term(term))
             .map(|term| term.factors.as_slice())
@@ -670,7 +670,7 @@ impl<'a> Pass<'a> {
             return false;
         }
         // (argument, other factors, coefficient bits) of every cos² term.
-        let mut cosine_terms: HashMap<(ExprId, Factors, u64), usize> = HashMap::new();
+        let mut cosine_terms: FxHashMap<(ExprId, Factors, u64), usize> = FxHashMap::default();
         for (term_idx, term) in poly.terms.iter().enumerate() {
             for (factor_idx, &factor) in term.factors.iter().enumerate() {
                 if let Some(argument) = square_of(self.arena, factor, Func1::Cos) {
