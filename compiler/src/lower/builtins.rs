@@ -97,8 +97,13 @@ impl<'a> Lowerer<'a> {
                 let id = self.arena.func2(f, x, y);
                 Some(Typed::scalar(id, dim))
             }
-            "pos" | "vel" | "length" | "rate" if !self.frame_geometry.is_empty() => {
-                let what = self.frame_geometry.last().cloned().unwrap_or_default();
+            "pos" | "vel" | "length" | "rate" if !self.mechanism.frame_geometry.is_empty() => {
+                let what = self
+                    .mechanism
+                    .frame_geometry
+                    .last()
+                    .cloned()
+                    .unwrap_or_default();
                 self.cycle_error(
                     Diagnostic::new(
                         Code::CyclicDefinition,
@@ -348,9 +353,9 @@ impl<'a> Lowerer<'a> {
         };
         let target = self.resolve_path(scope, path)?;
         if let Target::Decl(id) = target
-            && let Some(&k) = self.coord_index.get(&id)
+            && let Some(&k) = self.mechanism.coord_index.get(&id)
         {
-            let dim = self.coord_dims[k as usize].div(Dimension::TIME);
+            let dim = self.mechanism.coord_dims[k as usize].div(Dimension::TIME);
             let v = self.arena.var(Var::Rate(k));
             return Some(Typed::scalar(v, dim));
         }
@@ -452,7 +457,7 @@ impl<'a> Lowerer<'a> {
     /// Check a table declaration and add its data to the arena (once).
     pub(super) fn table(&mut self, id: DeclId) -> Option<TableInfo> {
         self.memoized(
-            |l| &mut l.table_slots,
+            |l| &mut l.values.table_slots,
             id,
             |l| {
                 Diagnostic::new(

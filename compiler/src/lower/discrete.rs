@@ -143,7 +143,7 @@ impl<'a> Lowerer<'a> {
     /// The value of a `discrete` declaration inside expressions.
     pub(super) fn discrete_value(&mut self, id: DeclId, decl: &ast::Discrete) -> Option<Typed> {
         let ty = self.discrete_type(&decl.ty)?;
-        let index = self.params.len() as u32 + self.discrete_index[&id];
+        let index = self.values.params.len() as u32 + self.states.discrete_index[&id];
         let var = self.arena.var(Var::Param(index));
         Some(match ty {
             DiscreteType::Enum(e) => Typed::variant(var, e),
@@ -209,14 +209,14 @@ impl<'a> Lowerer<'a> {
                 ok = false;
                 continue;
             };
-            let index = self.params.len() + self.discrete_index[&id] as usize;
-            self.param_values[index] = lowered.initial;
-            self.discretes[self.discrete_index[&id] as usize] = Some(lowered);
+            let index = self.values.params.len() + self.states.discrete_index[&id] as usize;
+            self.values.param_values[index] = lowered.initial;
+            self.states.discretes[self.states.discrete_index[&id] as usize] = Some(lowered);
         }
         if !ok {
             return None;
         }
-        self.discretes.iter().cloned().collect()
+        self.states.discretes.iter().cloned().collect()
     }
 
     fn discrete_decl(

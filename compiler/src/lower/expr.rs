@@ -843,7 +843,7 @@ impl<'a> Lowerer<'a> {
                     return None;
                 }
                 let target = self.resolve_path(scope, path);
-                self.alias_slots.forget(&key);
+                self.values.alias_slots.forget(&key);
                 let target = target?;
                 let fits = match (&param.kind, target) {
                     (Kind::Point, Target::Point(_)) => true,
@@ -851,7 +851,7 @@ impl<'a> Lowerer<'a> {
                     (Kind::Body, Target::Decl(id)) => {
                         matches!(self.flat.decl(id).item, ast::Item::Body(_))
                     }
-                    (Kind::Joint, Target::Decl(id)) => self.coord_index.contains_key(&id),
+                    (Kind::Joint, Target::Decl(id)) => self.mechanism.coord_index.contains_key(&id),
                     (Kind::Node, Target::Decl(id)) => {
                         matches!(self.flat.decl(id).item, ast::Item::Node(_))
                     }
@@ -903,7 +903,7 @@ impl<'a> Lowerer<'a> {
             );
             v = None;
         }
-        self.alias_slots.finish(key, v);
+        self.values.alias_slots.finish(key, v);
         v.map(Target::Value)
     }
 
@@ -911,7 +911,7 @@ impl<'a> Lowerer<'a> {
     /// reported `cyclic-definition` if it is being lowered (it depends on itself), else marks
     /// it in progress.
     fn enter_alias(&mut self, key: (ScopeId, usize), expr: &ast::Expr) -> Entry<Typed> {
-        let entry = self.alias_slots.enter(key);
+        let entry = self.values.alias_slots.enter(key);
         if matches!(entry, Entry::Cycle) {
             self.cycle_error(
                 Diagnostic::new(Code::CyclicDefinition, "this argument depends on itself")
@@ -969,9 +969,9 @@ impl<'a> Lowerer<'a> {
         }
         let table = self.table_argument_decl(scope, expr, param, x, y);
         if table.is_some() {
-            self.alias_slots.forget(&key);
+            self.values.alias_slots.forget(&key);
         } else {
-            self.alias_slots.finish(key, None);
+            self.values.alias_slots.finish(key, None);
         }
         table.map(Target::Decl)
     }
@@ -1085,7 +1085,7 @@ impl<'a> Lowerer<'a> {
             ast::Item::Param(_) => self.param(id),
             ast::Item::Let(_) | ast::Item::Output(_) => self.let_value(id),
             ast::Item::State(s) => {
-                let k = self.state_index[&id];
+                let k = self.states.state_index[&id];
                 let dim = self.declared_dim(s.unit.as_ref())?;
                 let dim = match dim {
                     Some(d) => d,
@@ -1095,8 +1095,8 @@ impl<'a> Lowerer<'a> {
                 Some(Typed::scalar(v, dim))
             }
             ast::Item::Joint(j) if j.kind != ast::JointKind::Fixed => {
-                let k = self.coord_index[&id];
-                let dim = self.coord_dims[k as usize];
+                let k = self.mechanism.coord_index[&id];
+                let dim = self.mechanism.coord_dims[k as usize];
                 let v = self.coord_var(k);
                 Some(Typed::scalar(v, dim))
             }

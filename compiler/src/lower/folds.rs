@@ -16,14 +16,14 @@ impl Lowerer<'_> {
         slot: ir::FoldSlot,
     ) -> Option<f64> {
         let value = self.constant_value(expr)?;
-        let n_params = self.params.len() as u32;
+        let n_params = self.values.params.len() as u32;
         let uses_parameter = self
             .arena
             .reachable(&[expr])
             .into_iter()
             .any(|id| matches!(self.arena.node(id), Node::Var(Var::Param(j)) if j < n_params));
         if uses_parameter {
-            self.folds.push(ir::Fold {
+            self.values.folds.push(ir::Fold {
                 expr,
                 value,
                 span,

@@ -68,7 +68,7 @@ impl<'a> Lowerer<'a> {
             return None;
         };
         if node_form(node) == NodeForm::Compressible {
-            let k = self.state_index[&id];
+            let k = self.states.state_index[&id];
             let v = self.arena.var(Var::State(k));
             return Some(Typed::scalar(v, Dimension::PRESSURE));
         }
@@ -97,7 +97,7 @@ impl<'a> Lowerer<'a> {
         what: &str,
     ) -> Option<Typed> {
         self.memoized(
-            |l| &mut l.let_slots,
+            |l| &mut l.values.let_slots,
             id,
             |l| {
                 Diagnostic::new(Code::CyclicDefinition, format!("{what} depends on itself"))
@@ -199,7 +199,7 @@ impl<'a> Lowerer<'a> {
                 continue;
             }
             match self.node_state(id, decl.scope, node, &flows, states) {
-                Some(state) => states[self.state_index[&id] as usize] = Some(state),
+                Some(state) => states[self.states.state_index[&id] as usize] = Some(state),
                 None => ok = false,
             }
         }
@@ -335,7 +335,7 @@ impl<'a> Lowerer<'a> {
             "atol",
             Dimension::PRESSURE,
             &format!("node `{name}`"),
-            ir::FoldSlot::StateAtol(self.state_index[&id]),
+            ir::FoldSlot::StateAtol(self.states.state_index[&id]),
         );
         Some(ir::StateVar {
             name,
@@ -403,7 +403,7 @@ impl<'a> Lowerer<'a> {
 
     /// Whether state `k` is a compressible node's pressure.
     fn is_node_state(&self, k: u32) -> bool {
-        self.state_index.iter().any(|(decl, &index)| {
+        self.states.state_index.iter().any(|(decl, &index)| {
             index == k && matches!(self.flat.decl(*decl).item, ast::Item::Node(_))
         })
     }

@@ -60,8 +60,8 @@ impl<'a> Lowerer<'a> {
         let events = self.events(&decls);
         let simulation = self.simulation(&decls);
         let sampling = self.sampling(&decls, outputs.as_deref().unwrap_or(&[]));
-        let params: Vec<ir::Param> = self.params.iter().flatten().cloned().collect();
-        if params.len() != self.params.len() || self.diags.has_errors() {
+        let params: Vec<ir::Param> = self.values.params.iter().flatten().cloned().collect();
+        if params.len() != self.values.params.len() || self.diags.has_errors() {
             return None;
         }
         let inertials = inertials?;
@@ -88,7 +88,7 @@ impl<'a> Lowerer<'a> {
             events: events?,
             simulation,
             sampling,
-            folds: std::mem::take(&mut self.folds),
+            folds: std::mem::take(&mut self.values.folds),
             figure,
         })
     }
@@ -97,7 +97,7 @@ impl<'a> Lowerer<'a> {
     /// on first use.
     pub(super) fn param(&mut self, id: DeclId) -> Option<Typed> {
         self.memoized(
-            |l| &mut l.param_slots,
+            |l| &mut l.values.param_slots,
             id,
             |l| {
                 Diagnostic::new(
@@ -116,7 +116,7 @@ impl<'a> Lowerer<'a> {
             return None;
         };
         let name = self.qualified_name(id);
-        let index = self.param_index[&id];
+        let index = self.values.param_index[&id];
         let declared = match &p.unit {
             Some(u) => Some((self.unit(u)?, u)),
             None => None,
@@ -215,12 +215,12 @@ impl<'a> Lowerer<'a> {
             );
             return None;
         }
-        self.param_values[index as usize] = si_value;
+        self.values.param_values[index as usize] = si_value;
         // Monte-Carlo runs draw a random parameter, unless a `--set` binds it.
         let mut is_random = false;
         if let Some((spec, law, _)) = random {
             is_random = true;
-            self.random_params.push(ir::RandomParam {
+            self.values.random_params.push(ir::RandomParam {
                 param: index,
                 name: name.clone(),
                 distribution: law,
@@ -241,7 +241,7 @@ impl<'a> Lowerer<'a> {
                 .reachable(&[param_expr])
                 .iter()
                 .any(|&n| matches!(self.arena.node(n), Node::Var(Var::Param(_))));
-        self.params[index as usize] = Some(ir::Param {
+        self.values.params[index as usize] = Some(ir::Param {
             derived,
             name,
             dim,
@@ -268,7 +268,7 @@ impl<'a> Lowerer<'a> {
             coords: &[],
             rates: &[],
             states: &[],
-            params: &self.param_values,
+            params: &self.values.param_values,
         }
     }
 
@@ -300,19 +300,21 @@ impl<'a> Lowerer<'a> {
     /// The first discrete variable `expr` depends on, described in words. Discrete values
     /// are inputs of the code like parameters, but change at events.
     pub(super) fn first_discrete(&self, expr: ExprId) -> Option<String> {
-        let n_params = self.params.len() as u32;
+        let n_params = self.values.params.len() as u32;
         for node in self.arena.reachable(&[expr]) {
             if let Node::Var(Var::Param(j)) = self.arena.node(node)
                 && j >= n_params
             {
                 let name = self
+                    .states
                     .discretes
                     .get((j - n_params) as usize)
                     .and_then(|d| d.as_ref())
                     .map(|d| d.name.clone())
                     .or_else(|| {
                         let index = j - n_params;
-                        self.discrete_index
+                        self.states
+                            .discrete_index
                             .iter()
                             .find(|(_, k)| **k == index)
                             .map(|(decl, _)| self.qualified_name(*decl))
@@ -326,6 +328,7 @@ impl<'a> Lowerer<'a> {
 
     pub(super) fn coord_name(&self, k: u32) -> String {
         let decl = self
+            .mechanism
             .coord_index
             .iter()
             .find(|(_, c)| **c == k)
@@ -335,6 +338,7 @@ impl<'a> Lowerer<'a> {
 
     pub(super) fn state_name(&self, k: u32) -> String {
         let decl = self
+            .states
             .state_index
             .iter()
             .find(|(_, c)| **c == k)
@@ -352,7 +356,7 @@ impl<'a> Lowerer<'a> {
 
     pub(super) fn let_value(&mut self, id: DeclId) -> Option<Typed> {
         self.memoized(
-            |l| &mut l.let_slots,
+            |l| &mut l.values.let_slots,
             id,
             |l| {
                 Diagnostic::new(
@@ -416,7 +420,7 @@ impl<'a> Lowerer<'a> {
             return None;
         };
         self.memoized(
-            |l| &mut l.state_dims,
+            |l| &mut l.states.state_dims,
             id,
             |l| {
                 Diagnostic::new(
@@ -441,7 +445,7 @@ impl<'a> Lowerer<'a> {
     }
 
     fn states(&mut self, decls: &[DeclId]) -> Option<Vec<ir::StateVar>> {
-        let mut states: Vec<Option<ir::StateVar>> = vec![None; self.state_index.len()];
+        let mut states: Vec<Option<ir::StateVar>> = vec![None; self.states.state_index.len()];
         let mut ok = true;
         let mut equations: Vec<Vec<(DeclId, &'a ast::DerEquation)>> =
             vec![Vec::new(); states.len()];
@@ -452,7 +456,7 @@ impl<'a> Lowerer<'a> {
                     Some(crate::lower::expr::Target::Decl(target)) => {
                         match self.flat.decl(target).item {
                             ast::Item::State(_) => {
-                                equations[self.state_index[&target] as usize].push((id, eq))
+                                equations[self.states.state_index[&target] as usize].push((id, eq))
                             }
                             other => {
                                 let what = crate::lower::expr::item_kind_name(other);
@@ -495,7 +499,7 @@ impl<'a> Lowerer<'a> {
             let ast::Item::State(s) = decl.item else {
                 continue;
             };
-            let k = self.state_index[&id] as usize;
+            let k = self.states.state_index[&id] as usize;
             let name = self.qualified_name(id);
             let dim = match &s.unit {
                 Some(u) => self.unit(u).map(|(_, d)| d),

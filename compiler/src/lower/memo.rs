@@ -31,13 +31,15 @@ pub(super) enum Entry<T> {
     New,
 }
 
-impl<K: Hash + Eq, T: Clone> Memo<K, T> {
-    pub(super) fn new() -> Memo<K, T> {
+impl<K, T> Default for Memo<K, T> {
+    fn default() -> Memo<K, T> {
         Memo {
             slots: HashMap::new(),
         }
     }
+}
 
+impl<K: Hash + Eq, T: Clone> Memo<K, T> {
     /// Look `key` up, marking it in progress when it is new.
     pub(super) fn enter(&mut self, key: K) -> Entry<T> {
         match self.slots.get(&key) {
@@ -94,7 +96,7 @@ mod tests {
 
     #[test]
     fn a_key_is_new_then_in_progress_then_done() {
-        let mut memo: Memo<u32, f64> = Memo::new();
+        let mut memo: Memo<u32, f64> = Memo::default();
         assert!(matches!(memo.enter(1), Entry::New));
         assert!(matches!(memo.enter(1), Entry::Cycle));
         memo.finish(1, Some(2.5));

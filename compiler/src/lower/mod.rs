@@ -10,6 +10,7 @@
 mod bound;
 mod builtins;
 mod discrete;
+mod domains;
 mod expr;
 mod folds;
 mod hydraulics;
@@ -29,16 +30,11 @@ mod value;
 pub(crate) use hydraulics::node_value_problem;
 pub(crate) use mechanics::mass_problem;
 
-use std::collections::HashMap;
-
 use crate::ast;
 use crate::diag::{Code, Diagnostic, Diagnostics, Span};
 use crate::resolve::ComponentTable;
 use crate::symbolic::expr::{Arena, ExprId, Var};
-use crate::units::Dimension;
-use memo::Memo;
-use scope::{DeclId, Flat, ScopeId};
-use value::Typed;
+use scope::{DeclId, Flat};
 
 /// What a model is lowered against: the components and enumerations of every loaded file, the
 /// names the check bound in them, and the sources (event triggers are quoted in event logs as
@@ -124,141 +120,54 @@ pub(crate) struct Lowerer<'a> {
     checked: &'a crate::check::Checked,
     /// Enumerations, indexed by `Typed::enumeration`.
     enums: Vec<&'a ast::EnumDecl>,
-    /// Discrete variable index of each `discrete` declaration, in declaration order.
-    discrete_index: HashMap<DeclId, u32>,
-    discretes: Vec<Option<ir::Discrete>>,
     /// While lowering the other side of a comparison with an enum value (or an assignment to
     /// one, or a match arm), bare names that are not in scope may be that enum's variants.
     expected_enum: Option<u32>,
     name: String,
     arena: Arena,
     diags: Diagnostics,
-    /// Values computed from parameters that the lowered model keeps.
-    folds: Vec<ir::Fold>,
-
-    /// Parameter index of each `param` declaration, assigned in declaration order.
-    param_index: HashMap<DeclId, u32>,
-    params: Vec<Option<ir::Param>>,
-    param_slots: Memo<DeclId, Typed>,
-    param_values: Vec<f64>,
-    /// Random parameters, in the order they were lowered (sorted by parameter at the end).
-    random_params: Vec<ir::RandomParam>,
-
-    let_slots: Memo<DeclId, Typed>,
-    alias_slots: Memo<(ScopeId, usize), Typed>,
-
-    state_index: HashMap<DeclId, u32>,
-    coord_index: HashMap<DeclId, u32>,
-    coord_dims: Vec<Dimension>,
-    body_index: HashMap<DeclId, ir::BodyIdx>,
-    body_decls: Vec<DeclId>,
-
-    /// Shared: point positions read it for every element and marker they place.
-    mechanics: Memo<(), std::rc::Rc<mechanics::Kinematics>>,
-    element_slots: Memo<DeclId, mechanics::ElementGeometry>,
-    table_slots: Memo<DeclId, builtins::TableInfo>,
-    /// World markers by scope and name; `None` for one whose position was already reported
-    /// as wrong, so that its uses stay silent.
-    world_markers: HashMap<(ScopeId, String), (Option<ir::Vec3>, Span)>,
-    /// Body-frame positions of body markers, checked once: `(body, marker index)`.
-    marker_positions: Memo<(DeclId, usize), ir::Vec3>,
-    /// Dimensions of states declared without a unit, inferred from their initial values.
-    state_dims: Memo<DeclId, Dimension>,
-    /// What frame geometry is being lowered (innermost last): inside it, `pos()`, `vel()`,
-    /// `length()` and `rate()` are errors, since they would depend on that geometry.
-    frame_geometry: Vec<String>,
     /// Cycle errors: kept apart from `diags` so that no probe (a lowering whose diagnostics
     /// are discarded) can swallow them.
     cycles: Vec<Diagnostic>,
+    /// Parameters, `let`s, component arguments and tables.
+    values: domains::Values,
+    /// Continuous states and discrete variables.
+    states: domains::States,
+    /// Bodies, joints, markers and the kinematics built from them.
+    mechanism: domains::Mechanism,
 }
 
 impl<'a> Lowerer<'a> {
     fn new(flat: Flat<'a>, name: String, context: &Context<'_, 'a>) -> Lowerer<'a> {
-        let mut lowerer = Lowerer {
+        let mut values = domains::Values::default();
+        let mut states = domains::States::default();
+        let mut mechanism = domains::Mechanism::default();
+        // Indices are given up front, in declaration order, so that the numbering is stable
+        // whatever order lowering visits the declarations in.
+        for (i, decl) in flat.decls.iter().enumerate() {
+            let id = DeclId(i as u32);
+            values.number(id, decl.item);
+            states.number(id, decl.item);
+            mechanism.number(id, decl.item);
+        }
+        // Discrete values follow the parameters in the generated code's input; their slots in
+        // `param_values` hold the initial values once those are lowered.
+        values
+            .param_values
+            .extend(std::iter::repeat_n(f64::NAN, states.discretes.len()));
+        Lowerer {
             flat,
             checked: context.checked,
             enums: context.enums.to_vec(),
-            discrete_index: HashMap::new(),
-            discretes: Vec::new(),
             expected_enum: None,
             name,
             arena: Arena::new(),
             diags: Diagnostics::default(),
-            folds: Vec::new(),
-            param_index: HashMap::new(),
-            params: Vec::new(),
-            param_slots: Memo::new(),
-            param_values: Vec::new(),
-            random_params: Vec::new(),
-            let_slots: Memo::new(),
-            alias_slots: Memo::new(),
-            state_index: HashMap::new(),
-            coord_index: HashMap::new(),
-            coord_dims: Vec::new(),
-            body_index: HashMap::new(),
-            body_decls: Vec::new(),
-            mechanics: Memo::new(),
-            element_slots: Memo::new(),
-            table_slots: Memo::new(),
-            world_markers: HashMap::new(),
-            marker_positions: Memo::new(),
-            state_dims: Memo::new(),
-            frame_geometry: Vec::new(),
             cycles: Vec::new(),
-        };
-        lowerer.number_declarations();
-        lowerer
-    }
-
-    /// Give parameters, coordinates, states and bodies their indices up front, in declaration
-    /// order, so that the numbering is stable whatever order lowering visits them in.
-    fn number_declarations(&mut self) {
-        for i in 0..self.flat.decls.len() {
-            let id = DeclId(i as u32);
-            match self.flat.decl(id).item {
-                ast::Item::Param(_) => {
-                    self.param_index.insert(id, self.params.len() as u32);
-                    self.params.push(None);
-                    self.param_values.push(f64::NAN);
-                }
-                ast::Item::State(_) => {
-                    let n = self.state_index.len() as u32;
-                    self.state_index.insert(id, n);
-                }
-                // A compressible node's pressure is a state, numbered with the declared ones.
-                ast::Item::Node(node)
-                    if hydraulics::node_form(node) == hydraulics::NodeForm::Compressible =>
-                {
-                    let n = self.state_index.len() as u32;
-                    self.state_index.insert(id, n);
-                }
-                ast::Item::Joint(j) if j.kind != ast::JointKind::Fixed => {
-                    let n = self.coord_index.len() as u32;
-                    self.coord_index.insert(id, n);
-                    self.coord_dims.push(match j.kind {
-                        ast::JointKind::Prismatic => Dimension::LENGTH,
-                        ast::JointKind::Revolute | ast::JointKind::Fixed => {
-                            Dimension::DIMENSIONLESS
-                        }
-                    });
-                }
-                ast::Item::Body(_) => {
-                    self.body_index
-                        .insert(id, ir::BodyIdx(self.body_decls.len() as u32));
-                    self.body_decls.push(id);
-                }
-                ast::Item::Discrete(_) => {
-                    let n = self.discretes.len() as u32;
-                    self.discrete_index.insert(id, n);
-                    self.discretes.push(None);
-                }
-                _ => {}
-            }
+            values,
+            states,
+            mechanism,
         }
-        // Discrete values follow the parameters in the generated code's input; their slots in
-        // `param_values` hold the initial values once those are lowered.
-        self.param_values
-            .extend(std::iter::repeat_n(f64::NAN, self.discretes.len()));
     }
 
     fn error(&mut self, diagnostic: Diagnostic) {
@@ -274,9 +183,9 @@ impl<'a> Lowerer<'a> {
 
     /// Run `lower` as part of a frame's geometry (`what`, e.g. "marker `tip`").
     fn in_frame_geometry<T>(&mut self, what: &str, lower: impl FnOnce(&mut Self) -> T) -> T {
-        self.frame_geometry.push(what.to_string());
+        self.mechanism.frame_geometry.push(what.to_string());
         let result = lower(self);
-        self.frame_geometry.pop();
+        self.mechanism.frame_geometry.pop();
         result
     }
 

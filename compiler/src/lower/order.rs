@@ -138,10 +138,10 @@ impl<'a> Lowerer<'a> {
         for id in members {
             match self.flat.decl(id).item {
                 ast::Item::Param(_) => {
-                    self.param_slots.finish(id, None);
+                    self.values.param_slots.finish(id, None);
                 }
                 _ => {
-                    self.let_slots.finish(id, None);
+                    self.values.let_slots.finish(id, None);
                 }
             }
         }

@@ -278,7 +278,8 @@ impl<'a> Lowerer<'a> {
             let Node::Var(Var::Param(j)) = self.arena.node(node) else {
                 return None;
             };
-            self.random_params
+            self.values
+                .random_params
                 .iter()
                 .find(|r| r.param == j)
                 .map(|r| format!("random parameter `{}`", r.name))

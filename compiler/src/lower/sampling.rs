@@ -61,7 +61,7 @@ impl<'a> Lowerer<'a> {
     /// output.
     pub(super) fn sampling(&mut self, decls: &[DeclId], outputs: &[ir::Output]) -> ir::Sampling {
         // Kept on the lowerer too: `first_random` still has to see them in this block.
-        let mut random = self.random_params.clone();
+        let mut random = self.values.random_params.clone();
         random.sort_by_key(|r| r.param);
         let mut sampling = ir::Sampling {
             random,

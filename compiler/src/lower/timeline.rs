@@ -32,7 +32,7 @@ struct Dependencies {
 
 impl<'a> Lowerer<'a> {
     fn dependencies(&self, expr: ExprId) -> Dependencies {
-        let n_params = self.params.len() as u32;
+        let n_params = self.values.params.len() as u32;
         let mut deps = Dependencies::default();
         for node in self.arena.reachable(&[expr]) {
             if let Node::Var(var) = self.arena.node(node) {
@@ -480,7 +480,7 @@ impl<'a> Lowerer<'a> {
         match self.flat.decl(id).item {
             ast::Item::Discrete(discrete) => {
                 let ty = self.discrete_type(&discrete.ty)?;
-                Some((self.discrete_index[&id] as usize, ty))
+                Some((self.states.discrete_index[&id] as usize, ty))
             }
             ast::Item::State(_) | ast::Item::Node(_) => {
                 self.error(
@@ -542,12 +542,12 @@ impl<'a> Lowerer<'a> {
         };
         match self.flat.decl(id).item {
             ast::Item::State(_) if !rate => {
-                let k = self.state_index[&id];
+                let k = self.states.state_index[&id];
                 let dim = self.decl_value_dim(id, target.span)?;
                 Some((ir::StateRef::State(k), dim))
             }
             // A compressible node's pressure is a state; a node of given pressure has none.
-            ast::Item::Node(_) if !rate => match self.state_index.get(&id) {
+            ast::Item::Node(_) if !rate => match self.states.state_index.get(&id) {
                 Some(&k) => Some((ir::StateRef::State(k), Dimension::PRESSURE)),
                 None => {
                     self.not_reinitializable(
@@ -558,8 +558,8 @@ impl<'a> Lowerer<'a> {
                 }
             },
             ast::Item::Joint(joint) if joint.kind != ast::JointKind::Fixed => {
-                let k = self.coord_index[&id];
-                let dim = self.coord_dims[k as usize];
+                let k = self.mechanism.coord_index[&id];
+                let dim = self.mechanism.coord_dims[k as usize];
                 if rate {
                     Some((ir::StateRef::Rate(k), dim.div(Dimension::TIME)))
                 } else {

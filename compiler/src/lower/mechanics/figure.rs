@@ -15,8 +15,8 @@ impl<'a> Lowerer<'a> {
         inertials: &[ir::Inertial],
     ) -> Option<ir::Figure> {
         let kin = self.kinematics()?;
-        let mut bodies = Vec::with_capacity(self.body_decls.len());
-        for (index, &body) in self.body_decls.clone().iter().enumerate() {
+        let mut bodies = Vec::with_capacity(self.mechanism.body_decls.len());
+        for (index, &body) in self.mechanism.body_decls.clone().iter().enumerate() {
             let b = self.body_item(body)?;
             let pose = &kin.bodies[index];
             let (parent, joint) = kin.carriers[index];
@@ -67,7 +67,7 @@ impl<'a> Lowerer<'a> {
             };
             point_masses.push(ir::PointMassFigure {
                 name,
-                body: self.body_index[&body].0 as usize,
+                body: self.mechanism.body_index[&body].0 as usize,
                 position: inertial.com_world,
                 mass: inertial.mass,
             });

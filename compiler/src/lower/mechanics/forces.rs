@@ -20,7 +20,7 @@ impl<'a> Lowerer<'a> {
     /// Geometry of a spring or actuator, built once.
     pub(crate) fn element_geometry(&mut self, id: DeclId) -> Option<ElementGeometry> {
         self.memoized(
-            |l| &mut l.element_slots,
+            |l| &mut l.mechanism.element_slots,
             id,
             |l| {
                 Diagnostic::new(
@@ -50,7 +50,7 @@ impl<'a> Lowerer<'a> {
         let sq = self.dot3(&d, &d);
         let length = self.arena.func1(Func1::Sqrt, sq);
         let mut cache = DiffCache::default();
-        let n = self.coord_index.len() as u32;
+        let n = self.mechanism.coord_index.len() as u32;
         let dl_dq: Vec<ExprId> = (0..n)
             .map(|k| diff(&mut self.arena, length, Var::Coord(k), &mut cache))
             .collect();
@@ -71,7 +71,7 @@ impl<'a> Lowerer<'a> {
     }
 
     pub(crate) fn generalized_forces(&mut self, decls: &[DeclId]) -> Option<Vec<ExprId>> {
-        let n = self.coord_index.len();
+        let n = self.mechanism.coord_index.len();
         let mut q: Vec<Vec<ExprId>> = vec![Vec::new(); n];
         let mut ok = true;
         for &id in decls {
@@ -133,7 +133,7 @@ impl<'a> Lowerer<'a> {
                     };
                     let target = self.resolve_path(decl.scope, &path);
                     let coord = match target {
-                        Some(Target::Decl(j)) => self.coord_index.get(&j).copied(),
+                        Some(Target::Decl(j)) => self.mechanism.coord_index.get(&j).copied(),
                         _ => None,
                     };
                     let Some(k) = coord else {
@@ -152,7 +152,7 @@ impl<'a> Lowerer<'a> {
                         ok = false;
                         continue;
                     };
-                    let dim = if self.coord_dims[k as usize] == Dimension::LENGTH {
+                    let dim = if self.mechanism.coord_dims[k as usize] == Dimension::LENGTH {
                         Dimension::FORCE
                     } else {
                         Dimension::FORCE.mul(Dimension::LENGTH)

@@ -54,7 +54,7 @@ impl<'a> Lowerer<'a> {
                         ok = false;
                         continue;
                     };
-                    let pose = &kin.bodies[self.body_index[&id].0 as usize];
+                    let pose = &kin.bodies[self.mechanism.body_index[&id].0 as usize];
                     let moved = self.mat_vec(&pose.rotation, &com);
                     let com_world = [0, 1, 2].map(|i| self.arena.add(pose.origin[i], moved[i]));
                     out.push(ir::Inertial {
@@ -88,10 +88,10 @@ impl<'a> Lowerer<'a> {
                     };
                     let z = self.arena.zero();
                     let o = self.arena.one();
-                    let n = self.coord_index.len();
+                    let n = self.mechanism.coord_index.len();
                     let coord = match (&kin, point) {
                         (Some(kin), PointRef::OnBody { body, .. }) => {
-                            kin.bodies[self.body_index[&body].0 as usize].coord
+                            kin.bodies[self.mechanism.body_index[&body].0 as usize].coord
                         }
                         _ => None,
                     };

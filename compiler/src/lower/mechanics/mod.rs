@@ -111,7 +111,7 @@ impl<'a> Lowerer<'a> {
                     &format!("world marker `{}`", m.name.name),
                 );
                 let key = (decl.scope, m.name.name.clone());
-                if let Some((_, first)) = self.world_markers.get(&key) {
+                if let Some((_, first)) = self.mechanism.world_markers.get(&key) {
                     let first = *first;
                     self.error(Diagnostic::duplicate(
                         &format!("world marker `{}`", m.name.name),
@@ -120,7 +120,7 @@ impl<'a> Lowerer<'a> {
                     ));
                     continue;
                 }
-                self.world_markers.insert(key, (p, m.name.span));
+                self.mechanism.world_markers.insert(key, (p, m.name.span));
             }
         }
     }
@@ -128,7 +128,7 @@ impl<'a> Lowerer<'a> {
     /// Check every body marker once, used or not: its position, that its name is unique on
     /// its body, and that it does not shadow the implicit `origin` and `com`.
     pub(crate) fn check_body_markers(&mut self) {
-        for body in self.body_decls.clone() {
+        for body in self.mechanism.body_decls.clone() {
             let Some(b) = self.body_item(body) else {
                 continue;
             };
@@ -160,7 +160,8 @@ impl<'a> Lowerer<'a> {
     /// A world marker: `None` if there is no such marker, `Some(None)` if it exists but its
     /// position was already reported as wrong.
     pub(crate) fn world_marker(&self, scope: ScopeId, name: &str) -> Option<Option<Vec3>> {
-        self.world_markers
+        self.mechanism
+            .world_markers
             .get(&(scope, name.to_string()))
             .map(|(p, _)| *p)
     }
@@ -170,7 +171,7 @@ impl<'a> Lowerer<'a> {
         let b = self.body_item(body)?;
         let m = &b.markers[index];
         self.memoized(
-            |l| &mut l.marker_positions,
+            |l| &mut l.mechanism.marker_positions,
             (body, index),
             |_| {
                 Diagnostic::new(
@@ -261,7 +262,7 @@ impl<'a> Lowerer<'a> {
             PointRef::World(p) => Some(p),
             PointRef::OnBody { body, local } => {
                 let kin = self.kinematics()?;
-                let pose = &kin.bodies[self.body_index[&body].0 as usize];
+                let pose = &kin.bodies[self.mechanism.body_index[&body].0 as usize];
                 let moved = self.mat_vec(&pose.rotation, &local);
                 Some([0, 1, 2].map(|i| self.arena.add(pose.origin[i], moved[i])))
             }
@@ -270,7 +271,7 @@ impl<'a> Lowerer<'a> {
 
     /// Total time derivative of an expression of the coordinates: Σ ∂e/∂q_k q̇_k.
     pub(crate) fn time_derivative(&mut self, e: ExprId, cache: &mut DiffCache) -> ExprId {
-        let n = self.coord_index.len() as u32;
+        let n = self.mechanism.coord_index.len() as u32;
         let mut terms = Vec::new();
         for k in 0..n {
             let d = diff(&mut self.arena, e, Var::Coord(k), cache);

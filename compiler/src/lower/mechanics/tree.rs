@@ -18,7 +18,7 @@ impl<'a> Lowerer<'a> {
     /// Build (once) the pose of every body.
     pub(crate) fn kinematics(&mut self) -> Option<std::rc::Rc<Kinematics>> {
         self.memoized(
-            |l| &mut l.mechanics,
+            |l| &mut l.mechanism.kinematics,
             (),
             |_| {
                 Diagnostic::new(
@@ -32,7 +32,7 @@ impl<'a> Lowerer<'a> {
 
     fn build_kinematics(&mut self) -> Option<Kinematics> {
         let joints = self.joints()?;
-        let n_bodies = self.body_decls.len();
+        let n_bodies = self.mechanism.body_decls.len();
         // The joint that carries each body.
         let mut carrier: Vec<Option<usize>> = vec![None; n_bodies];
         let mut ok = true;
@@ -44,7 +44,7 @@ impl<'a> Lowerer<'a> {
                 ok = false;
                 continue;
             };
-            let bi = self.body_index[&child].0 as usize;
+            let bi = self.mechanism.body_index[&child].0 as usize;
             if let Some(other) = carrier[bi] {
                 let ast::Item::Joint(first) = self.flat.decl(joints[other].decl).item else {
                     continue;
@@ -73,7 +73,7 @@ impl<'a> Lowerer<'a> {
                 let Some(ji) = carrier[current] else {
                     if !reported[current] {
                         reported[current] = true;
-                        let b = self.body_item(self.body_decls[current])?;
+                        let b = self.body_item(self.mechanism.body_decls[current])?;
                         self.error(
                             Diagnostic::new(
                                 Code::UnconnectedBody,
@@ -92,7 +92,7 @@ impl<'a> Lowerer<'a> {
                 match joints[ji].parent {
                     None => break,
                     Some(parent) => {
-                        let pi = self.body_index[&parent].0 as usize;
+                        let pi = self.mechanism.body_index[&parent].0 as usize;
                         if let Some(pos) = path.iter().position(|&b| b == pi) {
                             if !path[pos..].iter().any(|&b| reported[b]) {
                                 let cycle: Vec<usize> = path[pos..].to_vec();
@@ -102,7 +102,7 @@ impl<'a> Lowerer<'a> {
                                 let mut names: Vec<String> = cycle
                                     .iter()
                                     .filter_map(|&b| {
-                                        self.body_item(self.body_decls[b])
+                                        self.body_item(self.mechanism.body_decls[b])
                                             .map(|x| x.name.name.clone())
                                     })
                                     .collect();
@@ -137,7 +137,7 @@ impl<'a> Lowerer<'a> {
             return None;
         }
         // Poses in tree order: a body after its parent.
-        let n_coords = self.coord_index.len();
+        let n_coords = self.mechanism.coord_index.len();
         let mut poses: Vec<Option<BodyPose>> = vec![None; n_bodies];
         let mut axes: Vec<Option<ir::JointAxis>> = vec![None; n_coords];
         let mut remaining: Vec<usize> = (0..n_bodies).collect();
@@ -150,13 +150,13 @@ impl<'a> Lowerer<'a> {
                 let j = joints[ji].clone();
                 let parent_pose = match j.parent {
                     None => Some(self.world_pose(n_coords)),
-                    Some(p) => poses[self.body_index[&p].0 as usize].clone(),
+                    Some(p) => poses[self.mechanism.body_index[&p].0 as usize].clone(),
                 };
                 match parent_pose {
                     Some(pp) => {
                         let mut pose = self.child_pose(&pp, &j);
                         pose.coord = pp.coord;
-                        if let Some(&k) = self.coord_index.get(&j.decl) {
+                        if let Some(&k) = self.mechanism.coord_index.get(&j.decl) {
                             pose.coord = Some(k);
                             axes[k as usize] = Some(self.joint_axis_in_world(&pp, &pose, &j));
                         }
@@ -174,7 +174,10 @@ impl<'a> Lowerer<'a> {
             .iter()
             .map(|ji| {
                 let j = &joints[ji.expect("invariant: every body has a carrier joint")];
-                (j.parent.map(|p| self.body_index[&p].0 as usize), j.decl)
+                (
+                    j.parent.map(|p| self.mechanism.body_index[&p].0 as usize),
+                    j.decl,
+                )
             })
             .collect();
         Some(Kinematics {
@@ -220,7 +223,7 @@ impl<'a> Lowerer<'a> {
 
     fn child_pose(&mut self, parent: &BodyPose, joint: &JointInfo) -> BodyPose {
         let z = self.arena.zero();
-        let coord = self.coord_index.get(&joint.decl).copied();
+        let coord = self.mechanism.coord_index.get(&joint.decl).copied();
         // Joint rotation (parent frame → child frame) and translation in the parent frame.
         let (local_rotation, offset) = match (joint.kind, coord) {
             (ast::JointKind::Revolute, Some(k)) => {
@@ -686,18 +689,18 @@ impl<'a> Lowerer<'a> {
     }
 
     pub(crate) fn coords(&mut self, decls: &[DeclId]) -> Option<Vec<ir::Coord>> {
-        let mut coords: Vec<Option<ir::Coord>> = vec![None; self.coord_index.len()];
+        let mut coords: Vec<Option<ir::Coord>> = vec![None; self.mechanism.coord_index.len()];
         let mut ok = true;
         for &id in decls {
             let decl = self.flat.decl(id);
             let ast::Item::Joint(j) = decl.item else {
                 continue;
             };
-            let Some(&k) = self.coord_index.get(&id) else {
+            let Some(&k) = self.mechanism.coord_index.get(&id) else {
                 continue;
             };
             let name = self.qualified_name(id);
-            let dim = self.coord_dims[k as usize];
+            let dim = self.mechanism.coord_dims[k as usize];
             let initial = match Self::prop(&j.props, "init") {
                 Some(p) => self
                     .scalar_of(
