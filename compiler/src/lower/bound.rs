@@ -19,26 +19,32 @@ impl Lowerer<'_> {
     /// means, read from the check's binding: a declaration of this scope or of an instance
     /// reached through it.
     pub(super) fn bound_decl(&self, scope: ScopeId, path: &ast::Path) -> Option<DeclId> {
-        let (last, hops) = path.segments.split_last()?;
+        let (decl, used) = self.bound_prefix(scope, &path.segments)?;
+        (used == path.segments.len()).then_some(decl)
+    }
+
+    /// The declaration the leading segments of a dotted name written in `scope` name, as the
+    /// check bound them: instances entered, up to the first segment that is not an instance;
+    /// with the number of segments that took (`lift.rod.area.x` → `area`, 3).
+    pub(super) fn bound_prefix(
+        &self,
+        scope: ScopeId,
+        segments: &[ast::Ident],
+    ) -> Option<(DeclId, usize)> {
         let mut scope = scope;
-        for hop in hops {
-            let instance = self.bound(hop)?;
-            if instance.kind != DeclKind::Instance {
+        for (index, segment) in segments.iter().enumerate() {
+            let decl = self.bound(segment)?;
+            if decl.kind == DeclKind::Instance {
+                scope = *self.flat.instance_scopes.get(&(scope, decl.name_span))?;
+                continue;
+            }
+            if !is_flat_declaration(decl.kind) {
                 return None;
             }
-            scope = *self
-                .flat
-                .instance_scopes
-                .get(&(scope, instance.name_span))?;
+            let id = self.flat.by_name_span.get(&(scope, decl.name_span))?;
+            return Some((*id, index + 1));
         }
-        let decl = self.bound(last)?;
-        if !is_flat_declaration(decl.kind) {
-            return None;
-        }
-        self.flat
-            .by_name_span
-            .get(&(scope, decl.name_span))
-            .copied()
+        None
     }
 
     /// The declaration the check bound the use `name` to (not a declaration's own name).

@@ -17,7 +17,7 @@
 use crate::ast::{self, ExprKind};
 use crate::diag::{Code, Diagnostic};
 use crate::lower::Lowerer;
-use crate::lower::scope::{DeclId, Entity, ScopeId};
+use crate::lower::scope::{DeclId, ScopeId};
 
 /// The longest chain of definitions lowered by plain recursion.
 const MAX_ON_DEMAND_DEPTH: usize = 64;
@@ -190,17 +190,10 @@ impl<'a> Lowerer<'a> {
         Graph { nodes, edges }
     }
 
-    /// The declaration a dotted name written in `scope` starts with, entering instances.
+    /// The declaration a dotted name written in `scope` starts with, entering instances, as
+    /// the check bound it.
     fn named_definition(&self, scope: ScopeId, path: &ast::Path) -> Option<DeclId> {
-        let mut scope = scope;
-        for segment in &path.segments {
-            match self.flat.scope(scope).names.get(&segment.name)?.0 {
-                Entity::Instance(child) => scope = child,
-                Entity::Decl(id) => return Some(id),
-                Entity::Missing | Entity::Alias { .. } => return None,
-            }
-        }
-        None
+        self.bound_prefix(scope, &path.segments).map(|(id, _)| id)
     }
 }
 
