@@ -414,6 +414,12 @@ pub fn compile(
             }
         },
     };
+    // Names that bind to nothing, in the model and the components it instantiates.
+    if let Some(decl) = checked.model(model.name.span) {
+        for diagnostic in checked.unbound_in(decl) {
+            diags.push(diagnostic.clone());
+        }
+    }
     let context = crate::lower::Context {
         components: &components,
         enums: &enums,

@@ -6,7 +6,7 @@
 //! enumeration's variant (`Valve.extend`), a world marker (`world.anchor`) or a body's marker
 //! (`boom.tip`); a bare variant binds where the context expects that enumeration (a discrete
 //! variable's value, a `match` on one, a comparison with one). A name that binds to nothing
-//! records nothing here; lowering reports it.
+//! is reported (`unbound.rs`).
 
 use super::Reference;
 use super::decls::{Decl, DeclId, DeclKind, Port};
@@ -18,6 +18,8 @@ pub(super) struct Binder<'t> {
     pub decls: &'t [Decl],
     pub tables: &'t Tables,
     pub refs: Vec<Reference>,
+    /// Names that bind to nothing (`unbound.rs`).
+    pub unbound: Vec<super::Unbound>,
 }
 
 impl Binder<'_> {
@@ -34,7 +36,7 @@ impl Binder<'_> {
     }
 
     /// The component an instance instantiates.
-    fn component_of(&self, instance: DeclId) -> Option<DeclId> {
+    pub(super) fn component_of(&self, instance: DeclId) -> Option<DeclId> {
         let name = self.decl(instance).type_name.as_deref()?;
         self.tables.components.get(name).copied()
     }
@@ -139,7 +141,9 @@ impl Binder<'_> {
     }
 
     fn path(&mut self, container: DeclId, path: &ast::Path, expect: Option<DeclId>) {
-        for (span, decl) in self.resolve_expecting(container, path, expect) {
+        let bound = self.resolve_expecting(container, path, expect);
+        self.report_unbound(container, path, expect, &bound);
+        for (span, decl) in bound {
             self.record(span, decl);
         }
     }

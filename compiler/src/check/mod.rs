@@ -5,8 +5,10 @@
 //! [`crate::lower`]: it reads the resolved syntax trees and produces [`Checked`], owned data
 //! that borrows nothing: the declarations ([`decls`]), each model's and component's names
 //! ([`scope`]), the bound uses, and an [`index`] from position to declaration for every
-//! definition and every reference. It reports nothing: a name that binds to nothing is
-//! lowering's to report, with the dimension and context it knows. It runs on files with
+//! definition and every reference. Its one report is of names that bind to nothing
+//! ([`unbound`]); what a name that binds means in its place (a variant out of its
+//! enumeration's context, a point where a value is needed) is lowering's to judge, with the
+//! types it knows. It runs on files with
 //! syntax errors too (their items that parsed), so the editor answers from it while the text
 //! is being typed.
 
@@ -16,6 +18,7 @@ pub mod index;
 pub mod scope;
 #[cfg(test)]
 mod tests;
+mod unbound;
 
 use std::ops::Range;
 
@@ -25,6 +28,7 @@ use crate::resolve::{ComponentTable, Files};
 pub use decls::{Decl, DeclId, DeclKind, Port, WrittenUnit};
 pub use index::{Index, Occurrence};
 pub use scope::Scope;
+pub use unbound::Unbound;
 
 /// A name use and the declaration it is bound to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,6 +45,8 @@ pub struct Checked {
     /// Every bound name use, in the order the pass met them.
     pub references: Vec<Reference>,
     pub index: Index,
+    /// Every name that binds to nothing, with the model or component it is written in.
+    pub unbound: Vec<Unbound>,
     /// By file id: the range of that file's declarations.
     file_decls: Vec<Range<u32>>,
     tables: scope::Tables,
@@ -70,6 +76,7 @@ pub fn check_files(files: &[(FileId, &ast::File)], components: &ComponentTable<'
         decls: &decls,
         tables: &tables,
         refs: Vec::new(),
+        unbound: Vec::new(),
     };
     for (id, file) in files {
         let range = file_decls[id.0 as usize].clone();
@@ -93,6 +100,7 @@ pub fn check_files(files: &[(FileId, &ast::File)], components: &ComponentTable<'
         }
     }
     let references = binder.refs;
+    let unbound = binder.unbound;
     let definitions = decls.iter().enumerate().map(|(i, d)| Occurrence {
         span: d.name_span,
         decl: DeclId(i as u32),
@@ -108,6 +116,7 @@ pub fn check_files(files: &[(FileId, &ast::File)], components: &ComponentTable<'
         decls,
         references,
         index,
+        unbound,
         file_decls,
         tables,
     }
@@ -187,7 +196,46 @@ impl Checked {
             decls: &self.decls,
             tables: &self.tables,
             refs: Vec::new(),
+            unbound: Vec::new(),
         };
         binder.resolve(container, path)
+    }
+
+    /// The model declared with its name at `name_span`.
+    pub fn model(&self, name_span: Span) -> Option<DeclId> {
+        let file = self.file_decls(name_span.file);
+        file.map(DeclId).find(|&d| {
+            let decl = self.decl(d);
+            decl.kind == DeclKind::Model && decl.name_span == name_span
+        })
+    }
+
+    /// The unknown names of model `model` and of every component it instantiates, directly or
+    /// through other components, each once: what compiling the model reports of names.
+    pub fn unbound_in(&self, model: DeclId) -> Vec<&crate::diag::Diagnostic> {
+        let mut containers = vec![model];
+        let mut next = 0;
+        while let Some(&container) = containers.get(next) {
+            next += 1;
+            for child in self.children(container) {
+                if let Some(component) = self.component_of(child)
+                    && !containers.contains(&component)
+                {
+                    containers.push(component);
+                }
+            }
+        }
+        self.unbound
+            .iter()
+            .filter(|u| containers.contains(&u.container))
+            .map(|u| &u.diagnostic)
+            .collect()
+    }
+
+    /// Whether the check reported the name use at `span` as unknown.
+    pub fn reported(&self, span: Span) -> bool {
+        self.unbound
+            .iter()
+            .any(|u| u.diagnostic.labels.first().is_some_and(|l| l.span == span))
     }
 }

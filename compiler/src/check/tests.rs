@@ -251,3 +251,79 @@ fn deep_expressions_and_recursive_components_do_not_overflow() {
     );
     assert!(f.declared_at("output y = c.c.|x", "let |x"));
 }
+
+/// The codes and first labels of what compiling `source` reports.
+fn reports(source: &str) -> Vec<(String, String)> {
+    let compiled = crate::pipeline::compile_text(
+        "m.emtm",
+        source,
+        &crate::pipeline::CompileOptions::default(),
+    );
+    compiled
+        .diags
+        .items
+        .iter()
+        .map(|d| {
+            let label = d.labels.first().map_or("", |l| l.message.as_str());
+            (d.code.as_str().to_owned(), label.to_owned())
+        })
+        .collect()
+}
+
+const VALVES: &str = "enum Valve { lock, extend }\nenum Pump { idle, run }\n";
+
+#[test]
+fn a_misspelt_variant_where_one_enumeration_is_expected_is_an_unknown_variant_once() {
+    let source = format!(
+        "{VALVES}model M {{ discrete v: Valve = lock; output o = if v == extnd then 1 else 0; \
+         state x = 0; der(x) = 1 / 1 s; }}\n"
+    );
+    assert_eq!(
+        reports(&source),
+        [(
+            "unknown-variant".to_owned(),
+            "not a variant of this enum".to_owned()
+        )]
+    );
+}
+
+#[test]
+fn a_variant_of_another_enumeration_is_reported_once_with_its_owner() {
+    let source = format!(
+        "{VALVES}model M {{ discrete v: Valve = lock; output o = if v == run then 1 else 0; \
+         state x = 0; der(x) = 1 / 1 s; }}\n"
+    );
+    let compiled = crate::pipeline::compile_text(
+        "m.emtm",
+        &source,
+        &crate::pipeline::CompileOptions::default(),
+    );
+    let unknown: Vec<_> = compiled
+        .diags
+        .items
+        .iter()
+        .filter(|d| d.code.as_str() == "unknown-name")
+        .collect();
+    assert_eq!(unknown.len(), 1, "{}", compiled.rendered());
+    assert!(
+        unknown[0]
+            .notes
+            .iter()
+            .any(|n| n.contains("variant of enum `Pump`"))
+    );
+}
+
+#[test]
+fn unknown_names_are_reported_for_the_compiled_model_and_what_it_instantiates() {
+    let source = "component Used() { output a = missing_a; }\n\
+                  component Unused() { output b = missing_b; }\n\
+                  component Outer() { instance inner: Used(); }\n\
+                  model M { instance o: Outer(); instance p: Used(); state x = 0; der(x) = 1 / 1 s; }\n";
+    assert_eq!(
+        reports(source),
+        [(
+            "unknown-name".to_owned(),
+            "not defined in this component".to_owned()
+        )]
+    );
+}

@@ -781,38 +781,22 @@ impl<'a> Lowerer<'a> {
                 if let Some(variant) = self.contextual_variant(&name.name) {
                     return Some(Target::Value(variant));
                 }
-                if let Some(e) = self.expected_enum
-                    && self.variant_elsewhere_note(&name.name).is_none()
-                    && !self.flat.scope(scope).names.contains_key(&name.name)
-                {
-                    // A misspelt variant where a variant is expected.
-                    let decl = self.enums[e as usize];
-                    let names = decl.variants.iter().map(|v| v.name.as_str());
-                    if crate::diag::suggest::did_you_mean(&name.name, names).is_some() {
-                        self.unknown_variant(e, name);
-                        return None;
+                // The check reports the names that bind to nothing. A variant written where
+                // no value of its enumeration is expected binds (the editor shows it) but is
+                // no value here; any other name is one the check's rules bound and
+                // lowering's could not.
+                if !self.checked.reported(name.span) {
+                    let mut d =
+                        Diagnostic::new(Code::UnknownName, format!("unknown name `{}`", name.name))
+                            .primary(name.span, "not defined in this model");
+                    if let Some(note) = self.variant_elsewhere_note(&name.name) {
+                        d = d.note(note);
                     }
+                    self.error(d);
                 }
-                self.unknown_name(scope, name);
                 None
             }
         }
-    }
-
-    fn unknown_name(&mut self, scope: ScopeId, name: &ast::Ident) {
-        // Sorted, so that a tie between equally close names is broken the same way every run.
-        let mut candidates: Vec<String> = self.flat.scope(scope).names.keys().cloned().collect();
-        candidates.sort_unstable();
-        let mut d = Diagnostic::new(Code::UnknownName, format!("unknown name `{}`", name.name))
-            .primary(name.span, "not defined in this model");
-        if let Some(note) = self.variant_elsewhere_note(&name.name) {
-            d = d.note(note);
-        } else if let Some(s) =
-            crate::diag::suggest::did_you_mean(&name.name, candidates.iter().map(String::as_str))
-        {
-            d = d.help(format!("did you mean `{s}`?"));
-        }
-        self.error(d);
     }
 
     /// A component argument: a reference (point, body, joint) or a value, in the writer's scope,
