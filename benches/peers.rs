@@ -421,7 +421,12 @@ fn print_table(title: &str, cases: &[Case<'_>], reference: &[f64], measure_error
 // The crane
 
 /// emtm's explicit solvers compared on the crane.
-const CRANE_SOLVERS: [SolverKind; 2] = [SolverKind::Dopri5, SolverKind::Dop853];
+const CRANE_SOLVERS: [SolverKind; 4] = [
+    SolverKind::Dopri5,
+    SolverKind::Tsit5,
+    SolverKind::Vern7,
+    SolverKind::Dop853,
+];
 
 /// The crane's end state with `model`'s right-hand side under DOP853 at `tolerance`.
 fn crane_reference(model: &dyn Model, tolerance: f64) -> Vec<f64> {

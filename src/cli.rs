@@ -156,6 +156,10 @@ pub enum SolverArg {
     Explicit,
     /// Dormand–Prince 5(4), explicit.
     Dopri5,
+    /// Tsitouras 5(4), explicit: usually fewer steps than dopri5 for the same accuracy.
+    Tsit5,
+    /// Verner 7(6), explicit, for tolerances around 1e-8 to 1e-11.
+    Vern7,
     /// Dormand–Prince 8(5,3), explicit, for tight tolerances.
     Dop853,
     /// Radau IIA of order 5, implicit, for stiff models.

@@ -400,6 +400,8 @@ pub(crate) fn build_options(arg: SolverArg) -> BuildOptions {
 pub(crate) fn resolve_solver(arg: SolverArg, plan: &RunPlan<'_>) -> SolverKind {
     match arg {
         SolverArg::Explicit | SolverArg::Dopri5 => SolverKind::Dopri5,
+        SolverArg::Tsit5 => SolverKind::Tsit5,
+        SolverArg::Vern7 => SolverKind::Vern7,
         SolverArg::Dop853 => SolverKind::Dop853,
         SolverArg::Radau5 => SolverKind::Radau5,
         SolverArg::Auto => {

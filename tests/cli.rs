@@ -178,8 +178,8 @@ fn a_local_import_is_resolved_relative_to_the_importing_file() {
 }
 
 #[test]
-fn both_solvers_close_the_arenstorf_orbit() {
-    for solver in ["dopri5", "dop853"] {
+fn the_explicit_solvers_close_the_arenstorf_orbit() {
+    for solver in ["dopri5", "tsit5", "vern7", "dop853"] {
         let csv = scratch(&format!("arenstorf-{solver}.csv"));
         let code = common::emtm_in_process(&[
             "run",

@@ -9,7 +9,7 @@ use emtm_compiler::compiled::CompiledModel;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::Solution;
 use emtm_runtime::run::RunPlan;
-use emtm_runtime::solvers::{Dop853, Dopri5, OutputGrid, Radau5, Solver};
+use emtm_runtime::solvers::{Dop853, Dopri5, OutputGrid, Radau5, Solver, Tsit5, Vern7};
 use proptest::prelude::*;
 
 /// Only the impact event: free fall is a polynomial every solver integrates exactly, so its
@@ -60,9 +60,11 @@ fn zeno_time(h0: f64, e: f64) -> f64 {
     (2.0 * h0 / G).sqrt() * (1.0 + e) / (1.0 - e)
 }
 
-fn solvers() -> [(&'static str, Box<dyn Solver>); 3] {
+fn solvers() -> [(&'static str, Box<dyn Solver>); 5] {
     [
         ("dopri5", Box::new(Dopri5::new())),
+        ("tsit5", Box::new(Tsit5::new())),
+        ("vern7", Box::new(Vern7::new())),
         ("dop853", Box::new(Dop853::new())),
         ("radau5", Box::new(Radau5::new())),
     ]

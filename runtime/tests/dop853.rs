@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::order_conditions::{elementary_weights, rooted_trees, worst_order_residual};
 use common::{adaptive_config, fixed_step_config, nan_force_run, singular_mass_run, solve_with};
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::integrate::{Integrate, Stats};
@@ -51,89 +52,19 @@ impl OdeSystem for Rotation {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Order conditions. A rooted tree is a multiset of child trees; its elementary weight at stage i
-// is Φ_i(t) = Π_children Σ_j a_ij Φ_j(child), its density γ(t) = |t| Π γ(child), and a method
-// has order p iff Σ b_i Φ_i(t) = 1/γ(t) for all trees with |t| ≤ p (Butcher).
+// Order conditions (`common::order_conditions`).
 
-struct RootedTree {
-    order: usize,
-    /// Indices of the children in the list of all trees.
-    children: Vec<usize>,
-}
-
-/// All rooted trees up to `max_order`, each once, ordered by order.
-fn rooted_trees(max_order: usize) -> Vec<RootedTree> {
-    let mut trees = vec![RootedTree {
-        order: 1,
-        children: Vec::new(),
-    }];
-    for order in 2..=max_order {
-        // Children as non-increasing index sequences, so each multiset appears once.
-        let mut new_trees = Vec::new();
-        let mut stack = vec![(Vec::<usize>::new(), order - 1, trees.len())];
-        while let Some((children, remaining, bound)) = stack.pop() {
-            if remaining == 0 {
-                new_trees.push(RootedTree { order, children });
-                continue;
-            }
-            for (child_idx, child) in trees[..bound].iter().enumerate() {
-                if child.order <= remaining {
-                    let mut extended = children.clone();
-                    extended.push(child_idx);
-                    stack.push((extended, remaining - child.order, child_idx + 1));
-                }
-            }
-        }
-        trees.extend(new_trees);
-    }
-    trees
-}
-
-/// Per tree: (order, 1/γ, Φ over all stages) for the coupling matrix `a`.
-fn elementary_weights<const S: usize>(
-    trees: &[RootedTree],
-    a: &[[f64; S]; S],
-) -> Vec<(usize, f64, [f64; S])> {
-    let mut results: Vec<(usize, f64, [f64; S])> = Vec::with_capacity(trees.len());
-    for tree in trees {
-        let mut phi = [1.0; S];
-        let mut gamma = tree.order as f64;
-        for &child_idx in &tree.children {
-            let (_, inverse_gamma_child, phi_child) = &results[child_idx];
-            gamma /= inverse_gamma_child;
-            for (stage_idx, value) in phi.iter_mut().enumerate() {
-                let coupled: f64 = (0..S).map(|j| a[stage_idx][j] * phi_child[j]).sum();
-                *value *= coupled;
-            }
-        }
-        results.push((tree.order, 1.0 / gamma, phi));
-    }
-    results
-}
-
-/// Largest `|Σ w_i Φ_i(t) - scale(|t|)/γ(t)|` over trees of order `≤ max_order`.
-fn worst_order_residual<const S: usize>(
-    weights: &[f64],
-    trees: &[(usize, f64, [f64; S])],
-    max_order: usize,
-    scale: impl Fn(usize) -> f64,
-) -> f64 {
-    trees
+/// The coupling rows of the method's 12 stages.
+fn method_coupling() -> Vec<&'static [f64]> {
+    Dop853::COUPLING[..12]
         .iter()
-        .filter(|(order, _, _)| *order <= max_order)
-        .map(|(order, inverse_gamma, phi)| {
-            let sum: f64 = weights.iter().zip(phi).map(|(w, p)| w * p).sum();
-            (sum - scale(*order) * inverse_gamma).abs()
-        })
-        .fold(0.0, f64::max)
+        .map(|row| &row[..12])
+        .collect()
 }
 
-fn method_coupling() -> [[f64; 12]; 12] {
-    let mut a = [[0.0; 12]; 12];
-    for (row, full_row) in a.iter_mut().zip(&Dop853::COUPLING) {
-        row.copy_from_slice(&full_row[..12]);
-    }
-    a
+/// The coupling rows of all 16 stages.
+fn extended_coupling() -> Vec<&'static [f64]> {
+    Dop853::COUPLING.iter().map(|row| &row[..]).collect()
 }
 
 #[test]
@@ -214,7 +145,7 @@ fn embedded_solutions_have_orders_5_and_3() {
 #[test]
 fn dense_output_satisfies_the_order_7_conditions_at_every_theta() {
     let trees = rooted_trees(7);
-    let weights = elementary_weights(&trees, &Dop853::COUPLING);
+    let weights = elementary_weights(&trees, &extended_coupling());
     let mut worst: f64 = 0.0;
     for theta in [0.1, 0.25, 0.5, 0.77, 0.9, 1.0] {
         let continuous = Dop853::dense_output_weights(theta);

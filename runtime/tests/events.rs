@@ -12,14 +12,18 @@ use emtm_runtime::integrate::Stats;
 use emtm_runtime::model::hybrid::{Action, Direction, DiscreteKind, Trigger};
 use emtm_runtime::output::Solution;
 use emtm_runtime::run::RunPlan;
-use emtm_runtime::solvers::{ChatterWindow, Config, Dop853, Dopri5, OutputGrid, Radau5, Solver};
+use emtm_runtime::solvers::{
+    ChatterWindow, Config, Dop853, Dopri5, OutputGrid, Radau5, Solver, Tsit5, Vern7,
+};
 use emtm_runtime::test_models::hybrid::{ping_pong, sliding_mode, two_mode_decay, when};
 use emtm_runtime::test_models::{BouncingBall, ScriptedModel};
 
 /// Every stepper: the event semantics belong to the driver, so they must not depend on it.
-fn solvers() -> [Box<dyn Solver>; 3] {
+fn solvers() -> [Box<dyn Solver>; 5] {
     [
         Box::new(Dopri5::new()),
+        Box::new(Tsit5::new()),
+        Box::new(Vern7::new()),
         Box::new(Dop853::new()),
         Box::new(Radau5::new()),
     ]

@@ -12,8 +12,10 @@
 //! rejection (`state.rs`: [`StepCounts`] among it), and one step-size controller,
 //! configured per method (`control.rs`).
 //!
-//! Two explicit methods: Dormand–Prince 5(4) ([`Dopri5`]), the default, and the 8th-order
-//! Dormand–Prince 8(5,3) ([`Dop853`]) for tight tolerances; and one implicit method for stiff
+//! Four explicit methods: Dormand–Prince 5(4) ([`Dopri5`]), the default, Tsitouras 5(4)
+//! ([`Tsit5`]), Verner's 7(6) ([`Vern7`]) and the 8th-order Dormand–Prince 8(5,3)
+//! ([`Dop853`]) for tight tolerances (Tsit5 and Vern7 run on the stepper of tableau-given
+//! pairs, `explicit_rk.rs`); and one implicit method for stiff
 //! systems, Radau IIA of order 5 ([`Radau5`]), which uses the Jacobian of the
 //! [`OdeSystem`] (or differences it) and interpolates with its collocation polynomial.
 //! [`select`] chooses among them by name or by a stiffness test at the initial state.
@@ -23,6 +25,7 @@ mod control;
 mod dop853;
 mod dop853_tableau;
 mod dopri5;
+mod explicit_rk;
 mod jacobian;
 mod radau5;
 mod radau5_matrices;
@@ -30,6 +33,9 @@ mod radau5_newton;
 mod radau5_tableau;
 pub mod select;
 mod state;
+mod tsit5;
+mod vern7;
+mod vern7_tableau;
 
 pub use config::{
     AbsoluteTolerance, ChatterWindow, Config, DEFAULT_MAX_STEPS, EventLimits, MAX_OUTPUT_ROWS,
@@ -39,6 +45,8 @@ pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 pub use radau5::{JACOBIAN_REUSE_RATE, Radau5};
 pub use select::{SolverChoice, SolverKind};
+pub use tsit5::Tsit5;
+pub use vern7::Vern7;
 
 pub use state::StepCounts;
 

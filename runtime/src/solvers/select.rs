@@ -29,7 +29,7 @@ use faer::Mat;
 use super::control::{InitialStepInputs, initial_step};
 use super::jacobian::JacobianEvaluator;
 use super::state::StepCounts;
-use super::{Config, Dop853, Dopri5, Radau5, Solver};
+use super::{Config, Dop853, Dopri5, Radau5, Solver, Tsit5, Vern7};
 use crate::error::{Compact, SolveError};
 use crate::system::OdeSystem;
 
@@ -49,17 +49,27 @@ const NOTABLE_INCREASE: f64 = 1.1;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SolverKind {
     Dopri5,
+    Tsit5,
+    Vern7,
     Dop853,
     Radau5,
 }
 
 impl SolverKind {
-    pub const ALL: [SolverKind; 3] = [SolverKind::Dopri5, SolverKind::Dop853, SolverKind::Radau5];
+    pub const ALL: [SolverKind; 5] = [
+        SolverKind::Dopri5,
+        SolverKind::Tsit5,
+        SolverKind::Vern7,
+        SolverKind::Dop853,
+        SolverKind::Radau5,
+    ];
 
     /// The solver of a name: its own ([`SolverKind::name`]) or `explicit` (Dopri5).
     pub fn by_name(name: &str) -> Option<SolverKind> {
         match name {
             "dopri5" | "explicit" => Some(SolverKind::Dopri5),
+            "tsit5" => Some(SolverKind::Tsit5),
+            "vern7" => Some(SolverKind::Vern7),
             "dop853" => Some(SolverKind::Dop853),
             "radau5" => Some(SolverKind::Radau5),
             _ => None,
@@ -70,6 +80,8 @@ impl SolverKind {
     pub fn name(self) -> &'static str {
         match self {
             SolverKind::Dopri5 => "dopri5",
+            SolverKind::Tsit5 => "tsit5",
+            SolverKind::Vern7 => "vern7",
             SolverKind::Dop853 => "dop853",
             SolverKind::Radau5 => "radau5",
         }
@@ -84,6 +96,8 @@ impl SolverKind {
     pub fn make(self) -> Box<dyn Solver> {
         match self {
             SolverKind::Dopri5 => Box::new(Dopri5::new()),
+            SolverKind::Tsit5 => Box::new(Tsit5::new()),
+            SolverKind::Vern7 => Box::new(Vern7::new()),
             SolverKind::Dop853 => Box::new(Dop853::new()),
             SolverKind::Radau5 => Box::new(Radau5::new()),
         }

@@ -2,6 +2,8 @@
 
 #![allow(dead_code, reason = "each test file uses a different subset")]
 
+pub mod order_conditions;
+
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::integrate::Integrate;
 use emtm_runtime::output::{Recorder, Solution};
