@@ -13,9 +13,11 @@ pub(super) struct GridCursor<'g> {
     t_end: f64,
     /// Index of the next grid time: `k` in `t0 + k dt`, or the position in `Times`.
     next_idx: usize,
-    /// The last time consumed (`Interval` uses it to stop after `t_end`, `Steps` to hand out
-    /// each step end once).
+    /// The last time consumed (`Steps` uses it to hand out each step end once).
     last_taken: f64,
+    /// The next time of an `Interval` or `Times` grid (`None`: none left), computed when the
+    /// previous one is consumed, so the look after every step is one comparison.
+    next_time: Option<f64>,
 }
 
 impl<'g> GridCursor<'g> {
@@ -42,20 +44,21 @@ impl<'g> GridCursor<'g> {
             }
             OutputGrid::Steps => {}
         }
-        Ok(GridCursor {
+        let mut cursor = GridCursor {
             grid,
             t0,
             t_end,
             next_idx: 0,
             last_taken: f64::NEG_INFINITY,
-        })
+            next_time: None,
+        };
+        cursor.next_time = cursor.time_at_next_idx();
+        Ok(cursor)
     }
 
-    /// The next grid time if it is `<= t_step_end`, without consuming it. Call with `t0`
-    /// before the first step and with the end of every accepted step (for
-    /// [`OutputGrid::Steps`] the step end is the grid time).
-    pub(super) fn peek(&self, t_step_end: f64) -> Option<f64> {
-        let time = match self.grid {
+    /// The grid time at `next_idx` (`None` past the end, and for `Steps`).
+    fn time_at_next_idx(&self) -> Option<f64> {
+        match self.grid {
             OutputGrid::Interval(dt) => {
                 if self.last_taken == self.t_end {
                     return None;
@@ -65,13 +68,23 @@ impl<'g> GridCursor<'g> {
                 // relative to the smaller of the interval and the span, so that an interval
                 // longer than the whole run still gives its first time, t0.
                 let snap = 1e-9 * dt.min(self.t_end - self.t0);
-                if self.next_idx == 0 || regular < self.t_end - snap {
+                Some(if self.next_idx == 0 || regular < self.t_end - snap {
                     regular
                 } else {
                     self.t_end
-                }
+                })
             }
-            OutputGrid::Times(times) => *times.get(self.next_idx)?,
+            OutputGrid::Times(times) => times.get(self.next_idx).copied(),
+            OutputGrid::Steps => None,
+        }
+    }
+
+    /// The next grid time if it is `<= t_step_end`, without consuming it. Call with `t0`
+    /// before the first step and with the end of every accepted step (for
+    /// [`OutputGrid::Steps`] the step end is the grid time).
+    pub(super) fn peek(&self, t_step_end: f64) -> Option<f64> {
+        let time = match self.grid {
+            OutputGrid::Interval(_) | OutputGrid::Times(_) => self.next_time?,
             OutputGrid::Steps => {
                 if t_step_end <= self.last_taken {
                     return None;
@@ -86,5 +99,6 @@ impl<'g> GridCursor<'g> {
     pub(super) fn advance(&mut self, time: f64) {
         self.next_idx += 1;
         self.last_taken = time;
+        self.next_time = self.time_at_next_idx();
     }
 }

@@ -12,8 +12,9 @@ use crate::error::RhsError;
 use crate::system::OdeSystem;
 
 /// Floor for the remembered previous error of the PI term, so one nearly exact step cannot
-/// blow up the next.
-const MIN_PREVIOUS_ERROR: f64 = 1e-4;
+/// blow up the next: `ln(1e-4)`, as the PI term is kept as a logarithm (see
+/// [`StepController`]).
+const LOG_MIN_PREVIOUS_ERROR: f64 = -9.210340371976182;
 /// Floor for the error the predictive controller remembers (RADAU5's).
 const MIN_PREDICTIVE_ERROR: f64 = 1e-2;
 
@@ -39,11 +40,15 @@ pub(crate) struct Gains {
 /// The step-size controller of the steppers: PI control (`beta > 0`), the I-controller
 /// (`beta = 0`), and Gustafsson's predictive control on top ([`StepController::predictive`]).
 /// A step after a rejection may not grow.
+///
+/// The quotient `err^α / err_prev^β` is formed as `exp(α ln err - β ln err_prev)` with
+/// `ln err_prev` remembered from the accepted step: one logarithm and one exponential per
+/// attempt instead of two `powf`, which on small systems is a visible part of a step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct StepController {
     gains: Gains,
-    /// The error of the last accepted step (floored), for the PI term.
-    previous_error: f64,
+    /// `ln` of the error of the last accepted step (floored), for the PI term.
+    log_previous_error: f64,
     /// The last accepted step and its error (floored), for the predictive controller.
     previous_step: Option<(f64, f64)>,
     /// The last attempt failed: the next accepted step may not grow.
@@ -58,7 +63,7 @@ impl StepController {
     pub(crate) fn new(gains: Gains) -> Self {
         StepController {
             gains,
-            previous_error: MIN_PREVIOUS_ERROR,
+            log_previous_error: LOG_MIN_PREVIOUS_ERROR,
             previous_step: None,
             was_rejected: false,
             is_first_step: false,
@@ -85,6 +90,11 @@ impl StepController {
     /// safety factor `safety` (the method's, or one it adapts), bounded by the growth and
     /// shrink limits.
     pub(crate) fn quotient(&self, error: f64, safety: f64) -> f64 {
+        self.quotient_of_log(error.ln(), safety)
+    }
+
+    /// [`StepController::quotient`] from `ln(error)` (`-∞` for an exact step).
+    fn quotient_of_log(&self, log_error: f64, safety: f64) -> f64 {
         let Gains {
             exponent,
             beta,
@@ -92,24 +102,30 @@ impl StepController {
             min_factor,
             ..
         } = self.gains;
-        let factor = error.powf(exponent) / self.previous_error.powf(beta);
+        let factor = (exponent * log_error - beta * self.log_previous_error).exp();
         (factor / safety).clamp(1.0 / max_growth, 1.0 / min_factor)
     }
 
     /// Next step after accepting a step `h` with scaled error `error <= 1`.
     pub(crate) fn accept(&mut self, h: f64, error: f64, h_max: f64) -> f64 {
-        let quotient = self.quotient(error, self.gains.safety);
-        self.accept_quotient(h, quotient, error, h_max)
+        let log_error = error.ln();
+        let quotient = self.quotient_of_log(log_error, self.gains.safety);
+        self.accept_with_log(h, quotient, log_error, h_max)
     }
 
     /// Next step after accepting a step `h` with scaled error `error`, from the quotient
     /// `h / h_new` the method settled on.
     pub(crate) fn accept_quotient(&mut self, h: f64, quotient: f64, error: f64, h_max: f64) -> f64 {
+        self.accept_with_log(h, quotient, error.ln(), h_max)
+    }
+
+    fn accept_with_log(&mut self, h: f64, quotient: f64, log_error: f64, h_max: f64) -> f64 {
         let mut h_new = (h / quotient).min(h_max);
         if self.was_rejected {
             h_new = h_new.min(h);
         }
-        self.previous_error = error.max(MIN_PREVIOUS_ERROR);
+        // `max` of a NaN-free pair; an exact step (`-∞`) takes the floor.
+        self.log_previous_error = log_error.max(LOG_MIN_PREVIOUS_ERROR);
         self.was_rejected = false;
         h_new
     }
@@ -157,7 +173,7 @@ impl StepController {
             min_factor,
             ..
         } = self.gains;
-        h / (error.powf(exponent) / safety).min(1.0 / min_factor)
+        h / ((exponent * error.ln()).exp() / safety).min(1.0 / min_factor)
     }
 
     /// Retry step after an attempt that failed otherwise (the model refused a stage, a value
@@ -272,5 +288,43 @@ pub(crate) fn keep_finite(theta: f64, (y_start, y_end): (&[f64], &[f64]), out: &
             // Each term is at most the larger end in magnitude, so the sum cannot overflow.
             *value = (1.0 - theta) * start + theta * end;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_logarithmic_floor_is_the_floors_logarithm() {
+        assert_eq!(LOG_MIN_PREVIOUS_ERROR, 1e-4_f64.ln());
+    }
+
+    #[test]
+    fn the_quotient_is_the_pi_formula() {
+        // err^α / err_prev^β / safety, bounded, against the direct `powf` form.
+        let gains = Gains {
+            safety: 0.9,
+            exponent: 0.17,
+            beta: 0.04,
+            max_growth: 10.0,
+            min_factor: 0.2,
+        };
+        let mut controller = StepController::new(gains);
+        let _ = controller.accept(0.1, 0.3, f64::INFINITY);
+        for error in [1e-9_f64, 1e-3, 0.3, 0.99, 2.5, 40.0] {
+            let direct = (error.powf(0.17) / 0.3_f64.powf(0.04) / 0.9).clamp(0.1, 5.0);
+            let quotient = controller.quotient(error, 0.9);
+            // Measured within 2 ulp.
+            assert!(
+                (quotient - direct).abs() <= 1e-14 * direct,
+                "{error}: {quotient} vs {direct}"
+            );
+        }
+        // An exact step grows as much as allowed; the floor then bounds the PI term.
+        assert_eq!(controller.quotient(0.0, 0.9), 0.1);
+        let _ = controller.accept(0.1, 0.0, f64::INFINITY);
+        let direct = 0.5_f64.powf(0.17) / 1e-4_f64.powf(0.04) / 0.9;
+        assert!((controller.quotient(0.5, 0.9) - direct).abs() <= 1e-14 * direct);
     }
 }
