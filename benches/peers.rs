@@ -29,10 +29,11 @@
 //! [`ROUNDS`] rounds after a warm-up round. A solve includes creating the solver (diffsol's
 //! initial step, emtm's reset and start), not building the problem or compiling the model.
 //!
-//! Columns: `time/peer` and `error/peer` compare with the peer at the same tolerance;
-//! `time/peer @ equal error` divides by the peer's time interpolated (log–log, between the two
-//! peer runs whose errors bracket emtm's) at emtm's error: below 1, emtm reaches that accuracy
-//! faster.
+//! The crane's rows `explicit=…` are what `--solver explicit` runs at that tolerance
+//! (`select::explicit_for`). Columns: `time/peer` and `error/peer` compare with the peer at
+//! the same tolerance; `@ equal err` divides by the peer's time interpolated (log–log,
+//! between the two peer runs whose errors bracket emtm's) at emtm's error: below 1, emtm
+//! reaches that accuracy faster.
 //!
 //! `cargo bench --bench peers` prints the table; under `cargo test --benches` every solve runs
 //! once.
@@ -54,7 +55,7 @@ use emtm_compiler::pipeline::Timings;
 use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::model::Model;
 use emtm_runtime::output::{Observer, Sample};
-use emtm_runtime::solvers::{Config, OutputGrid, SolverKind};
+use emtm_runtime::solvers::{Config, OutputGrid, SolverKind, select};
 use emtm_runtime::system::{MechanicalSystem, OdeSystem};
 use emtm_runtime::test_models::{Hires, Robertson, VanDerPol};
 use hand_crane::HandCrane;
@@ -478,6 +479,16 @@ fn crane(rounds: usize) {
                     move || emtm_solve(kind, &mut system, y0, CRANE_T_END, (tolerance, tolerance)),
                 ));
             }
+            // What `--solver explicit` runs at this tolerance.
+            let kind = select::explicit_for(tolerance);
+            let mut system = MechanicalSystem::new(model, &inputs).expect("parameters");
+            let y0 = &y0;
+            cases.push(Case::new(
+                &format!("explicit={}", kind.name()),
+                tolerance,
+                false,
+                move || emtm_solve(kind, &mut system, y0, CRANE_T_END, (tolerance, tolerance)),
+            ));
         }
         measure(&mut cases, rounds);
         print_table(

@@ -152,7 +152,7 @@ pub enum SolverArg {
     /// Test the model for stiffness at its initial state and along a short trial from it:
     /// radau5 if stiff, else dopri5.
     Auto,
-    /// The default explicit solver (dopri5).
+    /// The explicit pair for the tolerance: tsit5 for rtol >= 1e-7, dop853 below.
     Explicit,
     /// Dormand–Prince 5(4), explicit.
     Dopri5,

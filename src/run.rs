@@ -393,13 +393,15 @@ pub(crate) fn build_options(arg: SolverArg) -> BuildOptions {
     }
 }
 
-/// The solver `arg` names. `auto` runs the stiffness test ([`select::auto`]) on the run
+/// The solver `arg` names. `explicit` is the explicit pair for the run's tolerance
+/// ([`select::explicit_for`]). `auto` runs the stiffness test ([`select::auto`]) on the run
 /// `plan` (its model from the initial state with its inputs, over `[0, t_end]` with its
 /// tolerances), and says on standard error what it chose and why. A model that cannot be
 /// evaluated there gets dopri5; the run then reports the evaluation's error itself.
 pub(crate) fn resolve_solver(arg: SolverArg, plan: &RunPlan<'_>) -> SolverKind {
     match arg {
-        SolverArg::Explicit | SolverArg::Dopri5 => SolverKind::Dopri5,
+        SolverArg::Explicit => select::explicit_for(plan.config.rtol),
+        SolverArg::Dopri5 => SolverKind::Dopri5,
         SolverArg::Tsit5 => SolverKind::Tsit5,
         SolverArg::Vern7 => SolverKind::Vern7,
         SolverArg::Dop853 => SolverKind::Dop853,

@@ -947,12 +947,22 @@ fn solver_auto_says_what_it_chose_and_why() {
         "{stderr}"
     );
     assert!(stderr.contains(", dopri5, "), "{stderr}");
+    // `explicit` picks the pair by tolerance: the example's rtol 1e-8 gets dop853, 1e-6 tsit5.
     let out = emtm(&["run", "examples/pendulum.emtm", "--solver", "explicit"]);
     assert!(
-        stderr_of(&out).contains(", dopri5, "),
+        stderr_of(&out).contains(", dop853, "),
         "{}",
         stderr_of(&out)
     );
+    let out = emtm(&[
+        "run",
+        "examples/pendulum.emtm",
+        "--solver",
+        "explicit",
+        "--rtol",
+        "1e-6",
+    ]);
+    assert!(stderr_of(&out).contains(", tsit5, "), "{}", stderr_of(&out));
 }
 
 /// The first and last firing times of a `warning:` line, in seconds.

@@ -4,7 +4,7 @@ mod common;
 
 use common::adaptive_config;
 use emtm_runtime::model::Model;
-use emtm_runtime::solvers::select::{auto, spectral_radius};
+use emtm_runtime::solvers::select::{TSIT5_MIN_RTOL, auto, explicit_for, spectral_radius};
 use emtm_runtime::solvers::{OutputGrid, SolverKind};
 use emtm_runtime::system::MechanicalSystem;
 use emtm_runtime::test_models::{CartPendulum, HarmonicOscillator, Robertson, StiffLinear};
@@ -18,6 +18,16 @@ fn solvers_are_found_by_name_and_explicit_means_dopri5() {
     assert_eq!(SolverKind::by_name("explicit"), Some(SolverKind::Dopri5));
     assert_eq!(SolverKind::by_name("rk45"), None);
     assert!(SolverKind::Radau5.is_implicit() && !SolverKind::Dop853.is_implicit());
+}
+
+#[test]
+fn the_explicit_pair_follows_the_tolerance() {
+    // The threshold of `explicit_for`, read off the peers benchmark: Tsit5 down to 1e-7.
+    assert_eq!(explicit_for(1e-3), SolverKind::Tsit5);
+    assert_eq!(explicit_for(1e-6), SolverKind::Tsit5);
+    assert_eq!(explicit_for(TSIT5_MIN_RTOL), SolverKind::Tsit5);
+    assert_eq!(explicit_for(0.99 * TSIT5_MIN_RTOL), SolverKind::Dop853);
+    assert_eq!(explicit_for(1e-10), SolverKind::Dop853);
 }
 
 #[test]

@@ -45,6 +45,24 @@ pub const TRIAL_STEPS: u64 = 200;
 /// the initial state's by more than this factor (differenced Jacobians vary a little).
 const NOTABLE_INCREASE: f64 = 1.1;
 
+/// The loosest relative tolerance at which [`explicit_for`] still picks Tsitouras 5(4);
+/// tighter runs get DOP853.
+pub const TSIT5_MIN_RTOL: f64 = 1e-7;
+
+/// The explicit pair for a run at relative tolerance `rtol` when the choice is left to emtm
+/// (`--solver explicit`): Tsitouras 5(4) for `rtol ≥ 1e-7`, DOP853 below. In the
+/// work–precision table of `benches/peers.rs` (the crane, 5 s) these are the fastest of the
+/// explicit pairs at equal accuracy on either side of the threshold: at 1e-6 Tsit5 takes as
+/// many steps as DOPRI5 for half its error, while at 1e-8 and 1e-10 DOP853's eighth order
+/// beats both 5(4) pairs and Verner's 7(6) (whose interpolant also costs more per output row).
+pub fn explicit_for(rtol: f64) -> SolverKind {
+    if rtol >= TSIT5_MIN_RTOL {
+        SolverKind::Tsit5
+    } else {
+        SolverKind::Dop853
+    }
+}
+
 /// The solvers there are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SolverKind {
