@@ -152,10 +152,14 @@ pub enum SolverArg {
     /// Test the model for stiffness at its initial state and along a short trial from it:
     /// radau5 if stiff, else dopri5.
     Auto,
-    /// The default explicit solver (dopri5).
+    /// The explicit pair for the tolerance: tsit5 for rtol >= 1e-7, dop853 below.
     Explicit,
     /// Dormand–Prince 5(4), explicit.
     Dopri5,
+    /// Tsitouras 5(4), explicit: usually fewer steps than dopri5 for the same accuracy.
+    Tsit5,
+    /// Verner 7(6), explicit, for tolerances around 1e-8 to 1e-11.
+    Vern7,
     /// Dormand–Prince 8(5,3), explicit, for tight tolerances.
     Dop853,
     /// Radau IIA of order 5, implicit, for stiff models.

@@ -29,7 +29,7 @@ use faer::Mat;
 use super::control::{InitialStepInputs, initial_step};
 use super::jacobian::JacobianEvaluator;
 use super::state::StepCounts;
-use super::{Config, Dop853, Dopri5, Radau5, Solver};
+use super::{Config, Dop853, Dopri5, Radau5, Solver, Tsit5, Vern7};
 use crate::error::{Compact, SolveError};
 use crate::system::OdeSystem;
 
@@ -45,21 +45,49 @@ pub const TRIAL_STEPS: u64 = 200;
 /// the initial state's by more than this factor (differenced Jacobians vary a little).
 const NOTABLE_INCREASE: f64 = 1.1;
 
+/// The loosest relative tolerance at which [`explicit_for`] still picks Tsitouras 5(4);
+/// tighter runs get DOP853.
+pub const TSIT5_MIN_RTOL: f64 = 1e-7;
+
+/// The explicit pair for a run at relative tolerance `rtol` when the choice is left to emtm
+/// (`--solver explicit`): Tsitouras 5(4) for `rtol ≥ 1e-7`, DOP853 below. In the
+/// work–precision table of `benches/peers.rs` (the crane, 5 s) these are the fastest of the
+/// explicit pairs at equal accuracy on either side of the threshold: at 1e-6 Tsit5 takes as
+/// many steps as DOPRI5 for half its error, while at 1e-8 and 1e-10 DOP853's eighth order
+/// beats both 5(4) pairs and Verner's 7(6) (whose interpolant also costs more per output row).
+pub fn explicit_for(rtol: f64) -> SolverKind {
+    if rtol >= TSIT5_MIN_RTOL {
+        SolverKind::Tsit5
+    } else {
+        SolverKind::Dop853
+    }
+}
+
 /// The solvers there are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SolverKind {
     Dopri5,
+    Tsit5,
+    Vern7,
     Dop853,
     Radau5,
 }
 
 impl SolverKind {
-    pub const ALL: [SolverKind; 3] = [SolverKind::Dopri5, SolverKind::Dop853, SolverKind::Radau5];
+    pub const ALL: [SolverKind; 5] = [
+        SolverKind::Dopri5,
+        SolverKind::Tsit5,
+        SolverKind::Vern7,
+        SolverKind::Dop853,
+        SolverKind::Radau5,
+    ];
 
     /// The solver of a name: its own ([`SolverKind::name`]) or `explicit` (Dopri5).
     pub fn by_name(name: &str) -> Option<SolverKind> {
         match name {
             "dopri5" | "explicit" => Some(SolverKind::Dopri5),
+            "tsit5" => Some(SolverKind::Tsit5),
+            "vern7" => Some(SolverKind::Vern7),
             "dop853" => Some(SolverKind::Dop853),
             "radau5" => Some(SolverKind::Radau5),
             _ => None,
@@ -70,6 +98,8 @@ impl SolverKind {
     pub fn name(self) -> &'static str {
         match self {
             SolverKind::Dopri5 => "dopri5",
+            SolverKind::Tsit5 => "tsit5",
+            SolverKind::Vern7 => "vern7",
             SolverKind::Dop853 => "dop853",
             SolverKind::Radau5 => "radau5",
         }
@@ -84,6 +114,8 @@ impl SolverKind {
     pub fn make(self) -> Box<dyn Solver> {
         match self {
             SolverKind::Dopri5 => Box::new(Dopri5::new()),
+            SolverKind::Tsit5 => Box::new(Tsit5::new()),
+            SolverKind::Vern7 => Box::new(Vern7::new()),
             SolverKind::Dop853 => Box::new(Dop853::new()),
             SolverKind::Radau5 => Box::new(Radau5::new()),
         }
