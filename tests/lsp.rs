@@ -632,3 +632,74 @@ fn the_editor_files_parse_and_highlight_every_keyword() {
         .collect();
     assert!(missing.is_empty(), "not highlighted: {missing:?}");
 }
+
+/// Inlay hints: the unit lowering inferred for each declaration written without one, after
+/// its name, from the latest check of the text open now. The expected units are derived by
+/// hand: kg·m/s² is a newton, N·m the customary name of energy and torque, m/s² has no name.
+#[test]
+fn inlay_hints_show_the_units_lowering_inferred() {
+    let uri = "file:///nonexistent/emtm-lsp-test/hints.emtm";
+    let text = "model Hints {\n    param m: kg = 2 kg;\n    param g = 9.81 m/s^2;\n    let w = m * g;\n    let ratio = w / (1 N);\n    state x = 0 m;\n    der(x) = 1 m/s;\n    output work = w * x;\n}\n";
+    let mut client = Client::start();
+    client.open(uri, text);
+    let diagnostics = client.diagnostics(uri, 1);
+    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    let whole =
+        json!({ "start": { "line": 0, "character": 0 }, "end": { "line": 9, "character": 0 } });
+    let hints = client.request(
+        "textDocument/inlayHint",
+        json!({ "textDocument": { "uri": uri }, "range": whole }),
+    );
+    let found: Vec<(u32, u32, String)> = hints
+        .as_array()
+        .expect("an array of hints")
+        .iter()
+        .map(|h| {
+            (
+                h["position"]["line"].as_u64().unwrap_or(0) as u32,
+                h["position"]["character"].as_u64().unwrap_or(0) as u32,
+                h["label"].as_str().unwrap_or("").to_owned(),
+            )
+        })
+        .collect();
+    let at = |needle: &str, name: &str, label: &str| {
+        let (line, column) = position(text, needle, name.len());
+        (line, column, label.to_owned())
+    };
+    // `m` has its unit written and `ratio` is a pure number: neither gets a hint.
+    assert_eq!(
+        found,
+        [
+            at("g = 9.81", "g", ": m/s^2"),
+            at("w = m * g", "w", ": N"),
+            at("x = 0 m", "x", ": m"),
+            at("work = w", "work", ": N*m"),
+        ],
+        "{hints}"
+    );
+    // Only the hints inside the range asked for.
+    let line_three =
+        json!({ "start": { "line": 3, "character": 0 }, "end": { "line": 3, "character": 40 } });
+    let some = client.request(
+        "textDocument/inlayHint",
+        json!({ "textDocument": { "uri": uri }, "range": line_three }),
+    );
+    assert_eq!(some.as_array().map(Vec::len), Some(1), "{some}");
+    // An edit not yet checked has no hints (they would sit at the old places); its check
+    // brings the new ones.
+    let edited = text.replace("let w = m * g;", "let weight = m * g;\n    let w = weight;");
+    client.change(uri, 2, &edited);
+    let stale = client.request(
+        "textDocument/inlayHint",
+        json!({ "textDocument": { "uri": uri }, "range": whole }),
+    );
+    let during = stale.as_array().map_or(0, Vec::len);
+    let _ = client.diagnostics(uri, 2);
+    let fresh = client.request(
+        "textDocument/inlayHint",
+        json!({ "textDocument": { "uri": uri }, "range": whole }),
+    );
+    assert!(during == 0 || during == 5, "{stale}");
+    assert_eq!(fresh.as_array().map(Vec::len), Some(5), "{fresh}");
+    client.shut_down();
+}

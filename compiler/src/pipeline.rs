@@ -15,6 +15,7 @@ use emtm_runtime::monte_carlo::plan::{DEFAULT_QUANTILES, Factor, Plan, RainflowS
 use emtm_runtime::run::RunSettings;
 
 use crate::diag::{Code, Diagnostic, Diagnostics, FileId, SourceMap};
+use crate::lower::inferred::InferredDimension;
 use crate::lower::ir;
 use crate::resolve::{FileLoader, Files};
 use crate::symbolic::eval::{Env, eval};
@@ -267,6 +268,9 @@ pub struct Checked {
     pub system: Option<System>,
     /// In the order a reader wants them, each once ([`crate::diag::in_source_order`]).
     pub diagnostics: Diagnostics,
+    /// The dimensions lowering found for declarations written without a unit, by file and
+    /// position (kept when the model has errors).
+    pub inferred: Vec<InferredDimension>,
 }
 
 /// Compile file `root` and report its diagnostics in source order: the one function behind
@@ -280,7 +284,16 @@ pub fn check(
     timings: &mut Timings,
 ) -> Checked {
     let mut diags = Diagnostics::default();
-    let system = compile(sources, root, loader, options, &mut diags, timings);
+    let mut inferred = Vec::new();
+    let system = compile_inferring(
+        sources,
+        root,
+        loader,
+        options,
+        &mut diags,
+        timings,
+        &mut inferred,
+    );
     let n_files = sources.files().count();
     let line_of = |span: crate::diag::Span| {
         if (span.file.0 as usize) < n_files {
@@ -296,6 +309,7 @@ pub fn check(
     Checked {
         system,
         diagnostics: Diagnostics { items },
+        inferred,
     }
 }
 
@@ -343,6 +357,29 @@ pub fn compile(
     options: &CompileOptions,
     diags: &mut Diagnostics,
     timings: &mut Timings,
+) -> Option<System> {
+    let mut inferred = Vec::new();
+    compile_inferring(
+        sources,
+        root,
+        loader,
+        options,
+        diags,
+        timings,
+        &mut inferred,
+    )
+}
+
+/// [`compile`], keeping in `inferred` the dimensions lowering found for declarations written
+/// without a unit, also when the model has errors (what the editor shows inline).
+pub fn compile_inferring(
+    sources: &mut SourceMap,
+    root: FileId,
+    loader: &dyn FileLoader,
+    options: &CompileOptions,
+    diags: &mut Diagnostics,
+    timings: &mut Timings,
+    inferred: &mut Vec<InferredDimension>,
 ) -> Option<System> {
     let start = Instant::now();
     let files = Files::load(sources, root, loader, diags);
@@ -426,9 +463,10 @@ pub fn compile(
         checked: &checked,
         sources,
     };
-    let lowered = crate::lower::lower_model(model, &context, diags);
+    let lowering = crate::lower::lower_model(model, &context, diags);
     timings.lower = start.elapsed().as_secs_f64();
-    let lowered = lowered?;
+    *inferred = lowering.inferred;
+    let lowered = lowering.lowered?;
     if diags.has_errors() {
         return None;
     }

@@ -7,8 +7,8 @@ use emtm_compiler::ide::lines::LineIndex;
 use emtm_compiler::pipeline::{self, CompileOptions, Timings};
 use emtm_compiler::resolve::stdlib;
 use lsp_types::{
-    Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity, Location, NumberOrString,
-    Position, Range, Uri,
+    Diagnostic, DiagnosticRelatedInformation, DiagnosticSeverity, InlayHint, InlayHintKind,
+    InlayHintLabel, Location, NumberOrString, Position, Range, Uri,
 };
 
 use super::documents::{Documents, OverlayLoader};
@@ -22,9 +22,18 @@ pub fn source_name(uri: &Uri) -> String {
     }
 }
 
-/// The diagnostics of document `uri` with text `text`, and the names of the local files the
-/// check read (the document's own among them), so that an edit of one of them re-checks it.
-pub fn check(uri: &Uri, text: &str, documents: &Documents) -> (Vec<Diagnostic>, Vec<String>) {
+/// What checking a document gives the editor.
+pub struct Report {
+    pub diagnostics: Vec<Diagnostic>,
+    /// The names of the local files the check read (the document's own among them), so that
+    /// an edit of one of them re-checks it.
+    pub reads: Vec<String>,
+    /// The unit of each declaration of the document written without one, after its name.
+    pub hints: Vec<InlayHint>,
+}
+
+/// Check document `uri` with text `text`.
+pub fn check(uri: &Uri, text: &str, documents: &Documents) -> Report {
     let mut sources = SourceMap::default();
     let root = sources.add(source_name(uri), text);
     let loader = OverlayLoader { documents };
@@ -60,7 +69,32 @@ pub fn check(uri: &Uri, text: &str, documents: &Documents) -> (Vec<Diagnostic>, 
         .map(|(_, file)| file.name.clone())
         .filter(|name| emtm_compiler::resolve::library_module(name).is_none())
         .collect();
-    (diagnostics, reads)
+    let hints = checked
+        .inferred
+        .iter()
+        .filter(|found| found.name.file == root && !found.dim.is_dimensionless())
+        .map(|found| {
+            let end = converter.range(found.name).end;
+            InlayHint {
+                position: end,
+                label: InlayHintLabel::String(format!(
+                    ": {}",
+                    emtm_compiler::ide::hover::si_unit(found.dim)
+                )),
+                kind: Some(InlayHintKind::TYPE),
+                text_edits: None,
+                tooltip: None,
+                padding_left: None,
+                padding_right: None,
+                data: None,
+            }
+        })
+        .collect();
+    Report {
+        diagnostics,
+        reads,
+        hints,
+    }
 }
 
 /// Whether an editor shows a diagnostic of `emtm check`: all but `no-model`, since a file of

@@ -42,6 +42,10 @@ struct State {
     generations: HashMap<Uri, u64>,
     /// The files each document's latest check read, by the names `check` gives them.
     reads: HashMap<Uri, Vec<String>>,
+    /// Each document's unit hints from its latest check, with the version they are for.
+    hints: HashMap<Uri, (i32, Vec<lsp_types::InlayHint>)>,
+    /// Whether the editor asks for hints again when told they changed.
+    refresh_hints: bool,
     stopped: bool,
 }
 
@@ -82,6 +86,7 @@ impl Checker {
         let mut state = self.lock();
         state.queue.retain(|job| &job.uri != uri);
         state.reads.remove(uri);
+        state.hints.remove(uri);
         if let Some(generation) = state.generations.get_mut(uri) {
             *generation += 1;
         }
@@ -93,6 +98,37 @@ impl Checker {
         state.queue.retain(|queued| queued.uri != job.uri);
         state.queue.push_back(job);
         self.shared.wake.notify_one();
+    }
+
+    /// The unit hints of `uri` in `range`, if its latest check was of `version`: hints of an
+    /// older text would sit at the wrong places (the editor asks again after the next check).
+    pub fn hints(
+        &self,
+        uri: &Uri,
+        version: i32,
+        range: lsp_types::Range,
+    ) -> Vec<lsp_types::InlayHint> {
+        let state = self.lock();
+        let Some((checked, hints)) = state.hints.get(uri) else {
+            return Vec::new();
+        };
+        if *checked != version {
+            return Vec::new();
+        }
+        let inside = |p: lsp_types::Position| {
+            (p.line, p.character) >= (range.start.line, range.start.character)
+                && (p.line, p.character) <= (range.end.line, range.end.character)
+        };
+        hints
+            .iter()
+            .filter(|h| inside(h.position))
+            .cloned()
+            .collect()
+    }
+
+    /// Whether the editor refreshes inlay hints when asked to (its `initialize` says).
+    pub fn set_refresh_hints(&self, refresh: bool) {
+        self.lock().refresh_hints = refresh;
     }
 
     /// Whether `uri`'s latest check read the file named `name`; unknown (never checked) counts
@@ -149,13 +185,17 @@ fn work(shared: &Shared, outbox: &Outbox) {
         let checked = catch_unwind(AssertUnwindSafe(|| {
             check::check(&job.uri, &document.text, &job.documents)
         }));
-        let (diagnostics, reads) = checked.unwrap_or_else(|_| {
+        let report = checked.unwrap_or_else(|_| {
             let internal = lsp_types::Diagnostic {
                 message: "internal error while checking this file".to_owned(),
                 source: Some("emtm".to_owned()),
                 ..lsp_types::Diagnostic::default()
             };
-            (vec![internal], Vec::new())
+            check::Report {
+                diagnostics: vec![internal],
+                reads: Vec::new(),
+                hints: Vec::new(),
+            }
         });
         let mut state = lock(shared);
         let current = state.generations.get(&job.uri).copied().unwrap_or_default();
@@ -163,11 +203,15 @@ fn work(shared: &Shared, outbox: &Outbox) {
         if current != job.generation {
             continue;
         }
-        state.reads.insert(job.uri.clone(), reads);
+        state.reads.insert(job.uri.clone(), report.reads);
+        state.hints.insert(job.uri.clone(), (version, report.hints));
         if !queued_again {
             // Under the lock: a `didClose` handled meanwhile publishes its empty list after
             // this one, never before.
-            outbox.publish(job.uri, diagnostics, Some(version));
+            outbox.publish(job.uri, report.diagnostics, Some(version));
+            if state.refresh_hints {
+                outbox.refresh_inlay_hints();
+            }
         }
     }
 }

@@ -114,6 +114,7 @@ fn initialize_result() -> Result<Value> {
         definition_provider: Some(OneOf::Left(true)),
         references_provider: Some(OneOf::Left(true)),
         document_symbol_provider: Some(OneOf::Left(true)),
+        inlay_hint_provider: Some(OneOf::Left(true)),
         completion_provider: Some(CompletionOptions {
             trigger_characters: Some(vec![".".to_owned(), ":".to_owned(), "(".to_owned()]),
             ..CompletionOptions::default()
@@ -219,6 +220,9 @@ impl Server {
         let reply = match (self.phase, method) {
             (Phase::Starting, "initialize") => {
                 self.phase = Phase::Running;
+                let refresh = &params["capabilities"]["workspace"]["inlayHint"]["refreshSupport"];
+                self.checker
+                    .set_refresh_hints(refresh == &Value::Bool(true));
                 Ok(self.initialize_result.clone())
             }
             (Phase::Starting, _) => Err((
@@ -233,6 +237,7 @@ impl Server {
                 self.phase = Phase::ShutDown;
                 Ok(Value::Null)
             }
+            (Phase::Running, "textDocument/inlayHint") => self.inlay_hints(params),
             (Phase::Running, _) => {
                 let documents = &self.documents;
                 catch_unwind(AssertUnwindSafe(|| {
@@ -254,6 +259,18 @@ impl Server {
             Ok(result) => protocol::result(id, result),
             Err((code, message)) => protocol::error(id, code, message),
         });
+    }
+
+    /// The unit hints of the latest check of the document, when it is of the text open now.
+    fn inlay_hints(&self, params: Value) -> Result<Value, (i64, String)> {
+        let params = serde_json::from_value::<lsp_types::InlayHintParams>(params)
+            .map_err(|e| (code::INVALID_PARAMS, format!("textDocument/inlayHint: {e}")))?;
+        let uri = params.text_document.uri;
+        let Some(document) = self.documents.get(&uri) else {
+            return Ok(Value::Array(Vec::new()));
+        };
+        let hints = self.checker.hints(&uri, document.version, params.range);
+        Ok(serde_json::to_value(hints).unwrap_or_default())
     }
 
     fn notification(&mut self, method: &str, params: Value) {

@@ -59,6 +59,18 @@ impl Outbox {
         self.send(protocol::notification(PublishDiagnostics::METHOD, params));
     }
 
+    /// Ask the editor to request inlay hints again (`workspace/inlayHint/refresh`); its
+    /// answer is ignored.
+    pub fn refresh_inlay_hints(&self) {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.send(serde_json::json!({
+            "jsonrpc": "2.0",
+            "id": format!("emtm/inlayHint/refresh/{n}"),
+            "method": "workspace/inlayHint/refresh",
+        }));
+    }
+
     /// Tell the editor's log (`window/logMessage`) and standard error.
     pub fn log(&self, message: &str) {
         eprintln!("emtm lsp: {message}");

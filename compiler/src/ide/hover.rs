@@ -70,7 +70,7 @@ fn round12(value: f64) -> f64 {
 }
 
 /// The SI unit emtm writes for a dimension: a named derived unit where one is customary.
-fn si_unit(dim: Dimension) -> String {
+pub fn si_unit(dim: Dimension) -> String {
     const NAMED: &[(Dimension, &str)] = &[
         (Dimension::LENGTH, "m"),
         (Dimension::MASS, "kg"),

@@ -57,6 +57,14 @@ impl<K: Hash + Eq, T: Clone> Memo<K, T> {
         self.slots.insert(key, Slot::Done(value));
     }
 
+    /// The result kept for `key`, if it was lowered and did not fail.
+    pub(super) fn get(&self, key: &K) -> Option<&T> {
+        match self.slots.get(key) {
+            Some(Slot::Done(Some(value))) => Some(value),
+            _ => None,
+        }
+    }
+
     /// Drop `key`, so that its next use lowers it again (for results that depend on the use).
     pub(super) fn forget(&mut self, key: &K) {
         self.slots.remove(key);

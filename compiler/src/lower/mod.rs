@@ -14,6 +14,7 @@ mod domains;
 mod expr;
 mod folds;
 mod hydraulics;
+pub mod inferred;
 pub mod ir;
 mod items;
 mod mechanics;
@@ -46,19 +47,26 @@ pub struct Context<'c, 'a> {
     pub sources: &'c crate::diag::SourceMap,
 }
 
-/// Lower one model. Returns `None` only when errors make the result meaningless; the
-/// diagnostics say why.
+/// What lowering one model gives: the model, unless errors make it meaningless (the
+/// diagnostics say why), and what it inferred of the declarations, kept also when it fails.
+pub struct Lowering {
+    pub lowered: Option<ir::Lowered>,
+    pub inferred: Vec<inferred::InferredDimension>,
+}
+
+/// Lower one model.
 pub fn lower_model<'a>(
     model: &'a ast::Model,
     context: &Context<'_, 'a>,
     diags: &mut Diagnostics,
-) -> Option<ir::Lowered> {
+) -> Lowering {
     let flat = Flat::build(model, context.components, diags);
     let mut lowerer = Lowerer::new(flat, model.name.name.clone(), context);
     let lowered = lowerer.run().map(|mut lowered| {
         quote_source_texts(&mut lowered, context.sources);
         lowered
     });
+    let inferred = lowerer.inferred_dimensions();
     diags.extend(std::mem::take(&mut lowerer.diags));
     for cycle in std::mem::take(&mut lowerer.cycles) {
         // A cycle found twice (through a probe and again for real) is reported once.
@@ -83,7 +91,10 @@ pub fn lower_model<'a>(
             .note("this is a bug in emtm: please report it with the model file"),
         );
     }
-    if diags.has_errors() { None } else { lowered }
+    Lowering {
+        lowered: if diags.has_errors() { None } else { lowered },
+        inferred,
+    }
 }
 
 /// Event triggers, the values an event log shows and what summaries reduce are quoted as the
