@@ -85,7 +85,7 @@ fn compare(path: &Path) -> Result<usize, String> {
 
     let text = crate::load::read_text(path).map_err(|e| format!("{what}: {e}"))?;
     let uri = uri::from_path(path).ok_or_else(|| format!("{what}: no file URI"))?;
-    let (shown, _) = check(&uri, &text, &Documents::default());
+    let shown = check(&uri, &text, &Documents::default()).diagnostics;
 
     if shown.len() != expected.len() {
         let codes = |c: Vec<String>| c.join(", ");
