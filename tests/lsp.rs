@@ -23,6 +23,11 @@ struct Client {
 
 impl Client {
     fn start() -> Client {
+        Client::start_with(json!({}))
+    }
+
+    /// A session whose `initialize` declares `capabilities`.
+    fn start_with(capabilities: Value) -> Client {
         let mut child = Command::new(env!("CARGO_BIN_EXE_emtm"))
             .arg("lsp")
             .stdin(Stdio::piped())
@@ -68,7 +73,7 @@ impl Client {
         };
         let result = client.request(
             "initialize",
-            json!({ "processId": null, "rootUri": null, "capabilities": {} }),
+            json!({ "processId": null, "rootUri": null, "capabilities": capabilities }),
         );
         assert!(
             result["capabilities"]["hoverProvider"]
@@ -469,10 +474,22 @@ fn a_hover_is_answered_while_a_large_model_is_checked() {
         ));
     }
     big.push_str("    state y = 0;\n    der(y) = 1 / 1 s;\n}\n");
-    let mut client = Client::start();
+    let mut client = Client::start_with(json!({ "window": { "workDoneProgress": true } }));
     client.open(big_uri, &big);
-    // Past the quiet period, so that the large model's check has begun.
-    std::thread::sleep(Duration::from_millis(600));
+    // The large model's check has begun when the server says so.
+    let begun = loop {
+        let message = client
+            .messages
+            .recv_timeout(PATIENCE)
+            .expect("the check's progress");
+        if message["method"] == "$/progress" && message["params"]["value"]["kind"] == "begin" {
+            break message;
+        }
+    };
+    assert_eq!(
+        begun["params"]["value"]["message"], "checking big.emtm",
+        "{begun}"
+    );
     client.open(URI, FIXED);
     let (line, column) = position(FIXED, "gap;", 1);
     client.next_id += 1;
@@ -702,4 +719,53 @@ fn inlay_hints_show_the_units_lowering_inferred() {
     assert!(during == 0 || during == 5, "{stale}");
     assert_eq!(fresh.as_array().map(Vec::len), Some(5), "{fresh}");
     client.shut_down();
+}
+
+/// A check is work in progress for an editor that shows it: the server creates a token, begins
+/// with the document's name before the diagnostics and ends after them; an editor that did not
+/// say it shows progress gets none of it.
+#[test]
+fn a_check_is_shown_as_work_in_progress_where_the_editor_shows_it() {
+    let mut client = Client::start_with(json!({ "window": { "workDoneProgress": true } }));
+    client.open(URI, FIXED);
+    let mut seen = Vec::new();
+    loop {
+        let message = client.messages.recv_timeout(PATIENCE).expect("progress");
+        let method = message["method"].as_str().unwrap_or("").to_owned();
+        match method.as_str() {
+            "window/workDoneProgress/create" => {
+                seen.push(format!("create {}", message["params"]["token"]));
+            }
+            "$/progress" => seen.push(format!(
+                "{} {}",
+                message["params"]["value"]["kind"].as_str().unwrap_or(""),
+                message["params"]["token"]
+            )),
+            "textDocument/publishDiagnostics" => seen.push("diagnostics".to_owned()),
+            _ => {}
+        }
+        if seen.last().is_some_and(|s| s.starts_with("end")) {
+            break;
+        }
+    }
+    let token = seen[0].trim_start_matches("create ").to_owned();
+    assert_eq!(
+        seen,
+        [
+            format!("create {token}"),
+            format!("begin {token}"),
+            format!("end {token}"),
+        ],
+        "the diagnostics follow the end"
+    );
+    let _ = client.diagnostics(URI, 1);
+    client.shut_down();
+
+    let mut quiet = Client::start();
+    quiet.open(URI, FIXED);
+    let _ = quiet.diagnostics(URI, 1);
+    quiet.notify("exit", Value::Null);
+    while let Ok(message) = quiet.messages.recv_timeout(Duration::from_secs(5)) {
+        assert_ne!(message["method"], "$/progress", "{message}");
+    }
 }

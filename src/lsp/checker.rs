@@ -46,6 +46,8 @@ struct State {
     hints: HashMap<Uri, (i32, Vec<lsp_types::InlayHint>)>,
     /// Whether the editor asks for hints again when told they changed.
     refresh_hints: bool,
+    /// Whether the editor shows work in progress (`$/progress`) for a check.
+    report_progress: bool,
     stopped: bool,
 }
 
@@ -126,9 +128,12 @@ impl Checker {
             .collect()
     }
 
-    /// Whether the editor refreshes inlay hints when asked to (its `initialize` says).
-    pub fn set_refresh_hints(&self, refresh: bool) {
-        self.lock().refresh_hints = refresh;
+    /// Whether the editor refreshes inlay hints when asked to, and whether it shows work in
+    /// progress (its `initialize` says).
+    pub fn set_client_support(&self, refresh_hints: bool, report_progress: bool) {
+        let mut state = self.lock();
+        state.refresh_hints = refresh_hints;
+        state.report_progress = report_progress;
     }
 
     /// Whether `uri`'s latest check read the file named `name`; unknown (never checked) counts
@@ -182,9 +187,15 @@ fn work(shared: &Shared, outbox: &Outbox) {
             continue;
         };
         let version = document.version;
+        let progress = lock(shared)
+            .report_progress
+            .then(|| Progress::begin(outbox, &job.uri));
         let checked = catch_unwind(AssertUnwindSafe(|| {
             check::check(&job.uri, &document.text, &job.documents)
         }));
+        if let Some(progress) = progress {
+            progress.end(outbox);
+        }
         let report = checked.unwrap_or_else(|_| {
             let internal = lsp_types::Diagnostic {
                 message: "internal error while checking this file".to_owned(),
@@ -213,5 +224,43 @@ fn work(shared: &Shared, outbox: &Outbox) {
                 outbox.refresh_inlay_hints();
             }
         }
+    }
+}
+
+/// A check shown in the editor as work in progress: a token the server creates
+/// (`window/workDoneProgress/create`, whose answer the request loop ignores), a `begin` naming
+/// the document, and an `end` when its check is done.
+struct Progress {
+    token: String,
+}
+
+impl Progress {
+    fn begin(outbox: &Outbox, uri: &Uri) -> Progress {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let token = format!("emtm/check/{n}");
+        outbox.send(serde_json::json!({
+            "jsonrpc": "2.0",
+            "id": token,
+            "method": "window/workDoneProgress/create",
+            "params": { "token": token },
+        }));
+        let name = check::source_name(uri);
+        let name = name.rsplit('/').next().unwrap_or(&name).to_owned();
+        outbox.send(super::protocol::notification(
+            "$/progress",
+            serde_json::json!({
+                "token": token,
+                "value": { "kind": "begin", "title": "emtm", "message": format!("checking {name}") },
+            }),
+        ));
+        Progress { token }
+    }
+
+    fn end(self, outbox: &Outbox) {
+        outbox.send(super::protocol::notification(
+            "$/progress",
+            serde_json::json!({ "token": self.token, "value": { "kind": "end" } }),
+        ));
     }
 }

@@ -220,9 +220,13 @@ impl Server {
         let reply = match (self.phase, method) {
             (Phase::Starting, "initialize") => {
                 self.phase = Phase::Running;
-                let refresh = &params["capabilities"]["workspace"]["inlayHint"]["refreshSupport"];
-                self.checker
-                    .set_refresh_hints(refresh == &Value::Bool(true));
+                let capabilities = &params["capabilities"];
+                let refresh = &capabilities["workspace"]["inlayHint"]["refreshSupport"];
+                let progress = &capabilities["window"]["workDoneProgress"];
+                self.checker.set_client_support(
+                    refresh == &Value::Bool(true),
+                    progress == &Value::Bool(true),
+                );
                 Ok(self.initialize_result.clone())
             }
             (Phase::Starting, _) => Err((
