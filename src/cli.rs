@@ -182,9 +182,14 @@ pub struct RunArgs {
     /// node, with or without its unit (`p_cap=10 Pa`); repeatable.
     #[arg(long, allow_hyphen_values = true, value_name = "NUMBER|NAME=VALUE")]
     pub atol: Vec<String>,
-    /// Write the trajectory here (`-` for standard output).
+    /// Write the trajectory here: CSV, or Parquet for a name ending in `.parquet` (`-` for
+    /// CSV on standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// The columns the trajectory holds after `time` (default: all): names, CSV headers or
+    /// glob patterns (`*`, `?`), comma-separated, e.g. `--columns 'theta,blade.*'`.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub columns: Vec<String>,
     /// Add kinetic and potential energy columns.
     #[arg(long)]
     pub energy: bool,

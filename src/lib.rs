@@ -8,6 +8,8 @@
 
 mod at_state;
 pub mod cli;
+pub mod columnar;
+pub mod columns;
 mod event_log;
 pub mod fmt;
 pub mod load;
@@ -18,6 +20,7 @@ pub mod plot;
 mod result_files;
 pub mod run;
 pub mod sample;
+mod samples_table;
 mod stream;
 pub mod summary;
 mod summary_check;

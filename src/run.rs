@@ -471,6 +471,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         );
     }
 
+    let list = crate::stream::all_columns(&c.system, args.energy);
+    let selection = if args.columns.is_empty() {
+        None
+    } else {
+        Some(crate::columns::select(&list, &args.columns)?)
+    };
     // The file is opened before the run, so that a bad path fails in a millisecond, not after
     // the whole integration.
     if let Some(path) = &args.output
@@ -515,30 +521,26 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         CompiledModel::build_with(&c.system, backend(args.backend), build_options(args.solver))?;
     let plan = RunPlan::new(&model, t_end, config);
     let y_names = model.y_names();
-    let mut output_names: Vec<String> = c
-        .system
-        .outputs
-        .iter()
-        .map(|o| match &o.unit_text {
-            Some(u) => format!("{} [{u}]", o.name),
-            None => o.name.clone(),
-        })
-        .collect();
-    if args.energy {
-        output_names.push("kinetic_energy [J]".into());
-        output_names.push("potential_energy [J]".into());
-    }
-    let writer: Option<Box<dyn Write>> = match destination {
-        Destination::None => None,
-        Destination::Stdout => Some(Box::new(std::io::stdout().lock())),
-        Destination::File(_, file) => Some(Box::new(file)),
-    };
     let columns = crate::stream::Columns {
         model: &model,
         energy: args.energy,
     };
-    output_names.extend(columns.time_diagram_names());
-    let mut stream = crate::stream::CsvStream::new(columns, writer, &y_names, &output_names)
+    // Every column after `time` and `y`, for the warnings about NaN outputs.
+    let output_names: Vec<String> = list[y_names.len()..]
+        .iter()
+        .map(|c| c.header.clone())
+        .collect();
+    let kind = resolve_solver(args.solver, &plan);
+    let sink = match destination {
+        Destination::None => crate::stream::Sink::None,
+        Destination::Stdout => crate::stream::Sink::Csv(Box::new(std::io::stdout().lock())),
+        Destination::File(path, file) if crate::columnar::is_parquet(&path) => {
+            let provenance = provenance(&c.system, &sources, args, kind, &plan);
+            crate::stream::Sink::Parquet(file, provenance)
+        }
+        Destination::File(_, file) => crate::stream::Sink::Csv(Box::new(file)),
+    };
+    let mut stream = crate::stream::CsvStream::new(columns, sink, &list, selection)
         .map_err(|e| OutputError::wrap(&target, e))?;
     let events_target = match &args.events {
         Some(path) if path.as_os_str() == "-" => "standard output".to_string(),
@@ -559,7 +561,6 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         stream = stream.with_event_log(log);
     }
 
-    let kind = resolve_solver(args.solver, &plan);
     let mut solver = kind.make();
     let start = Instant::now();
     // The rows are streamed instead of recorded.
@@ -648,6 +649,41 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// What a Parquet trajectory's schema metadata says of its run: the model, its fingerprint
+/// (as `summary.json` has it), the `--set` values, emtm's version and the solver settings.
+fn provenance(
+    system: &System,
+    sources: &emtm_compiler::diag::SourceMap,
+    args: &RunArgs,
+    kind: SolverKind,
+    plan: &RunPlan<'_>,
+) -> Vec<(String, String)> {
+    let atol = match &plan.config.atol {
+        AbsoluteTolerance::Scalar(atol) => Number(*atol).to_string(),
+        AbsoluteTolerance::PerComponent(atol) => atol
+            .iter()
+            .map(|a| Number(*a).to_string())
+            .collect::<Vec<_>>()
+            .join(" "),
+    };
+    [
+        ("emtm.version", env!("CARGO_PKG_VERSION").to_string()),
+        ("emtm.model", system.name.clone()),
+        (
+            "emtm.model_fingerprint",
+            crate::sample::model_hash(sources, &args.model.set, &system.name),
+        ),
+        ("emtm.set", args.model.set.join("; ")),
+        ("emtm.solver", kind.name().to_string()),
+        ("emtm.t_end", Number(plan.t_end).to_string()),
+        ("emtm.rtol", Number(plan.config.rtol).to_string()),
+        ("emtm.atol", atol),
+    ]
+    .into_iter()
+    .map(|(key, value)| (key.to_string(), value))
+    .collect()
 }
 
 /// Whether `output` names the existing file `source` (through any spelling or link).

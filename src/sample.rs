@@ -27,6 +27,7 @@ use crate::cli::RunArgs;
 use crate::number::{Number, count};
 use crate::result_files;
 use crate::run::{OutputError, Setup};
+use crate::samples_table::{SamplesParquet, factor_columns};
 use crate::summary::{self, Header, Shard, Summary, Unit, WarningEvent};
 
 /// Set by Ctrl-C: no new sample starts.
@@ -42,8 +43,9 @@ pub fn catch_interrupts() {
     CATCH_INTERRUPTS.store(true, Ordering::Relaxed);
 }
 
-/// The samples file being written, removed if a second Ctrl-C ends the process.
-static TEMPORARY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+/// The samples files being written (CSV and Parquet), removed if a second Ctrl-C ends the
+/// process.
+static TEMPORARY: std::sync::OnceLock<[PathBuf; 2]> = std::sync::OnceLock::new();
 
 /// Samples per batch and thread: results are folded and written batch by batch.
 const BATCH_PER_THREAD: u64 = 64;
@@ -162,9 +164,10 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         ),
         None => (dir.join("summary.json"), dir.join("samples.csv")),
     };
+    let columnar_path = samples_path.with_extension("parquet");
     // Checked before the run, not after it; the temporaries of earlier runs that were killed
     // before renaming theirs go now.
-    for path in [&summary_path, &samples_path] {
+    for path in [&summary_path, &samples_path, &columnar_path] {
         result_files::check_destination(path)?;
         result_files::remove_stale_temporaries(path);
     }
@@ -182,14 +185,22 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         &header.summary_units,
     )
     .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))?;
+    let columnar_temp = result_files::temporary_path(&columnar_path);
+    let columnar_file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&columnar_temp)
+        .with_context(|| format!("cannot create {}", columnar_temp.display()))?;
+    let mut columnar = SamplesParquet::new(columnar_file, system, &plan, &header)
+        .map_err(|e| OutputError::wrap(columnar_path.display().to_string(), e))?;
 
     // Ctrl-C, or SIGTERM from a batch system's time limit: stop starting samples and write
     // what is done. A second one ends the process at once.
     if CATCH_INTERRUPTS.load(Ordering::Relaxed) {
-        let _ = TEMPORARY.set(samples_temp.clone());
+        let _ = TEMPORARY.set([samples_temp.clone(), columnar_temp.clone()]);
         let _ = ctrlc::set_handler(|| {
             if INTERRUPTED.swap(true, Ordering::Relaxed) {
-                if let Some(temp) = TEMPORARY.get() {
+                for temp in TEMPORARY.get().into_iter().flatten() {
                     let _ = std::fs::remove_file(temp);
                 }
                 std::process::exit(130);
@@ -207,7 +218,10 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             &make_solver,
             &INTERRUPTED,
             &mut acc,
-            &mut |result| rows.row(result),
+            &mut |result| {
+                rows.row(result);
+                columnar.row(result);
+            },
             &move |n| {
                 if let Some(bar) = &bar {
                     bar.inc(n);
@@ -225,17 +239,24 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
             .map_err(std::io::IntoInnerError::into_error)?
             .sync_all()
     });
+    let columnar_written = columnar.finish().and_then(|file| file.sync_all());
     let summary = Summary::derive(header, shard, acc);
     let written = summary::to_json(&summary)
         .and_then(|json| result_files::write_atomically(&summary_path, &json))
         .and_then(|()| {
             rows_written
                 .and_then(|()| std::fs::rename(&samples_temp, &samples_path))
-                .and_then(|()| result_files::sync_directory(&dir))
                 .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))
+        })
+        .and_then(|()| {
+            columnar_written
+                .and_then(|()| std::fs::rename(&columnar_temp, &columnar_path))
+                .and_then(|()| result_files::sync_directory(&dir))
+                .map_err(|e| OutputError::wrap(columnar_path.display().to_string(), e))
         });
     if written.is_err() {
         let _ = std::fs::remove_file(&samples_temp);
+        let _ = std::fs::remove_file(&columnar_temp);
     }
     written?;
 
@@ -269,7 +290,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         wall,
         threads,
         &summary_path,
-        &samples_path,
+        &[&samples_path, &columnar_path],
         kept,
         !finished,
     );
@@ -376,7 +397,7 @@ fn si_text(dim: emtm_compiler::units::Dimension) -> String {
 /// then its imports), the `--set` values in SI and the model name. Shards of one run must
 /// agree on it wherever their files lie and however their `--set` values are spelled, so
 /// paths and the spelling of values do not enter it.
-fn model_hash(sources: &SourceMap, overrides: &[String], model: &str) -> String {
+pub(crate) fn model_hash(sources: &SourceMap, overrides: &[String], model: &str) -> String {
     let mut hasher = Sha256::new();
     for (_, file) in sources.files() {
         hasher.update((file.text.len() as u64).to_le_bytes());
@@ -458,26 +479,9 @@ impl<W: Write> SamplesCsv<W> {
         summary_units: &[Unit],
     ) -> std::io::Result<Self> {
         let mut names = vec!["sample".to_string(), "status".to_string()];
-        let mut factor_of_value = Vec::new();
-        for (k, f) in plan.factors.iter().enumerate() {
-            if !f.per_cycle {
-                names.push(format!("{} [{}]", f.name, factor_units[k].text));
-                factor_of_value.push(k);
-            }
-        }
-        for cycle in 0..plan.cycles.max(1) {
-            for (k, f) in plan.factors.iter().enumerate() {
-                if f.per_cycle {
-                    names.push(format!(
-                        "{} (cycle {}) [{}]",
-                        f.name,
-                        cycle + 1,
-                        factor_units[k].text
-                    ));
-                    factor_of_value.push(k);
-                }
-            }
-        }
+        let factors = factor_columns(plan, factor_units);
+        names.extend(factors.iter().map(|f| format!("{} [{}]", f.name, f.unit)));
+        let factor_of_value = factors.iter().map(|f| f.factor).collect();
         for (s, unit) in system.sampling.summaries.iter().zip(summary_units) {
             names.push(format!("{} [{}]", s.name, unit.text));
         }
@@ -585,10 +589,10 @@ fn keep_trajectories(
             system,
             model,
             sampler,
-            index,
-            solver,
+            (index, solver),
             Box::new(&mut bytes),
             None,
+            &args.columns,
         )?;
         result_files::write_atomically(&path, &bytes)?;
     }
@@ -600,26 +604,23 @@ fn trajectory<'w>(
     system: &System,
     model: &CompiledModel,
     sampler: &Sampler<'_>,
-    index: u64,
-    solver: SolverKind,
+    (index, solver): (u64, SolverKind),
     out: Box<dyn Write + 'w>,
     events: Option<Box<dyn Write + 'w>>,
+    columns_wanted: &[String],
 ) -> Result<SampleResult> {
-    let y_names = model.y_names();
     let columns = crate::stream::Columns {
         model,
         energy: false,
     };
-    let mut output_names: Vec<String> = system
-        .outputs
-        .iter()
-        .map(|o| match &o.unit_text {
-            Some(u) => format!("{} [{u}]", o.name),
-            None => o.name.clone(),
-        })
-        .collect();
-    output_names.extend(columns.time_diagram_names());
-    let mut stream = crate::stream::CsvStream::new(columns, Some(out), &y_names, &output_names)?;
+    let list = crate::stream::all_columns(system, false);
+    let selection = if columns_wanted.is_empty() {
+        None
+    } else {
+        Some(crate::columns::select(&list, columns_wanted)?)
+    };
+    let mut stream =
+        crate::stream::CsvStream::new(columns, crate::stream::Sink::Csv(out), &list, selection)?;
     if let Some(events) = events {
         stream = stream.with_event_log(crate::event_log::EventLog::new(events, model)?);
     }
@@ -674,7 +675,15 @@ fn replay(
         )),
         None => None,
     };
-    let result = trajectory(system, model, sampler, index, solver, out, events)?;
+    let result = trajectory(
+        system,
+        model,
+        sampler,
+        (index, solver),
+        out,
+        events,
+        &args.columns,
+    )?;
     let plan = system.sampling_plan(args.cycles);
     eprintln!(
         "sample {index} of {n_samples} (seed {}):",
@@ -736,11 +745,12 @@ fn print_summary(
     wall: f64,
     threads: usize,
     summary_path: &Path,
-    samples_path: &Path,
+    samples_paths: &[&Path],
     kept: u64,
     interrupted: bool,
 ) {
     let h = &summary.header;
+    let samples_path = samples_paths.first().copied().unwrap_or(summary_path);
     let rate = summary.completed as f64 / wall.max(1e-9);
     eprintln!(
         "{}: {} of {} ({} per sample, seed {}), {} failed, {:.2} s on {} ({:.0} samples/s)",
@@ -838,10 +848,14 @@ fn print_summary(
     } else {
         String::new()
     };
+    let samples: Vec<String> = samples_paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
     eprintln!(
         "-> {}, {}{kept_note}",
         summary_path.display(),
-        samples_path.display()
+        samples.join(", ")
     );
 }
 

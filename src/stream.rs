@@ -1,6 +1,8 @@
 //! Writing the trajectory while it is computed: an [`Observer`] that evaluates the model's
-//! outputs at each sample and writes the CSV row at once, so an interrupted or failed run keeps
-//! every row computed so far.
+//! outputs at each sample and writes the row at once — to CSV, so an interrupted or failed
+//! run keeps every row computed so far, or to Parquet ([`crate::columnar`]), whose row
+//! groups are written as they fill and whose footer is written when the run ends (also when
+//! it fails), or only the columns `--columns` chose.
 //!
 //! The format is `emtm_runtime::output::csv`'s (its `write_header` and `write_row`), so for a
 //! model without discrete variables or events the file is byte for byte what `write_solution`
@@ -13,11 +15,14 @@ use std::io::{self, BufWriter, Write};
 use std::time::{Duration, Instant};
 
 use emtm_compiler::compiled::CompiledModel;
+use emtm_compiler::pipeline::System;
 use emtm_runtime::events::EventRecord;
 use emtm_runtime::model::Model;
 use emtm_runtime::output::csv::{write_header, write_row};
 use emtm_runtime::output::{Observer, Sample};
 
+use crate::columnar::{ColumnSpec, Kind, TableWriter};
+use crate::columns::Column;
 use crate::event_log::EventLog;
 
 /// Rows reach the destination at least this often while a run lasts.
@@ -39,35 +44,87 @@ impl Columns<'_> {
     pub fn has_time_diagram(&self) -> bool {
         !self.model.discrete_vars().is_empty() || !self.model.events().is_empty()
     }
+}
 
-    /// Names of the columns after the outputs (and energies): `segment`, then the discrete
-    /// variables.
-    pub fn time_diagram_names(&self) -> Vec<String> {
-        if !self.has_time_diagram() {
-            return Vec::new();
-        }
-        let mut names = vec!["segment".to_string()];
-        for var in self.model.discrete_vars() {
-            names.push(match &var.kind {
-                emtm_runtime::model::hybrid::DiscreteKind::Enum { variants, .. } => {
-                    let coding: Vec<String> = variants
-                        .iter()
-                        .enumerate()
-                        .map(|(index, name)| format!("{name}={index}"))
-                        .collect();
-                    format!("{} [{}]", var.name, coding.join(" "))
-                }
-                _ => var.name.clone(),
-            });
-        }
-        names
+/// Every column after `time` of a trajectory of `system` (with the energies if `energy`), in
+/// the order of a full row: the entries of y (in SI), the outputs (in their declared units),
+/// the energies, then, for a model with a time diagram, `segment` and the discrete variables.
+pub fn all_columns(system: &System, energy: bool) -> Vec<Column> {
+    let mut list: Vec<Column> = system
+        .y_names()
+        .iter()
+        .zip(system.y_dims())
+        .map(|(name, dim)| Column::real(name, name, Some(dim.unit_syntax())))
+        .collect();
+    for o in &system.outputs {
+        let header = match &o.unit_text {
+            Some(u) => format!("{} [{u}]", o.name),
+            None => o.name.clone(),
+        };
+        let unit = o.unit_text.clone().unwrap_or_else(|| o.dim.unit_syntax());
+        list.push(Column::real(&o.name, &header, Some(unit)));
     }
+    if energy {
+        for name in ["kinetic_energy", "potential_energy"] {
+            list.push(Column::real(name, &format!("{name} [J]"), Some("J".into())));
+        }
+    }
+    list.extend(time_diagram_columns(system));
+    list
+}
+
+/// The columns after the outputs (and energies): `segment`, then the discrete variables.
+fn time_diagram_columns(system: &System) -> Vec<Column> {
+    // As [`Columns::has_time_diagram`] says of the model compiled from `system`.
+    if system.discretes.is_empty() && system.events.is_empty() {
+        return Vec::new();
+    }
+    let mut list = vec![Column {
+        integer: true,
+        ..Column::real("segment", "segment", None)
+    }];
+    for var in &system.discretes {
+        list.push(match &var.kind {
+            emtm_runtime::model::hybrid::DiscreteKind::Enum { variants, .. } => {
+                let coding: Vec<String> = variants
+                    .iter()
+                    .enumerate()
+                    .map(|(index, name)| format!("{name}={index}"))
+                    .collect();
+                let coding = coding.join(" ");
+                Column {
+                    coding: Some(coding.clone()),
+                    ..Column::real(&var.name, &format!("{} [{coding}]", var.name), None)
+                }
+            }
+            _ => Column::real(&var.name, &var.name, None),
+        });
+    }
+    list
+}
+
+/// Where a trajectory's rows go.
+pub enum Sink<'w> {
+    /// Nowhere: the rows are counted.
+    None,
+    Csv(Box<dyn Write + 'w>),
+    /// A Parquet file, with the schema metadata to give it.
+    Parquet(std::fs::File, Vec<(String, String)>),
+}
+
+enum Out<'w> {
+    Csv(BufWriter<Box<dyn Write + 'w>>),
+    Parquet(Box<TableWriter<std::fs::File>>),
 }
 
 /// Counts the samples and, with a destination, writes each as a CSV row.
 pub struct CsvStream<'m, 'w> {
     columns: Columns<'m>,
-    out: Option<BufWriter<Box<dyn Write + 'w>>>,
+    out: Option<Out<'w>>,
+    /// The columns written (indices into a full row after `time`), when not all are.
+    selection: Option<Vec<usize>>,
+    /// The full row after `time`, when only some of it is written.
+    full: Vec<f64>,
     /// The model's outputs (and energies) at the current sample.
     values: Vec<f64>,
     /// The current row, formatted before it enters the buffer.
@@ -94,21 +151,48 @@ pub struct NonFiniteOutput {
 }
 
 impl<'m, 'w> CsvStream<'m, 'w> {
-    /// A stream to `out` (`None`: count only), after writing the header.
+    /// A stream to `sink` of the columns `list` (all of [`Columns::all`]), or those of them
+    /// `selection` names, after writing the header.
     pub fn new(
         columns: Columns<'m>,
-        out: Option<Box<dyn Write + 'w>>,
-        y_names: &[String],
-        output_names: &[String],
+        sink: Sink<'w>,
+        list: &[Column],
+        selection: Option<Vec<usize>>,
     ) -> io::Result<Self> {
-        let mut out = out.map(|w| BufWriter::with_capacity(BUFFER_BYTES, w));
-        if let Some(w) = &mut out {
-            write_header(w, y_names, output_names)?;
-            w.flush()?;
-        }
+        let written: Vec<&Column> = match &selection {
+            Some(indices) => indices.iter().map(|&i| &list[i]).collect(),
+            None => list.iter().collect(),
+        };
+        let out = match sink {
+            Sink::None => None,
+            Sink::Csv(w) => {
+                let mut w = BufWriter::with_capacity(BUFFER_BYTES, w);
+                let headers: Vec<String> = written.iter().map(|c| c.header.clone()).collect();
+                write_header(&mut w, &[], &headers)?;
+                w.flush()?;
+                Some(Out::Csv(w))
+            }
+            Sink::Parquet(file, metadata) => {
+                let mut specs = vec![ColumnSpec::new("time", Kind::Real, Some("s".into()))];
+                specs.extend(written.iter().map(|c| {
+                    let kind = if c.integer { Kind::Integer } else { Kind::Real };
+                    let mut spec = ColumnSpec::new(&c.name, kind, c.unit.clone());
+                    if let Some(coding) = &c.coding {
+                        spec.metadata.push(("coding".into(), coding.clone()));
+                    }
+                    spec
+                }));
+                Some(Out::Parquet(Box::new(TableWriter::new(
+                    file, &specs, &metadata,
+                )?)))
+            }
+        };
+        let n_y = columns.model.dims().n_y();
         Ok(CsvStream {
             columns,
             out,
+            selection,
+            full: Vec::new(),
             values: Vec::new(),
             row: Vec::new(),
             n_rows: 0,
@@ -116,7 +200,7 @@ impl<'m, 'w> CsvStream<'m, 'w> {
             last_flush: Instant::now(),
             error: None,
             non_finite: Vec::new(),
-            peaks: vec![0.0; y_names.len()],
+            peaks: vec![0.0; n_y],
             events: None,
             events_error: None,
         })
@@ -167,8 +251,9 @@ impl<'m, 'w> CsvStream<'m, 'w> {
         if let Some(error) = self.error.take() {
             return (Err(error), events);
         }
-        let rows = match &mut self.out {
-            Some(w) => w.flush(),
+        let rows = match self.out.take() {
+            Some(Out::Csv(mut w)) => w.flush(),
+            Some(Out::Parquet(table)) => table.finish().map(drop),
             None => Ok(()),
         };
         (rows, events)
@@ -213,13 +298,38 @@ impl<'m, 'w> CsvStream<'m, 'w> {
                 *n_rows += 1;
             }
         }
-        self.row.clear();
-        write_row(&mut self.row, t, y, &self.values)?;
-        // One `write_all` per whole row: the buffer passes on only complete rows.
-        out.write_all(&self.row)?;
-        if self.last_flush.elapsed() >= FLUSH_INTERVAL {
-            out.flush()?;
-            self.last_flush = Instant::now();
+        let (y, values): (&[f64], &[f64]) = match &self.selection {
+            None => (y, &self.values),
+            Some(indices) => {
+                let n_y = y.len();
+                let values = &self.values;
+                self.full.clear();
+                self.full.extend(indices.iter().map(
+                    |&i| {
+                        if i < n_y { y[i] } else { values[i - n_y] }
+                    },
+                ));
+                (&[], &self.full)
+            }
+        };
+        match out {
+            Out::Csv(out) => {
+                self.row.clear();
+                write_row(&mut self.row, t, y, values)?;
+                // One `write_all` per whole row: the buffer passes on only complete rows.
+                out.write_all(&self.row)?;
+                if self.last_flush.elapsed() >= FLUSH_INTERVAL {
+                    out.flush()?;
+                    self.last_flush = Instant::now();
+                }
+            }
+            Out::Parquet(table) => {
+                table.real(0, t);
+                for (column, &value) in y.iter().chain(values).enumerate() {
+                    table.real(column + 1, value);
+                }
+                table.end_row()?;
+            }
         }
         Ok(())
     }

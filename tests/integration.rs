@@ -15,6 +15,8 @@ mod bind;
 mod bulldozer;
 #[path = "cli.rs"]
 mod cli;
+#[path = "columnar.rs"]
+mod columnar;
 #[path = "diagnostics.rs"]
 mod diagnostics;
 #[path = "differential.rs"]

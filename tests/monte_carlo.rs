@@ -671,7 +671,12 @@ fn a_killed_run_leaves_temporaries_that_the_next_run_removes() {
     names.sort();
     assert_eq!(
         names,
-        [".samples.csv.backup.tmp", "samples.csv", "summary.json"]
+        [
+            ".samples.csv.backup.tmp",
+            "samples.csv",
+            "samples.parquet",
+            "summary.json"
+        ]
     );
     assert_eq!(summary(&dir, "summary.json")["completed"], 20);
 }
