@@ -145,6 +145,17 @@ pub struct EvalArgs {
     /// Evaluate with the JIT-compiled code or the reference interpreter.
     #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
     pub backend: BackendArg,
+    /// JSON (with the arrays' labels) or labelled tables to read.
+    #[arg(long, value_enum, default_value_t = EvalFormat::Json)]
+    pub format: EvalFormat,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EvalFormat {
+    /// A JSON document: M as rows, f, qdd, g as arrays, `labels` naming their entries.
+    Json,
+    /// M with its rows and columns named by coordinate, f and qdd beside it, g by state.
+    Text,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]

@@ -10,6 +10,7 @@ mod at_state;
 pub mod cli;
 pub mod columnar;
 pub mod columns;
+mod eval_text;
 mod event_log;
 pub mod fmt;
 pub mod load;

@@ -19,7 +19,8 @@ use emtm_runtime::solvers::{
 use emtm_compiler::symbolic::lagrange::Form;
 
 use crate::cli::{
-    BackendArg, Color, CompileArgs, DerivationArg, Emit, EvalArgs, ModelArgs, RunArgs, SolverArg,
+    BackendArg, Color, CompileArgs, DerivationArg, Emit, EvalArgs, EvalFormat, ModelArgs, RunArgs,
+    SolverArg,
 };
 use crate::load;
 use crate::number::{Compact, Number, count};
@@ -137,8 +138,14 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     if let Some(at) = &args.at {
         t = crate::at_state::parse_state(at, &mut y, dims.n_coords, dims.n_states)?;
     }
+    let evaluation = emit::evaluate(&c.system, &model, t, &y, &p);
     let mut text = Vec::new();
-    emit::evaluate(&c.system, &model, t, &y, &p).write_json(&mut text)?;
+    match args.format {
+        EvalFormat::Json => evaluation.write_json(&mut text)?,
+        EvalFormat::Text => {
+            text = crate::eval_text::render(&c.system.name, &evaluation).into_bytes();
+        }
+    }
     write_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -27,6 +27,8 @@ mod diffsol_cross_check;
 mod driveline;
 #[path = "equations.rs"]
 mod equations;
+#[path = "eval.rs"]
+mod eval;
 #[path = "event_detection.rs"]
 mod event_detection;
 #[path = "events.rs"]

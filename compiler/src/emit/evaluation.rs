@@ -84,6 +84,21 @@ pub fn evaluate(
 }
 
 impl Evaluation {
+    /// The coordinates, in order: the rows and columns of M, the entries of f and q̈.
+    pub fn coordinate_names(&self) -> Vec<&str> {
+        let n = self.forcing.len();
+        self.y[..n].iter().map(|(name, _)| name.as_str()).collect()
+    }
+
+    /// The first-order states, in order: the entries of g.
+    pub fn state_names(&self) -> Vec<&str> {
+        let n = self.forcing.len();
+        self.y[2 * n..]
+            .iter()
+            .map(|(name, _)| name.as_str())
+            .collect()
+    }
+
     /// The JSON document `emtm eval` prints; numbers that are not finite become strings
     /// (`"NaN"`, `"inf"`), which JSON has no numbers for.
     pub fn to_json(&self) -> Value {
@@ -105,9 +120,20 @@ impl Evaluation {
         let m: Vec<Value> = (0..n)
             .map(|i| list(&self.mass_matrix[i * n..(i + 1) * n]))
             .collect();
+        let coordinates = self.coordinate_names();
+        let y_order: Vec<&str> = self.y.iter().map(|(name, _)| name.as_str()).collect();
         json!({
             "t": self.t,
             "y": named(&self.y),
+            // The arrays in model order, labelled: `y` above is an object, keyed by name.
+            "labels": {
+                "y": y_order,
+                "M_rows": coordinates,
+                "M_columns": coordinates,
+                "f": coordinates,
+                "qdd": coordinates,
+                "g": self.state_names(),
+            },
             "M": m,
             "f": list(&self.forcing),
             "g": list(&self.state_rates),
