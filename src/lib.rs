@@ -22,7 +22,7 @@ mod result_files;
 pub mod run;
 pub mod sample;
 mod samples_table;
-mod stream;
+pub mod stream;
 pub mod summary;
 mod summary_check;
 pub mod view;

@@ -25,7 +25,7 @@ use crate::cli::{
 use crate::load;
 use crate::number::{Compact, Number, count};
 
-pub(crate) struct Compiled {
+pub struct Compiled {
     pub system: System,
     pub timings: Timings,
 }
@@ -48,7 +48,7 @@ pub(crate) fn compile_model(
 
 /// Compile without printing: the system if it compiled, the sources and the diagnostics in
 /// source order, from the function editors check with too.
-pub(crate) fn diagnose(args: &ModelArgs) -> Result<(Option<Compiled>, SourceMap, Diagnostics)> {
+pub fn diagnose(args: &ModelArgs) -> Result<(Option<Compiled>, SourceMap, Diagnostics)> {
     let (mut sources, root) = load::read_root(&args.file)?;
     let options = CompileOptions {
         model: args.model.clone(),
@@ -394,7 +394,7 @@ pub(crate) fn setup(args: &RunArgs, system: &System) -> Result<Setup> {
 /// What a run with the solver `arg` needs compiled: the symbolic Jacobian when the solver is
 /// implicit, or may be (`auto`, whose stiffness test also uses it), since it is exact and
 /// costs one evaluation where differencing costs `n`.
-pub(crate) fn build_options(arg: SolverArg) -> BuildOptions {
+pub fn build_options(arg: SolverArg) -> BuildOptions {
     BuildOptions {
         jacobian: matches!(arg, SolverArg::Radau5 | SolverArg::Auto),
     }
@@ -404,7 +404,7 @@ pub(crate) fn build_options(arg: SolverArg) -> BuildOptions {
 /// `plan` (its model from the initial state with its inputs, over `[0, t_end]` with its
 /// tolerances), and says on standard error what it chose and why. A model that cannot be
 /// evaluated there gets dopri5; the run then reports the evaluation's error itself.
-pub(crate) fn resolve_solver(arg: SolverArg, plan: &RunPlan<'_>) -> SolverKind {
+pub fn resolve_solver(arg: SolverArg, plan: &RunPlan<'_>) -> SolverKind {
     match arg {
         SolverArg::Explicit | SolverArg::Dopri5 => SolverKind::Dopri5,
         SolverArg::Dop853 => SolverKind::Dop853,
