@@ -145,6 +145,17 @@ pub struct EvalArgs {
     /// Evaluate with the JIT-compiled code or the reference interpreter.
     #[arg(long, value_enum, default_value_t = BackendArg::Jit)]
     pub backend: BackendArg,
+    /// JSON (with the arrays' labels) or labelled tables to read.
+    #[arg(long, value_enum, default_value_t = EvalFormat::Json)]
+    pub format: EvalFormat,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EvalFormat {
+    /// A JSON document: M as rows, f, qdd, g as arrays, `labels` naming their entries.
+    Json,
+    /// M with its rows and columns named by coordinate, f and qdd beside it, g by state.
+    Text,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -186,9 +197,14 @@ pub struct RunArgs {
     /// node, with or without its unit (`p_cap=10 Pa`); repeatable.
     #[arg(long, allow_hyphen_values = true, value_name = "NUMBER|NAME=VALUE")]
     pub atol: Vec<String>,
-    /// Write the trajectory here (`-` for standard output).
+    /// Write the trajectory here: CSV, or Parquet for a name ending in `.parquet` (`-` for
+    /// CSV on standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// The columns the trajectory holds after `time` (default: all): names, CSV headers or
+    /// glob patterns (`*`, `?`), comma-separated, e.g. `--columns 'theta,blade.*'`.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub columns: Vec<String>,
     /// Add kinetic and potential energy columns.
     #[arg(long)]
     pub energy: bool,

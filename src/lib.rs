@@ -8,6 +8,9 @@
 
 mod at_state;
 pub mod cli;
+pub mod columnar;
+pub mod columns;
+mod eval_text;
 mod event_log;
 pub mod fmt;
 pub mod load;
@@ -18,7 +21,8 @@ pub mod plot;
 mod result_files;
 pub mod run;
 pub mod sample;
-mod stream;
+mod samples_table;
+pub mod stream;
 pub mod summary;
 mod summary_check;
 pub mod view;

@@ -15,6 +15,8 @@ mod bind;
 mod bulldozer;
 #[path = "cli.rs"]
 mod cli;
+#[path = "columnar.rs"]
+mod columnar;
 #[path = "diagnostics.rs"]
 mod diagnostics;
 #[path = "differential.rs"]
@@ -25,6 +27,8 @@ mod diffsol_cross_check;
 mod driveline;
 #[path = "equations.rs"]
 mod equations;
+#[path = "eval.rs"]
+mod eval;
 #[path = "event_detection.rs"]
 mod event_detection;
 #[path = "events.rs"]
