@@ -54,6 +54,13 @@ pub struct ViewArgs {
     /// without unit), e.g. `--plot tip_height,lift_force`.
     #[arg(long, value_delimiter = ',')]
     pub plot: Vec<String>,
+    /// The most frames the page holds: a longer run is thinned evenly in time, keeping its
+    /// first and last row and every event instant.
+    #[arg(long, value_name = "N", default_value_t = 5000, value_parser = clap::value_parser!(u32).range(2..))]
+    pub max_frames: u32,
+    /// Start with the camera following this body (the page's camera menu changes it).
+    #[arg(long, value_name = "BODY")]
+    pub follow: Option<String>,
 }
 
 #[derive(Args, Debug)]

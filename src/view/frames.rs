@@ -22,12 +22,21 @@ use crate::plot::trajectory::{parse_header, parse_trajectory};
 pub const BODY_POSE_LEN: usize = 12;
 /// Numbers per point mass: position (3) and mass.
 pub const POINT_MASS_LEN: usize = 4;
+/// Numbers per spring or actuator: its `from` end (3), then its `to` end (3).
+pub const ELEMENT_LEN: usize = 6;
+/// Numbers per world marker: its position.
+pub const WORLD_MARKER_LEN: usize = 3;
 
 /// Every row's figure, SI, row-major.
 #[derive(Debug)]
 pub struct Frames {
     pub times: Vec<f64>,
-    /// Numbers per row (the layout above: bodies in order, then point masses).
+    /// The trajectory row of each frame (all rows, or those [`super::decimate::rows`] kept).
+    pub source_rows: Vec<usize>,
+    /// The trajectory's number of rows.
+    pub source_count: usize,
+    /// Numbers per row (the layout above: bodies in order, then point masses, springs and
+    /// actuators, world markers).
     pub stride: usize,
     pub values: Vec<f64>,
 }
@@ -53,6 +62,16 @@ impl Frames {
     /// Where point mass `index`'s numbers start in a row.
     pub fn point_mass_offset(system: &System, index: usize) -> usize {
         Self::body_offset(system, system.figure.bodies.len()) + POINT_MASS_LEN * index
+    }
+
+    /// Where element `index`'s numbers start in a row.
+    pub fn element_offset(system: &System, index: usize) -> usize {
+        Self::point_mass_offset(system, system.figure.point_masses.len()) + ELEMENT_LEN * index
+    }
+
+    /// Where world marker `index`'s numbers start in a row.
+    pub fn world_marker_offset(system: &System, index: usize) -> usize {
+        Self::element_offset(system, system.figure.elements.len()) + WORLD_MARKER_LEN * index
     }
 }
 
@@ -82,6 +101,13 @@ fn roots(system: &System) -> Vec<ExprId> {
     for mass in &figure.point_masses {
         roots.extend(mass.position);
         roots.push(mass.mass);
+    }
+    for element in &figure.elements {
+        roots.extend(element.from);
+        roots.extend(element.to);
+    }
+    for marker in &figure.world_markers {
+        roots.extend(marker.position);
     }
     roots
 }
@@ -137,8 +163,15 @@ fn quoted(names: &[&str]) -> String {
     listed(&backticked)
 }
 
-/// Evaluate the figure of `system` at every row of the trajectory `text` read from `source`.
-pub fn compute(system: &System, text: &str, source: &Path) -> Result<Frames> {
+/// Evaluate the figure of `system` at the rows of the trajectory `text` read from `source`
+/// that [`super::decimate::rows`] keeps for `cap` frames and the firings at `events`.
+pub fn compute(
+    system: &System,
+    text: &str,
+    source: &Path,
+    events: &[f64],
+    cap: usize,
+) -> Result<Frames> {
     let header = parse_header(text, source)?;
     check_header(system, &header, source)?;
     let n_coords = system.coords.len();
@@ -165,15 +198,17 @@ pub fn compute(system: &System, text: &str, source: &Path) -> Result<Frames> {
     let stride = roots.len();
     debug_assert_eq!(
         stride,
-        Frames::point_mass_offset(system, system.figure.point_masses.len())
+        Frames::world_marker_offset(system, system.figure.world_markers.len())
     );
     let mut inputs = system.param_values();
     let n_params = inputs.len();
     inputs.extend(system.discretes.iter().map(|d| d.initial));
     let mut coords = vec![0.0; n_coords];
     let mut states = vec![0.0; system.states.len()];
-    let mut values = Vec::with_capacity(stride * trajectory.times.len());
-    for (row, &time) in trajectory.times.iter().enumerate() {
+    let source_rows = super::decimate::rows(&trajectory.times, events, cap);
+    let mut values = Vec::with_capacity(stride * source_rows.len());
+    for &row in &source_rows {
+        let time = trajectory.times[row];
         for (k, c) in coords.iter_mut().enumerate() {
             *c = trajectory.values[k][row];
         }
@@ -199,7 +234,9 @@ pub fn compute(system: &System, text: &str, source: &Path) -> Result<Frames> {
         values.extend(eval(&system.arena, &roots, &env));
     }
     Ok(Frames {
-        times: trajectory.times,
+        times: source_rows.iter().map(|&r| trajectory.times[r]).collect(),
+        source_count: trajectory.times.len(),
+        source_rows,
         stride,
         values,
     })

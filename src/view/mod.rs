@@ -7,6 +7,7 @@
 //! The page holds everything — script, style, frames, plotted columns, the event log — so it
 //! opens from disk without a network.
 
+mod decimate;
 mod events;
 mod frames;
 mod page;
@@ -31,8 +32,13 @@ pub fn view(args: &ViewArgs) -> Result<ExitCode> {
     let start = Instant::now();
     let page = build(&compiled.system, args)?;
     write_atomically(&args.output, page.html.as_bytes())?;
+    let decimated = if page.frames < page.rows {
+        format!(" of {} rows", page.rows)
+    } else {
+        String::new()
+    };
     eprintln!(
-        "wrote {} ({} KiB, {} frames, {:.0} ms)",
+        "wrote {} ({} KiB, {} frames{decimated}, {:.0} ms)",
         args.output.display(),
         page.html.len().div_ceil(1024),
         page.frames,
@@ -41,10 +47,11 @@ pub fn view(args: &ViewArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// A page and the number of frames it animates.
+/// A page, the number of frames it animates and the trajectory's number of rows.
 pub struct Page {
     pub html: String,
     pub frames: usize,
+    pub rows: usize,
 }
 
 /// The page for `system` and the files `args` names (read here).
@@ -56,8 +63,23 @@ pub fn build(system: &emtm_compiler::pipeline::System, args: &ViewArgs) -> Resul
             args.model.file.display()
         );
     }
+    let marks = match &args.events {
+        Some(path) => events::parse(&read_text(path)?, path)?,
+        None => Vec::new(),
+    };
+    let follow = match &args.follow {
+        Some(name) => Some(followed_body(system, name)?),
+        None => None,
+    };
     let text = read_text(&args.trajectory)?;
-    let frames = frames::compute(system, &text, &args.trajectory)?;
+    let firings: Vec<f64> = marks.iter().map(|m| m.time).collect();
+    let frames = frames::compute(
+        system,
+        &text,
+        &args.trajectory,
+        &firings,
+        args.max_frames as usize,
+    )?;
     let plots = if args.plot.is_empty() {
         Vec::new()
     } else {
@@ -67,12 +89,11 @@ pub fn build(system: &emtm_compiler::pipeline::System, args: &ViewArgs) -> Resul
         columns
             .into_iter()
             .zip(&trajectory.values)
-            .map(|(name, values)| page::Plot::new(name, values))
+            .map(|(name, values)| {
+                let kept: Vec<f64> = frames.source_rows.iter().map(|&r| values[r]).collect();
+                page::Plot::new(name, &kept)
+            })
             .collect()
-    };
-    let marks = match &args.events {
-        Some(path) => events::parse(&read_text(path)?, path)?,
-        None => Vec::new(),
     };
     let html = page::render(
         system,
@@ -82,10 +103,34 @@ pub fn build(system: &emtm_compiler::pipeline::System, args: &ViewArgs) -> Resul
             trajectory_file: &args.trajectory,
             plots,
             events: &marks,
+            follow,
         },
     );
     Ok(Page {
         html,
         frames: frames.rows(),
+        rows: frames.source_count,
     })
+}
+
+/// The body `--follow` names, checked against the figure's bodies.
+fn followed_body<'s>(system: &'s emtm_compiler::pipeline::System, name: &str) -> Result<&'s str> {
+    let bodies: Vec<&str> = system
+        .figure
+        .bodies
+        .iter()
+        .map(|b| b.name.as_str())
+        .collect();
+    match bodies.iter().find(|b| **b == name) {
+        Some(body) => Ok(body),
+        None => bail!(
+            "--follow {name}: model `{}` has no body `{name}` (its bodies: {})",
+            system.name,
+            bodies
+                .iter()
+                .map(|b| format!("`{b}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
 }

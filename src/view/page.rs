@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use emtm_compiler::lower::ir::FigurePointKind;
+use emtm_compiler::lower::ir::{ElementKind, FigurePointKind};
 use emtm_compiler::pipeline::System;
 
 use super::events::Mark;
@@ -23,6 +23,12 @@ struct Data<'a> {
     trajectory_file: String,
     bodies: Vec<Body<'a>>,
     point_masses: Vec<PointMass<'a>>,
+    elements: Vec<Element<'a>>,
+    world_markers: Vec<&'a str>,
+    /// The body the camera follows at first, if any.
+    follow: Option<&'a str>,
+    /// The trajectory's rows, of which `times` are the ones kept.
+    source_rows: usize,
     stride: usize,
     times: &'a [f64],
     frames: String,
@@ -51,6 +57,13 @@ struct PointMass<'a> {
     body: usize,
 }
 
+#[derive(Serialize)]
+struct Element<'a> {
+    name: &'a str,
+    /// `spring` or `actuator`.
+    kind: &'static str,
+}
+
 /// A plotted column.
 #[derive(Serialize)]
 pub struct Plot {
@@ -74,6 +87,7 @@ pub struct Sources<'a> {
     pub trajectory_file: &'a std::path::Path,
     pub plots: Vec<Plot>,
     pub events: &'a [Mark],
+    pub follow: Option<&'a str>,
 }
 
 /// The whole page.
@@ -112,6 +126,24 @@ pub fn render(system: &System, frames: &Frames, sources: Sources<'_>) -> String 
                 body: m.body,
             })
             .collect(),
+        elements: figure
+            .elements
+            .iter()
+            .map(|e| Element {
+                name: &e.name,
+                kind: match e.kind {
+                    ElementKind::Spring => "spring",
+                    ElementKind::Actuator => "actuator",
+                },
+            })
+            .collect(),
+        world_markers: figure
+            .world_markers
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect(),
+        follow: sources.follow,
+        source_rows: frames.source_count,
         stride: frames.stride,
         times: &frames.times,
         frames: base64_f32(&frames.values),

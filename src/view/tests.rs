@@ -46,7 +46,7 @@ fn frames_of(model: &Path, csv: &Path) -> (emtm_compiler::pipeline::System, Fram
     let (compiled, _, _) = crate::run::compile_model(&args.model).expect("compile");
     let system = compiled.expect("the model compiles").system;
     let text = std::fs::read_to_string(csv).expect("csv");
-    let frames = frames::compute(&system, &text, csv).expect("frames");
+    let frames = frames::compute(&system, &text, csv, &[], usize::MAX).expect("frames");
     (system, frames, text)
 }
 
@@ -144,6 +144,45 @@ fn view_double_pendulum_tip_agrees_with_its_outputs() {
             z[row]
         );
     }
+}
+
+#[test]
+fn view_spring_ends_are_the_anchor_and_the_pendulum_tip_by_hand_at_every_row() {
+    let dir = scratch("spring");
+    let csv = dir.join("run.csv");
+    let model = Path::new("tests/view/spring_pendulum.emtm");
+    run(model, &csv, &["--t-end", "2s"]);
+    let (system, frames, text) = frames_of(model, &csv);
+    assert_eq!(system.figure.elements.len(), 1);
+    assert_eq!(system.figure.elements[0].name, "pull");
+    assert_eq!(system.figure.world_markers[0].name, "anchor");
+    let theta = column(&text, "theta");
+    let spring = Frames::element_offset(&system, 0);
+    let marker = Frames::world_marker_offset(&system, 0);
+    assert_eq!(marker + 3, frames.stride);
+    let mut swing = 0.0_f64;
+    for (row, &q) in theta.iter().enumerate() {
+        let values = frames.row(row);
+        // A revolute joint about y at the origin turns [0, 0, -1 m] into (-sin θ, 0, -cos θ).
+        let tip = [-q.sin(), 0.0, -q.cos()];
+        for k in 0..3 {
+            assert!(
+                (values[spring + k] - [0.6, 0.0, 0.2][k]).abs() < 1e-12,
+                "row {row}: anchor"
+            );
+            assert!(
+                (values[spring + 3 + k] - tip[k]).abs() < 1e-12,
+                "row {row}: tip"
+            );
+            assert_eq!(
+                values[marker + k],
+                values[spring + k],
+                "row {row}: world.anchor"
+            );
+        }
+        swing = swing.max((q - theta[0]).abs());
+    }
+    assert!(swing > 0.2, "the pendulum swung {swing} rad");
 }
 
 /// The error `emtm view` gives, with its causes.

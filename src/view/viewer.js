@@ -1,5 +1,5 @@
 // The emtm view page: draws the frames Rust computed (every body's pose and points, the point
-// masses) with a small perspective projection on a 2D canvas, sorted far to near. No library:
+// masses, springs and actuators, world markers) with a small perspective projection on a 2D canvas, sorted far to near. No library:
 // lines and discs are all a machine's default figure needs, and a 2D canvas draws them the
 // same with or without a GPU. World z is up (the models' gravity points along -z).
 (function () {
@@ -33,6 +33,14 @@
       color: palette[mass.body % palette.length] });
     offset += 4;
   });
+  data.elements.forEach(function (element) {
+    objects.push({ kind: "element", name: element.name, element: element.kind, offset: offset });
+    offset += 6;
+  });
+  data.worldMarkers.forEach(function (name) {
+    objects.push({ kind: "worldMarker", name: name, offset: offset });
+    offset += 3;
+  });
   if (offset !== stride) throw new Error("emtm view: frame layout " + offset + " != stride " + stride);
 
   function vec(frame, at) {
@@ -54,7 +62,9 @@
       extend(vec(f, o.offset));
       if (o.kind === "body") {
         for (let p = 0; p < o.points.length; p++) extend(vec(f, o.offset + 12 + 3 * p));
-      } else {
+      } else if (o.kind === "element") {
+        extend(vec(f, o.offset + 3));
+      } else if (o.kind === "pointMass") {
         const m = frames[f * stride + o.offset + 3];
         if (isFinite(m)) heaviest = Math.max(heaviest, m);
       }
@@ -64,7 +74,8 @@
   const centre = [0, 1, 2].map(function (k) { return (low[k] + high[k]) / 2; });
   const size = Math.max(0.1, high[0] - low[0], high[1] - low[1], high[2] - low[2]);
 
-  const camera = { yaw: -1.1, pitch: 0.45, distance: 2.4 * size, target: centre };
+  // The camera looks at the run's centre, or at a followed body's origin in the frame shown.
+  const camera = { yaw: -1.1, pitch: 0.45, distance: 2.4 * size, target: centre, follow: null };
   let frame = 0;
   let playing = false;
   let simTime = count ? times[0] : 0;
@@ -77,7 +88,8 @@
   const clock = document.getElementById("clock");
   const tip = document.getElementById("tip");
   document.getElementById("title").textContent = data.model;
-  document.getElementById("files").textContent = data.modelFile + " · " + data.trajectoryFile;
+  document.getElementById("files").textContent = data.modelFile + " · " + data.trajectoryFile +
+    (count < data.sourceRows ? " · " + count + " of " + data.sourceRows + " rows" : "");
   slider.max = String(Math.max(0, count - 1));
 
   // Camera basis and projection.
@@ -87,6 +99,8 @@
   function cross(a, b) { return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]; }
   function unit(a) { const n = Math.hypot(a[0], a[1], a[2]) || 1; return [a[0] / n, a[1] / n, a[2] / n]; }
   function updateView(width, height) {
+    const followed = camera.follow === null ? null : find(camera.follow);
+    camera.target = followed && count ? vec(frame, followed.offset) : centre;
     const cp = Math.cos(camera.pitch);
     const eye = [camera.target[0] + camera.distance * cp * Math.cos(camera.yaw),
       camera.target[1] + camera.distance * cp * Math.sin(camera.yaw),
@@ -124,6 +138,8 @@
 
   // What can be hovered in the last drawing: screen position, radius, label.
   let hoverTargets = [];
+  // The springs and actuators of the last drawing: world and screen end points.
+  let drawnElements = [];
 
   function drawScene() {
     const canvas = fitCanvas(scene);
@@ -131,6 +147,7 @@
     updateView(canvas.width, canvas.height);
     g.clearRect(0, 0, canvas.width, canvas.height);
     hoverTargets = [];
+    drawnElements = [];
     // The ground: a grid in the plane z = 0 around the machine.
     const step = niceStep(1.5 * size);
     const reach = Math.ceil(0.9 * size / step) * step;
@@ -175,15 +192,20 @@
         });
         items.push({ type: "disc", at: origin, radius: 0.015 * size, fill: "#343a40", stroke: o.color,
           label: o.name + " (joint " + o.joint + ")" });
-      } else {
+      } else if (o.kind === "pointMass") {
         const mass = frames[frame * stride + o.offset + 3];
         const relative = heaviest > 0 && mass > 0 ? Math.cbrt(mass / heaviest) : 0;
-        items.push({ type: "disc", at: origin, radius: Math.max(0.012, 0.05 * relative) * size,
+        items.push({ type: "disc", sphere: true, at: origin, radius: Math.max(0.012, 0.05 * relative) * size,
           fill: o.color, stroke: "#1d2430", label: o.name + " (" + formatNumber(mass) + " kg)" });
+      } else if (o.kind === "element") {
+        items.push({ type: o.element, name: o.name, from: origin, to: vec(frame, o.offset + 3) });
+      } else {
+        items.push({ type: "disc", marker: true, at: origin, radius: 0.01 * size, fill: "#ffffff",
+          stroke: "#495057", label: "world." + o.name });
       }
     });
     items.forEach(function (item) {
-      if (item.type === "segment") {
+      if (item.type !== "disc") {
         item.a = project(item.from);
         item.b = project(item.to);
         item.depth = item.a && item.b ? (item.a.depth + item.b.depth) / 2 : null;
@@ -203,9 +225,38 @@
           g.moveTo(item.a.x, item.a.y);
           g.lineTo(item.b.x, item.b.y);
           g.stroke();
+        } else if (item.type === "spring" || item.type === "actuator") {
+          drawElement(g, item);
+          drawnElements.push({ name: item.name, kind: item.type, from: item.from, to: item.to,
+            screenFrom: [item.a.x, item.a.y], screenTo: [item.b.x, item.b.y] });
+          hoverTargets.push({ x: (item.a.x + item.b.x) / 2, y: (item.a.y + item.b.y) / 2, radius: 6,
+            label: item.name + " (" + item.type + ", " + formatNumber(Math.hypot.apply(null, sub(item.to, item.from))) + " m)" });
         } else {
           const radius = Math.max(2, view.focal * item.radius / item.a.depth);
-          g.fillStyle = item.fill;
+          if (item.marker) {
+            // A world marker: a fixed cross in a ring.
+            g.strokeStyle = item.stroke;
+            g.lineWidth = 1.5;
+            g.beginPath();
+            g.arc(item.a.x, item.a.y, radius, 0, 2 * Math.PI);
+            g.moveTo(item.a.x - 1.6 * radius, item.a.y);
+            g.lineTo(item.a.x + 1.6 * radius, item.a.y);
+            g.moveTo(item.a.x, item.a.y - 1.6 * radius);
+            g.lineTo(item.a.x, item.a.y + 1.6 * radius);
+            g.stroke();
+            hoverTargets.push({ x: item.a.x, y: item.a.y, radius: radius, label: item.label });
+            return;
+          }
+          if (item.sphere) {
+            // Shaded as a sphere lit from the upper left.
+            const light = g.createRadialGradient(item.a.x - 0.35 * radius, item.a.y - 0.35 * radius,
+              0.1 * radius, item.a.x, item.a.y, radius);
+            light.addColorStop(0, "#ffffff");
+            light.addColorStop(1, item.fill);
+            g.fillStyle = light;
+          } else {
+            g.fillStyle = item.fill;
+          }
           g.strokeStyle = item.stroke;
           g.lineWidth = 1.5;
           g.beginPath();
@@ -215,6 +266,44 @@
           hoverTargets.push({ x: item.a.x, y: item.a.y, radius: radius, label: item.label });
         }
       });
+  }
+
+  // A spring as a zigzag between its projected ends; an actuator as a barrel from its first
+  // end with a thinner rod to its second.
+  function drawElement(g, item) {
+    const a = item.a, b = item.b;
+    const dx = b.x - a.x, dy = b.y - a.y;
+    const length = Math.hypot(dx, dy) || 1;
+    const nx = -dy / length, ny = dx / length;
+    g.lineCap = "round";
+    g.lineJoin = "round";
+    if (item.type === "spring") {
+      const turns = 10, amplitude = Math.min(8, 0.12 * length);
+      g.strokeStyle = "#2b8a3e";
+      g.lineWidth = 1.8;
+      g.beginPath();
+      g.moveTo(a.x, a.y);
+      for (let k = 0; k <= 2 * turns; k++) {
+        const u = 0.1 + 0.8 * k / (2 * turns);
+        const side = k === 0 || k === 2 * turns ? 0 : (k % 2 ? 1 : -1) * amplitude;
+        g.lineTo(a.x + u * dx + side * nx, a.y + u * dy + side * ny);
+      }
+      g.lineTo(b.x, b.y);
+      g.stroke();
+    } else {
+      g.strokeStyle = "#868e96";
+      g.lineWidth = 2.5;
+      g.beginPath();
+      g.moveTo(a.x, a.y);
+      g.lineTo(b.x, b.y);
+      g.stroke();
+      g.strokeStyle = "#495057";
+      g.lineWidth = 7;
+      g.beginPath();
+      g.moveTo(a.x, a.y);
+      g.lineTo(a.x + 0.55 * dx, a.y + 0.55 * dy);
+      g.stroke();
+    }
   }
 
   function line(g, from, to) {
@@ -424,6 +513,23 @@
   function find(name) {
     return objects.find(function (o) { return o.name === name; });
   }
+
+  // The camera menu: free, or following one body.
+  const followMenu = document.getElementById("follow");
+  data.bodies.forEach(function (body) {
+    const option = document.createElement("option");
+    option.value = body.name;
+    option.textContent = body.name;
+    followMenu.appendChild(option);
+  });
+  function follow(name) {
+    const o = name === null || name === "" ? null : find(name);
+    camera.follow = o && o.kind === "body" ? o.name : null;
+    followMenu.value = camera.follow === null ? "" : camera.follow;
+    drawScene();
+    return camera.follow;
+  }
+  followMenu.addEventListener("change", function () { follow(followMenu.value); });
   // For tests and the console: what the scene holds and where things are in the frame shown.
   window.emtmView = {
     bodyCount: function () { return objects.filter(function (o) { return o.kind === "body"; }).length; },
@@ -444,10 +550,26 @@
       const p = o.points.findIndex(function (q) { return q.name === point; });
       return p < 0 ? null : vec(frame, o.offset + 12 + 3 * p);
     },
+    // A spring's or actuator's end points as written `from -> to`, in metres.
+    elementOf: function (name) {
+      const o = find(name);
+      return o && o.kind === "element" ? { kind: o.element, from: vec(frame, o.offset), to: vec(frame, o.offset + 3) } : null;
+    },
+    // The springs and actuators the last drawing drew: world and canvas end points.
+    drawnElements: function () { return drawnElements.slice(); },
+    worldMarkers: function () {
+      return objects.filter(function (o) { return o.kind === "worldMarker"; })
+        .map(function (o) { return { name: o.name, at: vec(frame, o.offset) }; });
+    },
+    // Follow a body with the camera (`null`: the free camera); returns the body followed.
+    follow: follow,
+    cameraTarget: function () { return camera.target.slice(); },
+    sourceRows: function () { return data.sourceRows; },
     seek: seek,
     seekTime: seekTime,
     play: play,
     pause: pause,
   };
+  if (data.follow) follow(data.follow);
   draw();
 })();

@@ -338,6 +338,10 @@ pub struct Figure {
     /// In declaration order, as [`BodyIdx`] numbers them.
     pub bodies: Vec<BodyFigure>,
     pub point_masses: Vec<PointMassFigure>,
+    /// Springs and actuators, in declaration order: lines between their two end points.
+    pub elements: Vec<ElementFigure>,
+    /// The markers of `world` blocks, fixed points.
+    pub world_markers: Vec<WorldMarkerFigure>,
 }
 
 #[derive(Clone, Debug)]
@@ -380,4 +384,27 @@ pub struct PointMassFigure {
     pub position: Vec3,
     /// Its mass (may depend on states: a filling bucket).
     pub mass: ExprId,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ElementKind {
+    Spring,
+    Actuator,
+}
+
+/// A two-point force element: where its ends are, as written `a -> b`.
+#[derive(Clone, Debug)]
+pub struct ElementFigure {
+    /// Qualified (`lift_cyl`, `lift.element`).
+    pub name: String,
+    pub kind: ElementKind,
+    pub from: Vec3,
+    pub to: Vec3,
+}
+
+#[derive(Clone, Debug)]
+pub struct WorldMarkerFigure {
+    /// Qualified by the instance whose `world` block declares it (`rig.anchor`).
+    pub name: String,
+    pub position: Vec3,
 }

@@ -1,6 +1,7 @@
 // Drives an `emtm view` page in headless Chromium and prints what it finds as JSON:
 // console errors, network requests, the scene's objects, positions after moving the time
-// slider to its end with the keyboard, and screenshots at the first and last frame.
+// slider to its end with the keyboard, screenshots at the first and last frame, and one of
+// the whole page (`page.png`, README's picture) with how much of the scene is drawn.
 // Usage: node check.mjs PAGE.html OUT_DIR [CHROMIUM]
 import { chromium } from "playwright-core";
 import { pathToFileURL } from "node:url";
@@ -58,6 +59,29 @@ try {
   await page.waitForTimeout(400);
   result.playing = await state();
   await page.click("#play");
+  // The page as README shows it: the run at 40 % of its time, the camera as it opens.
+  await page.reload();
+  await page.waitForFunction(() => window.emtmView !== undefined, null, { timeout: 10000 });
+  result.readme = await page.evaluate(() => {
+    const last = emtmView.frameCount() - 1;
+    emtmView.seek(0);
+    const t0 = emtmView.time();
+    emtmView.seek(last);
+    emtmView.seekTime(t0 + 0.4 * (emtmView.time() - t0));
+    const canvas = document.getElementById("scene");
+    const copy = document.createElement("canvas");
+    copy.width = canvas.width;
+    copy.height = canvas.height;
+    const context = copy.getContext("2d", { willReadFrequently: true });
+    context.drawImage(canvas, 0, 0);
+    const pixels = context.getImageData(0, 0, canvas.width, canvas.height).data;
+    let ink = 0;
+    for (let i = 0; i < pixels.length; i += 4) {
+      if (pixels[i + 3] > 0 && pixels[i] + pixels[i + 1] + pixels[i + 2] < 600) ink++;
+    }
+    return { time: emtmView.time(), inkFraction: ink / (pixels.length / 4) };
+  });
+  await page.screenshot({ path: path.join(out_dir, "page.png") });
 } finally {
   await browser.close();
 }

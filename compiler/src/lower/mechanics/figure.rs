@@ -1,5 +1,6 @@
 //! What `emtm view` draws: the poses of the bodies and the world positions of the points each
-//! body's link reaches, taken from the kinematics the derivation uses. Built only after
+//! body's link reaches, the end points of springs and actuators and the world markers, taken
+//! from the kinematics the derivation uses. Built only after
 //! lowering succeeded, from declarations already checked, so it reports nothing.
 
 use crate::ast;
@@ -72,9 +73,41 @@ impl<'a> Lowerer<'a> {
                 mass: inertial.mass,
             });
         }
+        let mut elements = Vec::new();
+        let mut world_markers = Vec::new();
+        for &id in decls {
+            let decl = self.flat.decl(id);
+            let (kind, from, to) = match decl.item {
+                ast::Item::Spring(s) => (ir::ElementKind::Spring, &s.from, &s.to),
+                ast::Item::Actuator(a) => (ir::ElementKind::Actuator, &a.from, &a.to),
+                ast::Item::World(block) => {
+                    for m in &block.markers {
+                        if let Some(Some(position)) = self.world_marker(decl.scope, &m.name.name) {
+                            world_markers.push(ir::WorldMarkerFigure {
+                                name: self.flat.qualified(decl.scope, &m.name.name),
+                                position,
+                            });
+                        }
+                    }
+                    continue;
+                }
+                _ => continue,
+            };
+            let scope = decl.scope;
+            let a = self.point(scope, from)?;
+            let b = self.point(scope, to)?;
+            elements.push(ir::ElementFigure {
+                name: self.qualified_name(id),
+                kind,
+                from: self.point_position(a)?,
+                to: self.point_position(b)?,
+            });
+        }
         Some(ir::Figure {
             bodies,
             point_masses,
+            elements,
+            world_markers,
         })
     }
 
