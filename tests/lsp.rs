@@ -19,6 +19,8 @@ struct Client {
     stdin: ChildStdin,
     messages: Receiver<Value>,
     next_id: i64,
+    /// What the server answered to `initialize`.
+    initialized: Value,
 }
 
 impl Client {
@@ -65,6 +67,7 @@ impl Client {
             stdin,
             messages,
             next_id: 0,
+            initialized: Value::Null,
         };
         let result = client.request(
             "initialize",
@@ -77,6 +80,7 @@ impl Client {
             "{result}"
         );
         client.notify("initialized", json!({}));
+        client.initialized = result;
         client
     }
 
@@ -631,4 +635,249 @@ fn the_editor_files_parse_and_highlight_every_keyword() {
         .filter(|k| !highlighted.iter().any(|h| h == **k))
         .collect();
     assert!(missing.is_empty(), "not highlighted: {missing:?}");
+}
+
+/// Semantic tokens decoded from the protocol's relative encoding: absolute line, UTF-16
+/// column, length, the token type's legend name and whether it is a declaration.
+fn decoded_tokens(legend: &Value, data: &Value) -> Vec<(u32, u32, u32, String, bool)> {
+    let types: Vec<&str> = legend["tokenTypes"]
+        .as_array()
+        .expect("token types")
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    let numbers: Vec<u32> = data
+        .as_array()
+        .expect("data")
+        .iter()
+        .map(|n| n.as_u64().expect("a number") as u32)
+        .collect();
+    let (mut line, mut column) = (0, 0);
+    numbers
+        .chunks(5)
+        .map(|t| {
+            line += t[0];
+            column = if t[0] == 0 { column + t[1] } else { t[1] };
+            (
+                line,
+                column,
+                t[2],
+                types[t[3] as usize].to_owned(),
+                t[4] == 1,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn semantic_tokens_classify_names_from_the_check_and_units() {
+    const TEXT: &str = "enum Valve { open, shut }
+component Spring(b: body, k: N/m) {
+    let f: N = k * 1 m;
+}
+model P {
+    param kk: N/m = 2 N/µm;
+    state x: m = 0 m;
+    der(x) = 1 m/s * kk / (1 N/m);
+    discrete v: Valve = open;
+    body b { mass = 1 kg; }
+    joint j: revolute(world -> b) { axis = [0, 1, 0]; init = 0 deg; }
+    instance s: Spring(b = b, k = kk);
+}
+";
+    let mut client = Client::start();
+    client.open(URI, TEXT);
+    let capabilities =
+        client.initialized["capabilities"]["semanticTokensProvider"]["legend"].clone();
+    let nowhere = client.request(
+        "textDocument/semanticTokens/full",
+        json!({ "textDocument": { "uri": "file:///nowhere.emtm" } }),
+    );
+    assert_eq!(nowhere, Value::Null, "no such document");
+    let result = client.request(
+        "textDocument/semanticTokens/full",
+        json!({ "textDocument": { "uri": URI } }),
+    );
+    let tokens = decoded_tokens(&capabilities, &result["data"]);
+    let expected: Vec<(u32, u32, u32, &str, bool)> = vec![
+        (0, 13, 4, "enumMember", true),
+        (0, 19, 4, "enumMember", true),
+        (1, 10, 6, "class", true),
+        (1, 17, 1, "body", true),
+        (1, 26, 1, "parameter", true),
+        (1, 29, 3, "unit", false),
+        (2, 8, 1, "let", true),
+        (2, 11, 1, "unit", false),
+        (2, 15, 1, "parameter", false),
+        (2, 21, 1, "unit", false),
+        (5, 10, 2, "parameter", true),
+        (5, 14, 3, "unit", false),
+        // `µ` is one UTF-16 unit (two bytes).
+        (5, 22, 4, "unit", false),
+        (6, 10, 1, "state", true),
+        (6, 13, 1, "unit", false),
+        (6, 19, 1, "unit", false),
+        (7, 8, 1, "state", false),
+        (7, 15, 3, "unit", false),
+        (7, 21, 2, "parameter", false),
+        (7, 29, 3, "unit", false),
+        (8, 13, 1, "state", true),
+        (8, 24, 4, "enumMember", false),
+        (9, 9, 1, "body", true),
+        (9, 22, 2, "unit", false),
+        (10, 10, 1, "joint", true),
+        (10, 31, 1, "body", false),
+        (10, 63, 3, "unit", false),
+        (11, 16, 6, "class", false),
+        (11, 23, 1, "body", false),
+        (11, 27, 1, "body", false),
+        (11, 30, 1, "parameter", false),
+        (11, 34, 2, "parameter", false),
+    ];
+    let got: Vec<(u32, u32, u32, &str, bool)> = tokens
+        .iter()
+        .map(|(l, c, n, t, d)| (*l, *c, *n, t.as_str(), *d))
+        .collect();
+    assert_eq!(got, expected, "{result}");
+    client.shut_down();
+}
+
+#[test]
+fn quick_fixes_replace_a_misspelt_name_and_unit_with_the_suggestion() {
+    const TEXT: &str = "model P {\n    param m: kgg = 1 kg;\n    param k: N/m = 2 N/m;\n    output f: N = kk * 1 m;\n}\n";
+    let mut client = Client::start();
+    client.open(URI, TEXT);
+    let diagnostics = client.diagnostics(URI, 1);
+    let mut fixed = Vec::new();
+    for code in ["unknown-unit", "unknown-name"] {
+        let diagnostic = diagnostics
+            .iter()
+            .find(|d| d["code"] == code)
+            .unwrap_or_else(|| panic!("no {code} in {diagnostics:?}"));
+        let actions = client.request(
+            "textDocument/codeAction",
+            json!({
+                "textDocument": { "uri": URI },
+                "range": diagnostic["range"],
+                "context": { "diagnostics": [diagnostic] },
+            }),
+        );
+        let actions = actions.as_array().expect("actions");
+        assert_eq!(actions.len(), 1, "{code}: {actions:?}");
+        assert_eq!(actions[0]["kind"], "quickfix");
+        let edits = &actions[0]["edit"]["changes"][URI];
+        fixed.push((actions[0]["title"].clone(), edits.clone()));
+    }
+    let (unit_line, unit_column) = position(TEXT, "kgg", 0);
+    let (name_line, name_column) = position(TEXT, "kk *", 0);
+    assert_eq!(
+        fixed,
+        [
+            (
+                json!("Replace `kgg` with `kg`"),
+                json!([{ "range": {
+                    "start": { "line": unit_line, "character": unit_column },
+                    "end": { "line": unit_line, "character": unit_column + 3 } },
+                    "newText": "kg" }])
+            ),
+            (
+                json!("Replace `kk` with `k`"),
+                json!([{ "range": {
+                    "start": { "line": name_line, "character": name_column },
+                    "end": { "line": name_line, "character": name_column + 2 } },
+                    "newText": "k" }])
+            ),
+        ]
+    );
+    // Once the text has changed under it, a diagnostic offers nothing.
+    let stale = diagnostics
+        .iter()
+        .find(|d| d["code"] == "unknown-name")
+        .expect("unknown-name")
+        .clone();
+    client.change(URI, 2, &TEXT.replace("kk *", "k  *"));
+    let actions = client.request(
+        "textDocument/codeAction",
+        json!({ "textDocument": { "uri": URI }, "range": stale["range"],
+            "context": { "diagnostics": [stale] } }),
+    );
+    assert_eq!(actions, json!([]));
+    client.shut_down();
+}
+
+#[test]
+fn rename_edits_every_reference_in_the_open_files_and_refuses_taken_names() {
+    const LIB_URI: &str = "file:///nonexistent/emtm-lsp-rename/parts.emtm";
+    const MAIN_URI: &str = "file:///nonexistent/emtm-lsp-rename/main.emtm";
+    const LIB: &str = "component Restrictor(a: node, b: node, r: Pa*s/m^3) {
+    flow through(a -> b) = (a - b) / r;
+}
+";
+    const MAIN: &str = "use \"parts.emtm\";
+model M {
+    node tank { pressure = 0 bar; }
+    node supply { volume = 1 L; bulk_modulus = 1.4 GPa; init = 0 bar; }
+    instance leak: Restrictor(a = supply, b = tank, r = 1e11 Pa*s/m^3);
+    flow back(supply -> tank) = leak.through;
+}
+";
+    let mut client = Client::start();
+    client.open(LIB_URI, LIB);
+    client.open(MAIN_URI, MAIN);
+    let diagnostics = client.diagnostics(MAIN_URI, 1);
+    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+
+    let (line, column) = position(MAIN, "supply, b", 1);
+    let prepared = client.request(
+        "textDocument/prepareRename",
+        json!({ "textDocument": { "uri": MAIN_URI }, "position": { "line": line, "character": column } }),
+    );
+    assert_eq!(
+        prepared,
+        json!({ "start": { "line": line, "character": column - 1 },
+            "end": { "line": line, "character": column + 5 } })
+    );
+
+    // The component parameter `r`, renamed from its use in the model: its declaration and
+    // use in the library, and the argument's name in the model.
+    let (line, column) = position(MAIN, "r = 1e11", 0);
+    let edit = client.request(
+        "textDocument/rename",
+        json!({ "textDocument": { "uri": MAIN_URI },
+            "position": { "line": line, "character": column }, "newName": "resistance" }),
+    );
+    let at = |text: &str, needle: &str, length: u32| {
+        let (line, column) = position(text, needle, 0);
+        json!({ "range": { "start": { "line": line, "character": column },
+            "end": { "line": line, "character": column + length } }, "newText": "resistance" })
+    };
+    assert_eq!(
+        edit,
+        json!({ "changes": {
+            LIB_URI: [at(LIB, "r: Pa", 1), at(LIB, "r;", 1)],
+            MAIN_URI: [at(MAIN, "r = 1e11", 1)],
+        } })
+    );
+
+    // Taken names and keywords are refused with an error, and nothing is edited.
+    for (new_name, why) in [
+        ("tank", "already declared"),
+        ("model", "keyword"),
+        ("2x", "not a name"),
+    ] {
+        let (line, column) = position(MAIN, "supply {", 0);
+        client.next_id += 1;
+        let id = client.next_id;
+        client.send(
+            json!({ "jsonrpc": "2.0", "id": id, "method": "textDocument/rename",
+            "params": { "textDocument": { "uri": MAIN_URI },
+                "position": { "line": line, "character": column }, "newName": new_name } }),
+        );
+        let answer = client.response();
+        assert_eq!(answer["id"], json!(id));
+        assert_eq!(answer["error"]["code"], -32803, "{new_name}: {answer}");
+        let message = answer["error"]["message"].as_str().unwrap_or("");
+        assert!(message.contains(why), "{new_name}: {message}");
+    }
+    client.shut_down();
 }

@@ -24,6 +24,8 @@ mod check;
 #[allow(dead_code, reason = "the document store as the server compiles it")]
 #[path = "../../src/lsp/documents.rs"]
 mod documents;
+#[path = "../../src/lsp/edits.rs"]
+mod edits;
 #[allow(dead_code, reason = "the framing as the server compiles it")]
 #[path = "../../src/lsp/framing.rs"]
 mod framing;

@@ -126,6 +126,15 @@ impl Converter<'_> {
             .filter(|l| self.known(l.span));
         let mut message = d.message.clone();
         let mut related = Vec::new();
+        // A suggestion for a name in this document: the quick fix's edit (`edits.rs`).
+        let data = match (primary, &d.help) {
+            (Some(label), Some(help)) if label.span.file == self.root => {
+                let text = &self.sources.get(label.span.file).text;
+                text.get(label.span.start as usize..label.span.end as usize)
+                    .and_then(|written| super::edits::suggestion_data(help, written))
+            }
+            _ => None,
+        };
         let range = match primary {
             Some(label) if label.span.file == self.root => {
                 if !label.message.is_empty() {
@@ -177,6 +186,7 @@ impl Converter<'_> {
             source: Some("emtm".to_owned()),
             message,
             related_information: (!related.is_empty()).then_some(related),
+            data,
             ..Diagnostic::default()
         }
     }

@@ -20,14 +20,14 @@ pub struct Context<'a> {
 }
 
 impl Context<'_> {
-    fn analysis(&self) -> Analysis {
+    pub fn analysis(&self) -> Analysis {
         let loader = OverlayLoader {
             documents: self.documents,
         };
         Analysis::new(&source_name(self.uri), &self.document.text, &loader)
     }
 
-    fn offset(&self, position: Position) -> usize {
+    pub fn offset(&self, position: Position) -> usize {
         let text = &self.document.text;
         LineIndex::new(text).offset(
             text,
@@ -39,7 +39,7 @@ impl Context<'_> {
     }
 }
 
-fn range(text: &str, index: &LineIndex, start: usize, end: usize) -> Range {
+pub fn range(text: &str, index: &LineIndex, start: usize, end: usize) -> Range {
     let p = |o: usize| {
         let p = index.position(text, o);
         Position::new(p.line, p.character)

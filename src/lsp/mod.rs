@@ -11,12 +11,14 @@
 //! logged and skipped, bad JSON answered with a parse error, a message that is not a request an
 //! invalid-request error, a second `initialize` too; every handler runs under `catch_unwind`,
 //! so a bug answers one request with an error. Files: `documents` (open texts, imports through
-//! them), `check` (diagnostics from the pipeline), `handlers` and `requests` (the requests),
+//! them), `check` (diagnostics from the pipeline), `handlers` and `requests` (the requests), `edits`
+//! (semantic tokens, quick fixes, rename),
 //! `uri` (paths and the stdlib).
 
 mod check;
 mod checker;
 mod documents;
+mod edits;
 mod framing;
 mod handlers;
 mod outbox;
@@ -118,6 +120,26 @@ fn initialize_result() -> Result<Value> {
             trigger_characters: Some(vec![".".to_owned(), ":".to_owned(), "(".to_owned()]),
             ..CompletionOptions::default()
         }),
+        semantic_tokens_provider: Some(
+            lsp_types::SemanticTokensServerCapabilities::SemanticTokensOptions(
+                lsp_types::SemanticTokensOptions {
+                    legend: edits::legend(),
+                    full: Some(lsp_types::SemanticTokensFullOptions::Bool(true)),
+                    range: None,
+                    ..lsp_types::SemanticTokensOptions::default()
+                },
+            ),
+        ),
+        code_action_provider: Some(lsp_types::CodeActionProviderCapability::Options(
+            lsp_types::CodeActionOptions {
+                code_action_kinds: Some(vec![lsp_types::CodeActionKind::QUICKFIX]),
+                ..lsp_types::CodeActionOptions::default()
+            },
+        )),
+        rename_provider: Some(OneOf::Right(lsp_types::RenameOptions {
+            prepare_provider: Some(true),
+            work_done_progress_options: lsp_types::WorkDoneProgressOptions::default(),
+        })),
         ..ServerCapabilities::default()
     };
     let capabilities = serde_json::to_value(capabilities).context("server capabilities")?;

@@ -16,6 +16,8 @@ pub mod code {
     pub const INVALID_PARAMS: i64 = -32602;
     pub const INTERNAL_ERROR: i64 = -32603;
     pub const SERVER_NOT_INITIALIZED: i64 = -32002;
+    /// A request that is valid but cannot be carried out (a rename to a taken name).
+    pub const REQUEST_FAILED: i64 = -32803;
 }
 
 /// One decoded body.

@@ -1,12 +1,14 @@
 //! Dispatching a request to its handler, by method.
 
 use lsp_types::request::{
-    Completion, DocumentSymbolRequest, GotoDefinition, HoverRequest, References, Request as _,
+    CodeActionRequest, Completion, DocumentSymbolRequest, GotoDefinition, HoverRequest,
+    PrepareRenameRequest, References, Rename, Request as _, SemanticTokensFullRequest,
 };
 use lsp_types::{CompletionResponse, DocumentSymbolResponse, GotoDefinitionResponse, Uri};
 use serde_json::Value;
 
 use super::documents::Documents;
+use super::edits;
 use super::handlers::{self, Context};
 use super::protocol::code;
 
@@ -49,6 +51,36 @@ pub fn answer(documents: &Documents, method: &str, params: Value) -> Result<Valu
             let p: lsp_types::DocumentSymbolParams = parse(params)?;
             let result = context(&p.text_document.uri)
                 .map(|cx| DocumentSymbolResponse::Nested(handlers::document_symbols(&cx)));
+            json(serde_json::to_value(result))
+        }
+        SemanticTokensFullRequest::METHOD => {
+            let p: lsp_types::SemanticTokensParams = parse(params)?;
+            let result = context(&p.text_document.uri).map(|cx| edits::semantic_tokens(&cx));
+            json(serde_json::to_value(result))
+        }
+        CodeActionRequest::METHOD => {
+            let p: lsp_types::CodeActionParams = parse(params)?;
+            let result = context(&p.text_document.uri)
+                .map(|cx| edits::code_actions(&cx, &p.context.diagnostics));
+            json(serde_json::to_value(result))
+        }
+        PrepareRenameRequest::METHOD => {
+            let p: lsp_types::TextDocumentPositionParams = parse(params)?;
+            let Some(cx) = context(&p.text_document.uri) else {
+                return Ok(Value::Null);
+            };
+            let result = edits::prepare_rename(&cx, p.position)
+                .map_err(|why| (code::REQUEST_FAILED, why))?;
+            json(serde_json::to_value(result))
+        }
+        Rename::METHOD => {
+            let p: lsp_types::RenameParams = parse(params)?;
+            let position = p.text_document_position;
+            let Some(cx) = context(&position.text_document.uri) else {
+                return Ok(Value::Null);
+            };
+            let result = edits::rename(&cx, position.position, &p.new_name)
+                .map_err(|why| (code::REQUEST_FAILED, why))?;
             json(serde_json::to_value(result))
         }
         _ => Err((

@@ -6,7 +6,8 @@
 //! compiler's [`check`](crate::check) stage over them: names are bound once, as the compiler
 //! binds them, and every answer reads that binding. [`hover`], [`definition`],
 //! [`references`] and [`completion::completions`] answer questions at a byte offset of the
-//! root file; [`symbols`] adds the text the outline and the hover show. Positions in editor
+//! root file; [`symbols`] adds the text the outline and the hover show; [`tokens`] classifies
+//! the names and units for highlighting, and [`rename`] checks a new name. Positions in editor
 //! coordinates are converted by [`lines`].
 
 pub mod analysis;
@@ -15,7 +16,9 @@ pub mod docs;
 pub mod hover;
 pub mod lines;
 pub mod names;
+pub mod rename;
 pub mod symbols;
+pub mod tokens;
 pub mod walk;
 
 #[cfg(test)]
