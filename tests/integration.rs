@@ -15,6 +15,8 @@ mod bind;
 mod bulldozer;
 #[path = "cli.rs"]
 mod cli;
+#[path = "cli_overview.rs"]
+mod cli_overview;
 #[path = "diagnostics.rs"]
 mod diagnostics;
 #[path = "differential.rs"]

@@ -243,6 +243,33 @@ fn view_command_writes_the_page_and_reports_bad_input_without_panicking() {
         page.to_str().expect("path"),
     ]);
     assert!(stderr.contains("101 frames"), "{stderr}");
+    // Thinned to a cap, and a body to follow that the model lacks.
+    let stderr = success(&[
+        "view",
+        "examples/pendulum.emtm",
+        csv.to_str().expect("path"),
+        "--max-frames",
+        "40",
+        "-o",
+        page.to_str().expect("path"),
+    ]);
+    assert!(stderr.contains("40 frames of 101 rows"), "{stderr}");
+    let out = emtm(&[
+        "view",
+        "examples/pendulum.emtm",
+        csv.to_str().expect("path"),
+        "--follow",
+        "nobody",
+        "-o",
+        dir.join("other.html").to_str().expect("path"),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr
+            .contains("--follow nobody: model `Pendulum` has no body `nobody` (its bodies: `bob`)"),
+        "{stderr}"
+    );
     let html = std::fs::read_to_string(&page).expect("page");
     assert!(html.starts_with("<!doctype html>"));
     assert!(html.contains("window.emtmView"));
