@@ -339,9 +339,10 @@ impl Session {
                     && let Some(document) = self.documents.get(&p.text_document.uri)
                 {
                     let text = document.text.clone();
-                    let (diagnostics, _reads) =
-                        check::check(&p.text_document.uri, &text, &self.documents);
-                    let _text = serde_json::to_string(&diagnostics).expect("diagnostics serialize");
+                    let report = check::check(&p.text_document.uri, &text, &self.documents);
+                    let _text =
+                        serde_json::to_string(&report.diagnostics).expect("diagnostics serialize");
+                    let _hints = serde_json::to_string(&report.hints).expect("hints serialize");
                 }
             }
             _ => {}
