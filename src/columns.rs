@@ -206,7 +206,7 @@ mod tests {
             .to_string();
         assert_eq!(
             message,
-            "`--columns blade.forse`: the trajectory has no column `blade.forse`; near matches: `blade.force`, `blade.depth`"
+            "`--columns blade.forse`: the trajectory has no column `blade.forse`; near matches: `blade.force`"
         );
         let message = select_names(&["blade*x"])
             .expect_err("an error")
