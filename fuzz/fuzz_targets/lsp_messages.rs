@@ -343,6 +343,7 @@ impl Session {
                     let _text =
                         serde_json::to_string(&report.diagnostics).expect("diagnostics serialize");
                     let _hints = serde_json::to_string(&report.hints).expect("hints serialize");
+                    let _reads = report.reads.len();
                 }
             }
             _ => {}
