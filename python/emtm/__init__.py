@@ -22,6 +22,7 @@ from ._emtm import CompileError
 
 __all__ = [
     "compile",
+    "merge",
     "CompileError",
     "Model",
     "Parameter",
@@ -115,6 +116,8 @@ class Study:
 
     summary: Dict[str, Any]
     results: str
+    # The summary's file: `summary.json`, or `summary-shard-k-of-m.json` for a shard.
+    summary_path: str = ""
     _kept: Any = field(default=None, repr=False)
 
     def statistic(self, name: str) -> Dict[str, Any]:
@@ -222,11 +225,21 @@ class Model:
         rtol: Optional[float] = None,
         solver: str = "dopri5",
         results: Optional[str] = None,
+        shard: Optional[str] = None,
     ) -> Study:
         """Run `n` samples of the random parameters exactly as `emtm run --samples n` does
         (the same bits for any thread count). Results go to `results`, else a temporary
-        directory kept as long as the Study."""
+        directory kept as long as the Study. `shard="k/m"` runs slice k (from 0) of m of the
+        samples, as `--shard k/m` does; `emtm.merge` combines the shards' summaries into the
+        very summary one run over all samples writes."""
         args = ["--samples", str(int(n)), "--solver", solver]
+        summary_name = "summary.json"
+        if shard is not None:
+            k, _, m = str(shard).partition("/")
+            if not (k.isdigit() and m.isdigit()):
+                raise ValueError(f"shard {shard!r}: write it as k/m with 0 <= k < m, e.g. \"0/4\"")
+            args += ["--shard", f"{int(k)}/{int(m)}"]
+            summary_name = f"summary-shard-{int(k)}-of-{int(m)}.json"
         for option, value in [
             ("--threads", threads),
             ("--seed", seed),
@@ -241,10 +254,26 @@ class Model:
         if results is None:
             kept = tempfile.TemporaryDirectory(prefix="emtm-samples-")
             results = kept.name
-        summary_path = self._native.sample_into(results, args)
+        summary_path = self._native.sample_into(results, args, summary_name)
         with open(summary_path, encoding="utf-8") as f:
             summary = json.load(f)
-        return Study(summary=summary, results=str(results), _kept=kept)
+        return Study(
+            summary=summary, results=str(results), summary_path=str(summary_path), _kept=kept
+        )
+
+
+def merge(
+    summaries: List[Union[str, "os.PathLike[str]"]], output: Union[str, "os.PathLike[str]"]
+) -> dict:
+    """Combine the summaries of the shards of one run (`Study.summary_path` of each, in any
+    order) into `output`, as `emtm merge` does, and return it parsed: with every shard, the
+    very summary a single run over all samples writes. Raises `ValueError` when `emtm merge`
+    refuses (shards of different runs, a sample twice); its message is on standard error."""
+    paths = [os.fspath(p) for p in summaries]
+    if _emtm.merge(paths, os.fspath(output)) != 0:
+        raise ValueError(f"emtm merge refused {paths} (its message is on standard error)")
+    with open(output, encoding="utf-8") as f:
+        return json.load(f)
 
 
 def compile(

@@ -485,6 +485,7 @@ impl NativeModel {
         py: Python<'_>,
         results: PathBuf,
         args: Vec<String>,
+        summary_name: String,
     ) -> PyResult<PathBuf> {
         let file = match &self.source {
             Source::File(path) => path.clone(),
@@ -509,7 +510,7 @@ impl NativeModel {
         ]);
         argv.extend(args);
         let code = py.detach(|| emtm::main_with_args(argv));
-        let summary = results.join("summary.json");
+        let summary = results.join(summary_name);
         if code != std::process::ExitCode::SUCCESS && !summary.is_file() {
             return Err(value_error(
                 "the Monte-Carlo run failed before writing its summary (its message is on standard error)",
@@ -567,9 +568,26 @@ fn check_settings(settings: &RunSettings) -> PyResult<()> {
     Ok(())
 }
 
+/// `merge(summaries, output)`: `emtm merge SUMMARY... -o OUTPUT`, the shards of one run
+/// combined into the summary a single run writes; the exit code (2 when it refuses, with its
+/// message on standard error).
+#[pyfunction]
+fn merge(py: Python<'_>, summaries: Vec<PathBuf>, output: PathBuf) -> i32 {
+    let mut argv: Vec<String> = vec!["emtm".into(), "merge".into()];
+    argv.extend(summaries.iter().map(|p| p.display().to_string()));
+    argv.extend(["-o".into(), output.display().to_string()]);
+    let code = py.detach(|| emtm::main_with_args(argv));
+    if code == std::process::ExitCode::SUCCESS {
+        0
+    } else {
+        2
+    }
+}
+
 #[pymodule]
 fn _emtm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compile, m)?)?;
+    m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_class::<NativeModel>()?;
     m.add("CompileError", m.py().get_type::<CompileError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

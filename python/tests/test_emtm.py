@@ -125,6 +125,29 @@ def test_samples_match_the_command_bit_for_bit(tmp_path):
     assert study.statistic("x_peak")["n"] == 24
 
 
+def _one_shard(shard: str, results: str) -> str:
+    """A shard of the oscillator's study, run in a process of its own."""
+    return emtm.compile(OSCILLATOR).sample(24, seed=3, shard=shard, results=results).summary_path
+
+
+def test_shards_run_in_parallel_processes_merge_to_the_single_run_bits(tmp_path):
+    from concurrent.futures import ProcessPoolExecutor
+
+    cli("run", OSCILLATOR, "--samples", "24", "--seed", "3", "--results", str(tmp_path / "one"), "--quiet")
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        paths = list(
+            pool.map(_one_shard, ["1/3", "0/3", "2/3"], [str(tmp_path / f"s{k}") for k in range(3)])
+        )
+    merged = tmp_path / "summary.json"
+    summary = emtm.merge(paths, merged)
+    assert merged.read_bytes() == (tmp_path / "one" / "summary.json").read_bytes()
+    assert summary["completed"] == 24
+    with pytest.raises(ValueError):
+        emtm.merge([paths[0], paths[0]], tmp_path / "twice.json")
+    with pytest.raises(ValueError):
+        emtm.compile(OSCILLATOR).sample(24, shard="one of three")
+
+
 def test_runs_release_the_gil():
     model = emtm.compile(PENDULUM)
     span = {}
