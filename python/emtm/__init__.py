@@ -131,11 +131,13 @@ class Study:
         """The table of samples as a pandas DataFrame (needs pyarrow or pandas)."""
         import pandas as pd
 
-        parquet = os.path.join(self.results, "samples.parquet")
+        # A shard's table is named like its summary: samples-shard-k-of-m.parquet.
+        summary = os.path.basename(self.summary_path) or "summary.json"
+        stem = "samples" + summary[len("summary") : -len(".json")]
         try:
-            return pd.read_parquet(parquet)
+            return pd.read_parquet(os.path.join(self.results, stem + ".parquet"))
         except ImportError:
-            return pd.read_csv(os.path.join(self.results, "samples.csv"))
+            return pd.read_csv(os.path.join(self.results, stem + ".csv"))
 
 
 class Model:

@@ -146,6 +146,10 @@ def test_shards_run_in_parallel_processes_merge_to_the_single_run_bits(tmp_path)
         emtm.merge([paths[0], paths[0]], tmp_path / "twice.json")
     with pytest.raises(ValueError):
         emtm.compile(OSCILLATOR).sample(24, shard="one of three")
+    # A shard's table is its own: samples 8..16 of 24 for the second of three.
+    pytest.importorskip("pandas")
+    shard = emtm.compile(OSCILLATOR).sample(24, seed=3, shard="1/3", results=str(tmp_path / "t"))
+    assert sorted(shard.samples()["sample"]) == list(range(8, 16))
 
 
 def test_runs_release_the_gil():
