@@ -942,6 +942,39 @@ fn quick_fixes_replace_a_misspelt_name_and_unit_with_the_suggestion() {
     client.shut_down();
 }
 
+/// A suggested unit that is another quantity (`5 kgf` is not `5 N`: 1 kgf = 9.80665 N; a
+/// prefix of another case) or a compound unit after `/` (`N/kmh` is not `N/km/h`) is shown in
+/// the message but never offered as a one-click edit.
+#[test]
+fn no_quick_fix_changes_what_a_number_means() {
+    const TEXT: &str = "model P {
+    param f: N = 5 kgf;
+    param c: N*h/km = 2 N/kmh;
+    param e: J = 1 mwh;
+    state x = 0;
+    der(x) = 1 / 1 s;
+}
+";
+    let mut client = Client::start();
+    client.open(URI, TEXT);
+    let diagnostics = client.diagnostics(URI, 1);
+    let units: Vec<&Value> = diagnostics
+        .iter()
+        .filter(|d| d["code"] == "unknown-unit")
+        .collect();
+    assert_eq!(units.len(), 3, "{diagnostics:?}");
+    for diagnostic in units {
+        assert!(diagnostic.get("data").is_none(), "{diagnostic}");
+        let actions = client.request(
+            "textDocument/codeAction",
+            json!({ "textDocument": { "uri": URI }, "range": diagnostic["range"],
+                "context": { "diagnostics": [diagnostic] } }),
+        );
+        assert_eq!(actions, json!([]), "{diagnostic}");
+    }
+    client.shut_down();
+}
+
 #[test]
 fn rename_edits_every_reference_in_the_open_files_and_refuses_taken_names() {
     const LIB_URI: &str = "file:///nonexistent/emtm-lsp-rename/parts.emtm";

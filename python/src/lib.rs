@@ -490,9 +490,15 @@ impl NativeModel {
         let file = match &self.source {
             Source::File(path) => path.clone(),
             Source::Text(text) => {
+                // Written under a name of this process and renamed into place, so that shards
+                // sharing `results` never read a file another is writing.
                 let path = results.join("model.emtm");
                 std::fs::create_dir_all(&results).map_err(value_error)?;
-                std::fs::write(&path, text).map_err(value_error)?;
+                if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+                    let temporary = results.join(format!(".model.emtm.{}.tmp", std::process::id()));
+                    std::fs::write(&temporary, text).map_err(value_error)?;
+                    std::fs::rename(&temporary, &path).map_err(value_error)?;
+                }
                 path
             }
         };
@@ -509,8 +515,14 @@ impl NativeModel {
             "--quiet".into(),
         ]);
         argv.extend(args);
-        let code = py.detach(|| emtm::main_with_args(argv));
+        // A summary left by an earlier run in `results` is no result of this one.
         let summary = results.join(summary_name);
+        match std::fs::remove_file(&summary) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(value_error(e)),
+        }
+        let code = py.detach(|| emtm::main_with_args(argv));
         if code != std::process::ExitCode::SUCCESS && !summary.is_file() {
             return Err(value_error(
                 "the Monte-Carlo run failed before writing its summary (its message is on standard error)",

@@ -15,7 +15,7 @@ fn solvers_are_found_by_name_and_explicit_means_dopri5() {
         assert_eq!(SolverKind::by_name(kind.name()), Some(kind));
         assert_eq!(kind.make().name(), kind.name());
     }
-    assert_eq!(SolverKind::by_name("explicit"), Some(SolverKind::Dopri5));
+    assert_eq!(SolverKind::by_name("explicit"), None);
     assert_eq!(SolverKind::by_name("rk45"), None);
     assert!(SolverKind::Radau5.is_implicit() && !SolverKind::Dop853.is_implicit());
 }

@@ -160,12 +160,16 @@ impl Converter<'_> {
             .filter(|l| self.known(l.span));
         let mut message = d.message.clone();
         let mut related = Vec::new();
-        // A suggestion for a name in this document: the quick fix's edit (`edits.rs`).
+        // A suggestion for a name or unit in this document: the quick fix's edit
+        // (`edits.rs`). A suggestion with a note is not the same quantity spelt right
+        // (`5 kgf` is not `5 N`, `20 degC` not `20 K`, `mWh` not `MWh`): it is shown, never
+        // offered as a one-click edit.
         let data = match (primary, &d.help) {
-            (Some(label), Some(help)) if label.span.file == self.root => {
+            (Some(label), Some(help)) if label.span.file == self.root && d.notes.is_empty() => {
                 let text = &self.sources.get(label.span.file).text;
+                let before = text.get(..label.span.start as usize).unwrap_or("");
                 text.get(label.span.start as usize..label.span.end as usize)
-                    .and_then(|written| super::edits::suggestion_data(help, written))
+                    .and_then(|written| super::edits::suggestion_data(help, written, before))
             }
             _ => None,
         };

@@ -215,12 +215,20 @@ fn work(shared: &Shared, outbox: &Outbox) {
             continue;
         }
         state.reads.insert(job.uri.clone(), report.reads);
-        state.hints.insert(job.uri.clone(), (version, report.hints));
+        let previous = state
+            .hints
+            .insert(job.uri.clone(), (version, report.hints.clone()));
+        // Hints of an older version are withheld (see `hints`), so the editor is asked again
+        // only when the version or the hints changed.
+        let same = |a: &[lsp_types::InlayHint], b: &[lsp_types::InlayHint]| {
+            serde_json::to_value(a).ok() == serde_json::to_value(b).ok()
+        };
+        let hints_changed = previous.is_none_or(|(v, h)| v != version || !same(&h, &report.hints));
         if !queued_again {
             // Under the lock: a `didClose` handled meanwhile publishes its empty list after
             // this one, never before.
             outbox.publish(job.uri, report.diagnostics, Some(version));
-            if state.refresh_hints {
+            if state.refresh_hints && hints_changed {
                 outbox.refresh_inlay_hints();
             }
         }

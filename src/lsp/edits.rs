@@ -68,9 +68,14 @@ pub fn semantic_tokens(cx: &Context<'_>) -> SemanticTokens {
 
 /// What a diagnostic's `did you mean `X`?` help suggests, kept in the diagnostic's `data` as
 /// `{"replace": WRITTEN, "with": X}` when its range holds just the word it suggests to replace.
-pub fn suggestion_data(help: &str, written: &str) -> Option<Value> {
+pub fn suggestion_data(help: &str, written: &str, before: &str) -> Option<Value> {
     let suggested = help.strip_prefix("did you mean `")?.strip_suffix("`?")?;
     let word = |s: &str| !s.is_empty() && !s.contains(char::is_whitespace);
+    // After a `/`, a compound replacement would change what divides what (`N/kmh` is not
+    // `N/km/h`, and units have no parentheses): no edit is offered there.
+    if suggested.contains(['*', '/']) && before.trim_end().ends_with('/') {
+        return None;
+    }
     (word(written) && word(suggested) && written != suggested)
         .then(|| json!({ "replace": written, "with": suggested }))
 }

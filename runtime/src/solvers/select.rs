@@ -82,10 +82,11 @@ impl SolverKind {
         SolverKind::Radau5,
     ];
 
-    /// The solver of a name: its own ([`SolverKind::name`]) or `explicit` (Dopri5).
+    /// The solver of its own name ([`SolverKind::name`]). `explicit` names no solver: it is
+    /// a choice by tolerance ([`explicit_for`]), made before a solver exists.
     pub fn by_name(name: &str) -> Option<SolverKind> {
         match name {
-            "dopri5" | "explicit" => Some(SolverKind::Dopri5),
+            "dopri5" => Some(SolverKind::Dopri5),
             "tsit5" => Some(SolverKind::Tsit5),
             "vern7" => Some(SolverKind::Vern7),
             "dop853" => Some(SolverKind::Dop853),
