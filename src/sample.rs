@@ -177,6 +177,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         .create_new(true)
         .open(&samples_temp)
         .with_context(|| format!("cannot create {}", samples_temp.display()))?;
+    let columnar_temp = result_files::temporary_path(&columnar_path);
+    // Until the samples run, a failure leaves neither temporary behind.
+    let discard = || {
+        let _ = std::fs::remove_file(&samples_temp);
+        let _ = std::fs::remove_file(&columnar_temp);
+    };
     let mut rows = SamplesCsv::new(
         BufWriter::new(samples_file),
         system,
@@ -184,15 +190,17 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         &header.factor_units,
         &header.summary_units,
     )
-    .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))?;
-    let columnar_temp = result_files::temporary_path(&columnar_path);
+    .map_err(|e| OutputError::wrap(samples_path.display().to_string(), e))
+    .inspect_err(|_| discard())?;
     let columnar_file = std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(&columnar_temp)
-        .with_context(|| format!("cannot create {}", columnar_temp.display()))?;
+        .with_context(|| format!("cannot create {}", columnar_temp.display()))
+        .inspect_err(|_| discard())?;
     let mut columnar = SamplesParquet::new(columnar_file, system, &plan, &header)
-        .map_err(|e| OutputError::wrap(columnar_path.display().to_string(), e))?;
+        .map_err(|e| OutputError::wrap(columnar_path.display().to_string(), e))
+        .inspect_err(|_| discard())?;
 
     // Ctrl-C, or SIGTERM from a batch system's time limit: stop starting samples and write
     // what is done. A second one ends the process at once.

@@ -289,4 +289,11 @@ def compile(
     (`"450 kg"`) or a number in SI. Errors raise `CompileError`, whose `diagnostics` list
     each problem's code, message and position and whose `rendered` is the report
     `emtm check` prints."""
-    return Model(_emtm.compile(os.fspath(path_or_text), model, dict(set) if set else None))
+    text = os.fspath(path_or_text)
+    # A path that names no file is a mistake, not a model's text to parse.
+    looks_like_path = isinstance(path_or_text, os.PathLike) or (
+        "\n" not in text and text.strip().endswith(".emtm")
+    )
+    if looks_like_path and not os.path.isfile(text):
+        raise FileNotFoundError(f"no model file {text!r}")
+    return Model(_emtm.compile(text, model, dict(set) if set else None))

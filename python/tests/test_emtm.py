@@ -182,6 +182,13 @@ def test_to_pandas_keeps_the_columns():
     assert frame["theta"].tolist() == result["theta"].tolist()
 
 
+def test_a_mistyped_path_is_a_missing_file_not_a_syntax_error():
+    with pytest.raises(FileNotFoundError):
+        emtm.compile(str(ROOT / "examples" / "pendlum.emtm"))
+    with pytest.raises(FileNotFoundError):
+        emtm.compile(ROOT / "examples" / "pendlum.emtm")
+
+
 def test_bad_settings_are_value_errors():
     model = emtm.compile(PENDULUM)
     with pytest.raises(ValueError, match="rtol"):
