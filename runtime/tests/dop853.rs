@@ -6,7 +6,9 @@
 mod common;
 
 use common::order_conditions::{elementary_weights, rooted_trees, worst_order_residual};
-use common::{adaptive_config, fixed_step_config, nan_force_run, singular_mass_run, solve_with};
+use common::{
+    Rotation, adaptive_config, fixed_step_config, nan_force_run, singular_mass_run, solve_with,
+};
 use emtm_runtime::error::{RhsError, SolveError};
 use emtm_runtime::integrate::{Integrate, Stats};
 use emtm_runtime::output::{Recorder, Solution};
@@ -17,38 +19,6 @@ use emtm_runtime::test_models::{Arenstorf, ExponentialDecay, HarmonicOscillator}
 
 fn solve(system: &mut dyn OdeSystem, t0: f64, y0: &[f64], t_end: f64, config: &Config) -> Solution {
     solve_with(&mut Dop853::new(), system, (t0, y0), t_end, config)
-}
-
-/// `y1' = ω y2`, `y2' = -ω y1` from `(1, 0)`: `y = (cos ωt, -sin ωt)`.
-struct Rotation {
-    omega: f64,
-}
-
-impl Rotation {
-    fn error_at(&self, solution: &Solution, sample_idx: usize) -> f64 {
-        let t = solution.times[sample_idx];
-        let y = solution.y(sample_idx).expect("sample exists");
-        let (sin, cos) = (self.omega * t).sin_cos();
-        (y[0] - cos).abs().max((y[1] + sin).abs())
-    }
-
-    fn max_error(&self, solution: &Solution) -> f64 {
-        (0..solution.n_samples())
-            .map(|idx| self.error_at(solution, idx))
-            .fold(0.0, f64::max)
-    }
-}
-
-impl OdeSystem for Rotation {
-    fn n(&self) -> usize {
-        2
-    }
-
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
-        dy[0] = self.omega * y[1];
-        dy[1] = -self.omega * y[0];
-        Ok(())
-    }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -12,6 +12,38 @@ use emtm_runtime::solvers::{Config, OutputGrid, Solver, StepSize};
 use emtm_runtime::system::OdeSystem;
 use emtm_runtime::test_models::{DegeneratingMass, NanForceAfter};
 
+/// `y1' = ω y2`, `y2' = -ω y1` from `(1, 0)`: `y = (cos ωt, -sin ωt)`.
+pub struct Rotation {
+    pub omega: f64,
+}
+
+impl Rotation {
+    pub fn error_at(&self, solution: &Solution, sample_idx: usize) -> f64 {
+        let t = solution.times[sample_idx];
+        let y = solution.y(sample_idx).expect("sample exists");
+        let (sin, cos) = (self.omega * t).sin_cos();
+        (y[0] - cos).abs().max((y[1] + sin).abs())
+    }
+
+    pub fn max_error(&self, solution: &Solution) -> f64 {
+        (0..solution.n_samples())
+            .map(|idx| self.error_at(solution, idx))
+            .fold(0.0, f64::max)
+    }
+}
+
+impl OdeSystem for Rotation {
+    fn n(&self) -> usize {
+        2
+    }
+
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        dy[0] = self.omega * y[1];
+        dy[1] = -self.omega * y[0];
+        Ok(())
+    }
+}
+
 /// Adaptive steps as `emtm run` takes them ([`Config::adaptive`]).
 pub fn adaptive_config(rtol: f64, atol: f64, output: OutputGrid) -> Config {
     Config::adaptive(rtol, atol, output)
