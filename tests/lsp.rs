@@ -296,17 +296,14 @@ fn a_session_answers_every_request() {
     client.shut_down();
 }
 
-/// A library file and a model that imports it, both open: the references of a component's
-/// item, asked for in the library, include its use in the model.
-#[test]
-fn references_reach_the_open_documents_that_import_the_declaration() {
-    const LIB_URI: &str = "file:///nonexistent/emtm-lsp-test/parts.emtm";
-    const MAIN_URI: &str = "file:///nonexistent/emtm-lsp-test/main.emtm";
-    const LIB: &str = "component Restrictor(a: node, b: node, r: Pa*s/m^3) {
+/// A library file of a component and a model that imports and uses it.
+const LIB_URI: &str = "file:///nonexistent/emtm-lsp-test/parts.emtm";
+const MAIN_URI: &str = "file:///nonexistent/emtm-lsp-test/main.emtm";
+const LIB: &str = "component Restrictor(a: node, b: node, r: Pa*s/m^3) {
     flow through(a -> b) = (a - b) / r;
 }
 ";
-    const MAIN: &str = "use \"parts.emtm\";
+const MAIN: &str = "use \"parts.emtm\";
 model M {
     node tank { pressure = 0 bar; }
     node supply { volume = 1 L; bulk_modulus = 1.4 GPa; init = 0 bar; }
@@ -314,11 +311,22 @@ model M {
     flow back(supply -> tank) = leak.through;
 }
 ";
+
+/// A session with [`LIB`] and [`MAIN`] open, checked without a diagnostic.
+fn open_library_and_importer() -> Client {
     let mut client = Client::start();
     client.open(LIB_URI, LIB);
     client.open(MAIN_URI, MAIN);
     let diagnostics = client.diagnostics(MAIN_URI, 1);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    client
+}
+
+/// A library file and a model that imports it, both open: the references of a component's
+/// item, asked for in the library, include its use in the model.
+#[test]
+fn references_reach_the_open_documents_that_import_the_declaration() {
+    let mut client = open_library_and_importer();
     let (line, column) = position(LIB, "through(a", 2);
     let references = client.at("textDocument/references", LIB_URI, line, column);
     let found: Vec<(String, Value)> = references
@@ -977,25 +985,7 @@ fn no_quick_fix_changes_what_a_number_means() {
 
 #[test]
 fn rename_edits_every_reference_in_the_open_files_and_refuses_taken_names() {
-    const LIB_URI: &str = "file:///nonexistent/emtm-lsp-rename/parts.emtm";
-    const MAIN_URI: &str = "file:///nonexistent/emtm-lsp-rename/main.emtm";
-    const LIB: &str = "component Restrictor(a: node, b: node, r: Pa*s/m^3) {
-    flow through(a -> b) = (a - b) / r;
-}
-";
-    const MAIN: &str = "use \"parts.emtm\";
-model M {
-    node tank { pressure = 0 bar; }
-    node supply { volume = 1 L; bulk_modulus = 1.4 GPa; init = 0 bar; }
-    instance leak: Restrictor(a = supply, b = tank, r = 1e11 Pa*s/m^3);
-    flow back(supply -> tank) = leak.through;
-}
-";
-    let mut client = Client::start();
-    client.open(LIB_URI, LIB);
-    client.open(MAIN_URI, MAIN);
-    let diagnostics = client.diagnostics(MAIN_URI, 1);
-    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    let mut client = open_library_and_importer();
 
     let (line, column) = position(MAIN, "supply, b", 1);
     let prepared = client.request(
