@@ -3,29 +3,13 @@
 // slider to its end with the keyboard, screenshots at the first and last frame, and one of
 // the whole page (`page.png`, README's picture) with how much of the scene is drawn.
 // Usage: node check.mjs PAGE.html OUT_DIR [CHROMIUM]
-import { chromium } from "playwright-core";
-import { pathToFileURL } from "node:url";
 import path from "node:path";
+import { openPage } from "./page.mjs";
 
 const [page_path, out_dir, executable = "/usr/bin/chromium"] = process.argv.slice(2);
-const browser = await chromium.launch({
-  executablePath: executable,
-  headless: true,
-  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync"],
-});
 const result = { errors: [], requests: [] };
+const { browser, page } = await openPage(page_path, executable, result);
 try {
-  const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
-  page.on("console", (message) => {
-    if (message.type() === "error" || message.type() === "warning") result.errors.push(message.text());
-  });
-  page.on("pageerror", (error) => result.errors.push(String(error)));
-  page.on("request", (request) => {
-    if (!request.url().startsWith("file:")) result.requests.push(request.url());
-  });
-  await page.goto(pathToFileURL(path.resolve(page_path)).href);
-  await page.waitForFunction(() => window.emtmView !== undefined, null, { timeout: 10000 });
   const scene = page.locator("#scene");
   const state = () => page.evaluate(() => ({
     frame: emtmView.frame(),
@@ -68,18 +52,7 @@ try {
     const t0 = emtmView.time();
     emtmView.seek(last);
     emtmView.seekTime(t0 + 0.4 * (emtmView.time() - t0));
-    const canvas = document.getElementById("scene");
-    const copy = document.createElement("canvas");
-    copy.width = canvas.width;
-    copy.height = canvas.height;
-    const context = copy.getContext("2d", { willReadFrequently: true });
-    context.drawImage(canvas, 0, 0);
-    const pixels = context.getImageData(0, 0, canvas.width, canvas.height).data;
-    let ink = 0;
-    for (let i = 0; i < pixels.length; i += 4) {
-      if (pixels[i + 3] > 0 && pixels[i] + pixels[i + 1] + pixels[i + 2] < 600) ink++;
-    }
-    return { time: emtmView.time(), inkFraction: ink / (pixels.length / 4) };
+    return { time: emtmView.time(), inkFraction: window.emtmInkFraction() };
   });
   await page.screenshot({ path: path.join(out_dir, "page.png") });
 } finally {
