@@ -247,12 +247,10 @@ impl Progress {
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let token = format!("emtm/check/{n}");
-        outbox.send(serde_json::json!({
-            "jsonrpc": "2.0",
-            "id": token,
-            "method": "window/workDoneProgress/create",
-            "params": { "token": token },
-        }));
+        outbox.request(
+            "window/workDoneProgress/create",
+            Some(serde_json::json!({ "token": token })),
+        );
         let name = check::source_name(uri);
         let name = name.rsplit('/').next().unwrap_or(&name).to_owned();
         outbox.send(super::protocol::notification(

@@ -62,13 +62,24 @@ impl Outbox {
     /// Ask the editor to request inlay hints again (`workspace/inlayHint/refresh`); its
     /// answer is ignored.
     pub fn refresh_inlay_hints(&self) {
+        self.request("workspace/inlayHint/refresh", None);
+    }
+
+    /// Send a request to the editor under an id of its own (`emtm/N`), and return N. The
+    /// request loop ignores the answers.
+    pub fn request(&self, method: &str, params: Option<Value>) -> u64 {
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        self.send(serde_json::json!({
+        let mut message = serde_json::json!({
             "jsonrpc": "2.0",
-            "id": format!("emtm/inlayHint/refresh/{n}"),
-            "method": "workspace/inlayHint/refresh",
-        }));
+            "id": format!("emtm/{n}"),
+            "method": method,
+        });
+        if let Some(params) = params {
+            message["params"] = params;
+        }
+        self.send(message);
+        n
     }
 
     /// Tell the editor's log (`window/logMessage`) and standard error.
